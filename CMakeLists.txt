@@ -1,0 +1,36 @@
+# Patchwave: one project, two targets.
+#   native:      cmake -S . -B build && cmake --build build -j2 && ctest --test-dir build
+#   WebAssembly: emcmake cmake -S . -B build-wasm && cmake --build build-wasm -j2
+# The WebAssembly build compiles only the decoder side of codec/ (patchwave_core).
+cmake_minimum_required(VERSION 3.20)
+project(patchwave VERSION 0.1.0 LANGUAGES CXX)
+
+set(CMAKE_CXX_STANDARD 17)
+set(CMAKE_CXX_STANDARD_REQUIRED ON)
+set(CMAKE_CXX_EXTENSIONS OFF)
+if(NOT CMAKE_BUILD_TYPE AND NOT CMAKE_CONFIGURATION_TYPES)
+  set(CMAKE_BUILD_TYPE Release CACHE STRING "Build type" FORCE)
+endif()
+set(CMAKE_EXPORT_COMPILE_COMMANDS ON)
+
+# Meshes in ../shared/data feed the extended tests and benchmarks when they are there.
+set(PATCHWAVE_SHARED_DATA "${CMAKE_SOURCE_DIR}/../shared/data" CACHE PATH
+    "Folder of the shared test meshes (optional)")
+
+if(EMSCRIPTEN)
+  # The toolchain searches only the wasm sysroot; Eigen is header-only, so take the host's.
+  find_package(Eigen3 3.4 REQUIRED CONFIG NO_CMAKE_FIND_ROOT_PATH)
+  add_subdirectory(codec)
+  add_subdirectory(wasm)
+else()
+  find_package(Eigen3 3.4 REQUIRED CONFIG)
+  find_package(ZLIB REQUIRED)
+  find_package(CLI11 2 REQUIRED CONFIG)
+  find_package(nlohmann_json 3 REQUIRED CONFIG)
+  find_package(TinyGLTF REQUIRED CONFIG)
+  find_package(Threads REQUIRED)
+  find_package(Catch2 2 REQUIRED)
+  add_subdirectory(codec)
+  enable_testing()
+  add_subdirectory(tests)
+endif()

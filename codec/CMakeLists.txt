@@ -1,0 +1,34 @@
+# Libraries, one a concern, so that each builds and tests on its own:
+#   patchwave_core      the decoder side and the connectivity code: portable C++17 with
+#                       Eigen only, compiled natively and to WebAssembly (mesh/, hierarchy/).
+#   patchwave_io        mesh files (io/): zlib, tinygltf.                     native only
+#   patchwave_metric    surface distance (metric/): BVH, threads.             native only
+#   patchwave           the command-line tool (tools/).                       native only
+# Each concern folder lists its own sources in its CMakeLists.txt.
+
+set(PATCHWAVE_WARNINGS $<$<CXX_COMPILER_ID:GNU,Clang>:-Wall -Wextra -Wno-sign-compare>)
+
+function(patchwave_library name)
+  add_library(${name} STATIC)
+  target_include_directories(${name} PUBLIC ${CMAKE_CURRENT_SOURCE_DIR}/include
+                                     PRIVATE ${CMAKE_CURRENT_SOURCE_DIR})
+  target_compile_options(${name} PRIVATE ${PATCHWAVE_WARNINGS})
+endfunction()
+
+patchwave_library(patchwave_core)
+target_link_libraries(patchwave_core PUBLIC Eigen3::Eigen)
+add_subdirectory(mesh)
+add_subdirectory(hierarchy)
+
+if(NOT EMSCRIPTEN)
+  patchwave_library(patchwave_io)
+  target_link_libraries(patchwave_io PUBLIC patchwave_core
+                        PRIVATE ZLIB::ZLIB nlohmann_json::nlohmann_json TinyGLTF::tinygltf)
+  add_subdirectory(io)
+
+  patchwave_library(patchwave_metric)
+  target_link_libraries(patchwave_metric PUBLIC patchwave_core PRIVATE Threads::Threads)
+  add_subdirectory(metric)
+
+  add_subdirectory(tools)
+endif()

@@ -1,0 +1,343 @@
+#include "patchwave/hierarchy.h"
+
+#include <algorithm>
+#include <string>
+
+namespace patchwave {
+namespace {
+
+inline uint32_t next3(uint32_t k) { return k == 2 ? 0 : k + 1; }
+inline uint32_t prev3(uint32_t k) { return k == 0 ? 2 : k - 1; }
+
+// Local index (0..2) of edge e in the face-edge triple, or 3 if absent.
+inline uint32_t localEdge(const std::array<uint32_t, 3>& fe, uint32_t e) {
+  return fe[0] == e ? 0 : fe[1] == e ? 1 : fe[2] == e ? 2 : 3;
+}
+
+}  // namespace
+
+Status Hierarchy::buildBase(uint32_t vertexCount, const std::vector<Triangle>& faces, Level* out) {
+  const size_t faceCount = faces.size();
+  if (faceCount == 0) return TopologyError("base mesh has no faces");
+  if (faceCount > 0x3fffffffu) return TopologyError("base mesh has too many faces");
+  for (size_t f = 0; f < faceCount; ++f) {
+    const Triangle& t = faces[f];
+    for (uint32_t v : t)
+      if (v >= vertexCount)
+        return TopologyError("face " + std::to_string(f) + " names vertex " + std::to_string(v) +
+                             " of " + std::to_string(vertexCount));
+    if (t[0] == t[1] || t[1] == t[2] || t[2] == t[0])
+      return TopologyError("face " + std::to_string(f) + " is degenerate (repeated vertex)");
+  }
+
+  // Sort half-edges by their undirected key, then number edges in face-scan order.
+  struct HalfEdge { uint64_t key; uint32_t corner; };
+  std::vector<HalfEdge> half(faceCount * 3);
+  for (uint32_t f = 0; f < faceCount; ++f)
+    for (uint32_t k = 0; k < 3; ++k) {
+      const uint32_t a = faces[f][k], b = faces[f][next3(k)];
+      half[f * 3 + k] = {(uint64_t(std::min(a, b)) << 32) | std::max(a, b), f * 3 + k};
+    }
+  std::vector<HalfEdge> sorted = half;
+  std::sort(sorted.begin(), sorted.end(), [](const HalfEdge& x, const HalfEdge& y) {
+    return x.key != y.key ? x.key < y.key : x.corner < y.corner;
+  });
+  // mate[corner] = the other half-edge of the same edge (kNone on a boundary).
+  std::vector<uint32_t> mate(faceCount * 3, kNone);
+  for (size_t i = 0; i < sorted.size();) {
+    size_t j = i + 1;
+    while (j < sorted.size() && sorted[j].key == sorted[i].key) ++j;
+    const uint32_t a = uint32_t(sorted[i].key >> 32), b = uint32_t(sorted[i].key);
+    if (j - i > 2)
+      return TopologyError("edge (" + std::to_string(a) + ", " + std::to_string(b) + ") has " +
+                           std::to_string(j - i) + " faces (non-manifold)");
+    if (j - i == 2) {
+      const uint32_t c0 = sorted[i].corner, c1 = sorted[i + 1].corner;
+      if (faces[c0 / 3][c0 % 3] == faces[c1 / 3][c1 % 3])
+        return TopologyError("faces " + std::to_string(c0 / 3) + " and " + std::to_string(c1 / 3) +
+                             " disagree in orientation across edge (" + std::to_string(a) + ", " +
+                             std::to_string(b) + ")");
+      mate[c0] = c1;
+      mate[c1] = c0;
+    }
+    i = j;
+  }
+
+  out->vertexCount = vertexCount;
+  out->faces = faces;
+  out->faceEdges.assign(faceCount, {kNone, kNone, kNone});
+  out->edges.clear();
+  out->edges.reserve(faceCount * 3 / 2 + 1);
+  for (uint32_t f = 0; f < faceCount; ++f)
+    for (uint32_t k = 0; k < 3; ++k) {
+      if (out->faceEdges[f][k] != kNone) continue;
+      const uint32_t id = uint32_t(out->edges.size());
+      out->faceEdges[f][k] = id;
+      const uint32_t m = mate[f * 3 + k];
+      out->edges.push_back({{faces[f][k], faces[f][next3(k)]}, {f, m == kNone ? kNone : m / 3}});
+      if (m != kNone) out->faceEdges[m / 3][m % 3] = id;
+    }
+
+  // Start corners; a boundary vertex starts where its outgoing boundary half-edge is.
+  out->startCorner.assign(vertexCount, kNone);
+  std::vector<uint32_t> incident(vertexCount, 0);
+  for (uint32_t c = 0; c < faceCount * 3; ++c) {
+    const uint32_t v = faces[c / 3][c % 3];
+    ++incident[v];
+    if (out->startCorner[v] == kNone || mate[c] == kNone) {
+      if (out->startCorner[v] != kNone && mate[out->startCorner[v]] == kNone)
+        return TopologyError("vertex " + std::to_string(v) +
+                             " has two boundary fans (non-manifold vertex)");
+      out->startCorner[v] = c;
+    }
+  }
+  // Every face around a vertex must be reachable from its start corner (one fan).
+  for (uint32_t v = 0; v < vertexCount; ++v) {
+    if (out->startCorner[v] == kNone) continue;
+    uint32_t c = out->startCorner[v], count = 0;
+    do {
+      ++count;
+      const uint32_t m = mate[c / 3 * 3 + prev3(c % 3)];  // across (prev, v)
+      if (m == kNone) break;
+      c = m;  // the mate (v, prev) starts at v: it is v's corner in the face beyond
+    } while (c != out->startCorner[v] && count <= incident[v]);
+    if (count != incident[v])
+      return TopologyError("vertex " + std::to_string(v) + " joins " + std::to_string(incident[v]) +
+                           " faces in more than one fan (non-manifold vertex)");
+  }
+  return Status::Ok();
+}
+
+void Hierarchy::refine(Level& coarse, Level* fine) {
+  const uint32_t coarseFaces = uint32_t(coarse.faces.size());
+  const uint32_t coarseEdges = uint32_t(coarse.edges.size());
+  const uint32_t n = coarse.vertexCount;
+  fine->vertexCount = n + coarseEdges;
+  fine->faces.resize(size_t(coarseFaces) * 4);
+  fine->faceEdges.resize(size_t(coarseFaces) * 4);
+
+  for (uint32_t f = 0; f < coarseFaces; ++f) {
+    const Triangle& t = coarse.faces[f];
+    const auto& fe = coarse.faceEdges[f];
+    const uint32_t m0 = n + fe[0], m1 = n + fe[1], m2 = n + fe[2];
+    fine->faces[4 * f + 0] = {t[0], m0, m2};
+    fine->faces[4 * f + 1] = {m0, t[1], m1};
+    fine->faces[4 * f + 2] = {m2, m1, t[2]};
+    fine->faces[4 * f + 3] = {m0, m1, m2};
+  }
+
+  // A fine edge is either half s of coarse edge E (key 2E+s, s = 0 at E's vertex[0]) or
+  // the interior edge of coarse face f parallel to its local edge k (key 3f+k). Scanning
+  // fine faces in order and numbering keys on first sight gives the level's numbering.
+  std::vector<uint32_t> halfId(size_t(coarseEdges) * 2, kNone);
+  std::vector<uint32_t> interiorId(size_t(coarseFaces) * 3, kNone);
+  fine->edges.clear();
+  fine->edges.reserve(size_t(coarseEdges) * 2 + size_t(coarseFaces) * 3);
+  fine->parentEdge.clear();
+  fine->parentEdge.reserve(fine->edges.capacity());
+
+  for (uint32_t f = 0; f < coarseFaces; ++f) {
+    const Triangle& t = coarse.faces[f];
+    const auto& fe = coarse.faceEdges[f];
+    auto halfAt = [&](uint32_t k, uint32_t corner) -> uint32_t* {
+      const uint32_t e = fe[k];
+      const uint32_t s = coarse.edges[e].vertex[0] == t[corner] ? 0 : 1;
+      return &halfId[size_t(e) * 2 + s];
+    };
+    // For each child c and local edge l: the key slot and the parent edge.
+    uint32_t* slot[4][3] = {
+        {halfAt(0, 0), &interiorId[3 * f + 1], halfAt(2, 0)},
+        {halfAt(0, 1), halfAt(1, 1), &interiorId[3 * f + 2]},
+        {&interiorId[3 * f + 0], halfAt(1, 2), halfAt(2, 2)},
+        {&interiorId[3 * f + 2], &interiorId[3 * f + 0], &interiorId[3 * f + 1]}};
+    const uint32_t parent[4][3] = {{fe[0], fe[1], fe[2]}, {fe[0], fe[1], fe[2]},
+                                   {fe[0], fe[1], fe[2]}, {fe[2], fe[0], fe[1]}};
+    for (uint32_t c = 0; c < 4; ++c) {
+      const uint32_t g = 4 * f + c;
+      const Triangle& ft = fine->faces[g];
+      for (uint32_t l = 0; l < 3; ++l) {
+        uint32_t& id = *slot[c][l];
+        if (id == kNone) {
+          id = uint32_t(fine->edges.size());
+          fine->edges.push_back({{ft[l], ft[next3(l)]}, {g, kNone}});
+          fine->parentEdge.push_back(parent[c][l]);
+        } else {
+          fine->edges[id].face[1] = g;
+        }
+        fine->faceEdges[g][l] = id;
+      }
+    }
+  }
+
+  // Child edges of each coarse edge, in the documented order.
+  auto& children = coarse.childEdges;
+  children.assign(coarseEdges, {kNone, kNone, kNone, kNone});
+  for (uint32_t e = 0; e < coarseEdges; ++e) {
+    const Edge& edge = coarse.edges[e];
+    auto& out = children[e];
+    out[0] = halfId[size_t(e) * 2];
+    out[1] = halfId[size_t(e) * 2 + 1];
+    for (int side = 0; side < 2; ++side) {
+      const uint32_t f = edge.face[side];
+      if (f == kNone) continue;
+      const uint32_t k = localEdge(coarse.faceEdges[f], e);
+      out[2 + side] = interiorId[3 * f + k];
+    }
+  }
+
+  // Start corners: an even vertex starts in the child face at the same corner; the odd
+  // vertex of coarse edge local k of face f starts in child k+1 at corner k, whose local
+  // edge k runs along the edge (so along the boundary if the edge is one).
+  fine->startCorner.assign(fine->vertexCount, kNone);
+  for (uint32_t v = 0; v < n; ++v) {
+    const uint32_t c = coarse.startCorner[v];
+    if (c != kNone) fine->startCorner[v] = (4 * (c / 3) + c % 3) * 3 + c % 3;
+  }
+  for (uint32_t e = 0; e < coarseEdges; ++e) {
+    const uint32_t f = coarse.edges[e].face[0];
+    const uint32_t k = localEdge(coarse.faceEdges[f], e);
+    fine->startCorner[n + e] = (4 * f + next3(k)) * 3 + k;
+  }
+}
+
+StatusOr<Hierarchy> Hierarchy::build(uint32_t baseVertexCount, const std::vector<Triangle>& baseFaces,
+                                     int levels) {
+  if (levels < 0 || levels > 12) return InvalidArgument("level count must be in 0..12");
+  // Every count must fit in 32 bits at the finest level.
+  if ((uint64_t(baseFaces.size()) << (2 * levels)) >= 0xffffffffull / 3)
+    return InvalidArgument(std::to_string(levels) + " levels of " + std::to_string(baseFaces.size()) +
+                           " base faces exceed 2^32 elements");
+  Hierarchy h;
+  h.levels_.resize(levels + 1);
+  PW_RETURN_IF_ERROR(buildBase(baseVertexCount, baseFaces, &h.levels_[0]));
+  for (int j = 0; j < levels; ++j) refine(h.levels_[j], &h.levels_[j + 1]);
+  return h;
+}
+
+int Hierarchy::vertexLevel(uint32_t v) const {
+  int j = 0;
+  while (j < levels() && v >= levels_[j].vertexCount) ++j;
+  return j;
+}
+
+uint32_t Hierarchy::otherFace(int level, uint32_t e, uint32_t fromFace) const {
+  const Edge& edge = levels_[level].edges[e];
+  return edge.face[0] == fromFace ? edge.face[1] : edge.face[0];
+}
+
+uint32_t Hierarchy::oppositeVertex(int level, uint32_t e, uint32_t face) const {
+  const uint32_t k = localEdge(levels_[level].faceEdges[face], e);
+  return levels_[level].faces[face][prev3(k)];
+}
+
+size_t Hierarchy::oneRing(int level, uint32_t v, uint32_t* out, size_t capacity, bool* onBoundary) const {
+  const Level& L = levels_[level];
+  const uint32_t start = L.startCorner[v];
+  if (onBoundary) *onBoundary = false;
+  if (start == kNone) return 0;
+  size_t count = 0;
+  auto emit = [&](uint32_t x) {
+    if (count < capacity) out[count] = x;
+    ++count;
+  };
+  uint32_t f = start / 3, k = start % 3;
+  emit(L.faces[f][next3(k)]);
+  for (;;) {
+    emit(L.faces[f][prev3(k)]);
+    // Cross the edge (v, prev) to the next face counter-clockwise.
+    const uint32_t e = L.faceEdges[f][prev3(k)];
+    const uint32_t g = otherFace(level, e, f);
+    if (g == kNone) {
+      if (onBoundary) *onBoundary = true;
+      break;
+    }
+    f = g;
+    k = L.faces[g][0] == v ? 0 : L.faces[g][1] == v ? 1 : 2;
+    if (f * 3 + k == start) {
+      --count;  // the first neighbour came round again
+      break;
+    }
+  }
+  return count;
+}
+
+uint32_t Hierarchy::boundarySuccessor(int level, uint32_t v) const {
+  const uint32_t c = levels_[level].startCorner[v];
+  return levels_[level].faces[c / 3][next3(c % 3)];
+}
+
+uint32_t Hierarchy::boundaryPredecessor(int level, uint32_t v) const {
+  // The last neighbour of a boundary ring; walking is O(valence) and allocation-free.
+  const Level& L = levels_[level];
+  uint32_t f = L.startCorner[v] / 3, k = L.startCorner[v] % 3;
+  for (;;) {
+    const uint32_t g = otherFace(level, L.faceEdges[f][prev3(k)], f);
+    if (g == kNone) return L.faces[f][prev3(k)];
+    f = g;
+    k = L.faces[g][0] == v ? 0 : L.faces[g][1] == v ? 1 : 2;
+  }
+}
+
+OddStencil Hierarchy::stencil(int level, uint32_t e) const {
+  const Level& L = levels_[level];
+  const Edge& edge = L.edges[e];
+  OddStencil s;
+  s.a = edge.vertex[0];
+  s.b = edge.vertex[1];
+  s.wing = {kNone, kNone, kNone, kNone};
+  auto wingAcross = [&](uint32_t face, uint32_t local) {
+    const uint32_t x = L.faceEdges[face][local];
+    const uint32_t g = otherFace(level, x, face);
+    return g == kNone ? kNone : oppositeVertex(level, x, g);
+  };
+  // face[0] lists the edge as (a, b): its local edge k is (a,b), k+1 is (b,c), k+2 is (c,a).
+  const uint32_t f0 = edge.face[0];
+  const uint32_t k0 = localEdge(L.faceEdges[f0], e);
+  s.c = L.faces[f0][prev3(k0)];
+  s.wing[0] = wingAcross(f0, prev3(k0));
+  s.wing[1] = wingAcross(f0, next3(k0));
+  const uint32_t f1 = edge.face[1];
+  if (f1 == kNone) {
+    s.boundary = true;
+    s.d = kNone;
+    s.before = boundaryPredecessor(level, s.a);
+    s.after = boundarySuccessor(level, s.b);
+    return s;
+  }
+  // face[1] lists it as (b, a): local k is (b,a), k+1 is (a,d), k+2 is (d,b).
+  const uint32_t k1 = localEdge(L.faceEdges[f1], e);
+  s.d = L.faces[f1][prev3(k1)];
+  s.wing[2] = wingAcross(f1, next3(k1));
+  s.wing[3] = wingAcross(f1, prev3(k1));
+  return s;
+}
+
+int Hierarchy::edgeChildren(int level, uint32_t e, uint32_t out[4]) const {
+  const auto& c = levels_[level].childEdges[e];
+  int n = 0;
+  for (uint32_t x : c)
+    if (x != kNone) out[n++] = x;
+  return n;
+}
+
+size_t Hierarchy::memoryBytes() const {
+  size_t bytes = 0;
+  for (const Level& L : levels_)
+    bytes += L.faces.capacity() * sizeof(Triangle) + L.edges.capacity() * sizeof(Edge) +
+             L.faceEdges.capacity() * 12 + L.startCorner.capacity() * 4 + L.childEdges.capacity() * 16 +
+             L.parentEdge.capacity() * 4;
+  return bytes;
+}
+
+std::vector<Vec3> midpointPositions(const Hierarchy& h, const std::vector<Vec3>& base) {
+  std::vector<Vec3> p(h.vertexCount(h.levels()));
+  std::copy(base.begin(), base.begin() + std::min<size_t>(base.size(), p.size()), p.begin());
+  for (int j = 0; j < h.levels(); ++j)
+    for (uint32_t e = 0; e < h.edgeCount(j); ++e) {
+      const Edge& edge = h.edge(j, e);
+      p[h.oddVertex(j, e)] = 0.5 * (p[edge.vertex[0]] + p[edge.vertex[1]]);
+    }
+  return p;
+}
+
+}  // namespace patchwave

@@ -1,0 +1,32 @@
+// Semi-regular meshes: a base mesh refined L times by 1-to-4 splits, stored in the
+// implicit numbering of hierarchy.h, and the detection of that structure in a mesh that
+// has it in some other vertex and face order.
+#pragma once
+
+#include <vector>
+
+#include "patchwave/hierarchy.h"
+#include "patchwave/mesh.h"
+#include "patchwave/status.h"
+
+namespace patchwave {
+
+struct SemiRegularMesh {
+  uint32_t baseVertexCount = 0;
+  std::vector<Triangle> baseFaces;  // vertices 0 .. baseVertexCount-1
+  int levels = 0;
+  std::vector<Vec3> positions;      // V_L positions in the implicit numbering
+  // For a detected mesh: implicit vertex index -> vertex index in the input mesh.
+  std::vector<uint32_t> inputIndex;
+};
+
+// Finds how many times `mesh` is a 1-to-4 split of a coarser mesh (at most `maxLevels`)
+// and returns it in the implicit numbering. A mesh with no such structure comes back
+// with levels == 0 and itself as the base. Fails if the mesh is not a manifold,
+// consistently oriented triangle mesh without unreferenced vertices.
+StatusOr<SemiRegularMesh> detectSubdivision(const TriMesh& mesh, int maxLevels = 12);
+
+// The finest level as a plain mesh (vertices in implicit order, faces 4f+k order).
+StatusOr<TriMesh> toTriMesh(const SemiRegularMesh& sr);
+
+}  // namespace patchwave

@@ -1,0 +1,225 @@
+// patchwave: the command-line tool. One subcommand per job; every failure prints one line
+// "patchwave: error: ..." and exits non-zero.
+#include <cmath>
+#include <cstdio>
+#include <iostream>
+#include <random>
+#include <string>
+
+#include <CLI/CLI.hpp>
+#include <nlohmann/json.hpp>
+
+#include "patchwave/hierarchy.h"
+#include "patchwave/io.h"
+#include "patchwave/metric.h"
+#include "patchwave/semi_regular.h"
+#include "patchwave/topology.h"
+
+namespace pw = patchwave;
+using nlohmann::json;
+
+namespace {
+
+struct Failure {
+  std::string message;
+};
+
+template <class T>
+T orFail(pw::StatusOr<T> result) {
+  if (!result.ok()) throw Failure{result.status().message()};
+  return std::move(result).value();
+}
+void orFail(const pw::Status& status) {
+  if (!status.ok()) throw Failure{status.message()};
+}
+
+// Vertex normals weighted by face area (the cross product's length).
+std::vector<pw::Vec3> vertexNormals(const pw::TriMesh& m) {
+  std::vector<pw::Vec3> n(m.positions.size(), pw::Vec3::Zero());
+  for (const pw::Triangle& t : m.triangles) {
+    const pw::Vec3 fn = (m.positions[t[1]] - m.positions[t[0]]).cross(m.positions[t[2]] - m.positions[t[0]]);
+    for (uint32_t v : t) n[v] += fn;
+  }
+  for (pw::Vec3& x : n)
+    if (x.norm() > 0) x.normalize();
+  return n;
+}
+
+json infoJson(const std::string& path, const pw::TriMesh& mesh) {
+  const pw::TopologyStats s = pw::analyzeTopology(mesh);
+  const pw::Box3 box = pw::boundingBox(mesh.positions);
+  json j = {{"file", path},
+            {"vertices", s.vertices},
+            {"faces", s.faces},
+            {"edges", s.edges},
+            {"boundary_edges", s.boundaryEdges},
+            {"boundary_loops", s.boundaryLoops},
+            {"components", s.components},
+            {"euler_characteristic", s.eulerCharacteristic},
+            {"non_manifold_edges", s.nonManifoldEdges},
+            {"non_manifold_vertices", s.nonManifoldVertices},
+            {"misoriented_edges", s.misorientedEdges},
+            {"consistently_oriented", s.consistentlyOriented()},
+            {"unreferenced_vertices", s.unreferencedVertices},
+            {"degenerate_faces", s.degenerateFaces},
+            {"bbox_min", {box.min.x(), box.min.y(), box.min.z()}},
+            {"bbox_max", {box.max.x(), box.max.y(), box.max.z()}},
+            {"bbox_diagonal", box.diagonal()}};
+  j["genus"] = s.manifold() ? json(s.genus) : json(nullptr);
+  // Subdivision levels need a clean manifold; say why there are none otherwise.
+  auto sr = pw::detectSubdivision(mesh);
+  if (sr.ok()) {
+    j["subdivision_levels"] = sr->levels;
+    j["base_vertices"] = sr->baseVertexCount;
+    j["base_faces"] = sr->baseFaces.size();
+  } else {
+    j["subdivision_levels"] = nullptr;
+    j["subdivision_note"] = sr.status().message();
+  }
+  return j;
+}
+
+void printInfo(const json& j) {
+  auto yesNo = [](bool b) { return b ? "yes" : "no"; };
+  std::printf("%s\n", j["file"].get<std::string>().c_str());
+  std::printf("  vertices              %zu\n", j["vertices"].get<size_t>());
+  std::printf("  faces                 %zu\n", j["faces"].get<size_t>());
+  std::printf("  edges                 %zu\n", j["edges"].get<size_t>());
+  std::printf("  boundary loops        %zu (%zu edges)\n", j["boundary_loops"].get<size_t>(),
+              j["boundary_edges"].get<size_t>());
+  std::printf("  components            %zu\n", j["components"].get<size_t>());
+  if (j["genus"].is_null()) std::printf("  genus                 - (non-manifold)\n");
+  else std::printf("  genus                 %lld\n", j["genus"].get<long long>());
+  std::printf("  euler characteristic  %lld\n", j["euler_characteristic"].get<long long>());
+  std::printf("  non-manifold edges    %zu\n", j["non_manifold_edges"].get<size_t>());
+  std::printf("  non-manifold vertices %zu\n", j["non_manifold_vertices"].get<size_t>());
+  std::printf("  consistently oriented %s (%zu edges disagree)\n", yesNo(j["consistently_oriented"].get<bool>()),
+              j["misoriented_edges"].get<size_t>());
+  std::printf("  unreferenced vertices %zu\n", j["unreferenced_vertices"].get<size_t>());
+  std::printf("  degenerate faces      %zu\n", j["degenerate_faces"].get<size_t>());
+  std::printf("  bounding box diagonal %.6g\n", j["bbox_diagonal"].get<double>());
+  if (j["subdivision_levels"].is_null())
+    std::printf("  subdivision levels    - (%s)\n", j["subdivision_note"].get<std::string>().c_str());
+  else
+    std::printf("  subdivision levels    %d (base %u vertices, %zu faces)\n", j["subdivision_levels"].get<int>(),
+                j["base_vertices"].get<unsigned>(), j["base_faces"].get<size_t>());
+}
+
+json distanceJson(const pw::SurfaceDistance& d) {
+  auto side = [](const pw::OneSidedDistance& s) {
+    return json{{"rms", s.rms}, {"mean", s.mean}, {"hausdorff", s.hausdorff}, {"samples", s.samples}};
+  };
+  return {{"rms", d.rms},           {"hausdorff", d.hausdorff},          {"diagonal", d.diagonal},
+          {"psnr", std::isfinite(d.psnr) ? json(d.psnr) : json("inf")},   {"forward", side(d.forward)},
+          {"backward", side(d.backward)}};
+}
+
+void printDistance(const pw::SurfaceDistance& d) {
+  std::printf("  A->B  rms %.6e  mean %.6e  hausdorff %.6e  (%zu samples)\n", d.forward.rms, d.forward.mean,
+              d.forward.hausdorff, d.forward.samples);
+  std::printf("  B->A  rms %.6e  mean %.6e  hausdorff %.6e  (%zu samples)\n", d.backward.rms, d.backward.mean,
+              d.backward.hausdorff, d.backward.samples);
+  std::printf("  symmetric rms %.6e (%.3g of diagonal %.6g), hausdorff %.6e\n", d.rms,
+              d.diagonal > 0 ? d.rms / d.diagonal : 0.0, d.diagonal, d.hausdorff);
+  std::printf("  PSNR %.2f dB\n", d.psnr);
+}
+
+}  // namespace
+
+int main(int argc, char** argv) {
+  CLI::App app{"Patchwave: progressive, patch-based wavelet compression of triangle meshes"};
+  app.require_subcommand(1);
+  app.set_version_flag("--version", "patchwave 0.1.0");
+
+  std::string input, output, other;
+  bool asJson = false;
+
+  auto* info = app.add_subcommand("info", "Print a mesh's size, topology and subdivision levels");
+  info->add_option("MESH", input, "Mesh file (OBJ, PLY, OFF, STL, glTF/GLB, or .gz of one)")->required();
+  info->add_flag("--json", asJson, "Print JSON");
+
+  pw::MetricOptions metricOptions;
+  auto* metric = app.add_subcommand("metric", "Surface distance of B from reference A (RMS, Hausdorff, PSNR)");
+  metric->add_option("A", input, "Reference mesh")->required();
+  metric->add_option("B", other, "Compared mesh")->required();
+  metric->add_option("--samples", metricOptions.samples, "Area samples per surface (default 10 x max faces)");
+  metric->add_option("--step", metricOptions.step, "Sample spacing as a fraction of A's bbox diagonal");
+  metric->add_option("--threads", metricOptions.threads, "Worker threads (default: all cores)");
+  metric->add_flag("--json", asJson, "Print JSON");
+
+  int levels = 1;
+  auto* subdivide = app.add_subcommand("subdivide", "Split every face 1-to-4, odd vertices at edge midpoints");
+  subdivide->add_option("IN", input, "Input mesh")->required();
+  subdivide->add_option("-o,--output", output, "Output mesh (PLY, OBJ, GLB)")->required();
+  subdivide->add_option("--levels", levels, "Number of 1-to-4 splits")->check(CLI::Range(0, 10));
+  bool ascii = false;
+  subdivide->add_flag("--ascii", ascii, "Write ASCII PLY");
+
+  auto* convert = app.add_subcommand("convert", "Convert a mesh between formats");
+  convert->add_option("IN", input, "Input mesh")->required();
+  convert->add_option("-o,--output", output, "Output mesh (PLY, OBJ, GLB)")->required();
+  convert->add_flag("--ascii", ascii, "Write ASCII PLY");
+
+  double amplitude = 1e-3;
+  uint32_t seed = 1;
+  auto* noise = app.add_subcommand("noise", "Displace vertices along their normals by uniform noise");
+  noise->add_option("IN", input, "Input mesh")->required();
+  noise->add_option("-o,--output", output, "Output mesh")->required();
+  noise->add_option("--amplitude", amplitude, "Largest displacement, as a fraction of the bbox diagonal")
+      ->check(CLI::Range(0.0, 1.0));
+  noise->add_option("--seed", seed, "Random seed");
+
+  CLI11_PARSE(app, argc, argv);
+
+  try {
+    if (*info) {
+      const json j = infoJson(input, orFail(pw::readMesh(input)));
+      if (asJson) std::cout << j.dump(2) << "\n";
+      else printInfo(j);
+    } else if (*metric) {
+      const pw::TriMesh a = orFail(pw::readMesh(input));
+      const pw::TriMesh b = orFail(pw::readMesh(other));
+      const pw::SurfaceDistance d = orFail(pw::surfaceDistance(a, b, metricOptions));
+      if (asJson) {
+        json j = distanceJson(d);
+        j["a"] = input;
+        j["b"] = other;
+        std::cout << j.dump(2) << "\n";
+      } else {
+        std::printf("%s -> %s\n", input.c_str(), other.c_str());
+        printDistance(d);
+      }
+    } else if (*subdivide) {
+      const pw::TriMesh m = orFail(pw::readMesh(input));
+      const pw::Hierarchy h = orFail(pw::Hierarchy::build(uint32_t(m.positions.size()), m.triangles, levels));
+      pw::TriMesh out;
+      out.positions = pw::midpointPositions(h, m.positions);
+      out.triangles = h.faces(levels);
+      pw::WriteOptions options;
+      options.binary = !ascii;
+      orFail(pw::writeMesh(output, out, options));
+      std::printf("%s: %zu vertices, %zu faces (%d levels over %zu faces)\n", output.c_str(),
+                  out.positions.size(), out.triangles.size(), levels, m.triangles.size());
+    } else if (*convert) {
+      const pw::TriMesh m = orFail(pw::readMesh(input));
+      pw::WriteOptions options;
+      options.binary = !ascii;
+      orFail(pw::writeMesh(output, m, options));
+      std::printf("%s: %zu vertices, %zu faces\n", output.c_str(), m.positions.size(), m.triangles.size());
+    } else if (*noise) {
+      pw::TriMesh m = orFail(pw::readMesh(input));
+      const double scale = amplitude * pw::boundingBox(m.positions).diagonal();
+      const std::vector<pw::Vec3> normals = vertexNormals(m);
+      std::mt19937 rng(seed);
+      std::uniform_real_distribution<double> u(-1.0, 1.0);
+      for (size_t i = 0; i < m.positions.size(); ++i) m.positions[i] += scale * u(rng) * normals[i];
+      orFail(pw::writeMesh(output, m));
+      std::printf("%s: %zu vertices moved by up to %.3g along their normals\n", output.c_str(),
+                  m.positions.size(), scale);
+    }
+  } catch (const Failure& f) {
+    std::fprintf(stderr, "patchwave: error: %s\n", f.message.c_str());
+    return 1;
+  }
+  return 0;
+}

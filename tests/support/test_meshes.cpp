@@ -1,0 +1,163 @@
+#include "support/test_meshes.h"
+
+#include <algorithm>
+#include <cmath>
+#include <filesystem>
+#include <fstream>
+#include <map>
+#include <numeric>
+#include <random>
+#include <stdexcept>
+
+#include <unistd.h>
+
+namespace patchwave::test {
+
+TriMesh icosahedron() {
+  const double t = (1.0 + std::sqrt(5.0)) / 2.0;
+  TriMesh m;
+  const double p[12][3] = {{-1, t, 0}, {1, t, 0},  {-1, -t, 0}, {1, -t, 0},
+                           {0, -1, t}, {0, 1, t},  {0, -1, -t}, {0, 1, -t},
+                           {t, 0, -1}, {t, 0, 1},  {-t, 0, -1}, {-t, 0, 1}};
+  for (auto& q : p) m.positions.push_back(Vec3(q[0], q[1], q[2]).normalized());
+  m.triangles = {{0, 11, 5}, {0, 5, 1},  {0, 1, 7},   {0, 7, 10}, {0, 10, 11},
+                 {1, 5, 9},  {5, 11, 4}, {11, 10, 2}, {10, 7, 6}, {7, 1, 8},
+                 {3, 9, 4},  {3, 4, 2},  {3, 2, 6},   {3, 6, 8},  {3, 8, 9},
+                 {4, 9, 5},  {2, 4, 11}, {6, 2, 10},  {8, 6, 7},  {9, 8, 1}};
+  return m;
+}
+
+TriMesh cube(double s) {
+  TriMesh m;
+  for (int i = 0; i < 8; ++i) m.positions.push_back(Vec3(i & 1, (i >> 1) & 1, (i >> 2) & 1) * s);
+  // Two triangles per side, wound counter-clockwise seen from outside.
+  m.triangles = {{0, 2, 3}, {0, 3, 1}, {4, 5, 7}, {4, 7, 6}, {0, 1, 5}, {0, 5, 4},
+                 {2, 6, 7}, {2, 7, 3}, {0, 4, 6}, {0, 6, 2}, {1, 3, 7}, {1, 7, 5}};
+  return m;
+}
+
+TriMesh uvSphere(int rings, int segments) {
+  TriMesh m;
+  m.positions.push_back(Vec3(0, 0, 1));
+  for (int r = 1; r < rings; ++r) {
+    const double th = M_PI * r / rings;
+    for (int s = 0; s < segments; ++s) {
+      const double ph = 2 * M_PI * s / segments;
+      m.positions.push_back(Vec3(std::sin(th) * std::cos(ph), std::sin(th) * std::sin(ph), std::cos(th)));
+    }
+  }
+  m.positions.push_back(Vec3(0, 0, -1));
+  const uint32_t south = m.positions.size() - 1;
+  auto at = [&](int r, int s) { return uint32_t(1 + (r - 1) * segments + (s % segments)); };
+  for (int s = 0; s < segments; ++s) m.triangles.push_back({0, at(1, s), at(1, s + 1)});
+  for (int r = 1; r + 1 < rings; ++r)
+    for (int s = 0; s < segments; ++s) {
+      m.triangles.push_back({at(r, s), at(r + 1, s), at(r + 1, s + 1)});
+      m.triangles.push_back({at(r, s), at(r + 1, s + 1), at(r, s + 1)});
+    }
+  for (int s = 0; s < segments; ++s) m.triangles.push_back({south, at(rings - 1, s + 1), at(rings - 1, s)});
+  return m;
+}
+
+TriMesh torus(int nu, int nv, double R, double r) {
+  TriMesh m;
+  for (int i = 0; i < nu; ++i)
+    for (int j = 0; j < nv; ++j) {
+      const double u = 2 * M_PI * i / nu, v = 2 * M_PI * j / nv;
+      m.positions.push_back(Vec3((R + r * std::cos(v)) * std::cos(u), (R + r * std::cos(v)) * std::sin(u),
+                                 r * std::sin(v)));
+    }
+  auto at = [&](int i, int j) { return uint32_t((i % nu) * nv + (j % nv)); };
+  for (int i = 0; i < nu; ++i)
+    for (int j = 0; j < nv; ++j) {
+      m.triangles.push_back({at(i, j), at(i + 1, j), at(i + 1, j + 1)});
+      m.triangles.push_back({at(i, j), at(i + 1, j + 1), at(i, j + 1)});
+    }
+  return m;
+}
+
+TriMesh cylinder(int nu, int nv) {
+  TriMesh m;
+  for (int j = 0; j <= nv; ++j)
+    for (int i = 0; i < nu; ++i) {
+      const double u = 2 * M_PI * i / nu;
+      m.positions.push_back(Vec3(std::cos(u), std::sin(u), double(j) / nv));
+    }
+  auto at = [&](int i, int j) { return uint32_t(j * nu + (i % nu)); };
+  for (int j = 0; j < nv; ++j)
+    for (int i = 0; i < nu; ++i) {
+      m.triangles.push_back({at(i, j), at(i + 1, j), at(i + 1, j + 1)});
+      m.triangles.push_back({at(i, j), at(i + 1, j + 1), at(i, j + 1)});
+    }
+  return m;
+}
+
+TriMesh grid(int n) {
+  TriMesh m;
+  for (int j = 0; j <= n; ++j)
+    for (int i = 0; i <= n; ++i) m.positions.push_back(Vec3(double(i) / n, double(j) / n, 0));
+  auto at = [&](int i, int j) { return uint32_t(j * (n + 1) + i); };
+  for (int j = 0; j < n; ++j)
+    for (int i = 0; i < n; ++i) {
+      m.triangles.push_back({at(i, j), at(i + 1, j), at(i + 1, j + 1)});
+      m.triangles.push_back({at(i, j), at(i + 1, j + 1), at(i, j + 1)});
+    }
+  return m;
+}
+
+TriMesh midpointSubdivide(const TriMesh& mesh, int levels) {
+  TriMesh m = mesh;
+  for (int l = 0; l < levels; ++l) {
+    std::map<std::pair<uint32_t, uint32_t>, uint32_t> mid;
+    auto odd = [&](uint32_t a, uint32_t b) {
+      auto key = std::minmax(a, b);
+      auto it = mid.find(key);
+      if (it != mid.end()) return it->second;
+      const uint32_t id = m.positions.size();
+      m.positions.push_back(0.5 * (m.positions[a] + m.positions[b]));
+      mid.emplace(key, id);
+      return id;
+    };
+    std::vector<Triangle> next;
+    next.reserve(m.triangles.size() * 4);
+    for (const Triangle& t : m.triangles) {
+      const uint32_t ab = odd(t[0], t[1]), bc = odd(t[1], t[2]), ca = odd(t[2], t[0]);
+      next.push_back({t[0], ab, ca});
+      next.push_back({ab, t[1], bc});
+      next.push_back({ca, bc, t[2]});
+      next.push_back({ab, bc, ca});
+    }
+    m.triangles = std::move(next);
+  }
+  return m;
+}
+
+TriMesh shuffled(const TriMesh& mesh, uint32_t seed) {
+  std::mt19937 rng(seed);
+  std::vector<uint32_t> perm(mesh.positions.size());
+  std::iota(perm.begin(), perm.end(), 0);
+  std::shuffle(perm.begin(), perm.end(), rng);
+  TriMesh out;
+  out.positions.resize(mesh.positions.size());
+  for (size_t i = 0; i < perm.size(); ++i) out.positions[perm[i]] = mesh.positions[i];
+  out.triangles = mesh.triangles;
+  for (Triangle& t : out.triangles) {
+    for (uint32_t& v : t) v = perm[v];
+    std::rotate(t.begin(), t.begin() + rng() % 3, t.end());
+  }
+  std::shuffle(out.triangles.begin(), out.triangles.end(), rng);
+  return out;
+}
+
+std::string writeTempFile(const std::string& name, const std::string& bytes) {
+  // One folder per process: ctest may run several test binaries at once.
+  const auto dir = std::filesystem::temp_directory_path() / ("patchwave-tests-" + std::to_string(::getpid()));
+  std::filesystem::create_directories(dir);
+  const auto path = (dir / name).string();
+  std::ofstream out(path, std::ios::binary | std::ios::trunc);
+  out.write(bytes.data(), bytes.size());
+  if (!out) throw std::runtime_error("cannot write " + path);
+  return path;
+}
+
+}  // namespace patchwave::test

@@ -1,0 +1,27 @@
+// Meshes the tests build themselves, so that no test needs files from outside the repo.
+#pragma once
+
+#include <cstdint>
+#include <string>
+
+#include "patchwave/mesh.h"
+
+namespace patchwave::test {
+
+TriMesh icosahedron();                      // 12 V, 20 F, closed, genus 0, unit circumradius
+TriMesh cube(double size = 1.0);            // 8 V, 12 F, [0,size]^3, outward faces
+TriMesh uvSphere(int rings, int segments);  // closed, genus 0, unit radius
+// Torus (genus 1) with `nu` x `nv` quads split in two; every vertex has valence 6.
+TriMesh torus(int nu, int nv, double major = 1.0, double minor = 0.35);
+// Open cylinder (two boundary loops), `nu` around, `nv` along.
+TriMesh cylinder(int nu, int nv);
+// Unit square [0,1]^2 at z = 0 split into n x n x 2 triangles (one boundary loop).
+TriMesh grid(int n);
+// Linear 1-to-4 subdivision of a mesh, `levels` times, faces in hierarchical order.
+TriMesh midpointSubdivide(const TriMesh& mesh, int levels);
+// Random permutation of vertex and face order and of the rotation inside each face.
+TriMesh shuffled(const TriMesh& mesh, uint32_t seed);
+// Writes bytes to a fresh file under the system temp dir; returns its path.
+std::string writeTempFile(const std::string& name, const std::string& bytes);
+
+}  // namespace patchwave::test
