@@ -1,12 +1,11 @@
 # Libraries, one a concern, so that each builds and tests on its own:
 #   patchwave_core      the decoder side and the connectivity code: portable C++17 with
-#                       Eigen only, compiled natively and to WebAssembly (mesh/, hierarchy/).
+#                       Eigen only, compiled natively and to WebAssembly (mesh/, hierarchy/,
+#                       wavelet/, coding/).
 #   patchwave_io        mesh files (io/): zlib, tinygltf.                     native only
 #   patchwave_metric    surface distance (metric/): BVH, threads.             native only
 #   patchwave           the command-line tool (tools/).                       native only
 # Each concern folder lists its own sources in its CMakeLists.txt.
-
-set(PATCHWAVE_WARNINGS $<$<CXX_COMPILER_ID:GNU,Clang>:-Wall -Wextra -Wno-sign-compare>)
 
 function(patchwave_library name)
   add_library(${name} STATIC)
@@ -17,13 +16,19 @@ endfunction()
 
 patchwave_library(patchwave_core)
 target_link_libraries(patchwave_core PUBLIC Eigen3::Eigen)
+# Decoded positions must be bit-identical natively and in WebAssembly: no vectorised
+# Eigen reductions (their summation order differs between targets), no FMA contraction.
+target_compile_definitions(patchwave_core PUBLIC EIGEN_DONT_VECTORIZE)
+target_compile_options(patchwave_core PUBLIC $<$<CXX_COMPILER_ID:GNU,Clang>:-ffp-contract=off>)
 add_subdirectory(mesh)
 add_subdirectory(hierarchy)
+add_subdirectory(wavelet)
+add_subdirectory(coding)
 
 if(NOT EMSCRIPTEN)
   patchwave_library(patchwave_io)
   target_link_libraries(patchwave_io PUBLIC patchwave_core
-                        PRIVATE ZLIB::ZLIB nlohmann_json::nlohmann_json TinyGLTF::tinygltf)
+                        PRIVATE ZLIB::ZLIB nlohmann_json::nlohmann_json TinyGLTF::TinyGLTF)
   add_subdirectory(io)
 
   patchwave_library(patchwave_metric)

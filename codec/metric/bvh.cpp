@@ -1,0 +1,223 @@
+#include "metric/bvh.h"
+
+#include <algorithm>
+#include <cassert>
+
+#include "metric/closest_point.h"
+
+namespace patchwave::metric {
+
+namespace {
+
+constexpr uint32_t kLeafSize = 4;
+constexpr int kBinCount = 16;
+// Past this depth nodes split at the object median, which halves the count every level:
+// the tree stays shallower than kStackSize however skewed the input is.
+constexpr int kMaxSahDepth = 48;
+constexpr int kStackSize = 128;
+
+double halfSurfaceArea(const Vec3& min, const Vec3& max) {
+  const Vec3 e = max - min;
+  return e.x() * e.y() + e.y() * e.z() + e.z() * e.x();
+}
+
+}  // namespace
+
+struct TriangleBvh::BuildItem {
+  Vec3 min, max, centroid;
+  uint32_t face;
+};
+
+TriangleBvh::TriangleBvh(const TriMesh& mesh) {
+  const size_t n = mesh.triangles.size();
+  std::vector<BuildItem> items(n);
+  for (size_t f = 0; f < n; ++f) {
+    const Triangle& t = mesh.triangles[f];
+    const Vec3& a = mesh.positions[t[0]];
+    const Vec3& b = mesh.positions[t[1]];
+    const Vec3& c = mesh.positions[t[2]];
+    items[f].min = a.cwiseMin(b).cwiseMin(c);
+    items[f].max = a.cwiseMax(b).cwiseMax(c);
+    items[f].centroid = (a + b + c) / 3.0;
+    items[f].face = uint32_t(f);
+  }
+  if (n == 0) return;
+
+  nodes_.reserve(2 * (n / kLeafSize) + 1);
+  nodes_.emplace_back();
+  build(0, items, 0, uint32_t(n), 0);
+  assert(depth_ + 2 < kStackSize);
+
+  corners_.resize(n);
+  faceOfSlot_.resize(n);
+  slotOfFace_.resize(n);
+  for (size_t slot = 0; slot < n; ++slot) {
+    const uint32_t f = items[slot].face;
+    const Triangle& t = mesh.triangles[f];
+    corners_[slot] = {mesh.positions[t[0]], mesh.positions[t[1]], mesh.positions[t[2]]};
+    faceOfSlot_[slot] = f;
+    slotOfFace_[f] = uint32_t(slot);
+  }
+}
+
+void TriangleBvh::build(uint32_t nodeIndex, std::vector<BuildItem>& items, uint32_t begin,
+                        uint32_t end, int depth) {
+  depth_ = std::max(depth_, depth);
+  Box3 bounds, centroids;
+  for (uint32_t i = begin; i < end; ++i) {
+    bounds.extend(items[i].min);
+    bounds.extend(items[i].max);
+    centroids.extend(items[i].centroid);
+  }
+  nodes_[nodeIndex].min = bounds.min;
+  nodes_[nodeIndex].max = bounds.max;
+  const uint32_t count = end - begin;
+  if (count <= kLeafSize) {
+    nodes_[nodeIndex].first = begin;
+    nodes_[nodeIndex].count = count;
+    return;
+  }
+
+  // Binned SAH: centroids fall into kBinCount slabs per axis and every slab boundary is
+  // costed as (triangles left x area left) + (triangles right x area right).
+  uint32_t mid = begin;
+  if (depth < kMaxSahDepth) {
+    double bestCost = std::numeric_limits<double>::infinity();
+    int bestAxis = -1, bestSplit = 0;
+    for (int axis = 0; axis < 3; ++axis) {
+      const double extent = centroids.max[axis] - centroids.min[axis];
+      if (!(extent > 0)) continue;
+      const double scale = kBinCount / extent;
+      Box3 binBox[kBinCount];
+      uint32_t binCount[kBinCount] = {};
+      for (uint32_t i = begin; i < end; ++i) {
+        const int bin =
+            std::min(kBinCount - 1, int((items[i].centroid[axis] - centroids.min[axis]) * scale));
+        ++binCount[bin];
+        binBox[bin].extend(items[i].min);
+        binBox[bin].extend(items[i].max);
+      }
+      // rightCost[s]: cost of bins [s, kBinCount), swept from the right.
+      double rightCost[kBinCount] = {};
+      Box3 sweep;
+      uint32_t sweepCount = 0;
+      for (int s = kBinCount - 1; s > 0; --s) {
+        sweepCount += binCount[s];
+        if (binCount[s]) sweep.extend(binBox[s].min), sweep.extend(binBox[s].max);
+        rightCost[s] = sweepCount ? sweepCount * halfSurfaceArea(sweep.min, sweep.max) : -1;
+      }
+      sweep = Box3();
+      sweepCount = 0;
+      for (int s = 1; s < kBinCount; ++s) {
+        sweepCount += binCount[s - 1];
+        if (binCount[s - 1]) sweep.extend(binBox[s - 1].min), sweep.extend(binBox[s - 1].max);
+        if (sweepCount == 0 || rightCost[s] < 0) continue;  // one side would be empty
+        const double cost = sweepCount * halfSurfaceArea(sweep.min, sweep.max) + rightCost[s];
+        if (cost < bestCost) bestCost = cost, bestAxis = axis, bestSplit = s;
+      }
+    }
+    if (bestAxis >= 0) {
+      const double lo = centroids.min[bestAxis];
+      const double scale = kBinCount / (centroids.max[bestAxis] - lo);
+      auto isLeft = [&](const BuildItem& item) {
+        return std::min(kBinCount - 1, int((item.centroid[bestAxis] - lo) * scale)) < bestSplit;
+      };
+      mid = uint32_t(std::partition(items.begin() + begin, items.begin() + end, isLeft) -
+                     items.begin());
+    }
+  }
+  if (mid == begin || mid == end) {
+    // Object median along the widest centroid extent; equal centroids split by position
+    // in the array, which still halves the node.
+    const Vec3 extent = centroids.max - centroids.min;
+    int axis = 0;
+    if (extent[1] > extent[axis]) axis = 1;
+    if (extent[2] > extent[axis]) axis = 2;
+    mid = begin + count / 2;
+    std::nth_element(items.begin() + begin, items.begin() + mid, items.begin() + end,
+                     [axis](const BuildItem& x, const BuildItem& y) {
+                       return x.centroid[axis] < y.centroid[axis];
+                     });
+  }
+
+  const uint32_t children = uint32_t(nodes_.size());
+  nodes_.emplace_back();
+  nodes_.emplace_back();
+  nodes_[nodeIndex].first = children;
+  nodes_[nodeIndex].count = 0;
+  build(children, items, begin, mid, depth + 1);
+  build(children + 1, items, mid, end, depth + 1);
+}
+
+namespace {
+
+// Squared distance from p to an axis-aligned box (0 inside): a lower bound on the
+// distance to anything the box holds.
+template <class NodeT>
+inline double boxSquaredDistance(const NodeT& node, const Vec3& p) {
+  double sum = 0;
+  for (int i = 0; i < 3; ++i) {
+    const double d = std::max(std::max(node.min[i] - p[i], p[i] - node.max[i]), 0.0);
+    sum += d * d;
+  }
+  return sum;
+}
+
+}  // namespace
+
+NearestHit TriangleBvh::nearest(const Vec3& p, uint32_t hintFace) const {
+  NearestHit best;
+  if (nodes_.empty()) return best;
+
+  uint32_t hintSlot = kNoFace;
+  if (hintFace < slotOfFace_.size()) {
+    hintSlot = slotOfFace_[hintFace];
+    const auto& t = corners_[hintSlot];
+    best.point = closestPointOnTriangle(p, t[0], t[1], t[2]);
+    best.squaredDistance = (best.point - p).squaredNorm();
+    best.face = hintFace;
+  }
+
+  // Depth-first, nearer child first, each pending node kept with its box distance so
+  // that it is skipped once a closer triangle has been found.
+  struct Pending {
+    uint32_t node;
+    double squaredDistance;
+  };
+  Pending stack[kStackSize];
+  int top = 0;
+  const double rootDistance = boxSquaredDistance(nodes_[0], p);
+  if (rootDistance < best.squaredDistance) stack[top++] = {0, rootDistance};
+
+  while (top > 0) {
+    const Pending pending = stack[--top];
+    if (pending.squaredDistance >= best.squaredDistance) continue;
+    const Node& node = nodes_[pending.node];
+    if (node.count > 0) {
+      for (uint32_t slot = node.first; slot < node.first + node.count; ++slot) {
+        if (slot == hintSlot) continue;
+        const auto& t = corners_[slot];
+        const Vec3 q = closestPointOnTriangle(p, t[0], t[1], t[2]);
+        const double d = (q - p).squaredNorm();
+        if (d < best.squaredDistance) {
+          best.squaredDistance = d;
+          best.point = q;
+          best.face = faceOfSlot_[slot];
+        }
+      }
+      continue;
+    }
+    const uint32_t left = node.first, right = node.first + 1;
+    const double leftDistance = boxSquaredDistance(nodes_[left], p);
+    const double rightDistance = boxSquaredDistance(nodes_[right], p);
+    // Push the farther child first so that the nearer one is searched first.
+    const bool leftFirst = leftDistance <= rightDistance;
+    const Pending near = leftFirst ? Pending{left, leftDistance} : Pending{right, rightDistance};
+    const Pending far = leftFirst ? Pending{right, rightDistance} : Pending{left, leftDistance};
+    if (far.squaredDistance < best.squaredDistance) stack[top++] = far;
+    if (near.squaredDistance < best.squaredDistance) stack[top++] = near;
+  }
+  return best;
+}
+
+}  // namespace patchwave::metric

@@ -1,0 +1,1 @@
+# patchwave_test(test_coding SOURCES ...)
