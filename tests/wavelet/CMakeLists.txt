@@ -1,1 +1,8 @@
-# patchwave_test(test_wavelet SOURCES ...)
+patchwave_test(test_wavelet
+  SOURCES
+    weights_test.cpp
+    predict_test.cpp
+    frame_test.cpp
+    transform_test.cpp
+    statistics_test.cpp
+  LIBS patchwave_io)

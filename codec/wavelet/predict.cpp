@@ -1,0 +1,103 @@
+// Prediction of odd vertices: the modified Butterfly (with the four-point rule along
+// boundaries) and the midpoint. The rule choice is documented at StencilRule.
+#include "patchwave/wavelet.h"
+#include "wavelet_internal.h"
+
+namespace patchwave {
+namespace wavelet_detail {
+namespace {
+
+// One-ring of v into scratch buffer `which`; returns the valence.
+size_t ringOf(const Hierarchy& h, int level, uint32_t v, PredictionScratch& scratch, int which,
+              bool* boundary, const uint32_t** ring) {
+  constexpr size_t kTypical = 32;
+  uint32_t* out = scratch.ring(which, kTypical);
+  size_t n = h.oneRing(level, v, out, kTypical, boundary);
+  if (n > kTypical) {
+    out = scratch.ring(which, n);
+    n = h.oneRing(level, v, out, n, boundary);
+  }
+  *ring = out;
+  return n;
+}
+
+bool isExtraordinary(size_t valence, bool boundary) { return !boundary && valence >= 3 && valence != 6; }
+
+// 3/4 v + sum_j s_j e_j with the ring rotated to start at the other endpoint `w`.
+// Returns false if w is not in the ring (cannot happen on a valid hierarchy).
+bool modifiedStencil(const Vec3* p, uint32_t v, uint32_t w, const uint32_t* ring, size_t k,
+                     PredictionScratch& scratch, Vec3* out) {
+  size_t start = 0;
+  while (start < k && ring[start] != w) ++start;
+  if (start == k) return false;
+  const double* s = scratch.butterflyWeights(k);
+  Vec3 sum = kButterflyCenterWeight * p[v];
+  for (size_t j = 0, i = start; j < k; ++j) {
+    sum += s[j] * p[ring[i]];
+    if (++i == k) i = 0;
+  }
+  *out = sum;
+  return true;
+}
+
+}  // namespace
+
+Vec3 predictFromStencil(const Hierarchy& h, int level, const OddStencil& s, const Vec3* p,
+                        WaveletFilter filter, PredictionScratch& scratch, StencilRule* rule) {
+  StencilRule used = StencilRule::kMidpoint;
+  Vec3 result;
+  const Vec3& a = p[s.a];
+  const Vec3& b = p[s.b];
+  if (filter == WaveletFilter::kLinear) {
+    result = 0.5 * (a + b);
+  } else if (s.boundary) {
+    // A loop of three boundary vertices still has four (repeated) points; only the
+    // degenerate before == b / after == a leaves no curve to follow.
+    if (s.before == kNone || s.after == kNone || s.before == s.b || s.after == s.a) {
+      result = 0.5 * (a + b);
+    } else {
+      result = 0.5625 * (a + b) - 0.0625 * (p[s.before] + p[s.after]);
+      used = StencilRule::kFourPoint;
+    }
+  } else {
+    bool boundaryA = false, boundaryB = false;
+    const uint32_t *ringA = nullptr, *ringB = nullptr;
+    const size_t ka = ringOf(h, level, s.a, scratch, 0, &boundaryA, &ringA);
+    const size_t kb = ringOf(h, level, s.b, scratch, 1, &boundaryB, &ringB);
+    const bool exA = isExtraordinary(ka, boundaryA), exB = isExtraordinary(kb, boundaryB);
+    Vec3 fromA, fromB;
+    const bool okA = exA && modifiedStencil(p, s.a, s.b, ringA, ka, scratch, &fromA);
+    const bool okB = exB && modifiedStencil(p, s.b, s.a, ringB, kb, scratch, &fromB);
+    if (okA && okB) {
+      result = 0.5 * (fromA + fromB);
+      used = StencilRule::kTwoExtraordinary;
+    } else if (okA || okB) {
+      result = okA ? fromA : fromB;
+      used = StencilRule::kExtraordinary;
+    } else {
+      const Vec3& c = p[s.c];
+      const Vec3& d = p[s.d];
+      // A missing wing across (x, y) of triangle (x, y, z) is reflected: x + y - z.
+      const Vec3 w0 = s.wing[0] != kNone ? p[s.wing[0]] : Vec3(a + c - b);
+      const Vec3 w1 = s.wing[1] != kNone ? p[s.wing[1]] : Vec3(b + c - a);
+      const Vec3 w2 = s.wing[2] != kNone ? p[s.wing[2]] : Vec3(a + d - b);
+      const Vec3 w3 = s.wing[3] != kNone ? p[s.wing[3]] : Vec3(b + d - a);
+      result = 0.5 * (a + b) + 0.125 * (c + d) - 0.0625 * ((w0 + w1) + (w2 + w3));
+      const bool complete = s.wing[0] != kNone && s.wing[1] != kNone && s.wing[2] != kNone &&
+                            s.wing[3] != kNone;
+      used = complete ? StencilRule::kRegular : StencilRule::kReflectedWings;
+    }
+  }
+  if (rule) *rule = used;
+  return result;
+}
+
+}  // namespace wavelet_detail
+
+Vec3 predict(const Hierarchy& h, int level, uint32_t edge, const Vec3* positions, WaveletFilter filter,
+             PredictionScratch& scratch, StencilRule* rule) {
+  return wavelet_detail::predictFromStencil(h, level, h.stencil(level, edge), positions, filter, scratch,
+                                            rule);
+}
+
+}  // namespace patchwave

@@ -1,0 +1,22 @@
+// Shared by the wavelet sources: explicit vector arithmetic (fixed evaluation order on
+// every target, whatever Eigen's reductions do) and the stencil-level entry points that
+// let the transform fetch each edge's stencil once for both prediction and frame.
+#pragma once
+
+#include "patchwave/hierarchy.h"
+#include "patchwave/wavelet.h"
+
+namespace patchwave::wavelet_detail {
+
+inline double dot3(const Vec3& u, const Vec3& v) { return u.x() * v.x() + u.y() * v.y() + u.z() * v.z(); }
+inline double squaredNorm3(const Vec3& v) { return v.x() * v.x() + v.y() * v.y() + v.z() * v.z(); }
+inline Vec3 cross3(const Vec3& u, const Vec3& v) {
+  return Vec3(u.y() * v.z() - u.z() * v.y(), u.z() * v.x() - u.x() * v.z(), u.x() * v.y() - u.y() * v.x());
+}
+
+Vec3 predictFromStencil(const Hierarchy& hierarchy, int level, const OddStencil& stencil,
+                        const Vec3* positions, WaveletFilter filter, PredictionScratch& scratch,
+                        StencilRule* rule);
+Frame frameFromStencil(const OddStencil& stencil, const Vec3* positions);
+
+}  // namespace patchwave::wavelet_detail
