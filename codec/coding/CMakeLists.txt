@@ -1,1 +1,7 @@
-target_sources(patchwave_core PRIVATE)
+target_sources(patchwave_core PRIVATE
+  quantize.cpp
+  range_encoder.cpp
+  range_decoder.cpp
+  zerotree_state.cpp
+  zerotree_encoder.cpp
+  zerotree_decoder.cpp)

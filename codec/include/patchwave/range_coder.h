@@ -1,0 +1,141 @@
+// Adaptive binary range coder: 32-bit range, byte-wise carry propagation, adaptive
+// probabilities of a 0, and bypass bits at p = 1/2.
+//
+// The decoder is resumable: it takes bytes in pieces of any size and, before each
+// decision, shifts in the bytes that the decision needs. When a byte has not arrived yet
+// it says so and keeps its state, so every byte in its code register is a real byte of the
+// stream and every decision it has taken is final (no rollback, no speculative padding).
+// Only after finish() does it read missing bytes as zeros.
+//
+// Stream layout: the encoder drops the first byte of the classic layout (always 0), so a
+// stream of N decisions starts with the 4 bytes of the code register, and trailing zero
+// bytes of the final flush are left out (at most 4; the decoder pads them after finish()).
+#pragma once
+
+#include <cstddef>
+#include <cstdint>
+#include <vector>
+
+namespace patchwave {
+
+// Probability that the next bit is 0, in 1/2^kBits, moved 1/2^kShift of the way towards
+// each bit seen. Measured on zerotree streams (tests/coding/bench_coding.cpp): 11 bits and
+// shift 5 match a two-rate mix (shifts 4 and 7) to within 0.3% and cost one 16-bit word.
+struct BitModel {
+  static constexpr int kBits = 11;
+  static constexpr int kShift = 5;
+  static constexpr uint16_t kHalf = 1u << (kBits - 1);
+
+  uint16_t p = kHalf;
+
+  uint32_t probabilityOfZero() const { return p; }
+  void update(int bit) {
+    if (bit)
+      p -= p >> kShift;
+    else
+      p += ((1u << kBits) - p) >> kShift;
+  }
+};
+
+class RangeEncoder {
+ public:
+  RangeEncoder() = default;
+
+  void encode(BitModel& model, int bit);
+  void encodeBypass(int bit);
+  // Writes out the final bytes; no decision may follow.
+  void finish();
+
+  // The length of the shortest prefix of the final stream from which a decoder takes
+  // every decision encoded so far (before finish(); a prefix longer than the final
+  // stream means the whole stream, finished).
+  uint64_t decodablePrefix() const { return decisions_ == 0 ? 0 : 4 + shiftsBeforeLast_; }
+  uint64_t decisions() const { return decisions_; }
+  // Bytes written so far (final bytes only; carries may still change pending ones).
+  const std::vector<uint8_t>& bytes() const { return out_; }
+  std::vector<uint8_t> takeBytes() { return std::move(out_); }
+
+ private:
+  void shiftLow();
+  void normalize();
+
+  uint64_t low_ = 0;  // 33 bits: bit 32 is a carry into the pending bytes
+  uint32_t range_ = 0xffffffffu;
+  uint8_t cache_ = 0;        // the byte below any pending 0xff bytes
+  uint64_t cacheSize_ = 1;   // the cache byte plus pending 0xff bytes
+  uint64_t shifts_ = 0;      // bytes shifted out of low_ so far
+  uint64_t shiftsBeforeLast_ = 0;
+  uint64_t decisions_ = 0;
+  bool skipFirst_ = true;    // the first byte of the classic layout is always 0
+  bool finished_ = false;
+  std::vector<uint8_t> out_;
+};
+
+class RangeDecoder {
+ public:
+  RangeDecoder() = default;
+
+  // The piece of stream to read from next (not copied: it must stay valid until the
+  // decoder has said it needs more, or the caller takes the rest with unread()).
+  void setInput(const uint8_t* data, size_t size) {
+    in_ = data;
+    inSize_ = size;
+    inPos_ = 0;
+  }
+  size_t unread() const { return inSize_ - inPos_; }
+  const uint8_t* unreadData() const { return in_ + inPos_; }
+  // No more bytes will come: missing bytes read as zeros from now on.
+  void finish() { finished_ = true; }
+  bool finished() const { return finished_; }
+
+  // Makes the next decision decodable: shifts in the bytes it needs. False when a byte
+  // has not arrived (state stays consistent; call again after setInput).
+  bool ready() {
+    while (initLeft_ > 0) {
+      int b;
+      if (!nextByte(&b)) return false;
+      code_ = (code_ << 8) | uint32_t(b);
+      --initLeft_;
+    }
+    while (range_ < kTop) {
+      int b;
+      if (!nextByte(&b)) return false;
+      range_ <<= 8;
+      code_ = (code_ << 8) | uint32_t(b);
+    }
+    return true;
+  }
+  // Both only after ready() returned true.
+  int decode(BitModel& model);
+  int decodeBypass();
+
+  // A valid stream always keeps code < range; garbage soon breaks it.
+  bool corrupt() const { return code_ >= range_; }
+  uint64_t consumed() const { return consumed_; }  // real bytes shifted in
+  uint64_t padded() const { return padded_; }      // zeros read after finish()
+
+ private:
+  static constexpr uint32_t kTop = 1u << 24;
+
+  bool nextByte(int* b) {
+    if (inPos_ < inSize_) {
+      *b = in_[inPos_++];
+      ++consumed_;
+      return true;
+    }
+    if (!finished_) return false;
+    *b = 0;
+    ++padded_;
+    return true;
+  }
+
+  uint32_t range_ = 0xffffffffu;
+  uint32_t code_ = 0;
+  int initLeft_ = 4;
+  const uint8_t* in_ = nullptr;
+  size_t inSize_ = 0, inPos_ = 0;
+  bool finished_ = false;
+  uint64_t consumed_ = 0, padded_ = 0;
+};
+
+}  // namespace patchwave
