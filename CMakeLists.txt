@@ -15,6 +15,13 @@ set(CMAKE_EXPORT_COMPILE_COMMANDS ON)
 # Warnings for the project's own targets (codec, tools, tests); not for dependencies.
 set(PATCHWAVE_WARNINGS $<$<CXX_COMPILER_ID:GNU,Clang>:-Wall -Wextra -Wno-sign-compare>)
 
+# GCC 12's SLP vectoriser drops in-place float rounding (p[0] = double(float(p[0])) for two
+# neighbouring elements compiles to nothing at -O2), which would break the float
+# round-trips the codec relies on. Off for the whole project.
+if(CMAKE_CXX_COMPILER_ID STREQUAL "GNU")
+  add_compile_options(-fno-tree-slp-vectorize)
+endif()
+
 # Meshes in ../shared/data feed the extended tests and benchmarks when they are there.
 set(PATCHWAVE_SHARED_DATA "${CMAKE_SOURCE_DIR}/../shared/data" CACHE PATH
     "Folder of the shared test meshes (optional)")
@@ -32,6 +39,7 @@ else()
   find_package(TinyGLTF REQUIRED CONFIG)
   find_package(Threads REQUIRED)
   find_package(Catch2 2 REQUIRED)
+  find_package(draco 1.5 REQUIRED CONFIG)
   add_subdirectory(codec)
   enable_testing()
   add_subdirectory(tests)
