@@ -1,9 +1,11 @@
 # Libraries, one a concern, so that each builds and tests on its own:
 #   patchwave_core      the decoder side and the connectivity code: portable C++17 with
-#                       Eigen only, compiled natively and to WebAssembly (mesh/, hierarchy/,
-#                       wavelet/, coding/).
+#                       Eigen only, compiled natively and to WebAssembly (core/, mesh/,
+#                       hierarchy/, wavelet/, coding/, bundle/ decoder side).
 #   patchwave_io        mesh files (io/): zlib, tinygltf.                     native only
 #   patchwave_metric    surface distance (metric/): BVH, threads.             native only
+#   patchwave_codec     the encoder and native decoding (bundle/ encoder side, coding/
+#                       Draco base): Draco, metric.                           native only
 #   patchwave           the command-line tool (tools/).                       native only
 # Each concern folder lists its own sources in its CMakeLists.txt.
 
@@ -20,10 +22,17 @@ target_link_libraries(patchwave_core PUBLIC Eigen3::Eigen)
 # Eigen reductions (their summation order differs between targets), no FMA contraction.
 target_compile_definitions(patchwave_core PUBLIC EIGEN_DONT_VECTORIZE)
 target_compile_options(patchwave_core PUBLIC $<$<CXX_COMPILER_ID:GNU,Clang>:-ffp-contract=off>)
+if(NOT EMSCRIPTEN)
+  patchwave_library(patchwave_codec)
+  target_link_libraries(patchwave_codec PUBLIC patchwave_core PRIVATE patchwave_metric draco::draco)
+endif()
+
+add_subdirectory(core)
 add_subdirectory(mesh)
 add_subdirectory(hierarchy)
 add_subdirectory(wavelet)
 add_subdirectory(coding)
+add_subdirectory(bundle)
 
 if(NOT EMSCRIPTEN)
   patchwave_library(patchwave_io)

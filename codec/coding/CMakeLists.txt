@@ -5,3 +5,6 @@ target_sources(patchwave_core PRIVATE
   zerotree_state.cpp
   zerotree_encoder.cpp
   zerotree_decoder.cpp)
+if(NOT EMSCRIPTEN)
+  target_sources(patchwave_codec PRIVATE draco_base.cpp)
+endif()

@@ -11,19 +11,21 @@
 #include <string>
 #include <unordered_map>
 
+#include "hierarchy/vertex_map.h"
 #include "patchwave/semi_regular.h"
 
 namespace patchwave {
+using hierarchy_detail::edgeKey;
+
 namespace {
 
 constexpr uint8_t kUnset = 255, kCentral = 3;  // face type: 0..2 = corner with even local vertex k
 
 inline uint32_t next3(uint32_t k) { return k == 2 ? 0 : k + 1; }
-inline uint64_t edgeKey(uint32_t a, uint32_t b) { return (uint64_t(std::min(a, b)) << 32) | std::max(a, b); }
 
 struct CoarseLevel {
   std::vector<Triangle> faces;                   // coarse faces, input vertex ids
-  std::unordered_map<uint64_t, uint32_t> odd;    // coarse edge -> its odd vertex (input id)
+  hierarchy_detail::OddVertexTable odd;  // coarse edge -> its odd vertex (input id)
 };
 
 inline uint32_t cornerOf(const Triangle& t, uint32_t v) { return t[0] == v ? 0 : t[1] == v ? 1 : 2; }
@@ -185,17 +187,9 @@ StatusOr<SemiRegularMesh> detectSubdivision(const TriMesh& mesh, int maxLevels) 
   auto built = Hierarchy::build(sr.baseVertexCount, sr.baseFaces, sr.levels);
   if (!built.ok()) return built.status();
   const Hierarchy& h = *built;
-  sr.inputIndex.resize(h.vertexCount(sr.levels), kNone);
-  for (int j = 0; j < sr.levels; ++j) {
-    const auto& odd = steps[sr.levels - 1 - j].odd;
-    for (uint32_t e = 0; e < h.edgeCount(j); ++e) {
-      const Edge& edge = h.edge(j, e);
-      auto it = odd.find(edgeKey(sr.inputIndex[edge.vertex[0]], sr.inputIndex[edge.vertex[1]]));
-      if (it == odd.end()) return TopologyError("inverse split lost the midpoint of a level-" +
-                                                std::to_string(j) + " edge");
-      sr.inputIndex[h.oddVertex(j, e)] = it->second;
-    }
-  }
+  std::vector<hierarchy_detail::OddVertexTable> oddOfLevel(sr.levels);
+  for (int j = 0; j < sr.levels; ++j) oddOfLevel[j] = std::move(steps[sr.levels - 1 - j].odd);
+  PW_RETURN_IF_ERROR(hierarchy_detail::extendVertexMap(h, oddOfLevel, &sr.inputIndex));
   if (sr.inputIndex.size() != V) return TopologyError("inverse split does not cover every vertex");
 
   // Proof of the result: the implicit finest faces are exactly the input faces.
@@ -229,6 +223,45 @@ StatusOr<TriMesh> toTriMesh(const SemiRegularMesh& sr) {
   m.positions = sr.positions;
   m.triangles = built->faces(sr.levels);
   return m;
+}
+
+}  // namespace patchwave
+
+namespace patchwave {
+
+StatusOr<SemiRegularMesh> renumberOntoBase(const SemiRegularMesh& sr, uint32_t baseVertexCount,
+                                           const std::vector<Triangle>& baseFaces,
+                                           const std::vector<uint32_t>& baseVertexToOld) {
+  if (baseVertexToOld.size() != baseVertexCount || baseVertexCount != sr.baseVertexCount)
+    return InvalidArgument("renumbering: base vertex map does not match the base");
+  auto oldBuilt = Hierarchy::build(sr.baseVertexCount, sr.baseFaces, sr.levels);
+  if (!oldBuilt.ok()) return oldBuilt.status();
+  auto newBuilt = Hierarchy::build(baseVertexCount, baseFaces, sr.levels);
+  if (!newBuilt.ok()) return newBuilt.status();
+  const Hierarchy& old = *oldBuilt;
+  if (sr.positions.size() != old.vertexCount(sr.levels))
+    return InvalidArgument("renumbering: positions do not match the hierarchy");
+  std::vector<hierarchy_detail::OddVertexTable> oddOfLevel(sr.levels);
+  for (int j = 0; j < sr.levels; ++j) {
+    oddOfLevel[j].reserve(old.edgeCount(j));
+    for (uint32_t e = 0; e < old.edgeCount(j); ++e) {
+      const Edge& edge = old.edge(j, e);
+      oddOfLevel[j].emplace(hierarchy_detail::edgeKey(edge.vertex[0], edge.vertex[1]), old.oddVertex(j, e));
+    }
+  }
+  std::vector<uint32_t> toOld = baseVertexToOld;
+  PW_RETURN_IF_ERROR(hierarchy_detail::extendVertexMap(*newBuilt, oddOfLevel, &toOld));
+  SemiRegularMesh out;
+  out.baseVertexCount = baseVertexCount;
+  out.baseFaces = baseFaces;
+  out.levels = sr.levels;
+  out.positions.resize(toOld.size());
+  out.inputIndex.resize(toOld.size());
+  for (size_t i = 0; i < toOld.size(); ++i) {
+    out.positions[i] = sr.positions[toOld[i]];
+    out.inputIndex[i] = sr.inputIndex.empty() ? toOld[i] : sr.inputIndex[toOld[i]];
+  }
+  return out;
 }
 
 }  // namespace patchwave

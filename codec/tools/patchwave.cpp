@@ -9,6 +9,8 @@
 #include <CLI/CLI.hpp>
 #include <nlohmann/json.hpp>
 
+#include "patchwave/bundle.h"
+#include "patchwave/encode.h"
 #include "patchwave/hierarchy.h"
 #include "patchwave/io.h"
 #include "patchwave/metric.h"
@@ -24,13 +26,14 @@ struct Failure {
   std::string message;
 };
 
+// The value, or a Failure with the message (prefixed by `context`, e.g. the file name).
 template <class T>
-T orFail(pw::StatusOr<T> result) {
-  if (!result.ok()) throw Failure{result.status().message()};
+T orFail(pw::StatusOr<T> result, const std::string& context = "") {
+  if (!result.ok()) throw Failure{context.empty() ? result.status().message() : context + ": " + result.status().message()};
   return std::move(result).value();
 }
-void orFail(const pw::Status& status) {
-  if (!status.ok()) throw Failure{status.message()};
+void orFail(const pw::Status& status, const std::string& context = "") {
+  if (!status.ok()) throw Failure{context.empty() ? status.message() : context + ": " + status.message()};
 }
 
 // Vertex normals weighted by face area (the cross product's length).
@@ -124,6 +127,61 @@ void printDistance(const pw::SurfaceDistance& d) {
   std::printf("  PSNR %.2f dB\n", d.psnr);
 }
 
+bool isBundlePath(const std::string& path) {
+  return path.size() >= 4 && path.compare(path.size() - 4, 4, ".pwb") == 0;
+}
+
+json bundleJson(const std::string& path, const std::vector<uint8_t>& file) {
+  const pw::BundleIndex index = orFail(pw::readBundleIndex(file.data(), file.size()), path);
+  json chunks = json::array(), patches = json::array();
+  const char* kinds[] = {"base", "patch", "seam"};
+  for (const pw::ChunkRecord& c : index.chunks)
+    chunks.push_back({{"kind", kinds[int(c.kind)]}, {"offset", c.offset}, {"length", c.length}, {"crc32", c.crc32}});
+  for (const pw::PatchRecord& p : index.patches) {
+    json points = json::array();
+    for (const pw::TruncationRecord& t : p.truncation) points.push_back({{"bytes", t.bytes}, {"rms", t.rmsError}});
+    patches.push_back({{"chunk", p.chunk}, {"cluster", p.cluster}, {"filter", p.filter == 0 ? "butterfly" : "linear"},
+                       {"normal_shift", p.normalShift}, {"step", p.step},
+                       {"complete", bool(p.flags & pw::kPatchStreamComplete)},
+                       {"bbox_min", p.boxMin}, {"bbox_max", p.boxMax}, {"truncation", points}});
+  }
+  return {{"file", path},
+          {"version", std::to_string(index.versionMajor) + "." + std::to_string(index.versionMinor)},
+          {"file_size", index.fileSize},
+          {"input_vertices", index.inputVertices},
+          {"input_faces", index.inputFaces},
+          {"base_vertices", index.baseVertices},
+          {"base_faces", index.baseFaces},
+          {"levels", index.levels},
+          {"bbox_min", index.boxMin},
+          {"bbox_max", index.boxMax},
+          {"remesh_rms", index.remeshRms},
+          {"bits_per_input_vertex", 8.0 * double(index.fileSize) / std::max<uint32_t>(index.inputVertices, 1)},
+          {"chunks", chunks},
+          {"patches", patches}};
+}
+
+void printBundle(const json& j) {
+  std::printf("%s: Patchwave bundle %s, %llu bytes (%.3f bits per input vertex)\n", j["file"].get<std::string>().c_str(),
+              j["version"].get<std::string>().c_str(), j["file_size"].get<unsigned long long>(),
+              j["bits_per_input_vertex"].get<double>());
+  std::printf("  input %u vertices, %u faces; base %u vertices, %u faces; %d levels\n",
+              j["input_vertices"].get<unsigned>(), j["input_faces"].get<unsigned>(), j["base_vertices"].get<unsigned>(),
+              j["base_faces"].get<unsigned>(), j["levels"].get<int>());
+  for (const json& c : j["chunks"])
+    std::printf("  chunk %-5s offset %10llu length %10llu crc32 %08x\n", c["kind"].get<std::string>().c_str(),
+                c["offset"].get<unsigned long long>(), c["length"].get<unsigned long long>(), c["crc32"].get<unsigned>());
+  int n = 0;
+  for (const json& p : j["patches"]) {
+    std::printf("  patch %d: %s filter, step %.4g, normal shift %d, %s stream\n", n++,
+                p["filter"].get<std::string>().c_str(), p["step"].get<double>(), p["normal_shift"].get<int>(),
+                p["complete"].get<bool>() ? "whole" : "cut");
+    std::printf("    %10s  %12s\n", "bytes", "est. rms");
+    for (const json& t : p["truncation"])
+      std::printf("    %10u  %12.4e\n", t["bytes"].get<unsigned>(), t["rms"].get<double>());
+  }
+}
+
 }  // namespace
 
 int main(int argc, char** argv) {
@@ -135,7 +193,8 @@ int main(int argc, char** argv) {
   bool asJson = false;
 
   auto* info = app.add_subcommand("info", "Print a mesh's size, topology and subdivision levels");
-  info->add_option("MESH", input, "Mesh file (OBJ, PLY, OFF, STL, glTF/GLB, or .gz of one)")->required();
+  info->add_option("FILE", input, "Mesh file (OBJ, PLY, OFF, STL, glTF/GLB, or .gz of one) or bundle (.pwb)")
+      ->required();
   info->add_flag("--json", asJson, "Print JSON");
 
   pw::MetricOptions metricOptions;
@@ -169,10 +228,54 @@ int main(int argc, char** argv) {
       ->check(CLI::Range(0.0, 1.0));
   noise->add_option("--seed", seed, "Random seed");
 
-  CLI11_PARSE(app, argc, argv);
+  pw::EncodeOptions encodeOptions;
+  std::string filterName = "butterfly";
+  int maxLevels = 12;
+  uint64_t targetBytes = 0;
+  auto* encode = app.add_subcommand("encode", "Encode a semi-regular mesh into a bundle (.pwb)");
+  encode->add_option("IN", input, "Semi-regular mesh (subdivision connectivity, any vertex order)")->required();
+  encode->add_option("-o,--output", output, "Bundle to write (.pwb)")->required();
+  encode->add_option("--levels", maxLevels, "Use at most this many subdivision levels")->check(CLI::Range(1, 12));
+  encode->add_option("--filter", filterName, "Prediction filter")->check(CLI::IsMember({"butterfly", "linear"}));
+  auto* rate = encode->add_option_group("rate", "Rate target (default: the whole stream)");
+  rate->add_option("--bytes", encodeOptions.targetBytes, "Bundle size in bytes, at most");
+  rate->add_option("--bpv", encodeOptions.targetBpv, "Bits per input vertex, whole bundle");
+  rate->add_option("--psnr", encodeOptions.targetPsnr, "PSNR in dB against the input (measured)");
+  rate->require_option(0, 1);
+  encode->add_option("--step", encodeOptions.relativeStep, "Finest quantisation step, fraction of the bbox diagonal")
+      ->check(CLI::Range(1e-9, 1.0));
+  encode->add_option("--normal-shift", encodeOptions.normalShift, "Quantise normal details 2^K finer")
+      ->check(CLI::Range(0, 16));
+  encode->add_option("--base-bits", encodeOptions.basePositionBits, "Draco position bits of the base mesh")
+      ->check(CLI::Range(8, 30));
+
+  int depth = -1;
+  auto* decode = app.add_subcommand("decode", "Decode a bundle, or a prefix of it, to a mesh");
+  decode->add_option("IN", input, "Bundle (.pwb)")->required();
+  decode->add_option("-o,--output", output, "Mesh to write (PLY, OBJ, GLB)")->required();
+  decode->add_option("--bytes", targetBytes, "Decode only the first N bytes of the bundle, as a client that has "
+                                             "downloaded that much");
+  decode->add_option("--depth", depth, "Subdivision depth to synthesise (default: all levels)");
 
   try {
-    if (*info) {
+    app.parse(argc, argv);
+  } catch (const CLI::CallForHelp& e) {
+    return app.exit(e);
+  } catch (const CLI::CallForAllHelp& e) {
+    return app.exit(e);
+  } catch (const CLI::CallForVersion& e) {
+    return app.exit(e);
+  } catch (const CLI::ParseError& e) {
+    std::fprintf(stderr, "patchwave: error: %s (see patchwave --help)\n", e.what());
+    return 2;
+  }
+
+  try {
+    if (*info && isBundlePath(input)) {
+      const json j = bundleJson(input, orFail(pw::readFile(input)));
+      if (asJson) std::cout << j.dump(2) << "\n";
+      else printBundle(j);
+    } else if (*info) {
       const json j = infoJson(input, orFail(pw::readMesh(input)));
       if (asJson) std::cout << j.dump(2) << "\n";
       else printInfo(j);
@@ -216,6 +319,39 @@ int main(int argc, char** argv) {
       orFail(pw::writeMesh(output, m));
       std::printf("%s: %zu vertices moved by up to %.3g along their normals\n", output.c_str(),
                   m.positions.size(), scale);
+    }
+    if (*encode) {
+      const pw::TriMesh mesh = orFail(pw::readMesh(input));
+      auto sr = pw::detectSubdivision(mesh, maxLevels);
+      if (!sr.ok()) throw Failure{input + ": " + sr.status().message()};
+      if (sr->levels == 0)
+        throw Failure{input + ": no subdivision connectivity found (not a semi-regular mesh); remeshing of "
+                              "irregular meshes is not available yet"};
+      encodeOptions.filter = filterName == "linear" ? pw::WaveletFilter::kLinear : pw::WaveletFilter::kButterfly;
+      encodeOptions.inputVertices = uint32_t(mesh.positions.size());
+      encodeOptions.inputFaces = uint32_t(mesh.triangles.size());
+      encodeOptions.reference = &mesh;
+      pw::EncodeReport report;
+      const std::vector<uint8_t> bundle = orFail(pw::encodeBundle(*sr, encodeOptions, &report), input);
+      orFail(pw::writeFile(output, bundle));
+      std::printf("%s: %llu bytes (%.3f bits per input vertex): header+index %llu, base %llu, stream %llu of %llu\n",
+                  output.c_str(), (unsigned long long)report.bundleBytes, report.bitsPerInputVertex,
+                  (unsigned long long)report.headerBytes, (unsigned long long)report.baseBytes,
+                  (unsigned long long)report.streamBytes, (unsigned long long)report.fullStreamBytes);
+      std::printf("  %d levels over %u base vertices, %zu base faces; normal share of detail energy %.3f\n",
+                  sr->levels, sr->baseVertexCount, sr->baseFaces.size(), report.normalShare);
+      std::printf("  estimated PSNR %.2f dB", report.estimatedPsnr);
+      if (report.measuredPsnr > 0) std::printf(", measured %.2f dB", report.measuredPsnr);
+      std::printf("\n");
+      for (const std::string& note : report.notes) std::printf("  note: %s\n", note.c_str());
+    } else if (*decode) {
+      const std::vector<uint8_t> file = orFail(pw::readFile(input));
+      pw::DecodeReport report;
+      const pw::TriMesh m =
+          orFail(pw::decodeBundleFile(file, targetBytes ? targetBytes : UINT64_MAX, depth, &report), input);
+      orFail(pw::writeMesh(output, m));
+      std::printf("%s: %zu vertices, %zu faces from %llu of %zu bytes\n", output.c_str(), m.positions.size(),
+                  m.triangles.size(), (unsigned long long)report.bytesUsed, file.size());
     }
   } catch (const Failure& f) {
     std::fprintf(stderr, "patchwave: error: %s\n", f.message.c_str());

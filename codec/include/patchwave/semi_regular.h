@@ -26,6 +26,14 @@ struct SemiRegularMesh {
 // consistently oriented triangle mesh without unreferenced vertices.
 StatusOr<SemiRegularMesh> detectSubdivision(const TriMesh& mesh, int maxLevels = 12);
 
+// The same semi-regular mesh over another numbering of its base: `baseFaces` are the
+// base's faces in a new order and rotation over new vertex ids, `baseVertexToOld` maps
+// each new base vertex to the old one. Used when a base coder (Draco) reorders the base.
+// inputIndex of the result still refers to the original input.
+StatusOr<SemiRegularMesh> renumberOntoBase(const SemiRegularMesh& sr, uint32_t baseVertexCount,
+                                           const std::vector<Triangle>& baseFaces,
+                                           const std::vector<uint32_t>& baseVertexToOld);
+
 // The finest level as a plain mesh (vertices in implicit order, faces 4f+k order).
 StatusOr<TriMesh> toTriMesh(const SemiRegularMesh& sr);
 

@@ -1,0 +1,31 @@
+// The base mesh through Draco: Edgebreaker connectivity and quantised positions.
+//
+// Edgebreaker reorders vertices and faces, and the hierarchy's numbering follows the
+// base's order, so the encoder adopts the decoded base (order and quantised positions)
+// as the base of everything it codes after it. Native only (links libdraco).
+#pragma once
+
+#include <cstdint>
+#include <vector>
+
+#include "patchwave/mesh.h"
+#include "patchwave/status.h"
+
+namespace patchwave {
+
+struct BaseMeshOptions {
+  int positionBits = 16;  // Draco position quantisation
+  int speed = 0;          // Draco encoding/decoding speed, 0 = smallest
+};
+
+struct EncodedBaseMesh {
+  std::vector<uint8_t> bytes;           // the Draco bitstream
+  TriMesh decoded;                      // exactly what a decoder of `bytes` gets
+  std::vector<uint32_t> originalVertex;  // decoded vertex -> vertex of the input base
+};
+
+// Fails when quantisation merges vertices (raise positionBits) or Draco refuses the mesh.
+StatusOr<EncodedBaseMesh> encodeBaseMesh(const TriMesh& base, const BaseMeshOptions& options = {});
+StatusOr<TriMesh> decodeBaseMesh(const uint8_t* data, size_t size);
+
+}  // namespace patchwave

@@ -1,0 +1,1 @@
+target_sources(patchwave_core PRIVATE crc32.cpp)

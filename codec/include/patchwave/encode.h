@@ -1,0 +1,58 @@
+// Encoding a semi-regular mesh into a bundle: the base through Draco, the details through
+// the wavelet transform and an embedded zerotree stream, cut to a rate target.
+// Native only (patchwave_codec: Draco, the surface metric for calibration).
+#pragma once
+
+#include <cstdint>
+#include <string>
+#include <vector>
+
+#include "patchwave/bundle.h"
+#include "patchwave/mesh.h"
+#include "patchwave/semi_regular.h"
+#include "patchwave/status.h"
+#include "patchwave/wavelet.h"
+
+namespace patchwave {
+
+struct EncodeOptions {
+  WaveletFilter filter = WaveletFilter::kButterfly;
+  // Quantisation step of level-0 tangent details as a fraction of the bounding-box
+  // diagonal; the full stream reaches about that precision.
+  double relativeStep = 1.0 / (1 << 16);
+  int normalShift = 2;
+  int basePositionBits = 16;
+  // Rate targets, at most one (0 = none: the whole stream).
+  uint64_t targetBytes = 0;  // whole bundle
+  double targetBpv = 0;      // bits per input vertex, whole bundle
+  double targetPsnr = 0;     // dB against the reference
+  // The user's mesh, for rates (bits per input vertex) and PSNR. Empty: the SR mesh.
+  uint32_t inputVertices = 0, inputFaces = 0;
+  double remeshRms = 0, remeshHausdorff = 0;
+  const TriMesh* reference = nullptr;
+  unsigned threads = 0;  // for the surface metric
+};
+
+struct EncodeReport {
+  uint64_t bundleBytes = 0, headerBytes = 0, baseBytes = 0, streamBytes = 0, fullStreamBytes = 0;
+  double bitsPerInputVertex = 0;
+  double estimatedPsnr = 0;  // from the calibrated truncation table
+  double measuredPsnr = 0;   // measured on the decoded result (when a PSNR target is set)
+  double normalShare = 0;    // detail energy along the normal
+  std::vector<std::string> notes;
+};
+
+StatusOr<std::vector<uint8_t>> encodeBundle(const SemiRegularMesh& mesh, const EncodeOptions& options,
+                                            EncodeReport* report = nullptr);
+
+// Native decoding of a whole bundle file, or of its first `maxBytes` bytes.
+struct DecodeReport {
+  uint64_t bytesUsed = 0;
+  std::vector<std::string> notes;
+};
+StatusOr<TriMesh> decodeBundleFile(const std::vector<uint8_t>& file, uint64_t maxBytes = UINT64_MAX,
+                                   int depth = -1, DecodeReport* report = nullptr);
+// The base chunk's mesh through libdraco.
+StatusOr<TriMesh> decodeBaseChunk(const uint8_t* chunk, size_t size);
+
+}  // namespace patchwave

@@ -1,0 +1,74 @@
+// The command-line tool as a user meets it: help, one-line errors, exit codes, JSON.
+import { test } from 'node:test';
+import assert from 'node:assert/strict';
+import { spawnSync } from 'node:child_process';
+import { mkdtempSync, writeFileSync, rmSync, existsSync } from 'node:fs';
+import { tmpdir } from 'node:os';
+import { join } from 'node:path';
+import { nativeTool } from '../node/support.mjs';
+
+const run = (...args) => spawnSync(nativeTool(), args, { encoding: 'utf8' });
+const oneLine = (text) => text.trim().split('\n').length === 1;
+
+const octahedron = ['v 1 0 0', 'v -1 0 0', 'v 0 1 0', 'v 0 -1 0', 'v 0 0 1', 'v 0 0 -1',
+  'f 1 3 5', 'f 3 2 5', 'f 2 4 5', 'f 4 1 5', 'f 3 1 6', 'f 2 3 6', 'f 4 2 6', 'f 1 4 6'].join('\n') + '\n';
+
+test('--help lists the subcommands', () => {
+  const r = run('--help');
+  assert.equal(r.status, 0);
+  for (const sub of ['info', 'metric', 'subdivide', 'convert', 'noise']) assert.match(r.stdout, new RegExp(sub));
+});
+
+test('errors are one line, name the file, and exit non-zero', () => {
+  const missing = run('info', '/nonexistent/mesh.ply');
+  assert.notEqual(missing.status, 0);
+  assert.ok(oneLine(missing.stderr), missing.stderr);
+  assert.match(missing.stderr, /^patchwave: error: .*mesh\.ply/);
+
+  const unknown = run('frobnicate');
+  assert.notEqual(unknown.status, 0);
+  assert.ok(oneLine(unknown.stderr), unknown.stderr);
+
+  const noArgs = run('metric', 'a.ply');
+  assert.notEqual(noArgs.status, 0);
+  assert.ok(oneLine(noArgs.stderr), noArgs.stderr);
+});
+
+test('info, subdivide and metric on a generated octahedron', () => {
+  const dir = mkdtempSync(join(tmpdir(), 'patchwave-cli-'));
+  try {
+    const base = join(dir, 'octa.obj');
+    writeFileSync(base, octahedron);
+    const info = JSON.parse(run('info', '--json', base).stdout);
+    assert.equal(info.vertices, 6);
+    assert.equal(info.faces, 8);
+    assert.equal(info.genus, 0);
+    assert.equal(info.subdivision_levels, 0);
+
+    const fine = join(dir, 'octa4.ply');
+    assert.equal(run('subdivide', base, '--levels', '4', '-o', fine).status, 0);
+    const fineInfo = JSON.parse(run('info', '--json', fine).stdout);
+    assert.equal(fineInfo.faces, 8 * 4 ** 4);
+    assert.equal(fineInfo.subdivision_levels, 4);
+    assert.equal(fineInfo.base_faces, 8);
+
+    // Midpoint subdivision does not move the surface: distance 0 both ways.
+    const same = JSON.parse(run('metric', '--json', base, fine).stdout);
+    assert.ok(same.rms < 1e-9, `rms ${same.rms}`);
+
+    const noisy = join(dir, 'noisy.ply');
+    assert.equal(run('noise', fine, '--amplitude', '0.01', '-o', noisy).status, 0);
+    const d = JSON.parse(run('metric', '--json', fine, noisy).stdout);
+    const diag = 2 * Math.sqrt(3);
+    assert.ok(d.hausdorff <= 0.01 * diag * 1.0001, `hausdorff ${d.hausdorff}`);
+    assert.ok(d.rms > 0.001 * diag, `rms ${d.rms}`);
+    assert.ok(Math.abs(d.psnr - 20 * Math.log10(diag / d.rms)) < 1e-9);
+
+    // A failed write leaves nothing behind.
+    const r = run('convert', base, '-o', join(dir, 'missing-dir', 'x.ply'));
+    assert.notEqual(r.status, 0);
+    assert.ok(!existsSync(join(dir, 'missing-dir')));
+  } finally {
+    rmSync(dir, { recursive: true, force: true });
+  }
+});
