@@ -9,3 +9,5 @@ add_executable(bench_coding bench_coding.cpp coding_test_data.cpp)
 target_link_libraries(bench_coding PRIVATE patchwave_core patchwave_metric)
 target_include_directories(bench_coding PRIVATE ${CMAKE_SOURCE_DIR}/tests)
 target_compile_definitions(bench_coding PRIVATE PATCHWAVE_SHARED_DATA="${PATCHWAVE_SHARED_DATA}")
+
+patchwave_test(test_draco_base SOURCES draco_base_test.cpp LIBS patchwave_codec)

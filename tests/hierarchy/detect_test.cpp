@@ -110,3 +110,37 @@ TEST_CASE("subdivision levels of the shared meshes", "[detect][shared]") {
     CHECK(sr->levels == levels);
   }
 }
+
+TEST_CASE("renumbering onto a reordered base keeps every position", "[detect]") {
+  auto sr = detectSubdivision(test::midpointSubdivide(test::uvSphere(4, 5), 2));
+  REQUIRE(sr.ok());
+  // A new base numbering: vertices reversed, faces reversed and rotated.
+  const uint32_t V0 = sr->baseVertexCount;
+  std::vector<uint32_t> newToOld(V0), oldToNew(V0);
+  for (uint32_t v = 0; v < V0; ++v) newToOld[v] = V0 - 1 - v, oldToNew[V0 - 1 - v] = v;
+  std::vector<Triangle> faces;
+  for (auto it = sr->baseFaces.rbegin(); it != sr->baseFaces.rend(); ++it)
+    faces.push_back({oldToNew[(*it)[1]], oldToNew[(*it)[2]], oldToNew[(*it)[0]]});
+  auto moved = renumberOntoBase(*sr, V0, faces, newToOld);
+  REQUIRE(moved.ok());
+  CHECK(moved->baseFaces == faces);
+  REQUIRE(moved->positions.size() == sr->positions.size());
+  for (uint32_t v = 0; v < V0; ++v) CHECK(moved->positions[v] == sr->positions[newToOld[v]]);
+  // Same surface: the face sets agree through the input indices.
+  auto a = toTriMesh(*sr), b = toTriMesh(*moved);
+  REQUIRE(a.ok());
+  REQUIRE(b.ok());
+  auto keyed = [](const TriMesh& m, const std::vector<uint32_t>& input) {
+    std::vector<Triangle> out;
+    for (Triangle t : m.triangles) {
+      for (uint32_t& v : t) v = input[v];
+      std::rotate(t.begin(), std::min_element(t.begin(), t.end()), t.end());
+      out.push_back(t);
+    }
+    std::sort(out.begin(), out.end());
+    return out;
+  };
+  CHECK(keyed(*a, sr->inputIndex) == keyed(*b, moved->inputIndex));
+  // A map that does not fit the base is refused.
+  CHECK_FALSE(renumberOntoBase(*sr, V0, faces, std::vector<uint32_t>(V0, 0)).ok());
+}

@@ -1,0 +1,1 @@
+patchwave_test(test_bundle SOURCES index_test.cpp bundle_codec_test.cpp LIBS patchwave_codec patchwave_metric)

@@ -1,0 +1,212 @@
+// The global codec end to end: encodeBundle, then decodeBundleFile / BundleDecoder.
+#include <catch2/catch.hpp>
+
+#include <algorithm>
+#include <cmath>
+#include <random>
+
+#include "patchwave/decode.h"
+#include "patchwave/encode.h"
+#include "patchwave/metric.h"
+#include "support/test_meshes.h"
+
+using namespace patchwave;
+
+namespace {
+
+// A bumpy sphere with the connectivity of a 4-level subdivided icosahedron, shuffled.
+TriMesh bumpySphere(int levels) {
+  TriMesh m = test::midpointSubdivide(test::icosahedron(), levels);
+  for (Vec3& p : m.positions) {
+    const Vec3 u = p.normalized();
+    p = u * (1.0 + 0.08 * std::sin(4 * u.x()) * std::sin(3 * u.y() + 1) * std::sin(5 * u.z() + 2));
+  }
+  return test::shuffled(m, 11);
+}
+
+SemiRegularMesh detected(const TriMesh& m) {
+  auto sr = detectSubdivision(m);
+  REQUIRE(sr.ok());
+  REQUIRE(sr->levels > 0);
+  return std::move(sr).value();
+}
+
+double psnr(const TriMesh& reference, const TriMesh& decoded) {
+  auto d = surfaceDistance(reference, decoded);
+  REQUIRE(d.ok());
+  return d->psnr;
+}
+
+}  // namespace
+
+TEST_CASE("whole bundle decodes close to the input, as estimated", "[bundle][codec]") {
+  const TriMesh input = bumpySphere(4);
+  EncodeOptions options;
+  options.reference = &input;
+  EncodeReport report;
+  auto file = encodeBundle(detected(input), options, &report);
+  REQUIRE(file.ok());
+  CHECK(report.bundleBytes == file->size());
+  CHECK(report.streamBytes == report.fullStreamBytes);
+  CHECK(report.headerBytes + report.baseBytes + report.streamBytes == file->size());
+
+  auto index = readBundleIndex(file->data(), file->size());
+  REQUIRE(index.ok());
+  CHECK(index->levels == 4);
+  CHECK(index->baseVertices == 12);
+  CHECK(index->inputVertices == input.positions.size());
+  CHECK((index->patches[0].flags & kPatchStreamComplete) != 0);
+
+  DecodeReport decodeReport;
+  auto mesh = decodeBundleFile(*file, UINT64_MAX, -1, &decodeReport);
+  REQUIRE(mesh.ok());
+  CHECK(decodeReport.bytesUsed == file->size());
+  CHECK(mesh->positions.size() == input.positions.size());
+  CHECK(mesh->triangles.size() == input.triangles.size());
+  const double measured = psnr(input, *mesh);
+  CHECK(measured > 80.0);
+  CHECK(std::abs(measured - report.estimatedPsnr) < 3.0);
+
+  // Depth-limited decoding gives the coarser level.
+  auto coarse = decodeBundleFile(*file, UINT64_MAX, 2);
+  REQUIRE(coarse.ok());
+  CHECK(coarse->triangles.size() == 20u * 16u);
+}
+
+TEST_CASE("prefixes of a bundle decode, and more bytes give less error", "[bundle][codec]") {
+  const TriMesh input = bumpySphere(4);
+  auto file = encodeBundle(detected(input), {});
+  REQUIRE(file.ok());
+  auto index = readBundleIndex(file->data(), file->size());
+  REQUIRE(index.ok());
+  const uint64_t streamStart = index->chunks[1].offset;
+
+  auto tooShort = decodeBundleFile(*file, 20);
+  REQUIRE_FALSE(tooShort.ok());
+  CHECK_THAT(tooShort.status().message(), Catch::Contains("header"));
+  auto noBase = decodeBundleFile(*file, streamStart - 1);
+  REQUIRE_FALSE(noBase.ok());
+  CHECK_THAT(noBase.status().message(), Catch::Contains("base mesh"));
+
+  std::vector<double> quality;
+  for (double f : {0.0, 0.02, 0.05, 0.1, 0.2, 0.4, 0.7, 1.0}) {
+    const uint64_t n = streamStart + uint64_t(f * double(file->size() - streamStart));
+    auto mesh = decodeBundleFile(*file, n);
+    REQUIRE(mesh.ok());
+    quality.push_back(psnr(input, *mesh));
+  }
+  int worse = 0;
+  for (size_t i = 1; i < quality.size(); ++i) worse += quality[i] < quality[i - 1] - 0.5;
+  CHECK(worse == 0);
+  CHECK(quality.back() > quality.front() + 30.0);
+}
+
+TEST_CASE("a stream fed in random pieces decodes bit-identically", "[bundle][codec]") {
+  const TriMesh input = bumpySphere(3);
+  auto file = encodeBundle(detected(input), {});
+  REQUIRE(file.ok());
+  auto whole = decodeBundleFile(*file);
+  REQUIRE(whole.ok());
+
+  auto decoder = BundleDecoder::open(file->data(), file->size());
+  REQUIRE(decoder.ok());
+  const ChunkRecord base = decoder->index().chunks[0];
+  const ChunkRecord stream = decoder->index().chunks[1];
+  auto baseMesh = decodeBaseChunk(file->data() + base.offset, size_t(base.length));
+  REQUIRE(baseMesh.ok());
+  REQUIRE(decoder->setBaseMesh(*baseMesh).ok());
+  std::mt19937 rng(5);
+  uint64_t at = 0;
+  bool previewed = false;
+  while (at < stream.length) {
+    const uint64_t n = std::min<uint64_t>(stream.length - at, 1 + rng() % 97);
+    REQUIRE(decoder->feedPatch(0, file->data() + stream.offset + at, size_t(n)).ok());
+    at += n;
+    if (!previewed && at > stream.length / 2) {  // synthesis on demand mid-stream
+      auto partial = decoder->mesh();
+      REQUIRE(partial.ok());
+      CHECK(partial->positions.size() == whole->positions.size());
+      previewed = true;
+    }
+  }
+  REQUIRE(decoder->finishPatch(0).ok());
+  auto pieces = decoder->mesh();
+  REQUIRE(pieces.ok());
+  CHECK(pieces->positions == whole->positions);
+  CHECK(decoder->feedPatch(0, file->data(), 1).message().find("more bytes") != std::string::npos);
+}
+
+TEST_CASE("rate targets: bytes, bits per vertex, PSNR", "[bundle][codec]") {
+  const TriMesh input = bumpySphere(4);
+  const SemiRegularMesh sr = detected(input);
+
+  EncodeOptions bytes;
+  bytes.targetBytes = 3000;
+  EncodeReport report;
+  auto cut = encodeBundle(sr, bytes, &report);
+  REQUIRE(cut.ok());
+  CHECK(cut->size() <= 3000);
+  CHECK(cut->size() > 2800);
+  CHECK(report.streamBytes < report.fullStreamBytes);
+  auto index = readBundleIndex(cut->data(), cut->size());
+  REQUIRE(index.ok());
+  CHECK((index->patches[0].flags & kPatchStreamComplete) == 0);
+  CHECK(index->patches[0].truncation.back().bytes == index->chunks[1].length);
+  auto decoded = decodeBundleFile(*cut);
+  REQUIRE(decoded.ok());
+
+  EncodeOptions bpv;
+  bpv.targetBpv = 8.0;
+  auto byBpv = encodeBundle(sr, bpv);
+  REQUIRE(byBpv.ok());
+  CHECK(byBpv->size() * 8.0 / double(input.positions.size()) <= 8.0);
+
+  EncodeOptions quality;
+  quality.targetPsnr = 60;
+  quality.reference = &input;
+  auto byPsnr = encodeBundle(sr, quality, &report);
+  REQUIRE(byPsnr.ok());
+  auto mesh = decodeBundleFile(*byPsnr);
+  REQUIRE(mesh.ok());
+  CHECK(psnr(input, *mesh) >= 60.0);
+  CHECK(report.measuredPsnr >= 60.0);
+  CHECK(byPsnr->size() < encodeBundle(sr, {})->size());
+
+  EncodeOptions tiny;
+  tiny.targetBytes = 50;
+  auto refused = encodeBundle(sr, tiny);
+  REQUIRE_FALSE(refused.ok());
+  CHECK_THAT(refused.status().message(), Catch::Contains("does not hold"));
+  EncodeOptions two;
+  two.targetBytes = 1000;
+  two.targetPsnr = 50;
+  CHECK_FALSE(encodeBundle(sr, two).ok());
+}
+
+TEST_CASE("damaged chunks are reported by their CRC", "[bundle][codec]") {
+  const TriMesh input = bumpySphere(3);
+  auto file = encodeBundle(detected(input), {});
+  REQUIRE(file.ok());
+  auto index = readBundleIndex(file->data(), file->size());
+  REQUIRE(index.ok());
+
+  std::vector<uint8_t> stream = *file;
+  stream[index->chunks[1].offset + index->chunks[1].length / 2] ^= 0x10;
+  auto broken = decodeBundleFile(stream);
+  REQUIRE_FALSE(broken.ok());
+  CHECK_THAT(broken.status().message(), Catch::Contains("CRC"));
+
+  std::vector<uint8_t> base = *file;
+  base[index->chunks[0].offset + 12] ^= 0x01;
+  auto noBase = decodeBundleFile(base);
+  REQUIRE_FALSE(noBase.ok());
+  CHECK_THAT(noBase.status().message(), Catch::Contains("base chunk: CRC"));
+}
+
+TEST_CASE("a mesh without levels is refused", "[bundle][codec]") {
+  auto sr = detectSubdivision(test::uvSphere(6, 9));
+  REQUIRE(sr.ok());
+  auto r = encodeBundle(*sr, {});
+  REQUIRE_FALSE(r.ok());
+  CHECK_THAT(r.status().message(), Catch::Contains("no subdivision levels"));
+}

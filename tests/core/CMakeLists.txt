@@ -1,0 +1,1 @@
+patchwave_test(test_core SOURCES crc32_test.cpp byte_io_test.cpp)
