@@ -16,7 +16,7 @@
 namespace patchwave {
 namespace {
 
-constexpr size_t kIndexTruncationPoints = 24;
+constexpr size_t kIndexTruncationPoints = 16;  // 8 bytes each, in every bundle
 constexpr size_t kCalibrationPoints = 6;
 
 struct Calibration {

@@ -21,7 +21,9 @@ struct EncodeOptions {
   // diagonal; the full stream reaches about that precision.
   double relativeStep = 1.0 / (1 << 16);
   int normalShift = 2;
-  int basePositionBits = 16;
+  // 12 bits: the base costs ~35 bits a vertex and caps PSNR near 100 dB (measured on
+  // elephant_sr2 and bunny_open_sr3), far above what streams reach at useful rates.
+  int basePositionBits = 12;
   // Rate targets, at most one (0 = none: the whole stream).
   uint64_t targetBytes = 0;  // whole bundle
   double targetBpv = 0;      // bits per input vertex, whole bundle
