@@ -12,14 +12,6 @@
 #include <draco/mesh/mesh.h>
 
 namespace patchwave {
-namespace {
-
-Triangle sortedKey(Triangle t) {
-  std::rotate(t.begin(), std::min_element(t.begin(), t.end()), t.end());
-  return t;
-}
-
-}  // namespace
 
 StatusOr<TriMesh> decodeBaseMesh(const uint8_t* data, size_t size) {
   draco::DecoderBuffer buffer;
@@ -120,15 +112,8 @@ StatusOr<EncodedBaseMesh> encodeBaseMesh(const TriMesh& base, const BaseMeshOpti
     taken[bestVertex] = 1;
     out.originalVertex[d] = bestVertex;
   }
-  std::vector<Triangle> mine, theirs;
-  for (Triangle t : out.decoded.triangles) {
-    for (uint32_t& v : t) v = out.originalVertex[v];
-    mine.push_back(sortedKey(t));
-  }
-  for (const Triangle& t : base.triangles) theirs.push_back(sortedKey(t));
-  std::sort(mine.begin(), mine.end());
-  std::sort(theirs.begin(), theirs.end());
-  if (mine != theirs) return InvalidArgument("base mesh: Draco changed the connectivity");
+  if (!sameFaces(out.decoded.triangles, out.originalVertex, base.triangles))
+    return InvalidArgument("base mesh: Draco changed the connectivity");
   return out;
 }
 

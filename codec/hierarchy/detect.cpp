@@ -193,20 +193,8 @@ StatusOr<SemiRegularMesh> detectSubdivision(const TriMesh& mesh, int maxLevels) 
   if (sr.inputIndex.size() != V) return TopologyError("inverse split does not cover every vertex");
 
   // Proof of the result: the implicit finest faces are exactly the input faces.
-  auto normalised = [](Triangle t) {
-    std::rotate(t.begin(), std::min_element(t.begin(), t.end()), t.end());
-    return t;
-  };
-  std::vector<Triangle> mine, theirs;
-  mine.reserve(mesh.triangles.size());
-  for (Triangle t : h.faces(sr.levels)) {
-    for (uint32_t& v : t) v = sr.inputIndex[v];
-    mine.push_back(normalised(t));
-  }
-  for (const Triangle& t : mesh.triangles) theirs.push_back(normalised(t));
-  std::sort(mine.begin(), mine.end());
-  std::sort(theirs.begin(), theirs.end());
-  if (mine != theirs) return TopologyError("detected hierarchy does not reproduce the input faces");
+  if (!sameFaces(h.faces(sr.levels), sr.inputIndex, mesh.triangles))
+    return TopologyError("detected hierarchy does not reproduce the input faces");
 
   sr.positions.resize(V);
   for (uint32_t i = 0; i < V; ++i) sr.positions[i] = mesh.positions[sr.inputIndex[i]];

@@ -15,20 +15,9 @@ namespace {
 void checkFaces(const SemiRegularMesh& sr, const TriMesh& fine) {
   auto mesh = toTriMesh(sr);
   REQUIRE(mesh.ok());
-  auto key = [](Triangle t) {
-    std::rotate(t.begin(), std::min_element(t.begin(), t.end()), t.end());
-    return t;
-  };
-  std::vector<Triangle> a, b;
-  for (Triangle t : mesh->triangles) {
-    for (uint32_t& v : t) v = sr.inputIndex[v];
-    a.push_back(key(t));
-  }
-  for (const Triangle& t : fine.triangles) b.push_back(key(t));
-  std::sort(a.begin(), a.end());
-  std::sort(b.begin(), b.end());
-  CHECK(a == b);
+  CHECK(sameFaces(mesh->triangles, sr.inputIndex, fine.triangles));
 }
+
 
 // Detects the hierarchy of a shuffled copy and checks it reproduces that copy. With an
 // extraordinary vertex the split is unique, and it must be the one that made the mesh;
@@ -130,17 +119,10 @@ TEST_CASE("renumbering onto a reordered base keeps every position", "[detect]") 
   auto a = toTriMesh(*sr), b = toTriMesh(*moved);
   REQUIRE(a.ok());
   REQUIRE(b.ok());
-  auto keyed = [](const TriMesh& m, const std::vector<uint32_t>& input) {
-    std::vector<Triangle> out;
-    for (Triangle t : m.triangles) {
-      for (uint32_t& v : t) v = input[v];
-      std::rotate(t.begin(), std::min_element(t.begin(), t.end()), t.end());
-      out.push_back(t);
-    }
-    std::sort(out.begin(), out.end());
-    return out;
-  };
-  CHECK(keyed(*a, sr->inputIndex) == keyed(*b, moved->inputIndex));
+  std::vector<Triangle> aFaces = a->triangles, bFaces = b->triangles;
+  for (Triangle& t : aFaces)
+    for (uint32_t& v : t) v = sr->inputIndex[v];
+  CHECK(sameFaces(bFaces, moved->inputIndex, aFaces));
   // A map that does not fit the base is refused.
   CHECK_FALSE(renumberOntoBase(*sr, V0, faces, std::vector<uint32_t>(V0, 0)).ok());
 }

@@ -13,3 +13,12 @@ TEST_CASE("bounding box of a cube and of nothing", "[mesh]") {
   CHECK(boundingBox({}).empty());
   CHECK(boundingBox({}).diagonal() == 0.0);
 }
+
+TEST_CASE("sameFaces ignores order and rotation, not orientation", "[mesh]") {
+  const std::vector<Triangle> a = {{0, 1, 2}, {2, 1, 3}};
+  CHECK(sameFaces(a, {}, {{1, 3, 2}, {1, 2, 0}}));
+  CHECK_FALSE(sameFaces(a, {}, {{0, 2, 1}, {2, 1, 3}}));  // one face flipped
+  CHECK_FALSE(sameFaces(a, {}, {{0, 1, 2}}));
+  CHECK(sameFaces(a, {3, 2, 1, 0}, {{3, 2, 1}, {1, 2, 0}}));
+  CHECK_FALSE(sameFaces(a, {0, 1}, a));  // map too short
+}

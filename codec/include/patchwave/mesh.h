@@ -36,4 +36,8 @@ struct Box3 {
 
 Box3 boundingBox(const std::vector<Vec3>& positions);
 
+// True when `a`, with its vertex indices mapped through `map` (empty: identity), holds
+// the same oriented faces as `b`, in any order and any rotation within a face.
+bool sameFaces(const std::vector<Triangle>& a, const std::vector<uint32_t>& map, const std::vector<Triangle>& b);
+
 }  // namespace patchwave
