@@ -2,21 +2,187 @@
 // that failures surface as Error objects with the decoder's message.
 //
 //   import { loadPatchwave } from 'patchwave-wasm';
-//   const pw = await loadPatchwave();              // Node: reads the .wasm beside this file
-//   const h = pw.buildHierarchy(12, faces, 3);     // throws on an invalid base
-//   h.faceCount(3); h.faces(3); h.dispose();
+//   const pw = await loadPatchwave();                  // Node: reads the .wasm beside this file
+//   const need = pw.headerAndIndexSize(first32Bytes);  // bytes of header + index
+//   const bundle = pw.openBundle(headerAndIndexBytes);
+//   bundle.index.patches[0].truncation;                // plain objects
+//   await bundle.setBase(baseChunkBytes);              // Draco, decoded in JavaScript
+//   bundle.feed(0, someBytes); ... bundle.finish(0);   // any piece sizes; resumes
+//   const g = bundle.geometry();                       // views on module memory
+//   g.positions; g.normals; g.indices; g.patchIds;
+//   bundle.dispose();
+//
+// Views are invalidated (length 0) by the next call that may grow module memory: every
+// method of a Bundle but `index`, `levels` and the counters. Copy (`.slice()`) what must
+// outlive that.
 import createPatchwaveModule from './dist/patchwave.mjs';
 
 const wasmUrl = new URL('./dist/patchwave.wasm', import.meta.url);
+const isNode = typeof process !== 'undefined' && !!process.versions?.node;
 
 async function wasmBytes() {
-  if (typeof process !== 'undefined' && process.versions?.node) {
+  if (isNode) {
     const { readFile } = await import('node:fs/promises');
     return readFile(wasmUrl);
   }
   const response = await fetch(wasmUrl);
   if (!response.ok) throw new Error(`patchwave: cannot fetch ${wasmUrl}: HTTP ${response.status}`);
   return new Uint8Array(await response.arrayBuffer());
+}
+
+function fail(message) {
+  throw new Error(`patchwave: ${message}`);
+}
+
+function check(message) {
+  if (message) fail(message);
+}
+
+function asBytes(bytes, what) {
+  if (bytes instanceof Uint8Array) return bytes;
+  if (bytes instanceof ArrayBuffer) return new Uint8Array(bytes);
+  if (ArrayBuffer.isView(bytes)) return new Uint8Array(bytes.buffer, bytes.byteOffset, bytes.byteLength);
+  fail(`${what} must be a Uint8Array, ArrayBuffer or typed array`);
+}
+
+function patchNumber(patch, count) {
+  if (!Number.isInteger(patch) || patch < 0 || patch >= count) fail(`no patch ${patch} (the bundle has ${count})`);
+  return patch;
+}
+
+// The Draco decoder: the one given, else npm's draco3d (Node, or a bundler that resolves it).
+async function dracoModule(given) {
+  if (given) return given;
+  let draco3d;
+  try {
+    draco3d = await import('draco3d');
+  } catch (error) {
+    fail(`no Draco decoder: pass loadPatchwave({ draco }) or install draco3d (${error.message})`);
+  }
+  const create = draco3d.createDecoderModule ?? draco3d.default?.createDecoderModule;
+  return create({});
+}
+
+// Positions (float32, 3 a vertex) and faces (uint32, 3 a face) of a Draco mesh, in Draco's
+// vertex and face order, exactly as the native decoder reads them.
+export function decodeDracoMesh(draco, bytes) {
+  const decoder = new draco.Decoder();
+  const mesh = new draco.Mesh();
+  let pointer = 0;
+  try {
+    const status = decoder.DecodeArrayToMesh(bytes, bytes.length, mesh);
+    if (!status.ok() || mesh.ptr === 0) fail(`base mesh: Draco: ${status.error_msg()}`);
+    const id = decoder.GetAttributeId(mesh, draco.POSITION);
+    if (id < 0) fail('base mesh: no 3-component positions');
+    const attribute = decoder.GetAttribute(mesh, id);
+    if (attribute.num_components() !== 3) fail('base mesh: no 3-component positions');
+    const values = mesh.num_points() * 3;
+    const indices = mesh.num_faces() * 3;
+    pointer = draco._malloc(Math.max(values, indices) * 4);
+    if (!decoder.GetAttributeDataArrayForAllPoints(mesh, attribute, draco.DT_FLOAT32, values * 4, pointer))
+      fail('base mesh: unreadable positions');
+    const positions = new Float32Array(draco.HEAPF32.buffer, pointer, values).slice();
+    if (!decoder.GetTrianglesUInt32Array(mesh, indices * 4, pointer)) fail('base mesh: unreadable faces');
+    const faces = new Uint32Array(draco.HEAPU32.buffer, pointer, indices).slice();
+    return { positions, faces };
+  } finally {
+    if (pointer) draco._free(pointer);
+    draco.destroy(mesh);
+    draco.destroy(decoder);
+  }
+}
+
+// One bundle being decoded. Made by Patchwave.openBundle().
+export class Bundle {
+  #pw;
+  #handle;
+  #index;
+
+  constructor(pw, handle) {
+    this.#pw = pw;
+    this.#handle = handle;
+    this.#index = handle.index();
+  }
+
+  #live() {
+    if (!this.#handle) fail('the bundle was disposed');
+    return this.#handle;
+  }
+
+  // The index: counts, box, chunks (kind, crc32, offset, length) and patches (chunk,
+  // offset, length, cluster, filter, normalShift, flags, complete, step, box, cone,
+  // truncation: [{bytes, rmsError}]). Plain objects; they stay valid after dispose().
+  get index() { return this.#index; }
+  get levels() { return this.#index.levels; }
+  get patchCount() { return this.#index.patches.length; }
+  // The byte range of the base chunk in the file: [offset, offset + length).
+  get baseRange() {
+    const c = this.#index.chunks[0];
+    return { offset: c.offset, length: c.length };
+  }
+  get hasBase() { return this.#live().hasBase(); }
+
+  // The base chunk's bytes (as in the file): checked against the index, Draco decoded
+  // in JavaScript, and handed to the decoder, which builds the hierarchy.
+  async setBase(chunkBytes) {
+    const bytes = asBytes(chunkBytes, 'base chunk');
+    const draco = await this.#pw.draco();
+    const range = this.#live().checkBaseChunk(bytes);
+    check(range.error);
+    const mesh = decodeDracoMesh(draco, bytes.subarray(range.offset, range.offset + range.length));
+    this.setBaseMesh(mesh.positions, mesh.faces);
+  }
+
+  // The base mesh already decoded: float32 x, y, z a vertex and 3 indices a face, in
+  // Draco's vertex and face order.
+  setBaseMesh(positions, faces) {
+    if (!(positions instanceof Float32Array)) fail('base positions must be a Float32Array');
+    check(this.#live().setBaseMesh(positions, Uint32Array.from(faces)));
+  }
+
+  // Appends the next bytes of patch `patch`'s stream (any piece size; decoding resumes).
+  feed(patch, bytes) {
+    check(this.#live().feedPatch(patchNumber(patch, this.patchCount), asBytes(bytes, 'stream bytes')));
+  }
+
+  // The whole stream of `patch` has arrived: checks its length and CRC.
+  finish(patch) {
+    check(this.#live().finishPatch(patchNumber(patch, this.patchCount)));
+  }
+
+  bytesReceived(patch) { return this.#live().bytesReceived(patchNumber(patch, this.patchCount)); }
+  finished(patch) { return this.#live().patchFinished(patchNumber(patch, this.patchCount)); }
+  vertexCount(level) { return this.#live().vertexCount(level); }
+  faceCount(level) { return this.#live().faceCount(level); }
+
+  // The surface at `depth` (0..levels; default the finest) from what has arrived:
+  //   positions  Float32Array, x y z a vertex
+  //   normals    Float32Array, unit area-weighted vertex normals
+  //   indices    Uint32Array, 3 a face (counter-clockwise as in the base)
+  //   patchIds   Uint16Array, the patch of each vertex
+  //   positions64 (getter) Float64Array, the decoder's exact positions
+  // All are views on module memory, valid until the next call that may grow it.
+  geometry(depth = -1) {
+    const handle = this.#live();
+    if (!Number.isInteger(depth)) fail(`depth ${depth} is not an integer`);
+    check(handle.decode(depth));
+    return {
+      depth: handle.depth(),
+      vertexCount: handle.vertexCount(handle.depth()),
+      faceCount: handle.faceCount(handle.depth()),
+      positions: handle.positions(),
+      normals: handle.normals(),
+      indices: handle.indices(),
+      patchIds: handle.patchIds(),
+      get positions64() { return handle.positions64(); },
+    };
+  }
+
+  // Frees the decoder's memory. The bundle cannot be used afterwards.
+  dispose() {
+    if (this.#handle) this.#handle.delete();
+    this.#handle = null;
+  }
 }
 
 export class Hierarchy {
@@ -36,18 +202,76 @@ export class Hierarchy {
   }
 }
 
-export async function loadPatchwave({ wasmBinary } = {}) {
+// Loads the module. Options: wasmBinary (the .wasm bytes; default: read or fetched from
+// beside this file), draco (a Draco decoder module, or a promise of one, e.g. from
+// draco3d.createDecoderModule(); default: npm's draco3d, loaded when first needed).
+export async function loadPatchwave({ wasmBinary, draco } = {}) {
   const module = await createPatchwaveModule({ wasmBinary: wasmBinary ?? (await wasmBytes()) });
-  return {
+  let dracoPromise = null;
+  const pw = {
     module,
+    // The Draco decoder module in use (loaded on first call).
+    draco() {
+      dracoPromise ??= dracoModule(draco);
+      return dracoPromise;
+    },
+    // Bytes of header + index, from the first 32 bytes (or more) of a bundle.
+    headerAndIndexSize(first) {
+      const r = module.headerAndIndexSize(asBytes(first, 'header'));
+      check(r.error);
+      return r.size;
+    },
+    // A bundle from its header and index bytes (more bytes may follow; they are ignored).
+    openBundle(bytes) {
+      const handle = new module.BundleDecoder();
+      const error = handle.open(asBytes(bytes, 'header and index'));
+      if (error) {
+        handle.delete();
+        fail(error);
+      }
+      return new Bundle(pw, handle);
+    },
+    // A whole bundle file, or its first `maxBytes` bytes, as the native `patchwave decode`
+    // reads it: header and index, base, then whatever of each stream is there.
+    async decodeBundle(file, { maxBytes = Infinity } = {}) {
+      const all = asBytes(file, 'bundle');
+      const bytes = all.subarray(0, Math.min(all.length, maxBytes));
+      if (bytes.length < 32) fail(`${bytes.length} bytes do not hold the 32-byte bundle header`);
+      const need = pw.headerAndIndexSize(bytes.subarray(0, 32));
+      if (need > bytes.length) fail(`${bytes.length} bytes do not hold the header and index (${need} bytes)`);
+      const bundle = pw.openBundle(bytes.subarray(0, need));
+      try {
+        const { index } = bundle;
+        if (index.fileSize !== all.length && maxBytes >= all.length)
+          fail(`bundle of ${all.length} bytes, its header says ${index.fileSize}`);
+        const base = bundle.baseRange;
+        if (base.offset + base.length > bytes.length)
+          fail(`${bytes.length} bytes do not hold the base mesh (it ends at byte ${base.offset + base.length})`);
+        await bundle.setBase(bytes.subarray(base.offset, base.offset + base.length));
+        index.patches.forEach((patch, p) => {
+          if (patch.offset >= bytes.length) return;
+          const end = Math.min(patch.offset + patch.length, bytes.length);
+          bundle.feed(p, bytes.subarray(patch.offset, end));
+          if (end === patch.offset + patch.length) bundle.finish(p);
+        });
+        return bundle;
+      } catch (error) {
+        bundle.dispose();
+        throw error;
+      }
+    },
     buildHierarchy(baseVertexCount, faces, levels) {
       const handle = new module.Hierarchy(baseVertexCount, Uint32Array.from(faces), levels);
       const error = handle.error();
       if (error) {
         handle.delete();
-        throw new Error(`patchwave: ${error}`);
+        fail(error);
       }
       return new Hierarchy(handle);
     },
+    // Bytes the module's allocator has handed out, and the size of its memory.
+    heapInUse() { return module.heapInUse(); },
+    get memoryBytes() { return module.HEAP8.length; },
   };
+  return pw;
 }

@@ -1,0 +1,162 @@
+// Types of the Patchwave WebAssembly decoder (index.mjs).
+
+export type Bytes = Uint8Array | ArrayBuffer | ArrayBufferView;
+export type Vec3 = [number, number, number];
+
+export interface Box {
+  min: Vec3;
+  max: Vec3;
+}
+
+export interface ChunkRecord {
+  kind: 'base' | 'patch' | 'seam';
+  crc32: number;
+  /** From the start of the file. */
+  offset: number;
+  length: number;
+}
+
+export interface TruncationRecord {
+  /** A prefix of the stream, in bytes. */
+  bytes: number;
+  /** Estimated RMS surface distance to the coded mesh after that prefix, world units. */
+  rmsError: number;
+}
+
+export interface PatchRecord {
+  /** Index of its stream in `chunks`. */
+  chunk: number;
+  /** Byte range of its stream in the file (the chunk's). */
+  offset: number;
+  length: number;
+  /** 0 smooth, 1 rough, 255 unclassified. */
+  cluster: number;
+  /** 0 Butterfly, 1 linear. */
+  filter: number;
+  normalShift: number;
+  flags: number;
+  /** The stream is the encoder's whole stream (not cut by rate control). */
+  complete: boolean;
+  /** Quantisation step of level-0 details, world units. */
+  step: number;
+  box: Box;
+  /** Unit axis and cosine of the half-angle; cos = -1 when the patch faces every way. */
+  cone: { axis: Vec3; cos: number };
+  /** Increasing bytes; the last is the whole stream. */
+  truncation: TruncationRecord[];
+}
+
+export interface BundleIndex {
+  versionMajor: number;
+  versionMinor: number;
+  flags: number;
+  fileSize: number;
+  inputVertices: number;
+  inputFaces: number;
+  baseVertices: number;
+  baseFaces: number;
+  levels: number;
+  box: Box;
+  remeshRms: number;
+  remeshHausdorff: number;
+  chunks: ChunkRecord[];
+  patches: PatchRecord[];
+}
+
+/**
+ * A decoded surface. The arrays are views on WebAssembly memory, invalidated (length 0)
+ * by the next call that may grow it (any Bundle method but the index getters and
+ * counters): copy them with `.slice()` to keep them.
+ */
+export interface Geometry {
+  depth: number;
+  vertexCount: number;
+  faceCount: number;
+  /** x, y, z a vertex. */
+  positions: Float32Array;
+  /** Unit area-weighted vertex normals, x, y, z a vertex. */
+  normals: Float32Array;
+  /** Three vertex indices a face. */
+  indices: Uint32Array;
+  /** The patch of each vertex (its first face's base face's patch). */
+  patchIds: Uint16Array;
+  /** The decoder's positions before rounding to float32. */
+  readonly positions64: Float64Array;
+}
+
+export class Bundle {
+  private constructor();
+  readonly index: BundleIndex;
+  readonly levels: number;
+  readonly patchCount: number;
+  /** Byte range of the base chunk in the file. */
+  readonly baseRange: { offset: number; length: number };
+  readonly hasBase: boolean;
+  /** The base chunk's bytes: checked (length, CRC), Draco-decoded in JavaScript, set. */
+  setBase(chunkBytes: Bytes): Promise<void>;
+  /** An already decoded base: float32 x, y, z a vertex and 3 indices a face, Draco's order. */
+  setBaseMesh(positions: Float32Array, faces: Uint32Array | ArrayLike<number>): void;
+  /** Appends the next bytes of a patch stream; pieces of any size, decoding resumes. */
+  feed(patch: number, bytes: Bytes): void;
+  /** The whole stream has arrived: checks its length and CRC. */
+  finish(patch: number): void;
+  bytesReceived(patch: number): number;
+  finished(patch: number): boolean;
+  /** Counts of a level (0 before the base is set). */
+  vertexCount(level: number): number;
+  faceCount(level: number): number;
+  /** The surface at `depth` (0..levels, default -1: the finest) from what has arrived. */
+  geometry(depth?: number): Geometry;
+  /** Frees the decoder's memory; the bundle cannot be used afterwards. */
+  dispose(): void;
+}
+
+export class Hierarchy {
+  private constructor();
+  readonly levels: number;
+  vertexCount(level: number): number;
+  faceCount(level: number): number;
+  edgeCount(level: number): number;
+  /** View on module memory; copy it before the next call. */
+  faces(level: number): Uint32Array | null;
+  edges(level: number): Uint32Array | null;
+  dispose(): void;
+}
+
+/** The parts of a Draco decoder module (draco3d, or three.js's copy) this package uses. */
+export interface DracoDecoderModule {
+  [name: string]: any;
+}
+
+export interface Patchwave {
+  /** The Emscripten module. */
+  readonly module: any;
+  /** The Draco decoder in use, loaded on first call. */
+  draco(): Promise<DracoDecoderModule>;
+  /** Bytes of header + index, from the first 32 bytes of a bundle. */
+  headerAndIndexSize(first: Bytes): number;
+  /** A bundle from its header and index bytes. */
+  openBundle(headerAndIndex: Bytes): Bundle;
+  /** A whole file, or its first maxBytes bytes, fed as the native `patchwave decode` does. */
+  decodeBundle(file: Bytes, options?: { maxBytes?: number }): Promise<Bundle>;
+  buildHierarchy(baseVertexCount: number, faces: ArrayLike<number>, levels: number): Hierarchy;
+  /** Bytes the module's allocator has handed out. */
+  heapInUse(): number;
+  /** Size of the module's memory. */
+  readonly memoryBytes: number;
+}
+
+export interface LoadOptions {
+  /** The .wasm bytes (default: read or fetched from dist/ beside index.mjs). */
+  wasmBinary?: Uint8Array | ArrayBuffer;
+  /** A Draco decoder module or a promise of one (default: npm's draco3d, when first needed). */
+  draco?: DracoDecoderModule | Promise<DracoDecoderModule>;
+}
+
+export function loadPatchwave(options?: LoadOptions): Promise<Patchwave>;
+
+/** Positions and faces of a Draco mesh, in Draco's order. Throws on bytes Draco refuses. */
+export function decodeDracoMesh(draco: DracoDecoderModule, bytes: Uint8Array): {
+  positions: Float32Array;
+  faces: Uint32Array;
+};
