@@ -1,5 +1,8 @@
 // Shared helpers of the Node tests (not a test file itself).
-import { existsSync } from 'node:fs';
+import { existsSync, mkdtempSync, readFileSync, rmSync, writeFileSync } from 'node:fs';
+import { execFileSync } from 'node:child_process';
+import { tmpdir } from 'node:os';
+import { join } from 'node:path';
 import { fileURLToPath } from 'node:url';
 
 const root = fileURLToPath(new URL('../../', import.meta.url));
@@ -9,4 +12,134 @@ export function nativeTool() {
   const path = process.env.PATCHWAVE_BIN ?? `${root}build/bin/patchwave`;
   if (!existsSync(path)) throw new Error(`native patchwave not built: ${path}`);
   return path;
+}
+
+export function runTool(...args) {
+  return execFileSync(nativeTool(), args, { encoding: 'utf8' });
+}
+
+// A temporary folder, removed when the process exits.
+export function tempDir(prefix = 'patchwave-node-') {
+  const dir = mkdtempSync(join(tmpdir(), prefix));
+  process.on('exit', () => rmSync(dir, { recursive: true, force: true }));
+  return dir;
+}
+
+// Deterministic pseudo-random numbers in [0, 1) (mulberry32).
+export function random(seed) {
+  let a = seed >>> 0;
+  return () => {
+    a = (a + 0x6d2b79f5) >>> 0;
+    let t = a;
+    t = Math.imul(t ^ (t >>> 15), t | 1);
+    t ^= t + Math.imul(t ^ (t >>> 7), t | 61);
+    return ((t ^ (t >>> 14)) >>> 0) / 4294967296;
+  };
+}
+
+// OBJ vertices (as doubles: the native OBJ writer prints shortest round-trip numbers, so
+// parsing gives the decoder's doubles exactly) and 0-based faces.
+export function readObj(path) {
+  const positions = [];
+  const faces = [];
+  for (const line of readFileSync(path, 'utf8').split('\n')) {
+    if (line.startsWith('v ')) {
+      const [, x, y, z] = line.trim().split(/\s+/);
+      positions.push(Number(x), Number(y), Number(z));
+    } else if (line.startsWith('f ')) {
+      const [, a, b, c] = line.trim().split(/\s+/);
+      faces.push(Number(a) - 1, Number(b) - 1, Number(c) - 1);
+    }
+  }
+  return { positions: Float64Array.from(positions), faces: Uint32Array.from(faces) };
+}
+
+function writeObj(path, positions, faces) {
+  const lines = [];
+  for (let i = 0; i < positions.length; i += 3) lines.push(`v ${positions[i]} ${positions[i + 1]} ${positions[i + 2]}`);
+  for (let i = 0; i < faces.length; i += 3) lines.push(`f ${faces[i] + 1} ${faces[i + 1] + 1} ${faces[i + 2] + 1}`);
+  writeFileSync(path, lines.join('\n') + '\n');
+}
+
+function readAsciiPly(path) {
+  const text = readFileSync(path, 'utf8');
+  const lines = text.split('\n');
+  const header = lines.indexOf('end_header');
+  const vertexCount = Number(/element vertex (\d+)/.exec(text)[1]);
+  const faceCount = Number(/element face (\d+)/.exec(text)[1]);
+  const positions = [];
+  const faces = [];
+  for (const line of lines.slice(header + 1, header + 1 + vertexCount))
+    positions.push(...line.trim().split(/\s+/).slice(0, 3).map(Number));
+  for (const line of lines.slice(header + 1 + vertexCount, header + 1 + vertexCount + faceCount))
+    faces.push(...line.trim().split(/\s+/).slice(1, 4).map(Number));
+  return { positions, faces };
+}
+
+const t = (1 + Math.sqrt(5)) / 2;
+const icosahedron = {
+  positions: [[-1, t, 0], [1, t, 0], [-1, -t, 0], [1, -t, 0], [0, -1, t], [0, 1, t],
+    [0, -1, -t], [0, 1, -t], [t, 0, -1], [t, 0, 1], [-t, 0, -1], [-t, 0, 1]],
+  faces: [[0, 11, 5], [0, 5, 1], [0, 1, 7], [0, 7, 10], [0, 10, 11], [1, 5, 9], [5, 11, 4],
+    [11, 10, 2], [10, 7, 6], [7, 1, 8], [3, 9, 4], [3, 4, 2], [3, 2, 6], [3, 6, 8], [3, 8, 9],
+    [4, 9, 5], [2, 4, 11], [6, 2, 10], [8, 6, 7], [9, 8, 1]],
+};
+// A hexagon fan: an open surface (boundary rules of the filter).
+const hexagon = {
+  positions: [[0, 0, 0], ...Array.from({ length: 6 }, (_, i) => [Math.cos(i * Math.PI / 3), Math.sin(i * Math.PI / 3), 0])],
+  faces: Array.from({ length: 6 }, (_, i) => [0, 1 + i, 1 + ((i + 1) % 6)]),
+};
+
+// A semi-regular mesh: the base split 1-to-4 `levels` times by the native tool, then
+// displaced so that every level has details: the icosphere gets radial bumps, the
+// hexagon a height field.
+export function makeSemiRegular(dir, name, { shape = 'sphere', levels = 4 } = {}) {
+  const base = shape === 'sphere' ? icosahedron : hexagon;
+  const basePath = join(dir, `${name}-base.obj`);
+  writeObj(basePath, base.positions.flat(), base.faces.flat());
+  const fine = join(dir, `${name}-fine.ply`);
+  runTool('subdivide', basePath, '--levels', String(levels), '--ascii', '-o', fine);
+  const { positions, faces } = readAsciiPly(fine);
+  for (let i = 0; i < positions.length; i += 3) {
+    const [x, y, z] = positions.slice(i, i + 3);
+    if (shape === 'sphere') {
+      const r = Math.hypot(x, y, z);
+      const s = (1 + 0.08 * Math.sin(5 * x) * Math.cos(4 * y) + 0.03 * Math.sin(11 * z)) / r;
+      positions[i] = x * s; positions[i + 1] = y * s; positions[i + 2] = z * s;
+    } else {
+      positions[i + 2] = 0.15 * Math.sin(4 * x) * Math.cos(3 * y) + 0.05 * Math.sin(9 * x * y);
+    }
+  }
+  const path = join(dir, `${name}.obj`);
+  writeObj(path, positions, faces);
+  return path;
+}
+
+// CRC-32 (IEEE), to forge bundles whose checksums still hold.
+const crcTable = Array.from({ length: 256 }, (_, n) => {
+  let c = n;
+  for (let k = 0; k < 8; k++) c = c & 1 ? 0xedb88320 ^ (c >>> 1) : c >>> 1;
+  return c >>> 0;
+});
+export function crc32(bytes) {
+  let c = 0xffffffff;
+  for (const b of bytes) c = crcTable[(c ^ b) & 0xff] ^ (c >>> 8);
+  return (c ^ 0xffffffff) >>> 0;
+}
+
+// Rewrites the chunk-0 and index CRCs of a bundle after its bytes were changed, so that
+// only the decoder's own checks stand between the damage and the output.
+export function fixChecksums(bundle) {
+  const view = new DataView(bundle.buffer, bundle.byteOffset, bundle.byteLength);
+  const indexSize = view.getUint32(12, true);
+  const chunkCount = view.getUint32(32 + 88, true);
+  for (let c = 0; c < chunkCount; c++) {
+    const record = 32 + 88 + 4 + 24 * c;
+    const offset = Number(view.getBigUint64(record + 8, true));
+    const length = Number(view.getBigUint64(record + 16, true));
+    view.setUint32(record + 4, crc32(bundle.subarray(offset, offset + length)), true);
+  }
+  view.setUint32(16, crc32(bundle.subarray(32, 32 + indexSize)), true);
+  view.setUint32(28, crc32(bundle.subarray(0, 28)), true);
+  return bundle;
 }
