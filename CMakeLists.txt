@@ -26,6 +26,16 @@ endif()
 set(PATCHWAVE_SHARED_DATA "${CMAKE_SOURCE_DIR}/../shared/data" CACHE PATH
     "Folder of the shared test meshes (optional)")
 
+option(PATCHWAVE_FUZZ "Build only the libFuzzer targets (clang), with ASan and UBSan" OFF)
+if(PATCHWAVE_FUZZ)
+  if(NOT CMAKE_CXX_COMPILER_ID STREQUAL "Clang")
+    message(FATAL_ERROR "PATCHWAVE_FUZZ needs clang (-DCMAKE_CXX_COMPILER=clang++)")
+  endif()
+  add_compile_options(-fsanitize=address,undefined -fno-sanitize-recover=undefined
+                      -fsanitize=fuzzer-no-link -g -O1)
+  add_link_options(-fsanitize=address,undefined)
+endif()
+
 if(EMSCRIPTEN)
   # The toolchain searches only the wasm sysroot; Eigen is header-only, so take the host's.
   find_package(Eigen3 3.4 REQUIRED CONFIG NO_CMAKE_FIND_ROOT_PATH)
@@ -42,5 +52,9 @@ else()
   find_package(draco 1.5 REQUIRED CONFIG)
   add_subdirectory(codec)
   enable_testing()
-  add_subdirectory(tests)
+  if(PATCHWAVE_FUZZ)
+    add_subdirectory(tests/fuzz)
+  else()
+    add_subdirectory(tests)
+  endif()
 endif()

@@ -1,7 +1,7 @@
 # Libraries, one a concern, so that each builds and tests on its own:
 #   patchwave_core      the decoder side and the connectivity code: portable C++17 with
 #                       Eigen only, compiled natively and to WebAssembly (core/, mesh/,
-#                       hierarchy/, wavelet/, coding/, bundle/ decoder side).
+#                       hierarchy/, wavelet/, coding/, bundle/ decoder side, segment/).
 #   patchwave_io        mesh files (io/): zlib, tinygltf.                     native only
 #   patchwave_metric    surface distance (metric/): BVH, threads.             native only
 #   patchwave_codec     the encoder and native decoding (bundle/ encoder side, coding/
@@ -33,6 +33,7 @@ add_subdirectory(hierarchy)
 add_subdirectory(wavelet)
 add_subdirectory(coding)
 add_subdirectory(bundle)
+add_subdirectory(segment)
 
 if(NOT EMSCRIPTEN)
   patchwave_library(patchwave_io)
@@ -44,5 +45,7 @@ if(NOT EMSCRIPTEN)
   target_link_libraries(patchwave_metric PUBLIC patchwave_core PRIVATE Threads::Threads)
   add_subdirectory(metric)
 
-  add_subdirectory(tools)
+  if(NOT PATCHWAVE_FUZZ)
+    add_subdirectory(tools)
+  endif()
 endif()
