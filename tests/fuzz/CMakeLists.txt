@@ -15,9 +15,12 @@ function(patchwave_fuzzer name source)
   target_compile_options(${name} PRIVATE -fsanitize=fuzzer)
   target_link_options(${name} PRIVATE -fsanitize=fuzzer)
   set(corpus ${CMAKE_CURRENT_SOURCE_DIR}/corpus/${name})
-  # Runs only the committed corpus plus a fixed number of mutations: repeatable.
+  # libFuzzer adds what it finds to the first corpus folder: a scratch one in the build
+  # tree, so the committed seeds stay as they are. Fixed seed and run count: repeatable.
+  set(scratch ${CMAKE_CURRENT_BINARY_DIR}/found-${name})
+  file(MAKE_DIRECTORY ${scratch})
   add_test(NAME ${name} COMMAND ${name} -runs=${PATCHWAVE_FUZZ_RUNS} -seed=1 -max_len=65536
-                                        -rss_limit_mb=2048 ${corpus})
+                                        -rss_limit_mb=2048 ${scratch} ${corpus})
 endfunction()
 
 patchwave_fuzzer(fuzz_bundle_index bundle_index_fuzzer.cpp LIBS patchwave_core)
