@@ -3,7 +3,8 @@
 #   cmake -S . -B build-fuzz -DPATCHWAVE_FUZZ=ON -DCMAKE_CXX_COMPILER=clang++
 #   cmake --build build-fuzz -j2 && ctest --test-dir build-fuzz
 # CTest runs each target for a short, fixed number of runs from its committed seed corpus;
-# a long run is `build-fuzz/tests/fuzz/fuzz_X -max_total_time=600 tests/fuzz/corpus/X`.
+# a long run is `build-fuzz/tests/fuzz/fuzz_X -max_total_time=600 SCRATCH tests/fuzz/corpus/fuzz_X`
+# (libFuzzer writes new inputs into the first folder: never the committed one).
 set(PATCHWAVE_FUZZ_RUNS 3000 CACHE STRING "Runs per fuzz target under CTest")
 
 function(patchwave_fuzzer name source)
