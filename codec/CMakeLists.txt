@@ -33,6 +33,7 @@ add_subdirectory(hierarchy)
 add_subdirectory(wavelet)
 add_subdirectory(coding)
 add_subdirectory(bundle)
+add_subdirectory(segment)
 
 if(NOT EMSCRIPTEN)
   patchwave_library(patchwave_io)
