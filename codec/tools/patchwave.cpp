@@ -14,6 +14,7 @@
 #include "patchwave/hierarchy.h"
 #include "patchwave/io.h"
 #include "patchwave/metric.h"
+#include "patchwave/segment.h"
 #include "patchwave/semi_regular.h"
 #include "patchwave/topology.h"
 
@@ -125,6 +126,31 @@ void printDistance(const pw::SurfaceDistance& d) {
   std::printf("  symmetric rms %.6e (%.3g of diagonal %.6g), hausdorff %.6e\n", d.rms,
               d.diagonal > 0 ? d.rms / d.diagonal : 0.0, d.diagonal, d.hausdorff);
   std::printf("  PSNR %.2f dB\n", d.psnr);
+}
+
+// The semi-regular structure of a mesh, or a Failure saying why it has none.
+pw::SemiRegularMesh semiRegularOrFail(const pw::TriMesh& mesh, const std::string& path, int maxLevels,
+                                      const std::string& why) {
+  auto sr = pw::detectSubdivision(mesh, maxLevels);
+  if (!sr.ok()) throw Failure{path + ": " + sr.status().message()};
+  if (sr->levels == 0)
+    throw Failure{path + ": no subdivision connectivity found (not a semi-regular mesh); " + why};
+  return std::move(sr).value();
+}
+
+// The paper's Table 1 for one mesh, both rules, then what each rule segmented on.
+void printSegmentTable(const std::string& name, const pw::Partition* byRule[2]) {
+  const pw::SegmentStatistics& a = byRule[0]->stats;
+  const pw::SegmentStatistics& b = byRule[1]->stats;
+  std::printf("  %-24s %8s %8s %9s %8s %9s %8s\n", "", "# vtx", "# face", "# reg. 1", "% rough", "# reg. 2",
+              "% rough");
+  std::printf("  %-24s %8zu %8zu %9zu %7.1f%% %9zu %7.1f%%\n", name.c_str(), a.vertices, a.faces, a.regions,
+              100 * a.roughShare, b.regions, 100 * b.roughShare);
+  for (int r = 0; r < 2; ++r) {
+    const pw::SegmentStatistics& s = byRule[r]->stats;
+    std::printf("  rule %d: classified on level %d: %zu regions, %.1f%% rough faces there\n", r + 1,
+                s.supportLevel, s.supportRegions, 100 * s.supportRoughShare);
+  }
 }
 
 bool isBundlePath(const std::string& path) {
@@ -249,6 +275,22 @@ int main(int argc, char** argv) {
   encode->add_option("--base-bits", encodeOptions.basePositionBits, "Draco position bits of the base mesh")
       ->check(CLI::Range(8, 30));
 
+  int rule = 1;
+  pw::SegmentOptions segmentOptions;
+  auto* segmentCmd = app.add_subcommand("segment", "Segment a semi-regular mesh into patches by wavelet roughness");
+  segmentCmd->add_option("IN", input, "Semi-regular mesh (subdivision connectivity, any vertex order)")->required();
+  segmentCmd->add_option("-o,--output", output, "PLY to write: the finest mesh, faces coloured by patch")->required();
+  segmentCmd->add_option("--rule", rule, "Patches written: rule 1 (first resolution level, projected to the base) "
+                                         "or 2 (base level); the table shows both")
+      ->check(CLI::IsMember({1, 2}));
+  segmentCmd->add_option("--clusters", segmentOptions.clusters, "K-means clusters (smooth to rough)")
+      ->check(CLI::Range(1, 16));
+  segmentCmd->add_option("--filter", filterName, "Prediction filter of the analysis")
+      ->check(CLI::IsMember({"butterfly", "linear"}));
+  segmentCmd->add_option("--levels", maxLevels, "Use at most this many subdivision levels")->check(CLI::Range(1, 12));
+  segmentCmd->add_flag("--polar-angle", segmentOptions.polarAngle,
+                       "Classify by the details' angle with the normal too");
+
   int depth = -1;
   auto* decode = app.add_subcommand("decode", "Decode a bundle, or a prefix of it, to a mesh");
   decode->add_option("IN", input, "Bundle (.pwb)")->required();
@@ -344,6 +386,32 @@ int main(int argc, char** argv) {
       if (report.measuredPsnr > 0) std::printf(", measured %.2f dB", report.measuredPsnr);
       std::printf("\n");
       for (const std::string& note : report.notes) std::printf("  note: %s\n", note.c_str());
+    } else if (*segmentCmd) {
+      if (pw::formatFromPath(output) != pw::MeshFormat::kPly)
+        throw Failure{output + ": patch colours are per face, which only PLY holds"};
+      const pw::TriMesh mesh = orFail(pw::readMesh(input));
+      const pw::SemiRegularMesh sr =
+          semiRegularOrFail(mesh, input, maxLevels, "segmentation needs wavelet levels to measure roughness");
+      const pw::Hierarchy h = orFail(pw::Hierarchy::build(sr.baseVertexCount, sr.baseFaces, sr.levels), input);
+      const pw::WaveletFilter filter = filterName == "linear" ? pw::WaveletFilter::kLinear : pw::WaveletFilter::kButterfly;
+      pw::Partition partitions[2];
+      for (int r = 0; r < 2; ++r) {
+        segmentOptions.rule = r == 0 ? pw::AggregationRule::kFirstLevel : pw::AggregationRule::kCoarsest;
+        partitions[r] = orFail(pw::segmentSurface(h, sr.positions, filter, segmentOptions), input);
+      }
+      const pw::Partition& chosen = partitions[rule - 1];
+      pw::WriteOptions options;
+      options.faceColors = pw::patchFaceColors(h, chosen);
+      orFail(pw::writeMesh(output, orFail(pw::toTriMesh(sr), input), options));
+      std::printf("%s: %d levels over %u base vertices, %zu base faces; %s filter, %d clusters\n", input.c_str(),
+                  sr.levels, sr.baseVertexCount, sr.baseFaces.size(), filterName.c_str(), segmentOptions.clusters);
+      const pw::Partition* byRule[2] = {&partitions[0], &partitions[1]};
+      std::string name = input.substr(input.find_last_of('/') + 1);
+      printSegmentTable(name, byRule);
+      size_t smooth = 0;
+      for (uint8_t c : chosen.clusterOfPatch) smooth += c == 0;
+      std::printf("%s: rule %d, %zu patches (%zu smooth, %zu rough), smooth darker\n", output.c_str(), rule,
+                  chosen.patchCount(), smooth, chosen.patchCount() - smooth);
     } else if (*decode) {
       const std::vector<uint8_t> file = orFail(pw::readFile(input));
       pw::DecodeReport report;

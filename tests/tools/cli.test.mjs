@@ -16,7 +16,7 @@ const octahedron = ['v 1 0 0', 'v -1 0 0', 'v 0 1 0', 'v 0 -1 0', 'v 0 0 1', 'v 
 test('--help lists the subcommands', () => {
   const r = run('--help');
   assert.equal(r.status, 0);
-  for (const sub of ['info', 'metric', 'subdivide', 'convert', 'noise']) assert.match(r.stdout, new RegExp(sub));
+  for (const sub of ['info', 'metric', 'subdivide', 'convert', 'noise', 'segment']) assert.match(r.stdout, new RegExp(sub));
 });
 
 test('errors are one line, name the file, and exit non-zero', () => {
@@ -68,6 +68,53 @@ test('info, subdivide and metric on a generated octahedron', () => {
     const r = run('convert', base, '-o', join(dir, 'missing-dir', 'x.ply'));
     assert.notEqual(r.status, 0);
     assert.ok(!existsSync(join(dir, 'missing-dir')));
+  } finally {
+    rmSync(dir, { recursive: true, force: true });
+  }
+});
+
+test('segment: patch colours and a Table-1 row for both rules; refuses meshes without levels', () => {
+  const dir = mkdtempSync(join(tmpdir(), 'patchwave-cli-'));
+  try {
+    const base = join(dir, 'octa.obj');
+    writeFileSync(base, octahedron);
+    const fine = join(dir, 'octa4.ply');
+    assert.equal(run('subdivide', base, '--levels', '4', '-o', fine).status, 0);
+    const noisy = join(dir, 'noisy.ply');
+    assert.equal(run('noise', fine, '--amplitude', '0.01', '-o', noisy).status, 0);
+
+    const out = join(dir, 'patches.ply');
+    const r = run('segment', noisy, '-o', out, '--rule', '2');
+    assert.equal(r.status, 0, r.stderr);
+    assert.match(r.stdout, /# reg\. 1 +% rough +# reg\. 2 +% rough/);
+    // The row: vertices, faces, then regions and rough share for rule 1 and rule 2.
+    const row = r.stdout.split('\n').find((l) => l.trim().startsWith('noisy.ply'));
+    assert.ok(row, r.stdout);
+    const [, vtx, face, reg1, rough1, reg2, rough2] = row.trim().split(/ +/);
+    assert.equal(Number(vtx), 2 + 8 * 4 ** 4 / 2);
+    assert.equal(Number(face), 8 * 4 ** 4);
+    for (const n of [reg1, reg2]) assert.ok(Number(n) >= 1 && Number(n) <= 8, row);
+    for (const p of [rough1, rough2]) assert.match(p, /^\d+\.\d%$/);
+    assert.match(r.stdout, /rule 1: classified on level 3/);
+    assert.match(r.stdout, /rule 2: classified on level 0/);
+    const info = JSON.parse(run('info', '--json', out).stdout);
+    assert.equal(info.faces, 8 * 4 ** 4);
+    assert.equal(info.subdivision_levels, 4);
+
+    const flat = run('segment', base, '-o', join(dir, 'flat.ply'));
+    assert.notEqual(flat.status, 0);
+    assert.ok(oneLine(flat.stderr), flat.stderr);
+    assert.match(flat.stderr, /^patchwave: error: .*octa\.obj: no subdivision connectivity/);
+    assert.ok(!existsSync(join(dir, 'flat.ply')));
+
+    const obj = run('segment', noisy, '-o', join(dir, 'patches.obj'));
+    assert.notEqual(obj.status, 0);
+    assert.ok(oneLine(obj.stderr), obj.stderr);
+    assert.match(obj.stderr, /only PLY/);
+
+    const badRule = run('segment', noisy, '-o', out, '--rule', '3');
+    assert.notEqual(badRule.status, 0);
+    assert.ok(oneLine(badRule.stderr), badRule.stderr);
   } finally {
     rmSync(dir, { recursive: true, force: true });
   }
