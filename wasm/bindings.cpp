@@ -19,17 +19,8 @@ using emscripten::val;
 
 namespace {
 
-// A hierarchy finer than this would not fit in 32-bit WebAssembly memory (about 80 bytes
-// a finest face over all levels): refused up front rather than by running out of memory.
-#ifndef PATCHWAVE_WASM_MAX_FINEST_FACES
-#define PATCHWAVE_WASM_MAX_FINEST_FACES (uint64_t(1) << 24)
-#endif
-constexpr uint64_t kMaxFinestFaces = PATCHWAVE_WASM_MAX_FINEST_FACES;
-
-std::string tooManyFaces(uint64_t faces, int level) {
-  return std::to_string(faces) + " faces at level " + std::to_string(level) + ", more than this decoder holds (" +
-         std::to_string(kMaxFinestFaces) + ")";
-}
+// The decoder's size limit (decode.h) keeps a hierarchy inside 32-bit WebAssembly memory.
+constexpr uint64_t kMaxFinestFaces = pw::kMaxDecodedFaces;
 
 // Copies a JavaScript typed array into a vector with one memcpy.
 template <class T>
@@ -99,11 +90,6 @@ class BundleDecoderHandle {
       if (!opened.ok()) return opened.status().message();
       decoder_.emplace(std::move(opened).value());
       const pw::BundleIndex& index = decoder_->index();
-      const uint64_t finest = uint64_t(index.baseFaces) << (2 * index.levels);
-      if (finest > kMaxFinestFaces) {
-        decoder_.reset();
-        return "bundle index: " + tooManyFaces(finest, index.levels);
-      }
       // Every base face belongs to patch 0 until the index carries a face-to-patch map.
       baseFacePatch_.assign(index.baseFaces, 0);
       return "";
@@ -241,6 +227,16 @@ class BundleDecoderHandle {
     });
   }
 
+  std::string dropPatch(uint32_t patch) {
+    return guarded([&]() -> std::string {
+      if (!decoder_) return "no bundle is open";
+      const pw::Status status = decoder_->dropPatch(patch);
+      if (!status.ok()) return status.message();
+      finished_[patch] = 0;
+      return "";
+    });
+  }
+
   double bytesReceived(uint32_t patch) const {
     if (!hasBase() || patch >= finished_.size()) return 0;
     return double(decoder_->bytesReceived(patch));
@@ -316,7 +312,7 @@ class HierarchyHandle {
       if (flat.size() % 3 != 0)
         return "face index array length " + std::to_string(flat.size()) + " is not a multiple of 3";
       if (levels >= 0 && levels <= 12 && (uint64_t(flat.size() / 3) << (2 * levels)) > kMaxFinestFaces)
-        return tooManyFaces(uint64_t(flat.size() / 3) << (2 * levels), levels);
+        return pw::tooManyDecodedFaces(uint64_t(flat.size() / 3) << (2 * levels), levels);
       std::vector<pw::Triangle> triangles(flat.size() / 3);
       for (size_t i = 0; i < triangles.size(); ++i)
         triangles[i] = {flat[3 * i], flat[3 * i + 1], flat[3 * i + 2]};
@@ -373,6 +369,7 @@ EMSCRIPTEN_BINDINGS(patchwave) {
       .function("hasBase", &BundleDecoderHandle::hasBase)
       .function("feedPatch", &BundleDecoderHandle::feedPatch)
       .function("finishPatch", &BundleDecoderHandle::finishPatch)
+      .function("dropPatch", &BundleDecoderHandle::dropPatch)
       .function("bytesReceived", &BundleDecoderHandle::bytesReceived)
       .function("patchFinished", &BundleDecoderHandle::patchFinished)
       .function("vertexCount", &BundleDecoderHandle::vertexCount)

@@ -100,6 +100,10 @@ export class Bundle {
   feed(patch: number, bytes: Bytes): void;
   /** The whole stream has arrived: checks its length and CRC. */
   finish(patch: number): void;
+  /** Forgets a damaged patch's stream: synthesised without details until fed anew. */
+  drop(patch: number): void;
+  /** Set by decodeBundle: the patches whose streams were damaged and dropped. */
+  damaged?: { patch: number; message: string }[];
   bytesReceived(patch: number): number;
   finished(patch: number): boolean;
   /** Counts of a level (0 before the base is set). */

@@ -150,6 +150,11 @@ export class Bundle {
     check(this.#live().finishPatch(patchNumber(patch, this.patchCount)));
   }
 
+  // Forgets a damaged patch's stream: it is synthesised without details until fed anew.
+  drop(patch) {
+    check(this.#live().dropPatch(patchNumber(patch, this.patchCount)));
+  }
+
   bytesReceived(patch) { return this.#live().bytesReceived(patchNumber(patch, this.patchCount)); }
   finished(patch) { return this.#live().patchFinished(patchNumber(patch, this.patchCount)); }
   vertexCount(level) { return this.#live().vertexCount(level); }
@@ -242,17 +247,23 @@ export async function loadPatchwave({ wasmBinary, draco } = {}) {
       const bundle = pw.openBundle(bytes.subarray(0, need));
       try {
         const { index } = bundle;
-        if (index.fileSize !== all.length && maxBytes >= all.length)
-          fail(`bundle of ${all.length} bytes, its header says ${index.fileSize}`);
         const base = bundle.baseRange;
         if (base.offset + base.length > bytes.length)
           fail(`${bytes.length} bytes do not hold the base mesh (it ends at byte ${base.offset + base.length})`);
         await bundle.setBase(bytes.subarray(base.offset, base.offset + base.length));
+        // A short file decodes as a prefix; a damaged stream costs only its patch
+        // (listed in bundle.damaged), as in the native decoder.
+        bundle.damaged = [];
         index.patches.forEach((patch, p) => {
           if (patch.offset >= bytes.length) return;
           const end = Math.min(patch.offset + patch.length, bytes.length);
-          bundle.feed(p, bytes.subarray(patch.offset, end));
-          if (end === patch.offset + patch.length) bundle.finish(p);
+          try {
+            bundle.feed(p, bytes.subarray(patch.offset, end));
+            if (end === patch.offset + patch.length) bundle.finish(p);
+          } catch (error) {
+            bundle.drop(p);
+            bundle.damaged.push({ patch: p, message: error.message });
+          }
         });
         return bundle;
       } catch (error) {

@@ -20,9 +20,16 @@ StatusOr<BytesView> baseChunkDraco(const uint8_t* chunk, size_t size) {
   return BytesView{draco, length};
 }
 
+std::string tooManyDecodedFaces(uint64_t faces, int level) {
+  return std::to_string(faces) + " faces at level " + std::to_string(level) + ", more than this decoder holds (" +
+         std::to_string(kMaxDecodedFaces) + ")";
+}
+
 StatusOr<BundleDecoder> BundleDecoder::open(const uint8_t* data, size_t size) {
   auto index = readBundleIndex(data, size);
   if (!index.ok()) return index.status();
+  const uint64_t finest = uint64_t(index->baseFaces) << (2 * index->levels);
+  if (finest > kMaxDecodedFaces) return FormatError("bundle index: " + tooManyDecodedFaces(finest, index->levels));
   BundleDecoder d;
   d.index_ = std::move(index).value();
   d.patches_.resize(d.index_.patches.size());
@@ -51,6 +58,15 @@ Status BundleDecoder::setBaseMesh(const TriMesh& base) {
 Status BundleDecoder::checkPatch(uint32_t patch) const {
   if (patch >= patches_.size()) return InvalidArgument("no patch " + std::to_string(patch));
   if (!hierarchy_) return InvalidArgument("the base mesh must come before patch streams");
+  return Status::Ok();
+}
+
+Status BundleDecoder::dropPatch(uint32_t patch) {
+  PW_RETURN_IF_ERROR(checkPatch(patch));
+  auto decoder = ZerotreeDecoder::create(*hierarchy_, baseRoots(*hierarchy_));
+  if (!decoder.ok()) return decoder.status();
+  patches_[patch] = PatchState{};
+  patches_[patch].decoder = std::make_unique<ZerotreeDecoder>(std::move(decoder).value());
   return Status::Ok();
 }
 

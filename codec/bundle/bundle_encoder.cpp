@@ -251,9 +251,11 @@ StatusOr<TriMesh> decodeBundleFile(const std::vector<uint8_t>& file, uint64_t ma
   auto decoder = BundleDecoder::open(file.data(), size);
   if (!decoder.ok()) return decoder.status();
   const BundleIndex& index = decoder->index();
-  if (index.fileSize != file.size() && maxBytes >= file.size())
-    return FormatError("bundle of " + std::to_string(file.size()) + " bytes, its header says " +
-                       std::to_string(index.fileSize));
+  // A short file is a prefix (an interrupted download); bytes past the end are ignored.
+  if (report && index.fileSize != file.size() && maxBytes >= file.size())
+    report->notes.push_back("file of " + std::to_string(file.size()) + " bytes, the bundle has " +
+                            std::to_string(index.fileSize) + (file.size() < index.fileSize ? ": decoded as a prefix"
+                                                                                          : ": the rest ignored"));
   const ChunkRecord& baseChunk = index.chunks[0];
   if (baseChunk.offset + baseChunk.length > size)
     return FormatError(std::to_string(size) + " bytes do not hold the base mesh (it ends at byte " +
@@ -268,9 +270,17 @@ StatusOr<TriMesh> decodeBundleFile(const std::vector<uint8_t>& file, uint64_t ma
     const ChunkRecord& chunk = index.chunks[index.patches[p].chunk];
     if (chunk.offset >= size) continue;
     const uint64_t available = std::min<uint64_t>(chunk.length, size - chunk.offset);
-    PW_RETURN_IF_ERROR(decoder->feedPatch(p, file.data() + chunk.offset, size_t(available)));
-    if (available == chunk.length) PW_RETURN_IF_ERROR(decoder->finishPatch(p));
+    Status status = decoder->feedPatch(p, file.data() + chunk.offset, size_t(available));
+    if (status.ok() && available == chunk.length) status = decoder->finishPatch(p);
     used = std::max(used, chunk.offset + available);
+    if (status.ok()) continue;
+    // Only this patch is lost: synthesise the others as if it had not arrived.
+    PW_RETURN_IF_ERROR(decoder->dropPatch(p));
+    if (report) {
+      report->damagedPatches.push_back(p);
+      report->notes.push_back("patch " + std::to_string(p) + " (chunk " + std::to_string(index.patches[p].chunk) +
+                              ") dropped: " + status.message());
+    }
   }
   if (report) report->bytesUsed = used;
   return decoder->mesh(depth);

@@ -417,6 +417,7 @@ int main(int argc, char** argv) {
       pw::DecodeReport report;
       const pw::TriMesh m =
           orFail(pw::decodeBundleFile(file, targetBytes ? targetBytes : UINT64_MAX, depth, &report), input);
+      for (const std::string& note : report.notes) std::fprintf(stderr, "patchwave: warning: %s: %s\n", input.c_str(), note.c_str());
       orFail(pw::writeMesh(output, m));
       std::printf("%s: %zu vertices, %zu faces from %llu of %zu bytes\n", output.c_str(), m.positions.size(),
                   m.triangles.size(), (unsigned long long)report.bytesUsed, file.size());

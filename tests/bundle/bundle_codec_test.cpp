@@ -183,24 +183,95 @@ TEST_CASE("rate targets: bytes, bits per vertex, PSNR", "[bundle][codec]") {
   CHECK_FALSE(encodeBundle(sr, two).ok());
 }
 
-TEST_CASE("damaged chunks are reported by their CRC", "[bundle][codec]") {
+TEST_CASE("a damaged stream costs only its patch; a damaged base is an error", "[bundle][codec]") {
   const TriMesh input = bumpySphere(3);
   auto file = encodeBundle(detected(input), {});
   REQUIRE(file.ok());
   auto index = readBundleIndex(file->data(), file->size());
   REQUIRE(index.ok());
+  const uint64_t streamStart = index->chunks[1].offset;
+  auto baseOnly = decodeBundleFile(*file, streamStart);  // what a client has before any stream byte
+  REQUIRE(baseOnly.ok());
 
   std::vector<uint8_t> stream = *file;
-  stream[index->chunks[1].offset + index->chunks[1].length / 2] ^= 0x10;
-  auto broken = decodeBundleFile(stream);
-  REQUIRE_FALSE(broken.ok());
-  CHECK_THAT(broken.status().message(), Catch::Contains("CRC"));
+  stream[streamStart + index->chunks[1].length / 2] ^= 0x10;
+  DecodeReport report;
+  auto damaged = decodeBundleFile(stream, UINT64_MAX, -1, &report);
+  REQUIRE(damaged.ok());
+  REQUIRE(report.damagedPatches == std::vector<uint32_t>{0});
+  REQUIRE(report.notes.size() == 1);
+  CHECK_THAT(report.notes[0], Catch::Contains("CRC"));
+  CHECK(damaged->positions == baseOnly->positions);
 
   std::vector<uint8_t> base = *file;
   base[index->chunks[0].offset + 12] ^= 0x01;
   auto noBase = decodeBundleFile(base);
   REQUIRE_FALSE(noBase.ok());
   CHECK_THAT(noBase.status().message(), Catch::Contains("base chunk: CRC"));
+}
+
+TEST_CASE("faults: every truncation and sampled bit flips of a small bundle", "[bundle][codec][faults]") {
+  const TriMesh input = test::midpointSubdivide(test::icosahedron(), 2);
+  TriMesh bumpy = input;
+  for (Vec3& p : bumpy.positions) p *= 1.0 + 0.05 * std::sin(7 * p.x()) * std::cos(5 * p.y());
+  EncodeOptions options;
+  options.relativeStep = 1.0 / 1024;
+  auto file = encodeBundle(detected(bumpy), options);
+  REQUIRE(file.ok());
+  auto index = readBundleIndex(file->data(), file->size());
+  REQUIRE(index.ok());
+  const uint64_t streamStart = index->chunks[1].offset;
+  auto whole = decodeBundleFile(*file);
+  REQUIRE(whole.ok());
+
+  // A truncated file is a prefix: it decodes as that prefix once the base is complete.
+  std::vector<double> errors;
+  for (size_t n = 0; n <= file->size(); ++n) {
+    std::vector<uint8_t> cut(file->begin(), file->begin() + n);
+    DecodeReport report;
+    auto mesh = decodeBundleFile(cut, UINT64_MAX, -1, &report);
+    if (n < streamStart) {
+      REQUIRE_FALSE(mesh.ok());
+      CHECK_FALSE(mesh.status().message().empty());
+      continue;
+    }
+    INFO("prefix of " << n << " bytes: " << (mesh.ok() ? "" : mesh.status().message()));
+    REQUIRE(mesh.ok());
+    CHECK(report.damagedPatches.empty());
+    auto asPrefix = decodeBundleFile(*file, n);
+    REQUIRE(asPrefix.ok());
+    CHECK(mesh->positions == asPrefix->positions);
+  }
+
+  // Single bit flips: an error naming the damage (header, index, base) or a surface
+  // with the stream reported damaged; never a crash.
+  for (size_t at = 0; at < file->size(); at += 7) {
+    std::vector<uint8_t> flipped = *file;
+    flipped[at] ^= uint8_t(1u << (at % 8));
+    DecodeReport report;
+    auto mesh = decodeBundleFile(flipped, UINT64_MAX, -1, &report);
+    if (at < streamStart) {
+      CHECK_FALSE(mesh.ok());
+    } else {
+      REQUIRE(mesh.ok());
+      CHECK(report.damagedPatches == std::vector<uint32_t>{0});
+    }
+  }
+}
+
+TEST_CASE("hostile meshes: a clear error, never a crash", "[bundle][codec][faults]") {
+  // Every vertex at one point: zero area everywhere.
+  TriMesh flat = test::midpointSubdivide(test::icosahedron(), 2);
+  for (Vec3& p : flat.positions) p = Vec3(1, 2, 3);
+  auto sr = detectSubdivision(flat);
+  REQUIRE(sr.ok());
+  auto r = encodeBundle(*sr, {});
+  REQUIRE_FALSE(r.ok());
+  CHECK_FALSE(r.status().message().empty());
+  // A huge level count is refused before anything is built.
+  SemiRegularMesh deep = *sr;
+  deep.levels = 13;
+  CHECK_FALSE(encodeBundle(deep, {}).ok());
 }
 
 TEST_CASE("a mesh without levels is refused", "[bundle][codec]") {

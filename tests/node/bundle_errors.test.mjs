@@ -102,10 +102,17 @@ test('base chunk: damaged, truncated, forged with valid checksums, or missing', 
 test('stream: damaged, truncated, over-fed, or forged with valid checksums', async () => {
   const [from, to] = layout.stream;
   const rng = random(5);
+  // A damaged stream costs only its patch: the surface comes back without its details.
+  const baseOnly = await pw.decodeBundle(file, { maxBytes: from });
+  const expected = baseOnly.geometry().positions64.slice();
+  baseOnly.dispose();
   for (let k = 0; k < 40; k++) {
     const at = from + Math.floor(rng() * (to - from));
-    const error = await decodeError(flip(file, at, k % 8));
-    assert.match(error?.message ?? '', /patch 0: CRC mismatch|patchwave: /, `byte ${at}`);
+    const damaged = await pw.decodeBundle(flip(file, at, k % 8));
+    assert.equal(damaged.damaged.length, 1, `byte ${at}`);
+    assert.match(damaged.damaged[0].message, /patch 0: CRC mismatch/, `byte ${at}`);
+    assert.deepEqual(damaged.geometry().positions64.slice(), expected, `byte ${at}`);
+    damaged.dispose();
   }
   // Forged: the zerotree decoder meets garbage; it must end in an error or a surface.
   for (let k = 0; k < 40; k++) {
@@ -128,10 +135,12 @@ test('stream: damaged, truncated, over-fed, or forged with valid checksums', asy
   assert.throws(() => bundle.geometry(1.5), /not an integer/);
   bundle.dispose();
   assert.throws(() => bundle.geometry(), /disposed/);
-  // A truncated file is refused as a whole file and decodes as a prefix.
-  assert.match((await decodeError(file.subarray(0, to - 1)))?.message ?? '', /its header says/);
+  // A truncated file decodes as the same prefix of the whole file, as natively.
+  const short = await pw.decodeBundle(file.subarray(0, to - 1));
   const prefix = await pw.decodeBundle(file, { maxBytes: to - 1 });
+  assert.deepEqual(short.geometry().positions64.slice(), prefix.geometry().positions64.slice());
   assert.equal(prefix.geometry().vertexCount, prefix.vertexCount(prefix.levels));
+  short.dispose();
   prefix.dispose();
   // A stream cut by rate control finishes without the tail padding.
   const cut = await pw.decodeBundle(cutFile);

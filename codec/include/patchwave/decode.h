@@ -8,6 +8,7 @@
 
 #include <cstdint>
 #include <memory>
+#include <string>
 #include <vector>
 
 #include "patchwave/bundle.h"
@@ -18,6 +19,13 @@
 #include "patchwave/wavelet.h"
 
 namespace patchwave {
+
+// Decoder memory is about 80 bytes a finest face over all levels (hierarchy, stream
+// state, positions), so an index whose finest level exceeds this many faces is refused
+// when the bundle is opened, before anything is allocated: at most ~1.3 GB, whatever the
+// bundle declares.
+inline constexpr uint64_t kMaxDecodedFaces = uint64_t(1) << 24;
+std::string tooManyDecodedFaces(uint64_t faces, int level);
 
 // The Draco bitstream inside a base chunk (checks the chunk's wrapper, not Draco's bytes).
 struct BytesView {
@@ -38,6 +46,10 @@ class BundleDecoder {
   Status setBaseMesh(const TriMesh& base);
   bool hasBase() const { return hierarchy_ != nullptr; }
   const Hierarchy& hierarchy() const { return *hierarchy_; }
+
+  // Forgets what a patch's stream gave (a damaged chunk): the patch is then synthesised
+  // without details, and feeding may start again from its first byte.
+  Status dropPatch(uint32_t patch);
 
   // Appends the next bytes of patch `patch`'s stream.
   Status feedPatch(uint32_t patch, const uint8_t* data, size_t size);

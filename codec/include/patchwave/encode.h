@@ -47,10 +47,14 @@ struct EncodeReport {
 StatusOr<std::vector<uint8_t>> encodeBundle(const SemiRegularMesh& mesh, const EncodeOptions& options,
                                             EncodeReport* report = nullptr);
 
-// Native decoding of a whole bundle file, or of its first `maxBytes` bytes.
+// Native decoding of a whole bundle file, or of its first `maxBytes` bytes. A patch
+// stream that fails its CRC or decodes as corrupt costs only that patch: it is reported
+// in `damaged` and the surface is synthesised without its details. A damaged header,
+// index or base mesh is an error (nothing can be decoded without them).
 struct DecodeReport {
   uint64_t bytesUsed = 0;
-  std::vector<std::string> notes;
+  std::vector<uint32_t> damagedPatches;
+  std::vector<std::string> notes;  // one line per damaged patch
 };
 StatusOr<TriMesh> decodeBundleFile(const std::vector<uint8_t>& file, uint64_t maxBytes = UINT64_MAX,
                                    int depth = -1, DecodeReport* report = nullptr);
