@@ -281,3 +281,21 @@ TEST_CASE("a mesh without levels is refused", "[bundle][codec]") {
   REQUIRE_FALSE(r.ok());
   CHECK_THAT(r.status().message(), Catch::Contains("no subdivision levels"));
 }
+
+TEST_CASE("a bundle declaring a huge hierarchy is refused before allocating", "[bundle][codec][faults]") {
+  const TriMesh input = bumpySphere(2);
+  auto file = encodeBundle(detected(input), {});
+  REQUIRE(file.ok());
+  auto index = readBundleIndex(file->data(), file->size());
+  REQUIRE(index.ok());
+  BundleIndex forged = *index;
+  forged.baseFaces = 0x7fffffffu;  // 2^31 faces at level 2
+  std::vector<uint8_t> bytes = writeBundleHeaderAndIndex(forged);
+  auto opened = BundleDecoder::open(bytes.data(), bytes.size());
+  REQUIRE_FALSE(opened.ok());
+  CHECK_THAT(opened.status().message(), Catch::Contains("more than this decoder holds"));
+  forged = *index;
+  forged.levels = 12;  // 20 * 4^12 faces
+  bytes = writeBundleHeaderAndIndex(forged);
+  CHECK_FALSE(BundleDecoder::open(bytes.data(), bytes.size()).ok());
+}
