@@ -268,6 +268,12 @@ TEST_CASE("hostile meshes: a clear error, never a crash", "[bundle][codec][fault
   auto r = encodeBundle(*sr, {});
   REQUIRE_FALSE(r.ok());
   CHECK_FALSE(r.status().message().empty());
+  // A million duplicate vertices, most of them unused: refused by name.
+  TriMesh crowd = flat;
+  crowd.positions.resize(1000000, Vec3(1, 2, 3));
+  auto crowded = detectSubdivision(crowd);
+  REQUIRE_FALSE(crowded.ok());
+  CHECK_THAT(crowded.status().message(), Catch::Contains("not used"));
   // A huge level count is refused before anything is built.
   SemiRegularMesh deep = *sr;
   deep.levels = 13;
