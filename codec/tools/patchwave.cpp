@@ -336,7 +336,7 @@ int main(int argc, char** argv) {
       }
     } else if (*subdivide) {
       const pw::TriMesh m = orFail(pw::readMesh(input));
-      const pw::Hierarchy h = orFail(pw::Hierarchy::build(uint32_t(m.positions.size()), m.triangles, levels));
+      const pw::Hierarchy h = orFail(pw::Hierarchy::build(uint32_t(m.positions.size()), m.triangles, levels), input);
       pw::TriMesh out;
       out.positions = pw::midpointPositions(h, m.positions);
       out.triangles = h.faces(levels);
