@@ -5,17 +5,14 @@
 
 #include "patchwave/hierarchy.h"
 #include "patchwave/topology.h"
+#include "support/hierarchy_helpers.h"
 #include "support/test_meshes.h"
 
 using namespace patchwave;
 
 namespace {
 
-Hierarchy buildOf(const TriMesh& base, int levels) {
-  auto h = Hierarchy::build(uint32_t(base.positions.size()), base.triangles, levels);
-  REQUIRE(h.ok());
-  return std::move(h).value();
-}
+using test::buildOf;
 
 TriMesh levelMesh(const Hierarchy& h, int level, const std::vector<Vec3>& finest) {
   TriMesh m;

@@ -9,15 +9,12 @@
 #include "patchwave/hierarchy.h"
 #include "patchwave/mesh.h"
 #include "patchwave/segment.h"
+#include "support/hierarchy_helpers.h"
 #include "support/test_meshes.h"
 
 namespace patchwave::segment_test {
 
-inline Hierarchy buildOf(const TriMesh& base, int levels) {
-  auto h = Hierarchy::build(uint32_t(base.positions.size()), base.triangles, levels);
-  REQUIRE(h.ok());
-  return std::move(h).value();
-}
+using test::buildOf;
 
 // An icosahedron split `splits` times, on the unit sphere: a base of 20 * 4^splits faces.
 inline TriMesh icosphere(int splits) {

@@ -9,15 +9,12 @@
 
 #include "patchwave/hierarchy.h"
 #include "patchwave/mesh.h"
+#include "support/hierarchy_helpers.h"
 #include "support/test_meshes.h"
 
 namespace patchwave::wavelet_test {
 
-inline Hierarchy buildOf(const TriMesh& base, int levels) {
-  auto h = Hierarchy::build(uint32_t(base.positions.size()), base.triangles, levels);
-  REQUIRE(h.ok());
-  return std::move(h).value();
-}
+using test::buildOf;
 
 // Midpoint subdivision with every vertex, coarse ones too, moved by uniform noise of
 // `amplitude` times the base's bounding-box diagonal: a surface no filter predicts.
