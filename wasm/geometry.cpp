@@ -1,7 +1,5 @@
 #include "geometry.h"
 
-#include <cmath>
-
 namespace patchwave {
 
 void floatPositions(const std::vector<Vec3>& positions, std::vector<float>* out) {
@@ -16,26 +14,14 @@ void floatPositions(const std::vector<Vec3>& positions, std::vector<float>* out)
 
 void areaWeightedNormals(const std::vector<Vec3>& positions, const std::vector<Triangle>& faces,
                          std::vector<float>* out) {
-  // Summed in double: a float sum over a high-valence fan loses the small faces.
-  std::vector<Vec3> sum(positions.size(), Vec3::Zero());
-  for (const Triangle& t : faces) {
-    const Vec3& a = positions[t[0]];
-    const Vec3 n = (positions[t[1]] - a).cross(positions[t[2]] - a);
-    for (uint32_t v : t) sum[v] += n;
-  }
+  const std::vector<Vec3> normals = vertexNormals(positions, faces);
   out->resize(positions.size() * 3);
   float* p = out->data();
-  for (const Vec3& n : sum) {
-    const double length = std::sqrt(n.squaredNorm());
-    if (length > 0) {
-      *p++ = float(n.x() / length);
-      *p++ = float(n.y() / length);
-      *p++ = float(n.z() / length);
-    } else {
-      *p++ = 0;
-      *p++ = 0;
-      *p++ = 1;
-    }
+  for (const Vec3& n : normals) {
+    const bool none = n.x() == 0 && n.y() == 0 && n.z() == 0;  // a renderer needs some unit vector
+    *p++ = none ? 0.f : float(n.x());
+    *p++ = none ? 0.f : float(n.y());
+    *p++ = none ? 1.f : float(n.z());
   }
 }
 

@@ -109,27 +109,28 @@ class TextReader {
 
 // Whole-token number parsing. A leading '+' is accepted (std::from_chars refuses it);
 // "nan" and "inf" parse, so that the caller can refuse them with a precise message.
-inline bool parseDouble(std::string_view t, double& v) {
-  const char* b = t.data();
-  const char* e = b + t.size();
+// The token without one leading '+'; false when nothing (or "+-...") is left to parse.
+inline bool numberSpan(std::string_view t, const char*& b, const char*& e) {
+  b = t.data();
+  e = b + t.size();
   if (b != e && *b == '+') {
     ++b;
     if (b != e && *b == '-') return false;
   }
-  if (b == e) return false;
+  return b != e;
+}
+
+inline bool parseDouble(std::string_view t, double& v) {
+  const char *b, *e;
+  if (!numberSpan(t, b, e)) return false;
   const auto r = std::from_chars(b, e, v, std::chars_format::general);
   return r.ec == std::errc() && r.ptr == e;
 }
 
 template <class Int>
 bool parseInteger(std::string_view t, Int& v) {
-  const char* b = t.data();
-  const char* e = b + t.size();
-  if (b != e && *b == '+') {
-    ++b;
-    if (b != e && *b == '-') return false;
-  }
-  if (b == e) return false;
+  const char *b, *e;
+  if (!numberSpan(t, b, e)) return false;
   const auto r = std::from_chars(b, e, v, 10);
   return r.ec == std::errc() && r.ptr == e;
 }

@@ -1,6 +1,7 @@
 #include "patchwave/mesh.h"
 
 #include <algorithm>
+#include <cmath>
 
 namespace patchwave {
 
@@ -8,6 +9,21 @@ Box3 boundingBox(const std::vector<Vec3>& positions) {
   Box3 box;
   for (const Vec3& p : positions) box.extend(p);
   return box;
+}
+
+std::vector<Vec3> vertexNormals(const std::vector<Vec3>& positions, const std::vector<Triangle>& faces) {
+  std::vector<Vec3> sum(positions.size(), Vec3::Zero());
+  for (const Triangle& t : faces) {
+    const Vec3& a = positions[t[0]];
+    const Vec3 n = (positions[t[1]] - a).cross(positions[t[2]] - a);
+    for (uint32_t v : t) sum[v] += n;
+  }
+  for (Vec3& n : sum) {
+    // Explicit sqrt and division: the same operations natively and in WebAssembly.
+    const double length = std::sqrt(n.squaredNorm());
+    if (length > 0) n = Vec3(n.x() / length, n.y() / length, n.z() / length);
+  }
+  return sum;
 }
 
 namespace {

@@ -37,18 +37,6 @@ void orFail(const pw::Status& status, const std::string& context = "") {
   if (!status.ok()) throw Failure{context.empty() ? status.message() : context + ": " + status.message()};
 }
 
-// Vertex normals weighted by face area (the cross product's length).
-std::vector<pw::Vec3> vertexNormals(const pw::TriMesh& m) {
-  std::vector<pw::Vec3> n(m.positions.size(), pw::Vec3::Zero());
-  for (const pw::Triangle& t : m.triangles) {
-    const pw::Vec3 fn = (m.positions[t[1]] - m.positions[t[0]]).cross(m.positions[t[2]] - m.positions[t[0]]);
-    for (uint32_t v : t) n[v] += fn;
-  }
-  for (pw::Vec3& x : n)
-    if (x.norm() > 0) x.normalize();
-  return n;
-}
-
 json infoJson(const std::string& path, const pw::TriMesh& mesh) {
   const pw::TopologyStats s = pw::analyzeTopology(mesh);
   const pw::Box3 box = pw::boundingBox(mesh.positions);
@@ -354,7 +342,7 @@ int main(int argc, char** argv) {
     } else if (*noise) {
       pw::TriMesh m = orFail(pw::readMesh(input));
       const double scale = amplitude * pw::boundingBox(m.positions).diagonal();
-      const std::vector<pw::Vec3> normals = vertexNormals(m);
+      const std::vector<pw::Vec3> normals = pw::vertexNormals(m.positions, m.triangles);
       std::mt19937 rng(seed);
       std::uniform_real_distribution<double> u(-1.0, 1.0);
       for (size_t i = 0; i < m.positions.size(); ++i) m.positions[i] += scale * u(rng) * normals[i];

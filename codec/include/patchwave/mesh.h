@@ -36,6 +36,10 @@ struct Box3 {
 
 Box3 boundingBox(const std::vector<Vec3>& positions);
 
+// Unit vertex normals: the normalised sum of the cross products of each vertex's faces
+// (so weighted by face area), summed in double; zero where that sum vanishes.
+std::vector<Vec3> vertexNormals(const std::vector<Vec3>& positions, const std::vector<Triangle>& faces);
+
 // True when `a`, with its vertex indices mapped through `map` (empty: identity), holds
 // the same oriented faces as `b`, in any order and any rotation within a face.
 bool sameFaces(const std::vector<Triangle>& a, const std::vector<uint32_t>& map, const std::vector<Triangle>& b);
