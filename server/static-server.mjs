@@ -102,13 +102,21 @@ async function resolveFile(root, realRoot, urlPath) {
 
 export function createStaticServer({
   root,
+  mounts = [],
+  ranges = true,
+  delayMs = 0,
   log = (line) => console.log(line),
   headersTimeoutMs = 10_000,
   requestTimeoutMs = 30_000,
   maxHeaderSize = 16 * 1024,
 } = {}) {
-  const absoluteRoot = path.resolve(root);
-  const realRoot = fs.realpathSync(absoluteRoot);
+  // The root serves '/'; each mount [urlPrefix, dir] serves the paths under its prefix
+  // (the longest prefix wins), e.g. ['/wasm/', 'wasm'] for a viewer assembled from folders.
+  const roots = [['/', root], ...mounts].map(([prefix, dir]) => {
+    const p = prefix.endsWith('/') ? prefix : `${prefix}/`;
+    const absolute = path.resolve(dir);
+    return { prefix: p, absolute, real: fs.realpathSync(absolute) };
+  }).sort((a, b) => b.prefix.length - a.prefix.length);
 
   // Node checks the header and request deadlines on this interval (default 30 s).
   const connectionsCheckingInterval = Math.min(1000, headersTimeoutMs);
@@ -139,9 +147,11 @@ export function createStaticServer({
 
     const urlPath = (req.url ?? '/').split('?')[0].split('#')[0];
     if (!urlPath.startsWith('/')) return finish(400);
+    if (req.headers.range && !ranges) rangeNote = `ignored ${req.headers.range}`;
+    const mount = roots.find((r) => urlPath.startsWith(r.prefix) || `${urlPath}/` === r.prefix);
     let target;
     try {
-      target = await resolveFile(absoluteRoot, realRoot, urlPath);
+      target = await resolveFile(mount.absolute, mount.real, `/${urlPath.slice(mount.prefix.length)}`);
     } catch {
       target = { status: 500 };
     }
@@ -152,14 +162,15 @@ export function createStaticServer({
     const etag = `"${size.toString(16)}-${Math.floor(stat.mtimeMs).toString(16)}"`;
     const headers = {
       'Content-Type': contentType(file),
-      'Accept-Ranges': 'bytes',
+      'Accept-Ranges': ranges ? 'bytes' : 'none',
       ETag: etag,
       'Last-Modified': stat.mtime.toUTCString(),
       'Cache-Control': 'no-cache',
     };
     if (req.headers['if-none-match'] === etag && !req.headers.range) return finish(304, headers);
 
-    let range = parseRange(req.headers.range, size);
+    // ranges: false stands for hosts that ignore Range (every GET gets the whole file).
+    let range = ranges ? parseRange(req.headers.range, size) : null;
     const ifRange = req.headers['if-range'];
     if (range && ifRange !== undefined && ifRange !== etag && ifRange !== headers['Last-Modified']) range = null;
     if (range === 'unsatisfiable') {
@@ -174,6 +185,9 @@ export function createStaticServer({
       headers['Content-Range'] = `bytes ${start}-${end}/${size}`;
     }
     headers['Content-Length'] = String(length);
+    // delayMs: a slow network for tests (time to first byte of every file response).
+    if (delayMs) await new Promise((resolve) => setTimeout(resolve, delayMs));
+    if (res.destroyed) return;
     res.writeHead(range ? 206 : 200, headers);
     if (req.method === 'HEAD' || length === 0) return res.end();
     const stream = fs.createReadStream(file, { start, end });
