@@ -1,0 +1,149 @@
+// Browser tests of the viewer: headless Debian Chromium (playwright-core) against the
+// development server, on the sample bundle of the main command.
+//   PATCHWAVE_BIN=build/bin/patchwave node --test tests/e2e/*.test.mjs
+// Prints: time and bytes to first render, time to full detail, longest main-thread task.
+import { test, before, after } from 'node:test';
+import assert from 'node:assert/strict';
+import { mkdtempSync, rmSync } from 'node:fs';
+import { tmpdir } from 'node:os';
+import { join } from 'node:path';
+import {
+  sampleBundle, bundleInfo, corruptCopy, startServer, launchBrowser, newPage, waitFor, modelPixels, stats,
+} from './support.mjs';
+
+let dir, info, browser;
+const servers = [];
+
+before(async () => {
+  dir = mkdtempSync(join(tmpdir(), 'patchwave-e2e-'));
+  const sample = sampleBundle(dir);
+  info = bundleInfo(sample);
+  corruptCopy(sample, join(dir, 'corrupt.pwb'), info.patches.length > 1 ? [info.patches[0].chunk] : [info.patches[0].chunk]);
+  browser = await launchBrowser();
+});
+
+after(async () => {
+  await browser?.close();
+  for (const s of servers) s.server.close();
+  rmSync(dir, { recursive: true, force: true });
+});
+
+async function serve(options) {
+  const s = await startServer({ models: dir, ...options });
+  servers.push(s);
+  return s;
+}
+
+const bundleRequests = (log, name) => log.filter((l) => l.url.startsWith(`/models/${name}`));
+
+test('renders the sample, refines as chunks arrive, over 206 range responses', async () => {
+  const { url, log } = await serve({ delayMs: 20 });
+  const page = await newPage(browser);
+  await page.goto(`${url}?threshold=0&src=models/sample.pwb`);
+  await waitFor(page, () => document.querySelector('patchwave-viewer')?.model?.stats.fullDetailMs > 0);
+  // A few frames for the last morph to show.
+  await page.waitForTimeout(300);
+  const s = await stats(page);
+  const pixels = await modelPixels(page);
+  assert.deepEqual(page.problems, []);
+
+  // Pixels differ from the background in the model's screen box, not in the corner.
+  assert.ok(pixels.total > 1000, `screen box ${JSON.stringify(pixels.box)}`);
+  assert.ok(pixels.inside > 0.2 * pixels.total, `${pixels.inside} of ${pixels.total} pixels in the box differ from the background`);
+  assert.equal(pixels.corner, 0);
+
+  // The triangle count grows with the bytes: base first, finest last.
+  const faces = s.history.map((h) => h.faces);
+  assert.equal(faces[0], info.base_faces);
+  assert.equal(faces.at(-1), info.base_faces * 4 ** info.levels);
+  for (let i = 1; i < s.history.length; i++) {
+    assert.ok(s.history[i].faces >= s.history[i - 1].faces, `faces ${faces.join(' ')}`);
+    assert.ok(s.history[i].bytes >= s.history[i - 1].bytes);
+  }
+  assert.ok(new Set(faces).size === info.levels + 1, `every depth shown once on the way: ${faces.join(' ')}`);
+  assert.ok(s.history[0].bytes < s.history.at(-1).bytes, 'refinement came with more bytes');
+  assert.equal(s.bytesLoaded, info.file_size, 'every byte fetched once');
+
+  // The bundle came in range requests only, all answered 206.
+  const requests = bundleRequests(log, 'sample.pwb');
+  assert.ok(requests.length >= 2, JSON.stringify(requests));
+  for (const r of requests) assert.equal(r.status, 206, JSON.stringify(r));
+
+  const longest = Math.max(0, ...s.longTasks.map((t) => t.duration));
+  console.log(`first render ${s.firstRenderMs.toFixed(0)} ms after ${s.firstRenderBytes} of ${info.file_size} bytes ` +
+    `(${((100 * s.firstRenderBytes) / info.file_size).toFixed(1)} %); full detail ${s.fullDetailMs.toFixed(0)} ms; ` +
+    `${requests.length} range requests; longest main-thread task ${longest.toFixed(0)} ms ` +
+    `(${s.longTasks.length} tasks over 50 ms); server delay 20 ms a response`);
+  assert.ok(s.firstRenderBytes <= 0.1 * info.file_size, `first render after ${s.firstRenderBytes} bytes`);
+  await page.close();
+});
+
+test('clicking the model makes its patch the region of interest and fetches only its streams', async () => {
+  // Slow responses and one request at a time, so that most of the bundle is still to come at the click.
+  const { url, log } = await serve({ delayMs: 150 });
+  const page = await newPage(browser);
+  await page.goto(`${url}?threshold=0&src=models/sample.pwb`);
+  await waitFor(page, () => document.querySelector('patchwave-viewer')?.model?.stats.firstRenderMs > 0);
+  const box = await page.locator('patchwave-viewer').boundingBox();
+  const before = log.length;
+  await page.mouse.click(box.x + box.width / 2, box.y + box.height / 2);
+  const roi = await page.evaluate(() => [...document.querySelector('patchwave-viewer').model.roi]);
+  assert.equal(roi.length, 1, 'a patch is selected');
+  await waitFor(page, () => document.querySelector('patchwave-viewer').model.stats.fullDetailMs > 0);
+  const s = await stats(page);
+  // Requests after the click until the ROI's streams were complete lie inside them.
+  const mine = s.streams.filter((st) => st.patches.includes(roi[0]));
+  const inside = (r) => mine.some((st) => r.start >= st.offset && r.end <= st.offset + st.length);
+  const afterClick = s.requestLog.filter((r) => r.stream);
+  assert.ok(afterClick.length > 0);
+  const firstOther = afterClick.findIndex((r) => !inside(r));
+  const roiDone = mine.every((st) => s.requestLog.some((r) => r.stream === st.id && r.end === st.offset + st.length));
+  assert.ok(roiDone, 'the ROI streams were fetched to their ends');
+  if (firstOther >= 0) {
+    const lastMine = afterClick.findLastIndex((r) => inside(r));
+    assert.ok(firstOther > lastMine, 'no other stream was fetched before the ROI was complete');
+  }
+  for (const l of log.slice(before).filter((l) => l.url.startsWith('/models/'))) assert.equal(l.status, 206);
+  console.log(`ROI patch ${roi[0]} of ${info.patches.length}: ${afterClick.length} stream requests` +
+    (info.patches.length === 1 ? ' (one-patch bundle: the ROI is the whole surface)' : ''));
+  await page.close();
+});
+
+test('a server that ignores Range still renders: one 200 response read progressively', async () => {
+  const { url, log } = await serve({ ranges: false });
+  const page = await newPage(browser);
+  await page.goto(`${url}?threshold=0&src=models/sample.pwb`);
+  await waitFor(page, () => document.querySelector('patchwave-viewer')?.model?.stats.fullDetailMs > 0);
+  await page.waitForTimeout(300);
+  const s = await stats(page);
+  const pixels = await modelPixels(page);
+  assert.deepEqual(page.problems, []);
+  assert.ok(pixels.inside > 0.2 * pixels.total);
+  const requests = bundleRequests(log, 'sample.pwb');
+  assert.equal(requests.length, 1, JSON.stringify(requests));
+  assert.equal(requests[0].status, 200);
+  assert.equal(s.faces, info.base_faces * 4 ** info.levels);
+  assert.match(s.rangeMode, /whole file/);
+});
+
+test('a corrupted patch shows an error for that patch; the rest still refines', async () => {
+  const { url } = await serve({});
+  const page = await newPage(browser);
+  await page.goto(`${url}?threshold=0&src=models/corrupt.pwb`);
+  await waitFor(page, () => document.querySelector('patchwave-viewer')?.model?.errors.length > 0);
+  await waitFor(page, () => document.querySelector('patchwave-viewer').model.stats.fullDetailMs > 0);
+  const s = await stats(page);
+  const text = await page.evaluate(() => document.querySelector('patchwave-viewer').shadowRoot.querySelector('.messages').textContent);
+  assert.equal(s.errors.length, 1);
+  assert.deepEqual(s.errors[0].patches, [0]);
+  assert.match(text, /patch 0: .*(CRC|corrupt)/i);
+  const pixels = await modelPixels(page);
+  assert.ok(pixels.inside > 0.2 * pixels.total, 'the surface is still drawn');
+  assert.equal(s.faces, info.base_faces * 4 ** info.levels, 'it still reaches the finest depth');
+  if (info.patches.length > 1) {
+    // Every other patch's stream arrived whole.
+    for (const st of s.streams.filter((x) => !x.patches.includes(0)))
+      assert.ok(s.requestLog.some((r) => r.stream === st.id && r.end === st.offset + st.length), `${st.id} complete`);
+  }
+  await page.close();
+});
