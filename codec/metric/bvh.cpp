@@ -2,6 +2,7 @@
 
 #include <algorithm>
 #include <cassert>
+#include <cmath>
 
 #include "metric/closest_point.h"
 
@@ -216,6 +217,97 @@ NearestHit TriangleBvh::nearest(const Vec3& p, uint32_t hintFace) const {
     const Pending far = leftFirst ? Pending{right, rightDistance} : Pending{left, leftDistance};
     if (far.squaredDistance < best.squaredDistance) stack[top++] = far;
     if (near.squaredDistance < best.squaredDistance) stack[top++] = near;
+  }
+  return best;
+}
+
+namespace {
+
+// The t interval of the line inside a box, clipped to [lo, hi]; false when empty.
+template <class NodeT>
+inline bool lineBoxInterval(const NodeT& node, const Vec3& o, const Vec3& inv, double lo, double hi,
+                            double* t0, double* t1) {
+  for (int i = 0; i < 3; ++i) {
+    double a = (node.min[i] - o[i]) * inv[i];
+    double b = (node.max[i] - o[i]) * inv[i];
+    if (a > b) std::swap(a, b);
+    // NaN (0 * inf: the line lies in a slab face) keeps the other bounds.
+    if (a > lo) lo = a;
+    if (b < hi) hi = b;
+  }
+  *t0 = lo;
+  *t1 = hi;
+  return lo <= hi;
+}
+
+// Smallest |t| in [t0, t1].
+inline double smallestMagnitude(double t0, double t1) {
+  if (t0 <= 0 && t1 >= 0) return 0;
+  return t0 > 0 ? t0 : -t1;
+}
+
+// Moller-Trumbore without culling: the line parameter of the crossing, or NaN.
+inline double lineTriangle(const Vec3& o, const Vec3& d, const Vec3& a, const Vec3& b, const Vec3& c) {
+  const Vec3 e1 = b - a, e2 = c - a;
+  const Vec3 p = d.cross(e2);
+  const double det = e1.dot(p);
+  const double scale = e1.squaredNorm() * e2.squaredNorm() * d.squaredNorm();
+  if (!(det * det > 1e-24 * scale)) return std::numeric_limits<double>::quiet_NaN();
+  const double inv = 1.0 / det;
+  const Vec3 s = o - a;
+  const double u = s.dot(p) * inv;
+  const double eps = 1e-12;
+  if (u < -eps || u > 1 + eps) return std::numeric_limits<double>::quiet_NaN();
+  const Vec3 q = s.cross(e1);
+  const double v = d.dot(q) * inv;
+  if (v < -eps || u + v > 1 + eps) return std::numeric_limits<double>::quiet_NaN();
+  return e2.dot(q) * inv;
+}
+
+}  // namespace
+
+RayHit TriangleBvh::nearestAlongLine(const Vec3& origin, const Vec3& direction, double tMin,
+                                     double tMax) const {
+  RayHit best;
+  if (nodes_.empty() || !(tMin <= tMax)) return best;
+  const Vec3 inv(1.0 / direction.x(), 1.0 / direction.y(), 1.0 / direction.z());
+  struct Pending {
+    uint32_t node;
+    double bound;  // smallest |t| the node can hold
+  };
+  Pending stack[kStackSize];
+  int top = 0;
+  double t0, t1;
+  if (lineBoxInterval(nodes_[0], origin, inv, tMin, tMax, &t0, &t1))
+    stack[top++] = {0, smallestMagnitude(t0, t1)};
+  double bestAbs = std::numeric_limits<double>::infinity();
+  while (top > 0) {
+    const Pending pending = stack[--top];
+    if (pending.bound >= bestAbs) continue;
+    const Node& node = nodes_[pending.node];
+    if (node.count > 0) {
+      for (uint32_t slot = node.first; slot < node.first + node.count; ++slot) {
+        const auto& t = corners_[slot];
+        const double hit = lineTriangle(origin, direction, t[0], t[1], t[2]);
+        if (!(hit >= tMin && hit <= tMax)) continue;
+        if (std::abs(hit) < bestAbs) {
+          bestAbs = std::abs(hit);
+          best.t = hit;
+          best.face = faceOfSlot_[slot];
+        }
+      }
+      continue;
+    }
+    Pending children[2];
+    int n = 0;
+    for (uint32_t child = node.first; child < node.first + 2; ++child) {
+      if (lineBoxInterval(nodes_[child], origin, inv, tMin, tMax, &t0, &t1)) {
+        const double bound = smallestMagnitude(t0, t1);
+        if (bound < bestAbs) children[n++] = {child, bound};
+      }
+    }
+    if (n == 2 && children[0].bound < children[1].bound) std::swap(children[0], children[1]);
+    for (int i = 0; i < n; ++i) stack[top++] = children[i];
   }
   return best;
 }

@@ -16,6 +16,12 @@ struct NearestHit {
   Vec3 point = Vec3::Zero();
 };
 
+// A ray's crossing of the surface: origin + t * direction lies on `face`.
+struct RayHit {
+  double t = std::numeric_limits<double>::infinity();
+  uint32_t face = ~0u;  // ~0u when nothing was found
+};
+
 // Binned-SAH BVH with its nodes in one flat array, children of a node side by side, and
 // the triangle corners copied in leaf order so that a leaf reads contiguous memory.
 // Immutable after construction, so any number of threads may query it at once.
@@ -32,6 +38,11 @@ class TriangleBvh {
   // changes the time taken, and between faces at equal distance which one is reported,
   // but not the distance beyond rounding.
   NearestHit nearest(const Vec3& p, uint32_t hintFace = kNoFace) const;
+
+  // The crossing of the line origin + t * direction, t in [tMin, tMax] (tMin may be
+  // negative: both ways along the line), with the smallest |t|. Triangles are hit from
+  // either side; `direction` need not be unit (t is in its units).
+  RayHit nearestAlongLine(const Vec3& origin, const Vec3& direction, double tMin, double tMax) const;
 
   size_t faceCount() const { return faceOfSlot_.size(); }
   size_t nodeCount() const { return nodes_.size(); }
