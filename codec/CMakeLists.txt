@@ -6,6 +6,8 @@
 #   patchwave_metric    surface distance (metric/): BVH, threads.             native only
 #   patchwave_codec     the encoder and native decoding (bundle/ encoder side, coding/
 #                       Draco base): Draco, metric.                           native only
+#   patchwave_remesh    irregular meshes to semi-regular ones (remesh/): metric's BVH.
+#                                                                             native only
 #   patchwave           the command-line tool (tools/).                       native only
 # Each concern folder lists its own sources in its CMakeLists.txt.
 
@@ -44,6 +46,10 @@ if(NOT EMSCRIPTEN)
   patchwave_library(patchwave_metric)
   target_link_libraries(patchwave_metric PUBLIC patchwave_core PRIVATE Threads::Threads)
   add_subdirectory(metric)
+
+  patchwave_library(patchwave_remesh)
+  target_link_libraries(patchwave_remesh PUBLIC patchwave_core patchwave_metric)
+  add_subdirectory(remesh)
 
   if(NOT PATCHWAVE_FUZZ)
     add_subdirectory(tools)

@@ -1,0 +1,103 @@
+// Remeshing: any manifold triangle mesh to a semi-regular mesh (hierarchy.h numbering)
+// whose wavelet details lie almost along the decoder's normal.
+//
+// Pipeline (codec/remesh/): clean (weld, drop degenerate/duplicate faces and tiny
+// components, refuse what cannot be repaired safely) -> base mesh by half-edge QEM
+// collapses that keep genus, boundary loops and orientation and refuse fold-overs, so
+// base vertices are input vertices -> L quadrisections, each odd vertex pierced from its
+// Butterfly prediction along the frame normal the decoder computes (wavelet.h), with a
+// fallback to the closest surface point and, where a child face would flip, to the edge
+// midpoint; odd vertices of boundary edges go to the arc-length midpoint of the input
+// boundary curve between their endpoints.
+// Native only (patchwave_remesh: the BVH of patchwave_metric).
+#pragma once
+
+#include <cstddef>
+#include <string>
+#include <vector>
+
+#include "patchwave/mesh.h"
+#include "patchwave/metric.h"
+#include "patchwave/semi_regular.h"
+#include "patchwave/status.h"
+#include "patchwave/topology.h"
+#include "patchwave/wavelet.h"
+
+namespace patchwave {
+
+// ---- cleaning -------------------------------------------------------------------------
+
+struct CleanReport {
+  size_t weldedVertices = 0;       // merged into an earlier vertex at the same position
+  size_t degenerateFaces = 0;      // dropped: a repeated vertex (after welding)
+  size_t duplicateFaces = 0;       // dropped: same three vertices as an earlier face
+  size_t droppedComponents = 0;    // components of few faces beside a larger one
+  size_t droppedComponentFaces = 0;
+  size_t unreferencedVertices = 0;  // dropped
+  size_t reorientedFaces = 0;      // flipped to agree with their component
+  std::vector<std::string> notes;  // one line per repair, for the user
+};
+
+struct CleanOptions {
+  // Components of at most this many faces are dropped when a larger one exists.
+  size_t tinyComponentFaces = 8;
+};
+
+// A mesh the remesher can take: manifold, consistently oriented, no degenerate,
+// duplicate or unreferenced elements. Fails on an empty mesh, an index out of range,
+// a position that is not finite, non-manifold edges or vertices, or a component that
+// cannot be oriented (Moebius-like), naming the first offender.
+StatusOr<TriMesh> cleanMesh(const TriMesh& input, const CleanOptions& options = {},
+                            CleanReport* report = nullptr);
+
+// ---- sizing and remeshing -------------------------------------------------------------
+
+struct RemeshOptions {
+  int levels = 0;            // 0: chosen from the target
+  size_t baseFaces = 0;      // 0: chosen from the target
+  size_t maxVertices = 0;    // 0: no cap; else the semi-regular mesh has at most this many
+  // Semi-regular vertices per input vertex aimed at when nothing else is given.
+  double vertexRatio = 2.5;
+  unsigned threads = 0;      // for measuring (surface metric)
+  bool measure = true;       // fill RemeshReport's error, share, flips
+};
+
+struct RemeshReport {
+  CleanReport clean;
+  size_t inputVertices = 0, inputFaces = 0;  // after cleaning
+  int levels = 0;
+  size_t baseVertices = 0, baseFaces = 0;
+  size_t targetBaseFaces = 0;  // what sizing asked of the decimator
+  // Placement of odd vertices, over all levels.
+  size_t pierced = 0, closestPoint = 0, midpoint = 0, boundaryCurve = 0;
+  // Measured when options.measure.
+  SurfaceDistance distance;         // input (reference) vs remesh
+  DetailStatistics details;         // Butterfly, decoder frames
+  double minAngleDegrees = 0;
+  size_t flippedVsParent = 0;       // children whose normal opposes their parent's
+  size_t flippedVsInput = 0;        // faces whose normal opposes the input's nearby
+  TopologyStats inputTopology, outputTopology;
+  bool topologyPreserved = false;   // genus, boundary loops, components, manifold
+  double cleanSeconds = 0, decimateSeconds = 0, resampleSeconds = 0, measureSeconds = 0;
+};
+
+// How many levels and base faces `options` asks for on a mesh of `vertices` vertices
+// and `faces` faces: explicit values win; otherwise about vertexRatio x vertices (capped
+// by maxVertices) in at most 5 levels over a base of at least a few hundred faces.
+struct RemeshSize {
+  int levels = 0;
+  size_t baseFaces = 0;
+};
+RemeshSize chooseRemeshSize(size_t vertices, size_t faces, const RemeshOptions& options);
+
+// The whole pipeline. The result's positions are in the implicit numbering, base
+// vertices first; toTriMesh() gives faces in hierarchical order.
+StatusOr<SemiRegularMesh> remesh(const TriMesh& input, const RemeshOptions& options = {},
+                                 RemeshReport* report = nullptr);
+
+// Quality figures of a semi-regular mesh against the surface it samples (fills the
+// measured fields of `report`; `input` is the reference of the distance).
+Status measureRemesh(const TriMesh& input, const SemiRegularMesh& sr, unsigned threads,
+                     RemeshReport* report);
+
+}  // namespace patchwave

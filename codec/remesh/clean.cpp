@@ -1,0 +1,250 @@
+// Cleaning before remeshing: repairs that cannot change the surface (welding exact
+// duplicates, dropping faces with a repeated vertex, duplicate faces, unreferenced
+// vertices, specks of a few faces beside the real surface, inconsistent orientation) are
+// made and reported; non-manifold connectivity is refused, because which sheet a
+// non-manifold edge belongs to is a guess.
+#include <algorithm>
+#include <cmath>
+#include <cstring>
+#include <numeric>
+#include <string>
+#include <unordered_map>
+
+#include "patchwave/remesh.h"
+
+namespace patchwave {
+
+namespace {
+
+struct PositionKey {
+  uint64_t bits[3];
+  bool operator==(const PositionKey& o) const {
+    return bits[0] == o.bits[0] && bits[1] == o.bits[1] && bits[2] == o.bits[2];
+  }
+};
+struct PositionHash {
+  size_t operator()(const PositionKey& k) const {
+    uint64_t h = 1469598103934665603ull;
+    for (uint64_t b : k.bits) h = (h ^ b) * 1099511628211ull, h ^= h >> 29;
+    return size_t(h);
+  }
+};
+
+PositionKey keyOf(const Vec3& p) {
+  PositionKey k;
+  for (int i = 0; i < 3; ++i) {
+    const double v = p[i] == 0.0 ? 0.0 : p[i];  // -0 welds with +0
+    std::memcpy(&k.bits[i], &v, sizeof(double));
+  }
+  return k;
+}
+
+uint64_t edgeKey(uint32_t a, uint32_t b) {
+  if (a > b) std::swap(a, b);
+  return (uint64_t(a) << 32) | b;
+}
+
+uint32_t findRoot(std::vector<uint32_t>& parent, uint32_t x) {
+  while (parent[x] != x) x = parent[x] = parent[parent[x]];
+  return x;
+}
+
+std::string plural(size_t n, const char* word) {
+  std::string w = word;
+  if (n != 1) w = w.size() > 5 && w.compare(w.size() - 6, 6, "vertex") == 0 ? w.substr(0, w.size() - 2) + "ices" : w + "s";
+  return std::to_string(n) + " " + w;
+}
+
+}  // namespace
+
+StatusOr<TriMesh> cleanMesh(const TriMesh& input, const CleanOptions& options, CleanReport* report) {
+  CleanReport local;
+  CleanReport& rep = report ? *report : local;
+  rep = CleanReport();
+  if (input.triangles.empty() || input.positions.empty())
+    return InvalidArgument("empty mesh (" + std::to_string(input.positions.size()) + " vertices, " +
+                           std::to_string(input.triangles.size()) + " faces): nothing to remesh");
+  const size_t n = input.positions.size();
+  for (size_t f = 0; f < input.triangles.size(); ++f)
+    for (uint32_t v : input.triangles[f])
+      if (v >= n)
+        return FormatError("face " + std::to_string(f) + " names vertex " + std::to_string(v) + " of " +
+                           std::to_string(n));
+  for (size_t v = 0; v < n; ++v)
+    if (!input.positions[v].allFinite())
+      return FormatError("vertex " + std::to_string(v) + " has a coordinate that is not finite");
+
+  // Weld vertices at identical positions.
+  std::vector<uint32_t> weld(n);
+  {
+    std::unordered_map<PositionKey, uint32_t, PositionHash> first;
+    first.reserve(n * 2);
+    for (size_t v = 0; v < n; ++v) {
+      auto [it, inserted] = first.emplace(keyOf(input.positions[v]), uint32_t(v));
+      weld[v] = it->second;
+      if (!inserted) ++rep.weldedVertices;
+    }
+  }
+  // Faces with three distinct vertices, once each (orientation-independent).
+  std::vector<Triangle> faces;
+  faces.reserve(input.triangles.size());
+  {
+    std::unordered_map<uint64_t, std::vector<uint32_t>> byMinEdge;  // key of two smallest
+    for (const Triangle& t0 : input.triangles) {
+      const Triangle t = {weld[t0[0]], weld[t0[1]], weld[t0[2]]};
+      if (t[0] == t[1] || t[1] == t[2] || t[2] == t[0]) {
+        ++rep.degenerateFaces;
+        continue;
+      }
+      std::array<uint32_t, 3> s = t;
+      std::sort(s.begin(), s.end());
+      auto& bucket = byMinEdge[edgeKey(s[0], s[1])];
+      bool duplicate = false;
+      for (uint32_t g : bucket) {
+        std::array<uint32_t, 3> o = faces[g];
+        std::sort(o.begin(), o.end());
+        if (o == s) duplicate = true;
+      }
+      if (duplicate) {
+        ++rep.duplicateFaces;
+        continue;
+      }
+      bucket.push_back(uint32_t(faces.size()));
+      faces.push_back(t);
+    }
+  }
+  if (faces.empty()) return InvalidArgument("every face is degenerate (a repeated vertex): nothing to remesh");
+
+  // Components through shared vertices; drop specks beside a larger component.
+  {
+    std::vector<uint32_t> parent(n);
+    std::iota(parent.begin(), parent.end(), 0u);
+    for (const Triangle& t : faces) {
+      const uint32_t a = findRoot(parent, t[0]);
+      parent[findRoot(parent, t[1])] = a;
+      parent[findRoot(parent, t[2])] = a;
+    }
+    std::unordered_map<uint32_t, size_t> facesOf;
+    for (const Triangle& t : faces) ++facesOf[findRoot(parent, t[0])];
+    size_t largest = 0;
+    for (auto& [root, count] : facesOf) largest = std::max(largest, count);
+    if (largest > options.tinyComponentFaces) {
+      std::vector<Triangle> kept;
+      kept.reserve(faces.size());
+      for (const Triangle& t : faces) {
+        if (facesOf[findRoot(parent, t[0])] > options.tinyComponentFaces) kept.push_back(t);
+        else ++rep.droppedComponentFaces;
+      }
+      for (auto& [root, count] : facesOf) rep.droppedComponents += count <= options.tinyComponentFaces;
+      faces.swap(kept);
+    }
+  }
+
+  // Compact: referenced vertices only, in their first order.
+  TriMesh out;
+  {
+    std::vector<uint32_t> newIndex(n, kNone);
+    for (Triangle& t : faces)
+      for (uint32_t& v : t) {
+        if (newIndex[v] == kNone) {
+          newIndex[v] = uint32_t(out.positions.size());
+          out.positions.push_back(input.positions[v]);
+        }
+        v = newIndex[v];
+      }
+    rep.unreferencedVertices = n - rep.weldedVertices - out.positions.size();
+    out.triangles = std::move(faces);
+  }
+
+  // Manifold check, naming the first offending edge.
+  const size_t m = out.positions.size();
+  std::unordered_map<uint64_t, std::array<uint32_t, 3>> edgeFaces;  // up to 2 faces + count
+  edgeFaces.reserve(out.triangles.size() * 2);
+  for (size_t f = 0; f < out.triangles.size(); ++f) {
+    const Triangle& t = out.triangles[f];
+    for (int k = 0; k < 3; ++k) {
+      auto& e = edgeFaces.try_emplace(edgeKey(t[k], t[(k + 1) % 3]), std::array<uint32_t, 3>{kNone, kNone, 0})
+                    .first->second;
+      if (e[2] < 2) e[e[2]] = uint32_t(f);
+      ++e[2];
+    }
+  }
+  {
+    const TopologyStats s = analyzeTopology(out);
+    if (!s.manifold()) {
+      std::string first;
+      for (auto& [key, e] : edgeFaces)
+        if (e[2] > 2) {
+          first = "; e.g. the edge of input-order vertices " + std::to_string(key >> 32) + " and " +
+                  std::to_string(key & 0xffffffffu) + " has " + std::to_string(e[2]) + " faces";
+          break;
+        }
+      return TopologyError("not a manifold surface: " + plural(s.nonManifoldEdges, "non-manifold edge") +
+                           " (more than two faces), " + plural(s.nonManifoldVertices, "non-manifold vertex") +
+                           " (faces in more than one fan)" + first +
+                           "; the remesher needs a manifold mesh (split or delete the extra sheets first)");
+    }
+  }
+
+  // Orientation: spread from one face per component; a component is then turned to
+  // whichever orientation most of its faces had.
+  {
+    std::vector<int8_t> flip(out.triangles.size(), -1);
+    std::vector<uint32_t> queue, members;
+    for (size_t seed = 0; seed < out.triangles.size(); ++seed) {
+      if (flip[seed] >= 0) continue;
+      flip[seed] = 0;
+      queue.assign(1, uint32_t(seed));
+      members.clear();
+      for (size_t qi = 0; qi < queue.size(); ++qi) {
+        const uint32_t f = queue[qi];
+        members.push_back(f);
+        const Triangle& t = out.triangles[f];
+        for (int k = 0; k < 3; ++k) {
+          const uint32_t a = t[k], b = t[(k + 1) % 3];
+          const auto& e = edgeFaces[edgeKey(a, b)];
+          if (e[2] != 2) continue;
+          const uint32_t g = e[0] == f ? e[1] : e[0];
+          // Does g run a -> b too (then they disagree as stored)?
+          const Triangle& u = out.triangles[g];
+          bool same = false;
+          for (int i = 0; i < 3; ++i) same |= u[i] == a && u[(i + 1) % 3] == b;
+          const int8_t want = int8_t(flip[f] ^ (same ? 1 : 0));
+          if (flip[g] < 0) {
+            flip[g] = want;
+            queue.push_back(g);
+          } else if (flip[g] != want) {
+            return TopologyError("not orientable: faces " + std::to_string(f) + " and " + std::to_string(g) +
+                                 " cannot agree (a Moebius-like component); the remesher needs an orientable surface");
+          }
+        }
+      }
+      size_t flipped = 0;
+      for (uint32_t f : members) flipped += flip[f];
+      if (2 * flipped > members.size())
+        for (uint32_t f : members) flip[f] ^= 1;
+    }
+    for (size_t f = 0; f < out.triangles.size(); ++f)
+      if (flip[f] == 1) {
+        std::swap(out.triangles[f][1], out.triangles[f][2]);
+        ++rep.reorientedFaces;
+      }
+  }
+  (void)m;
+
+  if (rep.weldedVertices) rep.notes.push_back("welded " + plural(rep.weldedVertices, "duplicate vertex"));
+  if (rep.degenerateFaces) rep.notes.push_back("dropped " + plural(rep.degenerateFaces, "degenerate face") +
+                                               " (a repeated vertex)");
+  if (rep.duplicateFaces) rep.notes.push_back("dropped " + plural(rep.duplicateFaces, "duplicate face"));
+  if (rep.droppedComponents)
+    rep.notes.push_back("dropped " + plural(rep.droppedComponents, "tiny component") + " (" +
+                        plural(rep.droppedComponentFaces, "face") + ", at most " +
+                        std::to_string(options.tinyComponentFaces) + " each)");
+  if (rep.unreferencedVertices)
+    rep.notes.push_back("dropped " + plural(rep.unreferencedVertices, "unreferenced vertex"));
+  if (rep.reorientedFaces)
+    rep.notes.push_back("turned " + plural(rep.reorientedFaces, "face") + " to agree with their neighbours");
+  return out;
+}
+
+}  // namespace patchwave

@@ -1,0 +1,297 @@
+// Base mesh by half-edge collapses ordered by quadric error (Garland-Heckbert planes,
+// boundary planes perpendicular to the boundary faces), each vertex moving onto a
+// neighbour so that every base vertex is an input vertex and lies on the surface
+// (what an interpolating Butterfly scheme needs). A collapse is refused when it would
+// change topology (link condition, boundary rules, valence), fold a face over (against
+// the face it replaces or the input normals at its corners) or make a sliver; the cost
+// is divided by the worst new face's shape quality so that the base stays well shaped.
+#include <algorithm>
+#include <cmath>
+#include <queue>
+#include <unordered_map>
+
+#include <Eigen/Dense>
+
+#include "remesh/remesh_internal.h"
+
+namespace patchwave::remeshing {
+
+namespace {
+
+using Quadric = Eigen::Matrix4d;
+
+// 4 sqrt(3) area / sum of squared edge lengths: 1 for equilateral, 0 for degenerate.
+double shapeQuality(const Vec3& a, const Vec3& b, const Vec3& c) {
+  const double l = (b - a).squaredNorm() + (c - b).squaredNorm() + (a - c).squaredNorm();
+  if (!(l > 0)) return 0;
+  return 2.0 * std::sqrt(3.0) * (b - a).cross(c - a).norm() / l;
+}
+
+void addPlane(Quadric& q, const Vec3& n, const Vec3& p, double weight) {
+  const Eigen::Vector4d plane(n.x(), n.y(), n.z(), -n.dot(p));
+  q += weight * plane * plane.transpose();
+}
+
+double evaluate(const Quadric& q, const Vec3& p) {
+  const Eigen::Vector4d h(p.x(), p.y(), p.z(), 1.0);
+  return std::max(0.0, h.dot(q * h));
+}
+
+class Decimator {
+ public:
+  explicit Decimator(const TriMesh& mesh) : faces_(mesh.triangles) {
+    const Box3 box = boundingBox(mesh.positions);
+    const double scale = box.diagonal() > 0 ? 1.0 / box.diagonal() : 1.0;
+    const Vec3 centre = 0.5 * (box.min + box.max);
+    pos_.reserve(mesh.positions.size());
+    for (const Vec3& p : mesh.positions) pos_.push_back((p - centre) * scale);
+    normals_ = vertexNormals(pos_, faces_);
+    const size_t n = pos_.size();
+    vf_.assign(n, {});
+    for (uint32_t f = 0; f < faces_.size(); ++f)
+      for (uint32_t v : faces_[f]) vf_[v].push_back(f);
+    alive_.assign(faces_.size(), 1);
+    aliveFaces_ = faces_.size();
+    stamp_.assign(n, 0);
+
+    // Boundary loops: the boundary half-edges a -> b (face order) chain into loops.
+    std::unordered_map<uint64_t, int> edgeUse;
+    auto key = [](uint32_t a, uint32_t b) { return (uint64_t(std::min(a, b)) << 32) | std::max(a, b); };
+    for (const Triangle& t : faces_)
+      for (int k = 0; k < 3; ++k) ++edgeUse[key(t[k], t[(k + 1) % 3])];
+    std::vector<uint32_t> next(n, kNone);
+    boundary_.assign(n, 0);
+    quadric_.assign(n, Quadric::Zero());
+    for (const Triangle& t : faces_) {
+      const Vec3 a = pos_[t[0]], b = pos_[t[1]], c = pos_[t[2]];
+      Vec3 nrm = (b - a).cross(c - a);
+      const double area2 = nrm.norm();
+      if (area2 > 0) {
+        nrm /= area2;
+        for (uint32_t v : t) addPlane(quadric_[v], nrm, a, 1.0);
+      }
+      for (int k = 0; k < 3; ++k) {
+        const uint32_t u = t[k], w = t[(k + 1) % 3];
+        if (edgeUse[key(u, w)] != 1) continue;
+        next[u] = w;
+        boundary_[u] = boundary_[w] = 1;
+        // A plane through the boundary edge, perpendicular to its face: keeps the
+        // boundary curve where it is.
+        if (area2 > 0) {
+          Vec3 side = (pos_[w] - pos_[u]).cross(nrm);
+          if (side.norm() > 0) {
+            side.normalize();
+            addPlane(quadric_[u], side, pos_[u], kBoundaryWeight);
+            addPlane(quadric_[w], side, pos_[u], kBoundaryWeight);
+          }
+        }
+      }
+    }
+    loop_.assign(n, -1);
+    for (uint32_t v = 0; v < n; ++v) {
+      if (!boundary_[v] || loop_[v] >= 0) continue;
+      const int id = int(loopSize_.size());
+      size_t count = 0;
+      for (uint32_t w = v; w != kNone && loop_[w] < 0; w = next[w]) loop_[w] = id, ++count;
+      loopSize_.push_back(count);
+    }
+  }
+
+  void run(size_t targetFaces) {
+    using Entry = std::pair<double, std::pair<uint32_t, uint32_t>>;  // cost, (vertex, stamp)
+    std::priority_queue<Entry, std::vector<Entry>, std::greater<Entry>> heap;
+    for (uint32_t u = 0; u < pos_.size(); ++u) {
+      const Candidate c = best(u);
+      if (c.target != kNone) heap.push({c.cost, {u, stamp_[u]}});
+    }
+    while (aliveFaces_ > targetFaces && !heap.empty()) {
+      const Entry top = heap.top();
+      heap.pop();
+      const uint32_t u = top.second.first;
+      if (vf_[u].empty() || top.second.second != stamp_[u]) continue;
+      // Neighbours of the target may have changed without u's stamp: re-check.
+      const Candidate c = best(u);
+      if (c.target == kNone) continue;
+      if (c.cost > top.first * (1 + 1e-9) + 1e-300) {
+        heap.push({c.cost, {u, ++stamp_[u]}});
+        continue;
+      }
+      collapse(u, c.target);
+      // Everything whose ring changed: the target and its neighbours.
+      ring(c.target, &scratch_);
+      std::vector<uint32_t> touched = scratch_;
+      touched.push_back(c.target);
+      for (uint32_t w : touched) {
+        ++stamp_[w];
+        const Candidate cw = best(w);
+        if (cw.target != kNone) heap.push({cw.cost, {w, stamp_[w]}});
+      }
+    }
+  }
+
+  BaseMesh result() const {
+    BaseMesh base;
+    std::vector<uint32_t> index(pos_.size(), kNone);
+    for (uint32_t f = 0; f < faces_.size(); ++f) {
+      if (!alive_[f]) continue;
+      Triangle t = faces_[f];
+      for (uint32_t& v : t) {
+        if (index[v] == kNone) {
+          index[v] = uint32_t(base.inputVertex.size());
+          base.inputVertex.push_back(v);
+        }
+        v = index[v];
+      }
+      base.faces.push_back(t);
+    }
+    return base;
+  }
+
+ private:
+  static constexpr double kBoundaryWeight = 10.0;
+  static constexpr double kMinQuality = 0.03;       // refuse new faces worse than this
+  static constexpr double kMinNormalTurn = 0.2;     // cos of the largest turn of a face
+  static constexpr double kMinInputAgreement = 0.05;  // cos against the input normals
+
+  struct Candidate {
+    double cost = 0;
+    uint32_t target = kNone;
+  };
+
+  void ring(uint32_t v, std::vector<uint32_t>* out) const {
+    out->clear();
+    for (uint32_t f : vf_[v])
+      for (uint32_t w : faces_[f])
+        if (w != v && std::find(out->begin(), out->end(), w) == out->end()) out->push_back(w);
+  }
+
+  // Cost of collapsing u onto v, or a negative value when the collapse is not allowed.
+  double collapseCost(uint32_t u, uint32_t v, const std::vector<uint32_t>& ringU) {
+    uint32_t shared[2];
+    int sharedCount = 0;
+    uint32_t opposite[2];
+    for (uint32_t f : vf_[u]) {
+      const Triangle& t = faces_[f];
+      if (t[0] != v && t[1] != v && t[2] != v) continue;
+      if (sharedCount == 2) return -1;  // not manifold (cannot happen on clean input)
+      shared[sharedCount] = f;
+      for (uint32_t w : t)
+        if (w != u && w != v) opposite[sharedCount] = w;
+      ++sharedCount;
+    }
+    (void)shared;
+    if (sharedCount == 0) return -1;
+    const bool edgeOnBoundary = sharedCount == 1;
+    if (boundary_[u]) {
+      if (!boundary_[v] || !edgeOnBoundary) return -1;
+      if (loopSize_[loop_[u]] <= 3) return -1;
+    } else if (edgeOnBoundary) {
+      return -1;
+    }
+    // Link condition: the common neighbours are exactly the opposite vertices.
+    ring(v, &ringV_);
+    int common = 0;
+    for (uint32_t w : ringU)
+      if (std::find(ringV_.begin(), ringV_.end(), w) != ringV_.end()) {
+        bool isOpposite = false;
+        for (int i = 0; i < sharedCount; ++i) isOpposite |= opposite[i] == w;
+        if (!isOpposite) return -1;
+        ++common;
+      }
+    if (common != sharedCount) return -1;
+    // Valences stay >= 3 inside (>= 2 on the boundary, one face).
+    for (int i = 0; i < sharedCount; ++i) {
+      const uint32_t w = opposite[i];
+      if (vf_[w].size() < (boundary_[w] ? 2u : 4u)) return -1;
+    }
+    const size_t facesOfV = vf_[v].size() + vf_[u].size() - 2 * size_t(sharedCount);
+    if (facesOfV < (boundary_[v] ? 1u : 3u)) return -1;
+
+    // Geometry of the faces that move.
+    double worstQuality = 1.0, oldWorst = 1.0;
+    for (uint32_t f : vf_[u]) {
+      const Triangle& t = faces_[f];
+      if (t[0] == v || t[1] == v || t[2] == v) continue;
+      Vec3 p[3], q[3];
+      for (int k = 0; k < 3; ++k) {
+        p[k] = pos_[t[k]];
+        q[k] = t[k] == u ? pos_[v] : p[k];
+      }
+      const Vec3 oldN = (p[1] - p[0]).cross(p[2] - p[0]);
+      Vec3 newN = (q[1] - q[0]).cross(q[2] - q[0]);
+      const double len = newN.norm();
+      if (!(len > 1e-14)) return -1;
+      newN /= len;
+      const double oldLen = oldN.norm();
+      if (oldLen > 0 && newN.dot(oldN) < kMinNormalTurn * oldLen) return -1;
+      for (int k = 0; k < 3; ++k) {
+        const uint32_t c = t[k] == u ? v : t[k];
+        if (newN.dot(normals_[c]) < kMinInputAgreement) return -1;
+      }
+      const double quality = shapeQuality(q[0], q[1], q[2]);
+      worstQuality = std::min(worstQuality, quality);
+      oldWorst = std::min(oldWorst, shapeQuality(p[0], p[1], p[2]));
+    }
+    if (worstQuality < kMinQuality && worstQuality < oldWorst) return -1;
+    const double error = evaluate(quadric_[u] + quadric_[v], pos_[v]);
+    const double length2 = (pos_[u] - pos_[v]).squaredNorm();
+    return (error + 1e-2 * length2) / std::max(worstQuality, 0.05);
+  }
+
+  Candidate best(uint32_t u) {
+    Candidate c;
+    if (vf_[u].empty()) return c;
+    std::vector<uint32_t> ringU;
+    ring(u, &ringU);
+    for (uint32_t v : ringU) {
+      const double cost = collapseCost(u, v, ringU);
+      if (cost >= 0 && (c.target == kNone || cost < c.cost)) c = {cost, v};
+    }
+    return c;
+  }
+
+  void collapse(uint32_t u, uint32_t v) {
+    const bool alongBoundary = boundary_[u];
+    std::vector<uint32_t> faces = vf_[u];
+    for (uint32_t f : faces) {
+      Triangle& t = faces_[f];
+      if (t[0] == v || t[1] == v || t[2] == v) {
+        alive_[f] = 0;
+        --aliveFaces_;
+        for (uint32_t w : t) {
+          if (w == u) continue;
+          auto& list = vf_[w];
+          list.erase(std::find(list.begin(), list.end(), f));
+        }
+      } else {
+        for (uint32_t& w : t)
+          if (w == u) w = v;
+        vf_[v].push_back(f);
+      }
+    }
+    vf_[u].clear();
+    quadric_[v] += quadric_[u];
+    if (alongBoundary) --loopSize_[loop_[u]];
+  }
+
+  std::vector<Vec3> pos_, normals_;
+  std::vector<Triangle> faces_;
+  std::vector<std::vector<uint32_t>> vf_;
+  std::vector<uint8_t> alive_, boundary_;
+  std::vector<int> loop_;
+  std::vector<size_t> loopSize_;
+  std::vector<Quadric> quadric_;
+  std::vector<uint32_t> stamp_;
+  std::vector<uint32_t> scratch_, ringV_;
+  size_t aliveFaces_ = 0;
+};
+
+}  // namespace
+
+BaseMesh decimate(const TriMesh& mesh, size_t targetFaces) {
+  Decimator d(mesh);
+  d.run(targetFaces);
+  return d.result();
+}
+
+}  // namespace patchwave::remeshing

@@ -1,0 +1,30 @@
+// Stages of the remesher shared between its source files (not public API).
+#pragma once
+
+#include <vector>
+
+#include "patchwave/mesh.h"
+#include "patchwave/remesh.h"
+#include "patchwave/semi_regular.h"
+#include "patchwave/status.h"
+
+namespace patchwave::remeshing {
+
+// A base mesh whose vertices are input vertices: base vertex i is input vertex
+// inputVertex[i]; faces keep the input's orientation.
+struct BaseMesh {
+  std::vector<uint32_t> inputVertex;
+  std::vector<Triangle> faces;
+};
+
+// Half-edge QEM collapses of a clean mesh (cleanMesh) down to about `targetFaces` faces,
+// or as far as topology and the fold-over tests allow. Keeps genus, boundary loops
+// (each at least 3 vertices), components and orientation.
+BaseMesh decimate(const TriMesh& mesh, size_t targetFaces);
+
+// Quadrisects the base `levels` times, placing every odd vertex on the surface of
+// `mesh` (see remesh.h). Counts placements in `report` (pierced, closestPoint, ...).
+StatusOr<SemiRegularMesh> resample(const TriMesh& mesh, const BaseMesh& base, int levels,
+                                   RemeshReport* report);
+
+}  // namespace patchwave::remeshing

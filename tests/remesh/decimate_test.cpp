@@ -1,0 +1,78 @@
+#include <catch2/catch.hpp>
+
+#include "patchwave/topology.h"
+#include "remesh/remesh_internal.h"
+#include "support/test_meshes.h"
+
+using namespace patchwave;
+using remeshing::BaseMesh;
+using remeshing::decimate;
+
+namespace {
+
+TriMesh baseAsMesh(const TriMesh& input, const BaseMesh& base) {
+  TriMesh m;
+  for (uint32_t v : base.inputVertex) m.positions.push_back(input.positions[v]);
+  m.triangles = base.faces;
+  return m;
+}
+
+// The base keeps topology and orientation, and no face turns against the input normals
+// at its corners.
+void checkBase(const TriMesh& input, size_t target, size_t slack) {
+  const BaseMesh base = decimate(input, target);
+  const TriMesh m = baseAsMesh(input, base);
+  CAPTURE(target, base.faces.size());
+  CHECK(base.faces.size() <= target + slack);
+  const TopologyStats a = analyzeTopology(input), b = analyzeTopology(m);
+  CHECK(b.manifold());
+  CHECK(b.consistentlyOriented());
+  CHECK(b.degenerateFaces == 0);
+  CHECK(b.unreferencedVertices == 0);
+  CHECK(a.genus == b.genus);
+  CHECK(a.boundaryLoops == b.boundaryLoops);
+  CHECK(a.components == b.components);
+  const std::vector<Vec3> normals = vertexNormals(input.positions, input.triangles);
+  size_t against = 0;
+  for (const Triangle& t : base.faces) {
+    const Vec3 n = (m.positions[t[1]] - m.positions[t[0]]).cross(m.positions[t[2]] - m.positions[t[0]]);
+    for (uint32_t v : t) against += n.dot(normals[base.inputVertex[v]]) <= 0;
+  }
+  CHECK(against == 0);
+}
+
+}  // namespace
+
+TEST_CASE("decimate: sphere, torus, grid, cylinder keep their topology") {
+  checkBase(test::uvSphere(24, 48), 100, 10);
+  checkBase(test::torus(40, 20), 200, 20);
+  checkBase(test::grid(24), 60, 10);
+  checkBase(test::cylinder(32, 16), 80, 10);
+}
+
+TEST_CASE("decimate: base vertices are input vertices, each once") {
+  const TriMesh sphere = test::uvSphere(16, 32);
+  const BaseMesh base = decimate(sphere, 50);
+  std::vector<int> seen(sphere.positions.size(), 0);
+  for (uint32_t v : base.inputVertex) {
+    REQUIRE(v < sphere.positions.size());
+    CHECK(++seen[v] == 1);
+  }
+}
+
+TEST_CASE("decimate: an asked size below the topological minimum stops there, valid") {
+  // A tetrahedron is the smallest closed genus-0 manifold; a torus needs more.
+  const BaseMesh sphere = decimate(test::uvSphere(12, 24), 1);
+  CHECK(sphere.faces.size() >= 4);
+  checkBase(test::uvSphere(12, 24), 1, 1000);
+  checkBase(test::torus(24, 12), 1, 1000);
+  checkBase(test::grid(8), 1, 1000);
+}
+
+TEST_CASE("decimate: boundary loops keep at least three vertices") {
+  const TriMesh cyl = test::cylinder(12, 4);
+  const BaseMesh base = decimate(cyl, 1);
+  const TopologyStats s = analyzeTopology(baseAsMesh(cyl, base));
+  CHECK(s.boundaryLoops == 2);
+  CHECK(s.boundaryEdges >= 6);
+}

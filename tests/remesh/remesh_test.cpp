@@ -1,0 +1,171 @@
+#include <catch2/catch.hpp>
+
+#include <cmath>
+#include <filesystem>
+
+#include "patchwave/io.h"
+#include "patchwave/remesh.h"
+#include "patchwave/semi_regular.h"
+#include "patchwave/topology.h"
+#include "support/test_meshes.h"
+
+using namespace patchwave;
+
+namespace {
+
+RemeshReport checkRemesh(const TriMesh& input, const RemeshOptions& options) {
+  RemeshReport report;
+  auto sr = remesh(input, options, &report);
+  REQUIRE(sr.ok());
+  CHECK(report.topologyPreserved);
+  CHECK(report.flippedVsParent == 0);
+  CHECK(report.minAngleDegrees > 0);
+  // The written mesh is detected as `levels` quadrisections of the base, in any order.
+  auto tri = toTriMesh(*sr);
+  REQUIRE(tri.ok());
+  auto detected = detectSubdivision(test::shuffled(*tri, 7));
+  REQUIRE(detected.ok());
+  CHECK(detected->levels == sr->levels);
+  CHECK(detected->baseFaces.size() == sr->baseFaces.size());
+  CHECK(sr->levels == report.levels);
+  return report;
+}
+
+}  // namespace
+
+TEST_CASE("remesh: sphere keeps its radius and details along the normal") {
+  const TriMesh sphere = test::uvSphere(48, 96);
+  RemeshOptions o;
+  o.levels = 3;
+  o.baseFaces = 120;
+  const RemeshReport r = checkRemesh(sphere, o);
+  CHECK(r.levels == 3);
+  CHECK(r.flippedVsInput == 0);
+  // The input is a polyhedron inscribed in the unit sphere: chords sag by at most ~1e-3.
+  CHECK(r.distance.rms < 1e-3);
+  CHECK(r.distance.psnr > 65);
+  CHECK(r.details.overall.normalShare() > 0.9);
+  auto sr = remesh(sphere, o);
+  REQUIRE(sr.ok());
+  for (const Vec3& p : sr->positions) CHECK(std::abs(p.norm() - 1.0) < 3e-3);
+}
+
+TEST_CASE("remesh: torus, open grid and cylinder keep genus and boundary loops") {
+  RemeshOptions o;
+  o.levels = 2;
+  o.baseFaces = 150;
+  const RemeshReport torus = checkRemesh(test::torus(48, 24), o);
+  CHECK(torus.outputTopology.genus == 1);
+
+  TriMesh grid = test::grid(20);
+  for (Vec3& p : grid.positions) p.z() = 0.1 * std::sin(4 * p.x() + p.y());
+  o.baseFaces = 60;
+  const RemeshReport open = checkRemesh(grid, o);
+  CHECK(open.outputTopology.boundaryLoops == 1);
+  CHECK(open.boundaryCurve > 0);
+
+  const RemeshReport cyl = checkRemesh(test::cylinder(32, 12), o);
+  CHECK(cyl.outputTopology.boundaryLoops == 2);
+}
+
+TEST_CASE("remesh: default sizing lands between 1 and 4 times the input vertices") {
+  const TriMesh sphere = test::uvSphere(64, 128);
+  RemeshReport report;
+  auto sr = remesh(sphere, {}, &report);
+  REQUIRE(sr.ok());
+  const double ratio = double(sr->positions.size()) / double(sphere.positions.size());
+  CHECK(ratio >= 1.0);
+  CHECK(ratio <= 4.0);
+  CHECK(report.topologyPreserved);
+}
+
+TEST_CASE("remesh: sizing from levels, base faces and a vertex cap") {
+  RemeshOptions o;
+  o.levels = 3;
+  o.baseFaces = 77;
+  RemeshSize s = chooseRemeshSize(1000, 2000, o);
+  CHECK(s.levels == 3);
+  CHECK(s.baseFaces == 77);
+  // Default: ~2.5 x vertices, about F0 4^L / 2 vertices, at most 5 levels, base >= 200.
+  s = chooseRemeshSize(50000, 100000, {});
+  CHECK(s.levels == 5);
+  CHECK(0.5 * double(s.baseFaces) * std::pow(4.0, s.levels) == Approx(125000).epsilon(0.01));
+  s = chooseRemeshSize(1000, 2000, {});
+  CHECK(s.levels == 2);
+  CHECK(s.baseFaces >= 200);
+  RemeshOptions capped;
+  capped.maxVertices = 20000;
+  s = chooseRemeshSize(50000, 100000, capped);
+  CHECK(0.5 * double(s.baseFaces) * std::pow(4.0, s.levels) <= 20000);
+  // A cap is honoured on the result.
+  const TriMesh sphere = test::uvSphere(32, 64);
+  capped.maxVertices = 3000;
+  auto sr = remesh(sphere, capped);
+  REQUIRE(sr.ok());
+  CHECK(sr->positions.size() <= 3000);
+}
+
+TEST_CASE("remesh: bad input is repaired or refused, never a crash") {
+  // Duplicate vertices and degenerate faces: repaired.
+  TriMesh dup = test::uvSphere(16, 32);
+  const size_t n = dup.positions.size();
+  for (size_t i = 0; i < n; ++i) dup.positions.push_back(dup.positions[i]);
+  for (size_t f = 0; f < dup.triangles.size(); f += 2)
+    for (uint32_t& v : dup.triangles[f]) v += uint32_t(n);
+  dup.triangles.push_back({1, 1, 2});
+  RemeshOptions o;
+  o.levels = 2;
+  o.baseFaces = 60;
+  RemeshReport report;
+  auto sr = remesh(dup, o, &report);
+  REQUIRE(sr.ok());
+  CHECK(report.clean.weldedVertices > 0);
+  CHECK(report.clean.degenerateFaces == 1);
+  CHECK(report.topologyPreserved);
+
+  // Two components: both remeshed, kept apart.
+  TriMesh two = test::uvSphere(12, 24);
+  TriMesh other = test::torus(24, 12);
+  const uint32_t m = uint32_t(two.positions.size());
+  for (Vec3 p : other.positions) two.positions.push_back(p + Vec3(4, 0, 0));
+  for (Triangle t : other.triangles) two.triangles.push_back({t[0] + m, t[1] + m, t[2] + m});
+  auto both = remesh(two, o, &report);
+  REQUIRE(both.ok());
+  CHECK(report.outputTopology.components == 2);
+  CHECK(report.topologyPreserved);
+
+  // Non-manifold and empty: refused with the reason.
+  TriMesh fin;
+  fin.positions = {{0, 0, 0}, {1, 0, 0}, {0, 1, 0}, {0, -1, 0}, {0, 0, 1}};
+  fin.triangles = {{0, 1, 2}, {1, 0, 3}, {0, 1, 4}};
+  auto bad = remesh(fin, o);
+  REQUIRE_FALSE(bad.ok());
+  CHECK_THAT(bad.status().message(), Catch::Contains("non-manifold"));
+  auto empty = remesh(TriMesh{}, o);
+  REQUIRE_FALSE(empty.ok());
+  CHECK_THAT(empty.status().message(), Catch::Contains("empty"));
+
+  // A lone triangle and a tetrahedron: too small to decimate, still valid remeshes.
+  TriMesh tri;
+  tri.positions = {{0, 0, 0}, {1, 0, 0}, {0, 1, 0}};
+  tri.triangles = {{0, 1, 2}};
+  auto one = remesh(tri, o, &report);
+  REQUIRE(one.ok());
+  CHECK(report.topologyPreserved);
+  CHECK(one->baseFaces.size() == 1);
+}
+
+TEST_CASE("remesh: shared meshes keep topology without flips", "[shared]") {
+  for (const char* name : {"fertility.ply", "camelhead.ply"}) {
+    const std::string path = std::string(PATCHWAVE_SHARED_DATA) + "/" + name;
+    auto mesh = readMesh(path);
+    REQUIRE(mesh.ok());
+    RemeshReport report;
+    auto sr = remesh(*mesh, {}, &report);
+    REQUIRE(sr.ok());
+    CAPTURE(name, report.distance.psnr);
+    CHECK(report.topologyPreserved);
+    CHECK(report.flippedVsParent == 0);
+    CHECK(report.distance.psnr > 55);
+  }
+}

@@ -1,0 +1,85 @@
+#include <catch2/catch.hpp>
+
+#include <cmath>
+
+#include "metric/bvh.h"
+#include "patchwave/topology.h"
+#include "remesh/remesh_internal.h"
+#include "support/test_meshes.h"
+
+using namespace patchwave;
+using remeshing::BaseMesh;
+
+namespace {
+
+double distanceToSurface(const metric::TriangleBvh& bvh, const Vec3& p) {
+  return std::sqrt(bvh.nearest(p).squaredDistance);
+}
+
+}  // namespace
+
+TEST_CASE("resample: new vertices lie on the input surface, base vertices are kept") {
+  const TriMesh sphere = test::uvSphere(32, 64);
+  const BaseMesh base = remeshing::decimate(sphere, 80);
+  RemeshReport report;
+  auto sr = remeshing::resample(sphere, base, 3, &report);
+  REQUIRE(sr.ok());
+  CHECK(sr->levels == 3);
+  CHECK(sr->baseVertexCount == base.inputVertex.size());
+  for (uint32_t i = 0; i < sr->baseVertexCount; ++i) CHECK(sr->positions[i] == sphere.positions[base.inputVertex[i]]);
+  const metric::TriangleBvh bvh(sphere);
+  size_t off = 0;
+  for (const Vec3& p : sr->positions) off += distanceToSurface(bvh, p) > 1e-9;
+  // Only midpoint fallbacks may leave the surface.
+  CHECK(off <= report.midpoint);
+  CHECK(report.pierced + report.closestPoint + report.midpoint + report.boundaryCurve ==
+        sr->positions.size() - sr->baseVertexCount);
+  CHECK(report.pierced > 0.9 * double(sr->positions.size() - sr->baseVertexCount));
+}
+
+TEST_CASE("resample: boundary odd vertices lie on the input's boundary curves") {
+  TriMesh grid = test::grid(16);
+  for (Vec3& p : grid.positions) p.z() = 0.2 * std::sin(3 * p.x()) * std::cos(2 * p.y());  // not flat
+  const BaseMesh base = remeshing::decimate(grid, 40);
+  RemeshReport report;
+  auto sr = remeshing::resample(grid, base, 3, &report);
+  REQUIRE(sr.ok());
+  CHECK(report.boundaryCurve > 0);
+  auto tri = toTriMesh(*sr);
+  REQUIRE(tri.ok());
+  const TopologyStats s = analyzeTopology(*tri);
+  CHECK(s.boundaryLoops == 1);
+  // Every boundary vertex of the remesh lies on the square's boundary (x or y is 0 or 1).
+  auto h = Hierarchy::build(sr->baseVertexCount, sr->baseFaces, sr->levels);
+  REQUIRE(h.ok());
+  for (uint32_t e = 0; e < h->edgeCount(3); ++e) {
+    const Edge& edge = h->edge(3, e);
+    if (!edge.isBoundary()) continue;
+    for (uint32_t v : edge.vertex) {
+      const Vec3& p = sr->positions[v];
+      const double d = std::min({std::abs(p.x()), std::abs(p.x() - 1), std::abs(p.y()), std::abs(p.y() - 1)});
+      CHECK(d < 1e-12);
+    }
+  }
+}
+
+TEST_CASE("resample: no child face turns against its parent") {
+  const TriMesh torus = test::torus(48, 24);
+  const BaseMesh base = remeshing::decimate(torus, 150);
+  auto sr = remeshing::resample(torus, base, 3, nullptr);
+  REQUIRE(sr.ok());
+  auto h = Hierarchy::build(sr->baseVertexCount, sr->baseFaces, sr->levels);
+  REQUIRE(h.ok());
+  const auto& p = sr->positions;
+  size_t flipped = 0;
+  for (int j = 0; j < 3; ++j)
+    for (uint32_t f = 0; f < h->faceCount(j); ++f) {
+      const Triangle& q = h->faces(j)[f];
+      const Vec3 np = (p[q[1]] - p[q[0]]).cross(p[q[2]] - p[q[0]]);
+      for (int k = 0; k < 4; ++k) {
+        const Triangle& c = h->faces(j + 1)[4 * f + k];
+        flipped += !((p[c[1]] - p[c[0]]).cross(p[c[2]] - p[c[0]]).dot(np) > 0);
+      }
+    }
+  CHECK(flipped == 0);
+}
