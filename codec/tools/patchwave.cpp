@@ -17,6 +17,7 @@
 #include "patchwave/segment.h"
 #include "patchwave/semi_regular.h"
 #include "patchwave/topology.h"
+#include "remesh_command.h"
 
 namespace pw = patchwave;
 using nlohmann::json;
@@ -263,6 +264,10 @@ int main(int argc, char** argv) {
   encode->add_option("--base-bits", encodeOptions.basePositionBits, "Draco position bits of the base mesh")
       ->check(CLI::Range(8, 30));
 
+  pw::RemeshOptions encodeRemesh;
+  pw::tools::addRemeshSizeOptions(encode, &encodeRemesh, "");  // irregular input: --levels sizes the remesh
+  pw::tools::RemeshCommand* remeshCmd = pw::tools::addRemeshCommand(app);
+
   int rule = 1;
   pw::SegmentOptions segmentOptions;
   auto* segmentCmd = app.add_subcommand("segment", "Segment a semi-regular mesh into patches by wavelet roughness");
@@ -350,16 +355,18 @@ int main(int argc, char** argv) {
       std::printf("%s: %zu vertices moved by up to %.3g along their normals\n", output.c_str(),
                   m.positions.size(), scale);
     }
-    if (*encode) {
+    if (*remeshCmd->app) {
+      orFail(pw::tools::runRemeshCommand(*remeshCmd));
+    } else if (*encode) {
       const pw::TriMesh mesh = orFail(pw::readMesh(input));
       auto sr = pw::detectSubdivision(mesh, maxLevels);
-      if (!sr.ok()) throw Failure{input + ": " + sr.status().message()};
-      if (sr->levels == 0)
-        throw Failure{input + ": no subdivision connectivity found (not a semi-regular mesh); remeshing of "
-                              "irregular meshes is not available yet"};
-      encodeOptions.filter = filterName == "linear" ? pw::WaveletFilter::kLinear : pw::WaveletFilter::kButterfly;
       encodeOptions.inputVertices = uint32_t(mesh.positions.size());
       encodeOptions.inputFaces = uint32_t(mesh.triangles.size());
+      if (!sr.ok() || sr->levels == 0) {  // irregular (or unclean): remesh first
+        if (encode->count("--levels")) encodeRemesh.levels = maxLevels;
+        sr = orFail(pw::tools::remeshForEncode(mesh, input, encodeRemesh, &encodeOptions));
+      }
+      encodeOptions.filter = filterName == "linear" ? pw::WaveletFilter::kLinear : pw::WaveletFilter::kButterfly;
       encodeOptions.reference = &mesh;
       pw::EncodeReport report;
       const std::vector<uint8_t> bundle = orFail(pw::encodeBundle(*sr, encodeOptions, &report), input);

@@ -1,0 +1,139 @@
+#include "remesh_command.h"
+
+#include <chrono>
+#include <cstdio>
+#include <iostream>
+
+#include <nlohmann/json.hpp>
+
+#include "patchwave/io.h"
+
+namespace patchwave::tools {
+
+namespace {
+
+double secondsSince(std::chrono::steady_clock::time_point t0) {
+  return std::chrono::duration<double>(std::chrono::steady_clock::now() - t0).count();
+}
+
+void printReport(const std::string& path, const RemeshReport& r, size_t srVertices, size_t srFaces,
+                 double seconds) {
+  for (const std::string& note : r.clean.notes) std::printf("  repaired: %s\n", note.c_str());
+  std::printf("  input %zu vertices, %zu faces -> %zu vertices, %zu faces (%.2f x input vertices)\n",
+              r.inputVertices, r.inputFaces, srVertices, srFaces, double(srVertices) / double(r.inputVertices));
+  std::printf("  base %zu vertices, %zu faces (asked %zu), %d levels\n", r.baseVertices, r.baseFaces,
+              r.targetBaseFaces, r.levels);
+  const size_t placed = r.pierced + r.closestPoint + r.midpoint + r.boundaryCurve;
+  std::printf("  odd vertices: %zu pierced along the normal (%.1f%%), %zu closest point, %zu midpoint, "
+              "%zu on boundary curves\n",
+              r.pierced, placed ? 100.0 * double(r.pierced) / double(placed) : 0.0, r.closestPoint, r.midpoint,
+              r.boundaryCurve);
+  std::printf("  remeshing error vs %s: RMS %.6g, Hausdorff %.6g (diagonal %.6g), PSNR %.2f dB\n", path.c_str(),
+              r.distance.rms, r.distance.hausdorff, r.distance.diagonal, r.distance.psnr);
+  std::printf("  normal share of detail energy (Butterfly, decoder frames): %.2f%%\n",
+              100.0 * r.details.overall.normalShare());
+  std::printf("  minimum angle %.2f deg; flipped faces: %zu vs parent, %zu vs input\n", r.minAngleDegrees,
+              r.flippedVsParent, r.flippedVsInput);
+  const TopologyStats& a = r.inputTopology;
+  const TopologyStats& b = r.outputTopology;
+  std::printf("  topology: genus %lld -> %lld, boundary loops %zu -> %zu, components %zu -> %zu, manifold %s: %s\n",
+              a.genus, b.genus, a.boundaryLoops, b.boundaryLoops, a.components, b.components,
+              b.manifold() ? "yes" : "no", r.topologyPreserved ? "preserved" : "NOT PRESERVED");
+  std::printf("  time %.2f s (clean %.2f, base %.2f, resample %.2f, measure %.2f)\n", seconds, r.cleanSeconds,
+              r.decimateSeconds, r.resampleSeconds, r.measureSeconds);
+}
+
+nlohmann::json reportJson(const RemeshReport& r, size_t srVertices, size_t srFaces, double seconds) {
+  return {{"input_vertices", r.inputVertices},
+          {"input_faces", r.inputFaces},
+          {"vertices", srVertices},
+          {"faces", srFaces},
+          {"levels", r.levels},
+          {"base_vertices", r.baseVertices},
+          {"base_faces", r.baseFaces},
+          {"pierced", r.pierced},
+          {"closest_point", r.closestPoint},
+          {"midpoint", r.midpoint},
+          {"boundary_curve", r.boundaryCurve},
+          {"rms", r.distance.rms},
+          {"hausdorff", r.distance.hausdorff},
+          {"diagonal", r.distance.diagonal},
+          {"psnr", r.distance.psnr},
+          {"normal_share", r.details.overall.normalShare()},
+          {"min_angle_degrees", r.minAngleDegrees},
+          {"flipped_vs_parent", r.flippedVsParent},
+          {"flipped_vs_input", r.flippedVsInput},
+          {"genus_in", r.inputTopology.genus},
+          {"genus_out", r.outputTopology.genus},
+          {"boundary_loops_in", r.inputTopology.boundaryLoops},
+          {"boundary_loops_out", r.outputTopology.boundaryLoops},
+          {"topology_preserved", r.topologyPreserved},
+          {"repairs", r.clean.notes},
+          {"seconds", seconds}};
+}
+
+}  // namespace
+
+void addRemeshSizeOptions(CLI::App* app, RemeshOptions* o, const std::string& levelsName) {
+  if (!levelsName.empty())
+    app->add_option(levelsName, o->levels, "Quadrisection levels of the remesh (default: from the target)")
+        ->check(CLI::Range(1, 8));
+  app->add_option("--base-faces", o->baseFaces, "Faces of the remesh's base mesh (default: from the target)")
+      ->check(CLI::Range(size_t(1), size_t(1) << 26));
+  app->add_option("--max-vertices", o->maxVertices, "At most this many remesh vertices");
+  app->add_option("--vertex-ratio", o->vertexRatio, "Remesh vertices per input vertex aimed at (default 2.5)")
+      ->check(CLI::Range(0.1, 64.0));
+}
+
+RemeshCommand* addRemeshCommand(CLI::App& app) {
+  static RemeshCommand command;
+  command.app = app.add_subcommand("remesh", "Remesh any manifold triangle mesh to a semi-regular one");
+  command.app->add_option("IN", command.input, "Input mesh")->required();
+  command.app->add_option("-o,--output", command.output, "Semi-regular mesh to write (base vertices first, "
+                                                         "faces in hierarchical order)")
+      ->required();
+  addRemeshSizeOptions(command.app, &command.options);
+  command.app->add_flag("--json", command.json, "Print the report as JSON");
+  return &command;
+}
+
+Status runRemeshCommand(const RemeshCommand& c) {
+  const auto t0 = std::chrono::steady_clock::now();
+  auto mesh = readMesh(c.input);
+  if (!mesh.ok()) return mesh.status();
+  RemeshReport report;
+  auto sr = remesh(*mesh, c.options, &report);
+  if (!sr.ok()) return Status(sr.status().code(), c.input + ": " + sr.status().message());
+  auto tri = toTriMesh(*sr);
+  if (!tri.ok()) return tri.status();
+  PW_RETURN_IF_ERROR(writeMesh(c.output, *tri));
+  const double seconds = secondsSince(t0);
+  if (c.json) {
+    nlohmann::json j = reportJson(report, tri->positions.size(), tri->triangles.size(), seconds);
+    j["input"] = c.input;
+    j["output"] = c.output;
+    std::cout << j.dump(2) << "\n";
+  } else {
+    std::printf("%s: remeshed %s\n", c.output.c_str(), c.input.c_str());
+    printReport(c.input, report, tri->positions.size(), tri->triangles.size(), seconds);
+  }
+  return Status::Ok();
+}
+
+StatusOr<SemiRegularMesh> remeshForEncode(const TriMesh& mesh, const std::string& path,
+                                          const RemeshOptions& options, EncodeOptions* encodeOptions) {
+  const auto t0 = std::chrono::steady_clock::now();
+  RemeshReport report;
+  auto sr = remesh(mesh, options, &report);
+  if (!sr.ok()) return Status(sr.status().code(), path + ": " + sr.status().message());
+  std::printf("%s: irregular, remeshed first\n", path.c_str());
+  printReport(path, report, sr->positions.size(), size_t(sr->baseFaces.size()) << (2 * sr->levels),
+              secondsSince(t0));
+  encodeOptions->inputVertices = uint32_t(mesh.positions.size());
+  encodeOptions->inputFaces = uint32_t(mesh.triangles.size());
+  encodeOptions->remeshRms = report.distance.rms;
+  encodeOptions->remeshHausdorff = report.distance.hausdorff;
+  return sr;
+}
+
+}  // namespace patchwave::tools
