@@ -129,7 +129,7 @@ Status measureRemesh(const TriMesh& input, const SemiRegularMesh& sr, unsigned t
         continue;
       }
       const double c = std::clamp(u.dot(w) / (nu * nw), -1.0, 1.0);
-      minAngle = std::min(minAngle, std::acos(c) * 180.0 / M_PI);
+      minAngle = std::min(minAngle, std::acos(c) * (180.0 / 3.14159265358979323846));
     }
   }
   rep->minAngleDegrees = minAngle;
