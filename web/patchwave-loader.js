@@ -117,11 +117,12 @@ export class PatchwaveModel extends Mesh {
     this.errors = [];           // {stream, patches, message}
     this.history = [];          // per surface shown: {ms, bytes, faces, depth}
     this.requestLog = [];       // per request: {start, end, stream, status}
+    this.maxDepth = Infinity;   // the finest level to show
     this.morphMs = 250;         // geomorph duration between two surfaces
     this.pixelThreshold = 0.5;
     this.stats = {
       bytesLoaded: 0, fileSize: 0, requests: 0, depth: -1, levels: 0, faces: 0, vertices: 0,
-      decodeMs: 0, decodeMsTotal: 0, bitsPerVertex: 0, firstRenderMs: 0, firstRenderBytes: 0,
+      decodeMs: 0, decodeMsTotal: 0, longestScriptMs: 0, bitsPerVertex: 0, firstRenderMs: 0, firstRenderBytes: 0,
       fullDetailMs: 0, started: 0, inFlight: 0, rangeMode: 'unknown',
     };
     this.inflight = new Map();  // stream id -> {controller, start, end}
@@ -161,7 +162,8 @@ export class PatchwaveModel extends Mesh {
   }
   // The finest depth to show (0 = base; default all levels).
   setMaxDepth(depth) {
-    this.post({ type: 'target', depth });
+    this.maxDepth = depth;
+    if (this.opening) this.post({ type: 'target', depth });
     return this;
   }
   // The patch under a raycast hit (an Intersection with this mesh), or -1.
@@ -233,7 +235,7 @@ export class PatchwaveModel extends Mesh {
     if (this.headerEnd && have >= this.headerEnd) {
       this.opening = true;
       const bytes = this.bytesFrom(0, this.headerEnd);
-      this.post({ type: 'open', bytes }, [bytes.buffer]);
+      this.post({ type: 'open', bytes, target: this.maxDepth }, [bytes.buffer]);
     }
   }
 
@@ -277,7 +279,7 @@ export class PatchwaveModel extends Mesh {
         const { done, value } = await reader.read();
         if (done) break;
         this.stats.bytesLoaded += value.length;
-        this.deliver(offset, value);
+        this.timed(() => this.deliver(offset, value));
         offset += value.length;
       }
     } finally {
@@ -334,8 +336,23 @@ export class PatchwaveModel extends Mesh {
     }
   }
 
+  // The model's own main-thread work is timed: stats.longestScriptMs (its longest handler).
+  timed(f) {
+    const t = performance.now();
+    try {
+      return f();
+    } finally {
+      const ms = performance.now() - t;
+      if (ms > this.stats.longestScriptMs) this.stats.longestScriptMs = ms;
+    }
+  }
+
   onWorker(m) {
     if (this.disposed) return;
+    this.timed(() => this.handleWorker(m));
+  }
+
+  handleWorker(m) {
     switch (m.type) {
       case 'opened': {
         this.index = m.index;
@@ -459,7 +476,7 @@ export class PatchwaveModel extends Mesh {
     if (this.frame || this.disposed || typeof requestAnimationFrame === 'undefined') return;
     this.frame = requestAnimationFrame(() => {
       this.frame = 0;
-      this.step();
+      this.timed(() => this.step());
     });
   }
 

@@ -5,7 +5,7 @@
 // bar and error messages. Attributes: src, wasm-path, decoder-path (Draco's decoder),
 // worker-limit, max-in-flight, index-guess (bytes of the first request), pixel-threshold
 // (stop refining a stream once its error projects below this many pixels; default 0.5,
-// 0 fetches everything), background.
+// 0 fetches everything), max-depth (the finest level shown), background.
 // Properties: model (the PatchwaveModel), loader, renderer, camera, controls.
 import {
   AmbientLight, Box3, Color, DirectionalLight, PerspectiveCamera, Raycaster, Scene, Vector2, Vector3,
@@ -124,6 +124,7 @@ export class PatchwaveViewerElement extends HTMLElement {
     const model = this.loader.load(url, () => this.dispatchEvent(new CustomEvent('load', { detail: model })));
     this.model = model;
     if (this.hasAttribute('pixel-threshold')) model.pixelThreshold = Number(this.getAttribute('pixel-threshold'));
+    if (this.hasAttribute('max-depth')) model.setMaxDepth(Number(this.getAttribute('max-depth')));
     for (const type of ['change', 'geometry', 'progress', 'streamerror']) model.addEventListener(type, () => this.invalidate());
     // Compile the shader while the first bytes load, not at the first frame that draws it.
     this.renderer.compileAsync?.(model, this.camera, this.scene).catch(() => {});
@@ -206,7 +207,10 @@ export class PatchwaveViewerElement extends HTMLElement {
     if (this.dirty) {
       this.dirty = false;
       this.frames.push(t);
+      const started = performance.now();
       this.renderer.render(this.scene, this.camera);
+      // The script side of a frame (the GPU's share is not in it).
+      this.longestRenderMs = Math.max(this.longestRenderMs ?? 0, performance.now() - started);
     }
     if (this.model && t - (this.hudAt ?? 0) > 100) {
       this.hudAt = t;

@@ -152,7 +152,7 @@ async function handle(message) {
   let b = bundles.get(id);
   if (type === 'open') {
     const bundle = pw.openBundle(message.bytes);
-    b = { id, bundle, depth: -1, target: bundle.levels, dirty: false, waiting: false, timer: 0,
+    b = { id, bundle, depth: -1, target: Math.max(0, Math.min(bundle.levels, message.target ?? Infinity)), dirty: false, waiting: false, timer: 0,
           received: new Map(), suppressed: new Set(), failed: new Set(), edges: [], last: null };
     bundles.set(id, b);
     post({ type: 'opened', bundle: id, index: bundle.index });

@@ -123,8 +123,10 @@ export async function modelPixels(page) {
 
 export function stats(page) {
   return page.evaluate(() => {
-    const m = document.querySelector('patchwave-viewer').model;
+    const el = document.querySelector('patchwave-viewer');
+    const m = el.model;
     return {
+      longestRenderMs: el.longestRenderMs ?? 0,
       ...m.stats, history: m.history, requestLog: m.requestLog, errors: m.errors,
       streams: m.streams.map((s) => ({ id: s.id, patches: s.patches, offset: s.offset, length: s.length })),
       longTasks: window.__longTasks,

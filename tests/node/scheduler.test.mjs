@@ -1,0 +1,88 @@
+// The viewer's stream scheduler (web/scheduler.js): what it fetches first and what it skips.
+import { test } from 'node:test';
+import assert from 'node:assert/strict';
+import { streamsOf, errorAt, nextEnd, boxInFrustum, facesAway, plan } from '../../web/scheduler.js';
+
+const box = (cx, cy, cz, h = 0.5) => ({ min: [cx - h, cy - h, cz - h], max: [cx + h, cy + h, cz + h] });
+const truncation = [{ bytes: 100, rmsError: 0.1 }, { bytes: 1000, rmsError: 0.01 }, { bytes: 5000, rmsError: 0.001 }];
+const patch = (over) => ({ offset: 0, length: 5000, cluster: 1, truncation, box: box(0, 0, 0), cone: { axis: [0, 0, 1], cos: -1 }, ...over });
+
+// A camera at z = 10 looking down -z with a 90° field of view: planes n·x + d >= 0 inside.
+const s = Math.SQRT1_2;
+const view = {
+  eye: [0, 0, 10], focalPx: 500,
+  planes: [[s, 0, -s, 10 * s], [-s, 0, -s, 10 * s], [0, s, -s, 10 * s], [0, -s, -s, 10 * s], [0, 0, -1, 9.9], [0, 0, 1, 90]],
+};
+
+test('streams: one per patch, then one per seam with the union of its patches\' boxes', () => {
+  const index = { patches: [patch({ box: box(0, 0, 0) }), patch({ offset: 5000, box: box(2, 0, 0) })],
+    seams: [{ offset: 10000, length: 50, patches: [0, 1] }] };
+  const streams = streamsOf(index);
+  assert.deepEqual(streams.map((x) => x.id), ['p0', 'p1', 's0']);
+  assert.deepEqual(streams[2].patches, [0, 1]);
+  assert.deepEqual(streams[2].box, { min: [-0.5, -0.5, -0.5], max: [2.5, 0.5, 0.5] });
+  assert.deepEqual(streams[2].truncation, [{ bytes: 50, rmsError: 0 }]);
+});
+
+test('errorAt and nextEnd follow the truncation table', () => {
+  const [st] = streamsOf({ patches: [patch({})] });
+  assert.ok(errorAt(st, 0) > 0.1);
+  assert.equal(errorAt(st, 100), 0.1);
+  assert.equal(errorAt(st, 999), 0.1);
+  assert.equal(errorAt(st, 5000), 0.001);
+  assert.equal(nextEnd(st, 0, { minRequest: 10, maxRequest: 100000 }), 100);
+  assert.equal(nextEnd(st, 0, { minRequest: 500, maxRequest: 100000 }), 1000);
+  assert.equal(nextEnd(st, 1000, { minRequest: 500, maxRequest: 2000 }), 3000);
+  assert.equal(nextEnd(st, 4900, { minRequest: 500, maxRequest: 2000 }), 5000);
+});
+
+test('frustum: boxes in front are in, boxes behind or far aside are out', () => {
+  assert.ok(boxInFrustum(box(0, 0, 0), view.planes));
+  assert.ok(!boxInFrustum(box(0, 0, 20), view.planes));
+  assert.ok(!boxInFrustum(box(30, 0, 0), view.planes));
+});
+
+test('normal cone: a narrow cone pointing away from the eye faces away; wide cones never do', () => {
+  assert.ok(facesAway(box(0, 0, 0), { axis: [0, 0, -1], cos: 0.95 }, view.eye));
+  assert.ok(!facesAway(box(0, 0, 0), { axis: [0, 0, 1], cos: 0.95 }, view.eye));
+  assert.ok(!facesAway(box(0, 0, 0), { axis: [0, 0, -1], cos: -1 }, view.eye));
+  assert.ok(!facesAway(box(0, 0, 0), { axis: [0, 0, -1], cos: 0 }, view.eye));
+  // Seen from the side, the same cone may face the eye.
+  assert.ok(!facesAway(box(0, 0, 0), { axis: [0, 0, -1], cos: 0.95 }, [10, 0, 0]));
+});
+
+test('plan: the ROI first, then by projected error; hidden and back-facing streams are skipped', () => {
+  const index = { patches: [
+    patch({ box: box(0, 0, 0) }),                                      // p0 centre
+    patch({ offset: 5000, box: box(0, 0, 5) }),                        // p1 nearer: larger on screen
+    patch({ offset: 10000, box: box(0, 0, 20) }),                      // p2 behind the eye
+    patch({ offset: 15000, box: box(1, 0, 0), cone: { axis: [0, 0, -1], cos: 0.95 } }),  // p3 faces away
+  ] };
+  const streams = streamsOf(index);
+  const state = new Map();
+  let ranked = plan(streams, state, view);
+  assert.deepEqual(ranked.map((w) => w.stream.id), ['p1', 'p0']);
+  ranked = plan(streams, state, { ...view, roi: new Set([0]) });
+  assert.deepEqual(ranked.map((w) => w.stream.id), ['p0', 'p1']);
+  assert.equal(ranked[0].roi, true);
+  // A ROI is fetched even when out of view.
+  ranked = plan(streams, state, { ...view, roi: new Set([2]) });
+  assert.equal(ranked[0].stream.id, 'p2');
+  // Received, failed and suppressed streams drop out; the next range starts where data ends.
+  state.set('p1', { received: 5000 });
+  state.set('p0', { received: 1000 });
+  ranked = plan(streams, state, view, { minRequest: 10 });
+  assert.deepEqual(ranked.map((w) => [w.stream.id, w.start, w.end]), [['p0', 1000, 5000]]);
+  assert.deepEqual(plan(streams, state, { ...view, suppressed: new Set(['p0']) }), []);
+  state.set('p0', { received: 1000, failed: true });
+  assert.deepEqual(plan(streams, state, view), []);
+});
+
+test('plan: a stream whose error projects below the threshold is not fetched; closer, it is', () => {
+  const streams = streamsOf({ patches: [patch({})] });
+  const state = new Map([['p0', { received: 1000 }]]);  // error 0.01 world units
+  // At distance ~9.1: 0.01 * 500 / 9.1 = 0.55 px.
+  assert.equal(plan(streams, state, { ...view, pixelThreshold: 1 }).length, 0);
+  assert.equal(plan(streams, state, { ...view, pixelThreshold: 0.5 }).length, 1);
+  assert.equal(plan(streams, state, { ...view, eye: [0, 0, 3], planes: null, pixelThreshold: 1 }).length, 1);
+});
