@@ -4,11 +4,13 @@
 // Prints: time and bytes to first render, time to full detail, longest main-thread task.
 import { test, before, after } from 'node:test';
 import assert from 'node:assert/strict';
+import { execFileSync } from 'node:child_process';
 import { mkdtempSync, rmSync } from 'node:fs';
 import { tmpdir } from 'node:os';
 import { join } from 'node:path';
+import { createStaticServer } from '../../server/static-server.mjs';
 import {
-  sampleBundle, bundleInfo, corruptCopy, startServer, launchBrowser, newPage, waitFor, modelPixels, stats,
+  repo, sampleBundle, bundleInfo, corruptCopy, startServer, launchBrowser, newPage, waitFor, modelPixels, stats,
 } from './support.mjs';
 
 let dir, info, browser;
@@ -69,11 +71,15 @@ test('renders the sample, refines as chunks arrive, over 206 range responses', a
   assert.ok(requests.length >= 2, JSON.stringify(requests));
   for (const r of requests) assert.equal(r.status, 206, JSON.stringify(r));
 
-  const longest = Math.max(0, ...s.longTasks.map((t) => t.duration));
+  // Long tasks while streaming: from the first request to full detail.
+  const during = s.longTasks.filter((t) => t.start + t.duration >= s.started && t.start <= s.started + s.fullDetailMs);
+  const longest = Math.max(0, ...during.map((t) => t.duration));
   console.log(`first render ${s.firstRenderMs.toFixed(0)} ms after ${s.firstRenderBytes} of ${info.file_size} bytes ` +
     `(${((100 * s.firstRenderBytes) / info.file_size).toFixed(1)} %); full detail ${s.fullDetailMs.toFixed(0)} ms; ` +
     `${requests.length} range requests; longest main-thread task ${longest.toFixed(0)} ms ` +
-    `(${s.longTasks.length} tasks over 50 ms); server delay 20 ms a response`);
+    `(${during.length} tasks over 50 ms while streaming; the viewer's own longest handler ` +
+    `${s.longestScriptMs.toFixed(1)} ms, longest render call ${s.longestRenderMs.toFixed(1)} ms: the rest is Chromium ` +
+    `waiting for its software GL at frame commits); server delay 20 ms a response`);
   assert.ok(s.firstRenderBytes <= 0.1 * info.file_size, `first render after ${s.firstRenderBytes} bytes`);
   await page.close();
 });
@@ -145,5 +151,92 @@ test('a corrupted patch shows an error for that patch; the rest still refines', 
     for (const st of s.streams.filter((x) => !x.patches.includes(0)))
       assert.ok(s.requestLog.some((r) => r.stream === st.id && r.end === st.offset + st.length), `${st.id} complete`);
   }
+  await page.close();
+});
+
+test('turning away cancels the request in flight and fetches nothing; turning back resumes', async () => {
+  const { url } = await serve({ delayMs: 400 });
+  const page = await newPage(browser);
+  await page.goto(`${url}?threshold=0&src=models/sample.pwb`);
+  await waitFor(page, () => document.querySelector('patchwave-viewer')?.model?.inflight.size > 0);
+  const turn = (away) => page.evaluate((away) => {
+    const el = document.querySelector('patchwave-viewer');
+    const { min, max } = el.model.index.box;
+    const c = min.map((x, i) => (x + max[i]) / 2);
+    el.turned ??= el.camera.position.toArray();
+    const p = el.turned;
+    // Away: the same place, looking the other way (the model behind the camera).
+    el.controls.target.set(...(away ? p.map((x, i) => 2 * x - c[i]) : c));
+    el.controls.update();
+    el.invalidate();
+  }, away);
+  await turn(true);
+  await page.waitForTimeout(1200);
+  const away = await stats(page);
+  assert.ok(away.aborted >= 1, 'the open request was cancelled');
+  assert.equal(away.inFlight, 0);
+  assert.ok(away.bytesLoaded < info.file_size);
+  const requestsAway = away.requestLog.length;
+  await page.waitForTimeout(600);
+  assert.equal((await stats(page)).requestLog.length, requestsAway, 'nothing fetched while the model is out of view');
+  await turn(false);
+  await waitFor(page, (n) => document.querySelector('patchwave-viewer').model.stats.bytesLoaded === n, info.file_size);
+  const back = await stats(page);
+  assert.equal(back.bytesLoaded, info.file_size);
+  assert.deepEqual(page.problems, []);
+  console.log(`turned away: ${away.aborted} request(s) cancelled at ${away.bytesLoaded} of ${info.file_size} bytes; resumed to full detail`);
+  await page.close();
+});
+
+test('view-dependent detail: at the default view refinement stops below half a pixel; closer, it goes on', async () => {
+  const { url } = await serve({});
+  const page = await newPage(browser);
+  await page.goto(`${url}?src=models/sample.pwb`);
+  await waitFor(page, () => document.querySelector('patchwave-viewer')?.model?.stats.fullDetailMs > 0);
+  const far = await stats(page);
+  await page.evaluate(() => {
+    const el = document.querySelector('patchwave-viewer');
+    el.camera.position.lerp(el.controls.target, 0.8);
+    el.controls.update();
+    el.invalidate();
+  });
+  await page.waitForFunction((n) => document.querySelector('patchwave-viewer').model.stats.bytesLoaded > n, far.bytesLoaded, { timeout: 20_000 });
+  const near = await stats(page);
+  console.log(`default view: ${far.bytesLoaded} of ${info.file_size} bytes needed; 5x closer: ${near.bytesLoaded} (pixel threshold 0.5)`);
+  assert.ok(far.bytesLoaded < info.file_size);
+  assert.ok(near.bytesLoaded > far.bytesLoaded);
+  await page.close();
+});
+
+test('toggles: patch colours recolour the surface, wireframe draws edges', async () => {
+  const { url } = await serve({});
+  const page = await newPage(browser);
+  await page.goto(`${url}?threshold=0&src=models/sample.pwb`);
+  await waitFor(page, () => document.querySelector('patchwave-viewer')?.model?.stats.fullDetailMs > 0);
+  const colours = () => page.evaluate(() => Array.from(document.querySelector('patchwave-viewer').model.geometry.getAttribute('color').array.slice(0, 3)));
+  const grey = await colours();
+  await page.locator('patchwave-viewer input[name=colors]').check();
+  const coloured = await colours();
+  assert.notDeepEqual(coloured, grey);
+  await page.locator('patchwave-viewer input[name=wireframe]').check();
+  assert.equal(await page.evaluate(() => document.querySelector('patchwave-viewer').model.material.wireframe), true);
+  await page.waitForTimeout(200);
+  const pixels = await modelPixels(page);
+  assert.ok(pixels.inside > 0.05 * pixels.total);
+  await page.close();
+});
+
+test('the site from server/build-site.mjs works from a plain static folder', async () => {
+  const site = join(dir, 'site');
+  execFileSync(process.execPath, [join(repo, 'server/build-site.mjs'), site, join(dir, 'sample.pwb')], { stdio: 'pipe' });
+  const server = createStaticServer({ root: site, log: () => {} });
+  await new Promise((resolve) => server.listen(0, '127.0.0.1', resolve));
+  servers.push({ server });
+  const page = await newPage(browser);
+  await page.goto(`http://127.0.0.1:${server.address().port}/?threshold=0&src=models/sample.pwb`);
+  await waitFor(page, () => document.querySelector('patchwave-viewer')?.model?.stats.fullDetailMs > 0);
+  const s = await stats(page);
+  assert.deepEqual(page.problems, []);
+  assert.equal(s.bytesLoaded, info.file_size);
   await page.close();
 });
