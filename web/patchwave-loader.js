@@ -558,6 +558,7 @@ export class PatchwaveModel extends Mesh {
   // Starts requests while fewer than maxInFlight are open.
   pump() {
     if (this.disposed || this.wholeFile || !this.baseSent || !this.stats.firstRenderMs || !this.view) return;
+    if (this.maxDepth <= 0) return;  // the base alone is shown: details would not be used
     const wanted = this.ranked().filter((w) => !w.busy);
     // While a region of interest is still loading, fetch nothing else.
     const roiPending = this.roi.size && this.ranked().some((w) => w.roi);
