@@ -240,3 +240,45 @@ test('the site from server/build-site.mjs works from a plain static folder', asy
   assert.equal(s.bytesLoaded, info.file_size);
   await page.close();
 });
+
+test('errors: a missing bundle and a file that is not a bundle give clear messages', async () => {
+  const { url } = await serve({});
+  const page = await newPage(browser);
+  const message = async (src) => {
+    await page.goto(`${url}?src=${src}`);
+    await page.waitForFunction(() => document.querySelector('patchwave-viewer')?.shadowRoot.querySelector('.messages').textContent.length > 0, null, { timeout: 20_000 });
+    return page.evaluate(() => document.querySelector('patchwave-viewer').shadowRoot.querySelector('.messages').textContent);
+  };
+  assert.match(await message('models/missing.pwb'), /missing\.pwb: HTTP 404/);
+  assert.match(await message('index.html'), /index\.html: not a Patchwave bundle/);
+  await page.close();
+});
+
+test('PatchwaveLoader in a page of its own: two models, a worker each, disposed cleanly', async () => {
+  const { url } = await serve({});
+  const page = await newPage(browser);
+  await page.goto(`${url}?src=models/sample.pwb`);
+  const result = await page.evaluate(async () => {
+    const { PatchwaveLoader } = await import('./patchwave-loader.js');
+    const { Scene, PerspectiveCamera, WebGLRenderer } = await import('three');
+    const loader = new PatchwaveLoader().setWasmPath('./wasm/').setDecoderPath('./three/examples/jsm/libs/draco/').setWorkerLimit(2);
+    const models = await Promise.all([loader.loadAsync('models/sample.pwb'), loader.loadAsync('models/sample.pwb')]);
+    const scene = new Scene();
+    const camera = new PerspectiveCamera(40, 1, 0.01, 100);
+    camera.position.set(0, 0.1, 0.5);
+    const renderer = new WebGLRenderer({ canvas: document.createElement('canvas') });
+    for (const m of models) scene.add(m);
+    renderer.render(scene, camera);
+    const workers = loader.workers.length;
+    const faces = models.map((m) => m.stats.faces);
+    for (const m of models) m.dispose();
+    loader.dispose();
+    renderer.dispose();
+    return { workers, faces, after: loader.workers.length };
+  });
+  assert.equal(result.workers, 2);
+  assert.ok(result.faces.every((f) => f >= info.base_faces), JSON.stringify(result));
+  assert.equal(result.after, 0);
+  assert.deepEqual(page.problems, []);
+  await page.close();
+});
