@@ -382,6 +382,7 @@ export class PatchwaveModel extends Mesh {
       }
       case 'based':
         this.stats.baseMs = m.ms;
+        this.counts = m.counts;  // [vertices, faces] of each level
         break;
       case 'geometry':
         this.applyGeometry(m);
@@ -406,32 +407,53 @@ export class PatchwaveModel extends Mesh {
     }
   }
 
+  // The buffers are sized once for the finest level that will be shown; every surface
+  // is written into them in place (levels are nested: a coarser level's vertices are a
+  // prefix of the finer one's), and the draw range selects the level's faces.
+  ensureCapacity(vertices, faces) {
+    const g = this.geometry;
+    if (this.capacity && this.capacity.vertices >= vertices && this.capacity.faces >= faces) return;
+    const top = this.counts?.[Math.min(this.counts.length - 1, this.maxDepth)] ?? [vertices, faces];
+    const v = Math.max(vertices, top[0]), f = Math.max(faces, top[1]);
+    this.capacity = { vertices: v, faces: f };
+    g.setIndex(new BufferAttribute(new Uint32Array(f * 3), 1));
+    g.setAttribute('position', new BufferAttribute(new Float32Array(v * 3), 3));
+    g.setAttribute('normal', new BufferAttribute(new Float32Array(v * 3), 3));
+    g.setAttribute('color', new BufferAttribute(new Float32Array(v * 3), 3));
+    g.setAttribute('patch', new BufferAttribute(new Uint16Array(v), 1));
+  }
+
   applyGeometry(m) {
     const g = this.geometry;
+    const n = m.vertexCount * 3;
     if (m.indices) {
-      // A new depth: new attributes (sizes change), same BufferGeometry object.
-      g.setIndex(new BufferAttribute(m.indices, 1));
-      const from = m.morphPositions ?? m.positions;
-      const shown = new Float32Array(from);
-      const shownN = new Float32Array(m.morphNormals ?? m.normals);
-      g.setAttribute('position', new BufferAttribute(shown, 3));
-      g.setAttribute('normal', new BufferAttribute(shownN, 3));
-      g.setAttribute('patch', new BufferAttribute(m.patchIds, 1));
-      g.setAttribute('color', new BufferAttribute(new Float32Array(m.vertexCount * 3), 3));
+      // A new depth: its faces and patch ids, and the morph from the coarser surface.
+      if (m.parentEdges && this.shownVertices) {
+        const shownP = g.attributes.position.array, shownN = g.attributes.normal.array;
+        m.morphPositions = subdivide(shownP, this.shownVertices, m.parentEdges, m.vertexCount, false);
+        m.morphNormals = subdivide(shownN, this.shownVertices, m.parentEdges, m.vertexCount, true);
+      }
+      this.ensureCapacity(m.vertexCount, m.faceCount);
+      g.index.array.set(m.indices);
+      markRange(g.index, m.indices.length);
+      g.attributes.patch.array.set(m.patchIds);
+      g.setDrawRange(0, m.indices.length);
+      this.shownVertices = m.vertexCount;
       this.morph = m.morphPositions ? {
         fromP: m.morphPositions, fromN: m.morphNormals, toP: m.positions, toN: m.normals, t: 0,
       } : null;
-      if (!this.morph) g.attributes.position.array.set(m.positions);
+      g.attributes.position.array.set(m.morphPositions ?? m.positions);
+      g.attributes.normal.array.set(m.morphNormals ?? m.normals);
       this.updateColors();
     } else {
       // Same depth, better positions: morph from what is shown now.
-      const shown = g.attributes.position.array;
+      const p = g.attributes.position.array, nn = g.attributes.normal.array;
       this.morph = {
-        fromP: shown.slice(), fromN: g.attributes.normal.array.slice(), toP: m.positions, toN: m.normals, t: 0,
+        fromP: p.slice(0, n), fromN: nn.slice(0, n), toP: m.positions, toN: m.normals, t: 0,
       };
     }
-    g.attributes.position.needsUpdate = true;
-    g.attributes.normal.needsUpdate = true;
+    markRange(g.attributes.position, n);
+    markRange(g.attributes.normal, n);
     Object.assign(this.stats, {
       depth: m.depth, faces: m.faceCount, vertices: m.vertexCount, decodeMs: m.decodeMs,
       decodeMsTotal: this.stats.decodeMsTotal + m.decodeMs,
@@ -460,7 +482,8 @@ export class PatchwaveModel extends Mesh {
     const bad = new Set(this.errors.flatMap((e) => e.patches));
     const c = new Color();
     const a = color.array;
-    for (let v = 0; v < ids.count; v++) {
+    const shown = this.shownVertices ?? 0;
+    for (let v = 0; v < shown; v++) {
       const p = ids.getX(v);
       if (bad.has(p)) c.setRGB(0.9, 0.25, 0.2);
       else if (this.patchColors) c.setHSL(((p * 0.618034) % 1), 0.55, this.roi.has(p) ? 0.7 : 0.55);
@@ -468,7 +491,8 @@ export class PatchwaveModel extends Mesh {
       else c.setRGB(0.85, 0.85, 0.85);
       a[v * 3] = c.r; a[v * 3 + 1] = c.g; a[v * 3 + 2] = c.b;
     }
-    color.needsUpdate = true;
+    markRange(color, shown * 3);
+    markRange(ids, shown);
   }
 
   // Geomorph and scheduling run on their own animation frames, between renders.
@@ -485,18 +509,17 @@ export class PatchwaveModel extends Mesh {
     if (m) {
       const now = performance.now();
       m.began ??= now;
-      m.t = Math.min(1, (now - m.began) / this.morphMs);
+      m.t = this.morphMs > 0 ? Math.min(1, (now - m.began) / this.morphMs) : 1;
       const s = m.t * m.t * (3 - 2 * m.t);
       const g = this.geometry;
       const p = g.attributes.position.array, n = g.attributes.normal.array;
-      if (p.length === m.toP.length) {
-        for (let i = 0; i < p.length; i++) {
-          p[i] = m.fromP[i] + (m.toP[i] - m.fromP[i]) * s;
-          n[i] = m.fromN[i] + (m.toN[i] - m.fromN[i]) * s;
-        }
-        g.attributes.position.needsUpdate = true;
-        g.attributes.normal.needsUpdate = true;
+      const count = m.toP.length;
+      for (let i = 0; i < count; i++) {
+        p[i] = m.fromP[i] + (m.toP[i] - m.fromP[i]) * s;
+        n[i] = m.fromN[i] + (m.toN[i] - m.fromN[i]) * s;
       }
+      markRange(g.attributes.position, count);
+      markRange(g.attributes.normal, count);
       if (m.t >= 1) this.morph = null;
       this.dispatchEvent({ type: 'change' });
     }
@@ -616,6 +639,30 @@ export class PatchwaveModel extends Mesh {
     this.geometry.dispose();
     this.material.dispose();
   }
+}
+
+// The shown surface (its first `count` vertices) one level finer: each new vertex at the
+// midpoint of its parent edge (the odd vertex of edge e is vertex count + e).
+function subdivide(values, count, edges, vertices, normalise) {
+  const out = new Float32Array(vertices * 3);
+  out.set(values.subarray(0, count * 3));
+  for (let e = 0, o = count * 3; e < edges.length && o < out.length; e += 2, o += 3) {
+    const a = edges[e] * 3, b = edges[e + 1] * 3;
+    let x = (values[a] + values[b]) * 0.5, y = (values[a + 1] + values[b + 1]) * 0.5, z = (values[a + 2] + values[b + 2]) * 0.5;
+    if (normalise) {
+      const l = Math.hypot(x, y, z) || 1;
+      x /= l; y /= l; z /= l;
+    }
+    out[o] = x; out[o + 1] = y; out[o + 2] = z;
+  }
+  return out;
+}
+
+// Upload only the part of a buffer in use.
+function markRange(attribute, count) {
+  attribute.clearUpdateRanges();
+  attribute.addUpdateRange(0, count);
+  attribute.needsUpdate = true;
 }
 
 function concat(a, b) {

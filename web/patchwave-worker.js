@@ -106,7 +106,12 @@ function sendGeometry(b) {
     message.indices = g.indices.slice();
     message.patchIds = g.patchIds.slice();
     transfer.push(message.indices.buffer, message.patchIds.buffer);
-    if (b.depth >= 0 && b.last) {
+    if (b.depth >= 0 && depth === b.depth + 1) {
+      // One level deeper: the page starts each new vertex at the midpoint of its parent
+      // edge on the surface it shows at that moment (even mid-morph), so nothing jumps.
+      message.parentEdges = b.edges[b.depth].slice();
+      transfer.push(message.parentEdges.buffer);
+    } else if (b.depth >= 0 && b.last) {
       message.morphPositions = prolong(b, b.last.positions, b.depth, depth, false);
       message.morphNormals = prolong(b, b.last.normals, b.depth, depth, true);
       transfer.push(message.morphPositions.buffer, message.morphNormals.buffer);
@@ -171,7 +176,9 @@ async function handle(message) {
       } finally {
         hierarchy.dispose();
       }
-      post({ type: 'based', bundle: id, ms: performance.now() - started });
+      const levels = b.bundle.levels;
+      const counts = Array.from({ length: levels + 1 }, (_, j) => [b.bundle.vertexCount(j), b.bundle.faceCount(j)]);
+      post({ type: 'based', bundle: id, ms: performance.now() - started, counts });
       b.dirty = true;
       schedule(b);
       break;

@@ -282,3 +282,39 @@ test('PatchwaveLoader in a page of its own: two models, a worker each, disposed 
   assert.deepEqual(page.problems, []);
   await page.close();
 });
+
+// The largest per-frame move of any shown vertex while the sample streams in.
+async function largestFrameJump(url, morphMs) {
+  const page = await newPage(browser);
+  await page.goto(`${url}?threshold=0&src=models/sample.pwb`);
+  await page.waitForFunction(() => document.querySelector('patchwave-viewer')?.model, null, { polling: 5 });
+  return page.evaluate((morphMs) => new Promise((resolve) => {
+    const model = document.querySelector('patchwave-viewer').model;
+    if (morphMs !== null) model.morphMs = morphMs;
+    let prev = null, jump = 0;
+    const tick = () => {
+      const a = model.geometry.attributes.position?.array;
+      const n = (model.shownVertices ?? 0) * 3;
+      if (prev && a) {
+        for (let i = 0; i < Math.min(prev.length, n); i += 3) {
+          jump = Math.max(jump, Math.hypot(a[i] - prev[i], a[i + 1] - prev[i + 1], a[i + 2] - prev[i + 2]));
+        }
+      }
+      prev = a ? a.slice(0, n) : null;
+      if (model.stats.fullDetailMs) resolve({ jump, frames: model.history.length });
+      else requestAnimationFrame(tick);
+    };
+    requestAnimationFrame(tick);
+  }), morphMs).finally(() => page.close());
+}
+
+test('geomorph: surfaces change over several frames, not at once', async () => {
+  const { url } = await serve({ delayMs: 20 });
+  const morphed = await largestFrameJump(url, null);
+  const popped = await largestFrameJump(url, 0);
+  const diagonal = Math.hypot(...info.bbox_max.map((x, i) => x - info.bbox_min[i]));
+  console.log(`largest per-frame vertex move: ${(100 * morphed.jump / diagonal).toFixed(2)} % of the diagonal with ` +
+    `geomorph, ${(100 * popped.jump / diagonal).toFixed(2)} % without`);
+  assert.ok(popped.jump > 0);
+  assert.ok(morphed.jump < 0.75 * popped.jump, JSON.stringify({ morphed, popped }));
+});
