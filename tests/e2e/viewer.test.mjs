@@ -310,11 +310,12 @@ async function largestFrameJump(url, morphMs) {
 
 test('geomorph: surfaces change over several frames, not at once', async () => {
   const { url } = await serve({ delayMs: 20 });
-  const morphed = await largestFrameJump(url, null);
+  // A long morph (1 s), so that the comparison does not hang on this machine's frame rate.
+  const morphed = await largestFrameJump(url, 1000);
   const popped = await largestFrameJump(url, 0);
   const diagonal = Math.hypot(...info.bbox_max.map((x, i) => x - info.bbox_min[i]));
   console.log(`largest per-frame vertex move: ${(100 * morphed.jump / diagonal).toFixed(2)} % of the diagonal with ` +
-    `geomorph, ${(100 * popped.jump / diagonal).toFixed(2)} % without`);
+    `1 s geomorph, ${(100 * popped.jump / diagonal).toFixed(2)} % without`);
   assert.ok(popped.jump > 0);
-  assert.ok(morphed.jump < 0.75 * popped.jump, JSON.stringify({ morphed, popped }));
+  assert.ok(morphed.jump < 0.5 * popped.jump, JSON.stringify({ morphed, popped }));
 });
