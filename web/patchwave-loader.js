@@ -149,7 +149,12 @@ export class PatchwaveModel extends Mesh {
   // Smooth patches (cluster 0) shown by subdivision only: their details are not fetched
   // and what arrived of them is set aside (and used again when switched off).
   setSmoothSubdivisionOnly(on) {
-    this.suppressed = new Set(on ? this.streams.filter((s) => s.cluster === 0).map((s) => s.id) : []);
+    return this.setSubdivisionOnly(on ? this.streams.filter((s) => s.cluster === 0).map((s) => s.id) : []);
+  }
+  // The streams (ids 'p<k>', 's<k>') whose details are set aside: their regions are drawn
+  // by subdivision alone until they are left out of the list again.
+  setSubdivisionOnly(streamIds) {
+    this.suppressed = new Set(streamIds);
     this.post({ type: 'suppress', streams: [...this.suppressed] });
     this.abortUnwanted(true);
     this.pump();
@@ -480,16 +485,25 @@ export class PatchwaveModel extends Mesh {
     const ids = g.getAttribute('patch');
     if (!color || !ids) return;
     const bad = new Set(this.errors.flatMap((e) => e.patches));
+    // One colour a patch, computed once; then a plain copy per vertex.
+    const palette = new Map();
     const c = new Color();
-    const a = color.array;
+    const colourOf = (p) => {
+      let rgb = palette.get(p);
+      if (!rgb) {
+        if (bad.has(p)) c.setRGB(0.9, 0.25, 0.2);
+        else if (this.patchColors) c.setHSL(((p * 0.618034) % 1), 0.55, this.roi.has(p) ? 0.7 : 0.55);
+        else if (this.roi.has(p)) c.setRGB(1, 0.93, 0.75);
+        else c.setRGB(0.85, 0.85, 0.85);
+        palette.set(p, (rgb = [c.r, c.g, c.b]));
+      }
+      return rgb;
+    };
+    const a = color.array, id = ids.array;
     const shown = this.shownVertices ?? 0;
-    for (let v = 0; v < shown; v++) {
-      const p = ids.getX(v);
-      if (bad.has(p)) c.setRGB(0.9, 0.25, 0.2);
-      else if (this.patchColors) c.setHSL(((p * 0.618034) % 1), 0.55, this.roi.has(p) ? 0.7 : 0.55);
-      else if (this.roi.has(p)) c.setRGB(1, 0.93, 0.75);
-      else c.setRGB(0.85, 0.85, 0.85);
-      a[v * 3] = c.r; a[v * 3 + 1] = c.g; a[v * 3 + 2] = c.b;
+    for (let v = 0, last = -1, rgb = null; v < shown; v++) {
+      if (id[v] !== last) rgb = colourOf((last = id[v]));
+      a[v * 3] = rgb[0]; a[v * 3 + 1] = rgb[1]; a[v * 3 + 2] = rgb[2];
     }
     markRange(color, shown * 3);
     markRange(ids, shown);

@@ -319,3 +319,29 @@ test('geomorph: surfaces change over several frames, not at once', async () => {
   assert.ok(popped.jump > 0);
   assert.ok(morphed.jump < 0.5 * popped.jump, JSON.stringify({ morphed, popped }));
 });
+
+test('subdivision only: a stream set aside reverts its region to subdivision; back, the same detail returns', async () => {
+  const { url } = await serve({});
+  const page = await newPage(browser);
+  await page.goto(`${url}?threshold=0&src=models/sample.pwb`);
+  await waitFor(page, () => document.querySelector('patchwave-viewer')?.model?.stats.fullDetailMs > 0);
+  const snapshot = () => page.evaluate(() => {
+    const m = document.querySelector('patchwave-viewer').model;
+    return { p: Array.from(m.geometry.attributes.position.array.slice(0, m.shownVertices * 3)), n: m.history.length };
+  });
+  const settled = async (n) => {
+    await page.waitForFunction((n) => { const m = document.querySelector('patchwave-viewer').model; return m.history.length > n && !m.morph; }, n);
+    return snapshot();
+  };
+  const full = await snapshot();
+  await page.evaluate(() => document.querySelector('patchwave-viewer').model.setSubdivisionOnly(['p0']));
+  const smooth = await settled(full.n);
+  await page.evaluate(() => document.querySelector('patchwave-viewer').model.setSubdivisionOnly([]));
+  const back = await settled(smooth.n);
+  const moved = full.p.reduce((m, x, i) => Math.max(m, Math.abs(x - smooth.p[i])), 0);
+  assert.ok(moved > 1e-4, `the details are gone (largest change ${moved})`);
+  assert.deepEqual(back.p, full.p, 'the same surface as before');
+  // The set-aside bytes were kept: nothing fetched again.
+  assert.equal((await stats(page)).bytesLoaded, info.file_size);
+  await page.close();
+});
