@@ -45,7 +45,7 @@ class Decimator {
     const Vec3 centre = 0.5 * (box.min + box.max);
     pos_.reserve(mesh.positions.size());
     for (const Vec3& p : mesh.positions) pos_.push_back((p - centre) * scale);
-    normals_ = vertexNormals(pos_, faces_);
+    normals_ = smoothVertexNormals(mesh);
     const size_t n = pos_.size();
     vf_.assign(n, {});
     for (uint32_t f = 0; f < faces_.size(); ++f)

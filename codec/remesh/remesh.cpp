@@ -17,7 +17,7 @@ double secondsSince(std::chrono::steady_clock::time_point t0) {
 
 // Below this many base faces thin parts (legs, ears) get bases too coarse to pierce from.
 constexpr size_t kMinBaseFaces = 200;
-constexpr int kMaxDefaultLevels = 5;
+constexpr int kMaxDefaultLevels = 4;
 
 // Finest-level vertices of L quadrisections of F0 faces: about F0 4^L / 2 (closed).
 double srVertices(size_t baseFaces, int levels) { return 0.5 * double(baseFaces) * std::pow(4.0, levels); }
@@ -149,20 +149,18 @@ Status measureRemesh(const TriMesh& input, const SemiRegularMesh& sr, unsigned t
     }
   }
 
-  // Against the input: the face of the input nearest each face's centroid.
+  // Against the input: its smooth normal at the point nearest each face's centroid.
   rep->flippedVsInput = 0;
   {
     const metric::TriangleBvh bvh(input);
+    const std::vector<Vec3> inputNormals = remeshing::smoothVertexNormals(input);
     uint32_t hint = metric::TriangleBvh::kNoFace;
     for (const Triangle& t : tri->triangles) {
       const Vec3 n = (p[t[1]] - p[t[0]]).cross(p[t[2]] - p[t[0]]);
       const metric::NearestHit hit = bvh.nearest((p[t[0]] + p[t[1]] + p[t[2]]) / 3.0, hint);
       if (hit.face == metric::TriangleBvh::kNoFace) continue;
       hint = hit.face;
-      const Triangle& u = input.triangles[hit.face];
-      const Vec3& a = input.positions[u[0]];
-      const Vec3 m = (input.positions[u[1]] - a).cross(input.positions[u[2]] - a);
-      if (n.dot(m) < 0) ++rep->flippedVsInput;
+      if (n.dot(remeshing::smoothNormalAt(input, inputNormals, hit.face, hit.point)) < 0) ++rep->flippedVsInput;
     }
   }
   rep->outputTopology = analyzeTopology(*tri);

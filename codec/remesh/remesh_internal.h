@@ -22,6 +22,15 @@ struct BaseMesh {
 // (each at least 3 vertices), components and orientation.
 BaseMesh decimate(const TriMesh& mesh, size_t targetFaces);
 
+// Vertex normals (vertexNormals()) averaged `iterations` times over each vertex's faces:
+// the orientation the remesher keeps. A few folded triangles of a scan then no longer
+// decide what counts as a fold-over.
+std::vector<Vec3> smoothVertexNormals(const TriMesh& mesh, int iterations = 2);
+
+// The input's smooth normal at point p of face f: the barycentric blend of its vertex
+// normals (vertexNormals()), normalised; zero on a degenerate face.
+Vec3 smoothNormalAt(const TriMesh& mesh, const std::vector<Vec3>& vertexNormal, uint32_t f, const Vec3& p);
+
 // Quadrisects the base `levels` times, placing every odd vertex on the surface of
 // `mesh` (see remesh.h). Counts placements in `report` (pierced, closestPoint, ...).
 StatusOr<SemiRegularMesh> resample(const TriMesh& mesh, const BaseMesh& base, int levels,

@@ -4,9 +4,9 @@
 // decoder computes) meets the input nearest to the prediction, so its detail is almost
 // one scalar. A missing or implausible crossing (farther than half the edge, or on a
 // sheet facing the other way) falls back to the closest surface point to the
-// prediction. Where a child face would turn against its parent, its odd vertices fall
-// back step by step to the closest point of the edge midpoint, then to the midpoint
-// itself, whose children are coplanar with the parent: no level can fold over.
+// prediction. Where a child face would turn against the input's (smoothed) normal at its
+// corners, its odd vertices are first relaxed tangentially (towards their fine one-ring's
+// centroid, back onto the surface), and only as a last resort put at the edge midpoint.
 // Boundary edges take the arc-length midpoint of the input boundary between their
 // endpoints, so boundary loops stay on the input's boundary curves.
 #include <algorithm>
@@ -82,6 +82,35 @@ enum Placement : uint8_t { kSurface = 0, kMidpointClosest = 1, kMidpoint = 2 };
 
 }  // namespace
 
+std::vector<Vec3> smoothVertexNormals(const TriMesh& mesh, int iterations) {
+  std::vector<Vec3> n = vertexNormals(mesh.positions, mesh.triangles);
+  std::vector<Vec3> sum(n.size());
+  for (int it = 0; it < iterations; ++it) {
+    std::fill(sum.begin(), sum.end(), Vec3::Zero());
+    for (const Triangle& t : mesh.triangles) {
+      const Vec3 s = n[t[0]] + n[t[1]] + n[t[2]];
+      for (uint32_t v : t) sum[v] += s;
+    }
+    for (size_t v = 0; v < n.size(); ++v) {
+      const double len = sum[v].norm();
+      if (len > 0) n[v] = sum[v] / len;
+    }
+  }
+  return n;
+}
+
+Vec3 smoothNormalAt(const TriMesh& mesh, const std::vector<Vec3>& vertexNormal, uint32_t f, const Vec3& p) {
+  const Triangle& t = mesh.triangles[f];
+  const Vec3 &a = mesh.positions[t[0]], &b = mesh.positions[t[1]], &c = mesh.positions[t[2]];
+  const Vec3 n = (b - a).cross(c - a);
+  const double n2 = n.squaredNorm();
+  if (!(n2 > 0)) return Vec3::Zero();
+  const double wa = (c - b).cross(p - b).dot(n) / n2, wb = (a - c).cross(p - c).dot(n) / n2;
+  const Vec3 m = wa * vertexNormal[t[0]] + wb * vertexNormal[t[1]] + (1 - wa - wb) * vertexNormal[t[2]];
+  const double len = m.norm();
+  return len > 0 ? Vec3(m / len) : Vec3(n / std::sqrt(n2));
+}
+
 StatusOr<SemiRegularMesh> resample(const TriMesh& mesh, const BaseMesh& base, int levels,
                                    RemeshReport* report) {
   const uint32_t v0 = uint32_t(base.inputVertex.size());
@@ -98,24 +127,38 @@ StatusOr<SemiRegularMesh> resample(const TriMesh& mesh, const BaseMesh& base, in
     faceNormal[f] = len > 0 ? Vec3(n / len) : Vec3::Zero();
   }
   const BoundaryCurves curves(mesh);
+  const std::vector<Vec3> vertexNormal = smoothVertexNormals(mesh);
+  auto normalAt = [&](uint32_t f, const Vec3& p) { return smoothNormalAt(mesh, vertexNormal, f, p); };
 
   const uint32_t vl = h.vertexCount(levels);
   std::vector<Vec3> positions(vl);
+  std::vector<Vec3> surfaceNormal(vl, Vec3::Zero());  // the input's normal where each vertex lies
   std::vector<int> loopOf(vl, -1);
   std::vector<double> paramOf(vl, 0);
   for (uint32_t i = 0; i < v0; ++i) {
     const uint32_t v = base.inputVertex[i];
     positions[i] = mesh.positions[v];
+    surfaceNormal[i] = vertexNormal[v];
     loopOf[i] = curves.loopOf[v];
     paramOf[i] = curves.paramOf[v];
   }
 
   PredictionScratch scratch;
-  std::vector<uint8_t> placement, nearestPlaced;
-    size_t pierced = 0, closest = 0, closestMid = 0, midpoints = 0, boundary = 0;
+  int level = 0;
+  auto frame0 = [&](uint32_t e) -> Vec3 {
+    const Edge& edge = h.edge(level, e);
+    const Vec3 m = surfaceNormal[edge.vertex[0]] + surfaceNormal[edge.vertex[1]];
+    const double len = m.norm();
+    return len > 0 ? Vec3(m / len) : Vec3::Zero();
+  };
+  std::vector<uint8_t> placement, nearestPlaced, relaxed;
+  constexpr int kRelaxPasses = 6;
+    size_t pierced = 0, relaxedCount = 0, closest = 0, closestMid = 0, midpoints = 0, boundary = 0;
   for (int j = 0; j < levels; ++j) {
+    level = j;
     const uint32_t vj = h.vertexCount(j), edges = h.edgeCount(j);
     placement.assign(edges, kSurface);
+    relaxed.assign(edges, 0);
     nearestPlaced.assign(edges, 0);
     for (uint32_t e = 0; e < edges; ++e) {
       const Edge& edge = h.edge(j, e);
@@ -129,6 +172,8 @@ StatusOr<SemiRegularMesh> resample(const TriMesh& mesh, const BaseMesh& base, in
         double s = paramOf[a] + 0.5 * delta;
         if (s >= curves.length[id]) s -= curves.length[id];
         positions[odd] = curves.at(mesh, id, s);
+        const metric::NearestHit near = bvh.nearest(positions[odd]);
+        surfaceNormal[odd] = near.face != ~0u ? normalAt(near.face, near.point) : frame0(e);
         loopOf[odd] = id;
         paramOf[odd] = s;
         continue;
@@ -139,11 +184,13 @@ StatusOr<SemiRegularMesh> resample(const TriMesh& mesh, const BaseMesh& base, in
       const metric::RayHit hit = bvh.nearestAlongLine(prediction, frame.normal, -cap, cap);
       if (hit.face != metric::RayHit().face && faceNormal[hit.face].dot(frame.normal) > 0.2) {
         positions[odd] = prediction + hit.t * frame.normal;
+        surfaceNormal[odd] = normalAt(hit.face, positions[odd]);
         continue;
       }
       const metric::NearestHit near = bvh.nearest(prediction);
       if (near.face != ~0u && near.squaredDistance <= cap * cap && faceNormal[near.face].dot(frame.normal) > 0) {
         positions[odd] = near.point;
+        surfaceNormal[odd] = normalAt(near.face, near.point);
         nearestPlaced[e] = 1;
         continue;
       }
@@ -157,14 +204,16 @@ StatusOr<SemiRegularMesh> resample(const TriMesh& mesh, const BaseMesh& base, in
       if (placement[e] == kMidpointClosest) {
         const metric::NearestHit near = bvh.nearest(mid);
         positions[odd] = near.face != ~0u ? near.point : mid;
+        surfaceNormal[odd] = near.face != ~0u ? normalAt(near.face, near.point) : frame0(e);
       } else if (placement[e] == kMidpoint) {
         positions[odd] = mid;
+        surfaceNormal[odd] = frame0(e);
       }
     };
     for (uint32_t e = 0; e < edges; ++e)
       if (placement[e] != kSurface) place(e);
 
-    // Fold-over repair: children must face their parent's way.
+    // Fold-over repair: children must face the way the input does where they lie.
     const std::vector<Triangle>& parents = h.faces(j);
     const std::vector<Triangle>& children = h.faces(j + 1);
     // Terminates: every pass demotes at least one vertex, and states only go down.
@@ -179,16 +228,45 @@ StatusOr<SemiRegularMesh> resample(const TriMesh& mesh, const BaseMesh& base, in
           const Triangle& c = children[4 * f + k];
           const Vec3 nc = (positions[c[1]] - positions[c[0]]).cross(positions[c[2]] - positions[c[0]]);
           const double lc = nc.norm();
-          if (lc > 1e-9 * lp && nc.dot(np) > 1e-3 * lc * lp) continue;
+          // Folded: facing against the input where it lies (or degenerate).
+          const Vec3 sn = surfaceNormal[c[0]] + surfaceNormal[c[1]] + surfaceNormal[c[2]];
+          if (lc > 1e-9 * lp && nc.dot(sn) > 1e-3 * lc * sn.norm()) continue;
           for (uint32_t v : c)
             if (v >= vj) demote.push_back(v - vj);
         }
       }
       if (demote.empty()) break;
       bool changed = false;
+      std::sort(demote.begin(), demote.end());
+      demote.erase(std::unique(demote.begin(), demote.end()), demote.end());
+      if (pass < kRelaxPasses) {
+        // First, tangential relaxation: towards the centroid of the fine one-ring in the
+        // input's tangent plane, then back onto the surface. Keeps the vertex on the
+        // input, where a midpoint would leave it.
+        for (uint32_t e : demote) {
+          const uint32_t odd = h.oddVertex(j, e);
+          if (loopOf[odd] >= 0) continue;  // boundary vertices stay on their curve
+          uint32_t ringBuffer[64];
+          const size_t valence = h.oneRing(j + 1, odd, ringBuffer, 64);
+          if (valence == 0 || valence > 64) continue;
+          Vec3 centroid = Vec3::Zero();
+          for (size_t i = 0; i < valence; ++i) centroid += positions[ringBuffer[i]];
+          centroid /= double(valence);
+          const Vec3 n = surfaceNormal[odd];
+          Vec3 step = centroid - positions[odd];
+          step -= step.dot(n) * n;
+          const metric::NearestHit near = bvh.nearest(positions[odd] + step);
+          if (near.face == ~0u) continue;
+          positions[odd] = near.point;
+          surfaceNormal[odd] = normalAt(near.face, near.point);
+          relaxed[e] = 1;
+          changed = true;
+        }
+        if (changed) continue;
+      }
       for (uint32_t e : demote) {
         if (placement[e] == kMidpoint) continue;
-        placement[e] = pass >= 2 ? uint8_t(kMidpoint) : uint8_t(placement[e] + 1);
+        placement[e] = uint8_t(kMidpoint);
         place(e);
         changed = true;
       }
@@ -198,6 +276,7 @@ StatusOr<SemiRegularMesh> resample(const TriMesh& mesh, const BaseMesh& base, in
       const uint32_t odd = h.oddVertex(j, e);
       if (placement[e] == kSurface) {
         if (loopOf[odd] >= 0) ++boundary;
+        else if (relaxed[e]) ++relaxedCount;
         else if (nearestPlaced[e]) ++closest;
         else ++pierced;
       } else if (placement[e] == kMidpointClosest) {
@@ -212,6 +291,7 @@ StatusOr<SemiRegularMesh> resample(const TriMesh& mesh, const BaseMesh& base, in
   if (report) {
     report->pierced = pierced;
     report->closestPoint = closest + closestMid;
+    report->relaxed = relaxedCount;
     report->midpoint = midpoints;
     report->boundaryCurve = boundary;
   }

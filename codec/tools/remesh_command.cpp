@@ -23,11 +23,11 @@ void printReport(const std::string& path, const RemeshReport& r, size_t srVertic
               r.inputVertices, r.inputFaces, srVertices, srFaces, double(srVertices) / double(r.inputVertices));
   std::printf("  base %zu vertices, %zu faces (asked %zu), %d levels\n", r.baseVertices, r.baseFaces,
               r.targetBaseFaces, r.levels);
-  const size_t placed = r.pierced + r.closestPoint + r.midpoint + r.boundaryCurve;
-  std::printf("  odd vertices: %zu pierced along the normal (%.1f%%), %zu closest point, %zu midpoint, "
+  const size_t placed = r.pierced + r.closestPoint + r.relaxed + r.midpoint + r.boundaryCurve;
+  std::printf("  odd vertices: %zu pierced along the normal (%.1f%%), %zu closest point, %zu relaxed, %zu midpoint, "
               "%zu on boundary curves\n",
-              r.pierced, placed ? 100.0 * double(r.pierced) / double(placed) : 0.0, r.closestPoint, r.midpoint,
-              r.boundaryCurve);
+              r.pierced, placed ? 100.0 * double(r.pierced) / double(placed) : 0.0, r.closestPoint, r.relaxed,
+              r.midpoint, r.boundaryCurve);
   std::printf("  remeshing error vs %s: RMS %.6g, Hausdorff %.6g (diagonal %.6g), PSNR %.2f dB\n", path.c_str(),
               r.distance.rms, r.distance.hausdorff, r.distance.diagonal, r.distance.psnr);
   std::printf("  normal share of detail energy (Butterfly, decoder frames): %.2f%%\n",
@@ -53,6 +53,7 @@ nlohmann::json reportJson(const RemeshReport& r, size_t srVertices, size_t srFac
           {"base_faces", r.baseFaces},
           {"pierced", r.pierced},
           {"closest_point", r.closestPoint},
+          {"relaxed", r.relaxed},
           {"midpoint", r.midpoint},
           {"boundary_curve", r.boundaryCurve},
           {"rms", r.distance.rms},

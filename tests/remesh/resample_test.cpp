@@ -32,7 +32,7 @@ TEST_CASE("resample: new vertices lie on the input surface, base vertices are ke
   for (const Vec3& p : sr->positions) off += distanceToSurface(bvh, p) > 1e-9;
   // Only midpoint fallbacks may leave the surface.
   CHECK(off <= report.midpoint);
-  CHECK(report.pierced + report.closestPoint + report.midpoint + report.boundaryCurve ==
+  CHECK(report.pierced + report.closestPoint + report.relaxed + report.midpoint + report.boundaryCurve ==
         sr->positions.size() - sr->baseVertexCount);
   CHECK(report.pierced > 0.9 * double(sr->positions.size() - sr->baseVertexCount));
 }
@@ -63,23 +63,30 @@ TEST_CASE("resample: boundary odd vertices lie on the input's boundary curves") 
   }
 }
 
-TEST_CASE("resample: no child face turns against its parent") {
+TEST_CASE("resample: no face turns against the input's normal") {
   const TriMesh torus = test::torus(48, 24);
   const BaseMesh base = remeshing::decimate(torus, 150);
   auto sr = remeshing::resample(torus, base, 3, nullptr);
   REQUIRE(sr.ok());
   auto h = Hierarchy::build(sr->baseVertexCount, sr->baseFaces, sr->levels);
   REQUIRE(h.ok());
+  // Every face of every level against the exact torus normal at its centroid, oriented
+  // as the input's faces are.
+  auto exactNormal = [](const Vec3& x) {
+    const Vec3 ring = Vec3(x.x(), x.y(), 0).normalized();  // major radius 1
+    return Vec3((x - ring).normalized());
+  };
+  auto faceNormal = [](const std::vector<Vec3>& p, const Triangle& c) {
+    return Vec3((p[c[1]] - p[c[0]]).cross(p[c[2]] - p[c[0]]));
+  };
+  const Triangle& t0 = torus.triangles[0];
+  const double orientation =
+      faceNormal(torus.positions, t0).dot(exactNormal((torus.positions[t0[0]] + torus.positions[t0[1]] +
+                                                       torus.positions[t0[2]]) / 3.0)) > 0 ? 1.0 : -1.0;
   const auto& p = sr->positions;
   size_t flipped = 0;
-  for (int j = 0; j < 3; ++j)
-    for (uint32_t f = 0; f < h->faceCount(j); ++f) {
-      const Triangle& q = h->faces(j)[f];
-      const Vec3 np = (p[q[1]] - p[q[0]]).cross(p[q[2]] - p[q[0]]);
-      for (int k = 0; k < 4; ++k) {
-        const Triangle& c = h->faces(j + 1)[4 * f + k];
-        flipped += !((p[c[1]] - p[c[0]]).cross(p[c[2]] - p[c[0]]).dot(np) > 0);
-      }
-    }
+  for (int j = 0; j <= 3; ++j)
+    for (const Triangle& c : h->faces(j))
+      flipped += !(orientation * faceNormal(p, c).dot(exactNormal((p[c[0]] + p[c[1]] + p[c[2]]) / 3.0)) > 0);
   CHECK(flipped == 0);
 }

@@ -6,8 +6,8 @@
 // collapses that keep genus, boundary loops and orientation and refuse fold-overs, so
 // base vertices are input vertices -> L quadrisections, each odd vertex pierced from its
 // Butterfly prediction along the frame normal the decoder computes (wavelet.h), with a
-// fallback to the closest surface point and, where a child face would flip, to the edge
-// midpoint; odd vertices of boundary edges go to the arc-length midpoint of the input
+// fallback to the closest surface point and, where a child face would fold against the
+// input's smoothed normal, tangential relaxation, then the edge midpoint; odd vertices of boundary edges go to the arc-length midpoint of the input
 // boundary curve between their endpoints.
 // Native only (patchwave_remesh: the BVH of patchwave_metric).
 #pragma once
@@ -69,7 +69,8 @@ struct RemeshReport {
   size_t baseVertices = 0, baseFaces = 0;
   size_t targetBaseFaces = 0;  // what sizing asked of the decimator
   // Placement of odd vertices, over all levels.
-  size_t pierced = 0, closestPoint = 0, midpoint = 0, boundaryCurve = 0;
+  size_t pierced = 0, closestPoint = 0, relaxed = 0, midpoint = 0, boundaryCurve = 0;
+  // relaxed: moved tangentially (then back onto the surface) to undo a fold.
   // Measured when options.measure.
   SurfaceDistance distance;         // input (reference) vs remesh
   DetailStatistics details;         // Butterfly, decoder frames
