@@ -150,6 +150,8 @@ StatusOr<std::vector<uint8_t>> encodeBundle(const SemiRegularMesh& sr, const Enc
   index.boxMax = {box.max.x(), box.max.y(), box.max.z()};
   index.remeshRms = o.remeshRms;
   index.remeshHausdorff = o.remeshHausdorff;
+  index.hasRemesh = o.hasRemesh;
+  index.remesh = o.remesh;
   index.chunks.resize(2);
   index.chunks[1].kind = ChunkKind::kPatchStream;
   index.patches.resize(1);

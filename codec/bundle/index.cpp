@@ -69,8 +69,21 @@ std::vector<uint8_t> writeBundleHeaderAndIndex(const BundleIndex& index) {
       w.put(t.rmsError);
     }
   }
-  // Extension sections (none yet): readers skip tags they do not know.
-  w.put(uint32_t(0));
+  // Extension sections: readers skip tags they do not know.
+  w.put(uint32_t(index.hasRemesh ? 1 : 0));
+  if (index.hasRemesh) {
+    const RemeshRecord& m = index.remesh;
+    w.put(kRemeshSectionTag);
+    w.put(kRemeshSectionSize);
+    w.put(m.psnr);
+    w.put(m.inputDiagonal);
+    w.put(m.normalShare);
+    w.put(m.minAngleDegrees);
+    w.put(m.flippedFaces);
+    w.put(m.repairs);
+    w.put(m.targetVertices);
+    w.put(m.reserved);
+  }
 
   std::vector<uint8_t>& body = w.bytes();
   ByteWriter h;
@@ -196,8 +209,26 @@ StatusOr<BundleIndex> readBundleIndex(const uint8_t* data, size_t size) {
   }
   const uint32_t sections = r.get<uint32_t>();
   for (uint32_t s = 0; s < sections && !r.failed(); ++s) {
-    r.get<uint32_t>();  // tag: none is known yet
-    r.skip(r.get<uint32_t>());
+    const size_t at = r.offset();
+    const uint32_t tag = r.get<uint32_t>();
+    const uint32_t length = r.get<uint32_t>();
+    if (r.failed() || length > r.remaining()) return indexError(at, "extension section longer than the index");
+    if (tag == kRemeshSectionTag && length >= kRemeshSectionSize) {
+      // Longer sections are a later minor version's: read what this one knows.
+      RemeshRecord& m = index.remesh;
+      m.psnr = r.get<double>();
+      m.inputDiagonal = r.get<double>();
+      m.normalShare = r.get<float>();
+      m.minAngleDegrees = r.get<float>();
+      m.flippedFaces = r.get<uint32_t>();
+      m.repairs = r.get<uint32_t>();
+      m.targetVertices = r.get<uint32_t>();
+      m.reserved = r.get<uint32_t>();
+      index.hasRemesh = true;
+      r.skip(length - kRemeshSectionSize);
+    } else {
+      r.skip(length);
+    }
   }
   if (r.failed()) return indexError(r.offset(), "truncated extension sections");
   return index;

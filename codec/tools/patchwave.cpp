@@ -160,7 +160,7 @@ json bundleJson(const std::string& path, const std::vector<uint8_t>& file) {
                        {"complete", bool(p.flags & pw::kPatchStreamComplete)},
                        {"bbox_min", p.boxMin}, {"bbox_max", p.boxMax}, {"truncation", points}});
   }
-  return {{"file", path},
+  json j = {{"file", path},
           {"version", std::to_string(index.versionMajor) + "." + std::to_string(index.versionMinor)},
           {"file_size", index.fileSize},
           {"input_vertices", index.inputVertices},
@@ -174,6 +174,8 @@ json bundleJson(const std::string& path, const std::vector<uint8_t>& file) {
           {"bits_per_input_vertex", 8.0 * double(index.fileSize) / std::max<uint32_t>(index.inputVertices, 1)},
           {"chunks", chunks},
           {"patches", patches}};
+  if (index.hasRemesh) j["remesh"] = pw::tools::remeshRecordJson(index);
+  return j;
 }
 
 void printBundle(const json& j) {
@@ -183,6 +185,7 @@ void printBundle(const json& j) {
   std::printf("  input %u vertices, %u faces; base %u vertices, %u faces; %d levels\n",
               j["input_vertices"].get<unsigned>(), j["input_faces"].get<unsigned>(), j["base_vertices"].get<unsigned>(),
               j["base_faces"].get<unsigned>(), j["levels"].get<int>());
+  if (j.contains("remesh")) pw::tools::printRemeshRecord(j["remesh"]);
   for (const json& c : j["chunks"])
     std::printf("  chunk %-5s offset %10llu length %10llu crc32 %08x\n", c["kind"].get<std::string>().c_str(),
                 c["offset"].get<unsigned long long>(), c["length"].get<unsigned long long>(), c["crc32"].get<unsigned>());

@@ -121,6 +121,34 @@ Status runRemeshCommand(const RemeshCommand& c) {
   return Status::Ok();
 }
 
+nlohmann::json remeshRecordJson(const BundleIndex& index) {
+  const RemeshRecord& m = index.remesh;
+  std::vector<std::string> repairs;
+  const char* names[] = {"welded", "degenerate", "duplicate_faces", "tiny_components", "unreferenced", "reoriented"};
+  for (int b = 0; b < 6; ++b)
+    if (m.repairs & (1u << b)) repairs.push_back(names[b]);
+  return {{"psnr", m.psnr},
+          {"rms", index.remeshRms},
+          {"hausdorff", index.remeshHausdorff},
+          {"input_diagonal", m.inputDiagonal},
+          {"normal_share", m.normalShare},
+          {"min_angle_degrees", m.minAngleDegrees},
+          {"flipped_faces", m.flippedFaces},
+          {"vertices", m.targetVertices},
+          {"repairs", repairs}};
+}
+
+void printRemeshRecord(const nlohmann::json& j) {
+  std::string repairs;
+  for (const auto& r : j["repairs"]) repairs += (repairs.empty() ? "" : ", ") + r.get<std::string>();
+  std::printf("  remeshed from the input: %u vertices, PSNR %.2f dB (RMS %.4g, Hausdorff %.4g), normal share %.2f%%, "
+              "min angle %.2f deg, %u flipped faces%s%s\n",
+              j["vertices"].get<unsigned>(), j["psnr"].get<double>(), j["rms"].get<double>(),
+              j["hausdorff"].get<double>(), 100.0 * j["normal_share"].get<double>(),
+              j["min_angle_degrees"].get<double>(), j["flipped_faces"].get<unsigned>(),
+              repairs.empty() ? "" : "; repaired: ", repairs.c_str());
+}
+
 StatusOr<SemiRegularMesh> remeshForEncode(const TriMesh& mesh, const std::string& path,
                                           const RemeshOptions& options, EncodeOptions* encodeOptions) {
   const auto t0 = std::chrono::steady_clock::now();
@@ -134,6 +162,18 @@ StatusOr<SemiRegularMesh> remeshForEncode(const TriMesh& mesh, const std::string
   encodeOptions->inputFaces = uint32_t(mesh.triangles.size());
   encodeOptions->remeshRms = report.distance.rms;
   encodeOptions->remeshHausdorff = report.distance.hausdorff;
+  encodeOptions->hasRemesh = true;
+  RemeshRecord& m = encodeOptions->remesh;
+  m.psnr = report.distance.psnr;
+  m.inputDiagonal = report.distance.diagonal;
+  m.normalShare = float(report.details.overall.normalShare());
+  m.minAngleDegrees = float(report.minAngleDegrees);
+  m.flippedFaces = uint32_t(report.flippedVsInput);
+  const CleanReport& c = report.clean;
+  m.repairs = (c.weldedVertices ? kRepairWelded : 0) | (c.degenerateFaces ? kRepairDegenerate : 0) |
+              (c.duplicateFaces ? kRepairDuplicateFaces : 0) | (c.droppedComponents ? kRepairTinyComponents : 0) |
+              (c.unreferencedVertices ? kRepairUnreferenced : 0) | (c.reorientedFaces ? kRepairReoriented : 0);
+  m.targetVertices = uint32_t(sr->positions.size());
   return sr;
 }
 

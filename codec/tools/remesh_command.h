@@ -4,6 +4,9 @@
 #include <string>
 
 #include <CLI/CLI.hpp>
+#include <nlohmann/json.hpp>
+
+#include "patchwave/bundle.h"
 
 #include "patchwave/encode.h"
 #include "patchwave/remesh.h"
@@ -33,5 +36,9 @@ Status runRemeshCommand(const RemeshCommand& command);
 // remeshing error and the input's size in `encodeOptions`.
 StatusOr<SemiRegularMesh> remeshForEncode(const TriMesh& mesh, const std::string& path,
                                           const RemeshOptions& options, EncodeOptions* encodeOptions);
+
+// `info` of a bundle: its 'RMSH' section as JSON, and as text from that JSON.
+nlohmann::json remeshRecordJson(const BundleIndex& index);
+void printRemeshRecord(const nlohmann::json& j);
 
 }  // namespace patchwave::tools

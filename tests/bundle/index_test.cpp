@@ -155,3 +155,54 @@ TEST_CASE("every truncation of a header and index fails cleanly", "[bundle]") {
     CHECK_FALSE(r.ok());
   }
 }
+
+TEST_CASE("the remesh extension section round-trips; unknown sections are skipped", "[bundle]") {
+  BundleIndex index = sampleIndex();
+  auto plain = readBundleIndex(writeBundleHeaderAndIndex(index).data(), writeBundleHeaderAndIndex(index).size());
+  REQUIRE(plain.ok());
+  CHECK_FALSE(plain->hasRemesh);
+
+  index.hasRemesh = true;
+  index.remesh.psnr = 81.5;
+  index.remesh.inputDiagonal = 2.25;
+  index.remesh.normalShare = 0.93f;
+  index.remesh.minAngleDegrees = 3.5f;
+  index.remesh.flippedFaces = 7;
+  index.remesh.repairs = kRepairWelded | kRepairReoriented;
+  index.remesh.targetVertices = 4321;
+  // The section makes the index longer: chunks move back.
+  const size_t header = writeBundleHeaderAndIndex(index).size();
+  index.chunks[0].offset = header;
+  index.chunks[1].offset = header + 100;
+  index.fileSize = header + 5100;
+  std::vector<uint8_t> bytes = writeBundleHeaderAndIndex(index);
+  auto back = readBundleIndex(bytes.data(), bytes.size());
+  REQUIRE(back.ok());
+  REQUIRE(back->hasRemesh);
+  CHECK(back->remesh.psnr == 81.5);
+  CHECK(back->remesh.inputDiagonal == 2.25);
+  CHECK(back->remesh.normalShare == 0.93f);
+  CHECK(back->remesh.minAngleDegrees == 3.5f);
+  CHECK(back->remesh.flippedFaces == 7);
+  CHECK(back->remesh.repairs == (kRepairWelded | kRepairReoriented));
+  CHECK(back->remesh.targetVertices == 4321);
+  CHECK(back->patches.size() == 1);
+
+  // The section is the index's last 8 + 40 bytes. An unknown tag is skipped; a length
+  // past the index is refused.
+  const size_t section = bytes.size() - kRemeshSectionSize - 8;
+  std::vector<uint8_t> unknown = bytes;
+  unknown[section] ^= 0x20;  // another tag
+  reseal(&unknown);
+  auto fromUnknown = readBundleIndex(unknown.data(), unknown.size());
+  REQUIRE(fromUnknown.ok());
+  CHECK_FALSE(fromUnknown->hasRemesh);
+
+  std::vector<uint8_t> tooLong = bytes;
+  const uint32_t hugeLength = 1000;
+  std::memcpy(tooLong.data() + section + 4, &hugeLength, 4);
+  reseal(&tooLong);
+  auto refused = readBundleIndex(tooLong.data(), tooLong.size());
+  REQUIRE_FALSE(refused.ok());
+  CHECK_THAT(refused.status().message(), Catch::Contains("extension section"));
+}

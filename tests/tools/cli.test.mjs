@@ -119,3 +119,47 @@ test('segment: patch colours and a Table-1 row for both rules; refuses meshes wi
     rmSync(dir, { recursive: true, force: true });
   }
 });
+
+test('remesh and encode take an irregular mesh (npm bunny); non-manifold input is refused in one line', async () => {
+  const { default: bunny } = await import('bunny');
+  const dir = mkdtempSync(join(tmpdir(), 'patchwave-remesh-'));
+  try {
+    const input = join(dir, 'bunny.obj');
+    writeFileSync(input, bunny.positions.map((p) => `v ${p.join(' ')}`).join('\n') + '\n' +
+      bunny.cells.map((c) => `f ${c.map((i) => i + 1).join(' ')}`).join('\n') + '\n');
+    const out = join(dir, 'bunny_sr.ply');
+    const r = run('remesh', input, '-o', out, '--levels', '2', '--json');
+    assert.equal(r.status, 0, r.stderr);
+    const report = JSON.parse(r.stdout);
+    assert.equal(report.levels, 2);
+    assert.equal(report.topology_preserved, true);
+    assert.equal(report.flipped_vs_input, 0);
+    assert.ok(report.psnr > 55, `psnr ${report.psnr}`);
+    assert.ok(report.vertices >= bunny.positions.length && report.vertices <= 4 * bunny.positions.length);
+    // What was written is detected as 2 levels over the reported base.
+    const info = JSON.parse(run('info', '--json', out).stdout);
+    assert.equal(info.subdivision_levels, 2);
+    assert.equal(info.base_faces, report.base_faces);
+
+    // encode remeshes first; the bundle records it and rates are per input vertex.
+    const pwb = join(dir, 'bunny.pwb');
+    const e = run('encode', input, '-o', pwb, '--levels', '2');
+    assert.equal(e.status, 0, e.stderr);
+    assert.match(e.stdout, /remeshed first/);
+    const b = JSON.parse(run('info', '--json', pwb).stdout);
+    assert.equal(b.input_vertices, bunny.positions.length);
+    assert.equal(b.levels, 2);
+    assert.ok(Math.abs(b.remesh.psnr - report.psnr) < 1e-6, `${b.remesh.psnr} vs ${report.psnr}`);
+    assert.ok(b.remesh.rms > 0);
+    assert.ok(Math.abs(b.bits_per_input_vertex - 8 * b.file_size / bunny.positions.length) < 1e-9);
+
+    const fin = join(dir, 'fin.obj');
+    writeFileSync(fin, 'v 0 0 0\nv 1 0 0\nv 0 1 0\nv 0 -1 0\nv 0 0 1\nf 1 2 3\nf 2 1 4\nf 1 2 5\n');
+    const bad = run('remesh', fin, '-o', join(dir, 'fin_sr.ply'));
+    assert.notEqual(bad.status, 0);
+    assert.ok(oneLine(bad.stderr), bad.stderr);
+    assert.match(bad.stderr, /^patchwave: error: .*fin\.obj: not a manifold surface/);
+  } finally {
+    rmSync(dir, { recursive: true, force: true });
+  }
+});

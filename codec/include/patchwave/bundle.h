@@ -51,6 +51,23 @@ struct PatchRecord {
   std::vector<TruncationRecord> truncation;
 };
 
+// Extension section 'RMSH' (FORMAT.md): how the coded mesh was made from an irregular
+// input by remeshing (remesh.h). Absent when the input was semi-regular already.
+inline constexpr uint32_t kRemeshSectionTag = 0x48534d52u;  // "RMSH" in file byte order
+inline constexpr uint32_t kRemeshSectionSize = 40;
+struct RemeshRecord {
+  double psnr = 0;              // remeshing PSNR against the input, dB
+  double inputDiagonal = 0;     // bounding-box diagonal of the input (the PSNR's peak)
+  float normalShare = 0;        // detail energy along the normal (Butterfly, decoder frames)
+  float minAngleDegrees = 0;    // smallest angle of the remesh
+  uint32_t flippedFaces = 0;    // faces opposing the input's normal nearby
+  uint32_t repairs = 0;         // kRepair* bits: what cleaning did to the input
+  uint32_t targetVertices = 0;  // semi-regular vertices of the remesh
+  uint32_t reserved = 0;
+};
+inline constexpr uint32_t kRepairWelded = 1, kRepairDegenerate = 2, kRepairDuplicateFaces = 4,
+                          kRepairTinyComponents = 8, kRepairUnreferenced = 16, kRepairReoriented = 32;
+
 struct BundleIndex {
   uint16_t versionMajor = kBundleVersionMajor, versionMinor = kBundleVersionMinor;
   uint32_t flags = 0;
@@ -62,6 +79,8 @@ struct BundleIndex {
   double remeshRms = 0, remeshHausdorff = 0;  // 0 when the input was semi-regular
   std::vector<ChunkRecord> chunks;
   std::vector<PatchRecord> patches;
+  bool hasRemesh = false;  // extension section 'RMSH' present
+  RemeshRecord remesh;
 };
 
 // Header + index bytes for `index` (offsets must already be final).

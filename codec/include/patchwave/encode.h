@@ -31,6 +31,9 @@ struct EncodeOptions {
   // The user's mesh, for rates (bits per input vertex) and PSNR. Empty: the SR mesh.
   uint32_t inputVertices = 0, inputFaces = 0;
   double remeshRms = 0, remeshHausdorff = 0;
+  // Written as the index's 'RMSH' extension section when the input was remeshed.
+  bool hasRemesh = false;
+  RemeshRecord remesh;
   const TriMesh* reference = nullptr;
   unsigned threads = 0;  // for the surface metric
 };
