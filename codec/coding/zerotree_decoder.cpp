@@ -42,8 +42,14 @@ class DecoderIO {
 
 StatusOr<ZerotreeDecoder> ZerotreeDecoder::create(const Hierarchy& hierarchy,
                                                   const std::vector<uint32_t>& roots) {
+  auto tree = buildCoefficientTree(hierarchy, roots, {}, true);
+  if (!tree.ok()) return tree.status();
+  return create(std::make_shared<const CoefficientTree>(std::move(tree).value()));
+}
+
+StatusOr<ZerotreeDecoder> ZerotreeDecoder::create(std::shared_ptr<const CoefficientTree> tree) {
   ZerotreeDecoder d;
-  PW_RETURN_IF_ERROR(zerotree_detail::initState(hierarchy, roots, &d.state_));
+  PW_RETURN_IF_ERROR(zerotree_detail::initState(std::move(tree), &d.state_));
   return d;
 }
 
@@ -132,7 +138,7 @@ Status ZerotreeDecoder::finish() {
 }
 
 size_t ZerotreeDecoder::memoryBytes() const {
-  size_t bytes = sizeof(*this) + state_.roots.capacity() * 4 + held_.capacity();
+  size_t bytes = sizeof(*this) + held_.capacity();
   for (const auto& cs : state_.component)
     bytes += (cs.lip.capacity() + cs.lis.capacity() + cs.lsp.capacity() + cs.mag.capacity()) * 4 +
              cs.plane.capacity();

@@ -109,10 +109,9 @@ StatusOr<ZerotreeStream> encodeZerotree(
     const Hierarchy& hierarchy, const std::vector<uint32_t>& roots, const QuantizedDetails& details,
     const ZerotreeOptions& options,
     const std::function<void(const TruncationPoint&, const ZerotreeView&)>& observer) {
-  using namespace zerotree_detail;
-  State s;
-  PW_RETURN_IF_ERROR(initState(hierarchy, roots, &s));
-  const uint32_t count = s.offset[s.levels];
+  auto tree = buildCoefficientTree(hierarchy, roots, {}, true);
+  if (!tree.ok()) return tree.status();
+  const uint32_t count = tree->coefficientCount;
   for (int c = 0; c < 3; ++c) {
     if (details.q[c].size() != count)
       return InvalidArgument("encodeZerotree: component " + std::to_string(c) + " has " +
@@ -121,25 +120,45 @@ StatusOr<ZerotreeStream> encodeZerotree(
     if (!details.scaled[c].empty() && details.scaled[c].size() != count)
       return InvalidArgument("encodeZerotree: scaled values do not match the coefficients");
   }
+  // Gather the tree's values into node order.
+  QuantizedDetails local;
+  local.params = details.params;
+  for (int c = 0; c < 3; ++c) {
+    local.q[c].resize(tree->size());
+    if (!details.scaled[c].empty()) local.scaled[c].resize(tree->size());
+    for (uint32_t i = 0; i < tree->size(); ++i) {
+      local.q[c][i] = details.q[c][tree->coefficient[i]];
+      if (!details.scaled[c].empty()) local.scaled[c][i] = details.scaled[c][tree->coefficient[i]];
+    }
+  }
+  return encodeZerotree(*tree, local, options, observer);
+}
+
+StatusOr<ZerotreeStream> encodeZerotree(
+    const CoefficientTree& treeIn, const QuantizedDetails& details, const ZerotreeOptions& options,
+    const std::function<void(const TruncationPoint&, const ZerotreeView&)>& observer) {
+  using namespace zerotree_detail;
+  State s;
+  // The state shares the tree without owning it: it lives only during this call.
+  PW_RETURN_IF_ERROR(initState(std::shared_ptr<const CoefficientTree>(&treeIn, [](const CoefficientTree*) {}), &s));
+  const uint32_t count = treeIn.size();
+  for (int c = 0; c < 3; ++c) {
+    if (details.q[c].size() != count)
+      return InvalidArgument("encodeZerotree: component " + std::to_string(c) + " has " +
+                             std::to_string(details.q[c].size()) + " values for " +
+                             std::to_string(count) + " nodes");
+    if (!details.scaled[c].empty() && details.scaled[c].size() != count)
+      return InvalidArgument("encodeZerotree: scaled values do not match the nodes");
+  }
   if (options.order != PassOrder::kPassMajor && options.order != PassOrder::kComponentMajor)
     return InvalidArgument("encodeZerotree: unknown pass order");
   if (options.contexts != ContextMode::kFull && options.contexts != ContextMode::kPerKind &&
       options.contexts != ContextMode::kSingle)
     return InvalidArgument("encodeZerotree: unknown context mode");
 
-  // Tree nodes in preorder (every node before its descendants).
-  std::vector<uint32_t> nodes;
-  nodes.reserve(s.treeSize);
-  for (const uint32_t r : roots) {
-    size_t first = nodes.size();
-    nodes.push_back(r);
-    while (first < nodes.size()) {
-      const uint32_t k = nodes[first++];
-      uint32_t child[4];
-      const int n = childrenOf(s, k, levelOf(s, k), child);
-      for (int i = 0; i < n; ++i) nodes.push_back(child[i]);
-    }
-  }
+  // Nodes are numbered parents first: reverse order is bottom-up.
+  std::vector<uint32_t> nodes(count);
+  for (uint32_t i = 0; i < count; ++i) nodes[i] = i;
 
   // Highest significant plane of each coefficient, of D(e) and of L(e), bottom-up.
   std::array<std::vector<int8_t>, 3> topD, topL;

@@ -1,6 +1,7 @@
 // State shared by the zerotree encoder and decoder: the trees below the roots, the lists,
 // the reconstruction, and the order of the passes.
 #include <algorithm>
+#include <cmath>
 #include <string>
 
 #include "zerotree_walker.h"
@@ -8,41 +9,21 @@
 namespace patchwave {
 namespace zerotree_detail {
 
-Status initState(const Hierarchy& hierarchy, const std::vector<uint32_t>& roots, State* s) {
-  const int L = hierarchy.levels();
+Status initState(std::shared_ptr<const CoefficientTree> tree, State* s) {
+  if (!tree) return InvalidArgument("zerotree: no tree");
+  const int L = tree->levels;
   if (L > 12) return InvalidArgument("zerotree: more than 12 levels");
-  s->hierarchy = &hierarchy;
-  s->levels = L;
-  s->offset.fill(0);
-  for (int j = 0; j <= L; ++j) s->offset[j] = hierarchy.vertexCount(j) - hierarchy.vertexCount(0);
-  const uint32_t count = s->offset[L];
-
-  // Walk the trees once: every node must belong to exactly one root's tree.
-  std::vector<uint8_t> seen(count, 0);
-  std::vector<uint32_t> stack;
-  uint32_t nodes = 0, setsA = 0, setsB = 0;
-  for (const uint32_t r : roots) {
-    if (r >= count)
-      return InvalidArgument("zerotree: root " + std::to_string(r) + " is not a coefficient (" +
-                             std::to_string(count) + ")");
-    stack.push_back(r);
-    while (!stack.empty()) {
-      const uint32_t k = stack.back();
-      stack.pop_back();
-      if (seen[k])
-        return InvalidArgument("zerotree: root " + std::to_string(r) +
-                               " repeats or overlaps another root's tree");
-      seen[k] = 1;
-      ++nodes;
-      const int j = levelOf(*s, k);
-      setsA += j + 1 < L;
-      setsB += j + 2 < L;
-      uint32_t child[4];
-      const int n = childrenOf(*s, k, j, child);
-      for (int i = 0; i < n; ++i) stack.push_back(child[i]);
-    }
+  const uint32_t nodes = tree->size();
+  if (tree->level.size() != nodes || tree->parent.size() != nodes || tree->childStart.size() != size_t(nodes) + 1 ||
+      tree->rootCount > nodes)
+    return InvalidArgument("zerotree: inconsistent tree");
+  uint32_t setsA = 0, setsB = 0;
+  for (uint32_t i = 0; i < nodes; ++i) {
+    setsA += tree->level[i] + 1 < L;
+    setsB += tree->level[i] + 2 < L;
   }
-  s->roots = roots;
+  s->tree = std::move(tree);
+  s->levels = L;
   s->treeSize = nodes;
   for (ComponentState& cs : s->component) {
     // Each coefficient enters the LIP and the LSP at most once and each set the LIS at
@@ -50,8 +31,8 @@ Status initState(const Hierarchy& hierarchy, const std::vector<uint32_t>& roots,
     cs.lip.assign(nodes, 0);
     cs.lsp.assign(nodes, 0);
     cs.lis.assign(size_t(setsA) + setsB, 0);
-    cs.mag.assign(count, 0);
-    cs.plane.assign(count, 0);
+    cs.mag.assign(nodes, 0);
+    cs.plane.assign(nodes, 0);
   }
   return Status::Ok();
 }
@@ -75,7 +56,7 @@ void startStream(State* s, const std::array<int, 3>& planes, PassOrder order, Co
     cs.lipSize = cs.lisSize = cs.lspSize = cs.refineEnd = 0;
     std::fill(cs.mag.begin(), cs.mag.end(), 0);
     std::fill(cs.plane.begin(), cs.plane.end(), 0);
-    for (const uint32_t r : s->roots) {
+    for (uint32_t r = 0; r < s->tree->rootCount; ++r) {
       cs.lip[cs.lipSize++] = r;
       if (levelOf(*s, r) + 1 < s->levels) cs.lis[cs.lisSize++] = r;
     }
@@ -94,12 +75,85 @@ std::vector<uint32_t> baseRoots(const Hierarchy& h) {
   return roots;
 }
 
+StatusOr<CoefficientTree> buildCoefficientTree(const Hierarchy& h, const std::vector<uint32_t>& roots,
+                                               const std::function<bool(uint32_t)>& keep, bool withGlobalMap) {
+  const int L = h.levels();
+  if (L > 12) return InvalidArgument("zerotree: more than 12 levels");
+  CoefficientTree t;
+  t.levels = L;
+  t.coefficientCount = coefficientCount(h);
+  std::array<uint32_t, 14> offset{};
+  for (int j = 0; j <= L; ++j) offset[j] = h.vertexCount(j) - h.vertexCount(0);
+  auto levelOfK = [&](uint32_t k) {
+    int j = 0;
+    while (k >= offset[j + 1]) ++j;
+    return j;
+  };
+  // Breadth-first from the roots: every node gets its local index before its children.
+  std::vector<uint8_t> seen;
+  if (!withGlobalMap) seen.assign(t.coefficientCount, 0);
+  if (withGlobalMap) t.localOf.assign(t.coefficientCount, kNone);
+  auto mark = [&](uint32_t k) {
+    if (withGlobalMap) {
+      if (t.localOf[k] != kNone) return false;
+      t.localOf[k] = uint32_t(t.coefficient.size());
+    } else {
+      if (seen[k]) return false;
+      seen[k] = 1;
+    }
+    return true;
+  };
+  for (const uint32_t r : roots) {
+    if (r >= t.coefficientCount)
+      return InvalidArgument("zerotree: root " + std::to_string(r) + " is not a coefficient (" +
+                             std::to_string(t.coefficientCount) + ")");
+    if (!mark(r)) return InvalidArgument("zerotree: root " + std::to_string(r) + " repeats");
+    t.coefficient.push_back(r);
+    t.level.push_back(uint8_t(levelOfK(r)));
+    t.parent.push_back(kNone);
+  }
+  t.rootCount = uint32_t(roots.size());
+  t.childStart.push_back(0);
+  for (uint32_t i = 0; i < t.coefficient.size(); ++i) {
+    const uint32_t k = t.coefficient[i];
+    const int j = t.level[i];
+    if (j + 1 < L) {
+      uint32_t child[4];
+      const int n = h.edgeChildren(j, k - offset[j], child);
+      int kept = 0;
+      for (int c = 0; c < n; ++c) {
+        const uint32_t x = child[c] + offset[j + 1];
+        if (keep && !keep(x)) continue;
+        if (!mark(x))
+          return InvalidArgument("zerotree: coefficient " + std::to_string(x) + " lies below two roots");
+        t.coefficient.push_back(x);
+        t.level.push_back(uint8_t(j + 1));
+        t.parent.push_back(i);
+        t.child.push_back(uint32_t(t.coefficient.size() - 1));
+        ++kept;
+      }
+      if (kept == 0)
+        return InvalidArgument("zerotree: coefficient " + std::to_string(k) + " of level " + std::to_string(j) +
+                               " keeps no children");
+    }
+    t.childStart.push_back(uint32_t(t.child.size()));
+  }
+  return t;
+}
+
+void ZerotreeView::scatter(const QuantizerParams& params, std::vector<Vec3>* details) const {
+  const CoefficientTree& t = *s_->tree;
+  if (details->size() < t.coefficientCount) details->resize(t.coefficientCount, Vec3::Zero());
+  for (uint32_t i = 0; i < t.size(); ++i) {
+    Vec3& out = (*details)[t.coefficient[i]];
+    for (int c = 0; c < 3; ++c)
+      out[c] = nodeSignificant(c, i) ? dequantize(nodeValue(c, i), c, t.level[i], params) : 0.0;
+  }
+}
+
 void ZerotreeView::dequantized(const QuantizerParams& params, std::vector<Vec3>* details) const {
   details->assign(coefficientCount(), Vec3::Zero());
-  for (int j = 0; j < s_->levels; ++j)
-    for (uint32_t k = s_->offset[j]; k < s_->offset[j + 1]; ++k)
-      for (int c = 0; c < 3; ++c)
-        if (significant(c, k)) (*details)[k][c] = dequantize(value(c, k), c, j, params);
+  scatter(params, details);
 }
 
 int ZerotreeView::planesCompleted() const {

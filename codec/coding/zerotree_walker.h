@@ -25,30 +25,23 @@ inline constexpr uint32_t kIndexMask = 0x7fffffffu;
 enum Pass : uint8_t { kLipPass = 0, kLisPass = 1, kRefinePass = 2 };
 enum class Kind : uint8_t { kCoefSig, kChildSig, kSetA, kSetB, kSign, kRefine };
 
-// ---- Tree structure over coefficient indices ---------------------------------------
+// ---- Tree structure over local node indices (CoefficientTree) ---------------------
 
-inline int levelOf(const State& s, uint32_t k) {
-  int j = 0;
-  while (k >= s.offset[j + 1]) ++j;
-  return j;
+inline int levelOf(const State& s, uint32_t k) { return s.tree->level[k]; }
+
+// Children of node k (of level j) as node indices; 0 on level L-1.
+inline int childrenOf(const State& s, uint32_t k, int /*j*/, uint32_t out[4]) {
+  const CoefficientTree& t = *s.tree;
+  const uint32_t begin = t.childStart[k], end = t.childStart[k + 1];
+  for (uint32_t i = begin; i < end; ++i) out[i - begin] = t.child[i];
+  return int(end - begin);
 }
 
-// Children of coefficient k (of level j) as coefficient indices; 0 on level L-1.
-inline int childrenOf(const State& s, uint32_t k, int j, uint32_t out[4]) {
-  if (j + 1 >= s.levels) return 0;
-  const int n = s.hierarchy->edgeChildren(j, k - s.offset[j], out);
-  for (int i = 0; i < n; ++i) out[i] += s.offset[j + 1];
-  return n;
-}
+inline uint32_t parentOf(const State& s, uint32_t k, int /*j*/) { return s.tree->parent[k]; }
 
-inline uint32_t parentOf(const State& s, uint32_t k, int j) {
-  if (j == 0) return kNone;
-  return s.hierarchy->edgeParent(j, k - s.offset[j]) + s.offset[j - 1];
-}
-
-// Builds the structure, lists and cursor for the trees below `roots`; `planes` per
-// component from the stream header. Allocates everything the walk will ever need.
-Status initState(const Hierarchy& hierarchy, const std::vector<uint32_t>& roots, State* s);
+// Builds the lists and cursor for the trees of `tree`; `planes` per component from the
+// stream header. Allocates everything the walk will ever need.
+Status initState(std::shared_ptr<const CoefficientTree> tree, State* s);
 void startStream(State* s, const std::array<int, 3>& planes, PassOrder order, ContextMode contexts);
 
 // ---- Contexts ----------------------------------------------------------------------

@@ -23,6 +23,7 @@
 #include <cstddef>
 #include <cstdint>
 #include <functional>
+#include <memory>
 #include <vector>
 
 #include "patchwave/hierarchy.h"
@@ -112,6 +113,44 @@ struct ZerotreeStream {
 
 class ZerotreeView;
 
+// The trees one stream codes, numbered locally (node 0 .. size()-1), so that a stream's
+// coder holds state for its own coefficients only. Node i is coefficient coefficient[i]
+// (of level level[i]); its children are child[childStart[i] .. childStart[i+1]), in the
+// edge tree's order restricted to the stream. A node of level j < L-1 always has
+// children (every stream's trees reach the finest details). Roots come first.
+struct CoefficientTree {
+  int levels = 0;                      // L of the hierarchy
+  uint32_t coefficientCount = 0;       // V_L - V_0 of the hierarchy
+  std::vector<uint32_t> coefficient;   // local -> global coefficient index
+  std::vector<uint8_t> level;
+  std::vector<uint32_t> parent;        // local; kNone for a root
+  std::vector<uint32_t> childStart;    // size() + 1 entries
+  std::vector<uint32_t> child;
+  uint32_t rootCount = 0;              // nodes 0 .. rootCount-1 are the roots
+  // Global -> local (kNone outside), kept only when asked for (whole-hierarchy trees).
+  std::vector<uint32_t> localOf;
+
+  uint32_t size() const { return uint32_t(coefficient.size()); }
+};
+
+// The trees below `roots` (global coefficient indices; none below another), keeping a
+// child only where keep(child's coefficient) says so (every child when keep is empty).
+// Fails on roots out of range, repeated or nested, and on a node of level < L-1 left
+// without children.
+StatusOr<CoefficientTree> buildCoefficientTree(const Hierarchy& hierarchy, const std::vector<uint32_t>& roots,
+                                               const std::function<bool(uint32_t)>& keep = {},
+                                               bool withGlobalMap = false);
+
+// Quantises the tree's coefficients of `details` (global, coefficientCount entries) into
+// local arrays (node order). Fails as quantize() does.
+StatusOr<QuantizedDetails> quantizeTree(const CoefficientTree& tree, const std::vector<Vec3>& details,
+                                        const QuantizerParams& params);
+
+// Encodes a tree's coefficients; `details` holds one value per node (quantizeTree).
+StatusOr<ZerotreeStream> encodeZerotree(
+    const CoefficientTree& tree, const QuantizedDetails& details, const ZerotreeOptions& options = {},
+    const std::function<void(const TruncationPoint&, const ZerotreeView&)>& observer = {});
+
 // Encodes the trees below `roots` (coefficient indices: base edges are k = 0 .. E_0-1; no
 // root may lie below another). `observer`, if given, sees the encoder's reconstruction at
 // every truncation point (for tests and rate-distortion reports).
@@ -151,11 +190,9 @@ struct ComponentState {
 };
 
 struct State {
-  const Hierarchy* hierarchy = nullptr;
+  std::shared_ptr<const CoefficientTree> tree;
   int levels = 0;
-  std::array<uint32_t, 14> offset{};  // offset[j] = V_j - V_0; offset[L] = count
-  std::vector<uint32_t> roots;
-  uint32_t treeSize = 0;              // coefficients below (and including) the roots
+  uint32_t treeSize = 0;              // nodes of the tree
   PassOrder order = PassOrder::kPassMajor;
   ContextMode contexts = ContextMode::kFull;
   std::array<uint8_t, kStages> stages{};  // pass * 3 + component, in coding order
@@ -172,18 +209,30 @@ struct State {
 class ZerotreeView {
  public:
   explicit ZerotreeView(const zerotree_detail::State& state) : s_(&state) {}
-  uint32_t coefficientCount() const { return s_->offset[s_->levels]; }
-  // Value in quantised units: 0, or +-(known bits + half the remaining interval).
-  double value(int component, uint32_t k) const {
+  // Coefficients of the hierarchy (global numbering).
+  uint32_t coefficientCount() const { return s_->tree->coefficientCount; }
+  const CoefficientTree& tree() const { return *s_->tree; }
+  // Value of node i (local numbering) in quantised units: 0, or +-(known bits + half the
+  // remaining interval).
+  double nodeValue(int component, uint32_t i) const {
     const auto& c = s_->component[component];
-    const int32_t m = c.mag[k];
+    const int32_t m = c.mag[i];
     if (m == 0) return 0.0;
-    const double half = std::ldexp(1.0, c.plane[k] - 1);
+    const double half = std::ldexp(1.0, c.plane[i] - 1);
     return m > 0 ? double(m) + half : double(m) - half;
   }
-  bool significant(int component, uint32_t k) const { return s_->component[component].mag[k] != 0; }
-  // Every coefficient in world units (0 outside the trees).
+  // The same by global coefficient index: only for trees built with the global map (the
+  // Hierarchy-based entry points); 0 outside the trees.
+  double value(int component, uint32_t k) const {
+    const uint32_t i = s_->tree->localOf.empty() ? kNone : s_->tree->localOf[k];
+    return i == kNone ? 0.0 : nodeValue(component, i);
+  }
+  bool nodeSignificant(int component, uint32_t i) const { return s_->component[component].mag[i] != 0; }
+  // Every coefficient in world units (0 outside the trees; coefficientCount entries).
   void dequantized(const QuantizerParams& params, std::vector<Vec3>* details) const;
+  // Writes the tree's coefficients into `details` (resized to coefficientCount if
+  // shorter), leaving the others as they are.
+  void scatter(const QuantizerParams& params, std::vector<Vec3>* details) const;
   uint64_t decisions() const { return s_->decisions; }
   int planesCompleted() const;
 
@@ -200,6 +249,8 @@ class ZerotreeDecoder {
   // Keeps a pointer to `hierarchy`, which must outlive the decoder. Fails on roots out of
   // range, repeated, or below one another.
   static StatusOr<ZerotreeDecoder> create(const Hierarchy& hierarchy, const std::vector<uint32_t>& roots);
+  // A decoder of the stream of `tree` (shared, not copied).
+  static StatusOr<ZerotreeDecoder> create(std::shared_ptr<const CoefficientTree> tree);
 
   // Appends bytes and decodes. An error (bad header, corrupt stream) is final: every later
   // call returns it again.
