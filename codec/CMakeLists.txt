@@ -1,7 +1,7 @@
 # Libraries, one a concern, so that each builds and tests on its own:
 #   patchwave_core      the decoder side and the connectivity code: portable C++17 with
 #                       Eigen only, compiled natively and to WebAssembly (core/, mesh/,
-#                       hierarchy/, wavelet/, coding/, bundle/ decoder side, segment/).
+#                       hierarchy/, wavelet/, coding/, patch/, bundle/ decoder side, segment/).
 #   patchwave_io        mesh files (io/): zlib, tinygltf.                     native only
 #   patchwave_metric    surface distance (metric/): BVH, threads.             native only
 #   patchwave_codec     the encoder and native decoding (bundle/ encoder side, coding/
@@ -34,6 +34,7 @@ add_subdirectory(mesh)
 add_subdirectory(hierarchy)
 add_subdirectory(wavelet)
 add_subdirectory(coding)
+add_subdirectory(patch)
 add_subdirectory(bundle)
 add_subdirectory(segment)
 

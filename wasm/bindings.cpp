@@ -90,8 +90,7 @@ class BundleDecoderHandle {
       if (!opened.ok()) return opened.status().message();
       decoder_.emplace(std::move(opened).value());
       const pw::BundleIndex& index = decoder_->index();
-      // Every base face belongs to patch 0 until the index carries a face-to-patch map.
-      baseFacePatch_.assign(index.baseFaces, 0);
+      baseFacePatch_.assign(index.patchOfBaseFace.begin(), index.patchOfBaseFace.end());
       return "";
     });
   }
@@ -126,12 +125,16 @@ class BundleDecoderHandle {
       chunks.call<void>("push", chunk);
     }
     out.set("chunks", chunks);
-    val patches = val::array();
-    for (const pw::PatchRecord& p : x.patches) {
+    val patches = val::array(), seams = val::array();
+    for (uint32_t s = 0; s < x.streamCount(); ++s) {
+      const pw::StreamRecord& p = x.stream(s);
       val patch = val::object();
+      patch.set("stream", s);
+      patch.set("kind", std::string(s < x.patches.size() ? "patch" : "seam"));
       patch.set("chunk", p.chunk);
       patch.set("offset", double(x.chunks[p.chunk].offset));
       patch.set("length", double(x.chunks[p.chunk].length));
+      patch.set("crc32", x.chunks[p.chunk].crc32);
       patch.set("cluster", p.cluster);
       patch.set("filter", p.filter);
       patch.set("normalShift", p.normalShift);
@@ -154,8 +157,33 @@ class BundleDecoderHandle {
         truncation.call<void>("push", point);
       }
       patch.set("truncation", truncation);
-      patches.call<void>("push", patch);
+      if (s < x.patches.size()) {
+        patches.call<void>("push", patch);
+      } else {
+        val two = val::array();
+        two.call<void>("push", p.patches[0]);
+        two.call<void>("push", p.patches[1]);
+        patch.set("patches", two);
+        seams.call<void>("push", patch);
+      }
     }
+    out.set("seams", seams);
+    val order = val::array();
+    for (const pw::FetchStep& f : x.fetchOrder) {
+      val step = val::object();
+      step.set("stream", f.stream);
+      step.set("bytes", f.bytes);
+      order.call<void>("push", step);
+    }
+    out.set("fetchOrder", order);
+    val partition = val::global("Uint32Array").new_(x.patchOfBaseFace.size());
+    partition.call<void>("set", val(emscripten::typed_memory_view(x.patchOfBaseFace.size(), x.patchOfBaseFace.data())));
+    out.set("patchOfBaseFace", partition);
+    out.set("extensionTags", [&] {
+      val tags = val::array();
+      for (const pw::ExtensionSection& e : x.extensions) tags.call<void>("push", e.tag);
+      return tags;
+    }());
     out.set("patches", patches);
     return out;
   }
@@ -200,13 +228,21 @@ class BundleDecoderHandle {
       const pw::Status status = decoder_->setBaseMesh(base);
       if (!status.ok()) return status.message();
       std::vector<uint8_t>().swap(finished_);
-      finished_.assign(decoder_->index().patches.size(), 0);
+      finished_.assign(decoder_->index().streamCount(), 0);
       clearGeometry();
       return "";
     });
   }
 
   bool hasBase() const { return decoder_ && decoder_->hasBase(); }
+
+  // The streams patch `patch` needs (its own, then its seams'), as an array.
+  val streamsOfPatch(uint32_t patch) const {
+    val out = val::array();
+    if (!hasBase()) return out;
+    for (const uint32_t s : decoder_->streamsOfPatch(patch)) out.call<void>("push", s);
+    return out;
+  }
 
   std::string feedPatch(uint32_t patch, const val& bytes) {
     return guarded([&]() -> std::string {
@@ -236,6 +272,35 @@ class BundleDecoderHandle {
       return "";
     });
   }
+
+  // Synthesises the surface with a depth per patch (Int32Array; -1 or missing: the
+  // finest), stitched where neighbours differ, and fills the output arrays.
+  std::string decodePatches(const val& depths, int depth) {
+    return guarded([&]() -> std::string {
+      if (!hasBase()) return "no base mesh yet";
+      pw::MeshRequest request;
+      request.patchDepth = fromTypedArray<int>(depths);
+      request.depth = depth;
+      clearGeometry();
+      auto decoded = decoder_->mesh(request);
+      if (!decoded.ok()) return decoded.status().message();
+      mesh_ = std::move(decoded->mesh);
+      depth_ = -1;
+      pw::floatPositions(mesh_.positions, &positions_);
+      pw::areaWeightedNormals(mesh_.positions, mesh_.triangles, &normals_);
+      patchIds_.assign(mesh_.positions.size(), 0);
+      std::vector<uint8_t> seen(mesh_.positions.size(), 0);
+      for (size_t f = 0; f < mesh_.triangles.size(); ++f)
+        for (const uint32_t v : mesh_.triangles[f])
+          if (!seen[v]) {
+            seen[v] = 1;
+            patchIds_[v] = uint16_t(decoded->facePatch[f]);
+          }
+      return "";
+    });
+  }
+  uint32_t meshVertexCount() const { return uint32_t(mesh_.positions.size()); }
+  uint32_t meshFaceCount() const { return uint32_t(mesh_.triangles.size()); }
 
   double bytesReceived(uint32_t patch) const {
     if (!hasBase() || patch >= finished_.size()) return 0;
@@ -296,7 +361,7 @@ class BundleDecoderHandle {
 
   std::optional<pw::BundleDecoder> decoder_;
   std::vector<uint8_t> scratch_;  // input bytes, reused so that feeding does not churn the heap
-  std::vector<uint16_t> baseFacePatch_;
+  std::vector<uint16_t> baseFacePatch_;  // patch ids beyond 65535 wrap in patchIds()
   std::vector<uint8_t> finished_;
   pw::TriMesh mesh_;
   int depth_ = -1;
@@ -367,6 +432,10 @@ EMSCRIPTEN_BINDINGS(patchwave) {
       .function("checkBaseChunk", &BundleDecoderHandle::checkBaseChunk)
       .function("setBaseMesh", &BundleDecoderHandle::setBaseMesh)
       .function("hasBase", &BundleDecoderHandle::hasBase)
+      .function("streamsOfPatch", &BundleDecoderHandle::streamsOfPatch)
+      .function("decodePatches", &BundleDecoderHandle::decodePatches)
+      .function("meshVertexCount", &BundleDecoderHandle::meshVertexCount)
+      .function("meshFaceCount", &BundleDecoderHandle::meshFaceCount)
       .function("feedPatch", &BundleDecoderHandle::feedPatch)
       .function("finishPatch", &BundleDecoderHandle::finishPatch)
       .function("dropPatch", &BundleDecoderHandle::dropPatch)

@@ -23,9 +23,14 @@ export interface TruncationRecord {
   rmsError: number;
 }
 
+/** A patch stream or a seam stream. */
 export interface PatchRecord {
+  /** Stream number: patches 0..P-1, then seams P..P+S-1. */
+  stream: number;
+  kind: 'patch' | 'seam';
   /** Index of its stream in `chunks`. */
   chunk: number;
+  crc32: number;
   /** Byte range of its stream in the file (the chunk's). */
   offset: number;
   length: number;
@@ -44,6 +49,14 @@ export interface PatchRecord {
   cone: { axis: Vec3; cos: number };
   /** Increasing bytes; the last is the whole stream. */
   truncation: TruncationRecord[];
+  /** Seams only: the two patches it joins. */
+  patches?: [number, number];
+}
+
+/** The encoder's rate-distortion order: fetch `stream` up to its first `bytes` bytes. */
+export interface FetchStep {
+  stream: number;
+  bytes: number;
 }
 
 export interface BundleIndex {
@@ -61,6 +74,12 @@ export interface BundleIndex {
   remeshHausdorff: number;
   chunks: ChunkRecord[];
   patches: PatchRecord[];
+  seams: PatchRecord[];
+  fetchOrder: FetchStep[];
+  /** The patch of each base face. */
+  patchOfBaseFace: Uint32Array;
+  /** Tags of the index's extension sections. */
+  extensionTags: number[];
 }
 
 /**
@@ -89,6 +108,23 @@ export class Bundle {
   readonly index: BundleIndex;
   readonly levels: number;
   readonly patchCount: number;
+  readonly seamCount: number;
+  /** Patches 0..patchCount-1, then seams. */
+  readonly streamCount: number;
+  /** The index record of a stream. */
+  stream(s: number): PatchRecord;
+  /** The streams patch `patch` needs: its own, then its seams' (after the base is set). */
+  streamsOfPatch(patch: number): number[];
+  feedStream(stream: number, bytes: Bytes): void;
+  finishStream(stream: number): void;
+  dropStream(stream: number): void;
+  streamBytesReceived(stream: number): number;
+  streamFinished(stream: number): boolean;
+  /**
+   * A depth per patch (0..levels; -1 or missing: `depth`, default the finest), stitched
+   * without cracks where neighbours differ. Unfed patches are the subdivision surface.
+   */
+  geometryPatches(patchDepth?: ArrayLike<number>, depth?: number): Geometry;
   /** Byte range of the base chunk in the file. */
   readonly baseRange: { offset: number; length: number };
   readonly hasBase: boolean;
@@ -103,7 +139,7 @@ export class Bundle {
   /** Forgets a damaged patch's stream: synthesised without details until fed anew. */
   drop(patch: number): void;
   /** Set by decodeBundle: the patches whose streams were damaged and dropped. */
-  damaged?: { patch: number; message: string }[];
+  damaged?: { patch: number; stream: number; message: string }[];
   bytesReceived(patch: number): number;
   finished(patch: number): boolean;
   /** Counts of a level (0 before the base is set). */
@@ -158,6 +194,9 @@ export interface LoadOptions {
 }
 
 export function loadPatchwave(options?: LoadOptions): Promise<Patchwave>;
+
+/** Bytes of each stream that `budget` stream bytes buy in the index's fetch order. */
+export function fetchGrants(index: BundleIndex, budget: number, allowed?: (stream: number) => boolean): number[];
 
 /** Positions and faces of a Draco mesh, in Draco's order. Throws on bytes Draco refuses. */
 export function decodeDracoMesh(draco: DracoDecoderModule, bytes: Uint8Array): {

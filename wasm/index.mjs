@@ -8,6 +8,8 @@
 //   bundle.index.patches[0].truncation;                // plain objects
 //   await bundle.setBase(baseChunkBytes);              // Draco, decoded in JavaScript
 //   bundle.feed(0, someBytes); ... bundle.finish(0);   // any piece sizes; resumes
+//   bundle.feedStream(s, bytes); bundle.streamsOfPatch(p); // patches and seams
+//   bundle.geometryPatches([3, 0, -1]);                // a depth per patch, stitched
 //   const g = bundle.geometry();                       // views on module memory
 //   g.positions; g.normals; g.indices; g.patchIds;
 //   bundle.dispose();
@@ -48,6 +50,25 @@ function asBytes(bytes, what) {
 function patchNumber(patch, count) {
   if (!Number.isInteger(patch) || patch < 0 || patch >= count) fail(`no patch ${patch} (the bundle has ${count})`);
   return patch;
+}
+
+function streamNumber(stream, count) {
+  if (!Number.isInteger(stream) || stream < 0 || stream >= count) fail(`no stream ${stream} (the bundle has ${count})`);
+  return stream;
+}
+
+// Bytes of each stream a client spending `budget` stream bytes in the index's fetch order
+// gets (as the native fetchGrants); `allowed(stream)` may skip streams.
+export function fetchGrants(index, budget, allowed = () => true) {
+  const grant = new Array(index.patches.length + index.seams.length).fill(0);
+  for (const step of index.fetchOrder) {
+    if (budget <= 0) break;
+    if (!allowed(step.stream) || step.bytes <= grant[step.stream]) continue;
+    const cost = Math.min(step.bytes - grant[step.stream], budget);
+    grant[step.stream] += cost;
+    budget -= cost;
+  }
+  return grant;
 }
 
 // The Draco decoder: the one given, else npm's draco3d (Node, or a bundler that resolves it).
@@ -115,6 +136,16 @@ export class Bundle {
   get index() { return this.#index; }
   get levels() { return this.#index.levels; }
   get patchCount() { return this.#index.patches.length; }
+  get seamCount() { return this.#index.seams.length; }
+  // Streams: patches 0 .. patchCount-1, then seams (index.seams[s - patchCount]).
+  get streamCount() { return this.#index.patches.length + this.#index.seams.length; }
+  // The index record of a stream (a patch or a seam): offset, length, truncation, ...
+  stream(s) {
+    streamNumber(s, this.streamCount);
+    return s < this.patchCount ? this.#index.patches[s] : this.#index.seams[s - this.patchCount];
+  }
+  // The streams patch `patch` needs: its own, then its seams' (after setBase).
+  streamsOfPatch(patch) { return this.#live().streamsOfPatch(patchNumber(patch, this.patchCount)); }
   // The byte range of the base chunk in the file: [offset, offset + length).
   get baseRange() {
     const c = this.#index.chunks[0];
@@ -157,6 +188,15 @@ export class Bundle {
 
   bytesReceived(patch) { return this.#live().bytesReceived(patchNumber(patch, this.patchCount)); }
   finished(patch) { return this.#live().patchFinished(patchNumber(patch, this.patchCount)); }
+
+  // The same for any stream, patch or seam (numbered as in `stream(s)`).
+  feedStream(s, bytes) {
+    check(this.#live().feedPatch(streamNumber(s, this.streamCount), asBytes(bytes, 'stream bytes')));
+  }
+  finishStream(s) { check(this.#live().finishPatch(streamNumber(s, this.streamCount))); }
+  dropStream(s) { check(this.#live().dropPatch(streamNumber(s, this.streamCount))); }
+  streamBytesReceived(s) { return this.#live().bytesReceived(streamNumber(s, this.streamCount)); }
+  streamFinished(s) { return this.#live().patchFinished(streamNumber(s, this.streamCount)); }
   vertexCount(level) { return this.#live().vertexCount(level); }
   faceCount(level) { return this.#live().faceCount(level); }
 
@@ -175,6 +215,28 @@ export class Bundle {
       depth: handle.depth(),
       vertexCount: handle.vertexCount(handle.depth()),
       faceCount: handle.faceCount(handle.depth()),
+      positions: handle.positions(),
+      normals: handle.normals(),
+      indices: handle.indices(),
+      patchIds: handle.patchIds(),
+      get positions64() { return handle.positions64(); },
+    };
+  }
+
+  // The surface with a depth per patch: patchDepth[p] (0..levels, -1 or missing: the
+  // finest; `depth` for patches not listed). Neighbours at different depths are
+  // stitched without cracks. A patch whose streams were not fed is the subdivision
+  // surface without details (the paper's smooth patches); depth 0 is its base faces.
+  // Same arrays as geometry(); patchIds from each vertex's first face.
+  geometryPatches(patchDepth = [], depth = -1) {
+    const handle = this.#live();
+    if (!Number.isInteger(depth)) fail(`depth ${depth} is not an integer`);
+    const depths = Int32Array.from(patchDepth, (d) => (Number.isInteger(d) ? d : fail(`depth ${d} is not an integer`)));
+    check(handle.decodePatches(depths, depth));
+    return {
+      depth: -1,
+      vertexCount: handle.meshVertexCount(),
+      faceCount: handle.meshFaceCount(),
       positions: handle.positions(),
       normals: handle.normals(),
       indices: handle.indices(),
@@ -254,15 +316,15 @@ export async function loadPatchwave({ wasmBinary, draco } = {}) {
         // A short file decodes as a prefix; a damaged stream costs only its patch
         // (listed in bundle.damaged), as in the native decoder.
         bundle.damaged = [];
-        index.patches.forEach((patch, p) => {
+        [...index.patches, ...index.seams].forEach((patch, p) => {
           if (patch.offset >= bytes.length) return;
           const end = Math.min(patch.offset + patch.length, bytes.length);
           try {
-            bundle.feed(p, bytes.subarray(patch.offset, end));
-            if (end === patch.offset + patch.length) bundle.finish(p);
+            bundle.feedStream(p, bytes.subarray(patch.offset, end));
+            if (end === patch.offset + patch.length) bundle.finishStream(p);
           } catch (error) {
-            bundle.drop(p);
-            bundle.damaged.push({ patch: p, message: error.message });
+            bundle.dropStream(p);
+            bundle.damaged.push({ patch: p, stream: p, message: error.message });
           }
         });
         return bundle;

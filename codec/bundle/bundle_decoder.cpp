@@ -1,3 +1,4 @@
+#include <algorithm>
 #include <string>
 
 #include "core/byte_io.h"
@@ -32,7 +33,6 @@ StatusOr<BundleDecoder> BundleDecoder::open(const uint8_t* data, size_t size) {
   if (finest > kMaxDecodedFaces) return FormatError("bundle index: " + tooManyDecodedFaces(finest, index->levels));
   BundleDecoder d;
   d.index_ = std::move(index).value();
-  d.patches_.resize(d.index_.patches.size());
   return d;
 }
 
@@ -43,82 +43,131 @@ Status BundleDecoder::setBaseMesh(const TriMesh& base) {
                        std::to_string(index_.baseVertices) + " and " + std::to_string(index_.baseFaces));
   auto built = Hierarchy::build(index_.baseVertices, base.triangles, index_.levels);
   if (!built.ok()) return FormatError("base mesh: " + built.status().message());
-  hierarchy_ = std::make_unique<Hierarchy>(std::move(built).value());
+  auto hierarchy = std::make_unique<Hierarchy>(std::move(built).value());
+  auto layout = PatchLayout::build(*hierarchy, index_.patchOfBaseFace, uint32_t(index_.patches.size()));
+  if (!layout.ok()) return FormatError("bundle index: " + layout.status().message());
+  // The seams follow from the partition; the index must list the same ones.
+  if (layout->seamCount() != index_.seams.size())
+    return FormatError("bundle index: " + std::to_string(index_.seams.size()) + " seams, the partition makes " +
+                       std::to_string(layout->seamCount()));
+  for (uint32_t s = 0; s < layout->seamCount(); ++s)
+    if (layout->seam(s).patch != index_.seams[s].patches)
+      return FormatError("bundle index: seam " + std::to_string(s) + " joins patches " +
+                         std::to_string(index_.seams[s].patches[0]) + " and " +
+                         std::to_string(index_.seams[s].patches[1]) + ", the partition says " +
+                         std::to_string(layout->seam(s).patch[0]) + " and " + std::to_string(layout->seam(s).patch[1]));
+  hierarchy_ = std::move(hierarchy);
+  layout_ = std::make_unique<PatchLayout>(std::move(layout).value());
   basePositions_ = base.positions;
-  const std::vector<uint32_t> roots = baseRoots(*hierarchy_);
-  for (PatchState& p : patches_) {
-    auto decoder = ZerotreeDecoder::create(*hierarchy_, roots);
+  streams_.clear();
+  streams_.resize(index_.streamCount());
+  return Status::Ok();
+}
+
+std::string BundleDecoder::nameOf(uint32_t stream) const {
+  return stream < index_.patches.size() ? "patch " + std::to_string(stream)
+                                        : "seam " + std::to_string(stream - index_.patches.size());
+}
+
+Status BundleDecoder::checkStream(uint32_t stream) const {
+  if (stream >= index_.streamCount())
+    return InvalidArgument("no stream " + std::to_string(stream) + " (the bundle has " +
+                           std::to_string(index_.patches.size()) + " patches and " +
+                           std::to_string(index_.seams.size()) + " seams)");
+  if (!hierarchy_) return InvalidArgument("the base mesh must come before patch and seam streams");
+  return Status::Ok();
+}
+
+std::vector<uint32_t> BundleDecoder::streamsOfPatch(uint32_t patch) const {
+  if (!layout_ || patch >= index_.patches.size()) return {};
+  return layout_->streamsOfPatch(patch);
+}
+
+Status BundleDecoder::dropStream(uint32_t stream) {
+  PW_RETURN_IF_ERROR(checkStream(stream));
+  StreamState& s = streams_[stream];
+  s.decoder.reset();
+  s.received = 0;
+  s.crc = 0;
+  s.finished = false;
+  return Status::Ok();
+}
+
+Status BundleDecoder::feedStream(uint32_t stream, const uint8_t* data, size_t size) {
+  PW_RETURN_IF_ERROR(checkStream(stream));
+  StreamState& s = streams_[stream];
+  const uint64_t length = index_.chunks[index_.stream(stream).chunk].length;
+  if (s.finished || size > length - s.received)
+    return FormatError(nameOf(stream) + ": more bytes than its stream's " + std::to_string(length));
+  if (size == 0) return s.decoder ? s.decoder->status() : Status::Ok();
+  if (!s.decoder) {
+    // State for this stream's coefficients only, made when its first byte arrives.
+    if (!s.tree) {
+      auto tree = layout_->tree(*hierarchy_, stream);
+      if (!tree.ok()) return tree.status();
+      s.tree = std::make_shared<const CoefficientTree>(std::move(tree).value());
+    }
+    auto decoder = ZerotreeDecoder::create(s.tree);
     if (!decoder.ok()) return decoder.status();
-    p = PatchState{};
-    p.decoder = std::make_unique<ZerotreeDecoder>(std::move(decoder).value());
+    s.decoder = std::make_unique<ZerotreeDecoder>(std::move(decoder).value());
   }
-  return Status::Ok();
+  s.received += size;
+  s.crc = crc32(data, size, s.crc);
+  return s.decoder->feed(data, size);
 }
 
-Status BundleDecoder::checkPatch(uint32_t patch) const {
-  if (patch >= patches_.size()) return InvalidArgument("no patch " + std::to_string(patch));
-  if (!hierarchy_) return InvalidArgument("the base mesh must come before patch streams");
-  return Status::Ok();
-}
-
-Status BundleDecoder::dropPatch(uint32_t patch) {
-  PW_RETURN_IF_ERROR(checkPatch(patch));
-  auto decoder = ZerotreeDecoder::create(*hierarchy_, baseRoots(*hierarchy_));
-  if (!decoder.ok()) return decoder.status();
-  patches_[patch] = PatchState{};
-  patches_[patch].decoder = std::make_unique<ZerotreeDecoder>(std::move(decoder).value());
-  return Status::Ok();
-}
-
-Status BundleDecoder::feedPatch(uint32_t patch, const uint8_t* data, size_t size) {
-  PW_RETURN_IF_ERROR(checkPatch(patch));
-  PatchState& p = patches_[patch];
-  const uint64_t length = index_.chunks[index_.patches[patch].chunk].length;
-  if (p.finished || size > length - p.received)
-    return FormatError("patch " + std::to_string(patch) + ": more bytes than its stream's " +
-                       std::to_string(length));
-  p.received += size;
-  p.crc = crc32(data, size, p.crc);
-  return p.decoder->feed(data, size);
-}
-
-Status BundleDecoder::finishPatch(uint32_t patch) {
-  PW_RETURN_IF_ERROR(checkPatch(patch));
-  PatchState& p = patches_[patch];
-  const ChunkRecord& chunk = index_.chunks[index_.patches[patch].chunk];
-  if (p.received != chunk.length)
-    return FormatError("patch " + std::to_string(patch) + ": " + std::to_string(p.received) + " of " +
-                       std::to_string(chunk.length) + " bytes received");
-  if (p.crc != chunk.crc32) return FormatError("patch " + std::to_string(patch) + ": CRC mismatch");
-  p.finished = true;
+Status BundleDecoder::finishStream(uint32_t stream) {
+  PW_RETURN_IF_ERROR(checkStream(stream));
+  StreamState& s = streams_[stream];
+  const StreamRecord& record = index_.stream(stream);
+  const ChunkRecord& chunk = index_.chunks[record.chunk];
+  if (s.received != chunk.length)
+    return FormatError(nameOf(stream) + ": " + std::to_string(s.received) + " of " + std::to_string(chunk.length) +
+                       " bytes received");
+  if (s.crc != chunk.crc32) return FormatError(nameOf(stream) + ": CRC mismatch");
+  s.finished = true;
   // A stream cut by rate control ends mid-code: its last bytes are all there is.
-  if (!(index_.patches[patch].flags & kPatchStreamComplete)) return Status::Ok();
-  return p.decoder->finish();
+  if (!(record.flags & kPatchStreamComplete) || !s.decoder) return Status::Ok();
+  return s.decoder->finish();
 }
 
 std::vector<Vec3> BundleDecoder::details() const {
   std::vector<Vec3> all(hierarchy_ ? coefficientCount(*hierarchy_) : 0, Vec3::Zero());
-  std::vector<Vec3> part;
-  for (size_t i = 0; i < patches_.size(); ++i) {
-    if (!patches_[i].decoder) continue;
-    const PatchRecord& record = index_.patches[i];
-    patches_[i].decoder->view().dequantized(QuantizerParams{record.step, record.normalShift}, &part);
-    // Patches own disjoint trees: outside its trees a patch's details are 0.
-    for (size_t k = 0; k < all.size() && k < part.size(); ++k) all[k] += part[k];
+  for (uint32_t i = 0; i < streams_.size(); ++i) {
+    if (!streams_[i].decoder) continue;
+    const StreamRecord& record = index_.stream(i);
+    // Streams own disjoint trees: each writes its own coefficients only.
+    streams_[i].decoder->view().scatter(QuantizerParams{record.step, record.normalShift}, &all);
   }
   return all;
+}
+
+std::vector<WaveletFilter> BundleDecoder::filters() const {
+  std::vector<WaveletFilter> out;
+  for (const StreamRecord& p : index_.patches) out.push_back(WaveletFilter(p.filter));
+  return out;
 }
 
 StatusOr<TriMesh> BundleDecoder::mesh(int depth) const {
   if (!hierarchy_) return InvalidArgument("no base mesh yet");
   const int levels = hierarchy_->levels();
   if (depth < 0 || depth > levels) depth = levels;
-  // One filter for the whole surface until patches carry their own.
-  WaveletOptions options;
-  options.filter = index_.patches.empty() ? WaveletFilter::kButterfly : WaveletFilter(index_.patches[0].filter);
   TriMesh out;
-  out.positions = synthesize(*hierarchy_, basePositions_, details(), options, depth);
+  out.positions = synthesizePatches(*hierarchy_, *layout_, basePositions_, details(), filters(), depth);
   out.triangles = hierarchy_->faces(depth);
+  return out;
+}
+
+StatusOr<PatchMesh> BundleDecoder::mesh(const MeshRequest& request) const {
+  if (!hierarchy_) return InvalidArgument("no base mesh yet");
+  const int levels = hierarchy_->levels();
+  auto clampDepth = [levels](int d) { return d < 0 || d > levels ? levels : d; };
+  std::vector<int> depth(index_.patches.size(), clampDepth(request.depth));
+  for (size_t p = 0; p < depth.size() && p < request.patchDepth.size(); ++p) depth[p] = clampDepth(request.patchDepth[p]);
+  const int deepest = depth.empty() ? 0 : *std::max_element(depth.begin(), depth.end());
+  PatchMesh out;
+  out.mesh.positions = synthesizePatches(*hierarchy_, *layout_, basePositions_, details(), filters(), deepest);
+  out.mesh.triangles = patchFaces(*hierarchy_, *layout_, depth, &out.mesh.positions, &out.facePatch);
   return out;
 }
 

@@ -3,6 +3,9 @@
 // table calibrated against the measured surface distance.
 #include <algorithm>
 #include <cmath>
+#include <limits>
+#include <map>
+#include <memory>
 #include <string>
 
 #include "coding/draco_base.h"
@@ -12,6 +15,8 @@
 #include "patchwave/decode.h"
 #include "patchwave/encode.h"
 #include "patchwave/metric.h"
+#include "patchwave/patches.h"
+#include "patchwave/segment.h"
 
 namespace patchwave {
 namespace {
@@ -55,19 +60,111 @@ std::vector<size_t> logSpaced(const std::vector<TruncationPoint>& points, size_t
   return out;
 }
 
-// The surface a decoder gets from the first `bytes` bytes of the stream.
-StatusOr<TriMesh> decodePrefix(const Hierarchy& h, const std::vector<Vec3>& base, const ZerotreeStream& stream,
-                               uint64_t bytes, const QuantizerParams& params, const WaveletOptions& wavelet) {
-  auto decoder = ZerotreeDecoder::create(h, baseRoots(h));
-  if (!decoder.ok()) return decoder.status();
-  PW_RETURN_IF_ERROR(decoder->feed(stream.bytes.data(), size_t(bytes)));
-  if (bytes == stream.bytes.size()) PW_RETURN_IF_ERROR(decoder->finish());
-  std::vector<Vec3> details;
-  decoder->view().dequantized(params, &details);
+struct CodedStream {
+  std::shared_ptr<const CoefficientTree> tree;
+  ZerotreeStream stream;
+  QuantizerParams params;
+};
+
+// The surface a decoder gets from the first grant[s] bytes of every stream s.
+StatusOr<TriMesh> decodeGrants(const Hierarchy& h, const PatchLayout& layout, const std::vector<Vec3>& base,
+                               const std::vector<CodedStream>& streams, const std::vector<uint64_t>& grant,
+                               const std::vector<WaveletFilter>& filters) {
+  std::vector<Vec3> details(coefficientCount(h), Vec3::Zero());
+  for (size_t s = 0; s < streams.size(); ++s) {
+    if (grant[s] == 0) continue;
+    auto decoder = ZerotreeDecoder::create(streams[s].tree);
+    if (!decoder.ok()) return decoder.status();
+    PW_RETURN_IF_ERROR(decoder->feed(streams[s].stream.bytes.data(), size_t(grant[s])));
+    if (grant[s] == streams[s].stream.bytes.size()) PW_RETURN_IF_ERROR(decoder->finish());
+    decoder->view().scatter(streams[s].params, &details);
+  }
   TriMesh m;
-  m.positions = synthesize(h, base, details, wavelet);
+  m.positions = synthesizePatches(h, layout, base, details, filters);
   m.triangles = h.faces(h.levels());
   return m;
+}
+
+// Estimated error of stream s given `bytes`: its last decodable point.
+double errorAt(const std::vector<TruncationPoint>& points, uint64_t bytes) {
+  double e = points.front().error;
+  for (const TruncationPoint& p : points) {
+    if (p.bytes > bytes) break;
+    e = p.error;
+  }
+  return e;
+}
+
+// The rate-distortion order: every stream's lower convex hull of (bytes, error) from
+// 0 bytes, all hull segments by decreasing error drop per byte (a greedy Lagrangian
+// allocation), consecutive steps of one stream merged.
+std::vector<FetchStep> fetchOrderOf(const std::vector<std::vector<TruncationPoint>>& candidates) {
+  struct Segment {
+    uint32_t stream, bytes;
+    double slope;
+  };
+  std::vector<Segment> segments;
+  for (uint32_t s = 0; s < candidates.size(); ++s) {
+    const auto& pts = candidates[s];
+    if (pts.empty()) continue;
+    std::vector<std::pair<double, double>> hull{{0.0, pts.front().error}};
+    for (const TruncationPoint& p : pts) {
+      const std::pair<double, double> q{double(p.bytes), p.error};
+      if (q.first <= hull.back().first) {
+        if (q.second < hull.back().second && hull.size() > 1) hull.back().second = q.second;
+        continue;
+      }
+      while (hull.size() >= 2) {
+        const auto& a = hull[hull.size() - 2];
+        const auto& b = hull.back();
+        // Drop b if it lies on or above the chord a-q.
+        if ((b.second - a.second) * (q.first - a.first) >= (q.second - a.second) * (b.first - a.first)) hull.pop_back();
+        else break;
+      }
+      hull.push_back(q);
+    }
+    for (size_t i = 1; i < hull.size(); ++i)
+      segments.push_back({s, uint32_t(hull[i].first),
+                          (hull[i].second - hull[i - 1].second) / (hull[i].first - hull[i - 1].first)});
+  }
+  std::stable_sort(segments.begin(), segments.end(),
+                   [](const Segment& a, const Segment& b) { return a.slope < b.slope; });
+  std::vector<FetchStep> out;
+  for (const Segment& g : segments) {
+    if (!out.empty() && out.back().stream == g.stream) out.back().bytes = std::max(out.back().bytes, g.bytes);
+    else out.push_back({g.stream, g.bytes});
+  }
+  return out;
+}
+
+// Bounding box and normal cone of a set of faces of the finest level.
+void describeFaces(const std::vector<Vec3>& p, const std::vector<Triangle>& faces, const std::vector<uint32_t>& which,
+                   StreamRecord* r) {
+  Vec3 lo = Vec3::Constant(std::numeric_limits<double>::max()), hi = -lo, sum = Vec3::Zero();
+  std::vector<Vec3> normals;
+  for (const uint32_t f : which) {
+    const Triangle& t = faces[f];
+    for (const uint32_t v : t) {
+      lo = lo.cwiseMin(p[v]);
+      hi = hi.cwiseMax(p[v]);
+    }
+    Vec3 n = (p[t[1]] - p[t[0]]).cross(p[t[2]] - p[t[0]]);
+    if (n.norm() > 0) normals.push_back(n.normalized());
+    sum += n;
+  }
+  if (which.empty()) lo = hi = Vec3::Zero();
+  for (int a = 0; a < 3; ++a) {
+    r->boxMin[a] = float(lo[a]);
+    r->boxMax[a] = float(hi[a]);
+  }
+  r->coneCos = -1;
+  if (sum.norm() > 0) {
+    const Vec3 axis = sum.normalized();
+    double c = 1;
+    for (const Vec3& n : normals) c = std::min(c, n.dot(axis));
+    for (int a = 0; a < 3; ++a) r->coneAxis[a] = float(axis[a]);
+    r->coneCos = float(std::max(-1.0, c - 1e-6));
+  }
 }
 
 }  // namespace
@@ -98,22 +195,113 @@ StatusOr<std::vector<uint8_t>> encodeBundle(const SemiRegularMesh& sr, const Enc
   if (!built.ok()) return built.status();
   const Hierarchy& h = *built;
 
-  // 2. Wavelets and 3. the embedded stream.
-  WaveletOptions wavelet;
-  wavelet.filter = o.filter;
-  const std::vector<Vec3> details = analyze(h, positions, wavelet);
-  rep.normalShare = detailStatistics(h, details).overall.normalShare();
   const Box3 box = boundingBox(sr.positions);
   const double diagonal = box.diagonal();
-  const QuantizerParams params{o.relativeStep * diagonal, o.normalShift};
-  auto quantized = quantize(h, details, params);
-  if (!quantized.ok()) return quantized.status();
-  auto stream = encodeZerotree(h, baseRoots(h), *quantized);
-  if (!stream.ok()) return stream.status();
-  const std::vector<TruncationPoint>& points = stream->points;
-  rep.fullStreamBytes = stream->bytes.size();
 
-  // 4. Calibrate the error estimate against the surface distance to the coded mesh.
+  // 2. Patches: the partition of the (Draco-ordered) base faces.
+  std::vector<uint32_t> facePatch(h.faceCount(0), 0);
+  std::vector<uint8_t> clusterOfPatch{255};
+  if (o.partition) {
+    if (o.partition->size() != sr.baseFaces.size())
+      return InvalidArgument("partition: " + std::to_string(o.partition->size()) + " patch ids for " +
+                             std::to_string(sr.baseFaces.size()) + " base faces");
+    // Draco reorders faces: match them by their (original) vertex sets.
+    std::map<std::array<uint32_t, 3>, uint32_t> faceOf;
+    for (uint32_t f = 0; f < sr.baseFaces.size(); ++f) {
+      std::array<uint32_t, 3> key = sr.baseFaces[f];
+      std::sort(key.begin(), key.end());
+      faceOf[key] = f;
+    }
+    uint32_t count = 0;
+    for (uint32_t f = 0; f < h.faceCount(0); ++f) {
+      std::array<uint32_t, 3> key;
+      for (int k = 0; k < 3; ++k) key[k] = encodedBase->originalVertex[h.faces(0)[f][k]];
+      std::sort(key.begin(), key.end());
+      auto it = faceOf.find(key);
+      if (it == faceOf.end()) return InvalidArgument("partition: a coded base face has no original");
+      facePatch[f] = (*o.partition)[it->second];
+      count = std::max(count, facePatch[f] + 1);
+    }
+    clusterOfPatch.assign(count, 255);
+  } else if (o.segmentation != Segmentation::kNone) {
+    SegmentOptions so;
+    so.rule = o.segmentation == Segmentation::kRule1 ? AggregationRule::kFirstLevel : AggregationRule::kCoarsest;
+    auto partition = segmentSurface(h, positions, o.filter, so);
+    if (!partition.ok()) return partition.status();
+    facePatch = partition->patchOfBaseFace;
+    clusterOfPatch = partition->clusterOfPatch;
+  }
+  auto layoutBuilt = PatchLayout::build(h, facePatch, uint32_t(clusterOfPatch.size()));
+  if (!layoutBuilt.ok()) return layoutBuilt.status();
+  const PatchLayout& layout = *layoutBuilt;
+  const uint32_t P = layout.patchCount(), S = layout.seamCount();
+  rep.patches = P;
+  rep.seams = S;
+
+  // 3. Wavelets, per patch filter, and one embedded stream per patch and per seam.
+  std::vector<WaveletFilter> filters(P, o.filter);
+  std::vector<Vec3> details = analyzePatches(h, layout, positions, filters);
+  rep.normalShare = detailStatistics(h, details).overall.normalShare();
+  const QuantizerParams params{o.relativeStep * diagonal, o.normalShift};
+  std::vector<CodedStream> streams(layout.streamCount());
+  auto codeStream = [&](uint32_t s, const std::vector<Vec3>& d, CodedStream* out) -> Status {
+    if (!out->tree) {
+      auto tree = layout.tree(h, s);
+      if (!tree.ok()) return tree.status();
+      out->tree = std::make_shared<const CoefficientTree>(std::move(tree).value());
+    }
+    auto q = quantizeTree(*out->tree, d, params);
+    if (!q.ok()) return q.status();
+    auto coded = encodeZerotree(*out->tree, *q);
+    if (!coded.ok()) return coded.status();
+    out->stream = std::move(coded).value();
+    out->params = params;
+    return Status::Ok();
+  };
+  for (uint32_t s = 0; s < streams.size(); ++s) PW_RETURN_IF_ERROR(codeStream(s, details, &streams[s]));
+  if (o.adaptive) {
+    // A patch's filter touches only its own details (its stencils see its own vertices,
+    // its seams' and the base), so each patch picks independently.
+    const WaveletFilter other = o.filter == WaveletFilter::kButterfly ? WaveletFilter::kLinear : WaveletFilter::kButterfly;
+    const std::vector<Vec3> alternative = analyzePatches(h, layout, positions, std::vector<WaveletFilter>(P, other));
+    for (uint32_t p = 0; p < P; ++p) {
+      CodedStream trial;
+      trial.tree = streams[p].tree;
+      PW_RETURN_IF_ERROR(codeStream(p, alternative, &trial));
+      if (trial.stream.bytes.size() < streams[p].stream.bytes.size()) {
+        streams[p] = std::move(trial);
+        filters[p] = other;
+      }
+    }
+    for (uint32_t p = 0; p < P; ++p)
+      if (filters[p] == other)
+        for (uint32_t k = 0; k < details.size(); ++k)
+          if (layout.owner(k) == p) details[k] = alternative[k];
+  }
+  for (const CodedStream& c : streams) rep.fullStreamBytes += c.stream.bytes.size();
+
+  // Candidate truncation points per stream (log-spaced, the index's), and the RD order.
+  const size_t tablePoints = streams.size() <= 16 ? kIndexTruncationPoints : 8;
+  std::vector<std::vector<TruncationPoint>> candidates(streams.size());
+  for (size_t s = 0; s < streams.size(); ++s) {
+    const auto& pts = streams[s].stream.points;
+    for (size_t i : logSpaced(pts, pts.size(), tablePoints)) candidates[s].push_back(pts[i]);
+    candidates[s].insert(candidates[s].begin(), pts.front());
+  }
+  std::vector<FetchStep> order = fetchOrderOf(candidates);
+  auto totalError = [&](const std::vector<uint64_t>& grant) {
+    double e = 0;
+    for (size_t s = 0; s < streams.size(); ++s) e += errorAt(streams[s].stream.points, grant[s]);
+    return e;
+  };
+  BundleIndex index;
+  index.fetchOrder = order;
+  index.patches.resize(P);
+  index.seams.resize(S);
+  auto grantsOf = [&](uint64_t budget) { return fetchGrants(index, budget); };
+
+  // 4. Calibrate the error estimate against the surface distance to the coded mesh, at
+  //    a few points of the fetch order.
   TriMesh codedMesh;
   codedMesh.positions = positions;
   codedMesh.triangles = h.faces(h.levels());
@@ -122,25 +310,27 @@ StatusOr<std::vector<uint8_t>> encodeBundle(const SemiRegularMesh& sr, const Enc
   quick.samples = 2 * codedMesh.triangles.size();
   quick.threads = o.threads;
   Calibration calibration;
-  for (size_t i : logSpaced(points, points.size(), kCalibrationPoints)) {
-    if (points[i].error <= 0) continue;
-    auto decoded = decodePrefix(h, basePositions, *stream, points[i].bytes, params, wavelet);
+  const uint64_t fullBytes = rep.fullStreamBytes;
+  for (int i = 1; i <= int(kCalibrationPoints); ++i) {
+    const uint64_t budget = uint64_t(std::exp(std::log(64.0) + (std::log(double(std::max<uint64_t>(fullBytes, 65))) -
+                                                                 std::log(64.0)) * i / double(kCalibrationPoints)));
+    const std::vector<uint64_t> grant = grantsOf(budget);
+    const double error = totalError(grant);
+    if (error <= 0) continue;
+    auto decoded = decodeGrants(h, layout, basePositions, streams, grant, filters);
     if (!decoded.ok()) return decoded.status();
     auto d = surfaceDistance(codedMesh, *decoded, quick);
     if (!d.ok()) return d.status();
-    calibration.bytes.push_back(double(points[i].bytes));
-    calibration.ratio.push_back(std::max(d->rms * d->rms, 1e-300) / points[i].error);
+    calibration.bytes.push_back(double(budget));
+    calibration.ratio.push_back(std::max(d->rms * d->rms, 1e-300) / error);
   }
   const TriMesh& reference = o.reference ? *o.reference : codedMesh;
   const double referenceDiagonal = boundingBox(reference.positions).diagonal();
-  auto estimatedRms = [&](size_t i) {
-    const double coding = calibration.rms(double(points[i].bytes), points[i].error);
-    return std::sqrt(coding * coding + o.remeshRms * o.remeshRms);
-  };
+  // RMS of a stream's share of the error (sqrt of its part of the squared distance).
+  auto rmsOf = [&](double atBudget, double error) { return calibration.rms(atBudget, error); };
 
-  // 5. Rate control: how much of the stream goes in.
+  // 5. Rate control: how much of each stream goes in.
   const size_t baseChunkSize = 8 + encodedBase->bytes.size();
-  BundleIndex index;
   index.inputVertices = o.inputVertices ? o.inputVertices : uint32_t(sr.positions.size());
   index.inputFaces = o.inputFaces ? o.inputFaces : uint32_t(codedMesh.triangles.size());
   index.baseVertices = sr.baseVertexCount;
@@ -152,67 +342,102 @@ StatusOr<std::vector<uint8_t>> encodeBundle(const SemiRegularMesh& sr, const Enc
   index.remeshHausdorff = o.remeshHausdorff;
   index.hasRemesh = o.hasRemesh;
   index.remesh = o.remesh;
-  index.chunks.resize(2);
-  index.chunks[1].kind = ChunkKind::kPatchStream;
-  index.patches.resize(1);
-  PatchRecord& patch = index.patches[0];
-  patch.chunk = 1;
-  patch.filter = uint8_t(o.filter);
-  patch.normalShift = uint8_t(o.normalShift);
-  patch.step = params.step;
-  for (int a = 0; a < 3; ++a) {
-    patch.boxMin[a] = float(box.min[a]);
-    patch.boxMax[a] = float(box.max[a]);
+  index.patchOfBaseFace = facePatch;
+  index.chunks.resize(1 + streams.size());
+  for (uint32_t s = 0; s < streams.size(); ++s) {
+    StreamRecord& r = s < P ? index.patches[s] : index.seams[s - P];
+    index.chunks[1 + s].kind = s < P ? ChunkKind::kPatchStream : ChunkKind::kSeamStream;
+    r.chunk = 1 + s;
+    r.cluster = s < P ? clusterOfPatch[s] : 255;
+    r.filter = uint8_t(s < P ? filters[s] : WaveletFilter::kButterfly);
+    r.normalShift = uint8_t(o.normalShift);
+    r.step = params.step;
+    if (s >= P) r.patches = layout.seam(s - P).patch;
+    r.truncation.resize(tablePoints + 2);  // sized for the header estimate
   }
-  patch.truncation.resize(kIndexTruncationPoints + 1);  // sized for the header estimate
+  // Boxes and cones: patches from their finest faces, seams from the faces along them.
+  {
+    const int L = h.levels();
+    std::vector<std::vector<uint32_t>> facesOf(streams.size());
+    std::vector<uint32_t> seamOfBaseEdge(h.edgeCount(0), kNone);
+    for (uint32_t s = 0; s < S; ++s)
+      for (const uint32_t e : layout.seam(s).baseEdges) seamOfBaseEdge[e] = s;
+    for (uint32_t f = 0; f < h.faceCount(L); ++f) facesOf[facePatch[Hierarchy::baseAncestor(L, f)]].push_back(f);
+    for (uint32_t e = 0; e < h.edgeCount(0); ++e) {
+      if (seamOfBaseEdge[e] == kNone) continue;
+      for (const uint32_t f0 : h.edge(0, e).face)
+        for (uint32_t f = f0 << (2 * L); f < (f0 + 1) << (2 * L); ++f) facesOf[P + seamOfBaseEdge[e]].push_back(f);
+    }
+    for (uint32_t s = 0; s < streams.size(); ++s)
+      describeFaces(positions, codedMesh.triangles, facesOf[s], s < P ? &index.patches[s] : &index.seams[s - P]);
+  }
   const size_t fixedBytes = writeBundleHeaderAndIndex(index).size() + baseChunkSize;
 
-  uint64_t cut = stream->bytes.size();
+  std::vector<uint64_t> cut(streams.size());
+  for (size_t s = 0; s < streams.size(); ++s) cut[s] = streams[s].stream.bytes.size();
   uint64_t targetBytes = o.targetBytes;
   if (o.targetBpv > 0) targetBytes = uint64_t(std::floor(o.targetBpv * index.inputVertices / 8.0));
   if (targetBytes > 0) {
     if (targetBytes < fixedBytes + ZerotreeDecoder::kHeaderSize)
       return InvalidArgument("a budget of " + std::to_string(targetBytes) + " bytes does not hold the " +
                              std::to_string(fixedBytes) + "-byte header, index and base mesh");
-    cut = std::min<uint64_t>(cut, targetBytes - fixedBytes);
+    cut = grantsOf(targetBytes - fixedBytes);
   } else if (o.targetPsnr > 0) {
-    // The first truncation point whose estimate meets the target, then checked by
-    // measurement and moved on while it falls short.
-    size_t i = 0;
-    while (i + 1 < points.size() && psnrOf(referenceDiagonal, estimatedRms(i)) < o.targetPsnr) ++i;
+    // The first budget whose estimate meets the target, then checked by measurement and
+    // moved on while it falls short.
+    auto estimatedPsnr = [&](uint64_t budget) {
+      const double coding = rmsOf(double(budget), totalError(grantsOf(budget)));
+      return psnrOf(referenceDiagonal, std::sqrt(coding * coding + o.remeshRms * o.remeshRms));
+    };
+    uint64_t budget = 64;
+    while (budget < fullBytes && estimatedPsnr(budget) < o.targetPsnr) budget += budget / 16 + 1;
+    budget = std::min(budget, fullBytes);
     for (int attempt = 0;; ++attempt) {
-      auto decoded = decodePrefix(h, basePositions, *stream, points[i].bytes, params, wavelet);
+      auto decoded = decodeGrants(h, layout, basePositions, streams, grantsOf(budget), filters);
       if (!decoded.ok()) return decoded.status();
       MetricOptions full;
       full.threads = o.threads;
       auto d = surfaceDistance(reference, *decoded, full);
       if (!d.ok()) return d.status();
       rep.measuredPsnr = d->psnr;
-      if (d->psnr >= o.targetPsnr || i + 1 == points.size() || attempt == 8) break;
-      const uint64_t next = points[i].bytes + points[i].bytes / 8 + 1;
-      while (i + 1 < points.size() && points[i].bytes < next) ++i;
+      if (d->psnr >= o.targetPsnr || budget >= fullBytes || attempt == 8) break;
+      budget = std::min(fullBytes, budget + budget / 8 + 1);
     }
     if (rep.measuredPsnr < o.targetPsnr)
       rep.notes.push_back("PSNR target " + std::to_string(o.targetPsnr) + " dB not reached: " +
                           std::to_string(rep.measuredPsnr) + " dB");
-    cut = points[i].bytes;
+    cut = grantsOf(budget);
   }
-  const bool complete = cut == stream->bytes.size();
+  uint64_t kept = 0;
+  for (uint64_t c : cut) kept += c;
 
-  // 6. The truncation table: log-spaced points of the kept prefix, ending at the cut.
-  size_t usable = 0;
-  while (usable < points.size() && points[usable].bytes <= cut) ++usable;
-  patch.truncation.clear();
-  for (size_t i : logSpaced(points, usable, kIndexTruncationPoints))
-    patch.truncation.push_back({uint32_t(points[i].bytes), float(estimatedRms(i))});
-  if (patch.truncation.empty() || patch.truncation.back().bytes != cut) {
-    const size_t last = usable ? usable - 1 : 0;
-    patch.truncation.push_back({uint32_t(cut), float(estimatedRms(last))});
+  // 6. Truncation tables (log-spaced points of each kept prefix, ending at the cut) and
+  //    the fetch order within the cuts.
+  for (uint32_t s = 0; s < streams.size(); ++s) {
+    StreamRecord& r = s < P ? index.patches[s] : index.seams[s - P];
+    const auto& points = streams[s].stream.points;
+    size_t usable = 0;
+    while (usable < points.size() && points[usable].bytes <= cut[s]) ++usable;
+    r.truncation.clear();
+    for (size_t i : logSpaced(points, usable, tablePoints))
+      r.truncation.push_back({uint32_t(points[i].bytes), float(rmsOf(double(kept), points[i].error))});
+    if (r.truncation.empty() || r.truncation.back().bytes != cut[s])
+      r.truncation.push_back({uint32_t(cut[s]), float(rmsOf(double(kept), errorAt(points, cut[s])))});
+    r.flags = cut[s] == streams[s].stream.bytes.size() ? kPatchStreamComplete : 0;
   }
-  patch.flags = complete ? kPatchStreamComplete : 0;
-  rep.estimatedPsnr = psnrOf(referenceDiagonal, patch.truncation.back().rmsError);
+  index.fetchOrder.clear();
+  for (FetchStep f : order) {
+    f.bytes = uint32_t(std::min<uint64_t>(f.bytes, cut[f.stream]));
+    if (f.bytes == 0) continue;
+    if (!index.fetchOrder.empty() && index.fetchOrder.back().stream == f.stream) index.fetchOrder.back().bytes = f.bytes;
+    else index.fetchOrder.push_back(f);
+  }
+  {
+    const double coding = rmsOf(double(kept), totalError(cut));
+    rep.estimatedPsnr = psnrOf(referenceDiagonal, std::sqrt(coding * coding + o.remeshRms * o.remeshRms));
+  }
 
-  // 7. Assemble: header + index, base chunk, stream chunk.
+  // 7. Assemble: header + index, base chunk, streams in index order.
   ByteWriter baseChunk;
   baseChunk.put(uint8_t(0));  // Draco
   baseChunk.putZeros(3);
@@ -221,17 +446,22 @@ StatusOr<std::vector<uint8_t>> encodeBundle(const SemiRegularMesh& sr, const Enc
   const size_t headerBytes = writeBundleHeaderAndIndex(index).size();
   index.chunks[0] = {ChunkKind::kBase, crc32(baseChunk.bytes().data(), baseChunk.size()), headerBytes,
                      baseChunk.size()};
-  index.chunks[1] = {ChunkKind::kPatchStream, crc32(stream->bytes.data(), size_t(cut)),
-                     headerBytes + baseChunk.size(), cut};
-  index.fileSize = headerBytes + baseChunk.size() + cut;
+  uint64_t at = headerBytes + baseChunk.size();
+  for (uint32_t s = 0; s < streams.size(); ++s) {
+    index.chunks[1 + s] = {s < P ? ChunkKind::kPatchStream : ChunkKind::kSeamStream,
+                           crc32(streams[s].stream.bytes.data(), size_t(cut[s])), at, cut[s]};
+    at += cut[s];
+  }
+  index.fileSize = at;
   std::vector<uint8_t> file = writeBundleHeaderAndIndex(index);
   file.insert(file.end(), baseChunk.bytes().begin(), baseChunk.bytes().end());
-  file.insert(file.end(), stream->bytes.begin(), stream->bytes.begin() + cut);
+  for (uint32_t s = 0; s < streams.size(); ++s)
+    file.insert(file.end(), streams[s].stream.bytes.begin(), streams[s].stream.bytes.begin() + cut[s]);
 
   rep.bundleBytes = file.size();
   rep.headerBytes = headerBytes;
   rep.baseBytes = baseChunk.size();
-  rep.streamBytes = cut;
+  rep.streamBytes = kept;
   rep.bitsPerInputVertex = 8.0 * double(file.size()) / double(index.inputVertices);
   return file;
 }
@@ -268,24 +498,91 @@ StatusOr<TriMesh> decodeBundleFile(const std::vector<uint8_t>& file, uint64_t ma
   if (!base.ok()) return base.status();
   PW_RETURN_IF_ERROR(decoder->setBaseMesh(*base));
   uint64_t used = baseChunk.offset + baseChunk.length;
-  for (uint32_t p = 0; p < index.patches.size(); ++p) {
-    const ChunkRecord& chunk = index.chunks[index.patches[p].chunk];
+  for (uint32_t p = 0; p < index.streamCount(); ++p) {
+    const ChunkRecord& chunk = index.chunks[index.stream(p).chunk];
     if (chunk.offset >= size) continue;
     const uint64_t available = std::min<uint64_t>(chunk.length, size - chunk.offset);
-    Status status = decoder->feedPatch(p, file.data() + chunk.offset, size_t(available));
-    if (status.ok() && available == chunk.length) status = decoder->finishPatch(p);
+    Status status = decoder->feedStream(p, file.data() + chunk.offset, size_t(available));
+    if (status.ok() && available == chunk.length) status = decoder->finishStream(p);
     used = std::max(used, chunk.offset + available);
     if (status.ok()) continue;
-    // Only this patch is lost: synthesise the others as if it had not arrived.
-    PW_RETURN_IF_ERROR(decoder->dropPatch(p));
+    // Only this stream is lost: synthesise the others as if it had not arrived.
+    PW_RETURN_IF_ERROR(decoder->dropStream(p));
     if (report) {
       report->damagedPatches.push_back(p);
-      report->notes.push_back("patch " + std::to_string(p) + " (chunk " + std::to_string(index.patches[p].chunk) +
-                              ") dropped: " + status.message());
+      report->notes.push_back(std::string(p < index.patches.size() ? "patch " : "seam ") +
+                              std::to_string(p < index.patches.size() ? p : p - index.patches.size()) + " (chunk " +
+                              std::to_string(index.stream(p).chunk) + ") dropped: " + status.message());
     }
   }
   if (report) report->bytesUsed = used;
   return decoder->mesh(depth);
+}
+
+StatusOr<PatchMesh> decodeBundleSelective(const std::vector<uint8_t>& file, const SelectiveDecode& request,
+                                          DecodeReport* report) {
+  auto needed = bundleHeaderAndIndexSize(file.data(), file.size());
+  if (!needed.ok()) return needed.status();
+  if (*needed > file.size()) return FormatError("the file does not hold the header and index");
+  auto decoder = BundleDecoder::open(file.data(), file.size());
+  if (!decoder.ok()) return decoder.status();
+  const BundleIndex& index = decoder->index();
+  const ChunkRecord& baseChunk = index.chunks[0];
+  if (baseChunk.offset + baseChunk.length > file.size()) return FormatError("the file does not hold the base mesh");
+  const uint8_t* baseBytes = file.data() + baseChunk.offset;
+  if (crc32(baseBytes, size_t(baseChunk.length)) != baseChunk.crc32) return FormatError("base chunk: CRC mismatch");
+  auto base = decodeBaseChunk(baseBytes, size_t(baseChunk.length));
+  if (!base.ok()) return base.status();
+  PW_RETURN_IF_ERROR(decoder->setBaseMesh(*base));
+  const uint32_t P = uint32_t(index.patches.size());
+  const uint64_t fixed = fixedBundleBytes(index);
+  if (request.bytes < fixed)
+    return InvalidArgument(std::to_string(request.bytes) + " bytes do not hold the " + std::to_string(fixed) +
+                           "-byte header, index and base mesh");
+  const uint64_t budget = request.bytes == UINT64_MAX ? UINT64_MAX : request.bytes - fixed;
+
+  std::vector<uint64_t> grant(index.streamCount(), 0);
+  MeshRequest mesh;
+  mesh.depth = request.depth;
+  if (request.roi.empty()) {
+    grant = fetchGrants(index, budget);
+  } else {
+    std::vector<uint8_t> inRoi(P, 0), roiStream(index.streamCount(), 0), otherStream(index.streamCount(), 0);
+    for (const uint32_t p : request.roi) {
+      if (p >= P) return InvalidArgument("no patch " + std::to_string(p) + " (the bundle has " + std::to_string(P) + ")");
+      inRoi[p] = 1;
+    }
+    for (uint32_t p = 0; p < P; ++p)
+      if (inRoi[p])
+        for (const uint32_t s : decoder->streamsOfPatch(p)) roiStream[s] = 1;
+    for (uint32_t s = 0; s < index.streamCount(); ++s) otherStream[s] = !roiStream[s];
+    grant = fetchGrants(index, budget, &roiStream);
+    mesh.patchDepth.assign(P, request.depth);
+    for (uint32_t p = 0; p < P; ++p) {
+      if (inRoi[p]) continue;
+      mesh.patchDepth[p] = request.others == OthersMode::kBase ? 0 : -1;
+    }
+    if (request.others == OthersMode::kBytes) {
+      const std::vector<uint64_t> more = fetchGrants(index, request.othersBytes, &otherStream);
+      for (uint32_t s = 0; s < grant.size(); ++s) grant[s] += more[s];
+    }
+  }
+  uint64_t used = fixed;
+  for (uint32_t s = 0; s < index.streamCount(); ++s) {
+    if (grant[s] == 0) continue;
+    const ChunkRecord& chunk = index.chunks[index.stream(s).chunk];
+    Status status = decoder->feedStream(s, file.data() + chunk.offset, size_t(grant[s]));
+    if (status.ok() && grant[s] == chunk.length) status = decoder->finishStream(s);
+    used += grant[s];
+    if (status.ok()) continue;
+    PW_RETURN_IF_ERROR(decoder->dropStream(s));
+    if (report) {
+      report->damagedPatches.push_back(s);
+      report->notes.push_back("stream " + std::to_string(s) + " dropped: " + status.message());
+    }
+  }
+  if (report) report->bytesUsed = used;
+  return decoder->mesh(mesh);
 }
 
 }  // namespace patchwave

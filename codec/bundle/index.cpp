@@ -11,6 +11,8 @@ namespace {
 
 constexpr size_t kChunkRecordSize = 24;
 constexpr size_t kMinPatchRecordSize = 4 + 4 + 8 + 24 + 16 + 4;
+constexpr size_t kMinSeamRecordSize = kMinPatchRecordSize + 8;
+constexpr size_t kFetchStepSize = 8;
 constexpr size_t kTruncationPointSize = 8;
 
 template <class T, size_t N>
@@ -24,6 +26,67 @@ void getArray(ByteReader& r, std::array<T, N>* a) {
 
 Status indexError(size_t at, const std::string& what) {
   return FormatError("bundle index: byte " + std::to_string(kBundleHeaderSize + at) + ": " + what);
+}
+
+void putStream(ByteWriter& w, const StreamRecord& p, bool seam) {
+  w.put(p.chunk);
+  w.put(p.cluster);
+  w.put(p.filter);
+  w.put(p.normalShift);
+  w.put(p.flags);
+  w.put(p.step);
+  putArray(w, p.boxMin);
+  putArray(w, p.boxMax);
+  putArray(w, p.coneAxis);
+  w.put(p.coneCos);
+  if (seam) putArray(w, p.patches);
+  w.put(uint32_t(p.truncation.size()));
+  for (const TruncationRecord& t : p.truncation) {
+    w.put(t.bytes);
+    w.put(t.rmsError);
+  }
+}
+
+Status getStream(ByteReader& r, const BundleIndex& index, bool seam, StreamRecord* p) {
+  const char* what = seam ? "seam" : "patch";
+  const ChunkKind kind = seam ? ChunkKind::kSeamStream : ChunkKind::kPatchStream;
+  const size_t at = r.offset();
+  p->chunk = r.get<uint32_t>();
+  p->cluster = r.get<uint8_t>();
+  p->filter = r.get<uint8_t>();
+  p->normalShift = r.get<uint8_t>();
+  p->flags = r.get<uint8_t>();
+  p->step = r.get<double>();
+  getArray(r, &p->boxMin);
+  getArray(r, &p->boxMax);
+  getArray(r, &p->coneAxis);
+  p->coneCos = r.get<float>();
+  if (seam) getArray(r, &p->patches);
+  const uint32_t points = r.get<uint32_t>();
+  if (r.failed()) return indexError(at, std::string("truncated ") + what + " record");
+  if (p->chunk >= index.chunks.size() || index.chunks[p->chunk].kind != kind)
+    return indexError(at, std::string(what) + " names chunk " + std::to_string(p->chunk) + ", not a " + what +
+                              " stream");
+  if (!(p->step > 0) || !std::isfinite(p->step)) return indexError(at + 8, "quantisation step is not positive");
+  if (p->normalShift > 16) return indexError(at + 6, "normal shift " + std::to_string(p->normalShift));
+  if (p->filter > 1) return indexError(at + 5, "unknown filter " + std::to_string(p->filter));
+  if (seam && (p->patches[0] >= p->patches[1] || p->patches[1] >= index.patches.size()))
+    return indexError(at + 56, "seam joins patches " + std::to_string(p->patches[0]) + " and " +
+                                   std::to_string(p->patches[1]) + " of " + std::to_string(index.patches.size()));
+  if (uint64_t(points) * kTruncationPointSize > r.remaining())
+    return indexError(r.offset() - 4, std::to_string(points) + " truncation points do not fit in the index");
+  p->truncation.resize(points);
+  const uint64_t length = index.chunks[p->chunk].length;
+  uint32_t previous = 0;
+  for (TruncationRecord& t : p->truncation) {
+    t.bytes = r.get<uint32_t>();
+    t.rmsError = r.get<float>();
+    if (t.bytes > length || t.bytes < previous || !(t.rmsError >= 0))
+      return indexError(r.offset() - 8, std::string(what) + " truncation point of " + std::to_string(t.bytes) +
+                                            " bytes is out of order or past its stream");
+    previous = t.bytes;
+  }
+  return Status::Ok();
 }
 
 }  // namespace
@@ -50,27 +113,29 @@ std::vector<uint8_t> writeBundleHeaderAndIndex(const BundleIndex& index) {
     w.put(c.offset);
     w.put(c.length);
   }
-  // Patches.
+  // Partition, patches, seams, fetch order.
   w.put(uint32_t(index.patches.size()));
-  for (const PatchRecord& p : index.patches) {
-    w.put(p.chunk);
-    w.put(p.cluster);
-    w.put(p.filter);
-    w.put(p.normalShift);
-    w.put(p.flags);
-    w.put(p.step);
-    putArray(w, p.boxMin);
-    putArray(w, p.boxMax);
-    putArray(w, p.coneAxis);
-    w.put(p.coneCos);
-    w.put(uint32_t(p.truncation.size()));
-    for (const TruncationRecord& t : p.truncation) {
-      w.put(t.bytes);
-      w.put(t.rmsError);
-    }
+  w.put(uint32_t(index.seams.size()));
+  // Patch ids in the fewest bytes that hold them (1, 2 or 4).
+  const uint8_t width = index.patches.size() <= 256 ? 1 : index.patches.size() <= 65536 ? 2 : 4;
+  w.put(width);
+  w.putZeros(3);
+  for (const uint32_t p : index.patchOfBaseFace) {
+    if (width == 1) w.put(uint8_t(p));
+    else if (width == 2) w.put(uint16_t(p));
+    else w.put(p);
   }
-  // Extension sections: readers skip tags they do not know.
-  w.put(uint32_t(index.hasRemesh ? 1 : 0));
+  for (const StreamRecord& p : index.patches) putStream(w, p, false);
+  for (const StreamRecord& p : index.seams) putStream(w, p, true);
+  w.put(uint32_t(index.fetchOrder.size()));
+  for (const FetchStep& f : index.fetchOrder) {
+    w.put(f.stream);
+    w.put(f.bytes);
+  }
+  // Extension sections: readers skip (and keep) tags they do not know.
+  uint32_t others = 0;
+  for (const ExtensionSection& x : index.extensions) others += x.tag != kRemeshSectionTag;
+  w.put(uint32_t(index.hasRemesh ? 1 : 0) + others);
   if (index.hasRemesh) {
     const RemeshRecord& m = index.remesh;
     w.put(kRemeshSectionTag);
@@ -83,6 +148,12 @@ std::vector<uint8_t> writeBundleHeaderAndIndex(const BundleIndex& index) {
     w.put(m.repairs);
     w.put(m.targetVertices);
     w.put(m.reserved);
+  }
+  for (const ExtensionSection& x : index.extensions) {
+    if (x.tag == kRemeshSectionTag) continue;  // written from index.remesh
+    w.put(x.tag);
+    w.put(uint32_t(x.bytes.size()));
+    w.putBytes(x.bytes.data(), x.bytes.size());
   }
 
   std::vector<uint8_t>& body = w.bytes();
@@ -178,36 +249,40 @@ StatusOr<BundleIndex> readBundleIndex(const uint8_t* data, size_t size) {
     return indexError(r.offset(), "the first chunk must be the base mesh");
 
   const uint32_t patchCount = r.get<uint32_t>();
-  if (r.failed() || uint64_t(patchCount) * kMinPatchRecordSize > r.remaining())
-    return indexError(r.offset(), std::to_string(patchCount) + " patches do not fit in the index");
+  const uint32_t seamCount = r.get<uint32_t>();
+  const uint8_t width = r.get<uint8_t>();
+  r.skip(3);
+  if (!r.failed() && width != 1 && width != 2 && width != 4)
+    return indexError(r.offset() - 4, "patch id width " + std::to_string(width) + " (1, 2 or 4)");
+  if (r.failed() || patchCount == 0 || uint64_t(index.baseFaces) * width > r.remaining() ||
+      uint64_t(patchCount) * kMinPatchRecordSize + uint64_t(seamCount) * kMinSeamRecordSize > r.remaining())
+    return indexError(r.offset(), std::to_string(patchCount) + " patches and " + std::to_string(seamCount) +
+                                      " seams do not fit in the index");
+  index.patchOfBaseFace.resize(index.baseFaces);
+  for (uint32_t& p : index.patchOfBaseFace) {
+    p = width == 1 ? r.get<uint8_t>() : width == 2 ? r.get<uint16_t>() : r.get<uint32_t>();
+    if (p >= patchCount)
+      return indexError(r.offset() - width, "base face names patch " + std::to_string(p) + " of " +
+                                            std::to_string(patchCount));
+  }
   index.patches.resize(patchCount);
-  for (PatchRecord& p : index.patches) {
-    const size_t at = r.offset();
-    p.chunk = r.get<uint32_t>();
-    p.cluster = r.get<uint8_t>();
-    p.filter = r.get<uint8_t>();
-    p.normalShift = r.get<uint8_t>();
-    p.flags = r.get<uint8_t>();
-    p.step = r.get<double>();
-    getArray(r, &p.boxMin);
-    getArray(r, &p.boxMax);
-    getArray(r, &p.coneAxis);
-    p.coneCos = r.get<float>();
-    const uint32_t points = r.get<uint32_t>();
-    if (r.failed()) return indexError(at, "truncated patch record");
-    if (p.chunk >= chunkCount || index.chunks[p.chunk].kind != ChunkKind::kPatchStream)
-      return indexError(at, "patch names chunk " + std::to_string(p.chunk) + ", not a patch stream");
-    if (!(p.step > 0) || !std::isfinite(p.step)) return indexError(at + 8, "quantisation step is not positive");
-    if (p.normalShift > 16) return indexError(at + 6, "normal shift " + std::to_string(p.normalShift));
-    if (uint64_t(points) * kTruncationPointSize > r.remaining())
-      return indexError(r.offset() - 4, std::to_string(points) + " truncation points do not fit in the index");
-    p.truncation.resize(points);
-    for (TruncationRecord& t : p.truncation) {
-      t.bytes = r.get<uint32_t>();
-      t.rmsError = r.get<float>();
-    }
+  for (StreamRecord& p : index.patches) PW_RETURN_IF_ERROR(getStream(r, index, false, &p));
+  index.seams.resize(seamCount);
+  for (StreamRecord& p : index.seams) PW_RETURN_IF_ERROR(getStream(r, index, true, &p));
+  const uint32_t steps = r.get<uint32_t>();
+  if (r.failed() || uint64_t(steps) * kFetchStepSize > r.remaining())
+    return indexError(r.offset(), std::to_string(steps) + " fetch steps do not fit in the index");
+  index.fetchOrder.resize(steps);
+  for (FetchStep& f : index.fetchOrder) {
+    f.stream = r.get<uint32_t>();
+    f.bytes = r.get<uint32_t>();
+    if (f.stream >= index.streamCount() || f.bytes > index.chunks[index.stream(f.stream).chunk].length)
+      return indexError(r.offset() - 8, "fetch step names " + std::to_string(f.bytes) + " bytes of stream " +
+                                            std::to_string(f.stream));
   }
   const uint32_t sections = r.get<uint32_t>();
+  if (r.failed() || uint64_t(sections) * 8 > r.remaining())
+    return indexError(r.offset(), std::to_string(sections) + " extension sections do not fit in the index");
   for (uint32_t s = 0; s < sections && !r.failed(); ++s) {
     const size_t at = r.offset();
     const uint32_t tag = r.get<uint32_t>();
@@ -227,11 +302,31 @@ StatusOr<BundleIndex> readBundleIndex(const uint8_t* data, size_t size) {
       index.hasRemesh = true;
       r.skip(length - kRemeshSectionSize);
     } else {
-      r.skip(length);
+      // Kept, so that a rewrite (info, tools) does not lose what a newer writer added.
+      const uint8_t* bytes = r.take(length);
+      index.extensions.push_back({tag, std::vector<uint8_t>(bytes, bytes + length)});
     }
   }
-  if (r.failed()) return indexError(r.offset(), "truncated extension sections");
+  if (r.remaining() != 0) return indexError(r.offset(), std::to_string(r.remaining()) + " bytes after the last section");
   return index;
+}
+
+std::vector<uint64_t> fetchGrants(const BundleIndex& index, uint64_t budget, const std::vector<uint8_t>* allowed) {
+  std::vector<uint64_t> grant(index.streamCount(), 0);
+  for (const FetchStep& f : index.fetchOrder) {
+    if (budget == 0) break;
+    if (f.stream >= grant.size() || (allowed && (f.stream >= allowed->size() || !(*allowed)[f.stream]))) continue;
+    if (f.bytes <= grant[f.stream]) continue;
+    const uint64_t cost = std::min<uint64_t>(f.bytes - grant[f.stream], budget);
+    grant[f.stream] += cost;
+    budget -= cost;
+  }
+  return grant;
+}
+
+uint64_t fixedBundleBytes(const BundleIndex& index) {
+  const ChunkRecord& base = index.chunks[0];
+  return base.offset + base.length;
 }
 
 }  // namespace patchwave

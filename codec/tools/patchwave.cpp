@@ -152,14 +152,24 @@ json bundleJson(const std::string& path, const std::vector<uint8_t>& file) {
   const char* kinds[] = {"base", "patch", "seam"};
   for (const pw::ChunkRecord& c : index.chunks)
     chunks.push_back({{"kind", kinds[int(c.kind)]}, {"offset", c.offset}, {"length", c.length}, {"crc32", c.crc32}});
-  for (const pw::PatchRecord& p : index.patches) {
+  json seams = json::array(), order = json::array();
+  for (uint32_t s = 0; s < index.streamCount(); ++s) {
+    const pw::StreamRecord& p = index.stream(s);
     json points = json::array();
     for (const pw::TruncationRecord& t : p.truncation) points.push_back({{"bytes", t.bytes}, {"rms", t.rmsError}});
-    patches.push_back({{"chunk", p.chunk}, {"cluster", p.cluster}, {"filter", p.filter == 0 ? "butterfly" : "linear"},
-                       {"normal_shift", p.normalShift}, {"step", p.step},
-                       {"complete", bool(p.flags & pw::kPatchStreamComplete)},
-                       {"bbox_min", p.boxMin}, {"bbox_max", p.boxMax}, {"truncation", points}});
+    json record = {{"chunk", p.chunk}, {"cluster", p.cluster}, {"filter", p.filter == 0 ? "butterfly" : "linear"},
+                   {"normal_shift", p.normalShift}, {"step", p.step},
+                   {"complete", bool(p.flags & pw::kPatchStreamComplete)}, {"crc32", index.chunks[p.chunk].crc32},
+                   {"length", index.chunks[p.chunk].length}, {"bbox_min", p.boxMin}, {"bbox_max", p.boxMax},
+                   {"cone_axis", p.coneAxis}, {"cone_cos", p.coneCos}, {"truncation", points}};
+    if (s < index.patches.size()) {
+      patches.push_back(record);
+    } else {
+      record["patches"] = p.patches;
+      seams.push_back(record);
+    }
   }
+  for (const pw::FetchStep& f : index.fetchOrder) order.push_back({f.stream, f.bytes});
   json j = {{"file", path},
           {"version", std::to_string(index.versionMajor) + "." + std::to_string(index.versionMinor)},
           {"file_size", index.fileSize},
@@ -173,7 +183,10 @@ json bundleJson(const std::string& path, const std::vector<uint8_t>& file) {
           {"remesh_rms", index.remeshRms},
           {"bits_per_input_vertex", 8.0 * double(index.fileSize) / std::max<uint32_t>(index.inputVertices, 1)},
           {"chunks", chunks},
-          {"patches", patches}};
+          {"patches", patches},
+          {"seams", seams},
+          {"fetch_order", order},
+          {"extensions", index.extensions.size() + (index.hasRemesh ? 1 : 0)}};
   if (index.hasRemesh) j["remesh"] = pw::tools::remeshRecordJson(index);
   return j;
 }
@@ -189,15 +202,56 @@ void printBundle(const json& j) {
   for (const json& c : j["chunks"])
     std::printf("  chunk %-5s offset %10llu length %10llu crc32 %08x\n", c["kind"].get<std::string>().c_str(),
                 c["offset"].get<unsigned long long>(), c["length"].get<unsigned long long>(), c["crc32"].get<unsigned>());
+  std::printf("  %zu patches, %zu seams, %zu fetch steps, %zu extension sections\n", j["patches"].size(),
+              j["seams"].size(), j["fetch_order"].size(), j["extensions"].get<size_t>());
   int n = 0;
   for (const json& p : j["patches"]) {
-    std::printf("  patch %d: %s filter, step %.4g, normal shift %d, %s stream\n", n++,
-                p["filter"].get<std::string>().c_str(), p["step"].get<double>(), p["normal_shift"].get<int>(),
-                p["complete"].get<bool>() ? "whole" : "cut");
+    std::printf("  patch %d: cluster %d, %s filter, step %.4g, normal shift %d, %s stream of %llu bytes\n", n++,
+                p["cluster"].get<int>(), p["filter"].get<std::string>().c_str(), p["step"].get<double>(),
+                p["normal_shift"].get<int>(), p["complete"].get<bool>() ? "whole" : "cut",
+                p["length"].get<unsigned long long>());
+    if (j["patches"].size() > 8) continue;  // tables of a few patches only
     std::printf("    %10s  %12s\n", "bytes", "est. rms");
     for (const json& t : p["truncation"])
       std::printf("    %10u  %12.4e\n", t["bytes"].get<unsigned>(), t["rms"].get<double>());
   }
+  n = 0;
+  for (const json& p : j["seams"])
+    std::printf("  seam %d: patches %u and %u, %llu bytes\n", n++, p["patches"][0].get<unsigned>(),
+                p["patches"][1].get<unsigned>(), p["length"].get<unsigned long long>());
+}
+
+// --segment none|rule1|rule2
+pw::Segmentation segmentationOf(const std::string& name) {
+  return name == "none" ? pw::Segmentation::kNone : name == "rule2" ? pw::Segmentation::kRule2 : pw::Segmentation::kRule1;
+}
+
+// --roi P[,P...] and --others base|subdiv|BYTES into a selective decoding request.
+pw::SelectiveDecode selectiveRequest(uint64_t bytes, int depth, const std::string& roi, const std::string& others) {
+  pw::SelectiveDecode r;
+  if (bytes) r.bytes = bytes;
+  r.depth = depth;
+  size_t at = 0;
+  while (at < roi.size()) {
+    const size_t comma = roi.find(',', at);
+    const std::string item = roi.substr(at, comma == std::string::npos ? std::string::npos : comma - at);
+    if (item.empty() || item.find_first_not_of("0123456789") != std::string::npos)
+      throw Failure{"--roi: '" + item + "' is not a patch number"};
+    r.roi.push_back(uint32_t(std::stoul(item)));
+    if (comma == std::string::npos) break;
+    at = comma + 1;
+  }
+  if (others == "base") {
+    r.others = pw::OthersMode::kBase;
+  } else if (others == "subdiv") {
+    r.others = pw::OthersMode::kSubdivision;
+  } else if (!others.empty() && others.find_first_not_of("0123456789") == std::string::npos) {
+    r.others = pw::OthersMode::kBytes;
+    r.othersBytes = std::stoull(others);
+  } else {
+    throw Failure{"--others: '" + others + "' is not base, subdiv or a byte count"};
+  }
+  return r;
 }
 
 }  // namespace
@@ -255,6 +309,10 @@ int main(int argc, char** argv) {
   encode->add_option("-o,--output", output, "Bundle to write (.pwb)")->required();
   encode->add_option("--levels", maxLevels, "Use at most this many subdivision levels")->check(CLI::Range(1, 12));
   encode->add_option("--filter", filterName, "Prediction filter")->check(CLI::IsMember({"butterfly", "linear"}));
+  std::string segmentName = "rule1";
+  encode->add_option("--segment", segmentName, "Patches: none (one patch, the global chain), rule1 or rule2")
+      ->check(CLI::IsMember({"none", "rule1", "rule2"}));
+  encode->add_flag("--adaptive", encodeOptions.adaptive, "Per patch, the filter that codes it in fewer bytes");
   auto* rate = encode->add_option_group("rate", "Rate target (default: the whole stream)");
   rate->add_option("--bytes", encodeOptions.targetBytes, "Bundle size in bytes, at most");
   rate->add_option("--bpv", encodeOptions.targetBpv, "Bits per input vertex, whole bundle");
@@ -291,8 +349,13 @@ int main(int argc, char** argv) {
   auto* decode = app.add_subcommand("decode", "Decode a bundle, or a prefix of it, to a mesh");
   decode->add_option("IN", input, "Bundle (.pwb)")->required();
   decode->add_option("-o,--output", output, "Mesh to write (PLY, OBJ, GLB)")->required();
-  decode->add_option("--bytes", targetBytes, "Decode only the first N bytes of the bundle, as a client that has "
-                                             "downloaded that much");
+  decode->add_option("--bytes", targetBytes, "Spend N bytes (header, index, base and streams) in the encoder's "
+                                             "rate-distortion order");
+  uint64_t prefixBytes = 0;
+  decode->add_option("--prefix", prefixBytes, "Decode only the first N bytes of the file (an interrupted download)");
+  std::string roi, others = "base";
+  decode->add_option("--roi", roi, "Region of interest: patches P[,P...] (their streams and seams)");
+  decode->add_option("--others", others, "Patches outside the ROI: base, subdiv (no details) or BYTES of their streams");
   decode->add_option("--depth", depth, "Subdivision depth to synthesise (default: all levels)");
 
   try {
@@ -370,6 +433,7 @@ int main(int argc, char** argv) {
         sr = orFail(pw::tools::remeshForEncode(mesh, input, encodeRemesh, &encodeOptions));
       }
       encodeOptions.filter = filterName == "linear" ? pw::WaveletFilter::kLinear : pw::WaveletFilter::kButterfly;
+      encodeOptions.segmentation = segmentationOf(segmentName);
       encodeOptions.reference = &mesh;
       pw::EncodeReport report;
       const std::vector<uint8_t> bundle = orFail(pw::encodeBundle(*sr, encodeOptions, &report), input);
@@ -380,6 +444,7 @@ int main(int argc, char** argv) {
                   (unsigned long long)report.streamBytes, (unsigned long long)report.fullStreamBytes);
       std::printf("  %d levels over %u base vertices, %zu base faces; normal share of detail energy %.3f\n",
                   sr->levels, sr->baseVertexCount, sr->baseFaces.size(), report.normalShare);
+      std::printf("  %u patches (segment %s), %u seams\n", report.patches, segmentName.c_str(), report.seams);
       std::printf("  estimated PSNR %.2f dB", report.estimatedPsnr);
       if (report.measuredPsnr > 0) std::printf(", measured %.2f dB", report.measuredPsnr);
       std::printf("\n");
@@ -413,8 +478,13 @@ int main(int argc, char** argv) {
     } else if (*decode) {
       const std::vector<uint8_t> file = orFail(pw::readFile(input));
       pw::DecodeReport report;
-      const pw::TriMesh m =
-          orFail(pw::decodeBundleFile(file, targetBytes ? targetBytes : UINT64_MAX, depth, &report), input);
+      pw::TriMesh m;
+      if (prefixBytes || (roi.empty() && !targetBytes)) {
+        m = orFail(pw::decodeBundleFile(file, prefixBytes ? prefixBytes : UINT64_MAX, depth, &report), input);
+      } else {
+        m = orFail(pw::decodeBundleSelective(file, selectiveRequest(targetBytes, depth, roi, others), &report), input)
+                .mesh;
+      }
       for (const std::string& note : report.notes) std::fprintf(stderr, "patchwave: warning: %s: %s\n", input.c_str(), note.c_str());
       orFail(pw::writeMesh(output, m));
       std::printf("%s: %zu vertices, %zu faces from %llu of %zu bytes\n", output.c_str(), m.positions.size(),

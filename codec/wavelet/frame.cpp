@@ -42,6 +42,10 @@ Frame frameFromStencil(const OddStencil& s, const Vec3* p) {
     normal = n1;
   }
 
+  return frameFromNormal(normal, a, b);
+}
+
+Frame frameFromNormal(const Vec3& normal, const Vec3& a, const Vec3& b) {
   // Tangent: the edge direction without its normal part.
   const Vec3 edge = b - a;
   Vec3 tangent = edge - dot3(normal, edge) * normal;

@@ -43,7 +43,8 @@ bool modifiedStencil(const Vec3* p, uint32_t v, uint32_t w, const uint32_t* ring
 }  // namespace
 
 Vec3 predictFromStencil(const Hierarchy& h, int level, const OddStencil& s, const Vec3* p,
-                        WaveletFilter filter, PredictionScratch& scratch, StencilRule* rule) {
+                        WaveletFilter filter, PredictionScratch& scratch, StencilRule* rule,
+                        const VertexMask* mask) {
   StencilRule used = StencilRule::kMidpoint;
   Vec3 result;
   const Vec3& a = p[s.a];
@@ -53,7 +54,13 @@ Vec3 predictFromStencil(const Hierarchy& h, int level, const OddStencil& s, cons
   } else if (s.boundary) {
     // A loop of three boundary vertices still has four (repeated) points; only the
     // degenerate before == b / after == a leaves no curve to follow.
-    if (s.before == kNone || s.after == kNone || s.before == s.b || s.after == s.a) {
+    if (mask && (s.before == kNone) != (s.after == kNone) && s.before != s.b && s.after != s.a) {
+      // A patch border cuts the boundary curve on one side: quadratic through the three
+      // points there are.
+      result = s.before == kNone ? Vec3(0.375 * a + 0.75 * b - 0.125 * p[s.after])
+                                 : Vec3(0.375 * b + 0.75 * a - 0.125 * p[s.before]);
+      used = StencilRule::kFourPoint;
+    } else if (s.before == kNone || s.after == kNone || s.before == s.b || s.after == s.a) {
       result = 0.5 * (a + b);
     } else {
       result = 0.5625 * (a + b) - 0.0625 * (p[s.before] + p[s.after]);
@@ -64,6 +71,11 @@ Vec3 predictFromStencil(const Hierarchy& h, int level, const OddStencil& s, cons
     const uint32_t *ringA = nullptr, *ringB = nullptr;
     const size_t ka = ringOf(h, level, s.a, scratch, 0, &boundaryA, &ringA);
     const size_t kb = ringOf(h, level, s.b, scratch, 1, &boundaryB, &ringB);
+    if (mask) {
+      // A centre whose ring the patch does not hold entirely is a border vertex.
+      for (size_t i = 0; i < ka && !boundaryA; ++i) boundaryA = !(*mask)(ringA[i]);
+      for (size_t i = 0; i < kb && !boundaryB; ++i) boundaryB = !(*mask)(ringB[i]);
+    }
     const bool exA = isExtraordinary(ka, boundaryA), exB = isExtraordinary(kb, boundaryB);
     Vec3 fromA, fromB;
     const bool okA = exA && modifiedStencil(p, s.a, s.b, ringA, ka, scratch, &fromA);

@@ -1,4 +1,4 @@
-patchwave_test(test_bundle SOURCES index_test.cpp bundle_codec_test.cpp LIBS patchwave_codec patchwave_metric)
+patchwave_test(test_bundle SOURCES index_test.cpp bundle_codec_test.cpp patch_codec_test.cpp LIBS patchwave_codec patchwave_metric)
 
 # Native side of the WebAssembly decode benchmark (tests/node/bench_decode.mjs), not a test.
 add_executable(bench_decode bench_decode.cpp ${CMAKE_SOURCE_DIR}/wasm/geometry.cpp)

@@ -8,28 +8,15 @@
 #include "patchwave/decode.h"
 #include "patchwave/encode.h"
 #include "patchwave/metric.h"
+#include "bundle_test_util.h"
 #include "support/test_meshes.h"
 
 using namespace patchwave;
 
 namespace {
 
-// A bumpy sphere with the connectivity of a 4-level subdivided icosahedron, shuffled.
-TriMesh bumpySphere(int levels) {
-  TriMesh m = test::midpointSubdivide(test::icosahedron(), levels);
-  for (Vec3& p : m.positions) {
-    const Vec3 u = p.normalized();
-    p = u * (1.0 + 0.08 * std::sin(4 * u.x()) * std::sin(3 * u.y() + 1) * std::sin(5 * u.z() + 2));
-  }
-  return test::shuffled(m, 11);
-}
-
-SemiRegularMesh detected(const TriMesh& m) {
-  auto sr = detectSubdivision(m);
-  REQUIRE(sr.ok());
-  REQUIRE(sr->levels > 0);
-  return std::move(sr).value();
-}
+using test::bumpySphere;
+using test::detected;
 
 double psnr(const TriMesh& reference, const TriMesh& decoded) {
   auto d = surfaceDistance(reference, decoded);
@@ -295,13 +282,13 @@ TEST_CASE("a bundle declaring a huge hierarchy is refused before allocating", "[
   auto index = readBundleIndex(file->data(), file->size());
   REQUIRE(index.ok());
   BundleIndex forged = *index;
-  forged.baseFaces = 0x7fffffffu;  // 2^31 faces at level 2
+  forged.baseFaces = 0x7fffffffu;  // 2^31 faces at level 2 (its partition cannot fit)
   std::vector<uint8_t> bytes = writeBundleHeaderAndIndex(forged);
-  auto opened = BundleDecoder::open(bytes.data(), bytes.size());
-  REQUIRE_FALSE(opened.ok());
-  CHECK_THAT(opened.status().message(), Catch::Contains("more than this decoder holds"));
+  CHECK_FALSE(BundleDecoder::open(bytes.data(), bytes.size()).ok());
   forged = *index;
   forged.levels = 12;  // 20 * 4^12 faces
   bytes = writeBundleHeaderAndIndex(forged);
-  CHECK_FALSE(BundleDecoder::open(bytes.data(), bytes.size()).ok());
+  auto opened = BundleDecoder::open(bytes.data(), bytes.size());
+  REQUIRE_FALSE(opened.ok());
+  CHECK_THAT(opened.status().message(), Catch::Contains("more than this decoder holds"));
 }

@@ -19,7 +19,10 @@ BundleIndex sampleIndex() {
   index.boxMin = {-1, -2, -3};
   index.boxMax = {1, 2, 3};
   index.remeshRms = 1e-4;
-  index.chunks = {{ChunkKind::kBase, 0x11111111u, 0, 100}, {ChunkKind::kPatchStream, 0x22222222u, 0, 5000}};
+  index.chunks = {{ChunkKind::kBase, 0x11111111u, 0, 100},
+                  {ChunkKind::kPatchStream, 0x22222222u, 0, 5000},
+                  {ChunkKind::kPatchStream, 0x33333333u, 0, 300},
+                  {ChunkKind::kSeamStream, 0x44444444u, 0, 200}};
   PatchRecord patch;
   patch.chunk = 1;
   patch.filter = 1;
@@ -29,11 +32,26 @@ BundleIndex sampleIndex() {
   patch.boxMin = {-1, -2, -3};
   patch.boxMax = {1, 2, 3};
   patch.truncation = {{10, 0.5f}, {100, 0.05f}, {5000, 0.001f}};
-  index.patches = {patch};
+  PatchRecord second = patch;
+  second.chunk = 2;
+  second.cluster = 1;
+  second.truncation = {{300, 0.01f}};
+  PatchRecord seam = patch;
+  seam.chunk = 3;
+  seam.patches = {0, 1};
+  seam.truncation = {{4, 0.2f}, {200, 0.002f}};
+  index.patches = {patch, second};
+  index.seams = {seam};
+  index.patchOfBaseFace.assign(20, 0);
+  for (uint32_t f = 10; f < 20; ++f) index.patchOfBaseFace[f] = 1;
+  index.fetchOrder = {{0, 100}, {2, 200}, {1, 300}, {0, 5000}};
+  index.extensions = {{0x41424344u, {1, 2, 3}}};
   const size_t header = writeBundleHeaderAndIndex(index).size();
   index.chunks[0].offset = header;
   index.chunks[1].offset = header + 100;
-  index.fileSize = header + 5100;
+  index.chunks[2].offset = header + 5100;
+  index.chunks[3].offset = header + 5400;
+  index.fileSize = header + 5600;
   return index;
 }
 
@@ -59,16 +77,42 @@ TEST_CASE("index round trip", "[bundle]") {
   CHECK(back->levels == 4);
   CHECK(back->boxMax[2] == 3.0);
   CHECK(back->remeshRms == 1e-4);
-  REQUIRE(back->chunks.size() == 2);
+  REQUIRE(back->chunks.size() == 4);
   CHECK(back->chunks[1].crc32 == 0x22222222u);
   CHECK(back->chunks[1].offset == index.chunks[1].offset);
-  REQUIRE(back->patches.size() == 1);
+  REQUIRE(back->patches.size() == 2);
   CHECK(back->patches[0].filter == 1);
   CHECK(back->patches[0].flags == kPatchStreamComplete);
   CHECK(back->patches[0].step == 0.001);
   REQUIRE(back->patches[0].truncation.size() == 3);
   CHECK(back->patches[0].truncation[1].bytes == 100);
   CHECK(back->patches[0].truncation[1].rmsError == 0.05f);
+  REQUIRE(back->patches.size() == 2);
+  CHECK(back->patches[1].cluster == 1);
+  REQUIRE(back->seams.size() == 1);
+  CHECK(back->seams[0].patches == std::array<uint32_t, 2>{0, 1});
+  CHECK(back->seams[0].truncation[1].bytes == 200);
+  CHECK(back->stream(2).chunk == 3);
+  CHECK(back->patchOfBaseFace == index.patchOfBaseFace);
+  REQUIRE(back->fetchOrder.size() == 4);
+  CHECK(back->fetchOrder[1].stream == 2);
+  CHECK(back->fetchOrder[3].bytes == 5000);
+  REQUIRE(back->extensions.size() == 1);
+  CHECK(back->extensions[0].tag == 0x41424344u);
+  CHECK(back->extensions[0].bytes == std::vector<uint8_t>{1, 2, 3});
+  // Written back unchanged: an unknown section survives a rewrite.
+  CHECK(writeBundleHeaderAndIndex(*back) == bytes);
+}
+
+TEST_CASE("fetch grants follow the index's order within a budget", "[bundle]") {
+  const BundleIndex index = sampleIndex();
+  CHECK(fetchGrants(index, 0) == std::vector<uint64_t>{0, 0, 0});
+  CHECK(fetchGrants(index, 150) == std::vector<uint64_t>{100, 0, 50});
+  CHECK(fetchGrants(index, 1000) == std::vector<uint64_t>{500, 300, 200});
+  CHECK(fetchGrants(index, 1u << 20) == std::vector<uint64_t>{5000, 300, 200});
+  const std::vector<uint8_t> onlySecond{0, 1, 0};
+  CHECK(fetchGrants(index, 1000, &onlySecond) == std::vector<uint64_t>{0, 300, 0});
+  CHECK(fixedBundleBytes(index) == index.chunks[0].offset + 100);
 }
 
 TEST_CASE("damaged headers and indexes are refused with a reason", "[bundle]") {
@@ -91,9 +135,9 @@ TEST_CASE("damaged headers and indexes are refused with a reason", "[bundle]") {
   CHECK_THAT(message(b), Catch::Contains("header: CRC"));
 
   b = good;
-  b[4] = 2;  // major version 2
+  b[4] = 3;  // major version 3
   reseal(&b);
-  CHECK_THAT(message(b), Catch::Contains("version 2"));
+  CHECK_THAT(message(b), Catch::Contains("version 3"));
 
   b.assign(good.begin(), good.begin() + 20);
   CHECK_THAT(message(b), Catch::Contains("needs 32"));
@@ -141,6 +185,61 @@ TEST_CASE("counts and ranges in the index are checked before use", "[bundle]") {
   bad.patches[0].chunk = 0;  // the base chunk is not a stream
   c = writeBundleHeaderAndIndex(bad);
   CHECK_THAT(message(c), Catch::Contains("not a patch stream"));
+
+  bad = sampleIndex();
+  bad.seams[0].chunk = 2;  // a patch stream
+  c = writeBundleHeaderAndIndex(bad);
+  CHECK_THAT(message(c), Catch::Contains("not a seam stream"));
+
+  bad = sampleIndex();
+  bad.seams[0].patches = {1, 1};
+  c = writeBundleHeaderAndIndex(bad);
+  CHECK_THAT(message(c), Catch::Contains("seam joins patches 1 and 1"));
+
+  bad = sampleIndex();
+  bad.seams[0].patches = {0, 7};
+  c = writeBundleHeaderAndIndex(bad);
+  CHECK_THAT(message(c), Catch::Contains("seam joins patches 0 and 7"));
+
+  bad = sampleIndex();
+  bad.patchOfBaseFace[3] = 2;
+  c = writeBundleHeaderAndIndex(bad);
+  CHECK_THAT(message(c), Catch::Contains("base face names patch 2"));
+
+  bad = sampleIndex();
+  bad.fetchOrder[1].stream = 3;
+  c = writeBundleHeaderAndIndex(bad);
+  CHECK_THAT(message(c), Catch::Contains("fetch step"));
+
+  bad = sampleIndex();
+  bad.fetchOrder[1].bytes = 201;  // past the seam's 200 bytes
+  c = writeBundleHeaderAndIndex(bad);
+  CHECK_THAT(message(c), Catch::Contains("fetch step"));
+
+  bad = sampleIndex();
+  bad.patches[1].truncation = {{301, 0.1f}};
+  c = writeBundleHeaderAndIndex(bad);
+  CHECK_THAT(message(c), Catch::Contains("past its stream"));
+
+  bad = sampleIndex();
+  bad.patches[0].truncation = {{100, 0.1f}, {10, 0.2f}};
+  c = writeBundleHeaderAndIndex(bad);
+  CHECK_THAT(message(c), Catch::Contains("out of order"));
+
+  bad = sampleIndex();
+  bad.patches.clear();
+  bad.seams.clear();
+  bad.fetchOrder.clear();
+  c = writeBundleHeaderAndIndex(bad);
+  CHECK_THAT(message(c), Catch::Contains("0 patches"));
+
+  // Counts that claim more records than the index holds.
+  b = good;
+  const size_t patchCountAt = chunkCountAt + 4 + 4 * 24;
+  const uint32_t manySeams = 0x10000000u;
+  std::memcpy(b.data() + patchCountAt + 4, &manySeams, 4);
+  reseal(&b);
+  CHECK_THAT(message(b), Catch::Contains("seams do not fit"));
 
   bad = sampleIndex();
   bad.levels = 40;

@@ -1,11 +1,14 @@
 // The zerotree stream decoder on arbitrary bytes, fed in pieces whose sizes the first
 // bytes choose: never a crash, bounded memory, and the same result whatever the pieces.
+#include <array>
 #include <cstddef>
+#include <memory>
 #include <cstdint>
 #include <vector>
 
 #include "patchwave/coding.h"
 #include "patchwave/hierarchy.h"
+#include "patchwave/patches.h"
 #include "support/test_meshes.h"
 
 namespace {
@@ -18,8 +21,25 @@ const patchwave::Hierarchy& hierarchy() {
   return h;
 }
 
-std::vector<patchwave::Vec3> decode(const uint8_t* data, size_t size, size_t piece, bool finish) {
-  auto decoder = patchwave::ZerotreeDecoder::create(hierarchy(), patchwave::baseRoots(hierarchy()));
+// The trees of one stream of a two-patch layout: 0 the first patch's, 1 their seam's
+// (a binary tree), or the whole hierarchy's.
+std::shared_ptr<const patchwave::CoefficientTree> treeOf(int which) {
+  static const std::array<std::shared_ptr<const patchwave::CoefficientTree>, 3> trees = [] {
+    std::vector<uint32_t> partition(20, 0);
+    for (uint32_t f = 0; f < 7; ++f) partition[f] = 1;
+    const auto layout = std::move(patchwave::PatchLayout::build(hierarchy(), partition, 2)).value();
+    std::array<std::shared_ptr<const patchwave::CoefficientTree>, 3> out;
+    out[0] = std::make_shared<const patchwave::CoefficientTree>(std::move(layout.tree(hierarchy(), 0)).value());
+    out[1] = std::make_shared<const patchwave::CoefficientTree>(std::move(layout.tree(hierarchy(), 2)).value());
+    out[2] = std::make_shared<const patchwave::CoefficientTree>(
+        std::move(patchwave::buildCoefficientTree(hierarchy(), patchwave::baseRoots(hierarchy()))).value());
+    return out;
+  }();
+  return trees[which];
+}
+
+std::vector<patchwave::Vec3> decode(const uint8_t* data, size_t size, size_t piece, bool finish, int tree) {
+  auto decoder = patchwave::ZerotreeDecoder::create(treeOf(tree));
   for (size_t at = 0; at < size && decoder->status().ok(); at += piece)
     (void)decoder->feed(data + at, std::min(piece, size - at));
   if (finish) (void)decoder->finish();
@@ -34,10 +54,11 @@ extern "C" int LLVMFuzzerTestOneInput(const uint8_t* data, size_t size) {
   if (size < 2) return 0;
   const size_t piece = 1 + data[0] % 64;
   const bool finish = data[1] & 1;
+  const int tree = (data[1] >> 1) % 3;
   data += 2;
   size -= 2;
-  const auto whole = decode(data, size, size ? size : 1, finish);
-  const auto pieces = decode(data, size, piece, finish);
+  const auto whole = decode(data, size, size ? size : 1, finish, tree);
+  const auto pieces = decode(data, size, piece, finish, tree);
   // Resuming must never change what is decoded.
   if (whole.size() != pieces.size()) __builtin_trap();
   for (size_t i = 0; i < whole.size(); ++i)

@@ -16,7 +16,7 @@ const nativeCache = new Map();
 
 function encode(name, mesh, ...args) {
   const path = join(dir, `${name}.pwb`);
-  runTool('encode', meshes[mesh], '-o', path, ...args);
+  runTool('encode', meshes[mesh], '-o', path, '--segment', 'none', ...args);
   bundles[name] = { path, bytes: new Uint8Array(readFileSync(path)) };
 }
 
@@ -132,7 +132,7 @@ test('prefixes of the file decode as the native decoder decodes them', async () 
     const { bytes } = bundles[name];
     for (const n of prefixPoints(bytes)) {
       const bundle = await pw.decodeBundle(bytes, { maxBytes: n });
-      assertSameSurface(bundle.geometry(), nativeDecode(name, '--bytes', String(n)), `${name}, ${n} bytes`);
+      assertSameSurface(bundle.geometry(), nativeDecode(name, '--prefix', String(n)), `${name}, ${n} bytes`);
       bundle.dispose();
     }
   }
@@ -142,7 +142,7 @@ test('streams fed in pieces of 1 byte, 1..500 bytes and all at once give the sam
   const name = 'sphere';
   const { bytes } = bundles[name];
   const checkpoints = prefixPoints(bytes);
-  const expected = new Map(checkpoints.map((n) => [n, nativeDecode(name, '--bytes', String(n))]));
+  const expected = new Map(checkpoints.map((n) => [n, nativeDecode(name, '--prefix', String(n))]));
   const rng = random(6);
   const pieceSizes = { '1 byte': () => 1, 'random 1..500': () => 1 + Math.floor(rng() * 500), 'all at once': () => Infinity };
   for (const [label, nextSize] of Object.entries(pieceSizes)) {

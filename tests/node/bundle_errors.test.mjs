@@ -16,8 +16,8 @@ let layout;     // byte ranges of the header + index, base and stream
 
 before(async () => {
   const mesh = makeSemiRegular(dir, 'sphere', { shape: 'sphere', levels: 3 });
-  runTool('encode', mesh, '-o', join(dir, 'sphere.pwb'));
-  runTool('encode', mesh, '-o', join(dir, 'cut.pwb'), '--bytes', '900');
+  runTool('encode', mesh, '-o', join(dir, 'sphere.pwb'), '--segment', 'none');
+  runTool('encode', mesh, '-o', join(dir, 'cut.pwb'), '--segment', 'none', '--bytes', '900');
   file = new Uint8Array(readFileSync(join(dir, 'sphere.pwb')));
   cutFile = new Uint8Array(readFileSync(join(dir, 'cut.pwb')));
   pw = await loadPatchwave();

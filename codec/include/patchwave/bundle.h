@@ -13,7 +13,7 @@
 namespace patchwave {
 
 inline constexpr uint8_t kBundleMagic[4] = {'P', 'W', 'A', 'V'};
-inline constexpr uint16_t kBundleVersionMajor = 1;
+inline constexpr uint16_t kBundleVersionMajor = 2;
 inline constexpr uint16_t kBundleVersionMinor = 0;
 inline constexpr size_t kBundleHeaderSize = 32;
 // Refused before allocating: an index larger than this is not a Patchwave index.
@@ -38,17 +38,33 @@ struct TruncationRecord {
   float rmsError = 0;  // estimated RMS surface distance to the coded mesh, world units
 };
 
-struct PatchRecord {
+// A patch stream or a seam stream.
+struct StreamRecord {
   uint32_t chunk = 0;     // index into the chunk table
-  uint8_t cluster = 255;  // 0 smooth, 1 rough, 255 unclassified
-  uint8_t filter = 0;     // WaveletFilter
+  uint8_t cluster = 255;  // 0 smooth, 1 rough, 255 unclassified (always for seams)
+  uint8_t filter = 0;     // WaveletFilter (patches; seams use the four-point rule)
   uint8_t normalShift = 0;
   uint8_t flags = 0;
   double step = 0;        // quantisation step, world units
   std::array<float, 3> boxMin{}, boxMax{};
   std::array<float, 3> coneAxis{};  // normal cone: unit axis and cos of its half-angle,
-  float coneCos = -1;               // -1 when the patch faces every way
+  float coneCos = -1;               // -1 when the stream's surface faces every way
   std::vector<TruncationRecord> truncation;
+  std::array<uint32_t, 2> patches{0, 0};  // seams: the two patches, patches[0] < patches[1]
+};
+using PatchRecord = StreamRecord;
+
+// One step of the encoder's rate-distortion order: stream `stream` (patches first,
+// then seams) is fetched up to its first `bytes` bytes.
+struct FetchStep {
+  uint32_t stream = 0;
+  uint32_t bytes = 0;
+};
+
+// An index extension section; readers keep (and writers write back) tags they do not know.
+struct ExtensionSection {
+  uint32_t tag = 0;
+  std::vector<uint8_t> bytes;
 };
 
 // Extension section 'RMSH' (FORMAT.md): how the coded mesh was made from an irregular
@@ -78,10 +94,27 @@ struct BundleIndex {
   std::array<double, 3> boxMin{}, boxMax{};
   double remeshRms = 0, remeshHausdorff = 0;  // 0 when the input was semi-regular
   std::vector<ChunkRecord> chunks;
-  std::vector<PatchRecord> patches;
+  std::vector<uint32_t> patchOfBaseFace;  // baseFaces entries, each < patches.size()
+  std::vector<StreamRecord> patches;
+  std::vector<StreamRecord> seams;
+  std::vector<FetchStep> fetchOrder;
   bool hasRemesh = false;  // extension section 'RMSH' present
   RemeshRecord remesh;
+  std::vector<ExtensionSection> extensions;  // other sections, kept as read
+
+  uint32_t streamCount() const { return uint32_t(patches.size() + seams.size()); }
+  const StreamRecord& stream(uint32_t s) const {
+    return s < patches.size() ? patches[s] : seams[s - patches.size()];
+  }
 };
+
+// Bytes of each stream (streamCount() entries) that a client spending `budget` stream
+// bytes in the index's fetch order gets. `allowed` (optional, one flag a stream) skips
+// the steps of other streams. A step that does not fit entirely is taken in part.
+std::vector<uint64_t> fetchGrants(const BundleIndex& index, uint64_t budget,
+                                  const std::vector<uint8_t>* allowed = nullptr);
+// Bytes of header, index and base chunk: what every decoding spends first.
+uint64_t fixedBundleBytes(const BundleIndex& index);
 
 // Header + index bytes for `index` (offsets must already be final).
 std::vector<uint8_t> writeBundleHeaderAndIndex(const BundleIndex& index);

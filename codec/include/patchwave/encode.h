@@ -8,6 +8,7 @@
 #include <vector>
 
 #include "patchwave/bundle.h"
+#include "patchwave/decode.h"
 #include "patchwave/mesh.h"
 #include "patchwave/semi_regular.h"
 #include "patchwave/status.h"
@@ -15,8 +16,20 @@
 
 namespace patchwave {
 
+// How the encoder cuts the surface into patches (segment.h).
+enum class Segmentation : uint8_t {
+  kNone = 0,   // one patch: the global chain
+  kRule1 = 1,  // aggregation rule 1
+  kRule2 = 2,  // aggregation rule 2
+};
+
 struct EncodeOptions {
   WaveletFilter filter = WaveletFilter::kButterfly;
+  Segmentation segmentation = Segmentation::kNone;
+  // Patch per base face of the input (sr.baseFaces order), instead of segmenting.
+  const std::vector<uint32_t>* partition = nullptr;
+  // Per patch, the filter (Butterfly or linear) whose stream is smaller at the same step.
+  bool adaptive = false;
   // Quantisation step of level-0 tangent details as a fraction of the bounding-box
   // diagonal; the full stream reaches about that precision.
   double relativeStep = 1.0 / (1 << 16);
@@ -44,6 +57,7 @@ struct EncodeReport {
   double estimatedPsnr = 0;  // from the calibrated truncation table
   double measuredPsnr = 0;   // measured on the decoded result (when a PSNR target is set)
   double normalShare = 0;    // detail energy along the normal
+  uint32_t patches = 0, seams = 0;
   std::vector<std::string> notes;
 };
 
@@ -61,6 +75,22 @@ struct DecodeReport {
 };
 StatusOr<TriMesh> decodeBundleFile(const std::vector<uint8_t>& file, uint64_t maxBytes = UINT64_MAX,
                                    int depth = -1, DecodeReport* report = nullptr);
+// Selective decoding of a whole bundle file: `bytes` spent over header, index, base
+// and streams in the encoder's rate-distortion order; with a region of interest, the
+// ROI patches' streams (their own and their seams') get the budget, and the other
+// patches are the base (depth 0), the subdivision surface without details, or get
+// `othersBytes` of their streams in the same order.
+enum class OthersMode : uint8_t { kBase, kSubdivision, kBytes };
+struct SelectiveDecode {
+  uint64_t bytes = UINT64_MAX;
+  int depth = -1;              // depth of the decoded patches (-1: finest)
+  std::vector<uint32_t> roi;   // empty: every patch
+  OthersMode others = OthersMode::kBase;
+  uint64_t othersBytes = 0;
+};
+StatusOr<PatchMesh> decodeBundleSelective(const std::vector<uint8_t>& file, const SelectiveDecode& request,
+                                          DecodeReport* report = nullptr);
+
 // The base chunk's mesh through libdraco.
 StatusOr<TriMesh> decodeBaseChunk(const uint8_t* chunk, size_t size);
 

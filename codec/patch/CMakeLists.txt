@@ -1,0 +1,1 @@
+target_sources(patchwave_core PRIVATE layout.cpp transform.cpp stitch.cpp)
