@@ -10,5 +10,6 @@ bin=${PATCHWAVE_BIN:-$here/../build/bin/patchwave}
 tmp="$(mktemp -d)"
 trap 'rm -rf "$tmp"' EXIT
 node "$here/sample.mjs" "$tmp/bunny.obj" >/dev/null
-"$bin" encode "$tmp/bunny.obj" -o "$out" --base-faces 200 --levels 4 >/dev/null
+# One patch until the viewer is tested on patch and seam streams (encode defaults to rule 1).
+"$bin" encode "$tmp/bunny.obj" -o "$out" --base-faces 200 --levels 4 --segment none >/dev/null
 echo "$out: $(stat -c %s "$out") bytes"

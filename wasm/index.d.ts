@@ -119,6 +119,10 @@ export class Bundle {
   finishStream(stream: number): void;
   dropStream(stream: number): void;
   streamBytesReceived(stream: number): number;
+  /** Seam k (stream patchCount + k). */
+  feedSeam(seam: number, bytes: Bytes): void;
+  finishSeam(seam: number): void;
+  dropSeam(seam: number): void;
   streamFinished(stream: number): boolean;
   /**
    * A depth per patch (0..levels; -1 or missing: `depth`, default the finest), stitched

@@ -196,6 +196,10 @@ export class Bundle {
   finishStream(s) { check(this.#live().finishPatch(streamNumber(s, this.streamCount))); }
   dropStream(s) { check(this.#live().dropPatch(streamNumber(s, this.streamCount))); }
   streamBytesReceived(s) { return this.#live().bytesReceived(streamNumber(s, this.streamCount)); }
+  // Seam-numbered shorthands (seam k is stream patchCount + k).
+  feedSeam(k, bytes) { this.feedStream(this.patchCount + streamNumber(k, this.seamCount), bytes); }
+  finishSeam(k) { this.finishStream(this.patchCount + streamNumber(k, this.seamCount)); }
+  dropSeam(k) { this.dropStream(this.patchCount + streamNumber(k, this.seamCount)); }
   streamFinished(s) { return this.#live().patchFinished(streamNumber(s, this.streamCount)); }
   vertexCount(level) { return this.#live().vertexCount(level); }
   faceCount(level) { return this.#live().faceCount(level); }
