@@ -71,7 +71,11 @@ export class PatchwaveLoader extends Loader {
     if (!pick || (pick.users > 0 && this.workers.length < this.workerLimit)) {
       const worker = new Worker(new URL('./patchwave-worker.js', import.meta.url));
       pick = { worker, users: 0, listeners: new Map() };
-      worker.onmessage = (event) => pick.listeners.get(event.data.bundle)?.(event.data);
+      const started = performance.now();
+      worker.onmessage = (event) => {
+        if (event.data.type === 'ready') pick.readyMs = performance.now() - started;
+        pick.listeners.get(event.data.bundle)?.(event.data);
+      };
       worker.onerror = (event) => {
         for (const l of pick.listeners.values()) l({ type: 'error', message: `worker: ${event.message ?? 'failed to start'}` });
       };
@@ -467,6 +471,7 @@ export class PatchwaveModel extends Mesh {
     if (!this.stats.firstRenderMs) {
       this.stats.firstRenderMs = performance.now() - this.stats.started;
       this.stats.firstRenderBytes = this.stats.bytesLoaded;
+      this.stats.workerReadyMs = this.worker?.readyMs ?? 0;  // worker start: modules loaded
       this.dispatchEvent({ type: 'base' });
       this.flushHeld();
       this.pump();

@@ -73,13 +73,6 @@ export class PatchwaveViewerElement extends HTMLElement {
     // Frames are drawn on demand: when the view, the surface or the options change.
     this.controls.addEventListener('change', () => this.invalidate());
     this.loader = new PatchwaveLoader();
-    const wasm = this.getAttribute('wasm-path');
-    const decoder = this.getAttribute('decoder-path');
-    if (wasm) this.loader.setWasmPath(new URL(wasm, document.baseURI).href);
-    if (decoder) this.loader.setDecoderPath(new URL(decoder, document.baseURI).href);
-    if (this.hasAttribute('worker-limit')) this.loader.setWorkerLimit(Number(this.getAttribute('worker-limit')));
-    if (this.hasAttribute('max-in-flight')) this.loader.setMaxInFlight(Number(this.getAttribute('max-in-flight')));
-    if (this.hasAttribute('index-guess')) this.loader.setIndexGuess(Number(this.getAttribute('index-guess')));
 
     this.toggles.colors.addEventListener('change', () => {
       this.model?.setPatchColors(this.toggles.colors.checked);
@@ -120,6 +113,14 @@ export class PatchwaveViewerElement extends HTMLElement {
     }
     this.errorLines.clear();
     this.renderMessages();
+    // The loader's options as the attributes say when the model is opened.
+    const wasm = this.getAttribute('wasm-path');
+    const decoder = this.getAttribute('decoder-path');
+    if (wasm) this.loader.setWasmPath(new URL(wasm, document.baseURI).href);
+    if (decoder) this.loader.setDecoderPath(new URL(decoder, document.baseURI).href);
+    if (this.hasAttribute('worker-limit')) this.loader.setWorkerLimit(Number(this.getAttribute('worker-limit')));
+    if (this.hasAttribute('max-in-flight')) this.loader.setMaxInFlight(Number(this.getAttribute('max-in-flight')));
+    if (this.hasAttribute('index-guess')) this.loader.setIndexGuess(Number(this.getAttribute('index-guess')));
     const url = new URL(src, document.baseURI).href;
     const model = this.loader.load(url, () => this.dispatchEvent(new CustomEvent('load', { detail: model })));
     this.model = model;

@@ -23,22 +23,27 @@ function post(message, transfer = []) {
 }
 
 async function init({ wasmPath, dracoPath }) {
-  importScripts(new URL('draco_wasm_wrapper.js', dracoPath).href);
-  const dracoWasm = await fetchBytes(new URL('draco_decoder.wasm', dracoPath).href);
-  const draco = await new Promise((resolve, reject) => {
-    try {
-      // The module object is a thenable: hand it on inside an object, then drop `then`
-      // so that promises do not try to adopt it.
-      self.DracoDecoderModule({ wasmBinary: dracoWasm, onModuleLoaded: (m) => resolve({ m }) });
-    } catch (error) {
-      reject(error);
-    }
-  }).then(({ m }) => {
+  // Draco's decoder and the Patchwave module load side by side.
+  const dracoReady = (async () => {
+    importScripts(new URL('draco_wasm_wrapper.js', dracoPath).href);
+    const dracoWasm = await fetchBytes(new URL('draco_decoder.wasm', dracoPath).href);
+    const m = await new Promise((resolve, reject) => {
+      try {
+        // The module object is a thenable: hand it on inside an object, then drop `then`
+        // so that promises do not try to adopt it.
+        self.DracoDecoderModule({ wasmBinary: dracoWasm, onModuleLoaded: (module) => resolve({ module }) });
+      } catch (error) {
+        reject(error);
+      }
+    }).then(({ module }) => module);
     delete m.then;
-    return m;
-  });
-  const api = await import(new URL('index.mjs', wasmPath).href);
-  const wasmBinary = await fetchBytes(new URL('dist/patchwave.wasm', wasmPath).href);
+    return { m };
+  })();
+  const [api, wasmBinary] = await Promise.all([
+    import(new URL('index.mjs', wasmPath).href),
+    fetchBytes(new URL('dist/patchwave.wasm', wasmPath).href),
+  ]);
+  const { m: draco } = await dracoReady;
   pw = await api.loadPatchwave({ wasmBinary, draco });
 }
 

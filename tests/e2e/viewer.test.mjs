@@ -74,7 +74,7 @@ test('renders the sample, refines as chunks arrive, over 206 range responses', a
   // Long tasks while streaming: from the first request to full detail.
   const during = s.longTasks.filter((t) => t.start + t.duration >= s.started && t.start <= s.started + s.fullDetailMs);
   const longest = Math.max(0, ...during.map((t) => t.duration));
-  console.log(`first render ${s.firstRenderMs.toFixed(0)} ms after ${s.firstRenderBytes} of ${info.file_size} bytes ` +
+  console.log(`first render ${s.firstRenderMs.toFixed(0)} ms (decoder worker ready after ${s.workerReadyMs.toFixed(0)} ms) after ${s.firstRenderBytes} of ${info.file_size} bytes ` +
     `(${((100 * s.firstRenderBytes) / info.file_size).toFixed(1)} %); full detail ${s.fullDetailMs.toFixed(0)} ms; ` +
     `${requests.length} range requests; longest main-thread task ${longest.toFixed(0)} ms ` +
     `(${during.length} tasks over 50 ms while streaming; the viewer's own longest handler ` +
@@ -343,5 +343,29 @@ test('subdivision only: a stream set aside reverts its region to subdivision; ba
   assert.deepEqual(back.p, full.p, 'the same surface as before');
   // The set-aside bytes were kept: nothing fetched again.
   assert.equal((await stats(page)).bytesLoaded, info.file_size);
+  await page.close();
+});
+
+test('request plan: header and index, then the base, then streams; a short first guess costs one request more', async () => {
+  const { url, log } = await serve({});
+  const page = await newPage(browser);
+  const base = info.chunks[0];
+  const indexEnd = base.offset;  // the base chunk follows the index
+  const ranges = async (guess) => {
+    const from = log.length;
+    await page.goto(`${url}?threshold=0&guess=${guess}&src=models/sample.pwb`);
+    await waitFor(page, () => document.querySelector('patchwave-viewer')?.model?.stats.fullDetailMs > 0);
+    return log.slice(from).filter((l) => l.url.startsWith('/models/')).map((l) => l.range);
+  };
+  // The guess covers header and index: the next request is the rest of the base.
+  const a = await ranges(indexEnd + 16);
+  assert.deepEqual(a.slice(0, 2), [`0-${indexEnd + 15}`, `${indexEnd + 16}-${base.offset + base.length - 1}`]);
+  // A guess shorter than the index: the rest of the index, then the base.
+  const b = await ranges(64);
+  assert.deepEqual(b.slice(0, 3), ['0-63', `64-${indexEnd - 1}`, `${base.offset}-${base.offset + base.length - 1}`]);
+  for (const r of [...a.slice(2), ...b.slice(3)]) {
+    const [start] = r.split('-').map(Number);
+    assert.ok(start >= base.offset + base.length, `stream request ${r} after the base`);
+  }
   await page.close();
 });
