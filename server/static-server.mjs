@@ -185,8 +185,10 @@ export function createStaticServer({
       headers['Content-Range'] = `bytes ${start}-${end}/${size}`;
     }
     headers['Content-Length'] = String(length);
-    // delayMs: a slow network for tests (time to first byte of every file response).
-    if (delayMs) await new Promise((resolve) => setTimeout(resolve, delayMs));
+    // delayMs: a slow network for tests (time to first byte of each file response); a
+    // number, or a function of the URL path giving one.
+    const delay = typeof delayMs === 'function' ? delayMs(urlPath) : delayMs;
+    if (delay) await new Promise((resolve) => setTimeout(resolve, delay));
     if (res.destroyed) return;
     res.writeHead(range ? 206 : 200, headers);
     if (req.method === 'HEAD' || length === 0) return res.end();

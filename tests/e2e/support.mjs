@@ -44,7 +44,8 @@ export async function startServer({ models, ranges = true, delayMs = 0 }) {
   if (missing.length) throw new Error(missing.join('; '));
   const log = [];
   const server = createViewerServer({
-    models, ranges, delayMs,
+    // The delay stands for a slow network to the bundle; the page's own files come at once.
+    models, ranges, delayMs: (path) => (path.startsWith('/models/') ? delayMs : 0),
     log: (line) => {
       const [time, method, url, status, sent, ...range] = line.split(' ');
       log.push({ time, method, url, status: Number(status), sent: Number(sent), range: range.join(' ') });

@@ -79,7 +79,7 @@ test('renders the sample, refines as chunks arrive, over 206 range responses', a
     `${requests.length} range requests; longest main-thread task ${longest.toFixed(0)} ms ` +
     `(${during.length} tasks over 50 ms while streaming; the viewer's own longest handler ` +
     `${s.longestScriptMs.toFixed(1)} ms, longest render call ${s.longestRenderMs.toFixed(1)} ms: the rest is Chromium ` +
-    `waiting for its software GL at frame commits); server delay 20 ms a response`);
+    `waiting for its software GL at frame commits); server delay 20 ms a bundle response`);
   assert.ok(s.firstRenderBytes <= 0.1 * info.file_size, `first render after ${s.firstRenderBytes} bytes`);
   await page.close();
 });

@@ -91,3 +91,18 @@ test('delayMs holds each file response back', async () => {
     slow.close();
   }
 });
+
+test('delayMs as a function of the path delays only what it names', async () => {
+  const slow = createStaticServer({ root: join(dir, 'web'), delayMs: (p) => (p.endsWith('.js') ? 150 : 0), log: () => {} });
+  const url = await listen(slow);
+  try {
+    let t = performance.now();
+    await (await fetch(`${url}/index.html`)).text();
+    assert.ok(performance.now() - t < 140);
+    t = performance.now();
+    await (await fetch(`${url}/app.js`)).text();
+    assert.ok(performance.now() - t >= 140);
+  } finally {
+    slow.close();
+  }
+});
