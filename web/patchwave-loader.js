@@ -31,7 +31,7 @@ export class PatchwaveLoader extends Loader {
     this.decoderPath = '';
     this.workerLimit = 2;
     this.workers = [];
-    this.indexGuess = 1024;
+    this.indexGuess = 2048;
     this.maxInFlight = 3;
     this.nextBundle = 1;
   }
@@ -100,7 +100,7 @@ export class PatchwaveLoader extends Loader {
   }
 }
 
-// A Patchwave surface being streamed. Events: 'index', 'base' (first render), 'geometry'
+// A Patchwave surface being streamed. Events: 'bounds' {box}, 'index', 'base' (first render), 'geometry'
 // (each new surface), 'change' (the surface moved: render again), 'progress' (bytes), 'streamerror' {stream, message}, 'error'
 // {error, fatal}, 'complete' (nothing more to fetch for the current view).
 export class PatchwaveModel extends Mesh {
@@ -146,6 +146,7 @@ export class PatchwaveModel extends Mesh {
   // The patches to refine first (a patch number, an array of them, or null for none).
   setROI(patches) {
     this.roi = new Set(patches == null ? [] : [].concat(patches));
+    this.stats.roiRequestIndex = this.requestLog.length;  // requests made from here on
     this.abortUnwanted(true);
     this.pump();
     return this;
@@ -204,9 +205,23 @@ export class PatchwaveModel extends Mesh {
   async fetchFirst() {
     try {
       await this.request(0, this.loader.indexGuess, null);
-      // An index larger than the guess: one more request for the rest of it.
+      // An index larger than the guess (many patches and seams): the chunk table at its
+      // start names the base, so the base comes next and is shown at once, from Draco
+      // alone; then the rest of the index.
       const have = this.contiguous();
-      if (!this.opening && this.headerEnd && have < this.headerEnd) await this.request(have, this.headerEnd, null);
+      if (!this.opening && this.headerEnd && have < this.headerEnd) {
+        const base = this.earlyBaseRange();
+        if (base) {
+          await this.request(base.offset, base.offset + base.length, null);
+          const bytes = this.bytesFrom(base.offset, base.offset + base.length);
+          // The rest of the index once the base is on screen: the worker could not open it
+          // sooner anyway (it shows the base first), and the first frame needs no more bytes.
+          const shown = new Promise((resolve) => { this.previewed = resolve; });
+          this.post({ type: 'preview', bytes, crc32: base.crc32 }, [bytes.buffer]);
+          await shown;
+        }
+        if (!this.opening) await this.request(this.contiguous(), this.headerEnd, null);
+      }
       if (!this.opening) throw new Error(`${this.contiguous()} bytes do not hold the header and index`);
     } catch (error) {
       if (error.name !== 'AbortError') this.fail(new Error(`${this.url}: ${error.message}`));
@@ -227,6 +242,20 @@ export class PatchwaveModel extends Mesh {
       if (to > from) out.set(b.subarray(from - o, to - o), from - start);
     }
     return out;
+  }
+
+  // The base chunk's range from the chunk table's first record (header 32 bytes, mesh
+  // description 88, chunk count 4, then 24 bytes a chunk), if those bytes are here and
+  // the record is sound; the decoder checks everything again when the index opens.
+  earlyBaseRange() {
+    const at = HEADER_BYTES + 88 + 4;
+    if (this.contiguous() < at + 24) return null;
+    const view = new DataView(this.bytesFrom(0, at + 24).buffer);
+    if (view.getUint32(at - 4, true) < 1 || view.getUint8(at) !== 0) return null;
+    const offset = Number(view.getBigUint64(at + 8, true));
+    const length = Number(view.getBigUint64(at + 16, true));
+    if (offset < this.headerEnd || length < 8 || length > 64 << 20 || offset + length > this.stats.fileSize) return null;
+    return { offset, length, crc32: view.getUint32(at + 4, true) };
   }
 
   tryOpen() {
@@ -372,11 +401,7 @@ export class PatchwaveModel extends Mesh {
         this.basePieces = new Uint8Array(0);
         this.stats.levels = m.index.levels;
         this.stats.fileSize = m.index.fileSize;
-        const { min, max } = m.index.box;
-        const box = new Box3(new Vector3(...min), new Vector3(...max));
-        this.geometry.boundingBox = box;
-        this.geometry.boundingSphere = box.getBoundingSphere(new Sphere());
-        this.geometry.boundingSphere.radius *= 1.1;
+        if (!this.boundsSent) this.sendBounds(m.index.box);
         this.dispatchEvent({ type: 'index', index: m.index });
         const pending = this.pending;
         this.pending = [];
@@ -389,6 +414,9 @@ export class PatchwaveModel extends Mesh {
         }
         break;
       }
+      case 'previewed':
+        this.previewed?.();
+        break;
       case 'based':
         this.stats.baseMs = m.ms;
         this.counts = m.counts;  // [vertices, faces] of each level
@@ -409,6 +437,7 @@ export class PatchwaveModel extends Mesh {
         break;
       }
       case 'error':
+        this.previewed?.();
         this.fail(new Error(`${this.url}: ${m.stage ? `${m.stage}: ` : ''}${m.message}`), !this.stats.firstRenderMs);
         break;
       default:
@@ -430,6 +459,17 @@ export class PatchwaveModel extends Mesh {
     g.setAttribute('normal', new BufferAttribute(new Float32Array(v * 3), 3));
     g.setAttribute('color', new BufferAttribute(new Float32Array(v * 3), 3));
     g.setAttribute('patch', new BufferAttribute(new Uint16Array(v), 1));
+  }
+
+  // The model's box, known from the index or from the base shown before it: bounding
+  // volumes, and a 'bounds' event (the viewer frames the camera on it once).
+  sendBounds({ min, max }) {
+    this.boundsSent = true;
+    const box = new Box3(new Vector3(...min), new Vector3(...max));
+    this.geometry.boundingBox = box;
+    this.geometry.boundingSphere = box.getBoundingSphere(new Sphere());
+    this.geometry.boundingSphere.radius *= 1.1;
+    this.dispatchEvent({ type: 'bounds', box: { min: [...min], max: [...max] } });
   }
 
   applyGeometry(m) {
@@ -467,7 +507,8 @@ export class PatchwaveModel extends Mesh {
       depth: m.depth, faces: m.faceCount, vertices: m.vertexCount, decodeMs: m.decodeMs,
       decodeMsTotal: this.stats.decodeMsTotal + m.decodeMs,
     });
-    this.stats.bitsPerVertex = this.index.inputVertices ? (8 * this.stats.bytesLoaded) / this.index.inputVertices : 0;
+    this.stats.bitsPerVertex = this.index?.inputVertices ? (8 * this.stats.bytesLoaded) / this.index.inputVertices : 0;
+    if (!this.boundsSent) this.sendBounds(this.index ? this.index.box : boxOf(m.positions));
     if (!this.stats.firstRenderMs) {
       this.stats.firstRenderMs = performance.now() - this.stats.started;
       this.stats.firstRenderBytes = this.stats.bytesLoaded;
@@ -480,7 +521,8 @@ export class PatchwaveModel extends Mesh {
     this.dispatchEvent({ type: 'geometry' });
     this.animate();
     // The worker sends the next surface only once this one is shown.
-    this.post({ type: 'ack' });
+    if (!m.preview) this.post({ type: 'ack' });
+    this.pump();
     this.checkComplete();
   }
 
@@ -675,6 +717,15 @@ function subdivide(values, count, edges, vertices, normalise) {
     out[o] = x; out[o + 1] = y; out[o + 2] = z;
   }
   return out;
+}
+
+function boxOf(positions) {
+  const min = [Infinity, Infinity, Infinity], max = [-Infinity, -Infinity, -Infinity];
+  for (let i = 0; i < positions.length; i += 3) for (let k = 0; k < 3; k++) {
+    min[k] = Math.min(min[k], positions[i + k]);
+    max[k] = Math.max(max[k], positions[i + k]);
+  }
+  return { min, max };
 }
 
 // Upload only the part of a buffer in use.

@@ -131,7 +131,7 @@ export class PatchwaveViewerElement extends HTMLElement {
     this.renderer.compileAsync?.(model, this.camera, this.scene).catch(() => {});
     model.setPatchColors(this.toggles.colors.checked);
     model.material.wireframe = this.toggles.wireframe.checked;
-    model.addEventListener('index', ({ index }) => this.frameModel(index));
+    model.addEventListener('bounds', ({ box }) => this.frameModel({ box }));
     model.addEventListener('index', () => {
       if (this.toggles.smooth.checked) model.setSmoothSubdivisionOnly(true);
     });

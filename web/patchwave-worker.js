@@ -15,6 +15,7 @@
 'use strict';
 
 let pw = null;
+let api = null;
 let ready = null;
 const bundles = new Map();
 
@@ -39,10 +40,11 @@ async function init({ wasmPath, dracoPath }) {
     delete m.then;
     return { m };
   })();
-  const [api, wasmBinary] = await Promise.all([
+  const [module, wasmBinary] = await Promise.all([
     import(new URL('index.mjs', wasmPath).href),
     fetchBytes(new URL('dist/patchwave.wasm', wasmPath).href),
   ]);
+  api = module;
   const { m: draco } = await dracoReady;
   pw = await api.loadPatchwave({ wasmBinary, draco });
 }
@@ -71,28 +73,24 @@ function dropStream(b, stream) {
   else b.bundle.dropSeam?.(k);
 }
 
-// Midpoint prolongation of level-`from` values (3 a vertex) to level `to`: the surface
-// the coarser level shows, sampled at the finer level's vertices (nested numbering: the
-// odd vertex of edge e of level j is vertex V_j + e of level j + 1).
-function prolong(b, values, from, to, normalise) {
-  let v = values;
-  for (let j = from; j < to; j++) {
-    const edges = b.edges[j];
-    const vj = v.length / 3;
-    const next = new Float32Array((vj + edges.length / 2) * 3);
-    next.set(v);
-    for (let e = 0, o = vj * 3; e < edges.length; e += 2, o += 3) {
-      const a = edges[e] * 3, c = edges[e + 1] * 3;
-      let x = (v[a] + v[c]) * 0.5, y = (v[a + 1] + v[c + 1]) * 0.5, z = (v[a + 2] + v[c + 2]) * 0.5;
-      if (normalise) {
-        const n = Math.hypot(x, y, z) || 1;
-        x /= n; y /= n; z /= n;
-      }
-      next[o] = x; next[o + 1] = y; next[o + 2] = z;
+// The parent edge of each vertex new at `depth`, from that level's faces: an odd vertex
+// (index >= V of the coarser level) has exactly two even neighbours, its edge's ends; the
+// odd vertex of edge e of the coarser level is vertex V + e (nested numbering).
+function parentEdges(indices, coarseVertices, vertices) {
+  const parents = new Uint32Array((vertices - coarseVertices) * 2).fill(0xffffffff);
+  const note = (odd, even) => {
+    const k = (odd - coarseVertices) * 2;
+    if (parents[k] === 0xffffffff) parents[k] = even;
+    else if (parents[k] !== even) parents[k + 1] = even;
+  };
+  for (let f = 0; f < indices.length; f += 3) {
+    for (let k = 0; k < 3; k++) {
+      const x = indices[f + k], y = indices[f + ((k + 1) % 3)];
+      if (x < coarseVertices && y >= coarseVertices) note(y, x);
+      else if (y < coarseVertices && x >= coarseVertices) note(x, y);
     }
-    v = next;
   }
-  return v;
+  return parents;
 }
 
 function sendGeometry(b) {
@@ -114,16 +112,11 @@ function sendGeometry(b) {
     if (b.depth >= 0 && depth === b.depth + 1) {
       // One level deeper: the page starts each new vertex at the midpoint of its parent
       // edge on the surface it shows at that moment (even mid-morph), so nothing jumps.
-      message.parentEdges = b.edges[b.depth].slice();
+      message.parentEdges = parentEdges(message.indices, b.vertexCount, g.vertexCount);
       transfer.push(message.parentEdges.buffer);
-    } else if (b.depth >= 0 && b.last) {
-      message.morphPositions = prolong(b, b.last.positions, b.depth, depth, false);
-      message.morphNormals = prolong(b, b.last.normals, b.depth, depth, true);
-      transfer.push(message.morphPositions.buffer, message.morphNormals.buffer);
     }
   }
-  // Keep what the page shows, for the next level's morph start (copies: the sent ones move).
-  b.last = { positions: positions.slice(), normals: normals.slice() };
+  b.vertexCount = g.vertexCount;
   b.depth = depth;
   // One more level to go: stay dirty so the next acknowledgement brings it.
   b.dirty = depth < b.target;
@@ -145,9 +138,50 @@ function schedule(b) {
   }, 0);
 }
 
-function baseFaces(b) {
-  const g = b.bundle.geometry(0);
-  return { vertexCount: g.vertexCount, faces: g.indices.slice() };
+// The base chunk before the index is open: Draco's mesh is the depth-0 surface (the same
+// vertices and faces the decoder builds from it), drawn at once. Unchecked data is not
+// shown: the chunk's CRC and Draco's own checks must pass.
+async function preview(id, bytes, crc) {
+  const started = performance.now();
+  if (crc32(bytes) !== crc) return;
+  const view = new DataView(bytes.buffer, bytes.byteOffset, bytes.byteLength);
+  const length = view.getUint32(4, true);
+  if (view.getUint8(0) !== 0 || 8 + length > bytes.length) return;
+  const mesh = api.decodeDracoMesh(await pw.draco(), bytes.subarray(8, 8 + length));
+  const { positions, faces } = mesh;
+  const normals = new Float32Array(positions.length);
+  for (let f = 0; f < faces.length; f += 3) {
+    const a = faces[f] * 3, b = faces[f + 1] * 3, c = faces[f + 2] * 3;
+    const ux = positions[b] - positions[a], uy = positions[b + 1] - positions[a + 1], uz = positions[b + 2] - positions[a + 2];
+    const vx = positions[c] - positions[a], vy = positions[c + 1] - positions[a + 1], vz = positions[c + 2] - positions[a + 2];
+    const n = [uy * vz - uz * vy, uz * vx - ux * vz, ux * vy - uy * vx];
+    for (const v of [a, b, c]) for (let k = 0; k < 3; k++) normals[v + k] += n[k];
+  }
+  for (let i = 0; i < normals.length; i += 3) {
+    const l = Math.hypot(normals[i], normals[i + 1], normals[i + 2]) || 1;
+    normals[i] /= l; normals[i + 1] /= l; normals[i + 2] /= l;
+  }
+  const patchIds = new Uint16Array(positions.length / 3);
+  post({
+    type: 'geometry', bundle: id, preview: true, depth: 0, vertexCount: positions.length / 3, faceCount: faces.length / 3,
+    positions, normals, indices: faces, patchIds, decodeMs: performance.now() - started,
+  }, [positions.buffer, normals.buffer, faces.buffer, patchIds.buffer]);
+}
+
+// CRC-32 (IEEE, as the bundle's), for the preview's check before the decoder's own.
+let crcTable = null;
+function crc32(bytes) {
+  if (!crcTable) {
+    crcTable = new Uint32Array(256);
+    for (let n = 0; n < 256; n++) {
+      let c = n;
+      for (let k = 0; k < 8; k++) c = c & 1 ? 0xedb88320 ^ (c >>> 1) : c >>> 1;
+      crcTable[n] = c >>> 0;
+    }
+  }
+  let c = 0xffffffff;
+  for (let i = 0; i < bytes.length; i++) c = crcTable[(c ^ bytes[i]) & 0xff] ^ (c >>> 8);
+  return (c ^ 0xffffffff) >>> 0;
 }
 
 async function handle(message) {
@@ -159,11 +193,19 @@ async function handle(message) {
     return;
   }
   await ready;
+  if (type === 'preview') {
+    try {
+      await preview(id, message.bytes, message.crc32);
+    } finally {
+      post({ type: 'previewed', bundle: id });
+    }
+    return;
+  }
   let b = bundles.get(id);
   if (type === 'open') {
     const bundle = pw.openBundle(message.bytes);
     b = { id, bundle, depth: -1, target: Math.max(0, Math.min(bundle.levels, message.target ?? Infinity)), dirty: false, waiting: false, timer: 0,
-          received: new Map(), suppressed: new Set(), failed: new Set(), edges: [], last: null };
+          received: new Map(), suppressed: new Set(), failed: new Set(), vertexCount: 0 };
     bundles.set(id, b);
     post({ type: 'opened', bundle: id, index: bundle.index });
     return;
@@ -173,14 +215,6 @@ async function handle(message) {
     case 'base': {
       const started = performance.now();
       await b.bundle.setBase(message.bytes);
-      // The edges of each level, for morphing between levels.
-      const { vertexCount, faces } = baseFaces(b);
-      const hierarchy = pw.buildHierarchy(vertexCount, faces, b.bundle.levels);
-      try {
-        for (let j = 0; j < b.bundle.levels; j++) b.edges.push(hierarchy.edges(j).slice());
-      } finally {
-        hierarchy.dispose();
-      }
       const levels = b.bundle.levels;
       const counts = Array.from({ length: levels + 1 }, (_, j) => [b.bundle.vertexCount(j), b.bundle.faceCount(j)]);
       post({ type: 'based', bundle: id, ms: performance.now() - started, counts });

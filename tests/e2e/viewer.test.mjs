@@ -100,7 +100,7 @@ test('clicking the model makes its patch the region of interest and fetches only
   // Requests after the click until the ROI's streams were complete lie inside them.
   const mine = s.streams.filter((st) => st.patches.includes(roi[0]));
   const inside = (r) => mine.some((st) => r.start >= st.offset && r.end <= st.offset + st.length);
-  const afterClick = s.requestLog.filter((r) => r.stream);
+  const afterClick = s.requestLog.slice(s.roiRequestIndex).filter((r) => r.stream);
   assert.ok(afterClick.length > 0);
   const firstOther = afterClick.findIndex((r) => !inside(r));
   const roiDone = mine.every((st) => s.requestLog.some((r) => r.stream === st.id && r.end === st.offset + st.length));
