@@ -1,7 +1,7 @@
 #!/usr/bin/env bash
 # The sample bundle the main command serves and the browser tests load: the built-in
 # bunny (npm `bunny`, server/sample.mjs), remeshed and encoded by `patchwave encode`: a
-# 200-face base (under a kilobyte, so the first request shows the model) and 4 levels.
+# 200-face base (under a kilobyte) and 4 levels, segmented into patches with seams.
 #   bash server/make-sample.sh OUT.pwb     (PATCHWAVE_BIN: the native tool, default build/bin/patchwave)
 set -euo pipefail
 here="$(cd "$(dirname "$0")" && pwd)"
@@ -10,6 +10,6 @@ bin=${PATCHWAVE_BIN:-$here/../build/bin/patchwave}
 tmp="$(mktemp -d)"
 trap 'rm -rf "$tmp"' EXIT
 node "$here/sample.mjs" "$tmp/bunny.obj" >/dev/null
-# One patch until the viewer is tested on patch and seam streams (encode defaults to rule 1).
-"$bin" encode "$tmp/bunny.obj" -o "$out" --base-faces 200 --levels 4 --segment none >/dev/null
+# Segmented into patches (encode's default, rule 1): patch and seam streams to stream.
+"$bin" encode "$tmp/bunny.obj" -o "$out" --base-faces 200 --levels 4 >/dev/null
 echo "$out: $(stat -c %s "$out") bytes"

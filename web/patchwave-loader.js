@@ -20,7 +20,7 @@ import {
   BufferAttribute, BufferGeometry, Color, DoubleSide, Frustum, Loader, Matrix4, Mesh,
   MeshLambertMaterial, Sphere, Box3, Vector2, Vector3,
 } from 'three';
-import { streamsOf, plan } from './scheduler.js';
+import { streamsOf, plan, culled } from './scheduler.js';
 
 const HEADER_BYTES = 32;
 
@@ -176,6 +176,9 @@ export class PatchwaveModel extends Mesh {
     if (this.opening) this.post({ type: 'target', depth });
     return this;
   }
+  // Ids of the streams the last view culls (outside the frustum or facing away).
+  culledStreams() { return culled(this.streams, this.view); }
+
   // The patch under a raycast hit (an Intersection with this mesh), or -1.
   patchAt(hit) {
     const ids = this.geometry.getAttribute('patch');

@@ -120,3 +120,9 @@ export function plan(streams, state, view, options = {}) {
   wanted.sort((a, b) => (b.roi - a.roi) || (b.score - a.score));
   return wanted;
 }
+
+// The streams a view culls: box outside the frustum, or every normal facing away.
+export function culled(streams, view) {
+  if (!view?.planes) return [];
+  return streams.filter((s) => !boxInFrustum(s.box, view.planes) || facesAway(s.box, s.cone, view.eye)).map((s) => s.id);
+}

@@ -129,8 +129,27 @@ export function stats(page) {
     return {
       longestRenderMs: el.longestRenderMs ?? 0,
       ...m.stats, history: m.history, requestLog: m.requestLog, errors: m.errors,
-      streams: m.streams.map((s) => ({ id: s.id, patches: s.patches, offset: s.offset, length: s.length })),
+      streams: m.streams.map((s) => ({ id: s.id, patches: s.patches, offset: s.offset, length: s.length, received: m.streamState.get(s.id).received })),
+      culled: m.culledStreams(),
       longTasks: window.__longTasks,
     };
   });
 }
+
+// Every stream the view wants is whole: the culled ones (outside the view, facing away)
+// are all that may be missing. Returns the bytes the culled streams still lack.
+export function checkWantedWhole(s, assert) {
+  let missing = 0;
+  for (const st of s.streams) {
+    if (s.culled.includes(st.id)) missing += st.length - st.received;
+    else assert.equal(st.received, st.length, `${st.id} whole`);
+  }
+  assert.equal(s.bytesLoaded + missing, s.fileSize, 'each byte fetched once');
+  return missing;
+}
+
+// The page's model has everything the current view wants.
+export const wantedLoaded = () => {
+  const m = document.querySelector('patchwave-viewer')?.model;
+  return !!m && m.stats.firstRenderMs > 0 && m.index && !m.inflight.size && m.ranked().length === 0 && !m.morph;
+};

@@ -11,6 +11,7 @@ import { join } from 'node:path';
 import { createStaticServer } from '../../server/static-server.mjs';
 import {
   repo, sampleBundle, bundleInfo, corruptCopy, startServer, launchBrowser, newPage, waitFor, modelPixels, stats,
+  checkWantedWhole, wantedLoaded,
 } from './support.mjs';
 
 let dir, info, browser;
@@ -64,7 +65,8 @@ test('renders the sample, refines as chunks arrive, over 206 range responses', a
   }
   assert.ok(new Set(faces).size === info.levels + 1, `every depth shown once on the way: ${faces.join(' ')}`);
   assert.ok(s.history[0].bytes < s.history.at(-1).bytes, 'refinement came with more bytes');
-  assert.equal(s.bytesLoaded, info.file_size, 'every byte fetched once');
+  // Everything in view came whole; streams facing away (normal cones) were not fetched.
+  const culledBytes = checkWantedWhole(s, assert);
 
   // The bundle came in range requests only, all answered 206.
   const requests = bundleRequests(log, 'sample.pwb');
@@ -77,7 +79,8 @@ test('renders the sample, refines as chunks arrive, over 206 range responses', a
   console.log(`first render ${s.firstRenderMs.toFixed(0)} ms (decoder worker ready after ${s.workerReadyMs.toFixed(0)} ms) after ${s.firstRenderBytes} of ${info.file_size} bytes ` +
     `(${((100 * s.firstRenderBytes) / info.file_size).toFixed(1)} %); full detail ${s.fullDetailMs.toFixed(0)} ms; ` +
     `${requests.length} range requests; longest main-thread task ${longest.toFixed(0)} ms ` +
-    `(${during.length} tasks over 50 ms while streaming; the viewer's own longest handler ` +
+    `(${during.length} tasks over 50 ms while streaming; ${info.patches.length} patches, ${(info.seams ?? []).length} seams, ` +
+    `${s.culled.length} streams culled (${culledBytes} bytes not fetched); the viewer's own longest handler ` +
     `${s.longestScriptMs.toFixed(1)} ms, longest render call ${s.longestRenderMs.toFixed(1)} ms: the rest is Chromium ` +
     `waiting for its software GL at frame commits); server delay 20 ms a bundle response`);
   assert.ok(s.firstRenderBytes <= 0.1 * info.file_size, `first render after ${s.firstRenderBytes} bytes`);
@@ -147,9 +150,9 @@ test('a corrupted patch shows an error for that patch; the rest still refines', 
   assert.ok(pixels.inside > 0.2 * pixels.total, 'the surface is still drawn');
   assert.equal(s.faces, info.base_faces * 4 ** info.levels, 'it still reaches the finest depth');
   if (info.patches.length > 1) {
-    // Every other patch's stream arrived whole.
-    for (const st of s.streams.filter((x) => !x.patches.includes(0)))
-      assert.ok(s.requestLog.some((r) => r.stream === st.id && r.end === st.offset + st.length), `${st.id} complete`);
+    // Every other stream in view arrived whole.
+    for (const st of s.streams.filter((x) => !x.patches.includes(0) && !s.culled.includes(x.id)))
+      assert.equal(st.received, st.length, `${st.id} complete`);
   }
   await page.close();
 });
@@ -180,9 +183,11 @@ test('turning away cancels the request in flight and fetches nothing; turning ba
   await page.waitForTimeout(600);
   assert.equal((await stats(page)).requestLog.length, requestsAway, 'nothing fetched while the model is out of view');
   await turn(false);
-  await waitFor(page, (n) => document.querySelector('patchwave-viewer').model.stats.bytesLoaded === n, info.file_size);
+  await page.waitForTimeout(300);
+  await waitFor(page, wantedLoaded);
   const back = await stats(page);
-  assert.equal(back.bytesLoaded, info.file_size);
+  checkWantedWhole(back, assert);
+  assert.ok(back.bytesLoaded > away.bytesLoaded);
   assert.deepEqual(page.problems, []);
   console.log(`turned away: ${away.aborted} request(s) cancelled at ${away.bytesLoaded} of ${info.file_size} bytes; resumed to full detail`);
   await page.close();
@@ -237,7 +242,7 @@ test('the site from server/build-site.mjs works from a plain static folder', asy
   await waitFor(page, () => document.querySelector('patchwave-viewer')?.model?.stats.fullDetailMs > 0);
   const s = await stats(page);
   assert.deepEqual(page.problems, []);
-  assert.equal(s.bytesLoaded, info.file_size);
+  checkWantedWhole(s, assert);
   await page.close();
 });
 
@@ -334,7 +339,10 @@ test('subdivision only: a stream set aside reverts its region to subdivision; ba
     return snapshot();
   };
   const full = await snapshot();
-  await page.evaluate(() => document.querySelector('patchwave-viewer').model.setSubdivisionOnly(['p0']));
+  // A patch stream in view with details.
+  const before = await stats(page);
+  const target = before.streams.find((st) => st.id.startsWith('p') && !before.culled.includes(st.id) && st.received > 100).id;
+  await page.evaluate((id) => document.querySelector('patchwave-viewer').model.setSubdivisionOnly([id]), target);
   const smooth = await settled(full.n);
   await page.evaluate(() => document.querySelector('patchwave-viewer').model.setSubdivisionOnly([]));
   const back = await settled(smooth.n);
@@ -342,7 +350,7 @@ test('subdivision only: a stream set aside reverts its region to subdivision; ba
   assert.ok(moved > 1e-4, `the details are gone (largest change ${moved})`);
   assert.deepEqual(back.p, full.p, 'the same surface as before');
   // The set-aside bytes were kept: nothing fetched again.
-  assert.equal((await stats(page)).bytesLoaded, info.file_size);
+  checkWantedWhole(await stats(page), assert);
   await page.close();
 });
 
