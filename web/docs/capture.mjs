@@ -1,5 +1,5 @@
 // Captures the viewer screenshots in web/docs/ from the sample bundle: at base level
-// (depth 0) and at full detail.
+// (depth 0) and at full detail (patch colours on).
 //   node web/docs/capture.mjs [BUNDLE.pwb]   (default: build/sample/sample.pwb, made by
 //   server/make-sample.sh; needs the wasm module and Debian's chromium)
 import { existsSync } from 'node:fs';
@@ -21,6 +21,8 @@ try {
     const page = await browser.newPage({ viewport: { width: 560, height: 420 } });
     await page.goto(`${url}?${query}&src=models/${basename(bundle)}`);
     await page.waitForFunction(`(() => { const m = document.querySelector('patchwave-viewer')?.model; return m && ${ready}; })()`, null, { timeout: 30_000 });
+    // Full detail with one colour a patch, so the patches show.
+    if (name === 'viewer-full.png') await page.locator('patchwave-viewer input[name=colors]').check();
     await page.waitForTimeout(600);  // the last morph, and a HUD refresh
     await page.locator('patchwave-viewer').screenshot({ path: join(here, name) });
     console.log(`${join('web/docs', name)}`);
