@@ -2,8 +2,10 @@
 // (remeshed first), the bundle cut at many prefixes (`decode --bytes N`), PSNR of each
 // against the ORIGINAL input (`patchwave metric`), bits per ORIGINAL vertex; Draco
 // (`draco_encoder -qp 6..16 -cl 7`) on the same originals. Prints one table per mesh and
-// writes an SVG plot.
-//   node tests/remesh/bench_chain.mjs [--out DIR] [--svg FILE] [MESH ...]   (default: horse bunny venus)
+// writes an SVG plot. Patches are coded one after the other in a bundle, so a prefix of
+// the file is a global rate point only with one patch: `--segment none` by default.
+//   node tests/remesh/bench_chain.mjs [--out DIR] [--svg FILE] [--segment none|rule1|rule2] [MESH ...]
+//   (default meshes: horse bunny venus)
 // Needs build/bin/patchwave (or PATCHWAVE_BIN), draco_encoder/draco_decoder, ../shared/data.
 import { spawnSync } from 'node:child_process';
 import { mkdirSync, statSync, writeFileSync, mkdtempSync } from 'node:fs';
@@ -15,11 +17,12 @@ const root = resolve(dirname(fileURLToPath(import.meta.url)), '../..');
 const tool = process.env.PATCHWAVE_BIN ?? join(root, 'build/bin/patchwave');
 const data = process.env.PATCHWAVE_SHARED_DATA ?? join(root, '../shared/data');
 const args = process.argv.slice(2);
-let out = null, svg = null;
+let out = null, svg = null, segment = 'none';
 const meshes = [];
 for (let i = 0; i < args.length; ++i) {
   if (args[i] === '--out') out = args[++i];
   else if (args[i] === '--svg') svg = args[++i];
+  else if (args[i] === '--segment') segment = args[++i];
   else meshes.push(args[i]);
 }
 if (meshes.length === 0) meshes.push('horse', 'bunny', 'venus');
@@ -40,7 +43,7 @@ for (const name of meshes) {
   const vertices = JSON.parse(run(tool, 'info', '--json', input)).vertices;
   const pwb = join(out, `${name}.pwb`);
   const t0 = Date.now();
-  const encodeLog = run(tool, 'encode', input, '-o', pwb);
+  run(tool, 'encode', input, '-o', pwb, '--segment', segment);
   const encodeSeconds = (Date.now() - t0) / 1000;
   const info = JSON.parse(run(tool, 'info', '--json', pwb));
   const size = statSync(pwb).size;
