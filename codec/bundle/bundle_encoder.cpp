@@ -95,48 +95,6 @@ double errorAt(const std::vector<TruncationPoint>& points, uint64_t bytes) {
   return e;
 }
 
-// The rate-distortion order: every stream's lower convex hull of (bytes, error) from
-// 0 bytes, all hull segments by decreasing error drop per byte (a greedy Lagrangian
-// allocation), consecutive steps of one stream merged.
-std::vector<FetchStep> fetchOrderOf(const std::vector<std::vector<TruncationPoint>>& candidates) {
-  struct Segment {
-    uint32_t stream, bytes;
-    double slope;
-  };
-  std::vector<Segment> segments;
-  for (uint32_t s = 0; s < candidates.size(); ++s) {
-    const auto& pts = candidates[s];
-    if (pts.empty()) continue;
-    std::vector<std::pair<double, double>> hull{{0.0, pts.front().error}};
-    for (const TruncationPoint& p : pts) {
-      const std::pair<double, double> q{double(p.bytes), p.error};
-      if (q.first <= hull.back().first) {
-        if (q.second < hull.back().second && hull.size() > 1) hull.back().second = q.second;
-        continue;
-      }
-      while (hull.size() >= 2) {
-        const auto& a = hull[hull.size() - 2];
-        const auto& b = hull.back();
-        // Drop b if it lies on or above the chord a-q.
-        if ((b.second - a.second) * (q.first - a.first) >= (q.second - a.second) * (b.first - a.first)) hull.pop_back();
-        else break;
-      }
-      hull.push_back(q);
-    }
-    for (size_t i = 1; i < hull.size(); ++i)
-      segments.push_back({s, uint32_t(hull[i].first),
-                          (hull[i].second - hull[i - 1].second) / (hull[i].first - hull[i - 1].first)});
-  }
-  std::stable_sort(segments.begin(), segments.end(),
-                   [](const Segment& a, const Segment& b) { return a.slope < b.slope; });
-  std::vector<FetchStep> out;
-  for (const Segment& g : segments) {
-    if (!out.empty() && out.back().stream == g.stream) out.back().bytes = std::max(out.back().bytes, g.bytes);
-    else out.push_back({g.stream, g.bytes});
-  }
-  return out;
-}
-
 // Bounding box and normal cone of a set of faces of the finest level.
 void describeFaces(const std::vector<Vec3>& p, const std::vector<Triangle>& faces, const std::vector<uint32_t>& which,
                    StreamRecord* r) {
@@ -281,12 +239,13 @@ StatusOr<std::vector<uint8_t>> encodeBundle(const SemiRegularMesh& sr, const Enc
   for (const CodedStream& c : streams) rep.fullStreamBytes += c.stream.bytes.size();
 
   // Candidate truncation points per stream (log-spaced, the index's), and the RD order.
-  const size_t tablePoints = streams.size() <= 16 ? kIndexTruncationPoints : 8;
-  std::vector<std::vector<TruncationPoint>> candidates(streams.size());
+  // Few points a stream when there are many streams: the index is fetched first.
+  const size_t tablePoints = streams.size() <= 4 ? kIndexTruncationPoints : streams.size() <= 16 ? 10 : 6;
+  std::vector<std::vector<std::pair<double, double>>> candidates(streams.size());
   for (size_t s = 0; s < streams.size(); ++s) {
     const auto& pts = streams[s].stream.points;
-    for (size_t i : logSpaced(pts, pts.size(), tablePoints)) candidates[s].push_back(pts[i]);
-    candidates[s].insert(candidates[s].begin(), pts.front());
+    candidates[s].push_back({double(pts.front().bytes), pts.front().error});
+    for (size_t i : logSpaced(pts, pts.size(), tablePoints)) candidates[s].push_back({double(pts[i].bytes), pts[i].error});
   }
   std::vector<FetchStep> order = fetchOrderOf(candidates);
   auto totalError = [&](const std::vector<uint64_t>& grant) {
@@ -346,6 +305,7 @@ StatusOr<std::vector<uint8_t>> encodeBundle(const SemiRegularMesh& sr, const Enc
   index.chunks.resize(1 + streams.size());
   for (uint32_t s = 0; s < streams.size(); ++s) {
     StreamRecord& r = s < P ? index.patches[s] : index.seams[s - P];
+    r.truncation.assign(tablePoints + 2, {});  // sized for the header estimate
     index.chunks[1 + s].kind = s < P ? ChunkKind::kPatchStream : ChunkKind::kSeamStream;
     r.chunk = 1 + s;
     r.cluster = s < P ? clusterOfPatch[s] : 255;
@@ -353,7 +313,6 @@ StatusOr<std::vector<uint8_t>> encodeBundle(const SemiRegularMesh& sr, const Enc
     r.normalShift = uint8_t(o.normalShift);
     r.step = params.step;
     if (s >= P) r.patches = layout.seam(s - P).patch;
-    r.truncation.resize(tablePoints + 2);  // sized for the header estimate
   }
   // Boxes and cones: patches from their finest faces, seams from the faces along them.
   {
@@ -371,7 +330,9 @@ StatusOr<std::vector<uint8_t>> encodeBundle(const SemiRegularMesh& sr, const Enc
     for (uint32_t s = 0; s < streams.size(); ++s)
       describeFaces(positions, codedMesh.triangles, facesOf[s], s < P ? &index.patches[s] : &index.seams[s - P]);
   }
+  index.fetchOrder.clear();  // not stored: derived by readers
   const size_t fixedBytes = writeBundleHeaderAndIndex(index).size() + baseChunkSize;
+  index.fetchOrder = order;
 
   std::vector<uint64_t> cut(streams.size());
   for (size_t s = 0; s < streams.size(); ++s) cut[s] = streams[s].stream.bytes.size();
@@ -419,19 +380,17 @@ StatusOr<std::vector<uint8_t>> encodeBundle(const SemiRegularMesh& sr, const Enc
     size_t usable = 0;
     while (usable < points.size() && points[usable].bytes <= cut[s]) ++usable;
     r.truncation.clear();
+    // The header-only point first: a reader's hull starts at the stream's whole error.
+    if (usable > 0) r.truncation.push_back({uint32_t(points[0].bytes), float(rmsOf(double(kept), points[0].error))});
     for (size_t i : logSpaced(points, usable, tablePoints))
+      if (r.truncation.empty() || points[i].bytes > r.truncation.back().bytes)
       r.truncation.push_back({uint32_t(points[i].bytes), float(rmsOf(double(kept), points[i].error))});
     if (r.truncation.empty() || r.truncation.back().bytes != cut[s])
       r.truncation.push_back({uint32_t(cut[s]), float(rmsOf(double(kept), errorAt(points, cut[s])))});
     r.flags = cut[s] == streams[s].stream.bytes.size() ? kPatchStreamComplete : 0;
   }
+  // The index stores no steps: readers derive the order from these tables.
   index.fetchOrder.clear();
-  for (FetchStep f : order) {
-    f.bytes = uint32_t(std::min<uint64_t>(f.bytes, cut[f.stream]));
-    if (f.bytes == 0) continue;
-    if (!index.fetchOrder.empty() && index.fetchOrder.back().stream == f.stream) index.fetchOrder.back().bytes = f.bytes;
-    else index.fetchOrder.push_back(f);
-  }
   {
     const double coding = rmsOf(double(kept), totalError(cut));
     rep.estimatedPsnr = psnrOf(referenceDiagonal, std::sqrt(coding * coding + o.remeshRms * o.remeshRms));

@@ -81,7 +81,7 @@ Status getStream(ByteReader& r, const BundleIndex& index, bool seam, StreamRecor
   for (TruncationRecord& t : p->truncation) {
     t.bytes = r.get<uint32_t>();
     t.rmsError = r.get<float>();
-    if (t.bytes > length || t.bytes < previous || !(t.rmsError >= 0))
+    if (t.bytes > length || t.bytes < previous || !(t.rmsError >= 0) || !std::isfinite(t.rmsError))
       return indexError(r.offset() - 8, std::string(what) + " truncation point of " + std::to_string(t.bytes) +
                                             " bytes is out of order or past its stream");
     previous = t.bytes;
@@ -127,8 +127,10 @@ std::vector<uint8_t> writeBundleHeaderAndIndex(const BundleIndex& index) {
   }
   for (const StreamRecord& p : index.patches) putStream(w, p, false);
   for (const StreamRecord& p : index.seams) putStream(w, p, true);
-  w.put(uint32_t(index.fetchOrder.size()));
-  for (const FetchStep& f : index.fetchOrder) {
+  // Steps only when they are not the order a reader derives from the tables anyway.
+  const bool derived = index.fetchOrder.empty() || index.fetchOrder == derivedFetchOrder(index);
+  w.put(uint32_t(derived ? 0 : index.fetchOrder.size()));
+  for (const FetchStep& f : derived ? std::vector<FetchStep>{} : index.fetchOrder) {
     w.put(f.stream);
     w.put(f.bytes);
   }
@@ -270,6 +272,7 @@ StatusOr<BundleIndex> readBundleIndex(const uint8_t* data, size_t size) {
   index.seams.resize(seamCount);
   for (StreamRecord& p : index.seams) PW_RETURN_IF_ERROR(getStream(r, index, true, &p));
   const uint32_t steps = r.get<uint32_t>();
+  const bool derive = steps == 0;
   if (r.failed() || uint64_t(steps) * kFetchStepSize > r.remaining())
     return indexError(r.offset(), std::to_string(steps) + " fetch steps do not fit in the index");
   index.fetchOrder.resize(steps);
@@ -308,6 +311,7 @@ StatusOr<BundleIndex> readBundleIndex(const uint8_t* data, size_t size) {
     }
   }
   if (r.remaining() != 0) return indexError(r.offset(), std::to_string(r.remaining()) + " bytes after the last section");
+  if (derive) index.fetchOrder = derivedFetchOrder(index);
   return index;
 }
 
@@ -327,6 +331,52 @@ std::vector<uint64_t> fetchGrants(const BundleIndex& index, uint64_t budget, con
 uint64_t fixedBundleBytes(const BundleIndex& index) {
   const ChunkRecord& base = index.chunks[0];
   return base.offset + base.length;
+}
+
+std::vector<FetchStep> fetchOrderOf(const std::vector<std::vector<std::pair<double, double>>>& points) {
+  struct Segment {
+    uint32_t stream, bytes;
+    double slope;
+  };
+  std::vector<Segment> segments;
+  for (uint32_t s = 0; s < points.size(); ++s) {
+    const auto& pts = points[s];
+    if (pts.empty()) continue;
+    std::vector<std::pair<double, double>> hull{{0.0, pts.front().second}};
+    for (const auto& q : pts) {
+      if (q.first <= hull.back().first) {
+        if (q.second < hull.back().second && hull.size() > 1) hull.back().second = q.second;
+        continue;
+      }
+      while (hull.size() >= 2) {
+        const auto& a = hull[hull.size() - 2];
+        const auto& b = hull.back();
+        // Drop b if it lies on or above the chord a-q.
+        if ((b.second - a.second) * (q.first - a.first) >= (q.second - a.second) * (b.first - a.first)) hull.pop_back();
+        else break;
+      }
+      hull.push_back(q);
+    }
+    for (size_t i = 1; i < hull.size(); ++i)
+      segments.push_back({s, uint32_t(hull[i].first),
+                          (hull[i].second - hull[i - 1].second) / (hull[i].first - hull[i - 1].first)});
+  }
+  std::stable_sort(segments.begin(), segments.end(),
+                   [](const Segment& a, const Segment& b) { return a.slope < b.slope; });
+  std::vector<FetchStep> out;
+  for (const Segment& g : segments) {
+    if (!out.empty() && out.back().stream == g.stream) out.back().bytes = std::max(out.back().bytes, g.bytes);
+    else out.push_back({g.stream, g.bytes});
+  }
+  return out;
+}
+
+std::vector<FetchStep> derivedFetchOrder(const BundleIndex& index) {
+  std::vector<std::vector<std::pair<double, double>>> points(index.streamCount());
+  for (uint32_t s = 0; s < index.streamCount(); ++s)
+    for (const TruncationRecord& t : index.stream(s).truncation)
+      points[s].push_back({double(t.bytes), double(t.rmsError) * double(t.rmsError)});
+  return fetchOrderOf(points);
 }
 
 }  // namespace patchwave

@@ -257,6 +257,7 @@ TEST_CASE("every truncation of a header and index fails cleanly", "[bundle]") {
 
 TEST_CASE("the remesh extension section round-trips; unknown sections are skipped", "[bundle]") {
   BundleIndex index = sampleIndex();
+  index.extensions.clear();
   auto plain = readBundleIndex(writeBundleHeaderAndIndex(index).data(), writeBundleHeaderAndIndex(index).size());
   REQUIRE(plain.ok());
   CHECK_FALSE(plain->hasRemesh);
@@ -270,10 +271,9 @@ TEST_CASE("the remesh extension section round-trips; unknown sections are skippe
   index.remesh.repairs = kRepairWelded | kRepairReoriented;
   index.remesh.targetVertices = 4321;
   // The section makes the index longer: chunks move back.
-  const size_t header = writeBundleHeaderAndIndex(index).size();
-  index.chunks[0].offset = header;
-  index.chunks[1].offset = header + 100;
-  index.fileSize = header + 5100;
+  const uint64_t shift = writeBundleHeaderAndIndex(index).size() - index.chunks[0].offset;
+  for (ChunkRecord& c : index.chunks) c.offset += shift;
+  index.fileSize += shift;
   std::vector<uint8_t> bytes = writeBundleHeaderAndIndex(index);
   auto back = readBundleIndex(bytes.data(), bytes.size());
   REQUIRE(back.ok());
@@ -285,7 +285,7 @@ TEST_CASE("the remesh extension section round-trips; unknown sections are skippe
   CHECK(back->remesh.flippedFaces == 7);
   CHECK(back->remesh.repairs == (kRepairWelded | kRepairReoriented));
   CHECK(back->remesh.targetVertices == 4321);
-  CHECK(back->patches.size() == 1);
+  CHECK(back->patches.size() == 2);
 
   // The section is the index's last 8 + 40 bytes. An unknown tag is skipped; a length
   // past the index is refused.

@@ -59,6 +59,7 @@ using PatchRecord = StreamRecord;
 struct FetchStep {
   uint32_t stream = 0;
   uint32_t bytes = 0;
+  bool operator==(const FetchStep& o) const { return stream == o.stream && bytes == o.bytes; }
 };
 
 // An index extension section; readers keep (and writers write back) tags they do not know.
@@ -113,6 +114,14 @@ struct BundleIndex {
 // the steps of other streams. A step that does not fit entirely is taken in part.
 std::vector<uint64_t> fetchGrants(const BundleIndex& index, uint64_t budget,
                                   const std::vector<uint8_t>* allowed = nullptr);
+// The rate-distortion order of streams given their (bytes, squared error) points, 0 bytes
+// meaning the first point's error: every stream's lower convex hull, all hull segments by
+// decreasing error drop per byte (a greedy Lagrangian allocation), consecutive steps of a
+// stream merged. The encoder orders its streams so; a reader derives the order of an index
+// that stores none from its truncation tables (rmsError squared).
+std::vector<FetchStep> fetchOrderOf(const std::vector<std::vector<std::pair<double, double>>>& points);
+std::vector<FetchStep> derivedFetchOrder(const BundleIndex& index);
+
 // Bytes of header, index and base chunk: what every decoding spends first.
 uint64_t fixedBundleBytes(const BundleIndex& index);
 
