@@ -162,12 +162,19 @@ Eigen::Vector2d stratifiedSample(size_t k, size_t n) {
 struct ChunkSums {
   double squared = 0;  // sum of weight * d^2
   double linear = 0;   // sum of weight * d
+  double weight = 0;   // sum of weight (the area measured)
+  size_t count = 0;    // samples measured
   double max = 0;
 };
 
-// One direction: samples of `from` measured against the BVH of the other surface.
+bool inside(const Box3* region, const Vec3& p) {
+  return !region || ((p.array() >= region->min.array()).all() && (p.array() <= region->max.array()).all());
+}
+
+// One direction: samples of `from` measured against the BVH of the other surface; with a
+// region, only the samples and vertices inside it.
 OneSidedDistance measure(const TriMesh& from, const SampleLayout& layout, const TriangleBvh& to,
-                         unsigned threads) {
+                         unsigned threads, const Box3* region) {
   const auto start = std::chrono::steady_clock::now();
   const size_t total = layout.total();
   std::vector<ChunkSums> sums((total + kChunkSize - 1) / kChunkSize);
@@ -185,6 +192,7 @@ OneSidedDistance measure(const TriMesh& from, const SampleLayout& layout, const 
       const Vec3& a = from.positions[t[0]];
       const Eigen::Vector2d w = stratifiedSample(i - layout.firstSample[face], count);
       const Vec3 p = a + w[0] * (from.positions[t[1]] - a) + w[1] * (from.positions[t[2]] - a);
+      if (!inside(region, p)) continue;
       // Consecutive samples lie close together: the last answer bounds the next search.
       const metric::NearestHit hit = to.nearest(p, hint);
       hint = hit.face;
@@ -192,6 +200,8 @@ OneSidedDistance measure(const TriMesh& from, const SampleLayout& layout, const 
       const double weight = layout.area[face] / double(count);
       s.squared += weight * hit.squaredDistance;
       s.linear += weight * d;
+      s.weight += weight;
+      ++s.count;
       s.max = std::max(s.max, d);
     }
     sums[chunk] = s;
@@ -211,7 +221,7 @@ OneSidedDistance measure(const TriMesh& from, const SampleLayout& layout, const 
     uint32_t hint = TriangleBvh::kNoFace;
     double max = 0;
     for (size_t v = begin; v < end; ++v) {
-      if (!referenced[v]) continue;
+      if (!referenced[v] || !inside(region, from.positions[v])) continue;
       const metric::NearestHit hit = to.nearest(from.positions[v], hint);
       hint = hit.face;
       max = std::max(max, std::sqrt(hit.squaredDistance));
@@ -223,15 +233,19 @@ OneSidedDistance measure(const TriMesh& from, const SampleLayout& layout, const 
   for (const ChunkSums& s : sums) {
     all.squared += s.squared;
     all.linear += s.linear;
+    all.weight += s.weight;
+    all.count += s.count;
     all.max = std::max(all.max, s.max);
   }
   for (double m : vertexMax) all.max = std::max(all.max, m);
 
   OneSidedDistance result;
-  result.rms = std::sqrt(all.squared / layout.totalArea);
-  result.mean = all.linear / layout.totalArea;
+  // Without a region the measured area is the total, exactly as before.
+  const double area = region ? all.weight : layout.totalArea;
+  result.rms = area > 0 ? std::sqrt(all.squared / area) : 0.0;
+  result.mean = area > 0 ? all.linear / area : 0.0;
   result.hausdorff = all.max;
-  result.samples = total;
+  result.samples = all.count;
   result.vertices = referencedCount;
   result.seconds = secondsSince(start);
   return result;
@@ -296,8 +310,16 @@ StatusOr<SurfaceDistance> surfaceDistance(const TriMesh& reference, const TriMes
 
   const SampleLayout layoutA = layoutSamples(std::move(areaA), totalA, targetA);
   const SampleLayout layoutB = layoutSamples(std::move(areaB), totalB, targetB);
-  result.forward = measure(reference, layoutA, *bvhB, threads);
-  result.backward = measure(other, layoutB, *bvhA, threads);
+  const Box3* region = options.hasRegion ? &options.region : nullptr;
+  if (region && (region->empty() || !region->min.allFinite() || !region->max.allFinite())) {
+    return InvalidArgument("surface distance: the region is empty or not finite");
+  }
+  result.forward = measure(reference, layoutA, *bvhB, threads, region);
+  result.backward = measure(other, layoutB, *bvhA, threads, region);
+  if (region && (result.forward.samples == 0 || result.backward.samples == 0)) {
+    return InvalidArgument(std::string("surface distance: the region holds no sample of the ") +
+                           (result.forward.samples == 0 ? "reference" : "other") + " mesh");
+  }
   result.rms = std::max(result.forward.rms, result.backward.rms);
   result.hausdorff = std::max(result.forward.hausdorff, result.backward.hausdorff);
   result.psnr = result.rms > 0 ? 20.0 * std::log10(result.diagonal / result.rms)

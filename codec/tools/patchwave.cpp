@@ -277,6 +277,10 @@ int main(int argc, char** argv) {
   metric->add_option("--step", metricOptions.step, "Sample spacing as a fraction of A's bbox diagonal");
   metric->add_option("--threads", metricOptions.threads, "Worker threads (default: all cores)");
   metric->add_flag("--json", asJson, "Print JSON");
+  std::vector<double> region;
+  metric->add_option("--region", region, "Measure only inside the box xmin,ymin,zmin,xmax,ymax,zmax")
+      ->delimiter(',')
+      ->expected(6);
 
   int levels = 1;
   auto* subdivide = app.add_subcommand("subdivide", "Split every face 1-to-4, odd vertices at edge midpoints");
@@ -383,6 +387,11 @@ int main(int argc, char** argv) {
     } else if (*metric) {
       const pw::TriMesh a = orFail(pw::readMesh(input));
       const pw::TriMesh b = orFail(pw::readMesh(other));
+      if (region.size() == 6) {
+        metricOptions.hasRegion = true;
+        metricOptions.region.min = pw::Vec3(region[0], region[1], region[2]);
+        metricOptions.region.max = pw::Vec3(region[3], region[4], region[5]);
+      }
       const pw::SurfaceDistance d = orFail(pw::surfaceDistance(a, b, metricOptions));
       if (asJson) {
         json j = distanceJson(d);

@@ -156,6 +156,44 @@ TEST_CASE("surface distance: a small patch of a big plane is asymmetric") {
   CHECK(d.hausdorff == d.backward.hausdorff);
 }
 
+TEST_CASE("surface distance: a region restricts both directions to its box") {
+  // B lifts the plane by 0.2 where x < 0.5 (a slanted strip joins the two halves): inside
+  // x <= 0.4 B lies at 0.2 from A everywhere, inside x >= 0.6 it coincides with A.
+  const TriMesh a = patchwave::test::grid(20);
+  TriMesh b = a;
+  for (Vec3& p : b.positions) p.z() = p.x() < 0.5 - 1e-9 ? 0.2 : 0.0;
+  MetricOptions options = withSamples(40000);
+  const SurfaceDistance whole = measure(a, b, options);
+  CHECK(whole.hausdorff == Approx(0.2).epsilon(1e-9));
+
+  options.hasRegion = true;
+  options.region.min = Vec3(0.6, -1, -1);
+  options.region.max = Vec3(2, 2, 1);
+  const SurfaceDistance same = measure(a, b, options);
+  CHECK(same.rms < 1e-12);
+  CHECK(same.hausdorff < 1e-12);
+  CHECK(same.forward.samples > 0);
+  CHECK(same.forward.samples < whole.forward.samples / 2);
+
+  options.region.min = Vec3(-1, -1, -1);
+  options.region.max = Vec3(0.4, 2, 1);
+  const SurfaceDistance lifted = measure(a, b, options);
+  CHECK(lifted.backward.rms == Approx(0.2).epsilon(1e-9));
+  CHECK(lifted.backward.hausdorff == Approx(0.2).epsilon(1e-9));
+  CHECK(lifted.forward.hausdorff <= 0.2 + 1e-12);
+  CHECK(lifted.rms == Approx(0.2).epsilon(1e-9));
+  CHECK(lifted.psnr == Approx(20 * std::log10(whole.diagonal / 0.2)).epsilon(1e-9));
+
+  // A box that misses a surface is refused rather than reported as zero error.
+  options.region.min = Vec3(5, 5, 5);
+  options.region.max = Vec3(6, 6, 6);
+  auto missed = surfaceDistance(a, b, options);
+  REQUIRE_FALSE(missed.ok());
+  CHECK(missed.status().code() == StatusCode::kInvalidArgument);
+  options.region = patchwave::Box3();
+  CHECK_FALSE(surfaceDistance(a, b, options).ok());
+}
+
 TEST_CASE("surface distance: sample counts") {
   const TriMesh cube = patchwave::test::cube();
   const TriMesh sphere = patchwave::test::uvSphere(10, 20);  // 360 faces

@@ -26,13 +26,18 @@ struct MetricOptions {
   // Worker threads (0 = hardware concurrency). The result does not depend on it, bit
   // for bit.
   unsigned threads = 0;
+  // When set, only samples and vertices of either surface inside this box are measured
+  // (the error of a region, e.g. a region of interest); RMS and mean are then over the
+  // area inside. The sampling density stays that of the whole surface.
+  bool hasRegion = false;
+  Box3 region;
 };
 
 struct OneSidedDistance {
   double rms = 0;        // sqrt(mean of d^2 over the area)
   double mean = 0;       // mean of d over the area
   double hausdorff = 0;  // max of d over the samples and the vertices
-  size_t samples = 0;    // area samples taken (vertices are added for the max only)
+  size_t samples = 0;    // area samples measured (vertices are added for the max only)
   size_t vertices = 0;   // vertices measured for the max (those referenced by a face)
   double seconds = 0;    // wall time of this direction's queries, for reports only
 };
@@ -48,7 +53,8 @@ struct SurfaceDistance {
 };
 
 // Fails on a mesh without faces, with a face index out of range, with a position that
-// is not finite, or whose faces all have zero area; and on a negative or NaN step.
+// is not finite, or whose faces all have zero area; on a negative or NaN step; and on a
+// region that holds no sample of one of the surfaces.
 // Vertices referenced by a face count towards the Hausdorff distance; unreferenced
 // vertices are not part of the surface and are ignored.
 StatusOr<SurfaceDistance> surfaceDistance(const TriMesh& reference, const TriMesh& other,
