@@ -1,0 +1,371 @@
+// The paper's experiments (Fig. 7, 8, 10, Table 1) from the patchwave tool, written to
+// OUT/report.md with hand-written SVG plots. Usage (see README.md here):
+//   node tests/experiments/report.mjs [OUT] [--models horse,venus,bunny,bunny_sgim_sr7]
+//        [--samples N] [--jobs J]
+// PATCHWAVE_BIN (default build/bin/patchwave) and PATCHWAVE_DATA (default ../shared/data).
+import { execFile } from 'node:child_process';
+import { existsSync, mkdirSync, statSync, writeFileSync } from 'node:fs';
+import { dirname, join, resolve } from 'node:path';
+import { fileURLToPath } from 'node:url';
+
+const repo = resolve(dirname(fileURLToPath(import.meta.url)), '../..');
+const args = process.argv.slice(2);
+const flag = (name, fallback) => {
+  const i = args.indexOf(name);
+  if (i < 0) return fallback;
+  const v = args[i + 1];
+  args.splice(i, 2);
+  return v;
+};
+const modelNames = flag('--models', 'horse,venus,bunny,bunny_sgim_sr7').split(',');
+const samples = Number(flag('--samples', '300000'));  // per surface, for Fig. 7 and 8
+const jobs = Number(flag('--jobs', '2'));
+const out = resolve(args[0] ?? join(repo, 'build/report'));
+const bin = resolve(process.env.PATCHWAVE_BIN ?? join(repo, 'build/bin/patchwave'));
+const data = resolve(process.env.PATCHWAVE_DATA ?? join(repo, '../shared/data'));
+if (!existsSync(bin)) throw new Error(`${bin}: no patchwave tool (bash .ci/build native)`);
+if (!existsSync(data)) throw new Error(`${data}: no shared meshes (set PATCHWAVE_DATA)`);
+mkdirSync(out, { recursive: true });
+const started = Date.now();
+const log = (...m) => console.log(`[${((Date.now() - started) / 1000).toFixed(0)} s]`, ...m);
+
+function run(...argv) {
+  return new Promise((ok, fail) => {
+    execFile(bin, argv, { maxBuffer: 1 << 28 }, (err, stdout, stderr) => {
+      if (err) fail(new Error(`patchwave ${argv.join(' ')}: ${stderr.trim() || err.message}`));
+      else ok(stdout);
+    });
+  });
+}
+// Runs fn over items, `jobs` at a time, results in item order.
+async function pool(items, fn) {
+  const results = new Array(items.length);
+  let next = 0;
+  const worker = async () => {
+    while (next < items.length) {
+      const i = next++;
+      results[i] = await fn(items[i], i);
+    }
+  };
+  await Promise.all(Array.from({ length: Math.min(jobs, items.length) }, worker));
+  return results;
+}
+const rel = (p) => p.startsWith(out + '/') ? p.slice(out.length + 1) : p.startsWith(data + '/') ? `DATA/${p.slice(data.length + 1)}` : p;
+
+async function metric(ref, mesh, extra = []) {
+  const j = JSON.parse(await run('metric', ref, mesh, '--json', ...extra));
+  return { rms: j.rms, hausdorff: j.hausdorff, psnr: j.psnr === 'inf' ? Infinity : j.psnr, diagonal: j.diagonal };
+}
+async function decode(bundle, outMesh, opts) {
+  const text = await run('decode', bundle, '-o', outMesh, ...opts);
+  const m = /from (\d+) of (\d+) bytes/.exec(text);
+  return { bytes: Number(m[1]), fileBytes: Number(m[2]) };
+}
+async function bundleInfo(bundle) {
+  const j = JSON.parse(await run('info', bundle, '--json'));
+  const base = j.chunks.find((c) => c.kind === 'base');
+  return { ...j, fixed: base.offset + base.length };
+}
+
+const variants = [
+  { key: 'global', label: 'global (--segment none)', args: ['--segment', 'none'], color: '#1f5fbf' },
+  { key: 'rule1', label: 'local rule 1', args: ['--segment', 'rule1'], color: '#2e9d3a' },
+  { key: 'rule2', label: 'local rule 2', args: ['--segment', 'rule2'], color: '#c8372d' },
+  { key: 'adaptive', label: 'adaptive (rule 1 --adaptive)', args: ['--segment', 'rule1', '--adaptive'], color: '#8a4fbf' },
+];
+// Rates from 0.1 b/v up to the longest bundle (each model keeps those below it).
+const niceRates = [0.1, 0.2, 0.3, 0.5, 0.75, 1, 1.5, 2, 3, 4, 6, 8, 12, 16, 24, 32, 48, 64];
+
+// ---- meshes: the irregular ones remeshed once, the semi-regular one as it is
+const models = await pool(modelNames, async (name) => {
+  const original = join(data, `${name}.ply`);
+  const info = JSON.parse(await run('info', original, '--json'));
+  let sr = original, remesh = null;
+  if (!info.subdivision_levels) {
+    sr = join(out, `${name}_sr.ply`);
+    log(`remesh ${name}`);
+    const text = await run('remesh', original, '-o', sr);
+    remesh = text.split('\n').map((l) => l.trim()).filter((l) => /->|base|remeshing error/.test(l));
+  }
+  return { name, original, sr, remesh, vertices: info.vertices, faces: info.faces, diagonal: info.bbox_diagonal,
+           bboxMin: info.bbox_min, bboxMax: info.bbox_max };
+});
+
+// ---- Table 1
+log('Table 1 (segment)');
+const table1 = await pool(models, async (m) => {
+  const text = await run('segment', m.sr, '-o', join(out, `${m.name}_segments.ply`));
+  const row = text.split('\n').find((l) => /%\s+\d+\s+[\d.]+%\s*$/.test(l)).trim().split(/\s+/);
+  const [vtx, face, reg1, rough1, reg2, rough2] = row.slice(-6);
+  return { name: m.name, vtx, face, reg1, rough1, reg2, rough2, notes: text.split('\n').filter((l) => /rule \d: classified/.test(l)).map((l) => l.trim()) };
+});
+
+// ---- encodes: every model, every variant, once at the full rate
+log('encode');
+const encodeJobs = models.flatMap((m) => variants.map((v) => ({ m, v })));
+await pool(encodeJobs, async ({ m, v }) => {
+  const bundle = join(out, `${m.name}_${v.key}.pwb`);
+  const t0 = Date.now();
+  const text = await run('encode', m.sr, '-o', bundle, ...v.args);
+  const info = await bundleInfo(bundle);
+  (m.bundles ??= {})[v.key] = { path: bundle, info, seconds: (Date.now() - t0) / 1000,
+                                 summary: text.split('\n').filter((l) => /patches|bytes/.test(l)).map((l) => l.trim()) };
+  log(`  ${m.name} ${v.key}: ${info.file_size} bytes, ${info.patches.length} patches, fixed ${info.fixed}`);
+});
+
+// ---- Fig. 7: PSNR against the ORIGINAL input at rates in bits per ORIGINAL vertex
+log('Fig. 7');
+for (const m of models) {
+  const longest = Math.max(...variants.map((v) => m.bundles[v.key].info.file_size));
+  const grid = niceRates.filter((r) => (r * m.vertices) / 8 < longest);
+  m.grid = grid;
+  const points = [];
+  for (const v of variants) {
+    const b = m.bundles[v.key];
+    const full = b.info.file_size;
+    const rates = grid.filter((r) => (r * m.vertices) / 8 < full).map((r) => ({ bpv: r, bytes: Math.round((r * m.vertices) / 8) }));
+    rates.push({ bpv: (8 * full) / m.vertices, bytes: full, full: true });
+    // The first decodable point: header, index and base only.
+    rates.push({ bpv: (8 * b.info.fixed) / m.vertices, bytes: b.info.fixed, baseOnly: true });
+    for (const r of rates) points.push({ v, ...r });
+  }
+  // Rates above a stream's length take the whole stream: the grid is compared at equal budgets.
+  for (const v of variants) {
+    const full = m.bundles[v.key].info.file_size;
+    for (const r of grid) if ((r * m.vertices) / 8 >= full) points.push({ v, bpv: r, bytes: full, capped: true });
+  }
+  m.rd = await pool(points, async (p, i) => {
+    if (p.bytes < m.bundles[p.v.key].info.fixed) return { ...p, below: true };
+    const mesh = join(out, `${m.name}_rd_${i % (2 * jobs)}.ply`);
+    const d = await decode(m.bundles[p.v.key].path, mesh, ['--bytes', String(p.bytes)]);
+    const e = await metric(m.original, mesh, ['--samples', String(samples)]);
+    return { ...p, used: d.bytes, ...e };
+  });
+  log(`  ${m.name} done`);
+}
+
+// ---- Fig. 8 (horse): global synthesis vs subdivision on smooth patches + details on rough ones
+const horse = models.find((m) => m.name === 'horse');
+let fig8 = null;
+let fig10 = null;
+if (horse) {
+  log('Fig. 8');
+  fig8 = [];
+  const mesh = join(out, 'horse_fig8.ply');
+  const row = async (label, bundleKey, opts, cmd) => {
+    const d = await decode(horse.bundles[bundleKey].path, mesh, opts);
+    const e = await metric(horse.original, mesh, ['--samples', String(samples)]);
+    fig8.push({ label, cmd, bytes: d.bytes, ...e });
+  };
+  await row('global synthesis, whole stream', 'global', [], `decode horse_global.pwb`);
+  for (const rule of ['rule1', 'rule2']) {
+    const info = horse.bundles[rule].info;
+    const rough = info.patches.map((p, i) => (p.cluster > 0 ? i : -1)).filter((i) => i >= 0);
+    if (!rough.length) continue;
+    const roi = rough.join(',');
+    await row(`${rule}: every patch, whole streams`, rule, [], `decode horse_${rule}.pwb`);
+    await row(`${rule}: rough patches whole, smooth subdivided (no details)`, rule, ['--roi', roi, '--others', 'subdiv'],
+              `decode horse_${rule}.pwb --roi ${roi} --others subdiv`);
+    await row(`${rule}: rough patches whole, smooth as the base`, rule, ['--roi', roi, '--others', 'base'],
+              `decode horse_${rule}.pwb --roi ${roi} --others base`);
+  }
+  // The global bundle cut to the byte count of the subdivision-only reconstruction.
+  const sub = fig8.find((r) => /rule1: rough.*subdivided/.test(r.label));
+  if (sub) await row(`global synthesis cut to the same bytes (${sub.bytes})`, 'global', ['--bytes', String(sub.bytes)],
+                     `decode horse_global.pwb --bytes ${sub.bytes}`);
+
+  // ---- Fig. 10: the head. Longest bbox axis = nose to tail; height = second-longest axis
+  // (the legs). The head is the end whose last 15% slab spans less height: the tail hangs
+  // down along the legs, the head is carried high and compact.
+  log('Fig. 10');
+  const lo = horse.bboxMin, hi = horse.bboxMax;
+  const ext = [0, 1, 2].map((i) => hi[i] - lo[i]);
+  const axes = [0, 1, 2].sort((a, b) => ext[b] - ext[a]);
+  const [along, up] = axes;
+  const slab = 0.15 * ext[along];
+  const regionOf = (end) => {
+    const min = [...lo], max = [...hi];
+    if (end > 0) min[along] = hi[along] - slab; else max[along] = lo[along] + slab;
+    return { min, max };
+  };
+  // Heights of the original's vertices in each end slab, by a region metric of the mesh on itself:
+  // the slab's bbox comes from the patches' boxes is too coarse, so measure the slab through
+  // the original mesh's vertices converted to OBJ text.
+  const obj = join(out, 'horse_original.obj');
+  await run('convert', horse.original, '-o', obj);
+  const { readFileSync } = await import('node:fs');
+  const verts = readFileSync(obj, 'utf8').split('\n').filter((l) => l.startsWith('v ')).map((l) => l.split(/\s+/).slice(1, 4).map(Number));
+  const heightSpan = (end) => {
+    const r = regionOf(end);
+    let a = Infinity, b = -Infinity;
+    const box = [Infinity, Infinity, Infinity, -Infinity, -Infinity, -Infinity];
+    for (const p of verts) {
+      if (p[along] < r.min[along] || p[along] > r.max[along]) continue;
+      a = Math.min(a, p[up]); b = Math.max(b, p[up]);
+      for (let k = 0; k < 3; ++k) { box[k] = Math.min(box[k], p[k]); box[3 + k] = Math.max(box[3 + k], p[k]); }
+    }
+    return { span: b - a, box };
+  };
+  const ends = [-1, 1].map((e) => ({ end: e, ...heightSpan(e) }));
+  const head = ends[0].span < ends[1].span ? ends[0] : ends[1];
+  const margin = 0.005 * horse.diagonal;
+  const box = head.box.map((x, k) => (k < 3 ? x - margin : x + margin));
+  const region = box.map((x) => x.toPrecision(8)).join(',');
+  const axisName = 'xyz';
+  fig10 = { along: axisName[along], up: axisName[up], end: head.end, spans: ends.map((e) => e.span), region, rows: [] };
+  const headMetric = async (mesh) => metric(horse.original, mesh, ['--region', region]);
+  const intersects = (p) => [0, 1, 2].every((k) => p.bbox_min[k] <= box[3 + k] && p.bbox_max[k] >= box[k]);
+
+  const bisect = async (label, bundle, lowBytes, highBytes, optsOf, target) => {
+    const mesh = join(out, 'horse_fig10.ply');
+    const at = async (n) => {
+      const d = await decode(bundle, mesh, optsOf(n));
+      return { bytes: d.bytes, ...(await headMetric(mesh)) };
+    };
+    let hiPt = await at(highBytes);
+    if (hiPt.hausdorff > target) return { label, reached: false, best: hiPt };
+    let a = lowBytes, b = highBytes;
+    for (let it = 0; it < 14 && b - a > Math.max(16, 0.005 * b); ++it) {
+      const mid = Math.round((a + b) / 2);
+      const p = await at(mid);
+      if (p.hausdorff <= target) { b = mid; hiPt = p; } else a = mid;
+    }
+    return { label, reached: true, ...hiPt };
+  };
+
+  // The target: the head's Hausdorff error of the global synthesis at 2 b/v, a middle rate.
+  const g = horse.bundles.global;
+  const midBytes = Math.min(g.info.file_size, Math.round((2 * horse.vertices) / 8));
+  {
+    const mesh = join(out, 'horse_fig10.ply');
+    await decode(g.path, mesh, ['--bytes', String(midBytes)]);
+    fig10.target = (await headMetric(mesh)).hausdorff;
+    fig10.targetBytes = midBytes;
+  }
+  fig10.rows.push({ ...(await bisect('global (--bytes N)', g.path, g.info.fixed, g.info.file_size, (n) => ['--bytes', String(n)], fig10.target)),
+                    cmd: `decode horse_global.pwb --bytes N` });
+  for (const rule of ['rule1', 'rule2']) {
+    const b = horse.bundles[rule];
+    const patches = b.info.patches.map((p, i) => (intersects(p) ? i : -1)).filter((i) => i >= 0);
+    const roi = patches.join(',');
+    const r = await bisect(`ROI ${rule} (--roi head --others base --bytes N)`, b.path, b.info.fixed, b.info.file_size,
+                           (n) => ['--roi', roi, '--others', 'base', '--bytes', String(n)], fig10.target);
+    fig10.rows.push({ ...r, patches, patchCount: b.info.patches.length, cmd: `decode horse_${rule}.pwb --roi ${roi} --others base --bytes N` });
+  }
+}
+
+// ---- SVG
+function rdSvg(m) {
+  const W = 560, H = 360, L = 60, R = 170, T = 20, B = 45;
+  const pts = m.rd.filter((p) => !p.below && Number.isFinite(p.psnr));
+  const xs = pts.map((p) => Math.log10(p.bpv)), ys = pts.map((p) => p.psnr);
+  const x0 = Math.log10(0.1), x1 = Math.max(...xs) + 0.02;
+  const y0 = Math.floor(Math.min(...ys) / 5) * 5, y1 = Math.ceil(Math.max(...ys) / 5) * 5;
+  const X = (x) => L + ((x - x0) / (x1 - x0)) * (W - L - R), Y = (y) => H - B - ((y - y0) / (y1 - y0)) * (H - T - B);
+  let s = `<svg xmlns="http://www.w3.org/2000/svg" width="${W}" height="${H}" font-family="sans-serif" font-size="11">\n`;
+  s += `<rect width="${W}" height="${H}" fill="white"/>\n`;
+  for (const t of [0.1, 0.2, 0.5, 1, 2, 5, 10].filter((t) => Math.log10(t) <= x1)) {
+    s += `<line x1="${X(Math.log10(t))}" y1="${T}" x2="${X(Math.log10(t))}" y2="${H - B}" stroke="#ddd"/>`;
+    s += `<text x="${X(Math.log10(t))}" y="${H - B + 14}" text-anchor="middle">${t}</text>\n`;
+  }
+  for (let y = y0; y <= y1; y += 5) {
+    s += `<line x1="${L}" y1="${Y(y)}" x2="${W - R}" y2="${Y(y)}" stroke="#ddd"/><text x="${L - 5}" y="${Y(y) + 4}" text-anchor="end">${y}</text>\n`;
+  }
+  s += `<rect x="${L}" y="${T}" width="${W - L - R}" height="${H - T - B}" fill="none" stroke="#444"/>\n`;
+  s += `<text x="${(L + W - R) / 2}" y="${H - 10}" text-anchor="middle">bits per original vertex (log scale)</text>\n`;
+  s += `<text x="14" y="${(T + H - B) / 2}" transform="rotate(-90 14 ${(T + H - B) / 2})" text-anchor="middle">PSNR (dB)</text>\n`;
+  variants.forEach((v, k) => {
+    const line = pts.filter((p) => p.v.key === v.key && !p.capped).sort((a, b) => a.bpv - b.bpv);
+    s += `<polyline fill="none" stroke="${v.color}" stroke-width="1.6" points="${line.map((p) => `${X(Math.log10(p.bpv)).toFixed(1)},${Y(p.psnr).toFixed(1)}`).join(' ')}"/>\n`;
+    for (const p of line) s += `<circle cx="${X(Math.log10(p.bpv)).toFixed(1)}" cy="${Y(p.psnr).toFixed(1)}" r="2.5" fill="${v.color}"/>`;
+    s += `\n<line x1="${W - R + 10}" y1="${T + 12 + 16 * k}" x2="${W - R + 30}" y2="${T + 12 + 16 * k}" stroke="${v.color}" stroke-width="2"/>`;
+    s += `<text x="${W - R + 34}" y="${T + 16 + 16 * k}">${v.label.replace(/ \(.*/, '')}</text>\n`;
+  });
+  s += `<text x="${L + 4}" y="${T + 12}">${m.name}</text>\n</svg>\n`;
+  return s;
+}
+
+// ---- report
+const f = (x, d = 2) => (x === undefined || x === null || Number.isNaN(x) ? '—' : Number(x).toFixed(d));
+const e4 = (x, diag) => (x / diag * 1e4).toFixed(2);
+let md = `# Patchwave experiments (issue 5: the paper's Fig. 7, 8, 10 and Table 1)\n\n`;
+md += `Generated by \`bash tests/experiments/run ${rel(out)}\` with \`${rel(bin)}\`; meshes from DATA = the shared data folder. `;
+md += `Metric: \`patchwave metric ORIGINAL DECODED --json --samples ${samples}\` (symmetric RMS and Hausdorff, PSNR = 20 log10(diag/RMS), diag of the ORIGINAL input). `;
+md += `Rates are bits per ORIGINAL input vertex (8 x bytes / input vertices); a decode with N bytes spends N bytes of the bundle (header, index, base, streams) in the encoder's order.\n\n`;
+
+md += `## Meshes\n\n| mesh | input vertices | input faces | semi-regular mesh | remeshing |\n|---|---:|---:|---|---|\n`;
+for (const m of models) md += `| ${m.name} | ${m.vertices} | ${m.faces} | ${m.remesh ? `\`patchwave remesh DATA/${m.name}.ply -o ${m.name}_sr.ply\`` : 'the input itself'} | ${m.remesh ? m.remesh.join('; ') : '—'} |\n`;
+
+md += `\n## Table 1: segmentation (\`patchwave segment SR -o OUT.ply\`)\n\n| mesh | # vtx | # face | # reg. 1 | % rough | # reg. 2 | % rough |\n|---|---:|---:|---:|---:|---:|---:|\n`;
+for (const t of table1) md += `| ${t.name} | ${t.vtx} | ${t.face} | ${t.reg1} | ${t.rough1} | ${t.reg2} | ${t.rough2} |\n`;
+md += `\n${table1.map((t) => `- ${t.name}: ${t.notes.join('; ')}`).join('\n')}\n`;
+
+md += `\n## Bundles (\`patchwave encode SR -o X.pwb --segment none|rule1|rule2 [--adaptive]\`, full rate)\n\n`;
+md += `| mesh | variant | bytes | b/v | patches | seams | header+index+base bytes | encode s |\n|---|---|---:|---:|---:|---:|---:|---:|\n`;
+for (const m of models) for (const v of variants) {
+  const b = m.bundles[v.key];
+  md += `| ${m.name} | ${v.key} | ${b.info.file_size} | ${f((8 * b.info.file_size) / m.vertices, 3)} | ${b.info.patches.length} | ${b.info.seams.length} | ${b.info.fixed} | ${f(b.seconds, 1)} |\n`;
+}
+
+md += `\n## Fig. 7: rate-distortion, global vs local (same Butterfly filter) and the adaptive chain\n\n`;
+md += `Command per point: \`patchwave decode X.pwb -o Y.ply --bytes N\`, then the metric against the original. `;
+md += `"—": N is below the bundle's header+index+base, nothing decodes. A rate above a bundle's length is that bundle whole (marked *). `;
+md += `Targets: local within 1 dB of global above 0.5 b/v; adaptive >= global.\n\n`;
+const verdicts = [];
+for (const m of models) {
+  writeFileSync(join(out, `fig7_${m.name}.svg`), rdSvg(m));
+  md += `### ${m.name}\n\n![Fig. 7 ${m.name}](fig7_${m.name}.svg)\n\n`;
+  md += `| b/v | bytes | ${variants.map((v) => `PSNR ${v.key}`).join(' | ')} | rule1 − global | rule2 − global | adaptive − global |\n|---:|---:|${variants.map(() => '---:').join('|')}|---:|---:|---:|\n`;
+  const at = (key, bpv) => m.rd.find((p) => p.v.key === key && p.bpv === bpv && !p.full && !p.baseOnly);
+  for (const r of m.grid) {
+    const row = variants.map((v) => at(v.key, r));
+    if (row.every((p) => !p)) continue;
+    const cell = (p) => (!p ? '' : p.below ? '—' : `${f(p.psnr)}${p.capped ? '*' : ''}`);
+    const gap = (p) => (!p || !row[0] || p.below || row[0].below ? (p && p.below && row[0] && !row[0].below ? 'no decode' : '—') : f(p.psnr - row[0].psnr));
+    md += `| ${r} | ${Math.round((r * m.vertices) / 8)} | ${row.map(cell).join(' | ')} | ${gap(row[1])} | ${gap(row[2])} | ${gap(row[3])} |\n`;
+    if (r > 0.5 && row[0] && !row[0].below) {
+      for (const [k, p] of [[1, row[1]], [2, row[2]], [3, row[3]]]) {
+        if (!p) continue;
+        const g = p.below ? -Infinity : p.psnr - row[0].psnr;
+        verdicts.push({ m: m.name, key: variants[k].key, bpv: r, gap: g });
+      }
+    }
+  }
+  md += `\nBase only (header+index+base): ${variants.map((v) => { const p = m.rd.find((q) => q.v.key === v.key && q.baseOnly); return `${v.key} ${f(p.bpv, 3)} b/v ${f(p.psnr)} dB`; }).join('; ')}.\n`;
+  md += `Whole streams: ${variants.map((v) => { const p = m.rd.find((q) => q.v.key === v.key && q.full); return `${v.key} ${f(p.bpv, 3)} b/v ${f(p.psnr)} dB`; }).join('; ')}.\n\n`;
+}
+const check = (key, ok) => {
+  const vs = verdicts.filter((x) => x.key === key);
+  const bad = vs.filter((x) => !ok(x.gap));
+  const worst = vs.reduce((a, x) => Math.min(a, x.gap), Infinity);
+  return `${bad.length ? 'NOT MET' : 'met'} (${vs.length - bad.length} of ${vs.length} rates above 0.5 b/v; worst gap ${Number.isFinite(worst) ? f(worst) + ' dB' : 'no decode'}${bad.length ? '; fails at ' + bad.map((x) => `${x.m} ${x.bpv}`).join(', ') : ''})`;
+};
+md += `**Targets.** rule1 within 1 dB of global: ${check('rule1', (g) => g >= -1)}. rule2 within 1 dB: ${check('rule2', (g) => g >= -1)}. adaptive >= global: ${check('adaptive', (g) => g >= 0)}.\n\n`;
+
+if (fig8) {
+  md += `## Fig. 8 (horse): global synthesis vs subdivision on smooth patches and details on rough ones\n\n`;
+  md += `Rough patches: cluster 1 in \`patchwave info X.pwb --json\`. Errors against the original horse; ×1e-4 = in units of 1e-4 of the bbox diagonal.\n\n`;
+  md += `| reconstruction | command | bytes | RMS (L2) | L2 ×1e-4 diag | Hausdorff | Hausdorff ×1e-4 diag | PSNR |\n|---|---|---:|---:|---:|---:|---:|---:|\n`;
+  for (const r of fig8) md += `| ${r.label} | \`${r.cmd}\` | ${r.bytes} | ${r.rms.toExponential(3)} | ${e4(r.rms, r.diagonal)} | ${r.hausdorff.toExponential(3)} | ${e4(r.hausdorff, r.diagonal)} | ${f(r.psnr)} |\n`;
+  md += '\n';
+}
+if (fig10) {
+  md += `## Fig. 10 (horse): bytes for the same local Hausdorff error on the head, global vs ROI\n\n`;
+  md += `Head: the longest bbox axis (${fig10.along}) runs nose to tail, the height is the second-longest (${fig10.up}, the legs); of the two end slabs of 15% of the length, the head's spans less height (${fig10.spans.map((s) => s.toFixed(4)).join(' vs ')}: the tail hangs down, the head does not), here the ${fig10.end > 0 ? '+' : '−'}${fig10.along} end. `;
+  md += `Head region = the bbox of the original's vertices in that slab, widened by 0.5% of the diagonal: \`--region ${fig10.region}\`. `;
+  md += `ROI patches: those whose bbox (bundle index) meets the region. Local error: \`patchwave metric ORIGINAL Y.ply --region ...\` (samples of either surface inside the box, both directions). `;
+  md += `Target: the head Hausdorff of the global synthesis at 2 b/v (${fig10.targetBytes} bytes): ${fig10.target.toExponential(3)}. Bytes by bisection (the least N found with head Hausdorff <= target). Target of the issue: >= 60% fewer bytes with ROI.\n\n`;
+  md += `| decoding | command | ROI patches | bytes | head Hausdorff | head RMS | saving vs global |\n|---|---|---|---:|---:|---:|---:|\n`;
+  const g = fig10.rows[0];
+  for (const r of fig10.rows) {
+    const p = r.reached ? r : r.best;
+    const saving = r.reached && g.reached ? `${f(100 * (1 - r.bytes / g.bytes), 1)}%` : 'target not reached';
+    md += `| ${r.label} | \`${r.cmd}\` | ${r.patches ? `${r.patches.length} of ${r.patchCount}: ${r.patches.join(',')}` : '—'} | ${p.bytes}${r.reached ? '' : ' (all)'} | ${p.hausdorff.toExponential(3)} | ${p.rms.toExponential(3)} | ${r === g ? '—' : saving} |\n`;
+  }
+  const best = fig10.rows.slice(1).filter((r) => r.reached && g.reached).map((r) => 100 * (1 - r.bytes / g.bytes));
+  md += `\n**Target** (>= 60% fewer bytes): ${best.length && Math.max(...best) >= 60 ? 'met' : 'NOT MET'} (best saving ${best.length ? f(Math.max(...best), 1) + '%' : 'none'}).\n\n`;
+}
+md += `Run time: ${((Date.now() - started) / 1000).toFixed(0)} s (jobs ${jobs}).\n`;
+writeFileSync(join(out, 'report.md'), md);
+writeFileSync(join(out, 'report.json'), JSON.stringify({ table1, models: models.map((m) => ({ ...m, rd: m.rd.map(({ v, ...p }) => ({ variant: v.key, ...p })) })), fig8, fig10 }, null, 1));
+log(`wrote ${join(out, 'report.md')}`);
