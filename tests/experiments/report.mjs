@@ -4,7 +4,7 @@
 //        [--samples N] [--jobs J]
 // PATCHWAVE_BIN (default build/bin/patchwave) and PATCHWAVE_DATA (default ../shared/data).
 import { execFile } from 'node:child_process';
-import { existsSync, mkdirSync, statSync, writeFileSync } from 'node:fs';
+import { existsSync, mkdirSync, readFileSync, writeFileSync } from 'node:fs';
 import { dirname, join, resolve } from 'node:path';
 import { fileURLToPath } from 'node:url';
 
@@ -20,6 +20,8 @@ const flag = (name, fallback) => {
 const modelNames = flag('--models', 'horse,venus,bunny,bunny_sgim_sr7').split(',');
 const samples = Number(flag('--samples', '300000'));  // per surface, for Fig. 7 and 8
 const jobs = Number(flag('--jobs', '2'));
+// --reuse: keep remeshed meshes and bundles already in OUT (same tool, same options).
+const reuse = args.includes('--reuse') ? (args.splice(args.indexOf('--reuse'), 1), true) : false;
 const out = resolve(args[0] ?? join(repo, 'build/report'));
 const bin = resolve(process.env.PATCHWAVE_BIN ?? join(repo, 'build/bin/patchwave'));
 const data = resolve(process.env.PATCHWAVE_DATA ?? join(repo, '../shared/data'));
@@ -83,8 +85,8 @@ const models = await pool(modelNames, async (name) => {
   let sr = original, remesh = null;
   if (!info.subdivision_levels) {
     sr = join(out, `${name}_sr.ply`);
-    log(`remesh ${name}`);
-    const text = await run('remesh', original, '-o', sr);
+    const text = reuse && existsSync(sr + '.txt') ? readFileSync(sr + '.txt', 'utf8') : (log(`remesh ${name}`), await run('remesh', original, '-o', sr));
+    writeFileSync(sr + '.txt', text);
     remesh = text.split('\n').map((l) => l.trim()).filter((l) => /->|base|remeshing error/.test(l));
   }
   return { name, original, sr, remesh, vertices: info.vertices, faces: info.faces, diagonal: info.bbox_diagonal,
@@ -106,7 +108,7 @@ const encodeJobs = models.flatMap((m) => variants.map((v) => ({ m, v })));
 await pool(encodeJobs, async ({ m, v }) => {
   const bundle = join(out, `${m.name}_${v.key}.pwb`);
   const t0 = Date.now();
-  const text = await run('encode', m.sr, '-o', bundle, ...v.args);
+  const text = reuse && existsSync(bundle) ? '' : await run('encode', m.sr, '-o', bundle, ...v.args);
   const info = await bundleInfo(bundle);
   (m.bundles ??= {})[v.key] = { path: bundle, info, seconds: (Date.now() - t0) / 1000,
                                  summary: text.split('\n').filter((l) => /patches|bytes/.test(l)).map((l) => l.trim()) };
@@ -170,7 +172,7 @@ if (horse) {
               `decode horse_${rule}.pwb --roi ${roi} --others base`);
   }
   // The global bundle cut to the byte count of the subdivision-only reconstruction.
-  const sub = fig8.find((r) => /rule1: rough.*subdivided/.test(r.label));
+  const sub = fig8.filter((r) => /rough.*subdivided/.test(r.label)).sort((a, b) => a.bytes - b.bytes)[0];
   if (sub) await row(`global synthesis cut to the same bytes (${sub.bytes})`, 'global', ['--bytes', String(sub.bytes)],
                      `decode horse_global.pwb --bytes ${sub.bytes}`);
 
@@ -193,7 +195,6 @@ if (horse) {
   // the original mesh's vertices converted to OBJ text.
   const obj = join(out, 'horse_original.obj');
   await run('convert', horse.original, '-o', obj);
-  const { readFileSync } = await import('node:fs');
   const verts = readFileSync(obj, 'utf8').split('\n').filter((l) => l.startsWith('v ')).map((l) => l.split(/\s+/).slice(1, 4).map(Number));
   const heightSpan = (end) => {
     const r = regionOf(end);
@@ -215,6 +216,7 @@ if (horse) {
   fig10 = { along: axisName[along], up: axisName[up], end: head.end, spans: ends.map((e) => e.span), region, rows: [] };
   const headMetric = async (mesh) => metric(horse.original, mesh, ['--region', region]);
   const intersects = (p) => [0, 1, 2].every((k) => p.bbox_min[k] <= box[3 + k] && p.bbox_max[k] >= box[k]);
+  const centred = (p) => [0, 1, 2].every((k) => { const c = (p.bbox_min[k] + p.bbox_max[k]) / 2; return c >= box[k] && c <= box[3 + k]; });
 
   const bisect = async (label, bundle, lowBytes, highBytes, optsOf, target) => {
     const mesh = join(out, 'horse_fig10.ply');
@@ -233,24 +235,41 @@ if (horse) {
     return { label, reached: true, ...hiPt };
   };
 
-  // The target: the head's Hausdorff error of the global synthesis at 2 b/v, a middle rate.
+  // The decodings compared: global, and per rule the ROI of the patches whose bbox meets the
+  // head region (covers it) or whose bbox centre lies in it (tighter, may leave some of the head coarse).
   const g = horse.bundles.global;
-  const midBytes = Math.min(g.info.file_size, Math.round((2 * horse.vertices) / 8));
-  {
-    const mesh = join(out, 'horse_fig10.ply');
-    await decode(g.path, mesh, ['--bytes', String(midBytes)]);
-    fig10.target = (await headMetric(mesh)).hausdorff;
-    fig10.targetBytes = midBytes;
-  }
-  fig10.rows.push({ ...(await bisect('global (--bytes N)', g.path, g.info.fixed, g.info.file_size, (n) => ['--bytes', String(n)], fig10.target)),
-                    cmd: `decode horse_global.pwb --bytes N` });
+  const setups = [{ label: 'global (--bytes N)', key: 'global', optsOf: (n) => ['--bytes', String(n)], cmd: 'decode horse_global.pwb --bytes N' }];
   for (const rule of ['rule1', 'rule2']) {
     const b = horse.bundles[rule];
-    const patches = b.info.patches.map((p, i) => (intersects(p) ? i : -1)).filter((i) => i >= 0);
-    const roi = patches.join(',');
-    const r = await bisect(`ROI ${rule} (--roi head --others base --bytes N)`, b.path, b.info.fixed, b.info.file_size,
-                           (n) => ['--roi', roi, '--others', 'base', '--bytes', String(n)], fig10.target);
-    fig10.rows.push({ ...r, patches, patchCount: b.info.patches.length, cmd: `decode horse_${rule}.pwb --roi ${roi} --others base --bytes N` });
+    for (const [how, test] of [['bbox meets the head', intersects], ['bbox centre in the head', centred]]) {
+      const patches = b.info.patches.map((p, i) => (test(p) ? i : -1)).filter((i) => i >= 0);
+      if (!patches.length) continue;
+      const roi = patches.join(',');
+      setups.push({ label: `ROI ${rule}, ${how}`, key: rule, patches, patchCount: b.info.patches.length,
+                    optsOf: (n) => ['--roi', roi, '--others', 'base', '--bytes', String(n)],
+                    cmd: `decode horse_${rule}.pwb --roi ${roi} --others base --bytes N` });
+    }
+  }
+  // The target: the head's Hausdorff error of the global synthesis at 2 b/v (a middle rate),
+  // raised to 1.1 x the worst whole-stream value of the decodings so that each can reach it
+  // (near the full rate the head's Hausdorff is the remeshing error's and not monotone).
+  const mesh10 = join(out, 'horse_fig10.ply');
+  const midBytes = Math.min(g.info.file_size, Math.round((2 * horse.vertices) / 8));
+  await decode(g.path, mesh10, ['--bytes', String(midBytes)]);
+  const atMid = (await headMetric(mesh10)).hausdorff;
+  let worstFull = 0;
+  for (const st of setups) {
+    await decode(horse.bundles[st.key].path, mesh10, st.optsOf(horse.bundles[st.key].info.file_size));
+    worstFull = Math.max(worstFull, (await headMetric(mesh10)).hausdorff);
+  }
+  fig10.target = Math.max(atMid, 1.1 * worstFull);
+  fig10.atMid = atMid;
+  fig10.worstFull = worstFull;
+  fig10.targetBytes = midBytes;
+  for (const st of setups) {
+    const b = horse.bundles[st.key];
+    fig10.rows.push({ ...(await bisect(st.label, b.path, b.info.fixed, b.info.file_size, st.optsOf, fig10.target)),
+                      cmd: st.cmd, patches: st.patches, patchCount: st.patchCount });
   }
 }
 
@@ -354,7 +373,7 @@ if (fig10) {
   md += `Head: the longest bbox axis (${fig10.along}) runs nose to tail, the height is the second-longest (${fig10.up}, the legs); of the two end slabs of 15% of the length, the head's spans less height (${fig10.spans.map((s) => s.toFixed(4)).join(' vs ')}: the tail hangs down, the head does not), here the ${fig10.end > 0 ? '+' : '−'}${fig10.along} end. `;
   md += `Head region = the bbox of the original's vertices in that slab, widened by 0.5% of the diagonal: \`--region ${fig10.region}\`. `;
   md += `ROI patches: those whose bbox (bundle index) meets the region. Local error: \`patchwave metric ORIGINAL Y.ply --region ...\` (samples of either surface inside the box, both directions). `;
-  md += `Target: the head Hausdorff of the global synthesis at 2 b/v (${fig10.targetBytes} bytes): ${fig10.target.toExponential(3)}. Bytes by bisection (the least N found with head Hausdorff <= target). Target of the issue: >= 60% fewer bytes with ROI.\n\n`;
+  md += `Target: max(head Hausdorff of the global synthesis at 2 b/v (${fig10.targetBytes} bytes) = ${fig10.atMid.toExponential(3)}, 1.1 x the worst whole-stream head Hausdorff of the decodings = ${(1.1 * fig10.worstFull).toExponential(3)}) = ${fig10.target.toExponential(3)}. Bytes by bisection (the least N found with head Hausdorff <= target). Target of the issue: >= 60% fewer bytes with ROI.\n\n`;
   md += `| decoding | command | ROI patches | bytes | head Hausdorff | head RMS | saving vs global |\n|---|---|---|---:|---:|---:|---:|\n`;
   const g = fig10.rows[0];
   for (const r of fig10.rows) {
