@@ -4,7 +4,7 @@
 //        [--samples N] [--jobs J]
 // PATCHWAVE_BIN (default build/bin/patchwave) and PATCHWAVE_DATA (default ../shared/data).
 import { execFile } from 'node:child_process';
-import { existsSync, mkdirSync, readFileSync, writeFileSync } from 'node:fs';
+import { existsSync, mkdirSync, readFileSync, unlinkSync, writeFileSync } from 'node:fs';
 import { dirname, join, resolve } from 'node:path';
 import { fileURLToPath } from 'node:url';
 
@@ -138,9 +138,10 @@ for (const m of models) {
   }
   m.rd = await pool(points, async (p, i) => {
     if (p.bytes < m.bundles[p.v.key].info.fixed) return { ...p, below: true };
-    const mesh = join(out, `${m.name}_rd_${i % (2 * jobs)}.ply`);
+    const mesh = join(out, `${m.name}_rd_${i}.ply`);  // one file per point: points run in parallel
     const d = await decode(m.bundles[p.v.key].path, mesh, ['--bytes', String(p.bytes)]);
     const e = await metric(m.original, mesh, ['--samples', String(samples)]);
+    unlinkSync(mesh);
     return { ...p, used: d.bytes, ...e };
   });
   log(`  ${m.name} done`);
