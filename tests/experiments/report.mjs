@@ -239,14 +239,14 @@ if (horse) {
   // The decodings compared: global, and per rule the ROI of the patches whose bbox meets the
   // head region (covers it) or whose bbox centre lies in it (tighter, may leave some of the head coarse).
   const g = horse.bundles.global;
-  const setups = [{ label: 'global (--bytes N)', key: 'global', optsOf: (n) => ['--bytes', String(n)], cmd: 'decode horse_global.pwb --bytes N' }];
+  const setups = [{ label: 'global (--bytes N)', key: 'global', covers: true, optsOf: (n) => ['--bytes', String(n)], cmd: 'decode horse_global.pwb --bytes N' }];
   for (const rule of ['rule1', 'rule2']) {
     const b = horse.bundles[rule];
     for (const [how, test] of [['bbox meets the head', intersects], ['bbox centre in the head', centred]]) {
       const patches = b.info.patches.map((p, i) => (test(p) ? i : -1)).filter((i) => i >= 0);
       if (!patches.length) continue;
       const roi = patches.join(',');
-      setups.push({ label: `ROI ${rule}, ${how}`, key: rule, patches, patchCount: b.info.patches.length,
+      setups.push({ label: `ROI ${rule}, ${how}`, key: rule, patches, covers: test === intersects, patchCount: b.info.patches.length,
                     optsOf: (n) => ['--roi', roi, '--others', 'base', '--bytes', String(n)],
                     cmd: `decode horse_${rule}.pwb --roi ${roi} --others base --bytes N` });
     }
@@ -259,7 +259,7 @@ if (horse) {
   await decode(g.path, mesh10, ['--bytes', String(midBytes)]);
   const atMid = (await headMetric(mesh10)).hausdorff;
   let worstFull = 0;
-  for (const st of setups) {
+  for (const st of setups.filter((x) => x.covers)) {  // a ROI that leaves part of the head coarse does not set it
     await decode(horse.bundles[st.key].path, mesh10, st.optsOf(horse.bundles[st.key].info.file_size));
     worstFull = Math.max(worstFull, (await headMetric(mesh10)).hausdorff);
   }
@@ -374,7 +374,7 @@ if (fig10) {
   md += `Head: the longest bbox axis (${fig10.along}) runs nose to tail, the height is the second-longest (${fig10.up}, the legs); of the two end slabs of 15% of the length, the head's spans less height (${fig10.spans.map((s) => s.toFixed(4)).join(' vs ')}: the tail hangs down, the head does not), here the ${fig10.end > 0 ? '+' : '−'}${fig10.along} end. `;
   md += `Head region = the bbox of the original's vertices in that slab, widened by 0.5% of the diagonal: \`--region ${fig10.region}\`. `;
   md += `ROI patches: those whose bbox (bundle index) meets the region. Local error: \`patchwave metric ORIGINAL Y.ply --region ...\` (samples of either surface inside the box, both directions). `;
-  md += `Target: max(head Hausdorff of the global synthesis at 2 b/v (${fig10.targetBytes} bytes) = ${fig10.atMid.toExponential(3)}, 1.1 x the worst whole-stream head Hausdorff of the decodings = ${(1.1 * fig10.worstFull).toExponential(3)}) = ${fig10.target.toExponential(3)}. Bytes by bisection (the least N found with head Hausdorff <= target). Target of the issue: >= 60% fewer bytes with ROI.\n\n`;
+  md += `Target: max(head Hausdorff of the global synthesis at 2 b/v (${fig10.targetBytes} bytes) = ${fig10.atMid.toExponential(3)}, 1.1 x the worst whole-stream head Hausdorff of global and the covering ROIs = ${(1.1 * fig10.worstFull).toExponential(3)}) = ${fig10.target.toExponential(3)}. Bytes by bisection (the least N found with head Hausdorff <= target). Target of the issue: >= 60% fewer bytes with ROI.\n\n`;
   md += `| decoding | command | ROI patches | bytes | head Hausdorff | head RMS | saving vs global |\n|---|---|---|---:|---:|---:|---:|\n`;
   const g = fig10.rows[0];
   for (const r of fig10.rows) {
