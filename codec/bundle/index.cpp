@@ -24,6 +24,13 @@ void getArray(ByteReader& r, std::array<T, N>* a) {
   for (T& x : *a) x = r.get<T>();
 }
 
+// Bits of a patch id: ceil(log2(patchCount)), 0 when there is one patch.
+uint8_t patchIdBits(uint32_t patchCount) {
+  uint8_t bits = 0;
+  while (bits < 32 && (uint64_t(1) << bits) < patchCount) ++bits;
+  return bits;
+}
+
 Status indexError(size_t at, const std::string& what) {
   return FormatError("bundle index: byte " + std::to_string(kBundleHeaderSize + at) + ": " + what);
 }
@@ -116,15 +123,18 @@ std::vector<uint8_t> writeBundleHeaderAndIndex(const BundleIndex& index) {
   // Partition, patches, seams, fetch order.
   w.put(uint32_t(index.patches.size()));
   w.put(uint32_t(index.seams.size()));
-  // Patch ids in the fewest bytes that hold them (1, 2 or 4).
-  const uint8_t width = index.patches.size() <= 256 ? 1 : index.patches.size() <= 65536 ? 2 : 4;
-  w.put(width);
+  // Patch ids packed in the fewest bits that hold them: none for one patch, 4 bits a base
+  // face for 9-16 patches. The index is the client's first fetch, so every byte counts.
+  const uint8_t bits = patchIdBits(uint32_t(index.patches.size()));
+  w.put(bits);
   w.putZeros(3);
+  uint64_t pending = 0;
+  int pendingBits = 0;
   for (const uint32_t p : index.patchOfBaseFace) {
-    if (width == 1) w.put(uint8_t(p));
-    else if (width == 2) w.put(uint16_t(p));
-    else w.put(p);
+    pending |= uint64_t(p) << pendingBits;
+    for (pendingBits += bits; pendingBits >= 8; pendingBits -= 8, pending >>= 8) w.put(uint8_t(pending));
   }
+  if (pendingBits > 0) w.put(uint8_t(pending));
   for (const StreamRecord& p : index.patches) putStream(w, p, false);
   for (const StreamRecord& p : index.seams) putStream(w, p, true);
   // Steps only when they are not the order a reader derives from the tables anyway.
@@ -252,20 +262,27 @@ StatusOr<BundleIndex> readBundleIndex(const uint8_t* data, size_t size) {
 
   const uint32_t patchCount = r.get<uint32_t>();
   const uint32_t seamCount = r.get<uint32_t>();
-  const uint8_t width = r.get<uint8_t>();
+  const uint8_t bits = r.get<uint8_t>();
   r.skip(3);
-  if (!r.failed() && width != 1 && width != 2 && width != 4)
-    return indexError(r.offset() - 4, "patch id width " + std::to_string(width) + " (1, 2 or 4)");
-  if (r.failed() || patchCount == 0 || uint64_t(index.baseFaces) * width > r.remaining() ||
-      uint64_t(patchCount) * kMinPatchRecordSize + uint64_t(seamCount) * kMinSeamRecordSize > r.remaining())
+  if (!r.failed() && patchCount != 0 && bits != patchIdBits(patchCount))
+    return indexError(r.offset() - 4, "patch ids of " + std::to_string(bits) + " bits for " +
+                                          std::to_string(patchCount) + " patches (expected " +
+                                          std::to_string(patchIdBits(patchCount)) + ")");
+  const uint64_t idBytes = (uint64_t(index.baseFaces) * bits + 7) / 8;
+  if (r.failed() || patchCount == 0 || idBytes > r.remaining() ||
+      uint64_t(patchCount) * kMinPatchRecordSize + uint64_t(seamCount) * kMinSeamRecordSize > r.remaining() - idBytes)
     return indexError(r.offset(), std::to_string(patchCount) + " patches and " + std::to_string(seamCount) +
                                       " seams do not fit in the index");
+  const size_t idsAt = r.offset();
+  const uint8_t* ids = r.take(idBytes);
   index.patchOfBaseFace.resize(index.baseFaces);
+  uint64_t bit = 0;
   for (uint32_t& p : index.patchOfBaseFace) {
-    p = width == 1 ? r.get<uint8_t>() : width == 2 ? r.get<uint16_t>() : r.get<uint32_t>();
+    p = 0;
+    for (int k = 0; k < bits; ++k, ++bit) p |= uint32_t((ids[bit >> 3] >> (bit & 7)) & 1u) << k;
     if (p >= patchCount)
-      return indexError(r.offset() - width, "base face names patch " + std::to_string(p) + " of " +
-                                            std::to_string(patchCount));
+      return indexError(idsAt + size_t((bit - 1) >> 3), "base face names patch " + std::to_string(p) + " of " +
+                                                          std::to_string(patchCount));
   }
   index.patches.resize(patchCount);
   for (StreamRecord& p : index.patches) PW_RETURN_IF_ERROR(getStream(r, index, false, &p));

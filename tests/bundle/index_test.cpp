@@ -201,10 +201,8 @@ TEST_CASE("counts and ranges in the index are checked before use", "[bundle]") {
   c = writeBundleHeaderAndIndex(bad);
   CHECK_THAT(message(c), Catch::Contains("seam joins patches 0 and 7"));
 
-  bad = sampleIndex();
-  bad.patchOfBaseFace[3] = 2;
-  c = writeBundleHeaderAndIndex(bad);
-  CHECK_THAT(message(c), Catch::Contains("base face names patch 2"));
+  // A base face naming a patch past the count: see the packed patch ids test (one bit
+  // for two patches cannot name a third).
 
   bad = sampleIndex();
   bad.fetchOrder[1].stream = 3;
@@ -304,4 +302,57 @@ TEST_CASE("the remesh extension section round-trips; unknown sections are skippe
   auto refused = readBundleIndex(tooLong.data(), tooLong.size());
   REQUIRE_FALSE(refused.ok());
   CHECK_THAT(refused.status().message(), Catch::Contains("extension section"));
+}
+
+TEST_CASE("patch ids are packed in the fewest bits: none for one patch", "[bundle]") {
+  // An index with `patches` patch streams and no seams; base face f in patch f % patches.
+  auto withPatches = [](uint32_t patches, uint32_t baseFaces) {
+    BundleIndex index = sampleIndex();
+    index.baseFaces = baseFaces;
+    index.chunks.resize(1);
+    index.patches.assign(patches, sampleIndex().patches[0]);
+    for (uint32_t p = 0; p < patches; ++p) {
+      index.chunks.push_back({ChunkKind::kPatchStream, p, 0, 5000});
+      index.patches[p].chunk = p + 1;
+    }
+    index.seams.clear();
+    index.fetchOrder.clear();
+    index.patchOfBaseFace.resize(baseFaces);
+    for (uint32_t f = 0; f < baseFaces; ++f) index.patchOfBaseFace[f] = f % patches;
+    const size_t header = writeBundleHeaderAndIndex(index).size();
+    index.chunks[0].offset = header;
+    for (uint32_t p = 0; p < patches; ++p) index.chunks[p + 1].offset = header + 100 + 5000 * p;
+    index.fileSize = header + 100 + 5000 * patches;
+    return index;
+  };
+  for (const uint32_t patches : {1u, 2u, 3u, 5u, 16u, 17u, 300u}) {
+    INFO(patches << " patches");
+    const BundleIndex index = withPatches(patches, 1000);
+    const std::vector<uint8_t> bytes = writeBundleHeaderAndIndex(index);
+    auto back = readBundleIndex(bytes.data(), bytes.size());
+    REQUIRE(back.ok());
+    CHECK(back->patchOfBaseFace == index.patchOfBaseFace);
+    // 1000 more base faces cost exactly 1000 x ceil(log2(patches)) bits.
+    const size_t bigger = writeBundleHeaderAndIndex(withPatches(patches, 2000)).size();
+    int bits = 0;
+    while ((1u << bits) < patches) ++bits;
+    CHECK(bigger - bytes.size() == size_t(1000 * bits / 8));
+  }
+
+  // The width must be the canonical one; a face naming a patch past the count is refused.
+  const BundleIndex three = withPatches(3, 20);
+  std::vector<uint8_t> b = writeBundleHeaderAndIndex(three);
+  const size_t bitsAt = kBundleHeaderSize + 88 + 4 + three.chunks.size() * 24 + 8;
+  REQUIRE(b[bitsAt] == 2);
+  b[bitsAt] = 3;
+  reseal(&b);
+  auto r = readBundleIndex(b.data(), b.size());
+  REQUIRE_FALSE(r.ok());
+  CHECK_THAT(r.status().message(), Catch::Contains("patch ids of 3 bits for 3 patches"));
+  b = writeBundleHeaderAndIndex(three);
+  b[bitsAt + 4] |= 0x03;  // face 0 -> id 3 of 3 patches
+  reseal(&b);
+  r = readBundleIndex(b.data(), b.size());
+  REQUIRE_FALSE(r.ok());
+  CHECK_THAT(r.status().message(), Catch::Contains("names patch 3 of 3"));
 }
