@@ -95,8 +95,14 @@ test('clicking the model makes its patch the region of interest and fetches only
   await waitFor(page, () => document.querySelector('patchwave-viewer')?.model?.stats.firstRenderMs > 0);
   const box = await page.locator('patchwave-viewer').boundingBox();
   const before = log.length;
-  await page.mouse.click(box.x + box.width / 2, box.y + box.height / 2);
-  const roi = await page.evaluate(() => [...document.querySelector('patchwave-viewer').model.roi]);
+  // Click near the middle until the ray meets the surface (the middle of the element can
+  // fall between the bunny's ears or legs, depending on the frame it lands on).
+  let roi = [];
+  for (const [dx, dy] of [[0, 0], [0, 0.1], [0.1, 0], [-0.1, 0], [0, -0.1], [0.1, 0.1], [-0.1, 0.1], [0, 0.2]]) {
+    await page.mouse.click(box.x + box.width * (0.5 + dx), box.y + box.height * (0.5 + dy));
+    roi = await page.evaluate(() => [...document.querySelector('patchwave-viewer').model.roi]);
+    if (roi.length > 0) break;
+  }
   assert.equal(roi.length, 1, 'a patch is selected');
   await waitFor(page, () => document.querySelector('patchwave-viewer').model.stats.fullDetailMs > 0);
   const s = await stats(page);
