@@ -8,7 +8,6 @@
 namespace patchwave {
 namespace {
 
-using wavelet_detail::frameFromNormal;
 using wavelet_detail::frameFromStencil;
 using wavelet_detail::predictFromStencil;
 using wavelet_detail::VertexMask;
@@ -27,40 +26,61 @@ WaveletFilter filterOf(const std::vector<WaveletFilter>& filters, uint32_t patch
   return filters.size() == 1 ? filters[0] : filters[patch];
 }
 
+// The four-point rule along a seam chain (three-point at a chain end, the midpoint on a
+// chain of one segment).
+Vec3 predictAlongSeam(const SeamSegment& g, const Vec3* p) {
+  const Vec3& x0 = p[g.x0];
+  const Vec3& x1 = p[g.x1];
+  if (g.o0 != kNone && g.o1 != kNone) return 0.5625 * (x0 + x1) - 0.0625 * (p[g.o0] + p[g.o1]);
+  if (g.o1 != kNone) return 0.375 * x0 + 0.75 * x1 - 0.125 * p[g.o1];
+  if (g.o0 != kNone) return 0.375 * x1 + 0.75 * x0 - 0.125 * p[g.o0];
+  return 0.5 * (x0 + x1);
+}
+
 // Prediction and frame of the odd vertex of every edge of a level; `visit(e, k,
 // predicted, frame)` does the rest (analysis or synthesis).
+//
+// With several patches, `reference` is the base subdivided by the global Butterfly with no
+// details (every decoder has the base, so every decoder has it); forEachOdd extends it one
+// level per call. A vertex whose stencil the patch rules change (a seam vertex, a patch
+// vertex next to a border) is predicted by its own rule on the decoded positions plus
+// what the global stencil adds to that rule on the reference. On the reference itself the
+// sum is exactly the global prediction, so only the rules' difference applied to the
+// details' displacement is left to code, not the rules' difference applied to the shape
+// (the sideways pull of a one-sided stencil). Seam frames come from the reference too.
 template <class Visit>
-void forEachOdd(const Hierarchy& h, const PatchLayout& layout, int j, const Vec3* p, const Vec3* base,
+void forEachOdd(const Hierarchy& h, const PatchLayout& layout, int j, const Vec3* p, Vec3* reference,
                 const std::vector<WaveletFilter>& filters, PredictionScratch& scratch, Visit&& visit) {
   const uint32_t offset = uint32_t(detailOffset(h, j));
   const std::vector<SeamSegment>& segments = layout.seamSegments(j);
   const bool single = layout.patchCount() == 1;
+  const uint32_t oddBase = h.vertexCount(j);
   size_t next = 0;
   for (uint32_t e = 0; e < h.edgeCount(j); ++e) {
     const uint32_t k = offset + e;
     const uint32_t owner = layout.owner(k);
-    if (layout.isSeamStream(owner)) {
-      while (next < segments.size() && segments[next].edge < e) ++next;
-      const SeamSegment& g = segments[next];
-      const Vec3& x0 = p[g.x0];
-      const Vec3& x1 = p[g.x1];
-      Vec3 predicted;
-      if (g.o0 != kNone && g.o1 != kNone)
-        predicted = 0.5625 * (x0 + x1) - 0.0625 * (p[g.o0] + p[g.o1]);
-      else if (g.o1 != kNone)
-        predicted = 0.375 * x0 + 0.75 * x1 - 0.125 * p[g.o1];
-      else if (g.o0 != kNone)
-        predicted = 0.375 * x1 + 0.75 * x0 - 0.125 * p[g.o0];
-      else
-        predicted = 0.5 * (x0 + x1);
-      // The base edge's normal: both sides have the base exactly.
-      const Vec3 normal = frameFromStencil(h.stencil(0, g.baseEdge), base).normal;
-      visit(e, k, predicted, frameFromNormal(normal, x0, x1));
-      continue;
-    }
     OddStencil s = h.stencil(j, e);
     if (single) {
       visit(e, k, predictFromStencil(h, j, s, p, filterOf(filters, 0), scratch, nullptr), frameFromStencil(s, p));
+      continue;
+    }
+    const bool seam = layout.isSeamStream(owner);
+    const WaveletFilter filter = seam ? WaveletFilter::kButterfly : filterOf(filters, owner);
+    const Vec3 global = predictFromStencil(h, j, s, reference, WaveletFilter::kButterfly, scratch, nullptr);
+    const Vec3 own = filter == WaveletFilter::kButterfly
+                         ? global
+                         : predictFromStencil(h, j, s, reference, filter, scratch, nullptr);
+    reference[oddBase + e] = global;
+    // Level 0 needs base vertices only, which every decoder has: the global stencil.
+    if (j == 0) {
+      visit(e, k, predictFromStencil(h, j, s, p, filter, scratch, nullptr), frameFromStencil(s, p));
+      continue;
+    }
+    if (seam) {
+      while (next < segments.size() && segments[next].edge < e) ++next;
+      const SeamSegment& g = segments[next];
+      const Vec3 predicted = predictAlongSeam(g, p) + (global - predictAlongSeam(g, reference));
+      visit(e, k, predicted, frameFromStencil(s, reference));
       continue;
     }
     MaskContext context{&layout, owner};
@@ -71,9 +91,19 @@ void forEachOdd(const Hierarchy& h, const PatchLayout& layout, int j, const Vec3
       if (s.before != kNone && !mask(s.before)) s.before = kNone;
       if (s.after != kNone && !mask(s.after)) s.after = kNone;
     }
-    visit(e, k, predictFromStencil(h, j, s, p, filterOf(filters, owner), scratch, nullptr, &mask),
-          frameFromStencil(s, p));
+    const Vec3 local = predictFromStencil(h, j, s, p, filter, scratch, nullptr, &mask);
+    const Vec3 correction = own - predictFromStencil(h, j, s, reference, filter, scratch, nullptr, &mask);
+    visit(e, k, local + correction, frameFromStencil(s, p));
   }
+}
+
+// The reference surface's storage, its base vertices filled (none with one patch).
+std::vector<Vec3> referenceStart(const Hierarchy& h, const PatchLayout& layout, const std::vector<Vec3>& positions,
+                                 int depth) {
+  if (layout.patchCount() == 1) return {};
+  std::vector<Vec3> reference(h.vertexCount(depth), Vec3::Zero());
+  std::copy(positions.begin(), positions.begin() + h.vertexCount(0), reference.begin());
+  return reference;
 }
 
 }  // namespace
@@ -85,8 +115,9 @@ std::vector<Vec3> analyzePatches(const Hierarchy& h, const PatchLayout& layout, 
   std::vector<Vec3> details(detailOffset(h, L));
   PredictionScratch scratch;
   const Vec3* p = positions.data();
+  std::vector<Vec3> reference = referenceStart(h, layout, positions, L);
   for (int j = 0; j < L; ++j)
-    forEachOdd(h, layout, j, p, p, filters, scratch, [&](uint32_t e, uint32_t k, const Vec3& predicted, const Frame& f) {
+    forEachOdd(h, layout, j, p, reference.data(), filters, scratch, [&](uint32_t e, uint32_t k, const Vec3& predicted, const Frame& f) {
       details[k] = toFrame(f, p[h.oddVertex(j, e)] - predicted);
     });
   return details;
@@ -102,8 +133,9 @@ std::vector<Vec3> synthesizePatches(const Hierarchy& h, const PatchLayout& layou
             positions.begin());
   PredictionScratch scratch;
   Vec3* p = positions.data();
+  std::vector<Vec3> reference = referenceStart(h, layout, positions, depth);
   for (int j = 0; j < depth; ++j)
-    forEachOdd(h, layout, j, p, p, filters, scratch, [&](uint32_t e, uint32_t k, const Vec3& predicted, const Frame& f) {
+    forEachOdd(h, layout, j, p, reference.data(), filters, scratch, [&](uint32_t e, uint32_t k, const Vec3& predicted, const Frame& f) {
       p[h.oddVertex(j, e)] = k < details.size() ? Vec3(predicted + fromFrame(f, details[k])) : predicted;
     });
   return positions;

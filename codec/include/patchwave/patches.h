@@ -8,16 +8,23 @@
 //
 // Independence. The decoder of patch p has the base, p's stream and the streams of p's
 // seams: "available" vertices are base vertices, p's own and its seams' vertices.
-// - A patch vertex is predicted from available vertices only: a wing that is not
-//   available is reflected (x + y - z, as at a mesh boundary), a ring with an
+// - Level 0 needs base vertices only: every vertex there takes the global stencil.
+// - Above it, a patch vertex is predicted from available vertices only: a wing that is
+//   not available is reflected (x + y - z, as at a mesh boundary), a ring with an
 //   unavailable vertex makes its centre a boundary vertex (no modified stencil), a
 //   boundary neighbour that is not available gives the three-point rule.
 // - A seam vertex is predicted along its seam only: the four-point rule on the seam's
 //   chain of the same level (a chain is a path of the seam's base edges through
 //   vertices where exactly two of them meet, or a loop), the three-point rule at a chain
-//   end, the midpoint on a chain of one segment. Its frame: the normal of its base edge
-//   (from the two base faces), the tangent along the chain. Nothing outside the seam's
-//   stream and the base enters, so both sides decode it identically.
+//   end, the midpoint on a chain of one segment.
+// - Both corrected by the reference: the base subdivided by the global Butterfly with
+//   no details, which every decoder can make. A vertex whose rule the patches change
+//   gets its rule's prediction plus (global stencil - its rule) evaluated on the
+//   reference, so the one-sided rules' sideways pull (a shape term) is not coded; what
+//   is left is their difference applied to the details, which is small.
+// - Seam frames: the global stencil's frame on the reference (both sides have it).
+//   Nothing outside the seam's stream and the base enters, so both sides decode a seam
+//   identically.
 // With one patch there are no seams and every vertex is available: the global codec.
 #pragma once
 
