@@ -41,6 +41,7 @@ StatusOr<Partition> segment(const Hierarchy& h, const std::vector<Vec3>& details
     return InvalidArgument("clusters must be 1 to 16, got " + std::to_string(options.clusters));
   if (!(options.trimSigmas > 0)) return InvalidArgument("trimSigmas must be positive");
   if (options.maxIterations < 1) return InvalidArgument("maxIterations must be at least 1");
+  if (options.minPatchFaces < -1) return InvalidArgument("minPatchFaces must be -1 (automatic) or at least 0");
   if (options.rule != AggregationRule::kFirstLevel && options.rule != AggregationRule::kCoarsest)
     return InvalidArgument("unknown aggregation rule");
 
@@ -75,12 +76,19 @@ StatusOr<Partition> segment(const Hierarchy& h, const std::vector<Vec3>& details
   p.faceCluster[s] = growRegions(h, s, p.vertexCluster, options.clusters);
   for (int j = s; j > 0; --j) p.faceCluster[j - 1] = projectToCoarser(p.faceCluster[j]);
   p.patchOfBaseFace = connectedPatches(h, 0, p.faceCluster[0], &p.clusterOfPatch);
+  const uint32_t minFaces = options.minPatchFaces >= 0 ? uint32_t(options.minPatchFaces)
+                                                       : std::max<uint32_t>(2, h.faceCount(0) / 64);
+  const size_t merged = minFaces > 1 ? mergeSmallPatches(h, minFaces, &p.patchOfBaseFace, &p.clusterOfPatch) : 0;
 
   SegmentStatistics& st = p.stats;
   st.vertices = h.vertexCount(levels);
   st.faces = h.faceCount(levels);
   st.regions = p.patchCount();
-  st.roughShare = double(countFrom(p.faceCluster[0], 1)) / double(h.faceCount(0));
+  st.mergedRegions = merged;
+  st.minPatchFaces = minFaces;
+  size_t roughFaces = 0;
+  for (uint32_t f = 0; f < h.faceCount(0); ++f) roughFaces += p.clusterOfBaseFace(f) >= 1;
+  st.roughShare = double(roughFaces) / double(h.faceCount(0));
   st.supportLevel = s;
   std::vector<uint8_t> supportPatches;
   connectedPatches(h, s, p.faceCluster[s], &supportPatches);

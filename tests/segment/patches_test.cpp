@@ -59,3 +59,80 @@ TEST_CASE("patches on an open mesh with a ring of one cluster", "[segment][patch
   CHECK(clusters.size() == 2);
   for (uint32_t f = 0; f < patch.size(); ++f) CHECK(clusters[patch[f]] == cluster[f]);
 }
+
+TEST_CASE("small patches merge into the neighbour they share most edges with", "[segment][patches]") {
+  const TriMesh g = test::grid(4);  // 32 faces, 4 x 4 squares of two faces
+  const Hierarchy h = buildOf(g, 0);
+  // Left half (x < 0.5) patch 0, right half patch 1, and one square of the right half
+  // at the top-right corner its own patch 2 (2 faces), cluster 1.
+  auto centre = [&](uint32_t f) {
+    Vec3 c = Vec3::Zero();
+    for (uint32_t v : h.faces(0)[f]) c += g.positions[v] / 3.0;
+    return c;
+  };
+  std::vector<uint32_t> patch(h.faceCount(0));
+  for (uint32_t f = 0; f < patch.size(); ++f) {
+    const Vec3 c = centre(f);
+    patch[f] = c.x() < 0.5 ? 0 : (c.x() > 0.75 && c.y() > 0.75) ? 2 : 1;
+  }
+  std::vector<uint8_t> clusters = {0, 0, 1};
+
+  SECTION("below the threshold: merged into the right half, which keeps its cluster") {
+    std::vector<uint32_t> merged = patch;
+    std::vector<uint8_t> mergedClusters = clusters;
+    CHECK(mergeSmallPatches(h, 3, &merged, &mergedClusters) == 1);
+    CHECK(mergedClusters == std::vector<uint8_t>{0, 0});
+    for (uint32_t f = 0; f < patch.size(); ++f) CHECK(merged[f] == (patch[f] == 0 ? 0u : 1u));
+  }
+  SECTION("at the threshold: kept") {
+    std::vector<uint32_t> kept = patch;
+    std::vector<uint8_t> keptClusters = clusters;
+    CHECK(mergeSmallPatches(h, 2, &kept, &keptClusters) == 0);
+    CHECK(kept == patch);
+    CHECK(keptClusters == clusters);
+  }
+  SECTION("a threshold above every patch leaves one patch") {
+    std::vector<uint32_t> all = patch;
+    std::vector<uint8_t> allClusters = clusters;
+    CHECK(mergeSmallPatches(h, 1000, &all, &allClusters) == 2);
+    CHECK(all == std::vector<uint32_t>(patch.size(), 0));
+    CHECK(allClusters.size() == 1);
+  }
+}
+
+TEST_CASE("merging: the neighbour with the longest shared border wins, and ids stay compact", "[segment][patches]") {
+  const TriMesh g = test::grid(4);
+  const Hierarchy h = buildOf(g, 0);
+  // Patch 0: the left column below y = 0.75 (3 squares, 6 faces); patch 1: the second
+  // column and the left column's top square (5 squares, 10 faces); patch 2: the right
+  // half (16 faces). Patch 1 borders patch 2 along 4 base edges.
+  auto centre = [&](uint32_t f) {
+    Vec3 c = Vec3::Zero();
+    for (uint32_t v : h.faces(0)[f]) c += g.positions[v] / 3.0;
+    return c;
+  };
+  std::vector<uint32_t> patch(h.faceCount(0));
+  for (uint32_t f = 0; f < patch.size(); ++f) {
+    const Vec3 c = centre(f);
+    patch[f] = c.x() < 0.25 && c.y() < 0.75 ? 0 : c.x() < 0.5 ? 1 : 2;
+  }
+  std::vector<uint8_t> clusters = {1, 0, 1};
+  std::vector<uint32_t> shared(3, 0);  // edges patch 1 shares with 0 and 2
+  for (uint32_t e = 0; e < h.edgeCount(0); ++e) {
+    const Edge& ed = h.edge(0, e);
+    if (ed.isBoundary()) continue;
+    const uint32_t a = patch[ed.face[0]], b = patch[ed.face[1]];
+    if (a == 1 && b != 1) ++shared[b];
+    if (b == 1 && a != 1) ++shared[a];
+  }
+  REQUIRE(shared[2] == 4);
+  REQUIRE(shared[0] >= 3);
+  std::vector<uint8_t> mergedClusters = clusters;
+  std::vector<uint32_t> merged = patch;
+  // Patch 0 has 6 faces, patch 1 10: with a threshold of 11 both are small; patch 0
+  // (smallest) goes first, into patch 1 (its only neighbour), then patch 0+1 (16 faces)
+  // is no longer small.
+  CHECK(mergeSmallPatches(h, 11, &merged, &mergedClusters) == 1);
+  CHECK(mergedClusters == std::vector<uint8_t>{0, 1});
+  for (uint32_t f = 0; f < patch.size(); ++f) CHECK(merged[f] == (patch[f] == 2 ? 1u : 0u));
+}

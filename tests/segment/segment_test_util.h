@@ -48,8 +48,10 @@ inline Vec3 centroid(const TriMesh& m, uint32_t f) {
   return (m.positions[t[0]] + m.positions[t[1]] + m.positions[t[2]]) / 3.0;
 }
 
-// Patches cover every base face once, each is edge-connected, and no shared edge joins
-// two patches of one cluster (they would be one patch).
+// Patches cover every base face once and each is edge-connected. Without merging, each
+// has its faces' cluster and no shared edge joins two patches of one cluster (they would
+// be one patch); with merging (step 8), every patch that has a neighbour holds at least
+// the threshold's faces.
 inline void checkPatches(const Hierarchy& h, const Partition& p) {
   const uint32_t nf = h.faceCount(0);
   REQUIRE(p.patchOfBaseFace.size() == nf);
@@ -57,8 +59,10 @@ inline void checkPatches(const Hierarchy& h, const Partition& p) {
   for (uint32_t f = 0; f < nf; ++f) {
     REQUIRE(p.patchOfBaseFace[f] < p.patchCount());
     ++size[p.patchOfBaseFace[f]];
-    REQUIRE(p.clusterOfBaseFace(f) == p.faceCluster[0][f]);
+    if (p.stats.mergedRegions == 0) REQUIRE(p.clusterOfBaseFace(f) == p.faceCluster[0][f]);
   }
+  if (p.stats.mergedRegions > 0 && p.patchCount() > 1)
+    for (size_t s : size) CHECK(s >= p.stats.minPatchFaces);
   for (size_t s : size) CHECK(s > 0);
   for (uint32_t id = 0; id < p.patchCount(); ++id) {
     uint32_t start = kNone;
@@ -82,6 +86,7 @@ inline void checkPatches(const Hierarchy& h, const Partition& p) {
     }
     CHECK(reached == size[id]);
   }
+  if (p.stats.mergedRegions > 0) return;
   for (uint32_t e = 0; e < h.edgeCount(0); ++e) {
     const Edge& edge = h.edge(0, e);
     if (edge.isBoundary()) continue;

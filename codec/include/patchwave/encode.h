@@ -28,6 +28,9 @@ struct EncodeOptions {
   Segmentation segmentation = Segmentation::kNone;
   // Patch per base face of the input (sr.baseFaces order), instead of segmenting.
   const std::vector<uint32_t>* partition = nullptr;
+  // Segmentation: patches of fewer base faces are merged into a neighbour (segment.h;
+  // -1 automatic, 0 or 1 none).
+  int minPatchFaces = -1;
   // Per patch, the filter (Butterfly or linear) whose stream is smaller at the same step.
   bool adaptive = false;
   // Quantisation step of level-0 tangent details as a fraction of the bounding-box

@@ -26,6 +26,10 @@
 //   6. Rule 1 only: the face clusters projected down to the base, one level at a time,
 //      by the 3-of-4 rule (projectToCoarser).
 //   7. Patches: edge-connected sets of base faces of one cluster (connectedPatches).
+//   8. Small patches merged into the neighbour they share most base edges with
+//      (mergeSmallPatches). Every patch costs an index record and every border a seam
+//      stream and one-sided stencils; the paper counts 5 to 16 regions, rule 1 here
+//      finds 50 to 60 on the same models without this step, most of a few base faces.
 #pragma once
 
 #include <array>
@@ -63,12 +67,17 @@ struct SegmentOptions {
   // second coordinate of the K-means. Useful for remeshes whose details are not normal.
   bool polarAngle = false;
   int maxIterations = 100;  // K-means (Lloyd) iterations at most
+  // Patches of fewer base faces are merged into a neighbour (step 8). -1: automatic,
+  // base faces / 64 (at least 2); 0 or 1: no merging.
+  int minPatchFaces = -1;
 };
 
 struct SegmentStatistics {
   size_t vertices = 0;       // of the finest level
   size_t faces = 0;          // of the finest level
   size_t regions = 0;        // patches (connected regions of base faces)
+  size_t mergedRegions = 0;  // small regions merged into a neighbour (step 8)
+  uint32_t minPatchFaces = 0;  // the merging threshold used (0 or 1: none)
   double roughShare = 0;     // share of finest faces in a patch of cluster >= 1
   int supportLevel = 0;
   size_t supportRegions = 0;      // connected same-cluster face sets on the support
@@ -192,5 +201,12 @@ std::vector<uint8_t> projectToCoarser(const std::vector<uint8_t>& fineFaceCluste
 // fills `clusterOfPatch`.
 std::vector<uint32_t> connectedPatches(const Hierarchy& hierarchy, int level, const std::vector<uint8_t>& faceCluster,
                                        std::vector<uint8_t>* clusterOfPatch);
+
+// Merges, smallest first (ties: lowest id), every patch of fewer than minFaces base faces
+// into the neighbour it shares the most base edges with (ties: the larger, then the
+// lowest id), which keeps its cluster; a patch without neighbours stays. Renumbers the
+// patches in the order of their lowest face. Returns how many patches were merged.
+size_t mergeSmallPatches(const Hierarchy& hierarchy, uint32_t minFaces, std::vector<uint32_t>* patchOfBaseFace,
+                         std::vector<uint8_t>* clusterOfPatch);
 
 }  // namespace patchwave
