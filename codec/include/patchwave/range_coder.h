@@ -18,22 +18,29 @@
 
 namespace patchwave {
 
-// Probability that the next bit is 0, in 1/2^kBits, moved 1/2^kShift of the way towards
+// Probability that the next bit is 0, in 1/2^kBits, moved 1/2^shift of the way towards
 // each bit seen. Measured on zerotree streams (tests/coding/bench_coding.cpp): 11 bits and
-// shift 5 match a two-rate mix (shifts 4 and 7) to within 0.3% and cost one 16-bit word.
+// shift 5 match a two-rate mix (shifts 4 and 7) to within 0.3%. A fresh model adapts
+// faster (shift 1, 2, 2, 3 x 4, 4 x 8, then 5: about a rate of 1 / (bits seen + 2), the
+// count estimate), so a short stream does not pay ~100 bits a context to learn it: patch
+// and seam streams each start their contexts afresh.
 struct BitModel {
   static constexpr int kBits = 11;
   static constexpr int kShift = 5;
   static constexpr uint16_t kHalf = 1u << (kBits - 1);
+  static constexpr uint8_t kWarm = 15;  // bits after which the shift stays kShift
 
   uint16_t p = kHalf;
+  uint8_t seen = 0;
 
   uint32_t probabilityOfZero() const { return p; }
   void update(int bit) {
+    const int shift = seen < 1 ? 1 : seen < 3 ? 2 : seen < 7 ? 3 : seen < kWarm ? 4 : kShift;
+    if (seen < kWarm) ++seen;
     if (bit)
-      p -= p >> kShift;
+      p -= p >> shift;
     else
-      p += ((1u << kBits) - p) >> kShift;
+      p += ((1u << kBits) - p) >> shift;
   }
 };
 
