@@ -215,7 +215,12 @@ if (horse) {
   const region = box.map((x) => x.toPrecision(8)).join(',');
   const axisName = 'xyz';
   fig10 = { along: axisName[along], up: axisName[up], end: head.end, spans: ends.map((e) => e.span), region, rows: [] };
-  const headMetric = async (mesh) => metric(horse.original, mesh, ['--region', region]);
+  // The head's coding error: against the coded semi-regular mesh, as the paper (whose input is
+  // semi-regular). Against the original the remeshing error is a floor that every decoding
+  // reaches near the base rate (the whole streams' head Hausdorff is the remesh's), which
+  // makes the comparison empty; it is reported beside.
+  const headMetric = async (mesh) => metric(horse.sr, mesh, ['--region', region]);
+  const headVsOriginal = async (mesh) => metric(horse.original, mesh, ['--region', region]);
   const intersects = (p) => [0, 1, 2].every((k) => p.bbox_min[k] <= box[3 + k] && p.bbox_max[k] >= box[k]);
   const centred = (p) => [0, 1, 2].every((k) => { const c = (p.bbox_min[k] + p.bbox_max[k]) / 2; return c >= box[k] && c <= box[3 + k]; });
 
@@ -233,7 +238,8 @@ if (horse) {
       const p = await at(mid);
       if (p.hausdorff <= target) { b = mid; hiPt = p; } else a = mid;
     }
-    return { label, reached: true, ...hiPt };
+    await decode(bundle, mesh, optsOf(hiPt.bytes));
+    return { label, reached: true, ...hiPt, original: await headVsOriginal(mesh) };
   };
 
   // The decodings compared: global, and per rule the ROI of the patches whose bbox meets the
@@ -251,26 +257,20 @@ if (horse) {
                     cmd: `decode horse_${rule}.pwb --roi ${roi} --others base --bytes N` });
     }
   }
-  // The target: the head's Hausdorff error of the global synthesis at 2 b/v (a middle rate),
-  // raised to 1.1 x the worst whole-stream value of the decodings so that each can reach it
-  // (near the full rate the head's Hausdorff is the remeshing error's and not monotone).
+  // The targets: the head's Hausdorff error of the global synthesis at 1 and 2 b/v.
   const mesh10 = join(out, 'horse_fig10.ply');
-  const midBytes = Math.min(g.info.file_size, Math.round((2 * horse.vertices) / 8));
-  await decode(g.path, mesh10, ['--bytes', String(midBytes)]);
-  const atMid = (await headMetric(mesh10)).hausdorff;
-  let worstFull = 0;
-  for (const st of setups.filter((x) => x.covers)) {  // a ROI that leaves part of the head coarse does not set it
-    await decode(horse.bundles[st.key].path, mesh10, st.optsOf(horse.bundles[st.key].info.file_size));
-    worstFull = Math.max(worstFull, (await headMetric(mesh10)).hausdorff);
-  }
-  fig10.target = Math.max(atMid, 1.1 * worstFull);
-  fig10.atMid = atMid;
-  fig10.worstFull = worstFull;
-  fig10.targetBytes = midBytes;
-  for (const st of setups) {
-    const b = horse.bundles[st.key];
-    fig10.rows.push({ ...(await bisect(st.label, b.path, b.info.fixed, b.info.file_size, st.optsOf, fig10.target)),
-                      cmd: st.cmd, patches: st.patches, patchCount: st.patchCount });
+  fig10.targets = [];
+  for (const bpv of [1, 2]) {
+    const targetBytes = Math.min(g.info.file_size, Math.round((bpv * horse.vertices) / 8));
+    await decode(g.path, mesh10, ['--bytes', String(targetBytes)]);
+    const target = (await headMetric(mesh10)).hausdorff;
+    const t = { bpv, targetBytes, target, rows: [] };
+    for (const st of setups) {
+      const b = horse.bundles[st.key];
+      t.rows.push({ ...(await bisect(st.label, b.path, b.info.fixed, b.info.file_size, st.optsOf, target)),
+                    cmd: st.cmd, patches: st.patches, patchCount: st.patchCount });
+    }
+    fig10.targets.push(t);
   }
 }
 
@@ -373,17 +373,22 @@ if (fig10) {
   md += `## Fig. 10 (horse): bytes for the same local Hausdorff error on the head, global vs ROI\n\n`;
   md += `Head: the longest bbox axis (${fig10.along}) runs nose to tail, the height is the second-longest (${fig10.up}, the legs); of the two end slabs of 15% of the length, the head's spans less height (${fig10.spans.map((s) => s.toFixed(4)).join(' vs ')}: the tail hangs down, the head does not), here the ${fig10.end > 0 ? '+' : '−'}${fig10.along} end. `;
   md += `Head region = the bbox of the original's vertices in that slab, widened by 0.5% of the diagonal: \`--region ${fig10.region}\`. `;
-  md += `ROI patches: those whose bbox (bundle index) meets the region. Local error: \`patchwave metric ORIGINAL Y.ply --region ...\` (samples of either surface inside the box, both directions). `;
-  md += `Target: max(head Hausdorff of the global synthesis at 2 b/v (${fig10.targetBytes} bytes) = ${fig10.atMid.toExponential(3)}, 1.1 x the worst whole-stream head Hausdorff of global and the covering ROIs = ${(1.1 * fig10.worstFull).toExponential(3)}) = ${fig10.target.toExponential(3)}. Bytes by bisection (the least N found with head Hausdorff <= target). Target of the issue: >= 60% fewer bytes with ROI.\n\n`;
-  md += `| decoding | command | ROI patches | bytes | head Hausdorff | head RMS | saving vs global |\n|---|---|---|---:|---:|---:|---:|\n`;
-  const g = fig10.rows[0];
-  for (const r of fig10.rows) {
-    const p = r.reached ? r : r.best;
-    const saving = r.reached && g.reached ? `${f(100 * (1 - r.bytes / g.bytes), 1)}%` : 'target not reached';
-    md += `| ${r.label} | \`${r.cmd}\` | ${r.patches ? `${r.patches.length} of ${r.patchCount}: ${r.patches.join(',')}` : '—'} | ${p.bytes}${r.reached ? '' : ' (all)'} | ${p.hausdorff.toExponential(3)} | ${p.rms.toExponential(3)} | ${r === g ? '—' : saving} |\n`;
+  md += `ROI patches: those whose bbox (bundle index) meets the region, or whose bbox centre lies in it. Local error: \`patchwave metric SR Y.ply --region ...\` (samples of either surface inside the box, both directions) against the coded semi-regular mesh SR (coding error, as in the paper, whose input is semi-regular); against the original the remeshing error (its Hausdorff is in the Meshes table) is a floor that every decoding reaches near its base rate. `;
+  md += `Target: the head Hausdorff of the global synthesis at 1 and 2 b/v. Bytes by bisection (the least N found with head Hausdorff <= target), each decode spending N bytes in all (header, index, base, streams). Target of the issue: >= 60% fewer bytes with ROI.\n\n`;
+  const savings = [];
+  for (const t of fig10.targets) {
+    md += `### Same head error as global at ${t.bpv} b/v (${t.targetBytes} bytes): head Hausdorff ${t.target.toExponential(3)}\n\n`;
+    md += `| decoding | command | ROI patches | bytes | head Hausdorff | head RMS | saving vs global | head Hausdorff vs original |\n|---|---|---|---:|---:|---:|---:|---:|\n`;
+    const g = t.rows[0];
+    for (const r of t.rows) {
+      const p = r.reached ? r : r.best;
+      const saving = r.reached && g.reached ? `${f(100 * (1 - r.bytes / g.bytes), 1)}%` : 'target not reached';
+      if (r !== g && r.reached && g.reached) savings.push(100 * (1 - r.bytes / g.bytes));
+      md += `| ${r.label} | \`${r.cmd}\` | ${r.patches ? `${r.patches.length} of ${r.patchCount}: ${r.patches.join(',')}` : '—'} | ${p.bytes}${r.reached ? '' : ' (all)'} | ${p.hausdorff.toExponential(3)} | ${p.rms.toExponential(3)} | ${r === g ? '—' : saving} | ${r.original ? r.original.hausdorff.toExponential(3) : '—'} |\n`;
+    }
+    md += '\n';
   }
-  const best = fig10.rows.slice(1).filter((r) => r.reached && g.reached).map((r) => 100 * (1 - r.bytes / g.bytes));
-  md += `\n**Target** (>= 60% fewer bytes): ${best.length && Math.max(...best) >= 60 ? 'met' : 'NOT MET'} (best saving ${best.length ? f(Math.max(...best), 1) + '%' : 'none'}).\n\n`;
+  md += `**Target** (>= 60% fewer bytes): ${savings.length && Math.max(...savings) >= 60 ? 'met' : 'NOT MET'} (best saving ${savings.length ? f(Math.max(...savings), 1) + '%' : 'none'}).\n\n`;
 }
 md += `Run time: ${((Date.now() - started) / 1000).toFixed(0)} s (jobs ${jobs}).\n`;
 writeFileSync(join(out, 'report.md'), md);

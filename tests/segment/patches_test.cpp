@@ -63,16 +63,12 @@ TEST_CASE("patches on an open mesh with a ring of one cluster", "[segment][patch
 TEST_CASE("small patches merge into the neighbour they share most edges with", "[segment][patches]") {
   const TriMesh g = test::grid(4);  // 32 faces, 4 x 4 squares of two faces
   const Hierarchy h = buildOf(g, 0);
+  REQUIRE(h.faces(0) == g.triangles);
   // Left half (x < 0.5) patch 0, right half patch 1, and one square of the right half
   // at the top-right corner its own patch 2 (2 faces), cluster 1.
-  auto centre = [&](uint32_t f) {
-    Vec3 c = Vec3::Zero();
-    for (uint32_t v : h.faces(0)[f]) c += g.positions[v] / 3.0;
-    return c;
-  };
   std::vector<uint32_t> patch(h.faceCount(0));
   for (uint32_t f = 0; f < patch.size(); ++f) {
-    const Vec3 c = centre(f);
+    const Vec3 c = centroid(g, f);  // level 0 keeps the grid's faces
     patch[f] = c.x() < 0.5 ? 0 : (c.x() > 0.75 && c.y() > 0.75) ? 2 : 1;
   }
   std::vector<uint8_t> clusters = {0, 0, 1};
@@ -103,17 +99,13 @@ TEST_CASE("small patches merge into the neighbour they share most edges with", "
 TEST_CASE("merging: the neighbour with the longest shared border wins, and ids stay compact", "[segment][patches]") {
   const TriMesh g = test::grid(4);
   const Hierarchy h = buildOf(g, 0);
+  REQUIRE(h.faces(0) == g.triangles);
   // Patch 0: the left column below y = 0.75 (3 squares, 6 faces); patch 1: the second
   // column and the left column's top square (5 squares, 10 faces); patch 2: the right
   // half (16 faces). Patch 1 borders patch 2 along 4 base edges.
-  auto centre = [&](uint32_t f) {
-    Vec3 c = Vec3::Zero();
-    for (uint32_t v : h.faces(0)[f]) c += g.positions[v] / 3.0;
-    return c;
-  };
   std::vector<uint32_t> patch(h.faceCount(0));
   for (uint32_t f = 0; f < patch.size(); ++f) {
-    const Vec3 c = centre(f);
+    const Vec3 c = centroid(g, f);  // level 0 keeps the grid's faces
     patch[f] = c.x() < 0.25 && c.y() < 0.75 ? 0 : c.x() < 0.5 ? 1 : 2;
   }
   std::vector<uint8_t> clusters = {1, 0, 1};
