@@ -42,6 +42,7 @@ StatusOr<Partition> segment(const Hierarchy& h, const std::vector<Vec3>& details
   if (!(options.trimSigmas > 0)) return InvalidArgument("trimSigmas must be positive");
   if (options.maxIterations < 1) return InvalidArgument("maxIterations must be at least 1");
   if (options.minPatchFaces < -1) return InvalidArgument("minPatchFaces must be -1 (automatic) or at least 0");
+  if (options.maxPatchFaces < -1) return InvalidArgument("maxPatchFaces must be -1 (automatic) or at least 0");
   if (options.rule != AggregationRule::kFirstLevel && options.rule != AggregationRule::kCoarsest)
     return InvalidArgument("unknown aggregation rule");
 
@@ -79,13 +80,19 @@ StatusOr<Partition> segment(const Hierarchy& h, const std::vector<Vec3>& details
   const uint32_t minFaces = options.minPatchFaces >= 0 ? uint32_t(options.minPatchFaces)
                                                        : std::max<uint32_t>(2, h.faceCount(0) / 64);
   const size_t merged = minFaces > 1 ? mergeSmallPatches(h, minFaces, &p.patchOfBaseFace, &p.clusterOfPatch) : 0;
+  const uint32_t maxFaces = options.maxPatchFaces >= 0 ? uint32_t(options.maxPatchFaces)
+                                                       : std::max<uint32_t>(16, h.faceCount(0) / 8);
+  const size_t regions = p.patchCount();  // the segmentation's, before cutting (Table 1)
+  const size_t split = maxFaces > 0 ? splitLargePatches(h, maxFaces, &p.patchOfBaseFace, &p.clusterOfPatch) : 0;
 
   SegmentStatistics& st = p.stats;
   st.vertices = h.vertexCount(levels);
   st.faces = h.faceCount(levels);
-  st.regions = p.patchCount();
+  st.regions = regions;
   st.mergedRegions = merged;
   st.minPatchFaces = minFaces;
+  st.splitRegions = split;
+  st.maxPatchFaces = maxFaces;
   size_t roughFaces = 0;
   for (uint32_t f = 0; f < h.faceCount(0); ++f) roughFaces += p.clusterOfBaseFace(f) >= 1;
   st.roughShare = double(roughFaces) / double(h.faceCount(0));

@@ -137,8 +137,9 @@ void printSegmentTable(const std::string& name, const pw::Partition* byRule[2]) 
               100 * a.roughShare, b.regions, 100 * b.roughShare);
   for (int r = 0; r < 2; ++r) {
     const pw::SegmentStatistics& s = byRule[r]->stats;
-    std::printf("  rule %d: classified on level %d: %zu regions, %.1f%% rough faces there; %zu small patches merged\n",
-                r + 1, s.supportLevel, s.supportRegions, 100 * s.supportRoughShare, s.mergedRegions);
+    std::printf("  rule %d: classified on level %d: %zu regions, %.1f%% rough faces there; %zu small patches merged, "
+                "%zu pieces cut from large ones\n",
+                r + 1, s.supportLevel, s.supportRegions, 100 * s.supportRoughShare, s.mergedRegions, s.splitRegions);
   }
 }
 
@@ -320,6 +321,9 @@ int main(int argc, char** argv) {
   encode->add_option("--min-patch-faces", encodeOptions.minPatchFaces,
                      "Merge patches of fewer base faces into a neighbour (-1: base faces / 64; 0: none)")
       ->check(CLI::Range(-1, 1 << 30));
+  encode->add_option("--max-patch-faces", encodeOptions.maxPatchFaces,
+                     "Cut patches of more base faces into compact pieces (-1: max(16, base faces / 8); 0: none)")
+      ->check(CLI::Range(-1, 1 << 30));
   auto* rate = encode->add_option_group("rate", "Rate target (default: the whole stream)");
   rate->add_option("--bytes", encodeOptions.targetBytes, "Bundle size in bytes, at most");
   rate->add_option("--bpv", encodeOptions.targetBpv, "Bits per input vertex, whole bundle");
@@ -351,6 +355,9 @@ int main(int argc, char** argv) {
   segmentCmd->add_option("--levels", maxLevels, "Use at most this many subdivision levels")->check(CLI::Range(1, 12));
   segmentCmd->add_option("--min-patch-faces", segmentOptions.minPatchFaces,
                          "Merge patches of fewer base faces into a neighbour (-1: base faces / 64; 0: none)")
+      ->check(CLI::Range(-1, 1 << 30));
+  segmentCmd->add_option("--max-patch-faces", segmentOptions.maxPatchFaces,
+                         "Cut patches of more base faces into compact pieces (-1: max(16, base faces / 8); 0: none)")
       ->check(CLI::Range(-1, 1 << 30));
   segmentCmd->add_flag("--polar-angle", segmentOptions.polarAngle,
                        "Classify by the details' angle with the normal too");

@@ -128,3 +128,63 @@ TEST_CASE("merging: the neighbour with the longest shared border wins, and ids s
   CHECK(mergedClusters == std::vector<uint8_t>{0, 1});
   for (uint32_t f = 0; f < patch.size(); ++f) CHECK(merged[f] == (patch[f] == 2 ? 1u : 0u));
 }
+
+TEST_CASE("large patches are cut into compact connected pieces of their cluster", "[segment][patches]") {
+  const TriMesh g = test::grid(8);  // 128 faces
+  const Hierarchy h = buildOf(g, 0);
+  REQUIRE(h.faces(0) == g.triangles);
+  // Patch 0: the left quarter (32 faces), patch 1 (rough): the rest (96 faces).
+  std::vector<uint32_t> patch(h.faceCount(0));
+  for (uint32_t f = 0; f < patch.size(); ++f) patch[f] = centroid(g, f).x() < 0.25 ? 0 : 1;
+  std::vector<uint8_t> clusters = {0, 1};
+  std::vector<uint32_t> cut = patch;
+  std::vector<uint8_t> cutClusters = clusters;
+  // 96 faces over at most 40: 3 pieces; 32 faces stay whole.
+  CHECK(splitLargePatches(h, 40, &cut, &cutClusters) == 2);
+  REQUIRE(cutClusters.size() == 4);
+  std::vector<uint32_t> size(4, 0);
+  for (uint32_t f = 0; f < cut.size(); ++f) {
+    REQUIRE(cut[f] < 4);
+    ++size[cut[f]];
+    CHECK(cutClusters[cut[f]] == clusters[patch[f]]);  // a piece keeps its patch's cluster
+    if (patch[f] == 0) CHECK(cut[f] == cut[0]);        // the small patch stays whole
+  }
+  // Each piece is edge-connected and compact: no two faces of a piece are as far apart
+  // (in x or y) as the whole rough patch's extent.
+  for (uint32_t q = 0; q < 4; ++q) {
+    CHECK(size[q] > 0);
+    uint32_t start = kNone;
+    for (uint32_t f = 0; f < cut.size() && start == kNone; ++f)
+      if (cut[f] == q) start = f;
+    std::vector<bool> seen(cut.size(), false);
+    std::vector<uint32_t> stack{start};
+    seen[start] = true;
+    uint32_t reached = 1;
+    Vec3 lo = centroid(g, start), hi = lo;
+    while (!stack.empty()) {
+      const uint32_t f = stack.back();
+      stack.pop_back();
+      lo = lo.cwiseMin(centroid(g, f));
+      hi = hi.cwiseMax(centroid(g, f));
+      for (uint32_t e : h.faceEdges(0, f)) {
+        const uint32_t o = h.otherFace(0, e, f);
+        if (o != kNone && !seen[o] && cut[o] == q) {
+          seen[o] = true;
+          ++reached;
+          stack.push_back(o);
+        }
+      }
+    }
+    CHECK(reached == size[q]);
+    if (cutClusters[q] == 1) CHECK((hi - lo).x() * (hi - lo).y() < 0.75 * 0.75 * 0.75);
+  }
+  // Nothing above the threshold: nothing changes; 0 disables cutting.
+  std::vector<uint32_t> same = patch;
+  std::vector<uint8_t> sameClusters = clusters;
+  CHECK(splitLargePatches(h, 96, &same, &sameClusters) == 0);
+  CHECK(splitLargePatches(h, 0, &same, &sameClusters) == 0);
+  CHECK(same == patch);
+  // Every face its own piece at a threshold of 1.
+  CHECK(splitLargePatches(h, 1, &same, &sameClusters) == 126);
+  CHECK(sameClusters.size() == 128);
+}

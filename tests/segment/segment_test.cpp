@@ -164,8 +164,9 @@ TEST_CASE("more clusters: ordered by mean, rough share counts every cluster abov
   size_t rough = 0;
   for (uint32_t f = 0; f < s.h.faceCount(0); ++f) rough += p->clusterOfBaseFace(f) > 0;
   CHECK(p->stats.roughShare == Approx(double(rough) / s.h.faceCount(0)));
-  // One cluster: one patch for the whole (connected) sphere.
+  // One cluster: one patch for the whole (connected) sphere, unless it is cut.
   o.clusters = 1;
+  o.maxPatchFaces = 0;
   auto single = segmentSurface(s.h, s.positions, WaveletFilter::kButterfly, o);
   REQUIRE(single.ok());
   CHECK(single->patchCount() == 1);

@@ -51,7 +51,7 @@ inline Vec3 centroid(const TriMesh& m, uint32_t f) {
 // Patches cover every base face once and each is edge-connected. Without merging, each
 // has its faces' cluster and no shared edge joins two patches of one cluster (they would
 // be one patch); with merging (step 8), every patch that has a neighbour holds at least
-// the threshold's faces.
+// the threshold's faces; with cutting (step 9), neighbours may share a cluster.
 inline void checkPatches(const Hierarchy& h, const Partition& p) {
   const uint32_t nf = h.faceCount(0);
   REQUIRE(p.patchOfBaseFace.size() == nf);
@@ -86,7 +86,7 @@ inline void checkPatches(const Hierarchy& h, const Partition& p) {
     }
     CHECK(reached == size[id]);
   }
-  if (p.stats.mergedRegions > 0) return;
+  if (p.stats.mergedRegions > 0 || p.stats.splitRegions > 0) return;
   for (uint32_t e = 0; e < h.edgeCount(0); ++e) {
     const Edge& edge = h.edge(0, e);
     if (edge.isBoundary()) continue;

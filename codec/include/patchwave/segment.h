@@ -30,6 +30,10 @@
 //      (mergeSmallPatches). Every patch costs an index record and every border a seam
 //      stream and one-sided stencils; the paper counts 5 to 16 regions, rule 1 here
 //      finds 50 to 60 on the same models without this step, most of a few base faces.
+//   9. Large patches cut into compact pieces of one cluster (splitLargePatches): a
+//      roughness class spreads over the whole body (the smooth patch of a horse reaches
+//      from its head to its legs), and a region of interest or a view fetches whole
+//      patches, so a patch should be a place, not only a class.
 #pragma once
 
 #include <array>
@@ -70,14 +74,20 @@ struct SegmentOptions {
   // Patches of fewer base faces are merged into a neighbour (step 8). -1: automatic,
   // base faces / 64 (at least 2); 0 or 1: no merging.
   int minPatchFaces = -1;
+  // Patches of more base faces are cut into compact pieces (step 9). -1: automatic,
+  // max(16, base faces / 8); 0: no cutting.
+  int maxPatchFaces = -1;
 };
 
 struct SegmentStatistics {
   size_t vertices = 0;       // of the finest level
   size_t faces = 0;          // of the finest level
-  size_t regions = 0;        // patches (connected regions of base faces)
+  size_t regions = 0;        // connected regions of base faces after merging, before
+                             // cutting (Table 1); patchCount() counts the pieces
   size_t mergedRegions = 0;  // small regions merged into a neighbour (step 8)
   uint32_t minPatchFaces = 0;  // the merging threshold used (0 or 1: none)
+  size_t splitRegions = 0;     // pieces added by cutting large patches (step 9)
+  uint32_t maxPatchFaces = 0;  // the cutting threshold used (0: none)
   double roughShare = 0;     // share of finest faces in a patch of cluster >= 1
   int supportLevel = 0;
   size_t supportRegions = 0;      // connected same-cluster face sets on the support
@@ -207,6 +217,14 @@ std::vector<uint32_t> connectedPatches(const Hierarchy& hierarchy, int level, co
 // lowest id), which keeps its cluster; a patch without neighbours stays. Renumbers the
 // patches in the order of their lowest face. Returns how many patches were merged.
 size_t mergeSmallPatches(const Hierarchy& hierarchy, uint32_t minFaces, std::vector<uint32_t>* patchOfBaseFace,
+                         std::vector<uint8_t>* clusterOfPatch);
+
+// Cuts every patch of more than maxFaces base faces into ceil(faces / maxFaces) edge-
+// connected pieces of its cluster: seeds by farthest-point sampling in face-adjacency
+// hops inside the patch (the first: the face farthest from the patch's lowest face), then
+// every face to the nearest seed by a simultaneous breadth-first growth. Renumbers the
+// patches in the order of their lowest face. Returns how many pieces were added.
+size_t splitLargePatches(const Hierarchy& hierarchy, uint32_t maxFaces, std::vector<uint32_t>* patchOfBaseFace,
                          std::vector<uint8_t>* clusterOfPatch);
 
 }  // namespace patchwave
