@@ -257,10 +257,10 @@ if (horse) {
                     cmd: `decode horse_${rule}.pwb --roi ${roi} --others base --bytes N` });
     }
   }
-  // The targets: the head's Hausdorff error of the global synthesis at 1 and 2 b/v.
+  // The targets: the head's Hausdorff error of the global synthesis at 1, 2 and 4 b/v.
   const mesh10 = join(out, 'horse_fig10.ply');
   fig10.targets = [];
-  for (const bpv of [1, 2]) {
+  for (const bpv of [1, 2, 4]) {
     const targetBytes = Math.min(g.info.file_size, Math.round((bpv * horse.vertices) / 8));
     await decode(g.path, mesh10, ['--bytes', String(targetBytes)]);
     const target = (await headMetric(mesh10)).hausdorff;
@@ -374,7 +374,7 @@ if (fig10) {
   md += `Head: the longest bbox axis (${fig10.along}) runs nose to tail, the height is the second-longest (${fig10.up}, the legs); of the two end slabs of 15% of the length, the head's spans less height (${fig10.spans.map((s) => s.toFixed(4)).join(' vs ')}: the tail hangs down, the head does not), here the ${fig10.end > 0 ? '+' : '−'}${fig10.along} end. `;
   md += `Head region = the bbox of the original's vertices in that slab, widened by 0.5% of the diagonal: \`--region ${fig10.region}\`. `;
   md += `ROI patches: those whose bbox (bundle index) meets the region, or whose bbox centre lies in it. Local error: \`patchwave metric SR Y.ply --region ...\` (samples of either surface inside the box, both directions) against the coded semi-regular mesh SR (coding error, as in the paper, whose input is semi-regular); against the original the remeshing error (its Hausdorff is in the Meshes table) is a floor that every decoding reaches near its base rate. `;
-  md += `Target: the head Hausdorff of the global synthesis at 1 and 2 b/v. Bytes by bisection (the least N found with head Hausdorff <= target), each decode spending N bytes in all (header, index, base, streams). Target of the issue: >= 60% fewer bytes with ROI.\n\n`;
+  md += `Target: the head Hausdorff of the global synthesis at 1, 2 and 4 b/v. Bytes by bisection (the least N found with head Hausdorff <= target), each decode spending N bytes in all (header, index, base, streams). Target of the issue: >= 60% fewer bytes with ROI.\n\n`;
   const savings = [];
   for (const t of fig10.targets) {
     md += `### Same head error as global at ${t.bpv} b/v (${t.targetBytes} bytes): head Hausdorff ${t.target.toExponential(3)}\n\n`;
