@@ -5,6 +5,8 @@
 // change topology (link condition, boundary rules, valence), fold a face over (against
 // the face it replaces or the input normals at its corners) or make a sliver; the cost
 // is divided by the worst new face's shape quality so that the base stays well shaped.
+// Faces the input itself has folded over (scan crumples) are collapsed away first: left
+// in the base, every face subdivided from them would face against the surface.
 #include <algorithm>
 #include <cmath>
 #include <queue>
@@ -158,6 +160,12 @@ class Decimator {
     uint32_t target = kNone;
   };
 
+  // Facing against the input's smoothed normals at its corners.
+  bool folded(const Triangle& t) const {
+    const Vec3 n = (pos_[t[1]] - pos_[t[0]]).cross(pos_[t[2]] - pos_[t[0]]);
+    return !(n.dot(normals_[t[0]] + normals_[t[1]] + normals_[t[2]]) > 0);
+  }
+
   void ring(uint32_t v, std::vector<uint32_t>* out) const {
     out->clear();
     for (uint32_t f : vf_[v])
@@ -207,7 +215,11 @@ class Decimator {
     const size_t facesOfV = vf_[v].size() + vf_[u].size() - 2 * size_t(sharedCount);
     if (facesOfV < (boundary_[v] ? 1u : 3u)) return -1;
 
-    // Geometry of the faces that move.
+    // Geometry of the faces that move. A collapse that removes or moves a face folded
+    // against the input's smoothed normals (a fold of the scan itself, where those
+    // normals are unreliable too) is judged by the corners' sum only.
+    bool repairs = false;
+    for (uint32_t f : vf_[u]) repairs |= folded(faces_[f]);
     double worstQuality = 1.0, oldWorst = 1.0;
     for (uint32_t f : vf_[u]) {
       const Triangle& t = faces_[f];
@@ -223,11 +235,16 @@ class Decimator {
       if (!(len > 1e-14)) return -1;
       newN /= len;
       const double oldLen = oldN.norm();
-      if (oldLen > 0 && newN.dot(oldN) < kMinNormalTurn * oldLen) return -1;
+      // A face that already faces against the input's (smoothed) normals, a fold of the
+      // scan itself, may turn as far as it likes: turning it round is the repair.
+      if (!folded(t) && oldLen > 0 && newN.dot(oldN) < kMinNormalTurn * oldLen) return -1;
+      Vec3 cornerSum = Vec3::Zero();
       for (int k = 0; k < 3; ++k) {
         const uint32_t c = t[k] == u ? v : t[k];
-        if (newN.dot(normals_[c]) < kMinInputAgreement) return -1;
+        cornerSum += normals_[c];
+        if (!repairs && newN.dot(normals_[c]) < kMinInputAgreement) return -1;
       }
+      if (repairs && !(newN.dot(cornerSum) > kMinInputAgreement * cornerSum.norm())) return -1;
       const double quality = shapeQuality(q[0], q[1], q[2]);
       worstQuality = std::min(worstQuality, quality);
       oldWorst = std::min(oldWorst, shapeQuality(p[0], p[1], p[2]));
@@ -235,7 +252,9 @@ class Decimator {
     if (worstQuality < kMinQuality && worstQuality < oldWorst) return -1;
     const double error = evaluate(quadric_[u] + quadric_[v], pos_[v]);
     const double length2 = (pos_[u] - pos_[v]).squaredNorm();
-    return (error + 1e-2 * length2) / std::max(worstQuality, 0.05);
+    const double cost = (error + 1e-2 * length2) / std::max(worstQuality, 0.05);
+    // Undoing a fold goes first, so that it is done even when the target is met early.
+    return repairs ? 1e-9 * cost : cost;
   }
 
   Candidate best(uint32_t u) {

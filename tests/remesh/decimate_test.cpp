@@ -76,3 +76,41 @@ TEST_CASE("decimate: boundary loops keep at least three vertices") {
   CHECK(s.boundaryLoops == 2);
   CHECK(s.boundaryEdges >= 6);
 }
+
+namespace {
+
+// Faces facing against the input's smoothed normals at their corners (their sum).
+size_t foldedFaces(const TriMesh& input, const BaseMesh& base) {
+  const std::vector<Vec3> normals = remeshing::smoothVertexNormals(input);
+  size_t folded = 0;
+  for (const Triangle& t : base.faces) {
+    const Vec3 &a = input.positions[base.inputVertex[t[0]]], &b = input.positions[base.inputVertex[t[1]]],
+               &c = input.positions[base.inputVertex[t[2]]];
+    const Vec3 sum = normals[base.inputVertex[t[0]]] + normals[base.inputVertex[t[1]]] + normals[base.inputVertex[t[2]]];
+    folded += !((b - a).cross(c - a).dot(sum) > 0);
+  }
+  return folded;
+}
+
+}  // namespace
+
+TEST_CASE("decimate: folds of the input itself do not survive into the base") {
+  // A sphere with one equator vertex dragged sideways across its neighbour: the faces
+  // around it fold over (as a scan's crumples do); the base must not keep them.
+  TriMesh sphere = test::uvSphere(32, 64);
+  uint32_t moved = 0;
+  for (uint32_t v = 0; v < sphere.positions.size(); ++v)
+    if ((sphere.positions[v] - Vec3(1, 0, 0)).norm() < (sphere.positions[moved] - Vec3(1, 0, 0)).norm()) moved = v;
+  sphere.positions[moved] = (sphere.positions[moved] + Vec3(0, 0.3, 0)).normalized();
+  BaseMesh identity;
+  for (uint32_t v = 0; v < sphere.positions.size(); ++v) identity.inputVertex.push_back(v);
+  identity.faces = sphere.triangles;
+  REQUIRE(foldedFaces(sphere, identity) > 0);  // the input is folded
+  // 3000 of 4032 faces: the fold must go even when the target is met before QEM reaches it.
+  for (size_t target : {400, 1500, 3000}) {
+    CAPTURE(target);
+    const BaseMesh base = decimate(sphere, target);
+    CHECK(base.faces.size() <= target + 10);
+    CHECK(foldedFaces(sphere, base) == 0);
+  }
+}
