@@ -8,7 +8,10 @@
 // corners, its odd vertices are first relaxed tangentially (towards their fine one-ring's
 // centroid, back onto the surface), and only as a last resort put at the edge midpoint.
 // Boundary edges take the arc-length midpoint of the input boundary between their
-// endpoints, so boundary loops stay on the input's boundary curves.
+// endpoints, so boundary loops stay on the input's boundary curves. Last, the odd vertices
+// of slivers and of faces still folded are relaxed the same way, but only where that
+// widens the smallest angle around them (or unfolds a face): most vertices keep their
+// pierced, purely normal place.
 #include <algorithm>
 #include <cmath>
 #include <unordered_map>
@@ -79,6 +82,23 @@ struct BoundaryCurves {
 
 // How an odd vertex was placed; a fallback only ever moves down this list.
 enum Placement : uint8_t { kSurface = 0, kMidpointClosest = 1, kMidpoint = 2 };
+
+// Faces with an angle below this are slivers: their odd vertices are relaxed.
+constexpr double kSliverDegrees = 5.0;
+constexpr int kShapePasses = 4;
+
+// The smallest angle of triangle abc, in degrees (0 if degenerate).
+double smallestAngle(const Vec3& a, const Vec3& b, const Vec3& c) {
+  const Vec3 corner[3] = {a, b, c};
+  double best = 180;
+  for (int k = 0; k < 3; ++k) {
+    const Vec3 u = corner[(k + 1) % 3] - corner[k], w = corner[(k + 2) % 3] - corner[k];
+    const double nu = u.norm(), nw = w.norm();
+    if (!(nu > 0 && nw > 0)) return 0;
+    best = std::min(best, std::acos(std::clamp(u.dot(w) / (nu * nw), -1.0, 1.0)) * (180.0 / 3.14159265358979323846));
+  }
+  return best;
+}
 
 }  // namespace
 
@@ -151,9 +171,9 @@ StatusOr<SemiRegularMesh> resample(const TriMesh& mesh, const BaseMesh& base, in
     const double len = m.norm();
     return len > 0 ? Vec3(m / len) : Vec3::Zero();
   };
-  std::vector<uint8_t> placement, nearestPlaced, relaxed;
+  std::vector<uint8_t> placement, nearestPlaced, relaxed, smoothed;
   constexpr int kRelaxPasses = 6;
-    size_t pierced = 0, relaxedCount = 0, closest = 0, closestMid = 0, midpoints = 0, boundary = 0;
+  size_t pierced = 0, relaxedCount = 0, smoothedCount = 0, closest = 0, closestMid = 0, midpoints = 0, boundary = 0;
   for (int j = 0; j < levels; ++j) {
     level = j;
     const uint32_t vj = h.vertexCount(j), edges = h.edgeCount(j);
@@ -272,10 +292,95 @@ StatusOr<SemiRegularMesh> resample(const TriMesh& mesh, const BaseMesh& base, in
       }
       if (!changed) break;
     }
+    // Shape relaxation: odd vertices of slivers move towards their fine one-ring's
+    // centroid in the input's tangent plane, then back onto the input along its normal,
+    // when that raises the smallest angle around them and turns no face against the
+    // input (or unfolds some). Only vertices of slivers and of faces still folded move, so
+    // that the rest keep their purely normal details.
+    smoothed.assign(edges, 0);
+    auto foldedAround = [&](uint32_t odd, const uint32_t* ring, size_t valence, double* smallest) {
+      int folds = 0;
+      double m = 180;
+      for (size_t i = 0; i < valence; ++i) {
+        const uint32_t r0 = ring[i], r1 = ring[(i + 1) % valence];
+        const Vec3 nc = (positions[r0] - positions[odd]).cross(positions[r1] - positions[odd]);
+        const Vec3 sn = surfaceNormal[odd] + surfaceNormal[r0] + surfaceNormal[r1];
+        folds += !(nc.dot(sn) > 1e-3 * nc.norm() * sn.norm());
+        m = std::min(m, smallestAngle(positions[odd], positions[r0], positions[r1]));
+      }
+      *smallest = m;
+      return folds;
+    };
+    for (int pass = 0; pass < kShapePasses; ++pass) {
+      std::vector<uint32_t> slivers;
+      for (const Triangle& c : children) {
+        bool bad = smallestAngle(positions[c[0]], positions[c[1]], positions[c[2]]) < kSliverDegrees;
+        if (!bad) {  // or still folded against the input (what the repair above left)
+          const Vec3 nc = (positions[c[1]] - positions[c[0]]).cross(positions[c[2]] - positions[c[0]]);
+          const Vec3 sn = surfaceNormal[c[0]] + surfaceNormal[c[1]] + surfaceNormal[c[2]];
+          bad = !(nc.dot(sn) > 1e-3 * nc.norm() * sn.norm());
+        }
+        if (bad)
+          for (uint32_t v : c)
+            if (v >= vj) slivers.push_back(v - vj);
+      }
+      std::sort(slivers.begin(), slivers.end());
+      slivers.erase(std::unique(slivers.begin(), slivers.end()), slivers.end());
+      size_t moved = 0;
+      for (uint32_t e : slivers) {
+        const uint32_t odd = h.oddVertex(j, e);
+        if (loopOf[odd] >= 0) continue;  // boundary vertices stay on their curve
+        uint32_t ringBuffer[64];
+        bool onBoundary = false;
+        const size_t valence = h.oneRing(j + 1, odd, ringBuffer, 64, &onBoundary);
+        if (onBoundary || valence < 3 || valence > 64) continue;
+        double before = 0;
+        const int foldsBefore = foldedAround(odd, ringBuffer, valence, &before);
+        Vec3 centroid = Vec3::Zero();
+        double reach = 0;
+        for (size_t i = 0; i < valence; ++i) {
+          centroid += positions[ringBuffer[i]];
+          reach = std::max(reach, (positions[ringBuffer[i]] - positions[odd]).norm());
+        }
+        centroid /= double(valence);
+        const Vec3 start = positions[odd], startNormal = surfaceNormal[odd];
+        Vec3 step = centroid - start;
+        step -= step.dot(startNormal) * startNormal;
+        bool accepted = false;
+        for (double lambda : {0.25, 0.5, 1.0}) {  // the smallest move that helps
+          const Vec3 target = start + lambda * step;
+          const metric::RayHit hit = bvh.nearestAlongLine(target, startNormal, -reach, reach);
+          if (hit.face != metric::RayHit().face && faceNormal[hit.face].dot(startNormal) > 0.2) {
+            positions[odd] = target + hit.t * startNormal;
+            surfaceNormal[odd] = normalAt(hit.face, positions[odd]);
+          } else {
+            const metric::NearestHit near = bvh.nearest(target);
+            if (near.face == ~0u) continue;
+            positions[odd] = near.point;
+            surfaceNormal[odd] = normalAt(near.face, near.point);
+          }
+          double after = 0;
+          const int foldsAfter = foldedAround(odd, ringBuffer, valence, &after);
+          if (foldsAfter < foldsBefore || (foldsAfter == foldsBefore && after > before + 1e-6)) {
+            accepted = true;
+            break;
+          }
+          positions[odd] = start;
+          surfaceNormal[odd] = startNormal;
+        }
+        if (!accepted) continue;
+        placement[e] = kSurface;  // on the input now, whatever it was before
+        smoothed[e] = 1;
+        ++moved;
+      }
+      if (moved == 0) break;
+    }
+
     for (uint32_t e = 0; e < edges; ++e) {
       const uint32_t odd = h.oddVertex(j, e);
       if (placement[e] == kSurface) {
         if (loopOf[odd] >= 0) ++boundary;
+        else if (smoothed[e]) ++smoothedCount;
         else if (relaxed[e]) ++relaxedCount;
         else if (nearestPlaced[e]) ++closest;
         else ++pierced;
@@ -292,6 +397,7 @@ StatusOr<SemiRegularMesh> resample(const TriMesh& mesh, const BaseMesh& base, in
     report->pierced = pierced;
     report->closestPoint = closest + closestMid;
     report->relaxed = relaxedCount;
+    report->smoothed = smoothedCount;
     report->midpoint = midpoints;
     report->boundaryCurve = boundary;
   }

@@ -23,17 +23,18 @@ void printReport(const std::string& path, const RemeshReport& r, size_t srVertic
               r.inputVertices, r.inputFaces, srVertices, srFaces, double(srVertices) / double(r.inputVertices));
   std::printf("  base %zu vertices, %zu faces (asked %zu), %d levels\n", r.baseVertices, r.baseFaces,
               r.targetBaseFaces, r.levels);
-  const size_t placed = r.pierced + r.closestPoint + r.relaxed + r.midpoint + r.boundaryCurve;
-  std::printf("  odd vertices: %zu pierced along the normal (%.1f%%), %zu closest point, %zu relaxed, %zu midpoint, "
-              "%zu on boundary curves\n",
+  const size_t placed = r.pierced + r.closestPoint + r.relaxed + r.smoothed + r.midpoint + r.boundaryCurve;
+  std::printf("  odd vertices: %zu pierced along the normal (%.1f%%), %zu closest point, %zu relaxed, "
+              "%zu smoothed, %zu midpoint, %zu on boundary curves\n",
               r.pierced, placed ? 100.0 * double(r.pierced) / double(placed) : 0.0, r.closestPoint, r.relaxed,
-              r.midpoint, r.boundaryCurve);
+              r.smoothed, r.midpoint, r.boundaryCurve);
   std::printf("  remeshing error vs %s: RMS %.6g, Hausdorff %.6g (diagonal %.6g), PSNR %.2f dB\n", path.c_str(),
               r.distance.rms, r.distance.hausdorff, r.distance.diagonal, r.distance.psnr);
   std::printf("  normal share of detail energy (Butterfly, decoder frames): %.2f%%\n",
               100.0 * r.details.overall.normalShare());
-  std::printf("  minimum angle %.2f deg; flipped faces: %zu vs parent, %zu vs input\n", r.minAngleDegrees,
-              r.flippedVsParent, r.flippedVsInput);
+  std::printf("  minimum angle %.2f deg, %.3f%% of faces with an angle below 5 deg; flipped faces: %zu vs parent, "
+              "%zu vs input\n",
+              r.minAngleDegrees, 100.0 * r.sliverShare, r.flippedVsParent, r.flippedVsInput);
   const TopologyStats& a = r.inputTopology;
   const TopologyStats& b = r.outputTopology;
   std::printf("  topology: genus %lld -> %lld, boundary loops %zu -> %zu, components %zu -> %zu, manifold %s: %s\n",
@@ -54,6 +55,7 @@ nlohmann::json reportJson(const RemeshReport& r, size_t srVertices, size_t srFac
           {"pierced", r.pierced},
           {"closest_point", r.closestPoint},
           {"relaxed", r.relaxed},
+          {"smoothed", r.smoothed},
           {"midpoint", r.midpoint},
           {"boundary_curve", r.boundaryCurve},
           {"rms", r.distance.rms},
@@ -62,6 +64,7 @@ nlohmann::json reportJson(const RemeshReport& r, size_t srVertices, size_t srFac
           {"psnr", r.distance.psnr},
           {"normal_share", r.details.overall.normalShare()},
           {"min_angle_degrees", r.minAngleDegrees},
+          {"sliver_share", r.sliverShare},
           {"flipped_vs_parent", r.flippedVsParent},
           {"flipped_vs_input", r.flippedVsInput},
           {"genus_in", r.inputTopology.genus},

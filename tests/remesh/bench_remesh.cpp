@@ -41,10 +41,10 @@ int runOne(const std::string& name, const std::string& path, const RemeshOptions
   char topo[64];
   std::snprintf(topo, sizeof topo, "g%lld b%zu %s", r.outputTopology.genus, r.outputTopology.boundaryLoops,
                 r.topologyPreserved ? "yes" : "NO");
-  dprintf(out, "%-11s %7zu %7zu %5.2f %2d %5zu %6.2f %9.3e %9.3e %6.2f %6.2f %4zu/%-5zu %-10s %6.2f %6.2f",
+  dprintf(out, "%-11s %7zu %7zu %5.2f %2d %5zu %6.2f %9.3e %9.3e %6.2f %6.2f %6.3f %4zu/%-5zu %-10s %6.2f %6.2f",
           name.c_str(), mesh->positions.size(), v, double(v) / double(mesh->positions.size()), r.levels, r.baseFaces,
           r.distance.psnr, r.distance.rms, r.distance.hausdorff, 100 * r.details.overall.normalShare(),
-          r.minAngleDegrees, r.flippedVsParent, r.flippedVsInput, topo, remeshSeconds, total);
+          r.minAngleDegrees, 100 * r.sliverShare, r.flippedVsParent, r.flippedVsInput, topo, remeshSeconds, total);
   return 0;
 }
 
@@ -63,9 +63,9 @@ int main(int argc, char** argv) {
   }
   if (names.empty())
     names = {"horse", "bunny", "venus", "nefertiti", "rocker-arm", "fertility", "camelhead", "casting"};
-  std::printf("%-11s %7s %7s %5s %2s %5s %6s %9s %9s %6s %6s %10s %-10s %6s %6s %7s\n", "mesh", "in V", "SR V",
-              "ratio", "L", "F0", "PSNR", "RMS", "Hausdorff", "n%", "minang", "flip p/in", "topology", "rem s",
-              "all s", "peak MB");
+  std::printf("%-11s %7s %7s %5s %2s %5s %6s %9s %9s %6s %6s %6s %10s %-10s %6s %6s %7s\n", "mesh", "in V", "SR V",
+              "ratio", "L", "F0", "PSNR", "RMS", "Hausdorff", "n%", "minang", "<5deg%", "flip p/in", "topology",
+              "rem s", "all s", "peak MB");
   std::fflush(stdout);
   int failures = 0;
   for (const std::string& n : names) {
@@ -92,7 +92,8 @@ int main(int argc, char** argv) {
     std::fflush(stdout);
   }
   std::printf("\nPSNR = 20 log10(bbox diagonal / symmetric RMS) against the input; n%% = normal share of the\n"
-              "Butterfly detail energy in decoder frames; flips vs parent / vs the input's nearest face;\n"
+              "Butterfly detail energy in decoder frames; <5deg%% = share of faces with an angle below 5 degrees;\n"
+              "flips vs parent / vs the input's smoothed normal at the point nearest each face's centroid;\n"
               "rem s = remeshing time without measuring; all s includes reading and measuring.\n"
               "Reproduce: build/tests/remesh/bench_remesh");
   for (int i = 1; i < argc; ++i) std::printf(" %s", argv[i]);

@@ -32,7 +32,8 @@ TEST_CASE("resample: new vertices lie on the input surface, base vertices are ke
   for (const Vec3& p : sr->positions) off += distanceToSurface(bvh, p) > 1e-9;
   // Only midpoint fallbacks may leave the surface.
   CHECK(off <= report.midpoint);
-  CHECK(report.pierced + report.closestPoint + report.relaxed + report.midpoint + report.boundaryCurve ==
+  CHECK(report.pierced + report.closestPoint + report.relaxed + report.smoothed + report.midpoint +
+            report.boundaryCurve ==
         sr->positions.size() - sr->baseVertexCount);
   CHECK(report.pierced > 0.9 * double(sr->positions.size() - sr->baseVertexCount));
 }
@@ -89,4 +90,40 @@ TEST_CASE("resample: no face turns against the input's normal") {
     for (const Triangle& c : h->faces(j))
       flipped += !(orientation * faceNormal(p, c).dot(exactNormal((p[c[0]] + p[c[1]] + p[c[2]]) / 3.0)) > 0);
   CHECK(flipped == 0);
+}
+
+TEST_CASE("resample: slivers of a flattened sphere are relaxed, details stay normal") {
+  // Piercing alone leaves angles of 0.03 degrees on this ellipsoid (axes 1, 1, 0.25):
+  // where the base's faces turn fast, predictions crowd their neighbours.
+  TriMesh ellipsoid = test::uvSphere(48, 96);
+  for (Vec3& p : ellipsoid.positions) p.z() *= 0.25;
+  const BaseMesh base = remeshing::decimate(ellipsoid, 120);
+  RemeshReport report;
+  auto sr = remeshing::resample(ellipsoid, base, 3, &report);
+  REQUIRE(sr.ok());
+  REQUIRE(measureRemesh(ellipsoid, *sr, 1, &report).ok());
+  CHECK(report.smoothed > 0);
+  CHECK(report.minAngleDegrees > 2.0);
+  CHECK(report.sliverShare < 5e-3);
+  CHECK(report.flippedVsInput == 0);
+  CHECK(report.details.overall.normalShare() > 0.95);
+  CHECK(report.distance.psnr > 70);
+  // Smoothed vertices are back on the input.
+  const metric::TriangleBvh bvh(ellipsoid);
+  size_t off = 0;
+  for (const Vec3& p : sr->positions) off += distanceToSurface(bvh, p) > 1e-9;
+  CHECK(off <= report.midpoint);
+}
+
+TEST_CASE("resample: a wavy open sheet keeps its boundary and gets no slivers") {
+  TriMesh grid = test::grid(40);
+  for (Vec3& p : grid.positions) p.z() = 0.3 * std::sin(8 * p.x()) * std::cos(6 * p.y());
+  const BaseMesh base = remeshing::decimate(grid, 60);
+  RemeshReport report;
+  auto sr = remeshing::resample(grid, base, 3, &report);
+  REQUIRE(sr.ok());
+  REQUIRE(measureRemesh(grid, *sr, 1, &report).ok());
+  CHECK(report.minAngleDegrees > 2.0);  // 0.66 degrees from piercing alone
+  CHECK(report.flippedVsInput == 0);
+  CHECK(report.outputTopology.boundaryLoops == 1);
 }

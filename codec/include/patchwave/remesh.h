@@ -8,7 +8,9 @@
 // Butterfly prediction along the frame normal the decoder computes (wavelet.h), with a
 // fallback to the closest surface point and, where a child face would fold against the
 // input's smoothed normal, tangential relaxation, then the edge midpoint; odd vertices of boundary edges go to the arc-length midpoint of the input
-// boundary curve between their endpoints.
+// boundary curve between their endpoints. Last, each level's odd vertices of slivers (an
+// angle below 5 degrees) and of faces still folded move tangentially towards their
+// one-ring's centroid and back onto the input, when that widens the angles or unfolds.
 // Native only (patchwave_remesh: the BVH of patchwave_metric).
 #pragma once
 
@@ -69,12 +71,14 @@ struct RemeshReport {
   size_t baseVertices = 0, baseFaces = 0;
   size_t targetBaseFaces = 0;  // what sizing asked of the decimator
   // Placement of odd vertices, over all levels.
-  size_t pierced = 0, closestPoint = 0, relaxed = 0, midpoint = 0, boundaryCurve = 0;
-  // relaxed: moved tangentially (then back onto the surface) to undo a fold.
+  size_t pierced = 0, closestPoint = 0, relaxed = 0, smoothed = 0, midpoint = 0, boundaryCurve = 0;
+  // relaxed: moved tangentially (then back onto the surface) to undo a fold;
+  // smoothed: moved the same way to widen the smallest angle of a sliver around it.
   // Measured when options.measure.
   SurfaceDistance distance;         // input (reference) vs remesh
   DetailStatistics details;         // Butterfly, decoder frames
   double minAngleDegrees = 0;
+  double sliverShare = 0;           // share of faces with an angle below 5 degrees
   size_t flippedVsParent = 0;       // children whose normal opposes their parent's
   size_t flippedVsInput = 0;        // faces whose normal opposes the input's nearby
   TopologyStats inputTopology, outputTopology;
