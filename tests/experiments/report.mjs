@@ -1,7 +1,7 @@
 // The paper's experiments (Fig. 7, 8, 10, Table 1) from the patchwave tool, written to
 // OUT/report.md with hand-written SVG plots. Usage (see README.md here):
 //   node tests/experiments/report.mjs [OUT] [--models horse,venus,bunny,bunny_sgim_sr7]
-//        [--samples N] [--jobs J]
+//        [--samples N] [--jobs J] [--patch-args '--max-patch-faces 0']
 // PATCHWAVE_BIN (default build/bin/patchwave) and PATCHWAVE_DATA (default ../shared/data).
 import { execFile } from 'node:child_process';
 import { existsSync, mkdirSync, readFileSync, unlinkSync, writeFileSync } from 'node:fs';
@@ -69,11 +69,13 @@ async function bundleInfo(bundle) {
   return { ...j, fixed: base.offset + base.length };
 }
 
+// --patch-args '...': more encode options for the patch variants (e.g. '--max-patch-faces 0').
+const patchArgs = flag('--patch-args', '').split(' ').filter(Boolean);
 const variants = [
   { key: 'global', label: 'global (--segment none)', args: ['--segment', 'none'], color: '#1f5fbf' },
-  { key: 'rule1', label: 'local rule 1', args: ['--segment', 'rule1'], color: '#2e9d3a' },
-  { key: 'rule2', label: 'local rule 2', args: ['--segment', 'rule2'], color: '#c8372d' },
-  { key: 'adaptive', label: 'adaptive (rule 1 --adaptive)', args: ['--segment', 'rule1', '--adaptive'], color: '#8a4fbf' },
+  { key: 'rule1', label: 'local rule 1', args: ['--segment', 'rule1', ...patchArgs], color: '#2e9d3a' },
+  { key: 'rule2', label: 'local rule 2', args: ['--segment', 'rule2', ...patchArgs], color: '#c8372d' },
+  { key: 'adaptive', label: 'adaptive (rule 1 --adaptive)', args: ['--segment', 'rule1', '--adaptive', ...patchArgs], color: '#8a4fbf' },
 ];
 // Rates from 0.1 b/v up to the longest bundle (each model keeps those below it).
 const niceRates = [0.1, 0.2, 0.3, 0.5, 0.75, 1, 1.5, 2, 3, 4, 6, 8, 12, 16, 24, 32, 48, 64];
