@@ -170,3 +170,34 @@ TEST_CASE("remesh: shared meshes keep topology without flips", "[shared]") {
     CHECK(report.distance.psnr > 65);
   }
 }
+
+TEST_CASE("remesh: a wavy boundary is kept in the base, so its details stay along the normal") {
+  // A sphere cut below z = -0.3, its rim made wavy (six waves up and down). A base whose
+  // boundary loop has few vertices leaves the rim's sideways bends to the details, which
+  // lie in the tangent plane there (77 % normal share with a weak boundary quadric).
+  const TriMesh sphere = test::uvSphere(48, 96);
+  TriMesh cap;
+  std::vector<uint32_t> index(sphere.positions.size(), kNone);
+  for (const Triangle& t : sphere.triangles) {
+    if (!(sphere.positions[t[0]].z() > -0.3 && sphere.positions[t[1]].z() > -0.3 && sphere.positions[t[2]].z() > -0.3))
+      continue;
+    Triangle kept;
+    for (int k = 0; k < 3; ++k) {
+      if (index[t[k]] == kNone) {
+        index[t[k]] = uint32_t(cap.positions.size());
+        cap.positions.push_back(sphere.positions[t[k]]);
+      }
+      kept[k] = index[t[k]];
+    }
+    cap.triangles.push_back(kept);
+  }
+  for (Vec3& p : cap.positions)
+    if (p.z() < 0) p.z() += 0.1 * std::sin(6 * std::atan2(p.y(), p.x()));
+  RemeshOptions o;
+  o.levels = 3;
+  o.baseFaces = 100;
+  const RemeshReport r = checkRemesh(cap, o);
+  CHECK(r.outputTopology.boundaryLoops == 1);
+  CHECK(r.details.overall.normalShare() > 0.88);
+  CHECK(r.distance.psnr > 70);
+}
