@@ -44,7 +44,7 @@ inline StatusOr<TriMesh> readFile(const std::string& name, const std::string& co
   return readMesh(writeTempFile(name, content));
 }
 
-// The folder writeTempFile writes to (the tests' own, removed by nobody else).
+// The folder writeTempFile writes to (the process's own, removed when it exits).
 inline std::string tempDir() {
   const std::string marker = writeTempFile(".marker", "");
   return marker.substr(0, marker.rfind('/'));

@@ -149,9 +149,25 @@ TriMesh shuffled(const TriMesh& mesh, uint32_t seed) {
   return out;
 }
 
+namespace {
+
+// One folder per process (ctest runs test cases as processes, several at once), removed
+// with everything in it when the process exits normally.
+struct TempFolder {
+  std::filesystem::path path =
+      std::filesystem::temp_directory_path() / ("patchwave-tests-" + std::to_string(::getpid()));
+  TempFolder() { std::filesystem::create_directories(path); }
+  ~TempFolder() {
+    std::error_code ignored;
+    std::filesystem::remove_all(path, ignored);
+  }
+};
+
+}  // namespace
+
 std::string writeTempFile(const std::string& name, const std::string& bytes) {
-  // One folder per process: ctest may run several test binaries at once.
-  const auto dir = std::filesystem::temp_directory_path() / ("patchwave-tests-" + std::to_string(::getpid()));
+  static TempFolder folder;
+  const auto& dir = folder.path;
   std::filesystem::create_directories(dir);
   const auto path = (dir / name).string();
   std::ofstream out(path, std::ios::binary | std::ios::trunc);
