@@ -208,8 +208,8 @@ export class PatchwaveModel extends Mesh {
   async fetchFirst() {
     try {
       await this.request(0, this.loader.indexGuess, null);
-      // An index larger than the guess (many patches and seams): the chunk table at its
-      // start names the base, so the base comes next and is shown at once, from Draco
+      // An index larger than the guess (many patches and seams): the mesh description at
+      // its start names the base, so the base comes next and is shown at once, from Draco
       // alone; then the rest of the index.
       const have = this.contiguous();
       if (!this.opening && this.headerEnd && have < this.headerEnd) {
@@ -247,17 +247,17 @@ export class PatchwaveModel extends Mesh {
     return out;
   }
 
-  // The base chunk's range from the chunk table's first record (header 32 bytes, mesh
-  // description 88, chunk count 4, then 24 bytes a chunk), if those bytes are here and
-  // the record is sound; the decoder checks everything again when the index opens.
+  // The base chunk's range from the index's fixed mesh description (header 32 bytes; the
+  // base chunk's length and CRC at index bytes 16 and 20; it starts right after the
+  // index), if those bytes are here and sound; the decoder checks everything again when
+  // the index opens.
   earlyBaseRange() {
-    const at = HEADER_BYTES + 88 + 4;
-    if (this.contiguous() < at + 24) return null;
-    const view = new DataView(this.bytesFrom(0, at + 24).buffer);
-    if (view.getUint32(at - 4, true) < 1 || view.getUint8(at) !== 0) return null;
-    const offset = Number(view.getBigUint64(at + 8, true));
-    const length = Number(view.getBigUint64(at + 16, true));
-    if (offset < this.headerEnd || length < 8 || length > 64 << 20 || offset + length > this.stats.fileSize) return null;
+    const at = HEADER_BYTES + 16;
+    if (!this.headerEnd || this.contiguous() < at + 8) return null;
+    const view = new DataView(this.bytesFrom(0, at + 8).buffer);
+    const offset = this.headerEnd;
+    const length = view.getUint32(at, true);
+    if (length < 8 || length > 64 << 20 || offset + length > this.stats.fileSize) return null;
     return { offset, length, crc32: view.getUint32(at + 4, true) };
   }
 

@@ -4,6 +4,7 @@
 #include <algorithm>
 #include <cmath>
 #include <limits>
+#include <functional>
 #include <map>
 #include <memory>
 #include <string>
@@ -21,7 +22,7 @@
 namespace patchwave {
 namespace {
 
-constexpr size_t kIndexTruncationPoints = 16;  // 8 bytes each, in every bundle
+constexpr size_t kIndexTruncationPoints = 16;  // at most, a few bytes each, in every bundle
 constexpr size_t kCalibrationPoints = 6;
 
 struct Calibration {
@@ -47,7 +48,7 @@ double psnrOf(double diagonal, double rms) {
 // Indices of up to n points spread evenly in log(bytes), always ending with the last.
 std::vector<size_t> logSpaced(const std::vector<TruncationPoint>& points, size_t usable, size_t n) {
   std::vector<size_t> out;
-  if (usable == 0) return out;
+  if (usable == 0 || n == 0) return out;
   const double lo = std::log(double(std::max<uint64_t>(points[0].bytes, 1)));
   const double hi = std::log(double(std::max<uint64_t>(points[usable - 1].bytes, 1)));
   for (size_t i = 0; i < n; ++i) {
@@ -111,9 +112,12 @@ void describeFaces(const std::vector<Vec3>& p, const std::vector<Triangle>& face
     sum += n;
   }
   if (which.empty()) lo = hi = Vec3::Zero();
+  // Rounded outward: the viewer culls with the box, it must hold the surface.
   for (int a = 0; a < 3; ++a) {
     r->boxMin[a] = float(lo[a]);
+    if (double(r->boxMin[a]) > lo[a]) r->boxMin[a] = std::nextafter(r->boxMin[a], -HUGE_VALF);
     r->boxMax[a] = float(hi[a]);
+    if (double(r->boxMax[a]) < hi[a]) r->boxMax[a] = std::nextafter(r->boxMax[a], HUGE_VALF);
   }
   r->coneCos = -1;
   if (sum.norm() > 0) {
@@ -121,8 +125,19 @@ void describeFaces(const std::vector<Vec3>& p, const std::vector<Triangle>& face
     double c = 1;
     for (const Vec3& n : normals) c = std::min(c, n.dot(axis));
     for (int a = 0; a < 3; ++a) r->coneAxis[a] = float(axis[a]);
-    r->coneCos = float(std::max(-1.0, c - 1e-6));
+    // 2e-4 rad wider than the normals need: more than the index's rounding slack.
+    const double angle = std::acos(std::clamp(c, -1.0, 1.0)) + 2e-4;
+    r->coneCos = angle >= M_PI ? -1.0f : float(std::max(-1.0, std::cos(angle) - 1e-7));
   }
+}
+
+// Intermediate truncation points of a stream of `bytes` bytes besides its header-only
+// point and its end: about log2(bytes / 32), at most `cap` (tiny streams cost the index
+// little, and a few points describe them as well as many).
+size_t tablePointsFor(uint64_t bytes, size_t cap) {
+  size_t n = 0;
+  while (n < cap && (uint64_t(64) << n) <= bytes) ++n;
+  return n;
 }
 
 }  // namespace
@@ -240,26 +255,49 @@ StatusOr<std::vector<uint8_t>> encodeBundle(const SemiRegularMesh& sr, const Enc
   }
   for (const CodedStream& c : streams) rep.fullStreamBytes += c.stream.bytes.size();
 
-  // Candidate truncation points per stream (log-spaced, the index's), and the RD order.
-  // Few points a stream when there are many streams: the index is fetched first.
-  const size_t tablePoints = streams.size() <= 4 ? kIndexTruncationPoints : streams.size() <= 16 ? 10 : 6;
-  std::vector<std::vector<std::pair<double, double>>> candidates(streams.size());
+  // Truncation points per stream (log-spaced: the index's tables). Few points a stream
+  // when there are many streams or the stream is small: the index is fetched first.
+  const size_t tableCap = streams.size() <= 4 ? kIndexTruncationPoints : streams.size() <= 16 ? 10 : 6;
+  std::vector<std::vector<size_t>> tablePoints(streams.size());
   for (size_t s = 0; s < streams.size(); ++s) {
     const auto& pts = streams[s].stream.points;
-    candidates[s].push_back({double(pts.front().bytes), pts.front().error});
-    for (size_t i : logSpaced(pts, pts.size(), tablePoints)) candidates[s].push_back({double(pts[i].bytes), pts[i].error});
+    tablePoints[s].push_back(0);  // header only: a reader's hull starts at the whole error
+    for (size_t i : logSpaced(pts, pts.size(), tablePointsFor(pts.back().bytes, tableCap)))
+      if (pts[i].bytes > pts[tablePoints[s].back()].bytes) tablePoints[s].push_back(i);
   }
-  std::vector<FetchStep> order = fetchOrderOf(candidates);
   auto totalError = [&](const std::vector<uint64_t>& grant) {
     double e = 0;
     for (size_t s = 0; s < streams.size(); ++s) e += errorAt(streams[s].stream.points, grant[s]);
     return e;
   };
   BundleIndex index;
-  index.fetchOrder = order;
   index.patches.resize(P);
   index.seams.resize(S);
-  auto grantsOf = [&](uint64_t budget) { return fetchGrants(index, budget); };
+  // The table of stream s as the index stores it: its points before `cut` and the cut,
+  // errors through `rms` rounded as stored. The final tables are these at the cuts; the
+  // rate control's, these of the whole streams: one order for encoder and readers.
+  auto tableOf = [&](uint32_t s, uint64_t cut, const std::function<double(double)>& rms) {
+    const auto& points = streams[s].stream.points;
+    std::vector<TruncationRecord> t;
+    auto add = [&](uint64_t bytes, double error) {
+      const float stored = storedRmsError(rms(error));
+      t.push_back({uint32_t(bytes), t.empty() ? stored : std::min(stored, t.back().rmsError)});
+    };
+    for (const size_t i : tablePoints[s])
+      if (points[i].bytes < cut) add(points[i].bytes, points[i].error);
+    add(cut, errorAt(points, cut));
+    return t;
+  };
+  auto orderOf = [&](const std::function<double(double)>& rms) {
+    std::vector<std::vector<std::pair<double, double>>> tables(streams.size());
+    for (uint32_t s = 0; s < streams.size(); ++s)
+      for (const TruncationRecord& t : tableOf(s, streams[s].stream.bytes.size(), rms))
+        tables[s].push_back({double(t.bytes), double(t.rmsError) * double(t.rmsError)});
+    return fetchOrderOf(tables);
+  };
+  // Before calibration: the estimate alone.
+  index.fetchOrder = orderOf([](double error) { return std::sqrt(error); });
+  std::function<std::vector<uint64_t>(uint64_t)> grantsOf = [&](uint64_t budget) { return fetchGrants(index, budget); };
 
   // 4. Calibrate the error estimate against the surface distance to the coded mesh, at
   //    a few points of the fetch order.
@@ -289,6 +327,15 @@ StatusOr<std::vector<uint8_t>> encodeBundle(const SemiRegularMesh& sr, const Enc
   const double referenceDiagonal = boundingBox(reference.positions).diagonal();
   // RMS of a stream's share of the error (sqrt of its part of the squared distance).
   auto rmsOf = [&](double atBudget, double error) { return calibration.rms(atBudget, error); };
+  auto rmsAt = [&](uint64_t budget) {
+    return std::function<double(double)>([&rmsOf, budget](double error) { return rmsOf(double(budget), error); });
+  };
+  // From here on, the order at a budget is the one a reader derives from the tables
+  // calibrated at that budget.
+  grantsOf = [&](uint64_t budget) {
+    index.fetchOrder = orderOf(rmsAt(budget));
+    return fetchGrants(index, budget);
+  };
 
   // 5. Rate control: how much of each stream goes in.
   const size_t baseChunkSize = 8 + encodedBase->bytes.size();
@@ -307,7 +354,6 @@ StatusOr<std::vector<uint8_t>> encodeBundle(const SemiRegularMesh& sr, const Enc
   index.chunks.resize(1 + streams.size());
   for (uint32_t s = 0; s < streams.size(); ++s) {
     StreamRecord& r = s < P ? index.patches[s] : index.seams[s - P];
-    r.truncation.assign(tablePoints + 2, {});  // sized for the header estimate
     index.chunks[1 + s].kind = s < P ? ChunkKind::kPatchStream : ChunkKind::kSeamStream;
     r.chunk = 1 + s;
     r.cluster = s < P ? clusterOfPatch[s] : 255;
@@ -329,22 +375,62 @@ StatusOr<std::vector<uint8_t>> encodeBundle(const SemiRegularMesh& sr, const Enc
       for (const uint32_t f0 : h.edge(0, e).face)
         for (uint32_t f = f0 << (2 * L); f < (f0 + 1) << (2 * L); ++f) facesOf[P + seamOfBaseEdge[e]].push_back(f);
     }
-    for (uint32_t s = 0; s < streams.size(); ++s)
-      describeFaces(positions, codedMesh.triangles, facesOf[s], s < P ? &index.patches[s] : &index.seams[s - P]);
+    for (uint32_t s = 0; s < streams.size(); ++s) {
+      StreamRecord& r = s < P ? index.patches[s] : index.seams[s - P];
+      describeFaces(positions, codedMesh.triangles, facesOf[s], &r);
+      // Stream boxes are stored relative to the mesh box: it must hold them (the coded
+      // base, Draco-quantised, may lie a little outside the input's box).
+      for (int a = 0; a < 3; ++a) {
+        index.boxMin[a] = std::min(index.boxMin[a], double(r.boxMin[a]));
+        index.boxMax[a] = std::max(index.boxMax[a], double(r.boxMax[a]));
+      }
+    }
   }
-  index.fetchOrder.clear();  // not stored: derived by readers
-  const size_t fixedBytes = writeBundleHeaderAndIndex(index).size() + baseChunkSize;
-  index.fetchOrder = order;
+  // Header, index and base bytes with streams cut at `cut` (tables and fetch order as
+  // stored; the index shrinks with the cuts, its tables keep the points before them).
+  auto setTables = [&](const std::vector<uint64_t>& cut, uint64_t budget) {
+    for (uint32_t s = 0; s < streams.size(); ++s) {
+      StreamRecord& r = s < P ? index.patches[s] : index.seams[s - P];
+      r.truncation = tableOf(s, cut[s], rmsAt(budget));
+      r.flags = cut[s] == streams[s].stream.bytes.size() ? kPatchStreamComplete : 0;
+      index.chunks[1 + s].length = cut[s];
+    }
+  };
+  auto fixedBytesAt = [&](const std::vector<uint64_t>& cut, uint64_t budget) {
+    const std::vector<FetchStep> order = index.fetchOrder;
+    setTables(cut, budget);
+    index.fetchOrder.clear();  // not stored: derived by readers
+    const size_t bytes = writeBundleHeaderAndIndex(index).size() + baseChunkSize;
+    index.fetchOrder = order;
+    return bytes;
+  };
+  std::vector<uint64_t> full(streams.size());
+  for (size_t s = 0; s < streams.size(); ++s) full[s] = streams[s].stream.bytes.size();
+  // The largest the index gets (every stream whole): what a byte budget must hold first.
+  const size_t fixedBytes = fixedBytesAt(full, fullBytes);
 
-  std::vector<uint64_t> cut(streams.size());
-  for (size_t s = 0; s < streams.size(); ++s) cut[s] = streams[s].stream.bytes.size();
+  std::vector<uint64_t> cut = full;
+  uint64_t rateBudget = fullBytes;  // the budget whose calibration the tables use
   uint64_t targetBytes = o.targetBytes;
   if (o.targetBpv > 0) targetBytes = uint64_t(std::floor(o.targetBpv * index.inputVertices / 8.0));
   if (targetBytes > 0) {
     if (targetBytes < fixedBytes + ZerotreeDecoder::kHeaderSize)
       return InvalidArgument("a budget of " + std::to_string(targetBytes) + " bytes does not hold the " +
                              std::to_string(fixedBytes) + "-byte header, index and base mesh");
-    cut = grantsOf(targetBytes - fixedBytes);
+    rateBudget = targetBytes - fixedBytes;
+    cut = grantsOf(rateBudget);
+    // Cut streams keep fewer points: spend what the smaller index leaves, while it fits.
+    for (int round = 0; round < 3; ++round) {
+      const uint64_t used = fixedBytesAt(cut, rateBudget);
+      if (used >= targetBytes || targetBytes - used <= rateBudget) break;
+      const uint64_t more = targetBytes - used;
+      const std::vector<uint64_t> wider = grantsOf(more);
+      uint64_t total = fixedBytesAt(wider, more);
+      for (const uint64_t c : wider) total += c;
+      if (total > targetBytes) break;
+      rateBudget = more;
+      cut = wider;
+    }
   } else if (o.targetPsnr > 0) {
     // The first budget whose estimate meets the target, then checked by measurement and
     // moved on while it falls short.
@@ -369,28 +455,14 @@ StatusOr<std::vector<uint8_t>> encodeBundle(const SemiRegularMesh& sr, const Enc
     if (rep.measuredPsnr < o.targetPsnr)
       rep.notes.push_back("PSNR target " + std::to_string(o.targetPsnr) + " dB not reached: " +
                           std::to_string(rep.measuredPsnr) + " dB");
+    rateBudget = budget;
     cut = grantsOf(budget);
   }
   uint64_t kept = 0;
   for (uint64_t c : cut) kept += c;
 
-  // 6. Truncation tables (log-spaced points of each kept prefix, ending at the cut) and
-  //    the fetch order within the cuts.
-  for (uint32_t s = 0; s < streams.size(); ++s) {
-    StreamRecord& r = s < P ? index.patches[s] : index.seams[s - P];
-    const auto& points = streams[s].stream.points;
-    size_t usable = 0;
-    while (usable < points.size() && points[usable].bytes <= cut[s]) ++usable;
-    r.truncation.clear();
-    // The header-only point first: a reader's hull starts at the stream's whole error.
-    if (usable > 0) r.truncation.push_back({uint32_t(points[0].bytes), float(rmsOf(double(kept), points[0].error))});
-    for (size_t i : logSpaced(points, usable, tablePoints))
-      if (r.truncation.empty() || points[i].bytes > r.truncation.back().bytes)
-      r.truncation.push_back({uint32_t(points[i].bytes), float(rmsOf(double(kept), points[i].error))});
-    if (r.truncation.empty() || r.truncation.back().bytes != cut[s])
-      r.truncation.push_back({uint32_t(cut[s]), float(rmsOf(double(kept), errorAt(points, cut[s])))});
-    r.flags = cut[s] == streams[s].stream.bytes.size() ? kPatchStreamComplete : 0;
-  }
+  // 6. Truncation tables: the rate control's points of each kept prefix, ending at the cut.
+  setTables(cut, rateBudget);
   // The index stores no steps: readers derive the order from these tables.
   index.fetchOrder.clear();
   {
@@ -418,6 +490,9 @@ StatusOr<std::vector<uint8_t>> encodeBundle(const SemiRegularMesh& sr, const Enc
   file.insert(file.end(), baseChunk.bytes().begin(), baseChunk.bytes().end());
   for (uint32_t s = 0; s < streams.size(); ++s)
     file.insert(file.end(), streams[s].stream.bytes.begin(), streams[s].stream.bytes.begin() + cut[s]);
+  // What the writer rounded (boxes, cones, errors) must still make an index its reader takes.
+  if (auto check = readBundleIndex(file.data(), file.size()); !check.ok())
+    return FormatError("encoder wrote an index it cannot read: " + check.status().message());
 
   rep.bundleBytes = file.size();
   rep.headerBytes = headerBytes;

@@ -1,6 +1,12 @@
+// Header and index of a bundle, version 3 (FORMAT.md). The index is a client's first
+// fetch, so it is packed: varints, chunk ranges implied by their order, boxes, cones and
+// errors in a byte or two. The reader trusts no length: every varint is bounded, every
+// count checked against the bytes left before anything is allocated.
 #include <algorithm>
 #include <cmath>
+#include <limits>
 #include <string>
+#include <tuple>
 
 #include "core/byte_io.h"
 #include "core/crc32.h"
@@ -9,19 +15,27 @@
 namespace patchwave {
 namespace {
 
-constexpr size_t kChunkRecordSize = 24;
-constexpr size_t kMinPatchRecordSize = 4 + 4 + 8 + 24 + 16 + 4;
-constexpr size_t kMinSeamRecordSize = kMinPatchRecordSize + 8;
-constexpr size_t kFetchStepSize = 8;
-constexpr size_t kTruncationPointSize = 8;
+constexpr size_t kMeshDescriptionSize = 100;
+// Smallest stream record: flags, CRC, a 1-byte length, box, cone, a 1-byte point count
+// and one 1-byte error code (the only point's bytes are the stream's length).
+constexpr size_t kMinStreamRecordSize = 1 + 4 + 1 + 6 + 3 + 1 + 1;
 
-template <class T, size_t N>
-void putArray(ByteWriter& w, const std::array<T, N>& a) {
-  for (T x : a) w.put(x);
-}
-template <class T, size_t N>
-void getArray(ByteReader& r, std::array<T, N>* a) {
-  for (T& x : *a) x = r.get<T>();
+// Stream record flags (FORMAT.md).
+constexpr uint8_t kClusterMask = 3, kFilterLinear = 4, kComplete = 8, kOwnStep = 16, kOwnNormalShift = 32;
+constexpr uint8_t kUnclassified = 3;
+
+// Box codes: 1/255 of the mesh box per axis; cone half-angle codes: pi/255.
+constexpr int kBoxSteps = 255;
+constexpr int kAngleSteps = 255;
+constexpr double kPi = 3.14159265358979323846;
+
+// Error codes: 0 is 0, code c >= 1 is (32 + m) 2^(e - 69) with e = (c - 1) >> 5 and
+// m = (c - 1) & 31: a float of 6 significant bits from 2^-64 up to about 2^64.
+constexpr uint32_t kRmsMantissa = 32;
+constexpr uint32_t kMaxRmsCode = 128 * kRmsMantissa;
+
+Status indexError(size_t at, const std::string& what) {
+  return FormatError("bundle index: byte " + std::to_string(kBundleHeaderSize + at) + ": " + what);
 }
 
 // Bits of a patch id: ceil(log2(patchCount)), 0 when there is one patch.
@@ -31,127 +45,385 @@ uint8_t patchIdBits(uint32_t patchCount) {
   return bits;
 }
 
-Status indexError(size_t at, const std::string& what) {
-  return FormatError("bundle index: byte " + std::to_string(kBundleHeaderSize + at) + ": " + what);
+// ---- varints (unsigned LEB128) ----
+
+void putVarint(ByteWriter& w, uint64_t v) {
+  while (v >= 0x80) {
+    w.put(uint8_t(v | 0x80));
+    v >>= 7;
+  }
+  w.put(uint8_t(v));
 }
 
-void putStream(ByteWriter& w, const StreamRecord& p, bool seam) {
-  w.put(p.chunk);
-  w.put(p.cluster);
-  w.put(p.filter);
-  w.put(p.normalShift);
-  w.put(p.flags);
-  w.put(p.step);
-  putArray(w, p.boxMin);
-  putArray(w, p.boxMax);
-  putArray(w, p.coneAxis);
-  w.put(p.coneCos);
-  if (seam) putArray(w, p.patches);
-  w.put(uint32_t(p.truncation.size()));
-  for (const TruncationRecord& t : p.truncation) {
-    w.put(t.bytes);
-    w.put(t.rmsError);
+// Reads a varint of at most `max`; refuses a truncated one, an overlong one (a last byte
+// of 0 after the first: every value has one encoding) and one above `max`.
+Status getVarint(ByteReader& r, uint64_t max, const std::string& what, uint64_t* out) {
+  const size_t at = r.offset();
+  uint64_t value = 0;
+  for (int shift = 0;; shift += 7) {
+    const uint8_t b = r.get<uint8_t>();
+    if (r.failed()) return indexError(at, "truncated varint (" + what + ")");
+    if (shift == 63 && b > 1) return indexError(at, "varint above 2^64 (" + what + ")");
+    value |= uint64_t(b & 0x7f) << shift;
+    if (!(b & 0x80)) {
+      if (b == 0 && shift > 0) return indexError(at, "overlong varint (" + what + ")");
+      break;
+    }
+  }
+  if (value > max) return indexError(at, what + " " + std::to_string(value) + " above " + std::to_string(max));
+  *out = value;
+  return Status::Ok();
+}
+
+// ---- packed bits (patch ids, seam patch pairs), least significant bit first ----
+
+class BitWriter {
+ public:
+  explicit BitWriter(ByteWriter& w) : w_(w) {}
+  void put(uint32_t value, int bits) {
+    pending_ |= uint64_t(value) << count_;
+    for (count_ += bits; count_ >= 8; count_ -= 8, pending_ >>= 8) w_.put(uint8_t(pending_));
+  }
+  void flush() {
+    if (count_ > 0) w_.put(uint8_t(pending_));
+    pending_ = 0;
+    count_ = 0;
+  }
+
+ private:
+  ByteWriter& w_;
+  uint64_t pending_ = 0;
+  int count_ = 0;
+};
+
+uint32_t getBits(const uint8_t* bytes, uint64_t* bit, int bits) {
+  uint32_t v = 0;
+  for (int k = 0; k < bits; ++k, ++*bit) v |= uint32_t((bytes[*bit >> 3] >> (*bit & 7)) & 1u) << k;
+  return v;
+}
+
+// ---- boxes: codes of the mesh box's 255ths, decoded outward to floats ----
+
+float floatDown(double d) {
+  float f = float(d);
+  if (double(f) > d) f = std::nextafter(f, -std::numeric_limits<float>::infinity());
+  return f;
+}
+float floatUp(double d) {
+  float f = float(d);
+  if (double(f) < d) f = std::nextafter(f, std::numeric_limits<float>::infinity());
+  return f;
+}
+double boxCoordinate(double lo, double hi, int code) { return lo + (hi - lo) * double(code) / kBoxSteps; }
+float boxLow(double lo, double hi, int code) { return floatDown(boxCoordinate(lo, hi, code)); }
+float boxHigh(double lo, double hi, int code) { return floatUp(boxCoordinate(lo, hi, code)); }
+
+// Codes of [v0, v1] within the mesh's [lo, hi]: the largest low code and smallest high
+// code whose decoded values still contain it (clamped to the mesh box).
+std::pair<uint8_t, uint8_t> boxCodes(double lo, double hi, float v0, float v1) {
+  if (!(hi > lo)) return {0, 0};
+  const double scale = kBoxSteps / (hi - lo);
+  int a = int(std::clamp(std::floor((double(v0) - lo) * scale), 0.0, double(kBoxSteps)));
+  while (a < kBoxSteps && boxLow(lo, hi, a + 1) <= v0) ++a;
+  while (a > 0 && boxLow(lo, hi, a) > v0) --a;
+  int b = int(std::clamp(std::ceil((double(v1) - lo) * scale), 0.0, double(kBoxSteps)));
+  while (b > 0 && boxHigh(lo, hi, b - 1) >= v1) --b;
+  while (b < kBoxSteps && boxHigh(lo, hi, b) < v1) ++b;
+  return {uint8_t(std::min(a, b)), uint8_t(b)};
+}
+
+// ---- normal cones: octahedral axis codes, half-angle in codes of pi/255 ----
+
+std::array<double, 3> octahedralAxis(uint8_t u, uint8_t v) {
+  double x = double(u) / 127.5 - 1, y = double(v) / 127.5 - 1;
+  const double z = 1 - std::abs(x) - std::abs(y);
+  if (z < 0) {
+    const double fx = (1 - std::abs(y)) * (x < 0 ? -1 : 1), fy = (1 - std::abs(x)) * (y < 0 ? -1 : 1);
+    x = fx;
+    y = fy;
+  }
+  const double n = std::sqrt(x * x + y * y + z * z);
+  return {x / n, y / n, z / n};
+}
+
+// The codes whose axis is nearest `a` (a unit vector): the four around its projection.
+std::pair<uint8_t, uint8_t> octahedralCodes(const std::array<double, 3>& a) {
+  const double s = std::abs(a[0]) + std::abs(a[1]) + std::abs(a[2]);
+  double x = a[0] / s, y = a[1] / s;
+  if (a[2] < 0) {
+    const double fx = (1 - std::abs(y)) * (x < 0 ? -1 : 1), fy = (1 - std::abs(x)) * (y < 0 ? -1 : 1);
+    x = fx;
+    y = fy;
+  }
+  const double cu = std::clamp((x + 1) * 127.5, 0.0, 255.0), cv = std::clamp((y + 1) * 127.5, 0.0, 255.0);
+  std::pair<uint8_t, uint8_t> best{0, 0};
+  double bestDot = -2;
+  for (const double u : {std::floor(cu), std::ceil(cu)})
+    for (const double v : {std::floor(cv), std::ceil(cv)}) {
+      const auto d = octahedralAxis(uint8_t(u), uint8_t(v));
+      const double dot = d[0] * a[0] + d[1] * a[1] + d[2] * a[2];
+      if (dot > bestDot) {
+        bestDot = dot;
+        best = {uint8_t(u), uint8_t(v)};
+      }
+    }
+  return best;
+}
+
+float coneCosOf(uint8_t angle) {
+  if (angle >= kAngleSteps) return -1;
+  return floatDown(std::cos(double(angle) * kPi / kAngleSteps));
+}
+
+struct ConeCodes {
+  uint8_t u = 0, v = 0, angle = kAngleSteps;
+};
+
+// The stored cone holds every direction the given one does: the half-angle grows by the
+// angle between the axis and its code's, then is rounded up to a whole code (less a
+// slack of 1/100 of a code, 1.2e-4 rad, so that a cone read back, its cosine rounded to
+// a float, is written back unchanged; the encoder's cones are wider than that).
+ConeCodes coneCodes(const std::array<float, 3>& axis, float cosine) {
+  ConeCodes c;
+  const double n = std::sqrt(double(axis[0]) * axis[0] + double(axis[1]) * axis[1] + double(axis[2]) * axis[2]);
+  if (!(n > 0) || !std::isfinite(n) || !(cosine > -1)) {
+    std::tie(c.u, c.v) = octahedralCodes({0, 0, 1});
+    return c;
+  }
+  const std::array<double, 3> a{axis[0] / n, axis[1] / n, axis[2] / n};
+  std::tie(c.u, c.v) = octahedralCodes(a);
+  const auto d = octahedralAxis(c.u, c.v);
+  const double offAxis = std::acos(std::clamp(a[0] * d[0] + a[1] * d[1] + a[2] * d[2], -1.0, 1.0));
+  const double need = std::acos(std::clamp(double(cosine), -1.0, 1.0)) + offAxis;
+  const double code = std::ceil(need * kAngleSteps / kPi - 1e-2);
+  c.angle = uint8_t(std::clamp(code, 0.0, double(kAngleSteps)));
+  return c;
+}
+
+// ---- truncation errors ----
+
+float rmsOfCode(uint32_t c) {
+  if (c == 0) return 0;
+  const uint32_t e = (c - 1) / kRmsMantissa, m = (c - 1) % kRmsMantissa;
+  return std::ldexp(float(kRmsMantissa + m), int(e) - 69);
+}
+
+uint32_t rmsCodeOf(double v) {
+  if (!(v > 0)) return 0;  // also NaN
+  if (v < std::ldexp(1.0, -65)) return 0;
+  if (v >= double(rmsOfCode(kMaxRmsCode))) return kMaxRmsCode;
+  int x = 0;
+  const double f = std::frexp(v, &x);  // v = f 2^x, f in [0.5, 1)
+  int e = x - 1 + 64;
+  int m = int(std::lround((2 * f - 1) * kRmsMantissa));
+  if (m == int(kRmsMantissa)) {
+    m = 0;
+    ++e;
+  }
+  if (e < 0) return 1;
+  return std::min<uint32_t>(kMaxRmsCode, uint32_t(e) * kRmsMantissa + uint32_t(m) + 1);
+}
+
+// ---- stream records ----
+
+const ChunkRecord& chunkOf(const BundleIndex& index, uint32_t s) {
+  static const ChunkRecord none{};
+  return 1 + s < index.chunks.size() ? index.chunks[1 + s] : none;
+}
+
+void putStream(ByteWriter& w, const BundleIndex& index, uint32_t s, double step, uint8_t normalShift) {
+  const StreamRecord& p = index.stream(s);
+  const ChunkRecord& chunk = chunkOf(index, s);
+  const bool ownStep = p.step != step, ownShift = p.normalShift != normalShift;
+  w.put(uint8_t((p.cluster > 1 ? kUnclassified : p.cluster) | (p.filter ? kFilterLinear : 0) |
+                ((p.flags & kPatchStreamComplete) ? kComplete : 0) | (ownStep ? kOwnStep : 0) |
+                (ownShift ? kOwnNormalShift : 0)));
+  w.put(chunk.crc32);
+  putVarint(w, chunk.length);
+  if (ownStep) w.put(p.step);
+  if (ownShift) w.put(p.normalShift);
+  uint8_t lo[3], hi[3];
+  for (int a = 0; a < 3; ++a) std::tie(lo[a], hi[a]) = boxCodes(index.boxMin[a], index.boxMax[a], p.boxMin[a], p.boxMax[a]);
+  w.putBytes(lo, 3);
+  w.putBytes(hi, 3);
+  const ConeCodes cone = coneCodes(p.coneAxis, p.coneCos);
+  w.put(cone.u);
+  w.put(cone.v);
+  w.put(cone.angle);
+  // Points: all but the last as byte increments (the last is at the stream's length),
+  // then the first error's code and the decrements of the others.
+  const size_t n = std::max<size_t>(1, p.truncation.size());
+  putVarint(w, n);
+  uint64_t previous = 0;
+  for (size_t i = 0; i + 1 < n; ++i) {
+    // Written as given: a table out of order or past its stream is the reader's to refuse.
+    const uint64_t bytes = std::max<uint64_t>(p.truncation[i].bytes, previous);
+    putVarint(w, bytes - previous);
+    previous = bytes;
+  }
+  uint32_t code = p.truncation.empty() ? 0 : rmsCodeOf(p.truncation[0].rmsError);
+  putVarint(w, code);
+  for (size_t i = 1; i < n; ++i) {
+    const uint32_t next = std::min(code, rmsCodeOf(p.truncation[i].rmsError));
+    putVarint(w, code - next);
+    code = next;
   }
 }
 
-Status getStream(ByteReader& r, const BundleIndex& index, bool seam, StreamRecord* p) {
-  const char* what = seam ? "seam" : "patch";
-  const ChunkKind kind = seam ? ChunkKind::kSeamStream : ChunkKind::kPatchStream;
+Status getStream(ByteReader& r, BundleIndex* index, uint32_t s, double step, uint8_t normalShift,
+                 uint64_t* chunkEnd) {
+  StreamRecord& p = s < index->patches.size() ? index->patches[s] : index->seams[s - index->patches.size()];
+  ChunkRecord& chunk = index->chunks[1 + s];
+  const std::string what = (s < index->patches.size() ? "patch " : "seam ") +
+                           std::to_string(s < index->patches.size() ? s : s - uint32_t(index->patches.size()));
   const size_t at = r.offset();
-  p->chunk = r.get<uint32_t>();
-  p->cluster = r.get<uint8_t>();
-  p->filter = r.get<uint8_t>();
-  p->normalShift = r.get<uint8_t>();
-  p->flags = r.get<uint8_t>();
-  p->step = r.get<double>();
-  getArray(r, &p->boxMin);
-  getArray(r, &p->boxMax);
-  getArray(r, &p->coneAxis);
-  p->coneCos = r.get<float>();
-  if (seam) getArray(r, &p->patches);
-  const uint32_t points = r.get<uint32_t>();
-  if (r.failed()) return indexError(at, std::string("truncated ") + what + " record");
-  if (p->chunk >= index.chunks.size() || index.chunks[p->chunk].kind != kind)
-    return indexError(at, std::string(what) + " names chunk " + std::to_string(p->chunk) + ", not a " + what +
-                              " stream");
-  if (!(p->step > 0) || !std::isfinite(p->step)) return indexError(at + 8, "quantisation step is not positive");
-  if (p->normalShift > 16) return indexError(at + 6, "normal shift " + std::to_string(p->normalShift));
-  if (p->filter > 1) return indexError(at + 5, "unknown filter " + std::to_string(p->filter));
-  if (seam && (p->patches[0] >= p->patches[1] || p->patches[1] >= index.patches.size()))
-    return indexError(at + 56, "seam joins patches " + std::to_string(p->patches[0]) + " and " +
-                                   std::to_string(p->patches[1]) + " of " + std::to_string(index.patches.size()));
-  if (uint64_t(points) * kTruncationPointSize > r.remaining())
-    return indexError(r.offset() - 4, std::to_string(points) + " truncation points do not fit in the index");
-  p->truncation.resize(points);
-  const uint64_t length = index.chunks[p->chunk].length;
-  uint32_t previous = 0;
-  for (TruncationRecord& t : p->truncation) {
-    t.bytes = r.get<uint32_t>();
-    t.rmsError = r.get<float>();
-    if (t.bytes > length || t.bytes < previous || !(t.rmsError >= 0) || !std::isfinite(t.rmsError))
-      return indexError(r.offset() - 8, std::string(what) + " truncation point of " + std::to_string(t.bytes) +
-                                            " bytes is out of order or past its stream");
-    previous = t.bytes;
+  const uint8_t flags = r.get<uint8_t>();
+  chunk.kind = s < index->patches.size() ? ChunkKind::kPatchStream : ChunkKind::kSeamStream;
+  chunk.crc32 = r.get<uint32_t>();
+  if (r.failed()) return indexError(at, "truncated " + what + " record");
+  if (flags & 0xc0) return indexError(at, what + ": unknown flags " + std::to_string(flags));
+  if ((flags & kClusterMask) == 2) return indexError(at, what + ": cluster code 2");
+  p.chunk = 1 + s;
+  p.cluster = (flags & kClusterMask) == kUnclassified ? 255 : flags & kClusterMask;
+  p.filter = (flags & kFilterLinear) ? 1 : 0;
+  p.flags = (flags & kComplete) ? kPatchStreamComplete : 0;
+  uint64_t length = 0;
+  PW_RETURN_IF_ERROR(getVarint(r, std::min<uint64_t>(index->fileSize - *chunkEnd, UINT32_MAX),
+                               what + " stream length past the file", &length));
+  chunk.offset = *chunkEnd;
+  chunk.length = length;
+  *chunkEnd += length;
+  p.step = step;
+  p.normalShift = normalShift;
+  if (flags & kOwnStep) {
+    p.step = r.get<double>();
+    if (!r.failed() && (!(p.step > 0) || !std::isfinite(p.step)))
+      return indexError(r.offset() - 8, what + ": quantisation step is not positive");
+  }
+  if (flags & kOwnNormalShift) {
+    p.normalShift = r.get<uint8_t>();
+    if (!r.failed() && p.normalShift > 16)
+      return indexError(r.offset() - 1, what + ": normal shift " + std::to_string(p.normalShift));
+  }
+  const size_t boxAt = r.offset();
+  const uint8_t* box = r.take(6);
+  const uint8_t* cone = r.take(3);
+  if (r.failed()) return indexError(at, "truncated " + what + " record");
+  for (int a = 0; a < 3; ++a) {
+    if (box[a] > box[3 + a])
+      return indexError(boxAt + a, what + ": box codes " + std::to_string(box[a]) + " > " + std::to_string(box[3 + a]));
+    p.boxMin[a] = boxLow(index->boxMin[a], index->boxMax[a], box[a]);
+    p.boxMax[a] = boxHigh(index->boxMin[a], index->boxMax[a], box[3 + a]);
+  }
+  const auto axis = octahedralAxis(cone[0], cone[1]);
+  for (int a = 0; a < 3; ++a) p.coneAxis[a] = float(axis[a]);
+  p.coneCos = coneCosOf(cone[2]);
+
+  uint64_t points = 0;
+  PW_RETURN_IF_ERROR(getVarint(r, UINT32_MAX, what + " truncation points", &points));
+  // Each point costs at least one byte (its error code) besides the count.
+  if (points == 0 || points > r.remaining())
+    return indexError(r.offset() - 1, what + ": " + std::to_string(points) + " truncation points");
+  p.truncation.assign(size_t(points), {});
+  uint64_t bytes = 0;
+  for (size_t i = 0; i + 1 < points; ++i) {
+    const size_t pointAt = r.offset();
+    uint64_t increment = 0;
+    PW_RETURN_IF_ERROR(getVarint(r, uint64_t(kMaxIndexSize) << 8, what + " truncation point bytes", &increment));
+    // Strictly increasing, and before the last point (the stream's length).
+    if ((i > 0 && increment == 0) || increment >= length - bytes)
+      return indexError(pointAt, what + ": truncation point at " + std::to_string(bytes + increment) +
+                                     " bytes is out of order or past its stream of " + std::to_string(length));
+    bytes += increment;
+    p.truncation[i].bytes = uint32_t(bytes);
+  }
+  p.truncation.back().bytes = uint32_t(length);
+  uint64_t code = 0;
+  PW_RETURN_IF_ERROR(getVarint(r, kMaxRmsCode, what + " error code", &code));
+  p.truncation[0].rmsError = rmsOfCode(uint32_t(code));
+  for (size_t i = 1; i < points; ++i) {
+    uint64_t drop = 0;
+    PW_RETURN_IF_ERROR(getVarint(r, code, what + " error decrement", &drop));
+    code -= drop;
+    p.truncation[i].rmsError = rmsOfCode(uint32_t(code));
   }
   return Status::Ok();
 }
 
+// The stored form of a table (what a reader will see), for comparing fetch orders.
+BundleIndex storedTables(const BundleIndex& index) {
+  BundleIndex out = index;
+  for (uint32_t s = 0; s < out.streamCount(); ++s) {
+    StreamRecord& p = s < out.patches.size() ? out.patches[s] : out.seams[s - out.patches.size()];
+    const uint64_t length = chunkOf(index, s).length;
+    if (p.truncation.empty()) p.truncation.push_back({0, 0});
+    uint32_t code = rmsCodeOf(p.truncation[0].rmsError), previous = 0;
+    for (size_t i = 0; i < p.truncation.size(); ++i) {
+      TruncationRecord& t = p.truncation[i];
+      code = std::min(code, rmsCodeOf(t.rmsError));
+      t.rmsError = rmsOfCode(code);
+      t.bytes = i + 1 == p.truncation.size() ? uint32_t(length) : std::clamp<uint32_t>(t.bytes, previous, uint32_t(length));
+      previous = t.bytes;
+    }
+  }
+  return out;
+}
+
 }  // namespace
+
+float storedRmsError(double rms) { return rmsOfCode(rmsCodeOf(rms)); }
 
 std::vector<uint8_t> writeBundleHeaderAndIndex(const BundleIndex& index) {
   ByteWriter w;
-  // Mesh description.
+  // The bundle's step and normal shift: stream 0's; a stream that differs carries its own.
+  const double step = index.streamCount() ? index.stream(0).step : 1.0;
+  const uint8_t normalShift = index.streamCount() ? index.stream(0).normalShift : 0;
+  const ChunkRecord base = index.chunks.empty() ? ChunkRecord{} : index.chunks[0];
+  // Mesh description (fixed size: a client finds the base chunk's length and CRC at
+  // index bytes 16..23 before it has the rest).
   w.put(index.inputVertices);
   w.put(index.inputFaces);
   w.put(index.baseVertices);
   w.put(index.baseFaces);
+  w.put(uint32_t(base.length));
+  w.put(base.crc32);
   w.put(index.levels);
-  w.putZeros(7);
-  putArray(w, index.boxMin);
-  putArray(w, index.boxMax);
+  w.put(normalShift);
+  w.putZeros(2);
+  w.put(step);
+  for (const double x : index.boxMin) w.put(x);
+  for (const double x : index.boxMax) w.put(x);
   w.put(index.remeshRms);
   w.put(index.remeshHausdorff);
-  // Chunks.
-  w.put(uint32_t(index.chunks.size()));
-  for (const ChunkRecord& c : index.chunks) {
-    w.put(uint8_t(c.kind));
-    w.putZeros(3);
-    w.put(c.crc32);
-    w.put(c.offset);
-    w.put(c.length);
+  // Partition: counts, then patch ids and seam patch pairs packed in idBits bits each.
+  const uint32_t P = uint32_t(index.patches.size()), S = uint32_t(index.seams.size());
+  putVarint(w, P);
+  putVarint(w, S);
+  const int bits = patchIdBits(P);
+  BitWriter ids(w);
+  for (const uint32_t p : index.patchOfBaseFace) ids.put(p, bits);
+  for (const StreamRecord& seam : index.seams) {
+    ids.put(seam.patches[0], bits);
+    ids.put(seam.patches[1], bits);
   }
-  // Partition, patches, seams, fetch order.
-  w.put(uint32_t(index.patches.size()));
-  w.put(uint32_t(index.seams.size()));
-  // Patch ids packed in the fewest bits that hold them: none for one patch, 4 bits a base
-  // face for 9-16 patches. The index is the client's first fetch, so every byte counts.
-  const uint8_t bits = patchIdBits(uint32_t(index.patches.size()));
-  w.put(bits);
-  w.putZeros(3);
-  uint64_t pending = 0;
-  int pendingBits = 0;
-  for (const uint32_t p : index.patchOfBaseFace) {
-    pending |= uint64_t(p) << pendingBits;
-    for (pendingBits += bits; pendingBits >= 8; pendingBits -= 8, pending >>= 8) w.put(uint8_t(pending));
-  }
-  if (pendingBits > 0) w.put(uint8_t(pending));
-  for (const StreamRecord& p : index.patches) putStream(w, p, false);
-  for (const StreamRecord& p : index.seams) putStream(w, p, true);
+  ids.flush();
+  // Streams, patches first: each its chunk's CRC and length, then its record.
+  for (uint32_t s = 0; s < index.streamCount(); ++s) putStream(w, index, s, step, normalShift);
   // Steps only when they are not the order a reader derives from the tables anyway.
-  const bool derived = index.fetchOrder.empty() || index.fetchOrder == derivedFetchOrder(index);
-  w.put(uint32_t(derived ? 0 : index.fetchOrder.size()));
+  const bool derived = index.fetchOrder.empty() || index.fetchOrder == derivedFetchOrder(storedTables(index));
+  putVarint(w, derived ? 0 : index.fetchOrder.size());
   for (const FetchStep& f : derived ? std::vector<FetchStep>{} : index.fetchOrder) {
-    w.put(f.stream);
-    w.put(f.bytes);
+    putVarint(w, f.stream);
+    putVarint(w, f.bytes);
   }
   // Extension sections: readers skip (and keep) tags they do not know.
   uint32_t others = 0;
   for (const ExtensionSection& x : index.extensions) others += x.tag != kRemeshSectionTag;
-  w.put(uint32_t(index.hasRemesh ? 1 : 0) + others);
+  putVarint(w, uint32_t(index.hasRemesh ? 1 : 0) + others);
   if (index.hasRemesh) {
     const RemeshRecord& m = index.remesh;
     w.put(kRemeshSectionTag);
-    w.put(kRemeshSectionSize);
+    putVarint(w, kRemeshSectionSize);
     w.put(m.psnr);
     w.put(m.inputDiagonal);
     w.put(m.normalShare);
@@ -164,11 +436,13 @@ std::vector<uint8_t> writeBundleHeaderAndIndex(const BundleIndex& index) {
   for (const ExtensionSection& x : index.extensions) {
     if (x.tag == kRemeshSectionTag) continue;  // written from index.remesh
     w.put(x.tag);
-    w.put(uint32_t(x.bytes.size()));
+    putVarint(w, x.bytes.size());
     w.putBytes(x.bytes.data(), x.bytes.size());
   }
 
   std::vector<uint8_t>& body = w.bytes();
+  uint64_t fileSize = kBundleHeaderSize + body.size() + base.length;
+  for (uint32_t s = 0; s < index.streamCount(); ++s) fileSize += chunkOf(index, s).length;
   ByteWriter h;
   h.putBytes(kBundleMagic, 4);
   h.put(index.versionMajor);
@@ -176,7 +450,7 @@ std::vector<uint8_t> writeBundleHeaderAndIndex(const BundleIndex& index) {
   h.put(index.flags);
   h.put(uint32_t(body.size()));
   h.put(crc32(body.data(), body.size()));
-  h.put(index.fileSize);
+  h.put(fileSize);
   h.put(crc32(h.bytes().data(), h.size()));
   std::vector<uint8_t> out = std::move(h.bytes());
   out.insert(out.end(), body.begin(), body.end());
@@ -199,8 +473,9 @@ StatusOr<size_t> bundleHeaderAndIndexSize(const uint8_t* data, size_t size) {
   const uint32_t headerCrc = r.get<uint32_t>();
   if (crc32(data, kBundleHeaderSize - 4) != headerCrc) return FormatError("bundle header: CRC mismatch");
   if (major != kBundleVersionMajor)
-    return Unsupported("bundle version " + std::to_string(major) + " (this decoder reads " +
-                       std::to_string(kBundleVersionMajor) + ")");
+    return Unsupported("bundle version " + std::to_string(major) + ".x: this decoder reads version " +
+                       std::to_string(kBundleVersionMajor) + " only" +
+                       (major < kBundleVersionMajor ? " (re-encode the mesh with this Patchwave)" : ""));
   if (indexSize > kMaxIndexSize) return FormatError("bundle header: index of " + std::to_string(indexSize) + " bytes");
   return kBundleHeaderSize + size_t(indexSize);
 }
@@ -225,89 +500,99 @@ StatusOr<BundleIndex> readBundleIndex(const uint8_t* data, size_t size) {
       return FormatError("bundle index: CRC mismatch");
   }
   ByteReader r(data + kBundleHeaderSize, *total - kBundleHeaderSize);
+  if (r.remaining() < kMeshDescriptionSize) return indexError(0, "truncated mesh description");
   index.inputVertices = r.get<uint32_t>();
   index.inputFaces = r.get<uint32_t>();
   index.baseVertices = r.get<uint32_t>();
   index.baseFaces = r.get<uint32_t>();
+  const uint32_t baseLength = r.get<uint32_t>();
+  const uint32_t baseCrc = r.get<uint32_t>();
   index.levels = r.get<uint8_t>();
-  r.skip(7);
-  getArray(r, &index.boxMin);
-  getArray(r, &index.boxMax);
+  const uint8_t normalShift = r.get<uint8_t>();
+  const uint16_t reserved = r.get<uint16_t>();
+  const double step = r.get<double>();
+  for (double& x : index.boxMin) x = r.get<double>();
+  for (double& x : index.boxMax) x = r.get<double>();
   index.remeshRms = r.get<double>();
   index.remeshHausdorff = r.get<double>();
-  if (r.failed()) return indexError(r.offset(), "truncated mesh description");
-  if (index.levels > 12) return indexError(16, std::to_string(index.levels) + " levels (at most 12)");
+  if (index.levels > 12) return indexError(24, std::to_string(index.levels) + " levels (at most 12)");
+  if (normalShift > 16) return indexError(25, "normal shift " + std::to_string(normalShift));
+  if (reserved != 0) return indexError(26, "reserved bytes are not 0");
+  if (!(step > 0) || !std::isfinite(step)) return indexError(28, "quantisation step is not positive");
   if (index.baseFaces == 0 || index.baseVertices < 3) return indexError(8, "empty base mesh");
+  if (index.baseFaces > kMaxBaseFaces)
+    return indexError(12, std::to_string(index.baseFaces) + " base faces (at most " + std::to_string(kMaxBaseFaces) + ")");
+  for (int a = 0; a < 3; ++a)
+    if (!std::isfinite(index.boxMin[a]) || !std::isfinite(index.boxMax[a]) || !(index.boxMin[a] <= index.boxMax[a]))
+      return indexError(36, "the mesh bounding box is not a box");
+  // Chunks follow the index back to back: base, patch streams, seam streams.
+  uint64_t chunkEnd = *total;
+  if (chunkEnd > index.fileSize || baseLength > index.fileSize - chunkEnd)
+    return indexError(16, "base chunk of " + std::to_string(baseLength) + " bytes past the file of " +
+                              std::to_string(index.fileSize) + " bytes");
+  index.chunks.push_back({ChunkKind::kBase, baseCrc, chunkEnd, baseLength});
+  chunkEnd += baseLength;
 
-  const uint32_t chunkCount = r.get<uint32_t>();
+  uint64_t P = 0, S = 0;
+  PW_RETURN_IF_ERROR(getVarint(r, r.remaining() / kMinStreamRecordSize, "patch count", &P));
+  PW_RETURN_IF_ERROR(getVarint(r, r.remaining() / kMinStreamRecordSize, "seam count", &S));
+  if (P == 0) return indexError(r.offset() - 1, "0 patches");
   // Counts are checked against the bytes present before anything is allocated.
-  if (r.failed() || uint64_t(chunkCount) * kChunkRecordSize > r.remaining())
-    return indexError(r.offset(), std::to_string(chunkCount) + " chunks do not fit in the index");
-  index.chunks.resize(chunkCount);
-  for (ChunkRecord& c : index.chunks) {
-    const uint8_t kind = r.get<uint8_t>();
-    if (kind > uint8_t(ChunkKind::kSeamStream)) return indexError(r.offset() - 1, "unknown chunk kind " + std::to_string(kind));
-    c.kind = ChunkKind(kind);
-    r.skip(3);
-    c.crc32 = r.get<uint32_t>();
-    c.offset = r.get<uint64_t>();
-    c.length = r.get<uint64_t>();
-    if (c.offset < *total || c.offset > index.fileSize || c.length > index.fileSize - c.offset)
-      return indexError(r.offset() - 16, "chunk range [" + std::to_string(c.offset) + ", +" +
-                                             std::to_string(c.length) + ") outside the file of " +
-                                             std::to_string(index.fileSize) + " bytes");
-  }
-  if (chunkCount == 0 || index.chunks[0].kind != ChunkKind::kBase)
-    return indexError(r.offset(), "the first chunk must be the base mesh");
-
-  const uint32_t patchCount = r.get<uint32_t>();
-  const uint32_t seamCount = r.get<uint32_t>();
-  const uint8_t bits = r.get<uint8_t>();
-  r.skip(3);
-  if (!r.failed() && patchCount != 0 && bits != patchIdBits(patchCount))
-    return indexError(r.offset() - 4, "patch ids of " + std::to_string(bits) + " bits for " +
-                                          std::to_string(patchCount) + " patches (expected " +
-                                          std::to_string(patchIdBits(patchCount)) + ")");
-  const uint64_t idBytes = (uint64_t(index.baseFaces) * bits + 7) / 8;
-  if (r.failed() || patchCount == 0 || idBytes > r.remaining() ||
-      uint64_t(patchCount) * kMinPatchRecordSize + uint64_t(seamCount) * kMinSeamRecordSize > r.remaining() - idBytes)
-    return indexError(r.offset(), std::to_string(patchCount) + " patches and " + std::to_string(seamCount) +
+  const int bits = patchIdBits(uint32_t(P));
+  const uint64_t idBytes = (uint64_t(index.baseFaces) * bits + 2 * S * bits + 7) / 8;
+  if (idBytes > r.remaining() || (P + S) * kMinStreamRecordSize > r.remaining() - idBytes)
+    return indexError(r.offset(), std::to_string(P) + " patches and " + std::to_string(S) +
                                       " seams do not fit in the index");
   const size_t idsAt = r.offset();
   const uint8_t* ids = r.take(idBytes);
   index.patchOfBaseFace.resize(index.baseFaces);
   uint64_t bit = 0;
   for (uint32_t& p : index.patchOfBaseFace) {
-    p = 0;
-    for (int k = 0; k < bits; ++k, ++bit) p |= uint32_t((ids[bit >> 3] >> (bit & 7)) & 1u) << k;
-    if (p >= patchCount)
+    p = getBits(ids, &bit, bits);
+    if (p >= P)
       return indexError(idsAt + size_t((bit - 1) >> 3), "base face names patch " + std::to_string(p) + " of " +
-                                                          std::to_string(patchCount));
+                                                          std::to_string(P));
   }
-  index.patches.resize(patchCount);
-  for (StreamRecord& p : index.patches) PW_RETURN_IF_ERROR(getStream(r, index, false, &p));
-  index.seams.resize(seamCount);
-  for (StreamRecord& p : index.seams) PW_RETURN_IF_ERROR(getStream(r, index, true, &p));
-  const uint32_t steps = r.get<uint32_t>();
+  index.patches.resize(size_t(P));
+  index.seams.resize(size_t(S));
+  for (StreamRecord& seam : index.seams) {
+    seam.patches[0] = getBits(ids, &bit, bits);
+    seam.patches[1] = getBits(ids, &bit, bits);
+    if (seam.patches[0] >= seam.patches[1] || seam.patches[1] >= P)
+      return indexError(idsAt + size_t((bit - 1) >> 3), "seam joins patches " + std::to_string(seam.patches[0]) +
+                                                          " and " + std::to_string(seam.patches[1]) + " of " +
+                                                          std::to_string(P));
+  }
+  if (bits > 0 && (bit & 7) != 0 && (ids[bit >> 3] >> (bit & 7)) != 0)
+    return indexError(idsAt + size_t(bit >> 3), "padding bits after the partition are not 0");
+  index.chunks.resize(1 + size_t(P + S));
+  for (uint32_t s = 0; s < P + S; ++s) PW_RETURN_IF_ERROR(getStream(r, &index, s, step, normalShift, &chunkEnd));
+  if (chunkEnd != index.fileSize)
+    return indexError(r.offset(), "the chunks end at byte " + std::to_string(chunkEnd) + ", the file at " +
+                                      std::to_string(index.fileSize));
+
+  uint64_t steps = 0;
+  PW_RETURN_IF_ERROR(getVarint(r, r.remaining() / 2, "fetch step count", &steps));
   const bool derive = steps == 0;
-  if (r.failed() || uint64_t(steps) * kFetchStepSize > r.remaining())
-    return indexError(r.offset(), std::to_string(steps) + " fetch steps do not fit in the index");
-  index.fetchOrder.resize(steps);
+  index.fetchOrder.resize(size_t(steps));
   for (FetchStep& f : index.fetchOrder) {
-    f.stream = r.get<uint32_t>();
-    f.bytes = r.get<uint32_t>();
-    if (f.stream >= index.streamCount() || f.bytes > index.chunks[index.stream(f.stream).chunk].length)
-      return indexError(r.offset() - 8, "fetch step names " + std::to_string(f.bytes) + " bytes of stream " +
-                                            std::to_string(f.stream));
+    uint64_t stream = 0, bytes = 0;
+    PW_RETURN_IF_ERROR(getVarint(r, P + S - 1, "fetch step stream", &stream));
+    const uint64_t length = index.chunks[1 + stream].length;
+    PW_RETURN_IF_ERROR(getVarint(r, length, "fetch step bytes of stream " + std::to_string(stream), &bytes));
+    f = {uint32_t(stream), uint32_t(bytes)};
   }
-  const uint32_t sections = r.get<uint32_t>();
-  if (r.failed() || uint64_t(sections) * 8 > r.remaining())
-    return indexError(r.offset(), std::to_string(sections) + " extension sections do not fit in the index");
-  for (uint32_t s = 0; s < sections && !r.failed(); ++s) {
+  uint64_t sections = 0;
+  PW_RETURN_IF_ERROR(getVarint(r, r.remaining() / 5, "extension section count", &sections));
+  for (uint64_t s = 0; s < sections; ++s) {
     const size_t at = r.offset();
     const uint32_t tag = r.get<uint32_t>();
-    const uint32_t length = r.get<uint32_t>();
-    if (r.failed() || length > r.remaining()) return indexError(at, "extension section longer than the index");
+    if (r.failed()) return indexError(at, "truncated extension section");
+    uint64_t length = 0;
+    PW_RETURN_IF_ERROR(getVarint(r, UINT32_MAX, "extension section length", &length));
+    if (length > r.remaining())
+      return indexError(at, "extension section of " + std::to_string(length) + " bytes, " +
+                                std::to_string(r.remaining()) + " left in the index");
     if (tag == kRemeshSectionTag && length >= kRemeshSectionSize) {
       // Longer sections are a later minor version's: read what this one knows.
       RemeshRecord& m = index.remesh;

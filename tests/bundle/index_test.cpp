@@ -1,5 +1,6 @@
 #include <catch2/catch.hpp>
 
+#include <cmath>
 #include <cstring>
 
 #include "core/crc32.h"
@@ -8,6 +9,10 @@
 using namespace patchwave;
 
 namespace {
+
+// Index bytes of the fixed mesh description; the partition counts follow it.
+constexpr size_t kDescription = 100;
+constexpr size_t kCountsAt = kBundleHeaderSize + kDescription;
 
 BundleIndex sampleIndex() {
   BundleIndex index;
@@ -30,38 +35,77 @@ BundleIndex sampleIndex() {
   patch.flags = kPatchStreamComplete;
   patch.step = 0.001;
   patch.boxMin = {-1, -2, -3};
-  patch.boxMax = {1, 2, 3};
-  patch.truncation = {{10, 0.5f}, {100, 0.05f}, {5000, 0.001f}};
+  patch.boxMax = {0.5f, 0.25f, 3};
+  patch.coneAxis = {0, 0, 1};
+  patch.coneCos = 0.5f;
+  patch.truncation = {{4, storedRmsError(0.5)}, {100, storedRmsError(0.05)}, {5000, storedRmsError(0.001)}};
   PatchRecord second = patch;
   second.chunk = 2;
   second.cluster = 1;
-  second.truncation = {{300, 0.01f}};
+  second.step = 0.002;  // its own step
+  second.truncation = {{300, storedRmsError(0.01)}};
   PatchRecord seam = patch;
   seam.chunk = 3;
+  seam.cluster = 255;
+  seam.filter = 0;
+  seam.normalShift = 3;  // its own normal shift
   seam.patches = {0, 1};
-  seam.truncation = {{4, 0.2f}, {200, 0.002f}};
+  seam.truncation = {{4, storedRmsError(0.2)}, {200, storedRmsError(0.002)}};
   index.patches = {patch, second};
   index.seams = {seam};
   index.patchOfBaseFace.assign(20, 0);
   for (uint32_t f = 10; f < 20; ++f) index.patchOfBaseFace[f] = 1;
   index.fetchOrder = {{0, 100}, {2, 200}, {1, 300}, {0, 5000}};
   index.extensions = {{0x41424344u, {1, 2, 3}}};
+  // Offsets and the file size follow from the lengths: what a reader computes.
   const size_t header = writeBundleHeaderAndIndex(index).size();
-  index.chunks[0].offset = header;
-  index.chunks[1].offset = header + 100;
-  index.chunks[2].offset = header + 5100;
-  index.chunks[3].offset = header + 5400;
-  index.fileSize = header + 5600;
+  uint64_t at = header;
+  for (ChunkRecord& c : index.chunks) {
+    c.offset = at;
+    at += c.length;
+  }
+  index.fileSize = at;
   return index;
 }
 
-// Rewrites the header's index CRC and its own CRC after a test edits the index bytes.
-void reseal(std::vector<uint8_t>* bytes) {
+// Rewrites the header's index size, file size and CRCs after a test edits the index bytes
+// (`grown`: bytes the index gained, the file grows as much).
+void reseal(std::vector<uint8_t>* bytes, int64_t grown = 0) {
+  const uint32_t indexSize = uint32_t(bytes->size() - kBundleHeaderSize);
+  std::memcpy(bytes->data() + 12, &indexSize, 4);
+  uint64_t fileSize = 0;
+  std::memcpy(&fileSize, bytes->data() + 20, 8);
+  fileSize = uint64_t(int64_t(fileSize) + grown);
+  std::memcpy(bytes->data() + 20, &fileSize, 8);
   const uint32_t indexCrc = crc32(bytes->data() + kBundleHeaderSize, bytes->size() - kBundleHeaderSize);
   std::memcpy(bytes->data() + 16, &indexCrc, 4);
   const uint32_t headerCrc = crc32(bytes->data(), kBundleHeaderSize - 4);
   std::memcpy(bytes->data() + 28, &headerCrc, 4);
 }
+
+// Replaces `n` bytes at `at` by `with` and reseals.
+std::vector<uint8_t> spliced(std::vector<uint8_t> b, size_t at, size_t n, const std::vector<uint8_t>& with) {
+  b.erase(b.begin() + at, b.begin() + at + n);
+  b.insert(b.begin() + at, with.begin(), with.end());
+  reseal(&b, int64_t(with.size()) - int64_t(n));
+  return b;
+}
+
+// The first byte where the indexes of `a` and `b` differ: where a field is stored.
+size_t fieldAt(const BundleIndex& a, const BundleIndex& b) {
+  const std::vector<uint8_t> x = writeBundleHeaderAndIndex(a), y = writeBundleHeaderAndIndex(b);
+  size_t i = kBundleHeaderSize;
+  while (i < x.size() && i < y.size() && x[i] == y[i]) ++i;
+  REQUIRE(i < x.size());
+  return i;
+}
+
+std::string refusal(const std::vector<uint8_t>& b) {
+  auto r = readBundleIndex(b.data(), b.size());
+  REQUIRE_FALSE(r.ok());
+  return r.status().message();
+}
+std::string refusal(const BundleIndex& index) { return refusal(writeBundleHeaderAndIndex(index)); }
 
 }  // namespace
 
@@ -73,26 +117,40 @@ TEST_CASE("index round trip", "[bundle]") {
   CHECK(*size == bytes.size());
   auto back = readBundleIndex(bytes.data(), bytes.size());
   REQUIRE(back.ok());
+  CHECK(back->versionMajor == 3);
   CHECK(back->inputVertices == 1234);
   CHECK(back->levels == 4);
   CHECK(back->boxMax[2] == 3.0);
   CHECK(back->remeshRms == 1e-4);
+  CHECK(back->fileSize == index.fileSize);
   REQUIRE(back->chunks.size() == 4);
-  CHECK(back->chunks[1].crc32 == 0x22222222u);
-  CHECK(back->chunks[1].offset == index.chunks[1].offset);
+  for (size_t c = 0; c < 4; ++c) {
+    INFO("chunk " << c);
+    CHECK(int(back->chunks[c].kind) == int(index.chunks[c].kind));
+    CHECK(back->chunks[c].crc32 == index.chunks[c].crc32);
+    CHECK(back->chunks[c].offset == index.chunks[c].offset);
+    CHECK(back->chunks[c].length == index.chunks[c].length);
+  }
   REQUIRE(back->patches.size() == 2);
   CHECK(back->patches[0].filter == 1);
   CHECK(back->patches[0].flags == kPatchStreamComplete);
   CHECK(back->patches[0].step == 0.001);
+  CHECK(back->patches[1].step == 0.002);
+  CHECK(back->patches[0].normalShift == 2);
+  CHECK(back->seams[0].normalShift == 3);
+  CHECK(back->seams[0].step == 0.001);
+  CHECK(back->patches[0].cluster == 255);
+  CHECK(back->patches[1].cluster == 1);
+  CHECK(back->seams[0].cluster == 255);
+  CHECK(back->seams[0].filter == 0);
   REQUIRE(back->patches[0].truncation.size() == 3);
   CHECK(back->patches[0].truncation[1].bytes == 100);
-  CHECK(back->patches[0].truncation[1].rmsError == 0.05f);
-  REQUIRE(back->patches.size() == 2);
-  CHECK(back->patches[1].cluster == 1);
+  CHECK(back->patches[0].truncation[1].rmsError == storedRmsError(0.05));
+  CHECK(back->patches[0].truncation[2].bytes == 5000);
   REQUIRE(back->seams.size() == 1);
   CHECK(back->seams[0].patches == std::array<uint32_t, 2>{0, 1});
   CHECK(back->seams[0].truncation[1].bytes == 200);
-  CHECK(back->stream(2).chunk == 3);
+  for (uint32_t s = 0; s < 3; ++s) CHECK(back->stream(s).chunk == s + 1);
   CHECK(back->patchOfBaseFace == index.patchOfBaseFace);
   REQUIRE(back->fetchOrder.size() == 4);
   CHECK(back->fetchOrder[1].stream == 2);
@@ -100,8 +158,100 @@ TEST_CASE("index round trip", "[bundle]") {
   REQUIRE(back->extensions.size() == 1);
   CHECK(back->extensions[0].tag == 0x41424344u);
   CHECK(back->extensions[0].bytes == std::vector<uint8_t>{1, 2, 3});
-  // Written back unchanged: an unknown section survives a rewrite.
+  // Written back unchanged: an unknown section survives a rewrite, and rounded fields
+  // (boxes, cones, errors) read back are stored as they are.
   CHECK(writeBundleHeaderAndIndex(*back) == bytes);
+  // The early base range a client reads from the fixed description.
+  uint32_t baseLength = 0, baseCrc = 0;
+  std::memcpy(&baseLength, bytes.data() + kBundleHeaderSize + 16, 4);
+  std::memcpy(&baseCrc, bytes.data() + kBundleHeaderSize + 20, 4);
+  CHECK(baseLength == 100);
+  CHECK(baseCrc == 0x11111111u);
+}
+
+TEST_CASE("the sample index costs few bytes a stream", "[bundle]") {
+  BundleIndex index = sampleIndex();
+  index.extensions.clear();
+  index.fetchOrder.clear();
+  // 100 bytes of mesh description, 2 counts, 3 bytes of ids and seam pairs; then per
+  // stream flags, CRC, length, box, cone, table (a step and a shift where they differ).
+  const size_t bytes = writeBundleHeaderAndIndex(index).size() - kBundleHeaderSize;
+  CHECK(bytes <= kDescription + 2 + 3 + 3 * 26 + 8 + 1 + 2);
+}
+
+TEST_CASE("boxes are stored outward, cones widened: both still hold what they held", "[bundle]") {
+  BundleIndex index = sampleIndex();
+  uint32_t seed = 7;
+  auto next = [&seed] {
+    seed = seed * 1664525u + 1013904223u;
+    return double(seed >> 8) / double(1u << 24);
+  };
+  for (int trial = 0; trial < 200; ++trial) {
+    PatchRecord& p = index.patches[0];
+    for (int a = 0; a < 3; ++a) {
+      const double lo = index.boxMin[a], span = index.boxMax[a] - lo;
+      double u = next(), v = next();
+      if (u > v) std::swap(u, v);
+      p.boxMin[a] = float(lo + span * u);
+      p.boxMax[a] = float(lo + span * v);
+    }
+    const double z = 2 * next() - 1, phi = 6.283185307179586 * next(), r = std::sqrt(1 - z * z);
+    p.coneAxis = {float(r * std::cos(phi)), float(r * std::sin(phi)), float(z)};
+    p.coneCos = float(2 * next() - 1);
+    const std::vector<uint8_t> bytes = writeBundleHeaderAndIndex(index);
+    auto back = readBundleIndex(bytes.data(), bytes.size());
+    REQUIRE(back.ok());
+    const PatchRecord& q = back->patches[0];
+    for (int a = 0; a < 3; ++a) {
+      CHECK(q.boxMin[a] <= p.boxMin[a]);
+      CHECK(q.boxMax[a] >= p.boxMax[a]);
+      // At most one 255th of the mesh box (and a float step) wider a side.
+      const double step = (index.boxMax[a] - index.boxMin[a]) / 255 + 1e-6;
+      CHECK(p.boxMin[a] - q.boxMin[a] <= step);
+      CHECK(q.boxMax[a] - p.boxMax[a] <= step);
+    }
+    // Every direction within the given cone lies within the stored one: the stored
+    // half-angle covers the given one plus the angle between the two axes.
+    const double given = std::acos(double(p.coneCos));
+    const double dot = double(p.coneAxis[0]) * q.coneAxis[0] + double(p.coneAxis[1]) * q.coneAxis[1] +
+                       double(p.coneAxis[2]) * q.coneAxis[2];
+    const double between = std::acos(std::min(1.0, dot));
+    const double stored = std::acos(double(q.coneCos));
+    // Less a slack of 1/100 of a code (the encoder's cones are wider than that).
+    CHECK(stored >= std::min(given + between, 3.14159265358979) - 1.3e-4);
+    CHECK(stored <= given + between + 3.14159265358979 / 255 + 0.02);  // a code and the axis's rounding
+    CHECK(writeBundleHeaderAndIndex(*back) == bytes);
+  }
+  // A cone of every direction stays one.
+  index.patches[0].coneCos = -1;
+  const std::vector<uint8_t> bytes = writeBundleHeaderAndIndex(index);
+  auto back = readBundleIndex(bytes.data(), bytes.size());
+  REQUIRE(back.ok());
+  CHECK(back->patches[0].coneCos == -1.0f);
+}
+
+TEST_CASE("errors are stored to 6 significant bits, non-increasing along a table", "[bundle]") {
+  CHECK(storedRmsError(0) == 0);
+  CHECK(storedRmsError(-1) == 0);
+  CHECK(storedRmsError(std::nan("")) == 0);
+  CHECK(storedRmsError(1) == 1);
+  CHECK(storedRmsError(0.75) == 0.75f);
+  for (double v = 1e-15; v < 1e15; v *= 1.37) {
+    const double s = storedRmsError(v);
+    CHECK(std::abs(s - v) <= v / 64 * 1.0001);
+    CHECK(storedRmsError(s) == float(s));  // stored values are kept as they are
+  }
+  CHECK(storedRmsError(1e30) == storedRmsError(1e25));  // clamped at the top code
+  BundleIndex index = sampleIndex();
+  index.fetchOrder.clear();
+  index.patches[0].truncation = {{4, 0.01f}, {100, 0.5f}, {5000, 0.02f}};
+  const std::vector<uint8_t> bytes = writeBundleHeaderAndIndex(index);
+  auto back = readBundleIndex(bytes.data(), bytes.size());
+  REQUIRE(back.ok());
+  const auto& t = back->patches[0].truncation;
+  CHECK(t[0].rmsError == storedRmsError(0.01));
+  CHECK(t[1].rmsError == t[0].rmsError);
+  CHECK(t[2].rmsError == t[0].rmsError);
 }
 
 TEST_CASE("fetch grants follow the index's order within a budget", "[bundle]") {
@@ -115,134 +265,251 @@ TEST_CASE("fetch grants follow the index's order within a budget", "[bundle]") {
   CHECK(fixedBundleBytes(index) == index.chunks[0].offset + 100);
 }
 
+TEST_CASE("without stored steps the order is derived from the stored tables", "[bundle]") {
+  BundleIndex index = sampleIndex();
+  index.fetchOrder.clear();
+  const std::vector<uint8_t> bytes = writeBundleHeaderAndIndex(index);
+  auto back = readBundleIndex(bytes.data(), bytes.size());
+  REQUIRE(back.ok());
+  CHECK(back->fetchOrder == derivedFetchOrder(*back));
+  CHECK_FALSE(back->fetchOrder.empty());
+  // An order equal to the derived one is not stored: the index is as small as without.
+  BundleIndex same = *back;
+  CHECK(writeBundleHeaderAndIndex(same) == bytes);
+}
+
 TEST_CASE("damaged headers and indexes are refused with a reason", "[bundle]") {
   const std::vector<uint8_t> good = writeBundleHeaderAndIndex(sampleIndex());
-  auto message = [](const std::vector<uint8_t>& b) {
-    auto r = readBundleIndex(b.data(), b.size());
-    REQUIRE_FALSE(r.ok());
-    return r.status().message();
-  };
   std::vector<uint8_t> b = good;
   b[0] = 'X';
-  CHECK_THAT(message(b), Catch::Contains("magic"));
+  CHECK_THAT(refusal(b), Catch::Contains("magic"));
 
   b = good;
   b[40] ^= 0xff;  // inside the index
-  CHECK_THAT(message(b), Catch::Contains("CRC"));
+  CHECK_THAT(refusal(b), Catch::Contains("CRC"));
 
   b = good;
   b[9] ^= 1;  // flags, covered by the header CRC
-  CHECK_THAT(message(b), Catch::Contains("header: CRC"));
+  CHECK_THAT(refusal(b), Catch::Contains("header: CRC"));
 
+  // Version 2 bundles are an older layout: refused, with what to do.
   b = good;
-  b[4] = 3;  // major version 3
+  b[4] = 2;
   reseal(&b);
-  CHECK_THAT(message(b), Catch::Contains("version 3"));
+  CHECK_THAT(refusal(b), Catch::Contains("bundle version 2.x") && Catch::Contains("re-encode"));
+  b[4] = 4;
+  reseal(&b);
+  CHECK_THAT(refusal(b), Catch::Contains("bundle version 4.x"));
 
   b.assign(good.begin(), good.begin() + 20);
-  CHECK_THAT(message(b), Catch::Contains("needs 32"));
+  CHECK_THAT(refusal(b), Catch::Contains("needs 32"));
 
   b.assign(good.begin(), good.end() - 5);
-  CHECK_THAT(message(b), Catch::Contains("header and index need"));
+  CHECK_THAT(refusal(b), Catch::Contains("header and index need"));
 
   // An index that claims to be a gigabyte is refused from the header alone.
   b = good;
   const uint32_t huge = 1u << 30;
   std::memcpy(b.data() + 12, &huge, 4);
-  reseal(&b);
+  const uint32_t headerCrc = crc32(b.data(), kBundleHeaderSize - 4);
+  std::memcpy(b.data() + 28, &headerCrc, 4);
   auto size = bundleHeaderAndIndexSize(b.data(), b.size());
   REQUIRE_FALSE(size.ok());
   CHECK_THAT(size.status().message(), Catch::Contains("index of"));
 }
 
-TEST_CASE("counts and ranges in the index are checked before use", "[bundle]") {
-  const std::vector<uint8_t> good = writeBundleHeaderAndIndex(sampleIndex());
-  auto message = [](const std::vector<uint8_t>& b) {
-    auto r = readBundleIndex(b.data(), b.size());
-    REQUIRE_FALSE(r.ok());
-    return r.status().message();
-  };
-  const size_t chunkCountAt = kBundleHeaderSize + 88;  // after the mesh description
-  std::vector<uint8_t> b = good;
-  const uint32_t manyChunks = 0x7fffffffu;
-  std::memcpy(b.data() + chunkCountAt, &manyChunks, 4);
-  reseal(&b);
-  CHECK_THAT(message(b), Catch::Contains("chunks do not fit"));
-
-  // A chunk that runs past the end of the file.
-  b = good;
-  const uint64_t farLength = uint64_t(1) << 40;
-  std::memcpy(b.data() + chunkCountAt + 4 + 24 + 16, &farLength, 8);
-  reseal(&b);
-  CHECK_THAT(message(b), Catch::Contains("outside the file"));
-
+TEST_CASE("mesh description fields are checked", "[bundle]") {
   BundleIndex bad = sampleIndex();
-  bad.patches[0].step = -1;
-  std::vector<uint8_t> c = writeBundleHeaderAndIndex(bad);
-  CHECK_THAT(message(c), Catch::Contains("step"));
+  bad.levels = 40;
+  CHECK_THAT(refusal(bad), Catch::Contains("levels"));
 
   bad = sampleIndex();
-  bad.patches[0].chunk = 0;  // the base chunk is not a stream
-  c = writeBundleHeaderAndIndex(bad);
-  CHECK_THAT(message(c), Catch::Contains("not a patch stream"));
+  bad.patches[0].step = -1;  // stream 0's step is the bundle's
+  CHECK_THAT(refusal(bad), Catch::Contains("step is not positive"));
 
   bad = sampleIndex();
-  bad.seams[0].chunk = 2;  // a patch stream
-  c = writeBundleHeaderAndIndex(bad);
-  CHECK_THAT(message(c), Catch::Contains("not a seam stream"));
+  bad.patches[0].normalShift = 17;
+  CHECK_THAT(refusal(bad), Catch::Contains("normal shift 17"));
 
   bad = sampleIndex();
-  bad.seams[0].patches = {1, 1};
-  c = writeBundleHeaderAndIndex(bad);
-  CHECK_THAT(message(c), Catch::Contains("seam joins patches 1 and 1"));
+  bad.baseFaces = kMaxBaseFaces + 1;
+  CHECK_THAT(refusal(bad), Catch::Contains("base faces (at most"));
 
   bad = sampleIndex();
-  bad.seams[0].patches = {0, 7};
-  c = writeBundleHeaderAndIndex(bad);
-  CHECK_THAT(message(c), Catch::Contains("seam joins patches 0 and 7"));
+  bad.boxMin[1] = 5;  // above its max
+  CHECK_THAT(refusal(bad), Catch::Contains("bounding box is not a box"));
+  bad.boxMin[1] = std::nan("");
+  CHECK_THAT(refusal(bad), Catch::Contains("bounding box is not a box"));
 
-  // A base face naming a patch past the count: see the packed patch ids test (one bit
-  // for two patches cannot name a third).
+  std::vector<uint8_t> b = writeBundleHeaderAndIndex(sampleIndex());
+  b[kBundleHeaderSize + 26] = 1;  // reserved
+  reseal(&b);
+  CHECK_THAT(refusal(b), Catch::Contains("reserved"));
+}
 
-  bad = sampleIndex();
+TEST_CASE("varints: truncated, overlong and out of range ones are refused", "[bundle]") {
+  const std::vector<uint8_t> good = writeBundleHeaderAndIndex(sampleIndex());
+  REQUIRE(good[kCountsAt] == 2);  // patch count
+
+  // Overlong: 2 as 0x82 0x00. Every value has one encoding.
+  CHECK_THAT(refusal(spliced(good, kCountsAt, 1, {0x82, 0x00})), Catch::Contains("overlong varint (patch count)"));
+  // Above what the index could hold.
+  CHECK_THAT(refusal(spliced(good, kCountsAt, 1, {0xff, 0xff, 0x03})), Catch::Contains("patch count 65535 above"));
+  // Past 2^64, and runs of continuation bytes.
+  std::vector<uint8_t> run(10, 0x80);
+  run.push_back(0x01);
+  CHECK_THAT(refusal(spliced(good, kCountsAt, 1, run)), Catch::Contains("varint above 2^64"));
+  // The index's last varint (the extension count) cut in two: a truncated varint.
+  BundleIndex plain = sampleIndex();
+  plain.extensions.clear();
+  std::vector<uint8_t> b = writeBundleHeaderAndIndex(plain);
+  REQUIRE(b.back() == 0);  // no sections
+  CHECK_THAT(refusal(spliced(b, b.size() - 1, 1, {0x80})), Catch::Contains("truncated varint (extension section count)"));
+  // Zero patches.
+  CHECK_THAT(refusal(spliced(good, kCountsAt, 1, {0x00})), Catch::Contains("0 patches"));
+  // More seams than the index holds.
+  CHECK_THAT(refusal(spliced(good, kCountsAt + 1, 1, {0xff, 0x7f})), Catch::Contains("seam count"));
+}
+
+TEST_CASE("chunk lengths: past the file, or not ending with it, are refused", "[bundle]") {
+  const BundleIndex index = sampleIndex();
+  const std::vector<uint8_t> good = writeBundleHeaderAndIndex(index);
+  // The base chunk past the file.
+  std::vector<uint8_t> b = good;
+  const uint32_t farBase = 1u << 30;
+  std::memcpy(b.data() + kBundleHeaderSize + 16, &farBase, 4);
+  reseal(&b);
+  CHECK_THAT(refusal(b), Catch::Contains("base chunk of 1073741824 bytes past the file"));
+
+  // A stream longer than what is left of the file: its length varint (5000 = 0x88 0x27).
+  BundleIndex longer = index;
+  longer.chunks[1].length = 5001;
+  const size_t lengthAt = fieldAt(index, longer);
+  REQUIRE(good[lengthAt] == 0x88);
+  REQUIRE(good[lengthAt + 1] == 0x27);
+  CHECK_THAT(refusal(spliced(good, lengthAt, 2, {0xff, 0xff, 0x7f})), Catch::Contains("stream length past the file"));
+  // Shorter: the chunks end before the file does.
+  b = good;
+  b[lengthAt] = 0x87;
+  reseal(&b);
+  CHECK_THAT(refusal(b), Catch::Contains("the chunks end at byte"));
+  // A file size that is not where the chunks end.
+  b = good;
+  reseal(&b, 1);
+  CHECK_THAT(refusal(b), Catch::Contains("the chunks end at byte"));
+}
+
+TEST_CASE("stream record fields out of range are refused", "[bundle]") {
+  const BundleIndex index = sampleIndex();
+  const std::vector<uint8_t> good = writeBundleHeaderAndIndex(index);
+  // Flags: stream 0's first byte (it differs with the filter).
+  BundleIndex other = index;
+  other.patches[0].filter = 0;
+  const size_t flagsAt = fieldAt(index, other);
+  std::vector<uint8_t> b = good;
+  b[flagsAt] |= 0x40;
+  reseal(&b);
+  CHECK_THAT(refusal(b), Catch::Contains("patch 0: unknown flags"));
+  b = good;
+  b[flagsAt] = uint8_t((b[flagsAt] & ~3) | 2);
+  reseal(&b);
+  CHECK_THAT(refusal(b), Catch::Contains("patch 0: cluster code 2"));
+
+  // A stream's own step must be positive too.
+  BundleIndex bad = index;
+  bad.patches[1].step = 0;
+  CHECK_THAT(refusal(bad), Catch::Contains("patch 1: quantisation step is not positive"));
+  bad = index;
+  bad.seams[0].normalShift = 20;
+  CHECK_THAT(refusal(bad), Catch::Contains("seam 0: normal shift 20"));
+
+  // Box codes: a low code above the high one.
+  other = index;
+  other.patches[0].boxMin[0] = 0;
+  const size_t boxAt = fieldAt(index, other);
+  b = good;
+  b[boxAt] = 255;
+  reseal(&b);
+  CHECK_THAT(refusal(b), Catch::Contains("patch 0: box codes 255 >"));
+
+  // Truncation points out of order (an increment of 0), past the stream, none at all.
+  bad = index;
+  bad.patches[0].truncation = {{100, 0.1f}, {10, 0.05f}, {5000, 0.01f}};
+  CHECK_THAT(refusal(bad), Catch::Contains("out of order"));
+  bad = index;
+  bad.patches[1].truncation = {{301, 0.1f}, {300, 0.01f}};
+  CHECK_THAT(refusal(bad), Catch::Contains("past its stream"));
+  bad = index;
+  bad.patches[0].truncation = {{4, 0.1f}, {5000, 0.05f}, {5000, 0.01f}};  // the last is the stream's end
+  CHECK_THAT(refusal(bad), Catch::Contains("past its stream"));
+  other = index;
+  other.seams[0].truncation[0].bytes = 5;
+  const size_t seamPointsAt = fieldAt(index, other) - 1;  // the count before the first increment
+  REQUIRE(good[seamPointsAt] == 2);
+  b = good;
+  b[seamPointsAt] = 0;
+  reseal(&b);
+  CHECK_THAT(refusal(b), Catch::Contains("seam 0: 0 truncation points"));
+  b[seamPointsAt] = 100;  // more than the bytes left
+  reseal(&b);
+  CHECK_THAT(refusal(b), Catch::Contains("seam 0: 100 truncation points"));
+
+  // Error codes: the first above the top code, a decrement below 0.
+  other = index;
+  other.seams[0].truncation[0].rmsError = storedRmsError(0.3);
+  const size_t codeAt = fieldAt(index, other);
+  REQUIRE((good[codeAt] & 0x80) != 0);  // a 2-byte code
+  CHECK_THAT(refusal(spliced(good, codeAt, 2, {0x81, 0x40})), Catch::Contains("seam 0 error code 8193 above 4096"));
+  // A decrement below 0: a table of equal errors (decrement 0) given one of 16383.
+  BundleIndex flat = index;
+  flat.seams[0].truncation[1].rmsError = flat.seams[0].truncation[0].rmsError;
+  const std::vector<uint8_t> flatBytes = writeBundleHeaderAndIndex(flat);
+  REQUIRE(flatBytes[codeAt + 2] == 0);
+  CHECK_THAT(refusal(spliced(flatBytes, codeAt + 2, 1, {0xff, 0x7f})), Catch::Contains("seam 0 error decrement 16383 above"));
+}
+
+TEST_CASE("the partition: ids, seam pairs and padding are checked", "[bundle]") {
+  const BundleIndex index = sampleIndex();
+  const std::vector<uint8_t> good = writeBundleHeaderAndIndex(index);
+  const size_t idsAt = kCountsAt + 2;  // 20 faces and a pair, one bit each: 3 bytes
+  // Seam pair bits 20, 21 (bits 4, 5 of the third byte): (0, 1). (1, 1) and (1, 0) are refused.
+  REQUIRE(good[idsAt + 2] == 0x2f);
+  std::vector<uint8_t> b = good;
+  b[idsAt + 2] |= 0x10;
+  reseal(&b);
+  CHECK_THAT(refusal(b), Catch::Contains("seam joins patches 1 and 1 of 2"));
+  b = good;
+  b[idsAt + 2] = uint8_t((b[idsAt + 2] & ~0x30) | 0x10);
+  reseal(&b);
+  CHECK_THAT(refusal(b), Catch::Contains("seam joins patches 1 and 0 of 2"));
+  b = good;
+  b[idsAt + 2] |= 0x80;  // a padding bit
+  reseal(&b);
+  CHECK_THAT(refusal(b), Catch::Contains("padding bits"));
+
+  // One patch cannot have a seam.
+  BundleIndex one = index;
+  one.patches.resize(1);
+  one.chunks.erase(one.chunks.begin() + 2);
+  one.seams[0].chunk = 2;
+  one.patchOfBaseFace.assign(20, 0);
+  one.fetchOrder.clear();
+  CHECK_THAT(refusal(one), Catch::Contains("seam joins patches 0 and 0 of 1"));
+
+  // Fetch steps past the streams.
+  BundleIndex bad = index;
   bad.fetchOrder[1].stream = 3;
-  c = writeBundleHeaderAndIndex(bad);
-  CHECK_THAT(message(c), Catch::Contains("fetch step"));
-
-  bad = sampleIndex();
+  CHECK_THAT(refusal(bad), Catch::Contains("fetch step stream 3 above 2"));
+  bad = index;
   bad.fetchOrder[1].bytes = 201;  // past the seam's 200 bytes
-  c = writeBundleHeaderAndIndex(bad);
-  CHECK_THAT(message(c), Catch::Contains("fetch step"));
+  CHECK_THAT(refusal(bad), Catch::Contains("fetch step bytes of stream 2 201 above 200"));
 
-  bad = sampleIndex();
-  bad.patches[1].truncation = {{301, 0.1f}};
-  c = writeBundleHeaderAndIndex(bad);
-  CHECK_THAT(message(c), Catch::Contains("past its stream"));
-
-  bad = sampleIndex();
-  bad.patches[0].truncation = {{100, 0.1f}, {10, 0.2f}};
-  c = writeBundleHeaderAndIndex(bad);
-  CHECK_THAT(message(c), Catch::Contains("out of order"));
-
-  bad = sampleIndex();
+  // Records that claim more than the index holds.
+  bad = index;
   bad.patches.clear();
   bad.seams.clear();
   bad.fetchOrder.clear();
-  c = writeBundleHeaderAndIndex(bad);
-  CHECK_THAT(message(c), Catch::Contains("0 patches"));
-
-  // Counts that claim more records than the index holds.
-  b = good;
-  const size_t patchCountAt = chunkCountAt + 4 + 4 * 24;
-  const uint32_t manySeams = 0x10000000u;
-  std::memcpy(b.data() + patchCountAt + 4, &manySeams, 4);
-  reseal(&b);
-  CHECK_THAT(message(b), Catch::Contains("seams do not fit"));
-
-  bad = sampleIndex();
-  bad.levels = 40;
-  c = writeBundleHeaderAndIndex(bad);
-  CHECK_THAT(message(c), Catch::Contains("levels"));
+  CHECK_THAT(refusal(bad), Catch::Contains("0 patches"));
 }
 
 TEST_CASE("every truncation of a header and index fails cleanly", "[bundle]") {
@@ -250,6 +517,12 @@ TEST_CASE("every truncation of a header and index fails cleanly", "[bundle]") {
   for (size_t n = 0; n < good.size(); ++n) {
     auto r = readBundleIndex(good.data(), n);
     CHECK_FALSE(r.ok());
+  }
+  // And every shortened index, resealed: the reader runs out of bytes somewhere inside.
+  for (size_t n = kBundleHeaderSize; n < good.size(); ++n) {
+    std::vector<uint8_t> b(good.begin(), good.begin() + n);
+    reseal(&b, int64_t(n) - int64_t(good.size()));
+    CHECK_FALSE(readBundleIndex(b.data(), b.size()).ok());
   }
 }
 
@@ -268,10 +541,6 @@ TEST_CASE("the remesh extension section round-trips; unknown sections are skippe
   index.remesh.flippedFaces = 7;
   index.remesh.repairs = kRepairWelded | kRepairReoriented;
   index.remesh.targetVertices = 4321;
-  // The section makes the index longer: chunks move back.
-  const uint64_t shift = writeBundleHeaderAndIndex(index).size() - index.chunks[0].offset;
-  for (ChunkRecord& c : index.chunks) c.offset += shift;
-  index.fileSize += shift;
   std::vector<uint8_t> bytes = writeBundleHeaderAndIndex(index);
   auto back = readBundleIndex(bytes.data(), bytes.size());
   REQUIRE(back.ok());
@@ -285,23 +554,35 @@ TEST_CASE("the remesh extension section round-trips; unknown sections are skippe
   CHECK(back->remesh.targetVertices == 4321);
   CHECK(back->patches.size() == 2);
 
-  // The section is the index's last 8 + 40 bytes. An unknown tag is skipped; a length
-  // past the index is refused.
-  const size_t section = bytes.size() - kRemeshSectionSize - 8;
+  // The section is the index's last 4 + 1 + 40 bytes. An unknown tag is skipped; a
+  // length past the index is refused; a longer known section is read from its start.
+  const size_t section = bytes.size() - kRemeshSectionSize - 5;
   std::vector<uint8_t> unknown = bytes;
   unknown[section] ^= 0x20;  // another tag
   reseal(&unknown);
   auto fromUnknown = readBundleIndex(unknown.data(), unknown.size());
   REQUIRE(fromUnknown.ok());
   CHECK_FALSE(fromUnknown->hasRemesh);
+  REQUIRE(fromUnknown->extensions.size() == 1);
+  CHECK(fromUnknown->extensions[0].bytes.size() == kRemeshSectionSize);
 
   std::vector<uint8_t> tooLong = bytes;
-  const uint32_t hugeLength = 1000;
-  std::memcpy(tooLong.data() + section + 4, &hugeLength, 4);
+  tooLong[section + 4] = 41;
   reseal(&tooLong);
-  auto refused = readBundleIndex(tooLong.data(), tooLong.size());
-  REQUIRE_FALSE(refused.ok());
-  CHECK_THAT(refused.status().message(), Catch::Contains("extension section"));
+  CHECK_THAT(refusal(tooLong), Catch::Contains("extension section of 41 bytes, 40 left in the index"));
+
+  std::vector<uint8_t> later = spliced(bytes, section + 4, 1, {44});
+  later.insert(later.end(), {9, 9, 9, 9});
+  reseal(&later, 4);
+  auto fromLater = readBundleIndex(later.data(), later.size());
+  REQUIRE(fromLater.ok());
+  CHECK(fromLater->hasRemesh);
+  CHECK(fromLater->remesh.targetVertices == 4321);
+
+  std::vector<uint8_t> trailing = bytes;
+  trailing.push_back(0);
+  reseal(&trailing, 1);
+  CHECK_THAT(refusal(trailing), Catch::Contains("1 bytes after the last section"));
 }
 
 TEST_CASE("patch ids are packed in the fewest bits: none for one patch", "[bundle]") {
@@ -319,10 +600,6 @@ TEST_CASE("patch ids are packed in the fewest bits: none for one patch", "[bundl
     index.fetchOrder.clear();
     index.patchOfBaseFace.resize(baseFaces);
     for (uint32_t f = 0; f < baseFaces; ++f) index.patchOfBaseFace[f] = f % patches;
-    const size_t header = writeBundleHeaderAndIndex(index).size();
-    index.chunks[0].offset = header;
-    for (uint32_t p = 0; p < patches; ++p) index.chunks[p + 1].offset = header + 100 + 5000 * p;
-    index.fileSize = header + 100 + 5000 * patches;
     return index;
   };
   for (const uint32_t patches : {1u, 2u, 3u, 5u, 16u, 17u, 300u}) {
@@ -339,20 +616,10 @@ TEST_CASE("patch ids are packed in the fewest bits: none for one patch", "[bundl
     CHECK(bigger - bytes.size() == size_t(1000 * bits / 8));
   }
 
-  // The width must be the canonical one; a face naming a patch past the count is refused.
+  // A face naming a patch past the count is refused.
   const BundleIndex three = withPatches(3, 20);
   std::vector<uint8_t> b = writeBundleHeaderAndIndex(three);
-  const size_t bitsAt = kBundleHeaderSize + 88 + 4 + three.chunks.size() * 24 + 8;
-  REQUIRE(b[bitsAt] == 2);
-  b[bitsAt] = 3;
+  b[kCountsAt + 2] |= 0x03;  // face 0 -> id 3 of 3 patches
   reseal(&b);
-  auto r = readBundleIndex(b.data(), b.size());
-  REQUIRE_FALSE(r.ok());
-  CHECK_THAT(r.status().message(), Catch::Contains("patch ids of 3 bits for 3 patches"));
-  b = writeBundleHeaderAndIndex(three);
-  b[bitsAt + 4] |= 0x03;  // face 0 -> id 3 of 3 patches
-  reseal(&b);
-  r = readBundleIndex(b.data(), b.size());
-  REQUIRE_FALSE(r.ok());
-  CHECK_THAT(r.status().message(), Catch::Contains("names patch 3 of 3"));
+  CHECK_THAT(refusal(b), Catch::Contains("names patch 3 of 3"));
 }

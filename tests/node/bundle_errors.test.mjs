@@ -151,9 +151,9 @@ test('stream: damaged, truncated, over-fed, or forged with valid checksums', asy
 
 test('absurd level counts are refused before allocating', async () => {
   const forged = file.slice();
-  forged[32 + 16] = 12;  // levels
+  forged[32 + 24] = 12;  // levels
   assert.throws(() => pw.openBundle(fixChecksums(forged)), /faces at level 12, more than this decoder holds/);
-  forged[32 + 16] = 13;
+  forged[32 + 24] = 13;
   assert.throws(() => pw.openBundle(fixChecksums(forged)), /13 levels \(at most 12\)/);
   // The same limit guards a hierarchy built from JavaScript.
   assert.throws(() => pw.buildHierarchy(3, [0, 1, 2, 0, 2, 1], 12), /33554432 faces at level 12, more than/);

@@ -127,17 +127,44 @@ export function crc32(bytes) {
   return (c ^ 0xffffffff) >>> 0;
 }
 
-// Rewrites the chunk-0 and index CRCs of a bundle after its bytes were changed, so that
-// only the decoder's own checks stand between the damage and the output.
+// Rewrites the chunk and index CRCs of a bundle after its bytes were changed, so that
+// only the decoder's own checks stand between the damage and the output. Walks the
+// version 3 index (codec/bundle/FORMAT.md): chunks lie back to back after it, the base's
+// CRC is at index byte 20, each stream's in its record after the flags byte.
 export function fixChecksums(bundle) {
   const view = new DataView(bundle.buffer, bundle.byteOffset, bundle.byteLength);
   const indexSize = view.getUint32(12, true);
-  const chunkCount = view.getUint32(32 + 88, true);
-  for (let c = 0; c < chunkCount; c++) {
-    const record = 32 + 88 + 4 + 24 * c;
-    const offset = Number(view.getBigUint64(record + 8, true));
-    const length = Number(view.getBigUint64(record + 16, true));
-    view.setUint32(record + 4, crc32(bundle.subarray(offset, offset + length)), true);
+  let at = 32;
+  const varint = () => {
+    let value = 0;
+    for (let shift = 0; ; shift += 7) {
+      const b = bundle[at++];
+      value += (b & 0x7f) * 2 ** shift;
+      if (!(b & 0x80)) return value;
+    }
+  };
+  let chunk = 32 + indexSize;
+  const baseLength = view.getUint32(32 + 16, true);
+  view.setUint32(32 + 20, crc32(bundle.subarray(chunk, chunk + baseLength)), true);
+  chunk += baseLength;
+  const baseFaces = view.getUint32(32 + 12, true);
+  at = 32 + 100;
+  const patches = varint(), seams = varint();
+  let bits = 0;
+  while (2 ** bits < patches) bits++;
+  at += Math.ceil(((baseFaces + 2 * seams) * bits) / 8);
+  for (let s = 0; s < patches + seams; s++) {
+    const flags = bundle[at];
+    const crcAt = at + 1;
+    at += 5;
+    const length = varint();
+    view.setUint32(crcAt, crc32(bundle.subarray(chunk, chunk + length)), true);
+    chunk += length;
+    if (flags & 16) at += 8;  // own step
+    if (flags & 32) at += 1;  // own normal shift
+    at += 9;  // box, cone
+    const points = varint();
+    for (let k = 0; k < 2 * points - 1; k++) varint();
   }
   view.setUint32(16, crc32(bundle.subarray(32, 32 + indexSize)), true);
   view.setUint32(28, crc32(bundle.subarray(0, 28)), true);

@@ -13,11 +13,15 @@
 namespace patchwave {
 
 inline constexpr uint8_t kBundleMagic[4] = {'P', 'W', 'A', 'V'};
-inline constexpr uint16_t kBundleVersionMajor = 2;
+inline constexpr uint16_t kBundleVersionMajor = 3;
 inline constexpr uint16_t kBundleVersionMinor = 0;
 inline constexpr size_t kBundleHeaderSize = 32;
 // Refused before allocating: an index larger than this is not a Patchwave index.
 inline constexpr uint32_t kMaxIndexSize = 64u << 20;
+// Refused by the index reader: more base faces than any decoder holds (decode.h's limit
+// on the finest level, 2^24 faces, bounds the base too); the partition costs no bytes
+// for one patch, so the count alone must not decide an allocation.
+inline constexpr uint32_t kMaxBaseFaces = 1u << 24;
 
 // PatchRecord::flags: the stream is the encoder's whole stream (its decoder pads the
 // final zeros the encoder left out), not a prefix cut by rate control.
@@ -25,6 +29,8 @@ inline constexpr uint8_t kPatchStreamComplete = 1;
 
 enum class ChunkKind : uint8_t { kBase = 0, kPatchStream = 1, kSeamStream = 2 };
 
+// Chunks are stored in a fixed order (base, patch streams, seam streams) and back to back
+// after the index: a reader computes kind and offset; the writer takes lengths and CRCs.
 struct ChunkRecord {
   ChunkKind kind = ChunkKind::kBase;
   uint32_t crc32 = 0;
@@ -38,9 +44,13 @@ struct TruncationRecord {
   float rmsError = 0;  // estimated RMS surface distance to the coded mesh, world units
 };
 
-// A patch stream or a seam stream.
+// A patch stream or a seam stream. The index stores some fields rounded (FORMAT.md):
+// boxes outward to 1/255 of the mesh box, cones widened to whole codes, rmsError to a
+// 6-bit-mantissa float (non-increasing along the table), the last point at the stream's
+// length. What a reader gets is readBundleIndex(writeBundleHeaderAndIndex(x)); values
+// read from an index are written back unchanged.
 struct StreamRecord {
-  uint32_t chunk = 0;     // index into the chunk table
+  uint32_t chunk = 0;     // index into the chunk table: 1 + stream number
   uint8_t cluster = 255;  // 0 smooth, 1 rough, 255 unclassified (always for seams)
   uint8_t filter = 0;     // WaveletFilter (patches; seams use the four-point rule)
   uint8_t normalShift = 0;
@@ -122,10 +132,15 @@ std::vector<uint64_t> fetchGrants(const BundleIndex& index, uint64_t budget,
 std::vector<FetchStep> fetchOrderOf(const std::vector<std::vector<std::pair<double, double>>>& points);
 std::vector<FetchStep> derivedFetchOrder(const BundleIndex& index);
 
+// The value an index stores for a truncation point's rmsError (the nearest of its 6-bit
+// mantissa floats, 2^-64 to 2^64, or 0): the encoder orders streams by these, as readers do.
+float storedRmsError(double rms);
+
 // Bytes of header, index and base chunk: what every decoding spends first.
 uint64_t fixedBundleBytes(const BundleIndex& index);
 
-// Header + index bytes for `index` (offsets must already be final).
+// Header + index bytes for `index`: chunks[0] the base, chunks[1 + s] stream s (their
+// lengths and CRCs; offsets and the file size follow from them and are not read).
 std::vector<uint8_t> writeBundleHeaderAndIndex(const BundleIndex& index);
 // Size of header + index once the first kBundleHeaderSize bytes are known.
 StatusOr<size_t> bundleHeaderAndIndexSize(const uint8_t* data, size_t size);
