@@ -395,13 +395,23 @@ std::vector<uint8_t> writeBundleHeaderAndIndex(const BundleIndex& index) {
   for (const double x : index.boxMax) w.put(x);
   w.put(index.remeshRms);
   w.put(index.remeshHausdorff);
-  // Partition: counts, then patch ids and seam patch pairs packed in idBits bits each.
+  // Partition: counts, then in one bit string the patch ids as runs (base faces in
+  // Draco's order are mostly next to the one before: a bit says whether the patch
+  // changes, idBits the new one) and the seam patch pairs in idBits bits each.
   const uint32_t P = uint32_t(index.patches.size()), S = uint32_t(index.seams.size());
   putVarint(w, P);
   putVarint(w, S);
   const int bits = patchIdBits(P);
   BitWriter ids(w);
-  for (const uint32_t p : index.patchOfBaseFace) ids.put(p, bits);
+  for (size_t f = 0; f < index.patchOfBaseFace.size() && bits > 0; ++f) {
+    const uint32_t p = index.patchOfBaseFace[f];
+    if (f > 0 && p == index.patchOfBaseFace[f - 1]) {
+      ids.put(0, 1);
+      continue;
+    }
+    if (f > 0) ids.put(1, 1);
+    ids.put(p, bits);
+  }
   for (const StreamRecord& seam : index.seams) {
     ids.put(seam.patches[0], bits);
     ids.put(seam.patches[1], bits);
@@ -523,7 +533,8 @@ StatusOr<BundleIndex> readBundleIndex(const uint8_t* data, size_t size) {
   if (index.baseFaces > kMaxBaseFaces)
     return indexError(12, std::to_string(index.baseFaces) + " base faces (at most " + std::to_string(kMaxBaseFaces) + ")");
   for (int a = 0; a < 3; ++a)
-    if (!std::isfinite(index.boxMin[a]) || !std::isfinite(index.boxMax[a]) || !(index.boxMin[a] <= index.boxMax[a]))
+    if (!std::isfinite(index.boxMin[a]) || !std::isfinite(index.boxMax[a]) || !(index.boxMin[a] <= index.boxMax[a]) ||
+        !std::isfinite(index.boxMax[a] - index.boxMin[a]))
       return indexError(36, "the mesh bounding box is not a box");
   // Chunks follow the index back to back: base, patch streams, seam streams.
   uint64_t chunkEnd = *total;
@@ -538,33 +549,49 @@ StatusOr<BundleIndex> readBundleIndex(const uint8_t* data, size_t size) {
   PW_RETURN_IF_ERROR(getVarint(r, r.remaining() / kMinStreamRecordSize, "seam count", &S));
   if (P == 0) return indexError(r.offset() - 1, "0 patches");
   // Counts are checked against the bytes present before anything is allocated.
+  // At least a bit a base face after the first, and the seam pairs, besides the records.
   const int bits = patchIdBits(uint32_t(P));
-  const uint64_t idBytes = (uint64_t(index.baseFaces) * bits + 2 * S * bits + 7) / 8;
-  if (idBytes > r.remaining() || (P + S) * kMinStreamRecordSize > r.remaining() - idBytes)
+  const uint64_t leastBits = bits == 0 ? 0 : uint64_t(index.baseFaces) - 1 + bits + 2 * S * bits;
+  if ((leastBits + 7) / 8 > r.remaining() || (P + S) * kMinStreamRecordSize > r.remaining() - (leastBits + 7) / 8)
     return indexError(r.offset(), std::to_string(P) + " patches and " + std::to_string(S) +
                                       " seams do not fit in the index");
   const size_t idsAt = r.offset();
-  const uint8_t* ids = r.take(idBytes);
-  index.patchOfBaseFace.resize(index.baseFaces);
+  // The bit string runs to at most what is left of the index; reads past it fail.
+  const uint8_t* ids = data + kBundleHeaderSize + idsAt;
+  const uint64_t idsBits = uint64_t(r.remaining()) * 8;
   uint64_t bit = 0;
-  for (uint32_t& p : index.patchOfBaseFace) {
-    p = getBits(ids, &bit, bits);
-    if (p >= P)
-      return indexError(idsAt + size_t((bit - 1) >> 3), "base face names patch " + std::to_string(p) + " of " +
-                                                          std::to_string(P));
+  auto take = [&](int n, uint32_t* v) {
+    if (bit + uint64_t(n) > idsBits) return false;
+    *v = getBits(ids, &bit, n);
+    return true;
+  };
+  auto idError = [&](const std::string& what) { return indexError(idsAt + size_t(bit == 0 ? 0 : (bit - 1) >> 3), what); };
+  const std::string past = "the partition runs past the index";
+  index.patchOfBaseFace.resize(index.baseFaces);
+  for (size_t f = 0; f < index.patchOfBaseFace.size() && bits > 0; ++f) {
+    uint32_t& p = index.patchOfBaseFace[f];
+    uint32_t change = 1;
+    if (f > 0 && !take(1, &change)) return idError(past);
+    if (!change) {
+      p = index.patchOfBaseFace[f - 1];
+      continue;
+    }
+    if (!take(bits, &p)) return idError(past);
+    if (p >= P) return idError("base face names patch " + std::to_string(p) + " of " + std::to_string(P));
+    if (f > 0 && p == index.patchOfBaseFace[f - 1])
+      return idError("base face " + std::to_string(f) + ": a patch change to the same patch " + std::to_string(p));
   }
   index.patches.resize(size_t(P));
   index.seams.resize(size_t(S));
   for (StreamRecord& seam : index.seams) {
-    seam.patches[0] = getBits(ids, &bit, bits);
-    seam.patches[1] = getBits(ids, &bit, bits);
+    if (!take(bits, &seam.patches[0]) || !take(bits, &seam.patches[1])) return idError(past);
     if (seam.patches[0] >= seam.patches[1] || seam.patches[1] >= P)
-      return indexError(idsAt + size_t((bit - 1) >> 3), "seam joins patches " + std::to_string(seam.patches[0]) +
-                                                          " and " + std::to_string(seam.patches[1]) + " of " +
-                                                          std::to_string(P));
+      return idError("seam joins patches " + std::to_string(seam.patches[0]) + " and " +
+                     std::to_string(seam.patches[1]) + " of " + std::to_string(P));
   }
-  if (bits > 0 && (bit & 7) != 0 && (ids[bit >> 3] >> (bit & 7)) != 0)
+  if ((bit & 7) != 0 && (ids[bit >> 3] >> (bit & 7)) != 0)
     return indexError(idsAt + size_t(bit >> 3), "padding bits after the partition are not 0");
+  r.skip((bit + 7) / 8);
   index.chunks.resize(1 + size_t(P + S));
   for (uint32_t s = 0; s < P + S; ++s) PW_RETURN_IF_ERROR(getStream(r, &index, s, step, normalShift, &chunkEnd));
   if (chunkEnd != index.fileSize)

@@ -340,6 +340,9 @@ TEST_CASE("mesh description fields are checked", "[bundle]") {
   CHECK_THAT(refusal(bad), Catch::Contains("bounding box is not a box"));
   bad.boxMin[1] = std::nan("");
   CHECK_THAT(refusal(bad), Catch::Contains("bounding box is not a box"));
+  bad.boxMin[1] = -1e308;  // its extent overflows: no 255ths of it
+  bad.boxMax[1] = 1e308;
+  CHECK_THAT(refusal(bad), Catch::Contains("bounding box is not a box"));
 
   std::vector<uint8_t> b = writeBundleHeaderAndIndex(sampleIndex());
   b[kBundleHeaderSize + 26] = 1;  // reserved
@@ -471,21 +474,42 @@ TEST_CASE("stream record fields out of range are refused", "[bundle]") {
 TEST_CASE("the partition: ids, seam pairs and padding are checked", "[bundle]") {
   const BundleIndex index = sampleIndex();
   const std::vector<uint8_t> good = writeBundleHeaderAndIndex(index);
-  const size_t idsAt = kCountsAt + 2;  // 20 faces and a pair, one bit each: 3 bytes
-  // Seam pair bits 20, 21 (bits 4, 5 of the third byte): (0, 1). (1, 1) and (1, 0) are refused.
-  REQUIRE(good[idsAt + 2] == 0x2f);
+  // One-bit ids: face 0's id (bit 0), no change for faces 1-9 (bits 1-9), a change to
+  // patch 1 at face 10 (bits 10, 11), none for faces 11-19 (bits 12-20); then the seam
+  // pair (0, 1) in bits 21, 22 (bits 5, 6 of the third byte) and a padding bit.
+  const size_t idsAt = kCountsAt + 2;
+  REQUIRE(good[idsAt] == 0x00);
+  REQUIRE(good[idsAt + 1] == 0x0c);
+  REQUIRE(good[idsAt + 2] == 0x40);
   std::vector<uint8_t> b = good;
-  b[idsAt + 2] |= 0x10;
+  b[idsAt + 2] |= 0x20;
   reseal(&b);
   CHECK_THAT(refusal(b), Catch::Contains("seam joins patches 1 and 1 of 2"));
   b = good;
-  b[idsAt + 2] = uint8_t((b[idsAt + 2] & ~0x30) | 0x10);
+  b[idsAt + 2] = uint8_t((b[idsAt + 2] & ~0x60) | 0x20);
   reseal(&b);
   CHECK_THAT(refusal(b), Catch::Contains("seam joins patches 1 and 0 of 2"));
   b = good;
   b[idsAt + 2] |= 0x80;  // a padding bit
   reseal(&b);
   CHECK_THAT(refusal(b), Catch::Contains("padding bits"));
+  // A change to the patch the faces had already: not the one encoding.
+  b = good;
+  b[idsAt + 1] &= uint8_t(~0x08);  // face 10: a change to patch 0
+  reseal(&b);
+  CHECK_THAT(refusal(b), Catch::Contains("base face 10: a patch change to the same patch 0"));
+  // Changes at every face run past the index: refused before reading past it.
+  BundleIndex many = index;
+  many.baseFaces = 4000;
+  many.patchOfBaseFace.assign(4000, 0);
+  std::vector<uint8_t> m = writeBundleHeaderAndIndex(many);
+  // Face 0 in patch 0, then changes to 1, 0, 1, ... (2 bits a face) to the index's end.
+  for (size_t k = 0; k < (m.size() - idsAt) * 8; ++k) {
+    const bool one = k > 0 && (k - 1) % 4 != 3;
+    m[idsAt + k / 8] = uint8_t((m[idsAt + k / 8] & ~(1u << (k % 8))) | (one ? 1u << (k % 8) : 0));
+  }
+  reseal(&m);
+  CHECK_THAT(refusal(m), Catch::Contains("the partition runs past the index"));
 
   // One patch cannot have a seam.
   BundleIndex one = index;
@@ -609,11 +633,23 @@ TEST_CASE("patch ids are packed in the fewest bits: none for one patch", "[bundl
     auto back = readBundleIndex(bytes.data(), bytes.size());
     REQUIRE(back.ok());
     CHECK(back->patchOfBaseFace == index.patchOfBaseFace);
-    // 1000 more base faces cost exactly 1000 x ceil(log2(patches)) bits.
+    // The patch changes at every face: 1000 more base faces cost exactly 1000 changes
+    // of 1 + ceil(log2(patches)) bits (none for one patch).
     const size_t bigger = writeBundleHeaderAndIndex(withPatches(patches, 2000)).size();
     int bits = 0;
     while ((1u << bits) < patches) ++bits;
-    CHECK(bigger - bytes.size() == size_t(1000 * bits / 8));
+    CHECK(bigger - bytes.size() == size_t(patches == 1 ? 0 : 1000 * (1 + bits) / 8));
+    // In runs (faces of a patch in a row, as Draco's order mostly has them), a face
+    // without a change costs one bit.
+    BundleIndex runs = index;
+    for (uint32_t f = 0; f < 1000; ++f) runs.patchOfBaseFace[f] = f * patches / 1000;
+    const std::vector<uint8_t> runBytes = writeBundleHeaderAndIndex(runs);
+    auto runBack = readBundleIndex(runBytes.data(), runBytes.size());
+    REQUIRE(runBack.ok());
+    CHECK(runBack->patchOfBaseFace == runs.patchOfBaseFace);
+    const size_t alternating = patches == 1 ? 0 : (bits + 999 * (1 + bits) + 7) / 8;
+    const size_t inRuns = patches == 1 ? 0 : (bits + 999 + (patches - 1) * bits + 7) / 8;
+    CHECK(runBytes.size() + alternating == bytes.size() + inRuns);
   }
 
   // A face naming a patch past the count is refused.
