@@ -1,5 +1,6 @@
 // Header and index parsing on arbitrary bytes: never a crash, never an allocation the
-// bytes cannot justify (the sanitizers' RSS limit catches one); what parses is consistent.
+// bytes cannot justify (the sanitizers' RSS limit catches one); what parses is consistent,
+// and written back reads back the same.
 #include <cstddef>
 #include <cstdint>
 
@@ -9,12 +10,27 @@ extern "C" int LLVMFuzzerTestOneInput(const uint8_t* data, size_t size) {
   auto needed = patchwave::bundleHeaderAndIndexSize(data, size);
   auto index = patchwave::readBundleIndex(data, size);
   if (index.ok()) {
-    // A parsed index must describe ranges inside the file it claims.
-    for (const auto& c : index->chunks)
-      if (c.offset + c.length > index->fileSize) __builtin_trap();
-    // Streams name their chunks, seams real patches, fetch steps real prefixes.
-    for (uint32_t s = 0; s < index->streamCount(); ++s)
-      if (index->stream(s).chunk >= index->chunks.size()) __builtin_trap();
+    // Chunks lie back to back after the index, up to the file's end.
+    uint64_t at = *needed;
+    for (const auto& c : index->chunks) {
+      if (c.offset != at || c.length > index->fileSize - at) __builtin_trap();
+      at += c.length;
+    }
+    if (at != index->fileSize || index->chunks.size() != 1 + index->streamCount()) __builtin_trap();
+    for (uint32_t s = 0; s < index->streamCount(); ++s) {
+      const auto& p = index->stream(s);
+      if (p.chunk != s + 1) __builtin_trap();
+      // Tables: strictly increasing bytes ending at the stream's length, errors non-increasing.
+      if (p.truncation.empty() || p.truncation.back().bytes != index->chunks[p.chunk].length) __builtin_trap();
+      for (size_t i = 1; i < p.truncation.size(); ++i)
+        if (p.truncation[i].bytes <= p.truncation[i - 1].bytes ||
+            !(p.truncation[i].rmsError <= p.truncation[i - 1].rmsError))
+          __builtin_trap();
+      for (int a = 0; a < 3; ++a)
+        if (!(p.boxMin[a] <= p.boxMax[a])) __builtin_trap();
+      if (!(p.step > 0) || !(p.coneCos >= -1 && p.coneCos <= 1)) __builtin_trap();
+    }
+    // Seams name real patches, fetch steps real prefixes.
     for (const auto& seam : index->seams)
       if (seam.patches[0] >= seam.patches[1] || seam.patches[1] >= index->patches.size()) __builtin_trap();
     for (const auto& f : index->fetchOrder)
@@ -22,10 +38,26 @@ extern "C" int LLVMFuzzerTestOneInput(const uint8_t* data, size_t size) {
         __builtin_trap();
     for (const uint32_t p : index->patchOfBaseFace)
       if (p >= index->patches.size()) __builtin_trap();
-    // And re-serialise to something that parses the same way.
+    // Re-serialised, it parses to the same chunks, partition, tables and order.
     const auto again = patchwave::writeBundleHeaderAndIndex(*index);
-    if (!patchwave::readBundleIndex(again.data(), again.size()).ok()) __builtin_trap();
+    auto back = patchwave::readBundleIndex(again.data(), again.size());
+    if (!back.ok() || back->streamCount() != index->streamCount() || back->patchOfBaseFace != index->patchOfBaseFace ||
+        !(back->fetchOrder == index->fetchOrder))
+      __builtin_trap();
+    for (size_t c = 0; c < index->chunks.size(); ++c)
+      if (back->chunks[c].length != index->chunks[c].length || back->chunks[c].crc32 != index->chunks[c].crc32)
+        __builtin_trap();
+    for (uint32_t s = 0; s < index->streamCount(); ++s) {
+      const auto &p = index->stream(s), &q = back->stream(s);
+      if (p.truncation.size() != q.truncation.size() || p.step != q.step || p.normalShift != q.normalShift ||
+          p.patches != q.patches)
+        __builtin_trap();
+      for (size_t i = 0; i < p.truncation.size(); ++i)
+        if (p.truncation[i].bytes != q.truncation[i].bytes || p.truncation[i].rmsError != q.truncation[i].rmsError)
+          __builtin_trap();
+      for (int a = 0; a < 3; ++a)  // boxes are stored outward: never smaller
+        if (q.boxMin[a] > p.boxMin[a] || q.boxMax[a] < p.boxMax[a]) __builtin_trap();
+    }
   }
-  (void)needed;
   return 0;
 }
