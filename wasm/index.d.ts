@@ -19,7 +19,8 @@ export interface ChunkRecord {
 export interface TruncationRecord {
   /** A prefix of the stream, in bytes. */
   bytes: number;
-  /** Estimated RMS surface distance to the coded mesh after that prefix, world units. */
+  /** Estimated RMS surface distance to the coded mesh after that prefix, world units
+   *  (stored to 6 significant bits; non-increasing along a table). */
   rmsError: number;
 }
 
@@ -28,7 +29,7 @@ export interface PatchRecord {
   /** Stream number: patches 0..P-1, then seams P..P+S-1. */
   stream: number;
   kind: 'patch' | 'seam';
-  /** Index of its stream in `chunks`. */
+  /** Index of its stream in `chunks`: 1 + stream. */
   chunk: number;
   crc32: number;
   /** Byte range of its stream in the file (the chunk's). */
@@ -44,8 +45,10 @@ export interface PatchRecord {
   complete: boolean;
   /** Quantisation step of level-0 details, world units. */
   step: number;
+  /** Holds the surface the stream refines (stored in 255ths of the mesh box, rounded outward). */
   box: Box;
-  /** Unit axis and cosine of the half-angle; cos = -1 when the patch faces every way. */
+  /** Unit axis and cosine of the half-angle, holding every normal of the stream's surface
+   *  (axis stored in octahedral bytes, angle rounded up); cos = -1 when it faces every way. */
   cone: { axis: Vec3; cos: number };
   /** Increasing bytes; the last is the whole stream. */
   truncation: TruncationRecord[];

@@ -360,7 +360,7 @@ test('subdivision only: a stream set aside reverts its region to subdivision; ba
   await page.close();
 });
 
-test('request plan: header and index, then the base, then streams; a short first guess costs one request more', async () => {
+test('request plan: header and index, then the base, then streams; a short first guess costs one request more, the base first once it is named', async () => {
   const { url, log } = await serve({});
   const page = await newPage(browser);
   const base = info.chunks[0];
@@ -374,10 +374,15 @@ test('request plan: header and index, then the base, then streams; a short first
   // The guess covers header and index: the next request is the rest of the base.
   const a = await ranges(indexEnd + 16);
   assert.deepEqual(a.slice(0, 2), [`0-${indexEnd + 15}`, `${indexEnd + 16}-${base.offset + base.length - 1}`]);
-  // A guess shorter than the index: the rest of the index, then the base.
+  // A guess shorter than the index but holding its mesh description (the base chunk's
+  // length and CRC at index bytes 16-23): the base first, shown from Draco alone, then
+  // the rest of the index.
   const b = await ranges(64);
-  assert.deepEqual(b.slice(0, 3), ['0-63', `64-${indexEnd - 1}`, `${base.offset}-${base.offset + base.length - 1}`]);
-  for (const r of [...a.slice(2), ...b.slice(3)]) {
+  assert.deepEqual(b.slice(0, 3), ['0-63', `${base.offset}-${base.offset + base.length - 1}`, `64-${indexEnd - 1}`]);
+  // Shorter still: the rest of the index, then the base.
+  const c = await ranges(40);
+  assert.deepEqual(c.slice(0, 3), ['0-39', `40-${indexEnd - 1}`, `${base.offset}-${base.offset + base.length - 1}`]);
+  for (const r of [...a.slice(2), ...b.slice(3), ...c.slice(3)]) {
     const [start] = r.split('-').map(Number);
     assert.ok(start >= base.offset + base.length, `stream request ${r} after the base`);
   }
