@@ -6,7 +6,8 @@
 // sheet facing the other way) falls back to the closest surface point to the
 // prediction. Where a child face would turn against the input's (smoothed) normal at its
 // corners, its odd vertices are first relaxed tangentially (towards their fine one-ring's
-// centroid, back onto the surface), and only as a last resort put at the edge midpoint.
+// centroid, back onto the surface), then put at the surface point closest to the edge
+// midpoint, and only as a last resort at the midpoint itself.
 // Boundary edges take the arc-length midpoint of the input boundary between their
 // endpoints, so boundary loops stay on the input's boundary curves. Last, the odd vertices
 // of slivers and of faces still folded are relaxed the same way, but only where that
@@ -286,7 +287,8 @@ StatusOr<SemiRegularMesh> resample(const TriMesh& mesh, const BaseMesh& base, in
       }
       for (uint32_t e : demote) {
         if (placement[e] == kMidpoint) continue;
-        placement[e] = uint8_t(kMidpoint);
+        // The closest point to the midpoint first: it stays on the input.
+        placement[e] = uint8_t(placement[e] + 1);
         place(e);
         changed = true;
       }

@@ -7,7 +7,8 @@
 // base vertices are input vertices -> L quadrisections, each odd vertex pierced from its
 // Butterfly prediction along the frame normal the decoder computes (wavelet.h), with a
 // fallback to the closest surface point and, where a child face would fold against the
-// input's smoothed normal, tangential relaxation, then the edge midpoint; odd vertices of boundary edges go to the arc-length midpoint of the input
+// input's smoothed normal, tangential relaxation, then the surface point closest to the
+// edge midpoint, then the midpoint; odd vertices of boundary edges go to the arc-length midpoint of the input
 // boundary curve between their endpoints. Last, each level's odd vertices of slivers (an
 // angle below 5 degrees) and of faces still folded move tangentially towards their
 // one-ring's centroid and back onto the input, when that widens the angles or unfolds.
