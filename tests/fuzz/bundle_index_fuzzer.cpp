@@ -1,12 +1,17 @@
 // Header and index parsing on arbitrary bytes: never a crash, never an allocation the
 // bytes cannot justify (the sanitizers' RSS limit catches one); what parses is consistent,
-// and written back reads back the same.
+// and written back reads back the same. Each input is parsed as given and resealed.
 #include <cstddef>
 #include <cstdint>
+#include <cstring>
+#include <vector>
 
+#include "core/crc32.h"
 #include "patchwave/bundle.h"
 
-extern "C" int LLVMFuzzerTestOneInput(const uint8_t* data, size_t size) {
+namespace {
+
+void check(const uint8_t* data, size_t size) {
   auto needed = patchwave::bundleHeaderAndIndexSize(data, size);
   auto index = patchwave::readBundleIndex(data, size);
   if (index.ok()) {
@@ -58,6 +63,26 @@ extern "C" int LLVMFuzzerTestOneInput(const uint8_t* data, size_t size) {
       for (int a = 0; a < 3; ++a)  // boxes are stored outward: never smaller
         if (q.boxMin[a] > p.boxMin[a] || q.boxMax[a] < p.boxMax[a]) __builtin_trap();
     }
+  }
+}
+
+}  // namespace
+
+extern "C" int LLVMFuzzerTestOneInput(const uint8_t* data, size_t size) {
+  check(data, size);
+  // And resealed: the index size cut to the bytes given and both CRCs made to hold, so
+  // that mutations inside the index reach the parser behind the checksums.
+  if (size >= patchwave::kBundleHeaderSize) {
+    std::vector<uint8_t> b(data, data + size);
+    uint32_t indexSize = 0;
+    std::memcpy(&indexSize, b.data() + 12, 4);
+    if (indexSize > size - patchwave::kBundleHeaderSize) indexSize = uint32_t(size - patchwave::kBundleHeaderSize);
+    std::memcpy(b.data() + 12, &indexSize, 4);
+    const uint32_t indexCrc = patchwave::crc32(b.data() + patchwave::kBundleHeaderSize, indexSize);
+    std::memcpy(b.data() + 16, &indexCrc, 4);
+    const uint32_t headerCrc = patchwave::crc32(b.data(), patchwave::kBundleHeaderSize - 4);
+    std::memcpy(b.data() + 28, &headerCrc, 4);
+    check(b.data(), b.size());
   }
   return 0;
 }
