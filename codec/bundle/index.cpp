@@ -662,15 +662,15 @@ uint64_t fixedBundleBytes(const BundleIndex& index) {
   return base.offset + base.length;
 }
 
+constexpr int kSubsteps = 8;  // FORMAT.md: the derived fetch order
+
 std::vector<FetchStep> fetchOrderOf(const std::vector<std::vector<std::pair<double, double>>>& points) {
   struct Segment {
     uint32_t stream, bytes;
     double slope;
   };
-  std::vector<Segment> segments;
-  for (uint32_t s = 0; s < points.size(); ++s) {
-    const auto& pts = points[s];
-    if (pts.empty()) continue;
+  // Lower convex hull of (bytes, error) points, from 0 bytes at the first point's error.
+  auto hullOf = [](const std::vector<std::pair<double, double>>& pts) {
     std::vector<std::pair<double, double>> hull{{0.0, pts.front().second}};
     for (const auto& q : pts) {
       if (q.first <= hull.back().first) {
@@ -686,6 +686,31 @@ std::vector<FetchStep> fetchOrderOf(const std::vector<std::vector<std::pair<doub
       }
       hull.push_back(q);
     }
+    return hull;
+  };
+  std::vector<Segment> segments;
+  for (uint32_t s = 0; s < points.size(); ++s) {
+    const auto& pts = points[s];
+    if (pts.empty()) continue;
+    // Tables hold few points (about one per doubling of the stream), so whole segments
+    // would hand out bytes coarsely. Each hull segment gets kSubsteps - 1 points between
+    // its ends, the error falling geometrically (convex, like a bit-plane coder's), and the
+    // hull is taken again: streams interleave at an eighth of a segment.
+    const std::vector<std::pair<double, double>> coarse = hullOf(pts);
+    std::vector<std::pair<double, double>> fine{coarse.front()};
+    for (size_t i = 1; i < coarse.size(); ++i) {
+      const auto& a = coarse[i - 1];
+      const auto& b = coarse[i];
+      const double span = b.first - a.first;
+      for (int k = 1; k < kSubsteps && span >= 2.0 * kSubsteps; ++k) {
+        const double t = double(k) / kSubsteps;
+        const double error = a.second > 0 && b.second > 0 ? a.second * std::pow(b.second / a.second, t)
+                                                           : a.second + (b.second - a.second) * t;
+        fine.push_back({std::floor(a.first + span * t), error});
+      }
+      fine.push_back(b);
+    }
+    const std::vector<std::pair<double, double>> hull = hullOf(fine);
     for (size_t i = 1; i < hull.size(); ++i)
       segments.push_back({s, uint32_t(hull[i].first),
                           (hull[i].second - hull[i - 1].second) / (hull[i].first - hull[i - 1].first)});
