@@ -322,7 +322,7 @@ int main(int argc, char** argv) {
                      "Merge patches of fewer base faces into a neighbour (-1: base faces / 64; 0: none)")
       ->check(CLI::Range(-1, 1 << 30));
   encode->add_option("--max-patch-faces", encodeOptions.maxPatchFaces,
-                     "Cut patches of more base faces into compact pieces (-1: max(16, base faces / 8); 0: none)")
+                     "Cut patches of more base faces into compact pieces (0: none, default; -1: max(16, base faces / 8))")
       ->check(CLI::Range(-1, 1 << 30));
   auto* rate = encode->add_option_group("rate", "Rate target (default: the whole stream)");
   rate->add_option("--bytes", encodeOptions.targetBytes, "Bundle size in bytes, at most");
@@ -357,7 +357,7 @@ int main(int argc, char** argv) {
                          "Merge patches of fewer base faces into a neighbour (-1: base faces / 64; 0: none)")
       ->check(CLI::Range(-1, 1 << 30));
   segmentCmd->add_option("--max-patch-faces", segmentOptions.maxPatchFaces,
-                         "Cut patches of more base faces into compact pieces (-1: max(16, base faces / 8); 0: none)")
+                         "Cut patches of more base faces into compact pieces (0: none, default; -1: max(16, base faces / 8))")
       ->check(CLI::Range(-1, 1 << 30));
   segmentCmd->add_flag("--polar-angle", segmentOptions.polarAngle,
                        "Classify by the details' angle with the normal too");

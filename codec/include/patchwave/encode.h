@@ -31,9 +31,9 @@ struct EncodeOptions {
   // Segmentation: patches of fewer base faces are merged into a neighbour (segment.h;
   // -1 automatic, 0 or 1 none).
   int minPatchFaces = -1;
-  // Segmentation: patches of more base faces are cut into compact pieces (-1 automatic,
-  // 0 none).
-  int maxPatchFaces = -1;
+  // Segmentation: patches of more base faces are cut into compact pieces (segment.h;
+  // 0 none, the default; -1 automatic).
+  int maxPatchFaces = 0;
   // Per patch, the filter (Butterfly or linear) whose stream is smaller at the same step.
   bool adaptive = false;
   // Quantisation step of level-0 tangent details as a fraction of the bounding-box

@@ -74,9 +74,10 @@ struct SegmentOptions {
   // Patches of fewer base faces are merged into a neighbour (step 8). -1: automatic,
   // base faces / 64 (at least 2); 0 or 1: no merging.
   int minPatchFaces = -1;
-  // Patches of more base faces are cut into compact pieces (step 9). -1: automatic,
-  // max(16, base faces / 8); 0: no cutting.
-  int maxPatchFaces = -1;
+  // Patches of more base faces are cut into compact pieces (step 9). 0: no cutting (the
+  // default: on the horse, cutting at an eighth of the base faces costs 1.4-2.2 dB at 1-2
+  // b/v for more seams, and helps a region of interest); -1: max(16, base faces / 8).
+  int maxPatchFaces = 0;
 };
 
 struct SegmentStatistics {
