@@ -132,11 +132,12 @@ void describeFaces(const std::vector<Vec3>& p, const std::vector<Triangle>& face
 }
 
 // Intermediate truncation points of a stream of `bytes` bytes besides its header-only
-// point and its end: about log2(bytes / 32), at most `cap` (tiny streams cost the index
-// little, and a few points describe them as well as many).
+// point and its end: log2(bytes / 8), at most `cap` (a tiny stream needs few). Fewer
+// points cost the rate control: horse, 52 patches, 1 b/v: 76.6 dB with these, 75.1 dB
+// with log2(bytes / 32) (116 index bytes less), 76.6 dB with `cap` everywhere.
 size_t tablePointsFor(uint64_t bytes, size_t cap) {
   size_t n = 0;
-  while (n < cap && (uint64_t(64) << n) <= bytes) ++n;
+  while (n < cap && (uint64_t(16) << n) <= bytes) ++n;
   return n;
 }
 
