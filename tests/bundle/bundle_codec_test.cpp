@@ -17,12 +17,7 @@ namespace {
 
 using test::bumpySphere;
 using test::detected;
-
-double psnr(const TriMesh& reference, const TriMesh& decoded) {
-  auto d = surfaceDistance(reference, decoded);
-  REQUIRE(d.ok());
-  return d->psnr;
-}
+using test::psnr;
 
 }  // namespace
 

@@ -5,6 +5,7 @@
 
 #include <cmath>
 
+#include "patchwave/metric.h"
 #include "patchwave/semi_regular.h"
 #include "support/test_meshes.h"
 
@@ -25,6 +26,13 @@ inline SemiRegularMesh detected(const TriMesh& m) {
   REQUIRE(sr.ok());
   REQUIRE(sr->levels > 0);
   return std::move(sr).value();
+}
+
+// PSNR of `decoded` against `reference` (surface distance, metric.h).
+inline double psnr(const TriMesh& reference, const TriMesh& decoded) {
+  auto d = surfaceDistance(reference, decoded);
+  REQUIRE(d.ok());
+  return d->psnr;
 }
 
 }  // namespace patchwave::test

@@ -21,6 +21,7 @@ namespace {
 
 using test::bumpySphere;
 using test::detected;
+using test::psnr;
 using test::differingPositions;
 using test::openEdges;
 
@@ -82,12 +83,6 @@ std::vector<uint8_t> encodedWith(const SemiRegularMesh& sr, const std::vector<ui
   auto file = encodeBundle(sr, options, report);
   REQUIRE(file.ok());
   return std::move(file).value();
-}
-
-double psnr(const TriMesh& reference, const TriMesh& decoded) {
-  auto d = surfaceDistance(reference, decoded);
-  REQUIRE(d.ok());
-  return d->psnr;
 }
 
 }  // namespace

@@ -7,10 +7,7 @@ using test::openEdges;
 
 TEST_CASE("patches at mixed depths meet without cracks", "[patch]") {
   const test::Bumpy b = test::bumpy(3);
-  const TriMesh& base = b.base;
-  const Hierarchy& h = b.h;
-  const std::vector<Vec3>& p = b.p;
-  const std::vector<Vec3>& basePositions = b.basePositions;
+  const auto& [base, h, p, basePositions] = b;
   for (const auto& part : test::partitionsOf(base)) {
     INFO(part.name);
     const PatchLayout layout = test::layoutOf(h, part);

@@ -4,10 +4,7 @@ using namespace patchwave;
 
 TEST_CASE("patch analysis and synthesis invert each other", "[patch]") {
   const test::Bumpy b = test::bumpy(3);
-  const TriMesh& base = b.base;
-  const Hierarchy& h = b.h;
-  const std::vector<Vec3>& p = b.p;
-  const std::vector<Vec3>& basePositions = b.basePositions;
+  const auto& [base, h, p, basePositions] = b;
   for (const auto& part : test::partitionsOf(base)) {
     INFO(part.name);
     const PatchLayout layout = test::layoutOf(h, part);
@@ -24,9 +21,7 @@ TEST_CASE("patch analysis and synthesis invert each other", "[patch]") {
 
 TEST_CASE("one patch is the global transform, bit for bit", "[patch]") {
   const test::Bumpy b = test::bumpy(3);
-  const TriMesh& base = b.base;
-  const Hierarchy& h = b.h;
-  const std::vector<Vec3>& p = b.p;
+  const auto& [base, h, p, basePositions] = b;
   const PatchLayout layout = test::layoutOf(h, test::partitionsOf(base)[3]);
   const std::vector<Vec3> global = analyze(h, p);
   const std::vector<Vec3> local = analyzePatches(h, layout, p, {WaveletFilter::kButterfly});
@@ -36,9 +31,7 @@ TEST_CASE("one patch is the global transform, bit for bit", "[patch]") {
 
 TEST_CASE("a patch's vertices depend only on the base, its stream and its seams", "[patch]") {
   const test::Bumpy b = test::bumpy(3);
-  const TriMesh& base = b.base;
-  const Hierarchy& h = b.h;
-  const std::vector<Vec3>& basePositions = b.basePositions;
+  const auto& [base, h, p, basePositions] = b;
   for (const auto& part : test::partitionsOf(base)) {
     INFO(part.name);
     const PatchLayout layout = test::layoutOf(h, part);
@@ -63,10 +56,7 @@ TEST_CASE("a patch's vertices depend only on the base, its stream and its seams"
 
 TEST_CASE("a seam decodes identically from either side", "[patch]") {
   const test::Bumpy b = test::bumpy(3);
-  const TriMesh& base = b.base;
-  const Hierarchy& h = b.h;
-  const std::vector<Vec3>& p = b.p;
-  const std::vector<Vec3>& basePositions = b.basePositions;
+  const auto& [base, h, p, basePositions] = b;
   const PatchLayout layout = test::layoutOf(h, test::partitionsOf(base)[1]);
   REQUIRE(layout.seamCount() > 0);
   const std::vector<Vec3> all = analyzePatches(h, layout, p, {WaveletFilter::kButterfly});
