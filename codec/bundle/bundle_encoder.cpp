@@ -200,8 +200,7 @@ StatusOr<std::vector<uint8_t>> encodeBundle(const SemiRegularMesh& sr, const Enc
   } else if (o.segmentation != Segmentation::kNone) {
     SegmentOptions so;
     so.rule = o.segmentation == Segmentation::kRule1 ? AggregationRule::kFirstLevel : AggregationRule::kCoarsest;
-    so.minPatchFaces = o.minPatchFaces;
-    so.maxPatchFaces = o.maxPatchFaces;
+    so.sizes = o.patchSizes;
     auto partition = segmentSurface(h, positions, o.filter, so);
     if (!partition.ok()) return partition.status();
     facePatch = partition->patchOfBaseFace;

@@ -66,14 +66,17 @@ void forEachOdd(const Hierarchy& h, const PatchLayout& layout, int j, const Vec3
     }
     const bool seam = layout.isSeamStream(owner);
     const WaveletFilter filter = seam ? WaveletFilter::kButterfly : filterOf(filters, owner);
-    const Vec3 global = predictFromStencil(h, j, s, reference, WaveletFilter::kButterfly, scratch, nullptr);
+    StencilRule globalRule, ownRule;
+    const Vec3 global = predictFromStencil(h, j, s, reference, WaveletFilter::kButterfly, scratch, &globalRule);
+    ownRule = globalRule;
     const Vec3 own = filter == WaveletFilter::kButterfly
                          ? global
-                         : predictFromStencil(h, j, s, reference, filter, scratch, nullptr);
+                         : predictFromStencil(h, j, s, reference, filter, scratch, &ownRule);
     reference[oddBase + e] = global;
-    // Level 0 needs base vertices only, which every decoder has: the global stencil.
+    // Level 0 needs base vertices only, which every decoder has: the global stencil. The
+    // reference's base is the decoded base, so `own` is that prediction already.
     if (j == 0) {
-      visit(e, k, predictFromStencil(h, j, s, p, filter, scratch, nullptr), frameFromStencil(s, p));
+      visit(e, k, own, frameFromStencil(s, p));
       continue;
     }
     if (seam) {
@@ -85,14 +88,21 @@ void forEachOdd(const Hierarchy& h, const PatchLayout& layout, int j, const Vec3
     }
     MaskContext context{&layout, owner};
     const VertexMask mask{&context, &availableIn};
-    for (uint32_t& w : s.wing)
-      if (w != kNone && !mask(w)) w = kNone;
+    bool masked = false;  // a stencil vertex the patch's decoder lacks
+    auto drop = [&](uint32_t& v) {
+      if (v != kNone && !mask(v)) v = kNone, masked = true;
+    };
+    for (uint32_t& w : s.wing) drop(w);
     if (s.boundary) {
-      if (s.before != kNone && !mask(s.before)) s.before = kNone;
-      if (s.after != kNone && !mask(s.after)) s.after = kNone;
+      drop(s.before);
+      drop(s.after);
     }
-    const Vec3 local = predictFromStencil(h, j, s, p, filter, scratch, nullptr, &mask);
-    const Vec3 correction = own - predictFromStencil(h, j, s, reference, filter, scratch, nullptr, &mask);
+    StencilRule localRule;
+    const Vec3 local = predictFromStencil(h, j, s, p, filter, scratch, &localRule, &mask);
+    // An interior vertex (same vertices, same rule) needs no correction: it would be 0.
+    const Vec3 correction = !masked && localRule == ownRule
+                                ? Vec3::Zero()
+                                : Vec3(own - predictFromStencil(h, j, s, reference, filter, scratch, nullptr, &mask));
     visit(e, k, local + correction, frameFromStencil(s, p));
   }
 }

@@ -41,8 +41,8 @@ StatusOr<Partition> segment(const Hierarchy& h, const std::vector<Vec3>& details
     return InvalidArgument("clusters must be 1 to 16, got " + std::to_string(options.clusters));
   if (!(options.trimSigmas > 0)) return InvalidArgument("trimSigmas must be positive");
   if (options.maxIterations < 1) return InvalidArgument("maxIterations must be at least 1");
-  if (options.minPatchFaces < -1) return InvalidArgument("minPatchFaces must be -1 (automatic) or at least 0");
-  if (options.maxPatchFaces < -1) return InvalidArgument("maxPatchFaces must be -1 (automatic) or at least 0");
+  if (options.sizes.minFaces < -1) return InvalidArgument("minimum patch faces must be -1 (automatic) or at least 0");
+  if (options.sizes.maxFaces < -1) return InvalidArgument("maximum patch faces must be -1 (automatic) or at least 0");
   if (options.rule != AggregationRule::kFirstLevel && options.rule != AggregationRule::kCoarsest)
     return InvalidArgument("unknown aggregation rule");
 
@@ -77,10 +77,10 @@ StatusOr<Partition> segment(const Hierarchy& h, const std::vector<Vec3>& details
   p.faceCluster[s] = growRegions(h, s, p.vertexCluster, options.clusters);
   for (int j = s; j > 0; --j) p.faceCluster[j - 1] = projectToCoarser(p.faceCluster[j]);
   p.patchOfBaseFace = connectedPatches(h, 0, p.faceCluster[0], &p.clusterOfPatch);
-  const uint32_t minFaces = options.minPatchFaces >= 0 ? uint32_t(options.minPatchFaces)
+  const uint32_t minFaces = options.sizes.minFaces >= 0 ? uint32_t(options.sizes.minFaces)
                                                        : std::max<uint32_t>(2, h.faceCount(0) / 64);
   const size_t merged = minFaces > 1 ? mergeSmallPatches(h, minFaces, &p.patchOfBaseFace, &p.clusterOfPatch) : 0;
-  const uint32_t maxFaces = options.maxPatchFaces >= 0 ? uint32_t(options.maxPatchFaces)
+  const uint32_t maxFaces = options.sizes.maxFaces >= 0 ? uint32_t(options.sizes.maxFaces)
                                                        : std::max<uint32_t>(16, h.faceCount(0) / 8);
   const size_t regions = p.patchCount();  // the segmentation's, before cutting (Table 1)
   const size_t split = maxFaces > 0 ? splitLargePatches(h, maxFaces, &p.patchOfBaseFace, &p.clusterOfPatch) : 0;

@@ -127,6 +127,16 @@ pw::SemiRegularMesh semiRegularOrFail(const pw::TriMesh& mesh, const std::string
   return std::move(sr).value();
 }
 
+// --min-patch-faces and --max-patch-faces, for encode and segment.
+void addPatchSizeOptions(CLI::App* command, pw::PatchSizes* sizes) {
+  command->add_option("--min-patch-faces", sizes->minFaces,
+                      "Merge patches of fewer base faces into a neighbour (-1: base faces / 64; 0: none)")
+      ->check(CLI::Range(-1, 1 << 30));
+  command->add_option("--max-patch-faces", sizes->maxFaces,
+                      "Cut patches of more base faces into compact pieces (0: none, default; -1: max(16, base faces / 8))")
+      ->check(CLI::Range(-1, 1 << 30));
+}
+
 // The paper's Table 1 for one mesh, both rules, then what each rule segmented on.
 void printSegmentTable(const std::string& name, const pw::Partition* byRule[2]) {
   const pw::SegmentStatistics& a = byRule[0]->stats;
@@ -318,12 +328,7 @@ int main(int argc, char** argv) {
   encode->add_option("--segment", segmentName, "Patches: none (one patch, the global chain), rule1 or rule2")
       ->check(CLI::IsMember({"none", "rule1", "rule2"}));
   encode->add_flag("--adaptive", encodeOptions.adaptive, "Per patch, the filter that codes it in fewer bytes");
-  encode->add_option("--min-patch-faces", encodeOptions.minPatchFaces,
-                     "Merge patches of fewer base faces into a neighbour (-1: base faces / 64; 0: none)")
-      ->check(CLI::Range(-1, 1 << 30));
-  encode->add_option("--max-patch-faces", encodeOptions.maxPatchFaces,
-                     "Cut patches of more base faces into compact pieces (0: none, default; -1: max(16, base faces / 8))")
-      ->check(CLI::Range(-1, 1 << 30));
+  addPatchSizeOptions(encode, &encodeOptions.patchSizes);
   auto* rate = encode->add_option_group("rate", "Rate target (default: the whole stream)");
   rate->add_option("--bytes", encodeOptions.targetBytes, "Bundle size in bytes, at most");
   rate->add_option("--bpv", encodeOptions.targetBpv, "Bits per input vertex, whole bundle");
@@ -353,12 +358,7 @@ int main(int argc, char** argv) {
   segmentCmd->add_option("--filter", filterName, "Prediction filter of the analysis")
       ->check(CLI::IsMember({"butterfly", "linear"}));
   segmentCmd->add_option("--levels", maxLevels, "Use at most this many subdivision levels")->check(CLI::Range(1, 12));
-  segmentCmd->add_option("--min-patch-faces", segmentOptions.minPatchFaces,
-                         "Merge patches of fewer base faces into a neighbour (-1: base faces / 64; 0: none)")
-      ->check(CLI::Range(-1, 1 << 30));
-  segmentCmd->add_option("--max-patch-faces", segmentOptions.maxPatchFaces,
-                         "Cut patches of more base faces into compact pieces (0: none, default; -1: max(16, base faces / 8))")
-      ->check(CLI::Range(-1, 1 << 30));
+  addPatchSizeOptions(segmentCmd, &segmentOptions.sizes);
   segmentCmd->add_flag("--polar-angle", segmentOptions.polarAngle,
                        "Classify by the details' angle with the normal too");
 

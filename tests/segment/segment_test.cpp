@@ -166,7 +166,7 @@ TEST_CASE("more clusters: ordered by mean, rough share counts every cluster abov
   CHECK(p->stats.roughShare == Approx(double(rough) / s.h.faceCount(0)));
   // One cluster: one patch for the whole (connected) sphere, unless it is cut.
   o.clusters = 1;
-  o.maxPatchFaces = 0;
+  o.sizes.maxFaces = 0;
   auto single = segmentSurface(s.h, s.positions, WaveletFilter::kButterfly, o);
   REQUIRE(single.ok());
   CHECK(single->patchCount() == 1);

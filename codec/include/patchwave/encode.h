@@ -10,6 +10,7 @@
 #include "patchwave/bundle.h"
 #include "patchwave/decode.h"
 #include "patchwave/mesh.h"
+#include "patchwave/segment.h"
 #include "patchwave/semi_regular.h"
 #include "patchwave/status.h"
 #include "patchwave/wavelet.h"
@@ -28,12 +29,8 @@ struct EncodeOptions {
   Segmentation segmentation = Segmentation::kNone;
   // Patch per base face of the input (sr.baseFaces order), instead of segmenting.
   const std::vector<uint32_t>* partition = nullptr;
-  // Segmentation: patches of fewer base faces are merged into a neighbour (segment.h;
-  // -1 automatic, 0 or 1 none).
-  int minPatchFaces = -1;
-  // Segmentation: patches of more base faces are cut into compact pieces (segment.h;
-  // 0 none, the default; -1 automatic).
-  int maxPatchFaces = 0;
+  // Segmentation: the patch sizes kept (segment.h).
+  PatchSizes patchSizes;
   // Per patch, the filter (Butterfly or linear) whose stream is smaller at the same step.
   bool adaptive = false;
   // Quantisation step of level-0 tangent details as a fraction of the bounding-box

@@ -58,6 +58,17 @@ inline int supportLevel(AggregationRule rule, int levels) {
   return rule == AggregationRule::kFirstLevel ? levels - 1 : 0;
 }
 
+// The patch sizes segmentation keeps (steps 8 and 9); encode takes the same.
+struct PatchSizes {
+  // Patches of fewer base faces are merged into a neighbour (step 8). -1: automatic,
+  // base faces / 64 (at least 2); 0 or 1: no merging.
+  int minFaces = -1;
+  // Patches of more base faces are cut into compact pieces (step 9). 0: no cutting (the
+  // default: on the horse, cutting at an eighth of the base faces costs 1.4-2.2 dB at 1-2
+  // b/v for more seams, and helps a region of interest); -1: max(16, base faces / 8).
+  int maxFaces = 0;
+};
+
 struct SegmentOptions {
   AggregationRule rule = AggregationRule::kFirstLevel;
   int clusters = 2;  // K of the K-means, 1 .. 16
@@ -71,13 +82,7 @@ struct SegmentOptions {
   // second coordinate of the K-means. Useful for remeshes whose details are not normal.
   bool polarAngle = false;
   int maxIterations = 100;  // K-means (Lloyd) iterations at most
-  // Patches of fewer base faces are merged into a neighbour (step 8). -1: automatic,
-  // base faces / 64 (at least 2); 0 or 1: no merging.
-  int minPatchFaces = -1;
-  // Patches of more base faces are cut into compact pieces (step 9). 0: no cutting (the
-  // default: on the horse, cutting at an eighth of the base faces costs 1.4-2.2 dB at 1-2
-  // b/v for more seams, and helps a region of interest); -1: max(16, base faces / 8).
-  int maxPatchFaces = 0;
+  PatchSizes sizes;
 };
 
 struct SegmentStatistics {
