@@ -160,13 +160,8 @@ Status measureRemesh(const TriMesh& input, const SemiRegularMesh& sr, unsigned t
     const metric::TriangleBvh bvh(input);
     const std::vector<Vec3> inputNormals = remeshing::smoothVertexNormals(input);
     uint32_t hint = metric::TriangleBvh::kNoFace;
-    for (const Triangle& t : tri->triangles) {
-      const Vec3 n = (p[t[1]] - p[t[0]]).cross(p[t[2]] - p[t[0]]);
-      const metric::NearestHit hit = bvh.nearest((p[t[0]] + p[t[1]] + p[t[2]]) / 3.0, hint);
-      if (hit.face == metric::TriangleBvh::kNoFace) continue;
-      hint = hit.face;
-      if (n.dot(remeshing::smoothNormalAt(input, inputNormals, hit.face, hit.point)) < 0) ++rep->flippedVsInput;
-    }
+    for (const Triangle& t : tri->triangles)
+      rep->flippedVsInput += remeshing::facingInput(bvh, input, inputNormals, p[t[0]], p[t[1]], p[t[2]], &hint) < 0;
   }
   rep->outputTopology = analyzeTopology(*tri);
   return Status::Ok();

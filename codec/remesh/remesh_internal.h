@@ -3,6 +3,7 @@
 
 #include <vector>
 
+#include "metric/bvh.h"
 #include "patchwave/mesh.h"
 #include "patchwave/remesh.h"
 #include "patchwave/semi_regular.h"
@@ -30,6 +31,12 @@ std::vector<Vec3> smoothVertexNormals(const TriMesh& mesh, int iterations = 2);
 // The input's smooth normal at point p of face f: the barycentric blend of its vertex
 // normals (vertexNormals()), normalised; zero on a degenerate face.
 Vec3 smoothNormalAt(const TriMesh& mesh, const std::vector<Vec3>& vertexNormal, uint32_t f, const Vec3& p);
+
+// How triangle abc faces the input, by the test RemeshReport::flippedVsInput counts: its
+// (unnormalised) normal dotted with smoothNormalAt() at the input point nearest its
+// centroid; below zero it is flipped. `hint` (may be null) seeds and receives the BVH face.
+double facingInput(const metric::TriangleBvh& bvh, const TriMesh& mesh, const std::vector<Vec3>& vertexNormal,
+                   const Vec3& a, const Vec3& b, const Vec3& c, uint32_t* hint);
 
 // Quadrisects the base `levels` times, placing every odd vertex on the surface of
 // `mesh` (see remesh.h). Counts placements in `report` (pierced, closestPoint, ...).

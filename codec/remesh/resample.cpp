@@ -12,7 +12,10 @@
 // endpoints, so boundary loops stay on the input's boundary curves. Last, the odd vertices
 // of slivers and of faces still folded are relaxed the same way, but only where that
 // widens the smallest angle around them (or unfolds a face): most vertices keep their
-// pierced, purely normal place.
+// pierced, purely normal place. Finally each level is unfolded by the test the report
+// counts flips with (facingInput): odd vertices of faces that face against the input
+// under their centroid move towards their one-ring's centroid, on the input if that
+// unfolds as much, else off it.
 #include <algorithm>
 #include <cmath>
 #include <unordered_map>
@@ -87,6 +90,9 @@ enum Placement : uint8_t { kSurface = 0, kMidpointClosest = 1, kMidpoint = 2 };
 // Faces with an angle below this are slivers: their odd vertices are relaxed.
 constexpr double kSliverDegrees = 5.0;
 constexpr int kShapePasses = 4;
+// Rounds of unfolding per level: each moves only vertices whose ring gets fewer flips.
+constexpr int kUnfoldRounds = 8;
+constexpr double kUnfoldMinDegrees = 1.0;
 
 // The smallest angle of triangle abc, in degrees (0 if degenerate).
 double smallestAngle(const Vec3& a, const Vec3& b, const Vec3& c) {
@@ -130,6 +136,14 @@ Vec3 smoothNormalAt(const TriMesh& mesh, const std::vector<Vec3>& vertexNormal, 
   const Vec3 m = wa * vertexNormal[t[0]] + wb * vertexNormal[t[1]] + (1 - wa - wb) * vertexNormal[t[2]];
   const double len = m.norm();
   return len > 0 ? Vec3(m / len) : Vec3(n / std::sqrt(n2));
+}
+
+double facingInput(const metric::TriangleBvh& bvh, const TriMesh& mesh, const std::vector<Vec3>& vertexNormal,
+                   const Vec3& a, const Vec3& b, const Vec3& c, uint32_t* hint) {
+  const metric::NearestHit hit = bvh.nearest((a + b + c) / 3.0, hint ? *hint : metric::TriangleBvh::kNoFace);
+  if (hit.face == metric::TriangleBvh::kNoFace) return 0;
+  if (hint) *hint = hit.face;
+  return (b - a).cross(c - a).dot(smoothNormalAt(mesh, vertexNormal, hit.face, hit.point));
 }
 
 StatusOr<SemiRegularMesh> resample(const TriMesh& mesh, const BaseMesh& base, int levels,
@@ -376,6 +390,116 @@ StatusOr<SemiRegularMesh> resample(const TriMesh& mesh, const BaseMesh& base, in
         ++moved;
       }
       if (moved == 0) break;
+    }
+
+    // Unfolding, by the very test RemeshReport::flippedVsInput counts (facingInput): the
+    // passes above judge a face by the normals where its corners lie, which a face across
+    // a crease or a thin part can pass while the input under its centroid faces the other
+    // way, and they stop where even the midpoint stays folded. Odd vertices of faces flipped by that test move to where fewer faces of their
+    // one-ring are flipped: towards the ring's centroid, back onto the input first, left
+    // off it only when no point on it unfolds more. Repaired level by level, as a coarse
+    // flip is inherited by the children.
+    {
+      uint32_t hint = metric::TriangleBvh::kNoFace;
+      const bool finest = j + 1 == levels;
+      auto flipped = [&](uint32_t a, uint32_t b, uint32_t c) {
+        return facingInput(bvh, mesh, vertexNormal, positions[a], positions[b], positions[c], &hint) < 0;
+      };
+      std::vector<uint32_t> suspects;  // edges whose odd vertex lies on a flipped face
+      for (const Triangle& c : children)
+        if (flipped(c[0], c[1], c[2]))
+          for (uint32_t v : c)
+            if (v >= vj) suspects.push_back(v - vj);
+      for (int round = 0; round < kUnfoldRounds && !suspects.empty(); ++round) {
+        std::sort(suspects.begin(), suspects.end());
+        suspects.erase(std::unique(suspects.begin(), suspects.end()), suspects.end());
+        std::vector<uint32_t> next;
+        for (uint32_t e : suspects) {
+          const uint32_t odd = h.oddVertex(j, e);
+          if (loopOf[odd] >= 0) continue;  // boundary vertices stay on their curve
+          uint32_t ring[64];
+          bool onBoundary = false;
+          const size_t valence = h.oneRing(j + 1, odd, ring, 64, &onBoundary);
+          if (onBoundary || valence < 3 || valence > 64) continue;
+          // Flipped faces around it, how far they are turned (sum of -cos over them) and
+          // the smallest angle.
+          double depth = 0, smallest = 180;
+          auto flippedAround = [&]() {
+            int n = 0;
+            depth = 0;
+            smallest = 180;
+            for (size_t i = 0; i < valence; ++i) {
+              const Vec3 &a = positions[odd], &b = positions[ring[i]], &c = positions[ring[(i + 1) % valence]];
+              smallest = std::min(smallest, smallestAngle(a, b, c));
+              const double f = facingInput(bvh, mesh, vertexNormal, a, b, c, &hint);
+              if (!(f < 0)) continue;
+              ++n;
+              depth -= f / std::max((b - a).cross(c - a).norm(), 1e-300);
+            }
+            return n;
+          };
+          const int before = flippedAround();
+          if (before == 0) continue;
+          const double depthBefore = depth;
+          // No unfolding by a near-degenerate face: the angles may not fall below this.
+          const double angleFloor = std::min(smallest, kUnfoldMinDegrees);
+          const Vec3 start = positions[odd], startNormal = surfaceNormal[odd];
+          Vec3 centroid = Vec3::Zero();
+          for (size_t i = 0; i < valence; ++i) centroid += positions[ring[i]];
+          centroid /= double(valence);
+          Vec3 step = centroid - start;
+          step -= step.dot(startNormal) * startNormal;
+          int best = before;
+          double bestDepth = depthBefore;
+          Vec3 bestPosition = start, bestNormal = startNormal;
+          bool bestOnSurface = true;
+          // At the finest level (no children inherit it) a move on the input that only
+          // turns the flipped faces less is progress too: it lowers the level's total turn
+          // without adding a flip. Rounds are bounded anyway.
+          auto tryAt = [&](const Vec3& x, bool onSurface) {
+            positions[odd] = x;
+            const int n = flippedAround();
+            if (smallest < angleFloor) return;
+            if (n < best || (finest && onSurface && n == best && depth < bestDepth - 1e-9)) {
+              bestDepth = depth;
+              const metric::NearestHit near = bvh.nearest(x, hint);
+              best = n;
+              bestPosition = x;
+              bestNormal = near.face != metric::TriangleBvh::kNoFace ? normalAt(near.face, near.point) : startNormal;
+              bestOnSurface = onSurface;
+            }
+          };
+          // On the input: the smallest tangential move first, then the ring's centroid.
+          for (const Vec3& target : {Vec3(start + 0.25 * step), Vec3(start + 0.5 * step), Vec3(start + step), centroid}) {
+            if (best == 0) break;
+            const metric::NearestHit near = bvh.nearest(target, hint);
+            if (near.face != metric::TriangleBvh::kNoFace) tryAt(near.point, true);
+          }
+          // Last resort, off the input: the relaxed positions themselves.
+          for (const Vec3& target : {Vec3(start + 0.5 * step), Vec3(start + step), centroid}) {
+            if (best == 0) break;
+            tryAt(target, false);
+          }
+          positions[odd] = bestPosition;
+          surfaceNormal[odd] = bestNormal;
+          if (best < before || bestDepth < depthBefore) {
+            placement[e] = bestOnSurface ? kSurface : kMidpoint;
+            relaxed[e] = bestOnSurface;
+            smoothed[e] = 0;
+            nearestPlaced[e] = 0;
+          }
+          if (best == 0) continue;
+          // Still flipped around it: its neighbours of this level may unfold what it cannot.
+          next.push_back(e);
+          for (size_t i = 0; i < valence; ++i) {
+            const uint32_t r0 = ring[i], r1 = ring[(i + 1) % valence];
+            if (!flipped(odd, r0, r1)) continue;
+            if (r0 >= vj) next.push_back(r0 - vj);
+            if (r1 >= vj) next.push_back(r1 - vj);
+          }
+        }
+        suspects = std::move(next);
+      }
     }
 
     for (uint32_t e = 0; e < edges; ++e) {

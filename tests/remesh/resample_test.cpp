@@ -127,3 +127,19 @@ TEST_CASE("resample: a wavy open sheet keeps its boundary and gets no slivers") 
   CHECK(report.flippedVsInput == 0);
   CHECK(report.outputTopology.boundaryLoops == 1);
 }
+
+TEST_CASE("resample: no face of a thin plate is flipped against the input under it") {
+  // A sphere flattened to a plate 0.2 thick: the passes that judge a face by the input's
+  // normals at its corners left one face flipped by RemeshReport's test (the normal at the
+  // input point nearest its centroid); the unfolding pass judges by that very test.
+  TriMesh plate = test::uvSphere(48, 96);
+  for (Vec3& p : plate.positions) p.z() *= 0.1;
+  const BaseMesh base = remeshing::decimate(plate, 60);
+  RemeshReport report;
+  auto sr = remeshing::resample(plate, base, 3, &report);
+  REQUIRE(sr.ok());
+  REQUIRE(measureRemesh(plate, *sr, 1, &report).ok());
+  CHECK(report.flippedVsInput == 0);
+  CHECK(report.outputTopology.genus == 0);
+  CHECK(report.distance.psnr > 70);
+}

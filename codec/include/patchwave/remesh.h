@@ -11,7 +11,9 @@
 // edge midpoint, then the midpoint; odd vertices of boundary edges go to the arc-length midpoint of the input
 // boundary curve between their endpoints. Last, each level's odd vertices of slivers (an
 // angle below 5 degrees) and of faces still folded move tangentially towards their
-// one-ring's centroid and back onto the input, when that widens the angles or unfolds.
+// one-ring's centroid and back onto the input, when that widens the angles or unfolds;
+// then faces flipped by the report's own test (flippedVsInput) are unfolded the same way,
+// off the input only where no point on it unfolds as much.
 // Native only (patchwave_remesh: the BVH of patchwave_metric).
 #pragma once
 
@@ -74,7 +76,9 @@ struct RemeshReport {
   // Placement of odd vertices, over all levels.
   size_t pierced = 0, closestPoint = 0, relaxed = 0, smoothed = 0, midpoint = 0, boundaryCurve = 0;
   // relaxed: moved tangentially (then back onto the surface) to undo a fold;
-  // smoothed: moved the same way to widen the smallest angle of a sliver around it.
+  // smoothed: moved the same way to widen the smallest angle of a sliver around it;
+  // midpoint: left off the surface (an edge midpoint, or a relaxed place that alone
+  // unfolds its one-ring).
   // Measured when options.measure.
   SurfaceDistance distance;         // input (reference) vs remesh
   DetailStatistics details;         // Butterfly, decoder frames
