@@ -15,7 +15,8 @@
 // pierced, purely normal place. Finally each level is unfolded by the test the report
 // counts flips with (facingInput): odd vertices of faces that face against the input
 // under their centroid move towards their one-ring's centroid, on the input if that
-// unfolds as much, else off it.
+// unfolds as much (pierced along the way the ring faces, onto a sheet facing that way,
+// so that a thin wall's other side is skipped), else off it.
 #include <algorithm>
 #include <cmath>
 #include <unordered_map>
@@ -165,6 +166,28 @@ StatusOr<SemiRegularMesh> resample(const TriMesh& mesh, const BaseMesh& base, in
   const std::vector<Vec3> vertexNormal = smoothVertexNormals(mesh);
   auto normalAt = [&](uint32_t f, const Vec3& p) { return smoothNormalAt(mesh, vertexNormal, f, p); };
 
+  // The crossing of the line x + t n, |t| <= reach, nearest to x among input faces facing
+  // along n: a thin wall's other side is skipped.
+  auto orientedPierce = [&](const Vec3& x, const Vec3& n, double reach, Vec3* out) {
+    bool found = false;
+    double bestT = reach;
+    for (double side : {1.0, -1.0}) {
+      const Vec3 d = side * n;
+      double from = 0;
+      for (int k = 0; k < 8 && from <= bestT; ++k) {  // past at most a few wrong-facing sheets
+        const metric::RayHit hit = bvh.nearestAlongLine(x, d, from, bestT);
+        if (hit.face == metric::RayHit().face) break;
+        if (faceNormal[hit.face].dot(n) > 0) {
+          found = true;
+          bestT = hit.t;
+          *out = x + hit.t * d;
+          break;
+        }
+        from = hit.t + 1e-9 * reach;
+      }
+    }
+    return found;
+  };
   const uint32_t vl = h.vertexCount(levels);
   std::vector<Vec3> positions(vl);
   std::vector<Vec3> surfaceNormal(vl, Vec3::Zero());  // the input's normal where each vertex lies
@@ -469,8 +492,26 @@ StatusOr<SemiRegularMesh> resample(const TriMesh& mesh, const BaseMesh& base, in
               bestOnSurface = onSurface;
             }
           };
-          // On the input: the smallest tangential move first, then the ring's centroid.
-          for (const Vec3& target : {Vec3(start + 0.25 * step), Vec3(start + 0.5 * step), Vec3(start + step), centroid}) {
+          // On the input: the smallest tangential move first, then the ring's centroid;
+          // each pierced along the way the ring itself faces onto a sheet facing that way
+          // (on a thin wall the nearest point may lie on the other side), then the nearest.
+          Vec3 ringNormal = Vec3::Zero();
+          double reach = 0;
+          for (size_t i = 0; i < valence; ++i) {
+            ringNormal += positions[ring[i]].cross(positions[ring[(i + 1) % valence]]);
+            reach = std::max(reach, (positions[ring[i]] - centroid).norm());
+          }
+          const double ringLength = ringNormal.norm();
+          const Vec3 targets[4] = {start + 0.25 * step, start + 0.5 * step, start + step, centroid};
+          if (ringLength > 0) {
+            ringNormal /= ringLength;
+            for (const Vec3& target : targets) {
+              if (best == 0) break;
+              Vec3 x;
+              if (reach > 0 && orientedPierce(target, ringNormal, reach, &x)) tryAt(x, true);
+            }
+          }
+          for (const Vec3& target : targets) {
             if (best == 0) break;
             const metric::NearestHit near = bvh.nearest(target, hint);
             if (near.face != metric::TriangleBvh::kNoFace) tryAt(near.point, true);
