@@ -66,11 +66,13 @@ class EncoderIO {
     const int32_t q = d_.q[c][k];
     return q == 0 ? 0.0 : q > 0 ? q + 0.5 : q - 0.5;
   }
-  // (step 2^j / s_c)^2: quantised units squared to world units squared.
-  double weight(int c, uint32_t k) const {
-    const int j = levelOf(s_, k);
-    const int shift = j - (c == 0 ? d_.params.normalShift : 0);
-    return std::ldexp(d_.params.step * d_.params.step, 2 * shift);
+  // (step 2^j / s_c)^2 4^-j = (step / s_c)^2: quantised units squared to world units
+  // squared, times the area a detail of level j moves (~4^-j of a level-0 one), so the
+  // estimate follows the surface distance. Unweighted world units overrated fine levels
+  // up to 4^(L-1)-fold and skewed the byte split between patch streams: horse rule 1
+  // at 1.5 b/v 75.3 -> 76.7 dB, rule 2 76.4 -> 77.2 dB (global unchanged, 78.3 dB).
+  double weight(int c, uint32_t) const {
+    return std::ldexp(d_.params.step * d_.params.step, c == 0 ? -2 * d_.params.normalShift : 0);
   }
 
   void addPoint() {

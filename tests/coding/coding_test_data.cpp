@@ -76,9 +76,10 @@ std::vector<Vec3> surfaceDetails(const Hierarchy& h, const std::vector<Vec3>& ba
   return d;
 }
 
-double squaredError(const std::vector<Vec3>& a, const std::vector<Vec3>& b) {
+double squaredError(const Hierarchy& h, const std::vector<Vec3>& a, const std::vector<Vec3>& b) {
   double sum = 0;
-  for (size_t k = 0; k < a.size(); ++k) sum += (a[k] - b[k]).squaredNorm();
+  for (uint32_t k = 0; k < a.size(); ++k)
+    sum += std::ldexp((a[k] - b[k]).squaredNorm(), -2 * coefficientLevel(h, k));
   return sum;
 }
 

@@ -25,7 +25,8 @@ std::vector<Vec3> spikeDetails(const Hierarchy& h, uint32_t k, const Vec3& value
 // their cross product): spatially correlated like real remeshes.
 std::vector<Vec3> surfaceDetails(const Hierarchy& h, const std::vector<Vec3>& basePositions);
 
-// Sum over coefficients of squared world-unit differences.
-double squaredError(const std::vector<Vec3>& a, const std::vector<Vec3>& b);
+// Sum over coefficients of squared world-unit differences times 4^-level: the area a
+// detail moves, as the zerotree encoder's error estimate weighs them.
+double squaredError(const Hierarchy& h, const std::vector<Vec3>& a, const std::vector<Vec3>& b);
 
 }  // namespace patchwave::test

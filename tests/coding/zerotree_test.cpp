@@ -225,7 +225,7 @@ TEST_CASE("zerotree: error falls as the prefix grows", "[coding][zerotree]") {
     size_t increases = 0;
     for (size_t i = 1; i < pts.size(); ++i) increases += pts[i].error > pts[i - 1].error;
     CHECK(increases == 0);
-    const double total = test::squaredError(c.details, std::vector<Vec3>(c.details.size(), Vec3::Zero()));
+    const double total = test::squaredError(c.h, c.details, std::vector<Vec3>(c.details.size(), Vec3::Zero()));
     if (total == 0) {
       CHECK(pts.back().error == 0);
       continue;
@@ -240,7 +240,7 @@ TEST_CASE("zerotree: error falls as the prefix grows", "[coding][zerotree]") {
       ZerotreeDecoder d = decodePrefix(c.h, roots, e.stream.bytes, size);
       std::vector<Vec3> rec;
       d.view().dequantized(c.params, &rec);
-      actual.push_back(test::squaredError(rec, c.details));
+      actual.push_back(test::squaredError(c.h, rec, c.details));
     }
     size_t up = 0;
     for (size_t i = 1; i < actual.size(); ++i) up += actual[i] > actual[i - 1] * 1.0001;

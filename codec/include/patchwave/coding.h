@@ -99,8 +99,9 @@ struct TruncationPoint {
   uint64_t bytes = 0;      // a prefix this long decodes `decisions` decisions (no finish()
                            // needed unless it is the whole stream)
   uint64_t decisions = 0;  // decisions coded up to this point
-  // Estimated squared error in world units, summed over the coefficients of the trees:
-  // exact for coefficients still at 0, interval^2 / 12 for the others. Non-increasing.
+  // Estimated squared surface error: per coefficient its squared error in world units
+  // (exact for coefficients still at 0, interval^2 / 12 for the others) times 4^-j, the
+  // area a detail of level j moves; summed over the trees. Non-increasing.
   double error = 0;
   int plane = 0;           // the bit-plane being coded
 };
