@@ -22,7 +22,6 @@
 namespace patchwave {
 namespace {
 
-constexpr size_t kIndexTruncationPoints = 16;  // at most, a few bytes each, in every bundle
 constexpr size_t kCalibrationPoints = 6;
 
 struct Calibration {
@@ -43,22 +42,6 @@ struct Calibration {
 
 double psnrOf(double diagonal, double rms) {
   return rms > 0 ? 20.0 * std::log10(diagonal / rms) : std::numeric_limits<double>::infinity();
-}
-
-// Indices of up to n points spread evenly in log(bytes), always ending with the last.
-std::vector<size_t> logSpaced(const std::vector<TruncationPoint>& points, size_t usable, size_t n) {
-  std::vector<size_t> out;
-  if (usable == 0 || n == 0) return out;
-  const double lo = std::log(double(std::max<uint64_t>(points[0].bytes, 1)));
-  const double hi = std::log(double(std::max<uint64_t>(points[usable - 1].bytes, 1)));
-  for (size_t i = 0; i < n; ++i) {
-    const double target = std::exp(lo + (hi - lo) * double(i + 1) / double(n));
-    size_t best = 0;
-    while (best + 1 < usable && double(points[best + 1].bytes) <= target) ++best;
-    if (out.empty() || out.back() != best) out.push_back(best);
-  }
-  if (out.back() != usable - 1) out.push_back(usable - 1);
-  return out;
 }
 
 struct CodedStream {
@@ -86,14 +69,17 @@ StatusOr<TriMesh> decodeGrants(const Hierarchy& h, const PatchLayout& layout, co
   return m;
 }
 
-// Estimated error of stream s given `bytes`: its last decodable point.
+// Estimated error of a stream given its first `bytes` bytes: between two of its points,
+// interpolated in bytes (a pass decoded in part has lowered the error in part).
 double errorAt(const std::vector<TruncationPoint>& points, uint64_t bytes) {
-  double e = points.front().error;
-  for (const TruncationPoint& p : points) {
-    if (p.bytes > bytes) break;
-    e = p.error;
+  if (bytes <= points.front().bytes) return points.front().error;
+  for (size_t i = 1; i < points.size(); ++i) {
+    if (points[i].bytes < bytes) continue;
+    const TruncationPoint &a = points[i - 1], &b = points[i];
+    const double t = b.bytes > a.bytes ? double(bytes - a.bytes) / double(b.bytes - a.bytes) : 1.0;
+    return a.error + (b.error - a.error) * t;
   }
-  return e;
+  return points.back().error;
 }
 
 // Bounding box and normal cone of a set of faces of the finest level.
@@ -129,16 +115,6 @@ void describeFaces(const std::vector<Vec3>& p, const std::vector<Triangle>& face
     const double angle = std::acos(std::clamp(c, -1.0, 1.0)) + 2e-4;
     r->coneCos = angle >= M_PI ? -1.0f : float(std::max(-1.0, std::cos(angle) - 1e-7));
   }
-}
-
-// Intermediate truncation points of a stream of `bytes` bytes besides its header-only
-// point and its end: log2(bytes / 8), at most `cap` (a tiny stream needs few). Fewer
-// points cost the rate control: horse, 52 patches, 1 b/v: 76.6 dB with these, 75.1 dB
-// with log2(bytes / 32) (116 index bytes less), 76.6 dB with `cap` everywhere.
-size_t tablePointsFor(uint64_t bytes, size_t cap) {
-  size_t n = 0;
-  while (n < cap && (uint64_t(16) << n) <= bytes) ++n;
-  return n;
 }
 
 }  // namespace
@@ -255,16 +231,6 @@ StatusOr<std::vector<uint8_t>> encodeBundle(const SemiRegularMesh& sr, const Enc
   }
   for (const CodedStream& c : streams) rep.fullStreamBytes += c.stream.bytes.size();
 
-  // Truncation points per stream (log-spaced: the index's tables). Few points a stream
-  // when there are many streams or the stream is small: the index is fetched first.
-  const size_t tableCap = streams.size() <= 4 ? kIndexTruncationPoints : streams.size() <= 16 ? 10 : 6;
-  std::vector<std::vector<size_t>> tablePoints(streams.size());
-  for (size_t s = 0; s < streams.size(); ++s) {
-    const auto& pts = streams[s].stream.points;
-    tablePoints[s].push_back(0);  // header only: a reader's hull starts at the whole error
-    for (size_t i : logSpaced(pts, pts.size(), tablePointsFor(pts.back().bytes, tableCap)))
-      if (pts[i].bytes > pts[tablePoints[s].back()].bytes) tablePoints[s].push_back(i);
-  }
   auto totalError = [&](const std::vector<uint64_t>& grant) {
     double e = 0;
     for (size_t s = 0; s < streams.size(); ++s) e += errorAt(streams[s].stream.points, grant[s]);
@@ -273,19 +239,19 @@ StatusOr<std::vector<uint8_t>> encodeBundle(const SemiRegularMesh& sr, const Enc
   BundleIndex index;
   index.patches.resize(P);
   index.seams.resize(S);
-  // The table of stream s as the index stores it: its points before `cut` and the cut,
-  // errors through `rms` rounded as stored. The final tables are these at the cuts; the
-  // rate control's, these of the whole streams: one order for encoder and readers.
+  // The table of stream s as the index stores it: the doubling points of a stream cut at
+  // `cut` (a byte a point: the index stores their errors only), errors through `rms`
+  // rounded as stored. The final tables are these at the cuts, the rate control's these
+  // of the whole streams; the first are prefixes of the second (but for the cut), so
+  // encoder and readers follow one order.
+  static_assert(ZerotreeDecoder::kHeaderSize == 4, "doubling tables start after the stream header");
   auto tableOf = [&](uint32_t s, uint64_t cut, const std::function<double(double)>& rms) {
     const auto& points = streams[s].stream.points;
     std::vector<TruncationRecord> t;
-    auto add = [&](uint64_t bytes, double error) {
-      const float stored = storedRmsError(rms(error));
-      t.push_back({uint32_t(bytes), t.empty() ? stored : std::min(stored, t.back().rmsError)});
-    };
-    for (const size_t i : tablePoints[s])
-      if (points[i].bytes < cut) add(points[i].bytes, points[i].error);
-    add(cut, errorAt(points, cut));
+    for (const uint32_t bytes : doublingTruncationBytes(cut)) {
+      const float stored = storedRmsError(rms(errorAt(points, bytes)));
+      t.push_back({bytes, t.empty() ? stored : std::min(stored, t.back().rmsError)});
+    }
     return t;
   };
   auto orderOf = [&](const std::function<double(double)>& rms) {

@@ -1,4 +1,4 @@
-// Header and index of a bundle, version 3 (FORMAT.md). The index is a client's first
+// Header and index of a bundle, version 4 (FORMAT.md). The index is a client's first
 // fetch, so it is packed: varints, chunk ranges implied by their order, boxes, cones and
 // errors in a byte or two. The reader trusts no length: every varint is bounded, every
 // count checked against the bytes left before anything is allocated.
@@ -18,10 +18,13 @@ namespace {
 constexpr size_t kMeshDescriptionSize = 100;
 // Smallest stream record: flags, CRC, a 1-byte length, box, cone, a 1-byte point count
 // and one 1-byte error code (the only point's bytes are the stream's length).
-constexpr size_t kMinStreamRecordSize = 1 + 4 + 1 + 6 + 3 + 1 + 1;
+constexpr size_t kMinStreamRecordSize = 1 + 4 + 1 + 6 + 3 + 1;
+// A stream's header bytes (the zerotree header): a doubling table's first point.
+constexpr uint32_t kStreamHeaderBytes = 4;
 
 // Stream record flags (FORMAT.md).
-constexpr uint8_t kClusterMask = 3, kFilterLinear = 4, kComplete = 8, kOwnStep = 16, kOwnNormalShift = 32;
+constexpr uint8_t kClusterMask = 3, kFilterLinear = 4, kComplete = 8, kOwnStep = 16, kOwnNormalShift = 32,
+                  kDoublingTable = 64;
 constexpr uint8_t kUnclassified = 3;
 
 // Box codes: 1/255 of the mesh box per axis; cone half-angle codes: pi/255.
@@ -235,9 +238,12 @@ void putStream(ByteWriter& w, const BundleIndex& index, uint32_t s, double step,
   const StreamRecord& p = index.stream(s);
   const ChunkRecord& chunk = chunkOf(index, s);
   const bool ownStep = p.step != step, ownShift = p.normalShift != normalShift;
+  const std::vector<uint32_t> doubling = doublingTruncationBytes(chunk.length);
+  bool implied = p.truncation.size() == doubling.size();
+  for (size_t i = 0; implied && i < doubling.size(); ++i) implied = p.truncation[i].bytes == doubling[i];
   w.put(uint8_t((p.cluster > 1 ? kUnclassified : p.cluster) | (p.filter ? kFilterLinear : 0) |
                 ((p.flags & kPatchStreamComplete) ? kComplete : 0) | (ownStep ? kOwnStep : 0) |
-                (ownShift ? kOwnNormalShift : 0)));
+                (ownShift ? kOwnNormalShift : 0) | (implied ? kDoublingTable : 0)));
   w.put(chunk.crc32);
   putVarint(w, chunk.length);
   if (ownStep) w.put(p.step);
@@ -250,12 +256,13 @@ void putStream(ByteWriter& w, const BundleIndex& index, uint32_t s, double step,
   w.put(cone.u);
   w.put(cone.v);
   w.put(cone.angle);
-  // Points: all but the last as byte increments (the last is at the stream's length),
-  // then the first error's code and the decrements of the others.
+  // Points: unless implied (a doubling table), their count and all but the last as byte
+  // increments (the last is at the stream's length); then the first error's code and
+  // the decrements of the others.
   const size_t n = std::max<size_t>(1, p.truncation.size());
-  putVarint(w, n);
+  if (!implied) putVarint(w, n);
   uint64_t previous = 0;
-  for (size_t i = 0; i + 1 < n; ++i) {
+  for (size_t i = 0; i + 1 < n && !implied; ++i) {
     // Written as given: a table out of order or past its stream is the reader's to refuse.
     const uint64_t bytes = std::max<uint64_t>(p.truncation[i].bytes, previous);
     putVarint(w, bytes - previous);
@@ -281,7 +288,7 @@ Status getStream(ByteReader& r, BundleIndex* index, uint32_t s, double step, uin
   chunk.kind = s < index->patches.size() ? ChunkKind::kPatchStream : ChunkKind::kSeamStream;
   chunk.crc32 = r.get<uint32_t>();
   if (r.failed()) return indexError(at, "truncated " + what + " record");
-  if (flags & 0xc0) return indexError(at, what + ": unknown flags " + std::to_string(flags));
+  if (flags & 0x80) return indexError(at, what + ": unknown flags " + std::to_string(flags));
   if ((flags & kClusterMask) == 2) return indexError(at, what + ": cluster code 2");
   p.chunk = 1 + s;
   p.cluster = (flags & kClusterMask) == kUnclassified ? 255 : flags & kClusterMask;
@@ -320,13 +327,20 @@ Status getStream(ByteReader& r, BundleIndex* index, uint32_t s, double step, uin
   p.coneCos = coneCosOf(cone[2]);
 
   uint64_t points = 0;
-  PW_RETURN_IF_ERROR(getVarint(r, UINT32_MAX, what + " truncation points", &points));
-  // Each point costs at least one byte (its error code) besides the count.
-  if (points == 0 || points > r.remaining())
-    return indexError(r.offset() - 1, what + ": " + std::to_string(points) + " truncation points");
-  p.truncation.assign(size_t(points), {});
+  if (flags & kDoublingTable) {
+    const std::vector<uint32_t> doubling = doublingTruncationBytes(length);
+    points = doubling.size();
+    p.truncation.assign(size_t(points), {});
+    for (size_t i = 0; i < doubling.size(); ++i) p.truncation[i].bytes = doubling[i];
+  } else {
+    PW_RETURN_IF_ERROR(getVarint(r, UINT32_MAX, what + " truncation points", &points));
+    // Each point costs at least one byte (its error code) besides the count.
+    if (points == 0 || points > r.remaining())
+      return indexError(r.offset() - 1, what + ": " + std::to_string(points) + " truncation points");
+    p.truncation.assign(size_t(points), {});
+  }
   uint64_t bytes = 0;
-  for (size_t i = 0; i + 1 < points; ++i) {
+  for (size_t i = 0; i + 1 < points && !(flags & kDoublingTable); ++i) {
     const size_t pointAt = r.offset();
     uint64_t increment = 0;
     PW_RETURN_IF_ERROR(getVarint(r, uint64_t(kMaxIndexSize) << 8, what + " truncation point bytes", &increment));
@@ -372,6 +386,15 @@ BundleIndex storedTables(const BundleIndex& index) {
 }  // namespace
 
 float storedRmsError(double rms) { return rmsOfCode(rmsCodeOf(rms)); }
+
+std::vector<uint32_t> doublingTruncationBytes(uint64_t length) {
+  const uint32_t end = uint32_t(std::min<uint64_t>(length, UINT32_MAX));
+  std::vector<uint32_t> out;
+  if (end > kStreamHeaderBytes) out.push_back(kStreamHeaderBytes);
+  for (uint64_t b = 16; b < end; b *= 2) out.push_back(uint32_t(b));
+  out.push_back(end);
+  return out;
+}
 
 std::vector<uint8_t> writeBundleHeaderAndIndex(const BundleIndex& index) {
   ByteWriter w;

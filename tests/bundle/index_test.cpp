@@ -43,7 +43,8 @@ BundleIndex sampleIndex() {
   second.chunk = 2;
   second.cluster = 1;
   second.step = 0.002;  // its own step
-  second.truncation = {{300, storedRmsError(0.01)}};
+  second.truncation.clear();  // a doubling table: stored as its errors alone
+  for (const uint32_t b : doublingTruncationBytes(300)) second.truncation.push_back({b, storedRmsError(3.0 / b)});
   PatchRecord seam = patch;
   seam.chunk = 3;
   seam.cluster = 255;
@@ -117,7 +118,7 @@ TEST_CASE("index round trip", "[bundle]") {
   CHECK(*size == bytes.size());
   auto back = readBundleIndex(bytes.data(), bytes.size());
   REQUIRE(back.ok());
-  CHECK(back->versionMajor == 3);
+  CHECK(back->versionMajor == kBundleVersionMajor);
   CHECK(back->inputVertices == 1234);
   CHECK(back->levels == 4);
   CHECK(back->boxMax[2] == 3.0);
@@ -147,6 +148,11 @@ TEST_CASE("index round trip", "[bundle]") {
   CHECK(back->patches[0].truncation[1].bytes == 100);
   CHECK(back->patches[0].truncation[1].rmsError == storedRmsError(0.05));
   CHECK(back->patches[0].truncation[2].bytes == 5000);
+  REQUIRE(back->patches[1].truncation.size() == 7);  // 4, 16, 32, 64, 128, 256, 300
+  for (size_t i = 0; i < 7; ++i) {
+    CHECK(back->patches[1].truncation[i].bytes == index.patches[1].truncation[i].bytes);
+    CHECK(back->patches[1].truncation[i].rmsError == index.patches[1].truncation[i].rmsError);
+  }
   REQUIRE(back->seams.size() == 1);
   CHECK(back->seams[0].patches == std::array<uint32_t, 2>{0, 1});
   CHECK(back->seams[0].truncation[1].bytes == 200);
@@ -292,14 +298,17 @@ TEST_CASE("damaged headers and indexes are refused with a reason", "[bundle]") {
   b[9] ^= 1;  // flags, covered by the header CRC
   CHECK_THAT(refusal(b), Catch::Contains("header: CRC"));
 
-  // Version 2 bundles are an older layout: refused, with what to do.
-  b = good;
-  b[4] = 2;
+  // Versions 2 and 3 are older layouts: refused, with what to do.
+  for (const uint8_t older : {2, 3}) {
+    b = good;
+    b[4] = older;
+    reseal(&b);
+    CHECK_THAT(refusal(b), Catch::Contains("bundle version " + std::to_string(older) + ".x") &&
+                               Catch::Contains("re-encode"));
+  }
+  b[4] = 5;
   reseal(&b);
-  CHECK_THAT(refusal(b), Catch::Contains("bundle version 2.x") && Catch::Contains("re-encode"));
-  b[4] = 4;
-  reseal(&b);
-  CHECK_THAT(refusal(b), Catch::Contains("bundle version 4.x"));
+  CHECK_THAT(refusal(b), Catch::Contains("bundle version 5.x"));
 
   b.assign(good.begin(), good.begin() + 20);
   CHECK_THAT(refusal(b), Catch::Contains("needs 32"));
@@ -410,7 +419,7 @@ TEST_CASE("stream record fields out of range are refused", "[bundle]") {
   other.patches[0].filter = 0;
   const size_t flagsAt = fieldAt(index, other);
   std::vector<uint8_t> b = good;
-  b[flagsAt] |= 0x40;
+  b[flagsAt] |= 0x80;
   reseal(&b);
   CHECK_THAT(refusal(b), Catch::Contains("patch 0: unknown flags"));
   b = good;
@@ -658,4 +667,34 @@ TEST_CASE("patch ids are packed in the fewest bits: none for one patch", "[bundl
   b[kCountsAt + 2] |= 0x03;  // face 0 -> id 3 of 3 patches
   reseal(&b);
   CHECK_THAT(refusal(b), Catch::Contains("names patch 3 of 3"));
+}
+
+TEST_CASE("doubling tables: points from the length, stored as errors alone", "[bundle]") {
+  CHECK(doublingTruncationBytes(0) == std::vector<uint32_t>{0});
+  CHECK(doublingTruncationBytes(4) == std::vector<uint32_t>{4});
+  CHECK(doublingTruncationBytes(5) == std::vector<uint32_t>{4, 5});
+  CHECK(doublingTruncationBytes(16) == std::vector<uint32_t>{4, 16});
+  CHECK(doublingTruncationBytes(17) == std::vector<uint32_t>{4, 16, 17});
+  CHECK(doublingTruncationBytes(300) == std::vector<uint32_t>{4, 16, 32, 64, 128, 256, 300});
+  // A cut stream's points are the whole stream's before the cut, then the cut.
+  const std::vector<uint32_t> whole = doublingTruncationBytes(5000), cut = doublingTruncationBytes(300);
+  CHECK(std::equal(cut.begin(), cut.end() - 1, whole.begin()));
+
+  // The same table as explicit points costs its count and byte increments more.
+  const BundleIndex index = sampleIndex();
+  BundleIndex explicitPoints = index;
+  explicitPoints.patches[1].truncation[3].bytes = 65;  // no longer the doubling points
+  CHECK(writeBundleHeaderAndIndex(explicitPoints).size() >= writeBundleHeaderAndIndex(index).size() + 1 + 6);
+
+  // Its error codes cut short: refused, naming the stream.
+  const std::vector<uint8_t> good = writeBundleHeaderAndIndex(index);
+  BundleIndex other = index;
+  other.patches[1].truncation[3].rmsError = storedRmsError(1.0);
+  const size_t dropAt = fieldAt(index, other);
+  std::vector<uint8_t> b = good;
+  b[dropAt] = 0x80;  // a varint that runs into the next field
+  b[dropAt + 1] = 0x80;
+  b[dropAt + 2] = 0x80;
+  reseal(&b);
+  CHECK_THAT(refusal(b), Catch::Contains("patch 1 error decrement"));
 }

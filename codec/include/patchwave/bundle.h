@@ -13,7 +13,7 @@
 namespace patchwave {
 
 inline constexpr uint8_t kBundleMagic[4] = {'P', 'W', 'A', 'V'};
-inline constexpr uint16_t kBundleVersionMajor = 3;
+inline constexpr uint16_t kBundleVersionMajor = 4;
 inline constexpr uint16_t kBundleVersionMinor = 0;
 inline constexpr size_t kBundleHeaderSize = 32;
 // Refused before allocating: an index larger than this is not a Patchwave index.
@@ -135,6 +135,12 @@ std::vector<FetchStep> derivedFetchOrder(const BundleIndex& index);
 // The value an index stores for a truncation point's rmsError (the nearest of its 6-bit
 // mantissa floats, 2^-64 to 2^64, or 0): the encoder orders streams by these, as readers do.
 float storedRmsError(double rms);
+
+// The byte points of a doubling truncation table for a stream of `length` bytes: the
+// stream's 4 header bytes, every power of two from 16 below `length`, then `length`
+// (only `length` when it is at most 4). The index stores such a table as its errors
+// alone, a byte a point; a cut stream's points are the whole stream's before the cut.
+std::vector<uint32_t> doublingTruncationBytes(uint64_t length);
 
 // Bytes of header, index and base chunk: what every decoding spends first.
 uint64_t fixedBundleBytes(const BundleIndex& index);
