@@ -516,8 +516,31 @@ StatusOr<SemiRegularMesh> resample(const TriMesh& mesh, const BaseMesh& base, in
             const metric::NearestHit near = bvh.nearest(target, hint);
             if (near.face != metric::TriangleBvh::kNoFace) tryAt(near.point, true);
           }
+          // Then a wider search over the ring's inside: halfway from its centroid to each
+          // ring vertex and to each ring edge's midpoint, pierced, nearest, then as they are.
+          std::vector<Vec3> wide;
+          if (best > 0) {
+            for (size_t i = 0; i < valence; ++i) {
+              wide.push_back(0.5 * (centroid + positions[ring[i]]));
+              wide.push_back(0.5 * centroid + 0.25 * (positions[ring[i]] + positions[ring[(i + 1) % valence]]));
+            }
+            for (const Vec3& target : wide) {
+              if (best == 0) break;
+              Vec3 x;
+              if (ringLength > 0 && reach > 0 && orientedPierce(target, ringNormal, reach, &x)) tryAt(x, true);
+            }
+            for (const Vec3& target : wide) {
+              if (best == 0) break;
+              const metric::NearestHit near = bvh.nearest(target, hint);
+              if (near.face != metric::TriangleBvh::kNoFace) tryAt(near.point, true);
+            }
+          }
           // Last resort, off the input: the relaxed positions themselves.
           for (const Vec3& target : {Vec3(start + 0.5 * step), Vec3(start + step), centroid}) {
+            if (best == 0) break;
+            tryAt(target, false);
+          }
+          for (const Vec3& target : wide) {
             if (best == 0) break;
             tryAt(target, false);
           }
