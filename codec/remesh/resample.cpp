@@ -19,6 +19,7 @@
 // so that a thin wall's other side is skipped), else off it.
 #include <algorithm>
 #include <cmath>
+#include <functional>
 #include <unordered_map>
 
 #include "metric/bvh.h"
@@ -201,6 +202,152 @@ StatusOr<SemiRegularMesh> resample(const TriMesh& mesh, const BaseMesh& base, in
     paramOf[i] = curves.paramOf[v];
   }
 
+  // Unfolding, by the very test RemeshReport::flippedVsInput counts (facingInput): the
+  // passes below judge a face by the normals where its corners lie, which a face across a
+  // crease or a thin part can pass while the input under its centroid faces the other
+  // way, and they stop where even the midpoint stays folded. Movable vertices (from
+  // `firstMovable` on, not on boundary curves) of faces of level `fine` flipped by that
+  // test move to where fewer faces of their one-ring are flipped: towards the ring's
+  // centroid, back onto the input first, left off it only when no point on it unfolds
+  // more. `moved(v, onInput)` hears of each move.
+  auto unfold = [&](int fine, uint32_t firstMovable, const std::function<void(uint32_t, bool)>& moved) {
+    uint32_t hint = metric::TriangleBvh::kNoFace;
+    const bool finest = fine == levels;
+    auto flipped = [&](uint32_t a, uint32_t b, uint32_t c) {
+      return facingInput(bvh, mesh, vertexNormal, positions[a], positions[b], positions[c], &hint) < 0;
+    };
+    std::vector<uint32_t> suspects;  // movable vertices of flipped faces
+    for (const Triangle& c : h.faces(fine))
+      if (flipped(c[0], c[1], c[2]))
+        for (uint32_t v : c)
+          if (v >= firstMovable) suspects.push_back(v);
+    for (int round = 0; round < kUnfoldRounds && !suspects.empty(); ++round) {
+      std::sort(suspects.begin(), suspects.end());
+      suspects.erase(std::unique(suspects.begin(), suspects.end()), suspects.end());
+      std::vector<uint32_t> next;
+      for (uint32_t odd : suspects) {
+        if (loopOf[odd] >= 0) continue;  // boundary vertices stay on their curve
+        uint32_t ring[64];
+        bool onBoundary = false;
+        const size_t valence = h.oneRing(fine, odd, ring, 64, &onBoundary);
+        if (onBoundary || valence < 3 || valence > 64) continue;
+        // Flipped faces around it, how far they are turned (sum of -cos over them) and
+        // the smallest angle.
+        double depth = 0, smallest = 180;
+        auto flippedAround = [&]() {
+          int n = 0;
+          depth = 0;
+          smallest = 180;
+          for (size_t i = 0; i < valence; ++i) {
+            const Vec3 &a = positions[odd], &b = positions[ring[i]], &c = positions[ring[(i + 1) % valence]];
+            smallest = std::min(smallest, smallestAngle(a, b, c));
+            const double f = facingInput(bvh, mesh, vertexNormal, a, b, c, &hint);
+            if (!(f < 0)) continue;
+            ++n;
+            depth -= f / std::max((b - a).cross(c - a).norm(), 1e-300);
+          }
+          return n;
+        };
+        const int before = flippedAround();
+        if (before == 0) continue;
+        const double depthBefore = depth;
+        // No unfolding by a near-degenerate face: the angles may not fall below this.
+        const double angleFloor = std::min(smallest, kUnfoldMinDegrees);
+        const Vec3 start = positions[odd], startNormal = surfaceNormal[odd];
+        Vec3 centroid = Vec3::Zero();
+        for (size_t i = 0; i < valence; ++i) centroid += positions[ring[i]];
+        centroid /= double(valence);
+        Vec3 step = centroid - start;
+        step -= step.dot(startNormal) * startNormal;
+        int best = before;
+        double bestDepth = depthBefore;
+        Vec3 bestPosition = start, bestNormal = startNormal;
+        bool bestOnSurface = true;
+        // At the finest level (no children inherit it) a move on the input that only
+        // turns the flipped faces less is progress too: it lowers the level's total turn
+        // without adding a flip. Rounds are bounded anyway.
+        auto tryAt = [&](const Vec3& x, bool onSurface) {
+          positions[odd] = x;
+          const int n = flippedAround();
+          if (smallest < angleFloor) return;
+          if (n < best || (finest && onSurface && n == best && depth < bestDepth - 1e-9)) {
+            bestDepth = depth;
+            const metric::NearestHit near = bvh.nearest(x, hint);
+            best = n;
+            bestPosition = x;
+            bestNormal = near.face != metric::TriangleBvh::kNoFace ? normalAt(near.face, near.point) : startNormal;
+            bestOnSurface = onSurface;
+          }
+        };
+        // On the input: the smallest tangential move first, then the ring's centroid;
+        // each pierced along the way the ring itself faces onto a sheet facing that way
+        // (on a thin wall the nearest point may lie on the other side), then the nearest.
+        Vec3 ringNormal = Vec3::Zero();
+        double reach = 0;
+        for (size_t i = 0; i < valence; ++i) {
+          ringNormal += positions[ring[i]].cross(positions[ring[(i + 1) % valence]]);
+          reach = std::max(reach, (positions[ring[i]] - centroid).norm());
+        }
+        const double ringLength = ringNormal.norm();
+        const Vec3 targets[4] = {start + 0.25 * step, start + 0.5 * step, start + step, centroid};
+        if (ringLength > 0) {
+          ringNormal /= ringLength;
+          for (const Vec3& target : targets) {
+            if (best == 0) break;
+            Vec3 x;
+            if (reach > 0 && orientedPierce(target, ringNormal, reach, &x)) tryAt(x, true);
+          }
+        }
+        for (const Vec3& target : targets) {
+          if (best == 0) break;
+          const metric::NearestHit near = bvh.nearest(target, hint);
+          if (near.face != metric::TriangleBvh::kNoFace) tryAt(near.point, true);
+        }
+        // Then a wider search over the ring's inside: halfway from its centroid to each
+        // ring vertex and to each ring edge's midpoint, pierced, nearest, then as they are.
+        std::vector<Vec3> wide;
+        if (best > 0) {
+          for (size_t i = 0; i < valence; ++i) {
+            wide.push_back(0.5 * (centroid + positions[ring[i]]));
+            wide.push_back(0.5 * centroid + 0.25 * (positions[ring[i]] + positions[ring[(i + 1) % valence]]));
+          }
+          for (const Vec3& target : wide) {
+            if (best == 0) break;
+            Vec3 x;
+            if (ringLength > 0 && reach > 0 && orientedPierce(target, ringNormal, reach, &x)) tryAt(x, true);
+          }
+          for (const Vec3& target : wide) {
+            if (best == 0) break;
+            const metric::NearestHit near = bvh.nearest(target, hint);
+            if (near.face != metric::TriangleBvh::kNoFace) tryAt(near.point, true);
+          }
+        }
+        // Last resort, off the input: the relaxed positions themselves.
+        for (const Vec3& target : {Vec3(start + 0.5 * step), Vec3(start + step), centroid}) {
+          if (best == 0) break;
+          tryAt(target, false);
+        }
+        for (const Vec3& target : wide) {
+          if (best == 0) break;
+          tryAt(target, false);
+        }
+        positions[odd] = bestPosition;
+        surfaceNormal[odd] = bestNormal;
+        if (best < before || bestDepth < depthBefore) moved(odd, bestOnSurface);
+        if (best == 0) continue;
+        // Still flipped around it: its neighbours of this level may unfold what it cannot.
+        next.push_back(odd);
+        for (size_t i = 0; i < valence; ++i) {
+          const uint32_t r0 = ring[i], r1 = ring[(i + 1) % valence];
+          if (!flipped(odd, r0, r1)) continue;
+          if (r0 >= firstMovable) next.push_back(r0);
+          if (r1 >= firstMovable) next.push_back(r1);
+        }
+      }
+      suspects = std::move(next);
+    }
+  };
+
   PredictionScratch scratch;
   int level = 0;
   auto frame0 = [&](uint32_t e) -> Vec3 {
@@ -211,7 +358,9 @@ StatusOr<SemiRegularMesh> resample(const TriMesh& mesh, const BaseMesh& base, in
   };
   std::vector<uint8_t> placement, nearestPlaced, relaxed, smoothed;
   constexpr int kRelaxPasses = 6;
-  size_t pierced = 0, relaxedCount = 0, smoothedCount = 0, closest = 0, closestMid = 0, midpoints = 0, boundary = 0;
+  // How each odd vertex ended up, for the report.
+  enum Kind : uint8_t { kPierced, kClosest, kRelaxed, kSmoothed, kOffInput, kOnCurve };
+  std::vector<uint8_t> kind(vl, kPierced);
   for (int j = 0; j < levels; ++j) {
     level = j;
     const uint32_t vj = h.vertexCount(j), edges = h.edgeCount(j);
@@ -415,181 +564,45 @@ StatusOr<SemiRegularMesh> resample(const TriMesh& mesh, const BaseMesh& base, in
       if (moved == 0) break;
     }
 
-    // Unfolding, by the very test RemeshReport::flippedVsInput counts (facingInput): the
-    // passes above judge a face by the normals where its corners lie, which a face across
-    // a crease or a thin part can pass while the input under its centroid faces the other
-    // way, and they stop where even the midpoint stays folded. Odd vertices of faces flipped by that test move to where fewer faces of their
-    // one-ring are flipped: towards the ring's centroid, back onto the input first, left
-    // off it only when no point on it unfolds more. Repaired level by level, as a coarse
-    // flip is inherited by the children.
-    {
-      uint32_t hint = metric::TriangleBvh::kNoFace;
-      const bool finest = j + 1 == levels;
-      auto flipped = [&](uint32_t a, uint32_t b, uint32_t c) {
-        return facingInput(bvh, mesh, vertexNormal, positions[a], positions[b], positions[c], &hint) < 0;
-      };
-      std::vector<uint32_t> suspects;  // edges whose odd vertex lies on a flipped face
-      for (const Triangle& c : children)
-        if (flipped(c[0], c[1], c[2]))
-          for (uint32_t v : c)
-            if (v >= vj) suspects.push_back(v - vj);
-      for (int round = 0; round < kUnfoldRounds && !suspects.empty(); ++round) {
-        std::sort(suspects.begin(), suspects.end());
-        suspects.erase(std::unique(suspects.begin(), suspects.end()), suspects.end());
-        std::vector<uint32_t> next;
-        for (uint32_t e : suspects) {
-          const uint32_t odd = h.oddVertex(j, e);
-          if (loopOf[odd] >= 0) continue;  // boundary vertices stay on their curve
-          uint32_t ring[64];
-          bool onBoundary = false;
-          const size_t valence = h.oneRing(j + 1, odd, ring, 64, &onBoundary);
-          if (onBoundary || valence < 3 || valence > 64) continue;
-          // Flipped faces around it, how far they are turned (sum of -cos over them) and
-          // the smallest angle.
-          double depth = 0, smallest = 180;
-          auto flippedAround = [&]() {
-            int n = 0;
-            depth = 0;
-            smallest = 180;
-            for (size_t i = 0; i < valence; ++i) {
-              const Vec3 &a = positions[odd], &b = positions[ring[i]], &c = positions[ring[(i + 1) % valence]];
-              smallest = std::min(smallest, smallestAngle(a, b, c));
-              const double f = facingInput(bvh, mesh, vertexNormal, a, b, c, &hint);
-              if (!(f < 0)) continue;
-              ++n;
-              depth -= f / std::max((b - a).cross(c - a).norm(), 1e-300);
-            }
-            return n;
-          };
-          const int before = flippedAround();
-          if (before == 0) continue;
-          const double depthBefore = depth;
-          // No unfolding by a near-degenerate face: the angles may not fall below this.
-          const double angleFloor = std::min(smallest, kUnfoldMinDegrees);
-          const Vec3 start = positions[odd], startNormal = surfaceNormal[odd];
-          Vec3 centroid = Vec3::Zero();
-          for (size_t i = 0; i < valence; ++i) centroid += positions[ring[i]];
-          centroid /= double(valence);
-          Vec3 step = centroid - start;
-          step -= step.dot(startNormal) * startNormal;
-          int best = before;
-          double bestDepth = depthBefore;
-          Vec3 bestPosition = start, bestNormal = startNormal;
-          bool bestOnSurface = true;
-          // At the finest level (no children inherit it) a move on the input that only
-          // turns the flipped faces less is progress too: it lowers the level's total turn
-          // without adding a flip. Rounds are bounded anyway.
-          auto tryAt = [&](const Vec3& x, bool onSurface) {
-            positions[odd] = x;
-            const int n = flippedAround();
-            if (smallest < angleFloor) return;
-            if (n < best || (finest && onSurface && n == best && depth < bestDepth - 1e-9)) {
-              bestDepth = depth;
-              const metric::NearestHit near = bvh.nearest(x, hint);
-              best = n;
-              bestPosition = x;
-              bestNormal = near.face != metric::TriangleBvh::kNoFace ? normalAt(near.face, near.point) : startNormal;
-              bestOnSurface = onSurface;
-            }
-          };
-          // On the input: the smallest tangential move first, then the ring's centroid;
-          // each pierced along the way the ring itself faces onto a sheet facing that way
-          // (on a thin wall the nearest point may lie on the other side), then the nearest.
-          Vec3 ringNormal = Vec3::Zero();
-          double reach = 0;
-          for (size_t i = 0; i < valence; ++i) {
-            ringNormal += positions[ring[i]].cross(positions[ring[(i + 1) % valence]]);
-            reach = std::max(reach, (positions[ring[i]] - centroid).norm());
-          }
-          const double ringLength = ringNormal.norm();
-          const Vec3 targets[4] = {start + 0.25 * step, start + 0.5 * step, start + step, centroid};
-          if (ringLength > 0) {
-            ringNormal /= ringLength;
-            for (const Vec3& target : targets) {
-              if (best == 0) break;
-              Vec3 x;
-              if (reach > 0 && orientedPierce(target, ringNormal, reach, &x)) tryAt(x, true);
-            }
-          }
-          for (const Vec3& target : targets) {
-            if (best == 0) break;
-            const metric::NearestHit near = bvh.nearest(target, hint);
-            if (near.face != metric::TriangleBvh::kNoFace) tryAt(near.point, true);
-          }
-          // Then a wider search over the ring's inside: halfway from its centroid to each
-          // ring vertex and to each ring edge's midpoint, pierced, nearest, then as they are.
-          std::vector<Vec3> wide;
-          if (best > 0) {
-            for (size_t i = 0; i < valence; ++i) {
-              wide.push_back(0.5 * (centroid + positions[ring[i]]));
-              wide.push_back(0.5 * centroid + 0.25 * (positions[ring[i]] + positions[ring[(i + 1) % valence]]));
-            }
-            for (const Vec3& target : wide) {
-              if (best == 0) break;
-              Vec3 x;
-              if (ringLength > 0 && reach > 0 && orientedPierce(target, ringNormal, reach, &x)) tryAt(x, true);
-            }
-            for (const Vec3& target : wide) {
-              if (best == 0) break;
-              const metric::NearestHit near = bvh.nearest(target, hint);
-              if (near.face != metric::TriangleBvh::kNoFace) tryAt(near.point, true);
-            }
-          }
-          // Last resort, off the input: the relaxed positions themselves.
-          for (const Vec3& target : {Vec3(start + 0.5 * step), Vec3(start + step), centroid}) {
-            if (best == 0) break;
-            tryAt(target, false);
-          }
-          for (const Vec3& target : wide) {
-            if (best == 0) break;
-            tryAt(target, false);
-          }
-          positions[odd] = bestPosition;
-          surfaceNormal[odd] = bestNormal;
-          if (best < before || bestDepth < depthBefore) {
-            placement[e] = bestOnSurface ? kSurface : kMidpoint;
-            relaxed[e] = bestOnSurface;
-            smoothed[e] = 0;
-            nearestPlaced[e] = 0;
-          }
-          if (best == 0) continue;
-          // Still flipped around it: its neighbours of this level may unfold what it cannot.
-          next.push_back(e);
-          for (size_t i = 0; i < valence; ++i) {
-            const uint32_t r0 = ring[i], r1 = ring[(i + 1) % valence];
-            if (!flipped(odd, r0, r1)) continue;
-            if (r0 >= vj) next.push_back(r0 - vj);
-            if (r1 >= vj) next.push_back(r1 - vj);
-          }
-        }
-        suspects = std::move(next);
-      }
-    }
+    // Repaired level by level, as a coarse flip is inherited by the children.
+    unfold(j + 1, vj, [&](uint32_t v, bool onInput) {
+      const uint32_t e = v - vj;
+      placement[e] = onInput ? kSurface : kMidpoint;
+      relaxed[e] = onInput;
+      smoothed[e] = 0;
+      nearestPlaced[e] = 0;
+    });
 
     for (uint32_t e = 0; e < edges; ++e) {
       const uint32_t odd = h.oddVertex(j, e);
       if (placement[e] == kSurface) {
-        if (loopOf[odd] >= 0) ++boundary;
-        else if (smoothed[e]) ++smoothedCount;
-        else if (relaxed[e]) ++relaxedCount;
-        else if (nearestPlaced[e]) ++closest;
-        else ++pierced;
+        if (loopOf[odd] >= 0) kind[odd] = kOnCurve;
+        else if (smoothed[e]) kind[odd] = kSmoothed;
+        else if (relaxed[e]) kind[odd] = kRelaxed;
+        else if (nearestPlaced[e]) kind[odd] = kClosest;
+        else kind[odd] = kPierced;
       } else if (placement[e] == kMidpointClosest) {
-        ++closestMid;
+        kind[odd] = kClosest;
       } else {
-        ++midpoints;
+        kind[odd] = kOffInput;
         // A boundary odd vertex keeps its curve parameter, so that its children return
         // to the curve.
       }
     }
   }
+  // Last, on the finest mesh every non-base vertex may move: a flip next to a vertex of
+  // a coarser level (or in a crumple of the input around a base vertex) that no odd
+  // vertex of the finest level could unfold alone.
+  unfold(levels, v0, [&](uint32_t v, bool onInput) { kind[v] = onInput ? kRelaxed : kOffInput; });
   if (report) {
-    report->pierced = pierced;
-    report->closestPoint = closest + closestMid;
-    report->relaxed = relaxedCount;
-    report->smoothed = smoothedCount;
-    report->midpoint = midpoints;
-    report->boundaryCurve = boundary;
+    size_t count[6] = {0, 0, 0, 0, 0, 0};
+    for (uint32_t v = v0; v < vl; ++v) ++count[kind[v]];
+    report->pierced = count[kPierced];
+    report->closestPoint = count[kClosest];
+    report->relaxed = count[kRelaxed];
+    report->smoothed = count[kSmoothed];
+    report->midpoint = count[kOffInput];
+    report->boundaryCurve = count[kOnCurve];
   }
   SemiRegularMesh sr;
   sr.baseVertexCount = v0;
