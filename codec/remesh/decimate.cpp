@@ -6,7 +6,9 @@
 // the face it replaces or the input normals at its corners) or make a sliver; the cost
 // is divided by the worst new face's shape quality so that the base stays well shaped.
 // Faces the input itself has folded over (scan crumples) are collapsed away first: left
-// in the base, every face subdivided from them would face against the surface.
+// in the base, every face subdivided from them would face against the surface. An
+// interior vertex of valence 3 that every such test refuses (a spike) still goes, into
+// the triangle of its neighbours.
 #include <algorithm>
 #include <cmath>
 #include <queue>
@@ -260,6 +262,30 @@ class Decimator {
     return repairs ? 1e-9 * cost : cost;
   }
 
+  // An interior vertex of valence 3 that no collapse may remove (a spike, or the tip of
+  // a crumple whose input normals refuse every new face) leaves the triangle of its
+  // neighbours, which has only to face the way its three faces did together: left in
+  // the base, its tiny fan is folded at every level.
+  double spikeCost(uint32_t u, uint32_t v, const std::vector<uint32_t>& ringU) {
+    if (boundary_[u] || vf_[u].size() != 3 || ringU.size() != 3) return -1;
+    for (uint32_t w : ringU)
+      if (w != v && vf_[w].size() < 4u) return -1;
+    Vec3 fan = Vec3::Zero();
+    for (uint32_t f : vf_[u]) {
+      const Triangle& t = faces_[f];
+      fan += (pos_[t[1]] - pos_[t[0]]).cross(pos_[t[2]] - pos_[t[0]]);
+    }
+    for (uint32_t f : vf_[u]) {
+      const Triangle& t = faces_[f];
+      if (t[0] == v || t[1] == v || t[2] == v) continue;
+      Vec3 q[3];
+      for (int k = 0; k < 3; ++k) q[k] = t[k] == u ? pos_[v] : pos_[t[k]];
+      const Vec3 n = (q[1] - q[0]).cross(q[2] - q[0]);
+      if (!(n.dot(fan) > kMinNormalTurn * n.norm() * fan.norm())) return -1;
+    }
+    return evaluate(quadric_[u] + quadric_[v], pos_[v]) + 1e-2 * (pos_[u] - pos_[v]).squaredNorm();
+  }
+
   Candidate best(uint32_t u) {
     Candidate c;
     if (vf_[u].empty()) return c;
@@ -269,6 +295,11 @@ class Decimator {
       const double cost = collapseCost(u, v, ringU);
       if (cost >= 0 && (c.target == kNone || cost < c.cost)) c = {cost, v};
     }
+    if (c.target == kNone)
+      for (uint32_t v : ringU) {
+        const double cost = spikeCost(u, v, ringU);
+        if (cost >= 0 && (c.target == kNone || cost < c.cost)) c = {cost, v};
+      }
     return c;
   }
 

@@ -1,5 +1,7 @@
 #include <catch2/catch.hpp>
 
+#include <algorithm>
+
 #include "patchwave/topology.h"
 #include "remesh/remesh_internal.h"
 #include "support/test_meshes.h"
@@ -112,5 +114,25 @@ TEST_CASE("decimate: folds of the input itself do not survive into the base") {
     const BaseMesh base = decimate(sphere, target);
     CHECK(base.faces.size() <= target + 10);
     CHECK(foldedFaces(sphere, base) == 0);
+  }
+}
+
+TEST_CASE("decimate: a tall spike of valence 3 does not stay in the base") {
+  // Its side faces stand almost upright on the triangle of its neighbours, so every
+  // ordinary collapse turns a face too far; left in the base, its tiny fan folds at
+  // every level of the remesh (as one in a crumple of the horse did).
+  TriMesh sphere = test::uvSphere(12, 24);
+  const uint32_t f = 100;
+  const Triangle t = sphere.triangles[f];
+  const Vec3 c = (sphere.positions[t[0]] + sphere.positions[t[1]] + sphere.positions[t[2]]) / 3.0;
+  const uint32_t spike = uint32_t(sphere.positions.size());
+  sphere.positions.push_back(c + 0.5 * c.normalized());
+  sphere.triangles[f] = {t[0], t[1], spike};
+  sphere.triangles.push_back({t[1], t[2], spike});
+  sphere.triangles.push_back({t[2], t[0], spike});
+  for (size_t target : {200, 80}) {
+    const BaseMesh base = decimate(sphere, target);
+    CAPTURE(target, base.faces.size());
+    CHECK(std::find(base.inputVertex.begin(), base.inputVertex.end(), spike) == base.inputVertex.end());
   }
 }
