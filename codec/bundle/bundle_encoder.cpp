@@ -328,7 +328,7 @@ StatusOr<std::vector<uint8_t>> encodeBundle(const SemiRegularMesh& sr, const Enc
     r.step = params.step;
     if (s >= P) r.patches = layout.seam(s - P).patch;
   }
-  // Boxes and cones: patches from their finest faces, seams from the faces along them.
+  // Boxes and cones: patches from their finest faces, seam cones from the faces along them.
   {
     const int L = h.levels();
     std::vector<std::vector<uint32_t>> facesOf(streams.size());
@@ -344,6 +344,15 @@ StatusOr<std::vector<uint8_t>> encodeBundle(const SemiRegularMesh& sr, const Enc
     for (uint32_t s = 0; s < streams.size(); ++s) {
       StreamRecord& r = s < P ? index.patches[s] : index.seams[s - P];
       describeFaces(positions, codedMesh.triangles, facesOf[s], &r);
+      if (s >= P) {
+        // A seam's box: its two patches' together (they hold its faces), which the index
+        // need not store.
+        const StreamRecord &a = index.patches[r.patches[0]], &b = index.patches[r.patches[1]];
+        for (int k = 0; k < 3; ++k) {
+          r.boxMin[k] = std::min(a.boxMin[k], b.boxMin[k]);
+          r.boxMax[k] = std::max(a.boxMax[k], b.boxMax[k]);
+        }
+      }
       // Stream boxes are stored relative to the mesh box: it must hold them (the coded
       // base, Draco-quantised, may lie a little outside the input's box).
       for (int a = 0; a < 3; ++a) {

@@ -16,15 +16,15 @@ namespace patchwave {
 namespace {
 
 constexpr size_t kMeshDescriptionSize = 100;
-// Smallest stream record: flags, CRC, a 1-byte length, box, cone, a 1-byte point count
-// and one 1-byte error code (the only point's bytes are the stream's length).
-constexpr size_t kMinStreamRecordSize = 1 + 4 + 1 + 6 + 3 + 1;
+// Smallest stream record: flags, CRC, a 1-byte length, cone and one 1-byte error code
+// (a doubling table of a stream of at most 4 bytes; a seam may imply its box).
+constexpr size_t kMinStreamRecordSize = 1 + 4 + 1 + 3 + 1;
 // A stream's header bytes (the zerotree header): a doubling table's first point.
 constexpr uint32_t kStreamHeaderBytes = 4;
 
 // Stream record flags (FORMAT.md).
 constexpr uint8_t kClusterMask = 3, kFilterLinear = 4, kComplete = 8, kOwnStep = 16, kOwnNormalShift = 32,
-                  kDoublingTable = 64;
+                  kDoublingTable = 64, kUnionBox = 128;
 constexpr uint8_t kUnclassified = 3;
 
 // Box codes: 1/255 of the mesh box per axis; cone half-angle codes: pi/255.
@@ -234,8 +234,26 @@ const ChunkRecord& chunkOf(const BundleIndex& index, uint32_t s) {
   return 1 + s < index.chunks.size() ? index.chunks[1 + s] : none;
 }
 
+// A stream's box as codes: low x, y, z, then high x, y, z.
+std::array<uint8_t, 6> boxCodesOf(const BundleIndex& index, const StreamRecord& p) {
+  std::array<uint8_t, 6> c{};
+  for (int a = 0; a < 3; ++a)
+    std::tie(c[a], c[3 + a]) = boxCodes(index.boxMin[a], index.boxMax[a], p.boxMin[a], p.boxMax[a]);
+  return c;
+}
+
 void putStream(ByteWriter& w, const BundleIndex& index, uint32_t s, double step, uint8_t normalShift) {
   const StreamRecord& p = index.stream(s);
+  const std::array<uint8_t, 6> box = boxCodesOf(index, p);
+  // A seam whose box is its two patches' together stores none.
+  bool unionBox = s >= index.patches.size() && p.patches[0] < index.patches.size() &&
+                  p.patches[1] < index.patches.size();
+  if (unionBox) {
+    const std::array<uint8_t, 6> a = boxCodesOf(index, index.patches[p.patches[0]]),
+                                 b = boxCodesOf(index, index.patches[p.patches[1]]);
+    for (int k = 0; k < 3; ++k)
+      unionBox = unionBox && box[k] == std::min(a[k], b[k]) && box[3 + k] == std::max(a[3 + k], b[3 + k]);
+  }
   const ChunkRecord& chunk = chunkOf(index, s);
   const bool ownStep = p.step != step, ownShift = p.normalShift != normalShift;
   const std::vector<uint32_t> doubling = doublingTruncationBytes(chunk.length);
@@ -243,15 +261,12 @@ void putStream(ByteWriter& w, const BundleIndex& index, uint32_t s, double step,
   for (size_t i = 0; implied && i < doubling.size(); ++i) implied = p.truncation[i].bytes == doubling[i];
   w.put(uint8_t((p.cluster > 1 ? kUnclassified : p.cluster) | (p.filter ? kFilterLinear : 0) |
                 ((p.flags & kPatchStreamComplete) ? kComplete : 0) | (ownStep ? kOwnStep : 0) |
-                (ownShift ? kOwnNormalShift : 0) | (implied ? kDoublingTable : 0)));
+                (ownShift ? kOwnNormalShift : 0) | (implied ? kDoublingTable : 0) | (unionBox ? kUnionBox : 0)));
   w.put(chunk.crc32);
   putVarint(w, chunk.length);
   if (ownStep) w.put(p.step);
   if (ownShift) w.put(p.normalShift);
-  uint8_t lo[3], hi[3];
-  for (int a = 0; a < 3; ++a) std::tie(lo[a], hi[a]) = boxCodes(index.boxMin[a], index.boxMax[a], p.boxMin[a], p.boxMax[a]);
-  w.putBytes(lo, 3);
-  w.putBytes(hi, 3);
+  if (!unionBox) w.putBytes(box.data(), 6);
   const ConeCodes cone = coneCodes(p.coneAxis, p.coneCos);
   w.put(cone.u);
   w.put(cone.v);
@@ -288,7 +303,8 @@ Status getStream(ByteReader& r, BundleIndex* index, uint32_t s, double step, uin
   chunk.kind = s < index->patches.size() ? ChunkKind::kPatchStream : ChunkKind::kSeamStream;
   chunk.crc32 = r.get<uint32_t>();
   if (r.failed()) return indexError(at, "truncated " + what + " record");
-  if (flags & 0x80) return indexError(at, what + ": unknown flags " + std::to_string(flags));
+  const bool seam = s >= index->patches.size();
+  if ((flags & kUnionBox) && !seam) return indexError(at, what + ": unknown flags " + std::to_string(flags));
   if ((flags & kClusterMask) == 2) return indexError(at, what + ": cluster code 2");
   p.chunk = 1 + s;
   p.cluster = (flags & kClusterMask) == kUnclassified ? 255 : flags & kClusterMask;
@@ -313,14 +329,21 @@ Status getStream(ByteReader& r, BundleIndex* index, uint32_t s, double step, uin
       return indexError(r.offset() - 1, what + ": normal shift " + std::to_string(p.normalShift));
   }
   const size_t boxAt = r.offset();
-  const uint8_t* box = r.take(6);
+  const uint8_t* box = (flags & kUnionBox) ? nullptr : r.take(6);
   const uint8_t* cone = r.take(3);
   if (r.failed()) return indexError(at, "truncated " + what + " record");
-  for (int a = 0; a < 3; ++a) {
+  for (int a = 0; a < 3 && box; ++a) {
     if (box[a] > box[3 + a])
       return indexError(boxAt + a, what + ": box codes " + std::to_string(box[a]) + " > " + std::to_string(box[3 + a]));
     p.boxMin[a] = boxLow(index->boxMin[a], index->boxMax[a], box[a]);
     p.boxMax[a] = boxHigh(index->boxMin[a], index->boxMax[a], box[3 + a]);
+  }
+  if (!box) {  // the seam's two patches' (read before it; the partition checked their ids)
+    const StreamRecord &a = index->patches[p.patches[0]], &b = index->patches[p.patches[1]];
+    for (int k = 0; k < 3; ++k) {
+      p.boxMin[k] = std::min(a.boxMin[k], b.boxMin[k]);
+      p.boxMax[k] = std::max(a.boxMax[k], b.boxMax[k]);
+    }
   }
   const auto axis = octahedralAxis(cone[0], cone[1]);
   for (int a = 0; a < 3; ++a) p.coneAxis[a] = float(axis[a]);

@@ -698,3 +698,32 @@ TEST_CASE("doubling tables: points from the length, stored as errors alone", "[b
   reseal(&b);
   CHECK_THAT(refusal(b), Catch::Contains("patch 1 error decrement"));
 }
+
+TEST_CASE("a seam's box, when its patches' together, is implied", "[bundle]") {
+  BundleIndex index = sampleIndex();
+  index.patches[1].boxMin = {0, -2, -3};
+  index.patches[1].boxMax = {1, 2, 2};
+  index.seams[0].boxMin = {-1, -2, -3};  // patch 0's and patch 1's together
+  index.seams[0].boxMax = {1, 2, 3};
+  const std::vector<uint8_t> bytes = writeBundleHeaderAndIndex(index);
+  auto back = readBundleIndex(bytes.data(), bytes.size());
+  REQUIRE(back.ok());
+  CHECK(back->seams[0].boxMin == index.seams[0].boxMin);
+  CHECK(back->seams[0].boxMax == index.seams[0].boxMax);
+  CHECK(writeBundleHeaderAndIndex(*back) == bytes);
+  // Any other box is stored: six bytes more, and read back as given.
+  BundleIndex other = index;
+  other.seams[0].boxMax = {0.5f, 2, 3};
+  const std::vector<uint8_t> stored = writeBundleHeaderAndIndex(other);
+  CHECK(stored.size() == bytes.size() + 6);
+  auto otherBack = readBundleIndex(stored.data(), stored.size());
+  REQUIRE(otherBack.ok());
+  CHECK(otherBack->seams[0].boxMax[0] >= 0.5f);
+  CHECK(otherBack->seams[0].boxMax[0] < 1.0f);
+  // A patch may not claim it (it has no two patches).
+  const size_t flagsAt = fieldAt(index, [&] { BundleIndex x = index; x.patches[0].filter = 0; return x; }());
+  std::vector<uint8_t> b = bytes;
+  b[flagsAt] |= 0x80;
+  reseal(&b);
+  CHECK_THAT(refusal(b), Catch::Contains("patch 0: unknown flags"));
+}

@@ -171,7 +171,7 @@ export function fixChecksums(bundle) {
     chunk += length;
     if (flags & 16) at += 8;  // own step
     if (flags & 32) at += 1;  // own normal shift
-    at += 9;  // box, cone
+    at += flags & 128 ? 3 : 9;  // box (a seam may imply it), cone
     if (flags & 64) {
       // A doubling table: points at 4 bytes, powers of two from 16 and the length; errors only.
       let points = length > 4 ? 2 : 1;
