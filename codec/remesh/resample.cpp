@@ -16,7 +16,9 @@
 // counts flips with (facingInput): odd vertices of faces that face against the input
 // under their centroid move towards their one-ring's centroid, on the input if that
 // unfolds as much (pierced along the way the ring faces, onto a sheet facing that way,
-// so that a thin wall's other side is skipped), else off it.
+// so that a thin wall's other side is skipped), else off it; once more on the finest
+// mesh with every non-base vertex movable, and last the corners of a face still flipped
+// move together.
 #include <algorithm>
 #include <cmath>
 #include <functional>
@@ -594,6 +596,93 @@ StatusOr<SemiRegularMesh> resample(const TriMesh& mesh, const BaseMesh& base, in
   // a coarser level (or in a crumple of the input around a base vertex) that no odd
   // vertex of the finest level could unfold alone.
   unfold(levels, v0, [&](uint32_t v, bool onInput) { kind[v] = onInput ? kRelaxed : kOffInput; });
+  // Then a face still flipped moves its movable corners together (a face bridging a
+  // crease, whose corners each keep the other's faces flipped when moved alone): every
+  // combination of a few places per corner (where it is, halfway to its ring's centroid
+  // and there, pierced along the ring's facing or nearest), kept where fewer faces
+  // around them are flipped.
+  {
+    uint32_t hint = metric::TriangleBvh::kNoFace;
+    auto flipped = [&](uint32_t a, uint32_t b, uint32_t c) {
+      return facingInput(bvh, mesh, vertexNormal, positions[a], positions[b], positions[c], &hint) < 0;
+    };
+    const std::vector<Triangle>& finest = h.faces(levels);
+    for (const Triangle& face : finest) {
+      if (!flipped(face[0], face[1], face[2])) continue;
+      std::vector<uint32_t> corners;
+      std::vector<std::vector<Vec3>> options;
+      std::vector<Triangle> around;
+      for (uint32_t v : face) {
+        if (v < v0 || loopOf[v] >= 0) continue;
+        uint32_t ring[64];
+        bool onBoundary = false;
+        const size_t valence = h.oneRing(levels, v, ring, 64, &onBoundary);
+        if (onBoundary || valence < 3 || valence > 64) continue;
+        corners.push_back(v);
+        Vec3 centroid = Vec3::Zero(), facing = Vec3::Zero();
+        for (size_t i = 0; i < valence; ++i) {
+          centroid += positions[ring[i]];
+          facing += positions[ring[i]].cross(positions[ring[(i + 1) % valence]]);
+          Triangle t{v, ring[i], ring[(i + 1) % valence]};
+          while (t[0] > t[1] || t[0] > t[2]) t = Triangle{t[1], t[2], t[0]};
+          around.push_back(t);
+        }
+        centroid /= double(valence);
+        double reach = 0;
+        for (size_t i = 0; i < valence; ++i) reach = std::max(reach, (positions[ring[i]] - centroid).norm());
+        std::vector<Vec3> o{positions[v]};
+        const double len = facing.norm();
+        for (const Vec3& target : {Vec3(0.5 * (positions[v] + centroid)), centroid}) {
+          Vec3 x;
+          if (len > 0 && reach > 0 && orientedPierce(target, facing / len, reach, &x)) o.push_back(x);
+          const metric::NearestHit near = bvh.nearest(target, hint);
+          if (near.face != metric::TriangleBvh::kNoFace) o.push_back(near.point);
+        }
+        // and small steps towards each ring vertex, which turn it about its neighbours
+        for (size_t i = 0; i < valence; ++i) {
+          const metric::NearestHit near = bvh.nearest(positions[v] + 0.2 * (positions[ring[i]] - positions[v]), hint);
+          if (near.face != metric::TriangleBvh::kNoFace) o.push_back(near.point);
+        }
+        options.push_back(std::move(o));
+      }
+      if (corners.size() < 2) continue;
+      std::sort(around.begin(), around.end());
+      around.erase(std::unique(around.begin(), around.end()), around.end());
+      auto count = [&](double* smallest) {
+        int n = 0;
+        *smallest = 180;
+        for (const Triangle& t : around) {
+          n += flipped(t[0], t[1], t[2]);
+          *smallest = std::min(*smallest, smallestAngle(positions[t[0]], positions[t[1]], positions[t[2]]));
+        }
+        return n;
+      };
+      double smallest = 0;
+      const int before = count(&smallest);
+      const double floor = std::min(smallest, kUnfoldMinDegrees);
+      int best = before;
+      std::vector<size_t> choice(corners.size(), 0), bestChoice = choice;
+      for (;;) {  // every combination, as a mixed-radix counter
+        size_t k = 0;
+        while (k < corners.size() && ++choice[k] == options[k].size()) choice[k++] = 0;
+        if (k == corners.size()) break;
+        for (size_t i = 0; i < corners.size(); ++i) positions[corners[i]] = options[i][choice[i]];
+        const int n = count(&smallest);
+        if (n < best && smallest >= floor) {
+          best = n;
+          bestChoice = choice;
+        }
+      }
+      for (size_t i = 0; i < corners.size(); ++i) {
+        const uint32_t v = corners[i];
+        positions[v] = options[i][bestChoice[i]];
+        if (bestChoice[i] == 0) continue;
+        const metric::NearestHit near = bvh.nearest(positions[v], hint);
+        if (near.face != metric::TriangleBvh::kNoFace) surfaceNormal[v] = normalAt(near.face, near.point);
+        kind[v] = kRelaxed;  // every option but the first lies on the input
+      }
+    }
+  }
   if (report) {
     size_t count[6] = {0, 0, 0, 0, 0, 0};
     for (uint32_t v = v0; v < vl; ++v) ++count[kind[v]];

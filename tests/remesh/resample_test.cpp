@@ -1,6 +1,7 @@
 #include <catch2/catch.hpp>
 
 #include <cmath>
+#include <utility>
 
 #include "metric/bvh.h"
 #include "patchwave/topology.h"
@@ -129,17 +130,21 @@ TEST_CASE("resample: a wavy open sheet keeps its boundary and gets no slivers") 
 }
 
 TEST_CASE("resample: no face of a thin plate is flipped against the input under it") {
-  // A sphere flattened to a plate 0.2 thick: the passes that judge a face by the input's
-  // normals at its corners left one face flipped by RemeshReport's test (the normal at the
-  // input point nearest its centroid); the unfolding pass judges by that very test.
-  TriMesh plate = test::uvSphere(48, 96);
-  for (Vec3& p : plate.positions) p.z() *= 0.1;
-  const BaseMesh base = remeshing::decimate(plate, 60);
-  RemeshReport report;
-  auto sr = remeshing::resample(plate, base, 3, &report);
-  REQUIRE(sr.ok());
-  REQUIRE(measureRemesh(plate, *sr, 1, &report).ok());
-  CHECK(report.flippedVsInput == 0);
-  CHECK(report.outputTopology.genus == 0);
-  CHECK(report.distance.psnr > 70);
+  // Spheres flattened to plates 0.2 and 0.04 thick. The passes that judge a face by the
+  // input's normals at its corners left 1 and 20 faces flipped by RemeshReport's test
+  // (the normal at the input point nearest the centroid); the unfolding judges by that
+  // very test.
+  for (const auto& [squash, baseFaces] : {std::pair{0.1, size_t(60)}, std::pair{0.02, size_t(120)}}) {
+    TriMesh plate = test::uvSphere(48, 96);
+    for (Vec3& p : plate.positions) p.z() *= squash;
+    const BaseMesh base = remeshing::decimate(plate, baseFaces);
+    RemeshReport report;
+    auto sr = remeshing::resample(plate, base, 3, &report);
+    REQUIRE(sr.ok());
+    REQUIRE(measureRemesh(plate, *sr, 1, &report).ok());
+    CAPTURE(squash, baseFaces);
+    CHECK(report.flippedVsInput == 0);
+    CHECK(report.outputTopology.genus == 0);
+    CHECK(report.distance.psnr > 70);
+  }
 }
