@@ -211,8 +211,10 @@ StatusOr<SemiRegularMesh> resample(const TriMesh& mesh, const BaseMesh& base, in
   // `firstMovable` on, not on boundary curves) of faces of level `fine` flipped by that
   // test move to where fewer faces of their one-ring are flipped: towards the ring's
   // centroid, back onto the input first, left off it only when no point on it unfolds
-  // more. `moved(v, onInput)` hears of each move.
+  // more. `moved(v, onInput)` hears of each move. Returns whether no face of that level
+  // is left flipped (false: some may be).
   auto unfold = [&](int fine, uint32_t firstMovable, const std::function<void(uint32_t, bool)>& moved) {
+    bool skipped = false;  // a suspect that may not move
     uint32_t hint = metric::TriangleBvh::kNoFace;
     const bool finest = fine == levels;
     auto flipped = [&](uint32_t a, uint32_t b, uint32_t c) {
@@ -228,11 +230,14 @@ StatusOr<SemiRegularMesh> resample(const TriMesh& mesh, const BaseMesh& base, in
       suspects.erase(std::unique(suspects.begin(), suspects.end()), suspects.end());
       std::vector<uint32_t> next;
       for (uint32_t odd : suspects) {
-        if (loopOf[odd] >= 0) continue;  // boundary vertices stay on their curve
         uint32_t ring[64];
         bool onBoundary = false;
         const size_t valence = h.oneRing(fine, odd, ring, 64, &onBoundary);
-        if (onBoundary || valence < 3 || valence > 64) continue;
+        // Boundary vertices stay on their curve.
+        if (loopOf[odd] >= 0 || onBoundary || valence < 3 || valence > 64) {
+          skipped = true;
+          continue;
+        }
         // Flipped faces around it, how far they are turned (sum of -cos over them) and
         // the smallest angle.
         double depth = 0, smallest = 180;
@@ -348,6 +353,7 @@ StatusOr<SemiRegularMesh> resample(const TriMesh& mesh, const BaseMesh& base, in
       }
       suspects = std::move(next);
     }
+    return suspects.empty() && !skipped;
   };
 
   PredictionScratch scratch;
@@ -363,6 +369,7 @@ StatusOr<SemiRegularMesh> resample(const TriMesh& mesh, const BaseMesh& base, in
   // How each odd vertex ended up, for the report.
   enum Kind : uint8_t { kPierced, kClosest, kRelaxed, kSmoothed, kOffInput, kOnCurve };
   std::vector<uint8_t> kind(vl, kPierced);
+  bool finestClean = false;  // no face of the finest level is flipped
   for (int j = 0; j < levels; ++j) {
     level = j;
     const uint32_t vj = h.vertexCount(j), edges = h.edgeCount(j);
@@ -567,7 +574,7 @@ StatusOr<SemiRegularMesh> resample(const TriMesh& mesh, const BaseMesh& base, in
     }
 
     // Repaired level by level, as a coarse flip is inherited by the children.
-    unfold(j + 1, vj, [&](uint32_t v, bool onInput) {
+    finestClean = unfold(j + 1, vj, [&](uint32_t v, bool onInput) {
       const uint32_t e = v - vj;
       placement[e] = onInput ? kSurface : kMidpoint;
       relaxed[e] = onInput;
@@ -595,13 +602,13 @@ StatusOr<SemiRegularMesh> resample(const TriMesh& mesh, const BaseMesh& base, in
   // Last, on the finest mesh every non-base vertex may move: a flip next to a vertex of
   // a coarser level (or in a crumple of the input around a base vertex) that no odd
   // vertex of the finest level could unfold alone.
-  unfold(levels, v0, [&](uint32_t v, bool onInput) { kind[v] = onInput ? kRelaxed : kOffInput; });
+  if (!finestClean) finestClean = unfold(levels, v0, [&](uint32_t v, bool onInput) { kind[v] = onInput ? kRelaxed : kOffInput; });
   // Then a face still flipped moves its movable corners together (a face bridging a
   // crease, whose corners each keep the other's faces flipped when moved alone): every
   // combination of a few places per corner (where it is, halfway to its ring's centroid
   // and there, pierced along the ring's facing or nearest), kept where fewer faces
   // around them are flipped.
-  {
+  if (!finestClean) {
     uint32_t hint = metric::TriangleBvh::kNoFace;
     auto flipped = [&](uint32_t a, uint32_t b, uint32_t c) {
       return facingInput(bvh, mesh, vertexNormal, positions[a], positions[b], positions[c], &hint) < 0;
