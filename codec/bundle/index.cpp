@@ -11,6 +11,7 @@
 #include "core/byte_io.h"
 #include "core/crc32.h"
 #include "patchwave/bundle.h"
+#include "patchwave/range_coder.h"
 
 namespace patchwave {
 namespace {
@@ -78,31 +79,45 @@ Status getVarint(ByteReader& r, uint64_t max, const std::string& what, uint64_t*
   return Status::Ok();
 }
 
-// ---- packed bits (patch ids, seam patch pairs), least significant bit first ----
-
-class BitWriter {
- public:
-  explicit BitWriter(ByteWriter& w) : w_(w) {}
-  void put(uint32_t value, int bits) {
-    pending_ |= uint64_t(value) << count_;
-    for (count_ += bits; count_ >= 8; count_ -= 8, pending_ >>= 8) w_.put(uint8_t(pending_));
-  }
-  void flush() {
-    if (count_ > 0) w_.put(uint8_t(pending_));
-    pending_ = 0;
-    count_ = 0;
-  }
-
- private:
-  ByteWriter& w_;
-  uint64_t pending_ = 0;
-  int count_ = 0;
+// ---- the partition: base faces' patch ids as runs, and seam pairs, range-coded ----
+// Faces in Draco's order mostly follow a neighbour, and its traversal often comes back to
+// the patch it left: per face after the first a change bit (its context: whether the face
+// before changed), per change a bit for "back to the patch before" (once there is one),
+// else the new id in idBits bypass bits; then the seam pairs in idBits bits each.
+// Horse, 946 base faces: 6 patches 160 -> 73 bytes, 11 patches 182 -> 101 bytes (one bit a
+// face and each run's id before).
+struct PartitionModels {
+  BitModel change[2];
+  BitModel back;
 };
 
-uint32_t getBits(const uint8_t* bytes, uint64_t* bit, int bits) {
-  uint32_t v = 0;
-  for (int k = 0; k < bits; ++k, ++*bit) v |= uint32_t((bytes[*bit >> 3] >> (*bit & 7)) & 1u) << k;
-  return v;
+std::vector<uint8_t> encodePartition(const BundleIndex& index, int bits) {
+  RangeEncoder rc;
+  PartitionModels m;
+  auto put = [&](uint32_t v) {
+    for (int k = 0; k < bits; ++k) rc.encodeBypass(int((v >> k) & 1u));
+  };
+  const std::vector<uint32_t>& ids = index.patchOfBaseFace;
+  uint32_t current = ids.empty() ? 0 : ids[0], before = UINT32_MAX;
+  int changed = 0;
+  if (!ids.empty()) put(current);
+  for (size_t f = 1; f < ids.size(); ++f) {
+    const int change = ids[f] != current;
+    rc.encode(m.change[changed], change);
+    changed = change;
+    if (!change) continue;
+    const int back = ids[f] == before;
+    if (before != UINT32_MAX) rc.encode(m.back, back);
+    if (!back) put(ids[f]);
+    before = current;
+    current = ids[f];
+  }
+  for (const StreamRecord& seam : index.seams) {
+    put(seam.patches[0]);
+    put(seam.patches[1]);
+  }
+  rc.finish();
+  return rc.takeBytes();
 }
 
 // ---- boxes: codes of the mesh box's 255ths, decoded outward to floats ----
@@ -441,28 +456,16 @@ std::vector<uint8_t> writeBundleHeaderAndIndex(const BundleIndex& index) {
   for (const double x : index.boxMax) w.put(x);
   w.put(index.remeshRms);
   w.put(index.remeshHausdorff);
-  // Partition: counts, then in one bit string the patch ids as runs (base faces in
-  // Draco's order are mostly next to the one before: a bit says whether the patch
-  // changes, idBits the new one) and the seam patch pairs in idBits bits each.
+  // Partition: counts, then (more than one patch) the range-coded ids and seam pairs.
   const uint32_t P = uint32_t(index.patches.size()), S = uint32_t(index.seams.size());
   putVarint(w, P);
   putVarint(w, S);
   const int bits = patchIdBits(P);
-  BitWriter ids(w);
-  for (size_t f = 0; f < index.patchOfBaseFace.size() && bits > 0; ++f) {
-    const uint32_t p = index.patchOfBaseFace[f];
-    if (f > 0 && p == index.patchOfBaseFace[f - 1]) {
-      ids.put(0, 1);
-      continue;
-    }
-    if (f > 0) ids.put(1, 1);
-    ids.put(p, bits);
+  if (bits > 0) {
+    const std::vector<uint8_t> partition = encodePartition(index, bits);
+    putVarint(w, partition.size());
+    w.putBytes(partition.data(), partition.size());
   }
-  for (const StreamRecord& seam : index.seams) {
-    ids.put(seam.patches[0], bits);
-    ids.put(seam.patches[1], bits);
-  }
-  ids.flush();
   // Streams, patches first: each its chunk's CRC and length, then its record.
   for (uint32_t s = 0; s < index.streamCount(); ++s) putStream(w, index, s, step, normalShift);
   // Steps only when they are not the order a reader derives from the tables anyway.
@@ -594,50 +597,63 @@ StatusOr<BundleIndex> readBundleIndex(const uint8_t* data, size_t size) {
   PW_RETURN_IF_ERROR(getVarint(r, r.remaining() / kMinStreamRecordSize, "patch count", &P));
   PW_RETURN_IF_ERROR(getVarint(r, r.remaining() / kMinStreamRecordSize, "seam count", &S));
   if (P == 0) return indexError(r.offset() - 1, "0 patches");
-  // Counts are checked against the bytes present before anything is allocated.
-  // At least a bit a base face after the first, and the seam pairs, besides the records.
-  const int bits = patchIdBits(uint32_t(P));
-  const uint64_t leastBits = bits == 0 ? 0 : uint64_t(index.baseFaces) - 1 + bits + 2 * S * bits;
-  if ((leastBits + 7) / 8 > r.remaining() || (P + S) * kMinStreamRecordSize > r.remaining() - (leastBits + 7) / 8)
+  // Counts are checked against the bytes present before anything is allocated: the
+  // records, and the base faces against the base chunk (Draco spends more than a bit on
+  // 64 faces; a coded partition may spend less).
+  if ((P + S) * kMinStreamRecordSize > r.remaining())
     return indexError(r.offset(), std::to_string(P) + " patches and " + std::to_string(S) +
                                       " seams do not fit in the index");
-  const size_t idsAt = r.offset();
-  // The bit string runs to at most what is left of the index; reads past it fail.
-  const uint8_t* ids = data + kBundleHeaderSize + idsAt;
-  const uint64_t idsBits = uint64_t(r.remaining()) * 8;
-  uint64_t bit = 0;
-  auto take = [&](int n, uint32_t* v) {
-    if (bit + uint64_t(n) > idsBits) return false;
-    *v = getBits(ids, &bit, n);
-    return true;
-  };
-  auto idError = [&](const std::string& what) { return indexError(idsAt + size_t(bit == 0 ? 0 : (bit - 1) >> 3), what); };
-  const std::string past = "the partition runs past the index";
-  index.patchOfBaseFace.resize(index.baseFaces);
-  for (size_t f = 0; f < index.patchOfBaseFace.size() && bits > 0; ++f) {
-    uint32_t& p = index.patchOfBaseFace[f];
-    uint32_t change = 1;
-    if (f > 0 && !take(1, &change)) return idError(past);
-    if (!change) {
-      p = index.patchOfBaseFace[f - 1];
-      continue;
-    }
-    if (!take(bits, &p)) return idError(past);
-    if (p >= P) return idError("base face names patch " + std::to_string(p) + " of " + std::to_string(P));
-    if (f > 0 && p == index.patchOfBaseFace[f - 1])
-      return idError("base face " + std::to_string(f) + ": a patch change to the same patch " + std::to_string(p));
-  }
+  if (index.baseFaces > 64 * uint64_t(baseLength) + 64)
+    return indexError(12, std::to_string(index.baseFaces) + " base faces in a base chunk of " +
+                              std::to_string(baseLength) + " bytes");
+  const int bits = patchIdBits(uint32_t(P));
+  if (P == 1 && S > 0) return indexError(r.offset() - 1, "one patch with " + std::to_string(S) + " seams");
+  index.patchOfBaseFace.assign(index.baseFaces, 0);
   index.patches.resize(size_t(P));
   index.seams.resize(size_t(S));
-  for (StreamRecord& seam : index.seams) {
-    if (!take(bits, &seam.patches[0]) || !take(bits, &seam.patches[1])) return idError(past);
-    if (seam.patches[0] >= seam.patches[1] || seam.patches[1] >= P)
-      return idError("seam joins patches " + std::to_string(seam.patches[0]) + " and " +
-                     std::to_string(seam.patches[1]) + " of " + std::to_string(P));
+  if (bits > 0) {
+    uint64_t size = 0;
+    PW_RETURN_IF_ERROR(getVarint(r, r.remaining() - (P + S) * kMinStreamRecordSize, "partition length", &size));
+    const size_t idsAt = r.offset();
+    RangeDecoder rd;
+    rd.setInput(r.take(size_t(size)), size_t(size));
+    rd.finish();  // past its bytes it reads zeros: ids out of range, or a corrupt code
+    PartitionModels m;
+    auto get = [&] {
+      uint32_t v = 0;
+      for (int k = 0; k < bits; ++k)
+        if (rd.ready()) v |= uint32_t(rd.decodeBypass()) << k;
+      return v;
+    };
+    auto bitOf = [&](BitModel& model) { return rd.ready() ? rd.decode(model) : 0; };
+    auto idError = [&](const std::string& what) { return indexError(idsAt, "partition: " + what); };
+    uint32_t current = get(), before = UINT32_MAX;
+    int changed = 0;
+    if (current >= P) return idError("base face 0 names patch " + std::to_string(current) + " of " + std::to_string(P));
+    index.patchOfBaseFace[0] = current;
+    for (size_t f = 1; f < index.patchOfBaseFace.size(); ++f) {
+      changed = bitOf(m.change[changed]);
+      if (changed) {
+        const bool back = before != UINT32_MAX && bitOf(m.back);
+        const uint32_t p = back ? before : get();
+        if (p >= P)
+          return idError("base face " + std::to_string(f) + " names patch " + std::to_string(p) + " of " + std::to_string(P));
+        if (p == current)
+          return idError("base face " + std::to_string(f) + ": a patch change to the same patch " + std::to_string(p));
+        before = current;
+        current = p;
+      }
+      index.patchOfBaseFace[f] = current;
+    }
+    for (StreamRecord& seam : index.seams) {
+      seam.patches[0] = get();
+      seam.patches[1] = get();
+      if (seam.patches[0] >= seam.patches[1] || seam.patches[1] >= P)
+        return idError("seam joins patches " + std::to_string(seam.patches[0]) + " and " +
+                       std::to_string(seam.patches[1]) + " of " + std::to_string(P));
+    }
+    if (rd.corrupt()) return idError("corrupt range code");
   }
-  if ((bit & 7) != 0 && (ids[bit >> 3] >> (bit & 7)) != 0)
-    return indexError(idsAt + size_t(bit >> 3), "padding bits after the partition are not 0");
-  r.skip((bit + 7) / 8);
   index.chunks.resize(1 + size_t(P + S));
   for (uint32_t s = 0; s < P + S; ++s) PW_RETURN_IF_ERROR(getStream(r, &index, s, step, normalShift, &chunkEnd));
   if (chunkEnd != index.fileSize)

@@ -1,10 +1,12 @@
 #include <catch2/catch.hpp>
 
+#include <array>
 #include <cmath>
 #include <cstring>
 
 #include "core/crc32.h"
 #include "patchwave/bundle.h"
+#include "patchwave/range_coder.h"
 
 using namespace patchwave;
 
@@ -480,45 +482,63 @@ TEST_CASE("stream record fields out of range are refused", "[bundle]") {
   CHECK_THAT(refusal(spliced(flatBytes, codeAt + 2, 1, {0xff, 0x7f})), Catch::Contains("seam 0 error decrement 16383 above"));
 }
 
-TEST_CASE("the partition: ids, seam pairs and padding are checked", "[bundle]") {
+// A partition coded as the index codes it (index.cpp), from decisions that may be
+// invalid: face 0's id, then per further face {change, back, id} (back only counts once
+// a change has happened; id only when there is no back), then the seam pairs.
+std::vector<uint8_t> codedPartition(int bits, uint32_t first, const std::vector<std::array<uint32_t, 3>>& faces,
+                                    const std::vector<std::array<uint32_t, 2>>& seams) {
+  RangeEncoder rc;
+  BitModel change[2], back;
+  auto put = [&](uint32_t v) {
+    for (int k = 0; k < bits; ++k) rc.encodeBypass(int((v >> k) & 1u));
+  };
+  put(first);
+  int changed = 0;
+  bool before = false;
+  for (const auto& [c, b, id] : faces) {
+    rc.encode(change[changed], int(c));
+    changed = int(c);
+    if (!c) continue;
+    if (before) rc.encode(back, int(b));
+    if (!before || !b) put(id);
+    before = true;
+  }
+  for (const auto& [x, y] : seams) {
+    put(x);
+    put(y);
+  }
+  rc.finish();
+  std::vector<uint8_t> out = rc.takeBytes();
+  out.insert(out.begin(), uint8_t(out.size()));  // its varint length (< 128 here)
+  return out;
+}
+
+// The sample's partition (20 faces, patch 0 then patch 1 from face 10, seam (0, 1)) with
+// face 10's change, and the seam pair, as given.
+std::vector<uint8_t> samplePartition(uint32_t changeTo, std::array<uint32_t, 2> seam) {
+  std::vector<std::array<uint32_t, 3>> faces(19, {0, 0, 0});
+  faces[9] = {1, 0, changeTo};
+  return codedPartition(1, 0, faces, {seam});
+}
+
+TEST_CASE("the partition: ids and seam pairs are checked", "[bundle]") {
   const BundleIndex index = sampleIndex();
   const std::vector<uint8_t> good = writeBundleHeaderAndIndex(index);
-  // One-bit ids: face 0's id (bit 0), no change for faces 1-9 (bits 1-9), a change to
-  // patch 1 at face 10 (bits 10, 11), none for faces 11-19 (bits 12-20); then the seam
-  // pair (0, 1) in bits 21, 22 (bits 5, 6 of the third byte) and a padding bit.
   const size_t idsAt = kCountsAt + 2;
-  REQUIRE(good[idsAt] == 0x00);
-  REQUIRE(good[idsAt + 1] == 0x0c);
-  REQUIRE(good[idsAt + 2] == 0x40);
-  std::vector<uint8_t> b = good;
-  b[idsAt + 2] |= 0x20;
-  reseal(&b);
-  CHECK_THAT(refusal(b), Catch::Contains("seam joins patches 1 and 1 of 2"));
-  b = good;
-  b[idsAt + 2] = uint8_t((b[idsAt + 2] & ~0x60) | 0x20);
-  reseal(&b);
-  CHECK_THAT(refusal(b), Catch::Contains("seam joins patches 1 and 0 of 2"));
-  b = good;
-  b[idsAt + 2] |= 0x80;  // a padding bit
-  reseal(&b);
-  CHECK_THAT(refusal(b), Catch::Contains("padding bits"));
+  const std::vector<uint8_t> same = samplePartition(1, {0, 1});
+  REQUIRE(std::vector<uint8_t>(good.begin() + idsAt, good.begin() + idsAt + same.size()) == same);
+  auto with = [&](const std::vector<uint8_t>& partition) { return spliced(good, idsAt, same.size(), partition); };
+  CHECK_THAT(refusal(with(samplePartition(1, {1, 1}))), Catch::Contains("seam joins patches 1 and 1 of 2"));
+  CHECK_THAT(refusal(with(samplePartition(1, {1, 0}))), Catch::Contains("seam joins patches 1 and 0 of 2"));
   // A change to the patch the faces had already: not the one encoding.
-  b = good;
-  b[idsAt + 1] &= uint8_t(~0x08);  // face 10: a change to patch 0
+  CHECK_THAT(refusal(with(samplePartition(0, {0, 1}))), Catch::Contains("base face 10: a patch change to the same patch 0"));
+  // Cut short, it reads zeros: all faces in patch 0 and the seam (0, 0).
+  CHECK_THAT(refusal(with({0})), Catch::Contains("seam joins patches 0 and 0 of 2"));
+  // A length past the index.
+  std::vector<uint8_t> b = good;
+  b[idsAt] = 0x7f;
   reseal(&b);
-  CHECK_THAT(refusal(b), Catch::Contains("base face 10: a patch change to the same patch 0"));
-  // Changes at every face run past the index: refused before reading past it.
-  BundleIndex many = index;
-  many.baseFaces = 4000;
-  many.patchOfBaseFace.assign(4000, 0);
-  std::vector<uint8_t> m = writeBundleHeaderAndIndex(many);
-  // Face 0 in patch 0, then changes to 1, 0, 1, ... (2 bits a face) to the index's end.
-  for (size_t k = 0; k < (m.size() - idsAt) * 8; ++k) {
-    const bool one = k > 0 && (k - 1) % 4 != 3;
-    m[idsAt + k / 8] = uint8_t((m[idsAt + k / 8] & ~(1u << (k % 8))) | (one ? 1u << (k % 8) : 0));
-  }
-  reseal(&m);
-  CHECK_THAT(refusal(m), Catch::Contains("the partition runs past the index"));
+  CHECK_THAT(refusal(b), Catch::Contains("partition length"));
 
   // One patch cannot have a seam.
   BundleIndex one = index;
@@ -527,7 +547,13 @@ TEST_CASE("the partition: ids, seam pairs and padding are checked", "[bundle]") 
   one.seams[0].chunk = 2;
   one.patchOfBaseFace.assign(20, 0);
   one.fetchOrder.clear();
-  CHECK_THAT(refusal(one), Catch::Contains("seam joins patches 0 and 0 of 1"));
+  CHECK_THAT(refusal(one), Catch::Contains("one patch with 1 seams"));
+
+  // More base faces than a base chunk of its length can hold.
+  BundleIndex many = index;
+  many.baseFaces = 64 * 100 + 65;  // the base chunk has 100 bytes
+  many.patchOfBaseFace.assign(many.baseFaces, 0);
+  CHECK_THAT(refusal(many), Catch::Contains("6465 base faces in a base chunk of 100 bytes"));
 
   // Fetch steps past the streams.
   BundleIndex bad = index;
@@ -618,12 +644,13 @@ TEST_CASE("the remesh extension section round-trips; unknown sections are skippe
   CHECK_THAT(refusal(trailing), Catch::Contains("1 bytes after the last section"));
 }
 
-TEST_CASE("patch ids are packed in the fewest bits: none for one patch", "[bundle]") {
+TEST_CASE("patch ids cost little in runs, nothing for one patch", "[bundle]") {
   // An index with `patches` patch streams and no seams; base face f in patch f % patches.
   auto withPatches = [](uint32_t patches, uint32_t baseFaces) {
     BundleIndex index = sampleIndex();
     index.baseFaces = baseFaces;
     index.chunks.resize(1);
+    index.chunks[0].length = 1000;
     index.patches.assign(patches, sampleIndex().patches[0]);
     for (uint32_t p = 0; p < patches; ++p) {
       index.chunks.push_back({ChunkKind::kPatchStream, p, 0, 5000});
@@ -635,6 +662,8 @@ TEST_CASE("patch ids are packed in the fewest bits: none for one patch", "[bundl
     for (uint32_t f = 0; f < baseFaces; ++f) index.patchOfBaseFace[f] = f % patches;
     return index;
   };
+  const size_t onePatch = writeBundleHeaderAndIndex(withPatches(1, 1000)).size();
+  CHECK(writeBundleHeaderAndIndex(withPatches(1, 2000)).size() == onePatch);  // no partition bytes
   for (const uint32_t patches : {1u, 2u, 3u, 5u, 16u, 17u, 300u}) {
     INFO(patches << " patches");
     const BundleIndex index = withPatches(patches, 1000);
@@ -642,31 +671,38 @@ TEST_CASE("patch ids are packed in the fewest bits: none for one patch", "[bundl
     auto back = readBundleIndex(bytes.data(), bytes.size());
     REQUIRE(back.ok());
     CHECK(back->patchOfBaseFace == index.patchOfBaseFace);
-    // The patch changes at every face: 1000 more base faces cost exactly 1000 changes
-    // of 1 + ceil(log2(patches)) bits (none for one patch).
-    const size_t bigger = writeBundleHeaderAndIndex(withPatches(patches, 2000)).size();
-    int bits = 0;
-    while ((1u << bits) < patches) ++bits;
-    CHECK(bigger - bytes.size() == size_t(patches == 1 ? 0 : 1000 * (1 + bits) / 8));
     // In runs (faces of a patch in a row, as Draco's order mostly has them), a face
-    // without a change costs one bit.
+    // without a change costs a fraction of a bit.
     BundleIndex runs = index;
     for (uint32_t f = 0; f < 1000; ++f) runs.patchOfBaseFace[f] = f * patches / 1000;
     const std::vector<uint8_t> runBytes = writeBundleHeaderAndIndex(runs);
     auto runBack = readBundleIndex(runBytes.data(), runBytes.size());
     REQUIRE(runBack.ok());
     CHECK(runBack->patchOfBaseFace == runs.patchOfBaseFace);
-    const size_t alternating = patches == 1 ? 0 : (bits + 999 * (1 + bits) + 7) / 8;
-    const size_t inRuns = patches == 1 ? 0 : (bits + 999 + (patches - 1) * bits + 7) / 8;
-    CHECK(runBytes.size() + alternating == bytes.size() + inRuns);
+    int bits = 0;
+    while ((1u << bits) < patches) ++bits;
+    CHECK(runBytes.size() <= bytes.size());
+    if (patches > 1 && patches < 128) {
+      // Its length varint after the two 1-byte counts: at most a quarter bit a face, the
+      // ids and the range coder's last bytes.
+      const size_t partitionBytes = 1 + runBytes[kCountsAt + 2];
+      CHECK(partitionBytes <= 1000 / 8 / 4 + patches * (bits + 1) / 8 + 6);
+    }
   }
+  // Returns to the patch before cost about a bit, not an id: A B A B ... in runs of 10.
+  BundleIndex alternating = withPatches(300, 1000), spread = alternating;
+  for (uint32_t f = 0; f < 1000; ++f) {
+    alternating.patchOfBaseFace[f] = (f / 10) % 2;
+    spread.patchOfBaseFace[f] = (f / 10) % 100;
+  }
+  CHECK(writeBundleHeaderAndIndex(alternating).size() + 100 * 7 / 8 < writeBundleHeaderAndIndex(spread).size());
 
   // A face naming a patch past the count is refused.
   const BundleIndex three = withPatches(3, 20);
-  std::vector<uint8_t> b = writeBundleHeaderAndIndex(three);
-  b[kCountsAt + 2] |= 0x03;  // face 0 -> id 3 of 3 patches
-  reseal(&b);
-  CHECK_THAT(refusal(b), Catch::Contains("names patch 3 of 3"));
+  const std::vector<uint8_t> b = writeBundleHeaderAndIndex(three);
+  const std::vector<uint8_t> bad = spliced(b, kCountsAt + 2, size_t(b[kCountsAt + 2]) + 1,
+                                           codedPartition(2, 3, std::vector<std::array<uint32_t, 3>>(19, {0, 0, 0}), {}));
+  CHECK_THAT(refusal(bad), Catch::Contains("base face 0 names patch 3 of 3"));
 }
 
 TEST_CASE("doubling tables: points from the length, stored as errors alone", "[bundle]") {

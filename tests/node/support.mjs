@@ -150,18 +150,11 @@ export function fixChecksums(bundle) {
   const baseFaces = view.getUint32(32 + 12, true);
   at = 32 + 100;
   const patches = varint(), seams = varint();
-  let bits = 0;
-  while (2 ** bits < patches) bits++;
-  // The partition's bit string: a face's id as a change bit and an id, then seam pairs.
-  let bit = 0;
-  const read = (n) => {
-    let v = 0;
-    for (let k = 0; k < n; k++, bit++) v |= ((bundle[at + (bit >> 3)] >> (bit & 7)) & 1) << k;
-    return v;
-  };
-  for (let f = 0; f < baseFaces && bits > 0; f++) if (f === 0 || read(1)) read(bits);
-  bit += 2 * seams * bits;
-  at += Math.ceil(bit / 8);
+  // The range-coded partition, after its length (none for one patch).
+  if (patches > 1) {
+    const partitionBytes = varint();
+    at += partitionBytes;
+  }
   for (let s = 0; s < patches + seams; s++) {
     const flags = bundle[at];
     const crcAt = at + 1;
