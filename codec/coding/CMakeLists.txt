@@ -1,4 +1,5 @@
 target_sources(patchwave_core PRIVATE
+  context_priors.cpp
   quantize.cpp
   range_encoder.cpp
   range_decoder.cpp

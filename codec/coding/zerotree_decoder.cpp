@@ -58,9 +58,7 @@ Status ZerotreeDecoder::parseHeader() {
   if ((format & 0x0f) != 1)
     return FormatError("zerotree stream: unknown version " + std::to_string(format & 0x0f));
   if (format & 0x80) return FormatError("zerotree stream: reserved header bit set");
-  const int contexts = (format >> 5) & 3;
-  if (contexts > int(ContextMode::kSingle))
-    return FormatError("zerotree stream: unknown context mode " + std::to_string(contexts));
+  const int contexts = (format >> 5) & 3;  // every value is a mode
   std::array<int, 3> planes{};
   for (int c = 0; c < 3; ++c) {
     planes[c] = header_[1 + c];

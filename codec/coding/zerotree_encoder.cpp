@@ -40,6 +40,8 @@ class EncoderIO {
       case Kind::kSetB: bit = topL_[c][k] >= n; break;
       case Kind::kRefine: bit = (magnitude(d_.q[c][k]) >> n) & 1; break;
     }
+    if (model && options_.firstBits && model->seen < BitModel::kWarm)
+      ++(*options_.firstBits)[size_t(model - s_.models.data())][bit];
     if (model)
       rc_.encode(*model, bit);
     else
@@ -155,7 +157,7 @@ StatusOr<ZerotreeStream> encodeZerotree(
   if (options.order != PassOrder::kPassMajor && options.order != PassOrder::kComponentMajor)
     return InvalidArgument("encodeZerotree: unknown pass order");
   if (options.contexts != ContextMode::kFull && options.contexts != ContextMode::kPerKind &&
-      options.contexts != ContextMode::kSingle)
+      options.contexts != ContextMode::kSingle && options.contexts != ContextMode::kPrimed)
     return InvalidArgument("encodeZerotree: unknown context mode");
 
   // Nodes are numbered parents first: reverse order is bottom-up.

@@ -4,6 +4,7 @@
 #include <cmath>
 #include <string>
 
+#include "context_priors.h"
 #include "zerotree_walker.h"
 
 namespace patchwave {
@@ -62,6 +63,9 @@ void startStream(State* s, const std::array<int, 3>& planes, PassOrder order, Co
     }
   }
   s->models.fill(BitModel{});
+  if (contexts == ContextMode::kPrimed)
+    for (int i = 0; i < kModelCount; ++i)
+      if (kContextPriors[i] != BitModel::kHalf) s->models[i] = BitModel{kContextPriors[i], kPriorSeen};
   s->cursor = Cursor{};
   s->cursor.plane = top;
   s->decisions = 0;

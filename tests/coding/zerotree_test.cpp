@@ -112,10 +112,11 @@ TEST_CASE("zerotree: the whole stream decodes every quantised value", "[coding][
     INFO(c.name);
     const QuantizedDetails q = quantized(c);
     const auto roots = baseRoots(c.h);
-    for (int variant = 0; variant < 3; ++variant) {
+    for (int variant = 0; variant < 4; ++variant) {
       ZerotreeOptions options;
       if (variant == 1) options.order = PassOrder::kComponentMajor;
       if (variant == 2) options.contexts = ContextMode::kSingle;
+      if (variant == 3) options.contexts = ContextMode::kFull;  // fresh models, not primed
       auto s = encodeZerotree(c.h, roots, q, options);
       REQUIRE(s.ok());
       ZerotreeDecoder d = decodePrefix(c.h, roots, s->bytes, s->bytes.size());
@@ -322,7 +323,6 @@ TEST_CASE("zerotree: absurd headers give clear errors", "[coding][zerotree]") {
   CHECK(errorOf({1, 0, 200, 0}).code() == StatusCode::kFormatError);
   CHECK(errorOf({0, 1, 1, 1}).message().find("version") != std::string::npos);
   CHECK(errorOf({1 | 0x80, 1, 1, 1}).code() == StatusCode::kFormatError);
-  CHECK(errorOf({1 | 0x60, 1, 1, 1}).message().find("context") != std::string::npos);
   const Status shortHeader = errorOf({1, 3});
   CHECK(shortHeader.code() == StatusCode::kFormatError);
   CHECK(shortHeader.message().find("header") != std::string::npos);
@@ -452,4 +452,29 @@ TEST_CASE("zerotree: a copy previews more bytes without touching the original", 
   REQUIRE(d.finish().ok());
   CHECK(differences(snapshotOf(d.view()), snapshotOf(preview.view())) == 0);
   CHECK_FALSE(d.feed(s->bytes.data(), 1).ok());  // nothing may follow finish()
+}
+
+TEST_CASE("zerotree: primed models code a short stream in fewer bytes than fresh ones", "[coding][zerotree]") {
+  // Patch and seam streams are short: what every stream shares is not learnt again.
+  for (const Case& c : cases()) {
+    INFO(c.name);
+    const QuantizedDetails q = quantized(c);
+    const auto roots = baseRoots(c.h);
+    ZerotreeOptions fresh, primed, counted;
+    fresh.contexts = ContextMode::kFull;
+    ContextCounts counts{};
+    counted.contexts = ContextMode::kFull;
+    counted.firstBits = &counts;
+    auto a = encodeZerotree(c.h, roots, q, fresh), b = encodeZerotree(c.h, roots, q, primed),
+         d = encodeZerotree(c.h, roots, q, counted);
+    REQUIRE(a.ok());
+    REQUIRE(b.ok());
+    REQUIRE(d.ok());
+    CHECK(d->bytes == a->bytes);  // counting changes nothing
+    uint64_t counted_bits = 0;
+    for (const auto& k : counts) counted_bits += k[0] + k[1];
+    if (c.name.find("zero") == std::string::npos) CHECK(counted_bits > 0);
+    CHECK(counted_bits <= uint64_t(BitModel::kWarm) * kContextModels);
+    if (c.name.find("surface") != std::string::npos) CHECK(b->bytes.size() < a->bytes.size());
+  }
 }

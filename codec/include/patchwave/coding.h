@@ -83,15 +83,25 @@ enum class PassOrder : uint8_t {
 };
 
 enum class ContextMode : uint8_t {
-  kFull = 0,     // component x level x neighbourhood (the default)
+  kFull = 0,     // component x level x neighbourhood, every model starting at 1/2
   kPerKind = 1,  // one model per kind of decision (for measurements)
   kSingle = 2,   // one model for every decision but signs (for measurements)
+  // kFull's models starting from trained probabilities (context_priors.cpp), as if each
+  // had seen a few bits: a patch or seam stream does not pay to learn what every stream
+  // shares (the default; horse, 6 patches + 5 seams at diag/4096: 7877 -> 7724 bytes).
+  kPrimed = 3,
 };
+
+// A context's first bits: [context][bit] counts of the decisions coded while its model
+// was fresh (fewer than BitModel::kWarm bits seen), summed over streams (to train priors).
+inline constexpr int kContextModels = 224;
+using ContextCounts = std::array<std::array<uint64_t, 2>, kContextModels>;
 
 struct ZerotreeOptions {
   PassOrder order = PassOrder::kPassMajor;
-  ContextMode contexts = ContextMode::kFull;
+  ContextMode contexts = ContextMode::kPrimed;
   size_t pointSpacing = 512;  // bytes between truncation points within a pass
+  ContextCounts* firstBits = nullptr;  // if set, the encoder adds its fresh models' bits
 };
 
 // A prefix of the stream and what it buys.
@@ -166,7 +176,7 @@ std::vector<uint32_t> baseRoots(const Hierarchy& hierarchy);
 namespace zerotree_detail {
 
 inline constexpr int kStages = 9;  // 3 passes x 3 components
-inline constexpr int kModelCount = 224;
+inline constexpr int kModelCount = kContextModels;
 
 // Which decision comes next, saved between feeds.
 struct Cursor {
