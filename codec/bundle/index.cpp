@@ -140,11 +140,16 @@ float boxHigh(double lo, double hi, int code) { return floatUp(boxCoordinate(lo,
 // code whose decoded values still contain it (clamped to the mesh box).
 std::pair<uint8_t, uint8_t> boxCodes(double lo, double hi, float v0, float v1) {
   if (!(hi > lo)) return {0, 0};
-  const double scale = kBoxSteps / (hi - lo);
-  int a = int(std::clamp(std::floor((double(v0) - lo) * scale), 0.0, double(kBoxSteps)));
+  // Divided, not multiplied by kBoxSteps / (hi - lo): that overflows to infinity for a
+  // subnormal extent, and 0 x infinity is no code (found by fuzz_bundle_index).
+  auto code = [&](double v, bool up) {
+    const double x = (v - lo) / (hi - lo) * kBoxSteps, t = up ? std::ceil(x) : std::floor(x);
+    return t >= 0 ? int(std::min(t, double(kBoxSteps))) : 0;  // NaN: 0
+  };
+  int a = code(v0, false);
   while (a < kBoxSteps && boxLow(lo, hi, a + 1) <= v0) ++a;
   while (a > 0 && boxLow(lo, hi, a) > v0) --a;
-  int b = int(std::clamp(std::ceil((double(v1) - lo) * scale), 0.0, double(kBoxSteps)));
+  int b = code(v1, true);
   while (b > 0 && boxHigh(lo, hi, b - 1) >= v1) --b;
   while (b < kBoxSteps && boxHigh(lo, hi, b) < v1) ++b;
   return {uint8_t(std::min(a, b)), uint8_t(b)};

@@ -763,3 +763,23 @@ TEST_CASE("a seam's box, when its patches' together, is implied", "[bundle]") {
   reseal(&b);
   CHECK_THAT(refusal(b), Catch::Contains("patch 0: unknown flags"));
 }
+
+TEST_CASE("a mesh box of subnormal extent still gives box codes", "[bundle]") {
+  // 255 / extent overflows to infinity there; codes come from a division instead.
+  BundleIndex index = sampleIndex();
+  index.boxMin = {0, 0, -3};
+  index.boxMax = {1e-320, 1e-320, 3};
+  for (StreamRecord* r : {&index.patches[0], &index.patches[1], &index.seams[0]}) {
+    r->boxMin = {0, 0, -1};
+    r->boxMax = {0, 0, 1};
+  }
+  const std::vector<uint8_t> bytes = writeBundleHeaderAndIndex(index);
+  auto back = readBundleIndex(bytes.data(), bytes.size());
+  REQUIRE(back.ok());
+  for (uint32_t s = 0; s < 3; ++s) {
+    CHECK(back->stream(s).boxMin[2] <= -1.0f);
+    CHECK(back->stream(s).boxMax[2] >= 1.0f);
+    CHECK(back->stream(s).boxMin[0] == 0.0f);
+  }
+  CHECK(writeBundleHeaderAndIndex(*back) == bytes);
+}
