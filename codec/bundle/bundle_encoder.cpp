@@ -344,15 +344,8 @@ StatusOr<std::vector<uint8_t>> encodeBundle(const SemiRegularMesh& sr, const Enc
     for (uint32_t s = 0; s < streams.size(); ++s) {
       StreamRecord& r = s < P ? index.patches[s] : index.seams[s - P];
       describeFaces(positions, codedMesh.triangles, facesOf[s], &r);
-      if (s >= P) {
-        // A seam's box: its two patches' together (they hold its faces), which the index
-        // need not store.
-        const StreamRecord &a = index.patches[r.patches[0]], &b = index.patches[r.patches[1]];
-        for (int k = 0; k < 3; ++k) {
-          r.boxMin[k] = std::min(a.boxMin[k], b.boxMin[k]);
-          r.boxMax[k] = std::max(a.boxMax[k], b.boxMax[k]);
-        }
-      }
+      // A seam's box: its two patches' together, which the index need not store.
+      if (s >= P) setUnionBox(index.patches[r.patches[0]], index.patches[r.patches[1]], &r);
       // Stream boxes are stored relative to the mesh box: it must hold them (the coded
       // base, Draco-quantised, may lie a little outside the input's box).
       for (int a = 0; a < 3; ++a) {

@@ -358,13 +358,8 @@ Status getStream(ByteReader& r, BundleIndex* index, uint32_t s, double step, uin
     p.boxMin[a] = boxLow(index->boxMin[a], index->boxMax[a], box[a]);
     p.boxMax[a] = boxHigh(index->boxMin[a], index->boxMax[a], box[3 + a]);
   }
-  if (!box) {  // the seam's two patches' (read before it; the partition checked their ids)
-    const StreamRecord &a = index->patches[p.patches[0]], &b = index->patches[p.patches[1]];
-    for (int k = 0; k < 3; ++k) {
-      p.boxMin[k] = std::min(a.boxMin[k], b.boxMin[k]);
-      p.boxMax[k] = std::max(a.boxMax[k], b.boxMax[k]);
-    }
-  }
+  // The seam's two patches' (read before it; the partition checked their ids).
+  if (!box) setUnionBox(index->patches[p.patches[0]], index->patches[p.patches[1]], &p);
   const auto axis = octahedralAxis(cone[0], cone[1]);
   for (int a = 0; a < 3; ++a) p.coneAxis[a] = float(axis[a]);
   p.coneCos = coneCosOf(cone[2]);
@@ -381,20 +376,20 @@ Status getStream(ByteReader& r, BundleIndex* index, uint32_t s, double step, uin
     if (points == 0 || points > r.remaining())
       return indexError(r.offset() - 1, what + ": " + std::to_string(points) + " truncation points");
     p.truncation.assign(size_t(points), {});
+    uint64_t bytes = 0;
+    for (size_t i = 0; i + 1 < points; ++i) {
+      const size_t pointAt = r.offset();
+      uint64_t increment = 0;
+      PW_RETURN_IF_ERROR(getVarint(r, uint64_t(kMaxIndexSize) << 8, what + " truncation point bytes", &increment));
+      // Strictly increasing, and before the last point (the stream's length).
+      if ((i > 0 && increment == 0) || increment >= length - bytes)
+        return indexError(pointAt, what + ": truncation point at " + std::to_string(bytes + increment) +
+                                       " bytes is out of order or past its stream of " + std::to_string(length));
+      bytes += increment;
+      p.truncation[i].bytes = uint32_t(bytes);
+    }
+    p.truncation.back().bytes = uint32_t(length);
   }
-  uint64_t bytes = 0;
-  for (size_t i = 0; i + 1 < points && !(flags & kDoublingTable); ++i) {
-    const size_t pointAt = r.offset();
-    uint64_t increment = 0;
-    PW_RETURN_IF_ERROR(getVarint(r, uint64_t(kMaxIndexSize) << 8, what + " truncation point bytes", &increment));
-    // Strictly increasing, and before the last point (the stream's length).
-    if ((i > 0 && increment == 0) || increment >= length - bytes)
-      return indexError(pointAt, what + ": truncation point at " + std::to_string(bytes + increment) +
-                                     " bytes is out of order or past its stream of " + std::to_string(length));
-    bytes += increment;
-    p.truncation[i].bytes = uint32_t(bytes);
-  }
-  p.truncation.back().bytes = uint32_t(length);
   uint64_t code = 0;
   PW_RETURN_IF_ERROR(getVarint(r, kMaxRmsCode, what + " error code", &code));
   p.truncation[0].rmsError = rmsOfCode(uint32_t(code));
@@ -429,6 +424,13 @@ BundleIndex storedTables(const BundleIndex& index) {
 }  // namespace
 
 float storedRmsError(double rms) { return rmsOfCode(rmsCodeOf(rms)); }
+
+void setUnionBox(const StreamRecord& a, const StreamRecord& b, StreamRecord* seam) {
+  for (int k = 0; k < 3; ++k) {
+    seam->boxMin[k] = std::min(a.boxMin[k], b.boxMin[k]);
+    seam->boxMax[k] = std::max(a.boxMax[k], b.boxMax[k]);
+  }
+}
 
 std::vector<uint32_t> doublingTruncationBytes(uint64_t length) {
   const uint32_t end = uint32_t(std::min<uint64_t>(length, UINT32_MAX));

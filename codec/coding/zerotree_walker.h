@@ -64,13 +64,12 @@ static_assert(kCtxSingle < kModelCount, "context layout exceeds the model table"
 inline int componentClass(int c) { return c == 0 ? 0 : 1; }
 inline int levelClass(int j) { return j < 3 ? j : 3; }
 
+// kFull and kPrimed share the layout above (they differ only in the models' start).
+inline bool fullContexts(ContextMode mode) { return mode == ContextMode::kFull || mode == ContextMode::kPrimed; }
+
 inline BitModel* model(State& s, Kind kind, int full) {
-  switch (s.contexts) {
-    case ContextMode::kFull:
-    case ContextMode::kPrimed: return &s.models[full];
-    case ContextMode::kPerKind: return &s.models[kCtxPerKind + int(kind)];
-    case ContextMode::kSingle: break;
-  }
+  if (fullContexts(s.contexts)) return &s.models[full];
+  if (s.contexts == ContextMode::kPerKind) return &s.models[kCtxPerKind + int(kind)];
   return &s.models[kCtxSingle];
 }
 
@@ -151,7 +150,7 @@ class Walker {
   // A sign tends to repeat its parent's (smooth surfaces bend the same way at both
   // scales): worth 4-14% on the normal, 0.5% on the tangents; else bypass.
   BitModel* signModel(int c, uint32_t k) {
-    if (s_.contexts != ContextMode::kFull && s_.contexts != ContextMode::kPrimed) return nullptr;
+    if (!fullContexts(s_.contexts)) return nullptr;
     const uint32_t p = parentOf(s_, k, levelOf(s_, k));
     const int32_t pm = p == kNone ? 0 : s_.component[c].mag[p];
     return &s_.models[kCtxSign + c * 3 + (pm == 0 ? 0 : pm > 0 ? 1 : 2)];

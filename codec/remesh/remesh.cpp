@@ -122,17 +122,7 @@ Status measureRemesh(const TriMesh& input, const SemiRegularMesh& sr, unsigned t
   double minAngle = 180;
   size_t slivers = 0;
   for (const Triangle& t : tri->triangles) {
-    double faceMin = 180;
-    for (int k = 0; k < 3; ++k) {
-      const Vec3 u = p[t[(k + 1) % 3]] - p[t[k]], w = p[t[(k + 2) % 3]] - p[t[k]];
-      const double nu = u.norm(), nw = w.norm();
-      if (!(nu > 0 && nw > 0)) {
-        faceMin = 0;
-        continue;
-      }
-      const double c = std::clamp(u.dot(w) / (nu * nw), -1.0, 1.0);
-      faceMin = std::min(faceMin, std::acos(c) * (180.0 / 3.14159265358979323846));
-    }
+    const double faceMin = remeshing::smallestAngle(p[t[0]], p[t[1]], p[t[2]]);
     minAngle = std::min(minAngle, faceMin);
     slivers += faceMin < 5.0;
   }

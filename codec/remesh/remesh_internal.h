@@ -32,6 +32,9 @@ std::vector<Vec3> smoothVertexNormals(const TriMesh& mesh, int iterations = 2);
 // normals (vertexNormals()), normalised; zero on a degenerate face.
 Vec3 smoothNormalAt(const TriMesh& mesh, const std::vector<Vec3>& vertexNormal, uint32_t f, const Vec3& p);
 
+// The smallest angle of triangle abc, in degrees (0 if degenerate).
+double smallestAngle(const Vec3& a, const Vec3& b, const Vec3& c);
+
 // How triangle abc faces the input, by the test RemeshReport::flippedVsInput counts: its
 // (unnormalised) normal dotted with smoothNormalAt() at the input point nearest its
 // centroid; below zero it is flipped. `hint` (may be null) seeds and receives the BVH face.

@@ -98,18 +98,6 @@ constexpr int kShapePasses = 4;
 constexpr int kUnfoldRounds = 8;
 constexpr double kUnfoldMinDegrees = 1.0;
 
-// The smallest angle of triangle abc, in degrees (0 if degenerate).
-double smallestAngle(const Vec3& a, const Vec3& b, const Vec3& c) {
-  const Vec3 corner[3] = {a, b, c};
-  double best = 180;
-  for (int k = 0; k < 3; ++k) {
-    const Vec3 u = corner[(k + 1) % 3] - corner[k], w = corner[(k + 2) % 3] - corner[k];
-    const double nu = u.norm(), nw = w.norm();
-    if (!(nu > 0 && nw > 0)) return 0;
-    best = std::min(best, std::acos(std::clamp(u.dot(w) / (nu * nw), -1.0, 1.0)) * (180.0 / 3.14159265358979323846));
-  }
-  return best;
-}
 
 }  // namespace
 
@@ -140,6 +128,19 @@ Vec3 smoothNormalAt(const TriMesh& mesh, const std::vector<Vec3>& vertexNormal, 
   const Vec3 m = wa * vertexNormal[t[0]] + wb * vertexNormal[t[1]] + (1 - wa - wb) * vertexNormal[t[2]];
   const double len = m.norm();
   return len > 0 ? Vec3(m / len) : Vec3(n / std::sqrt(n2));
+}
+
+// The smallest angle of triangle abc, in degrees (0 if degenerate).
+double smallestAngle(const Vec3& a, const Vec3& b, const Vec3& c) {
+  const Vec3 corner[3] = {a, b, c};
+  double best = 180;
+  for (int k = 0; k < 3; ++k) {
+    const Vec3 u = corner[(k + 1) % 3] - corner[k], w = corner[(k + 2) % 3] - corner[k];
+    const double nu = u.norm(), nw = w.norm();
+    if (!(nu > 0 && nw > 0)) return 0;
+    best = std::min(best, std::acos(std::clamp(u.dot(w) / (nu * nw), -1.0, 1.0)) * (180.0 / 3.14159265358979323846));
+  }
+  return best;
 }
 
 double facingInput(const metric::TriangleBvh& bvh, const TriMesh& mesh, const std::vector<Vec3>& vertexNormal,
@@ -296,20 +297,21 @@ StatusOr<SemiRegularMesh> resample(const TriMesh& mesh, const BaseMesh& base, in
           reach = std::max(reach, (positions[ring[i]] - centroid).norm());
         }
         const double ringLength = ringNormal.norm();
-        const Vec3 targets[4] = {start + 0.25 * step, start + 0.5 * step, start + step, centroid};
-        if (ringLength > 0) {
-          ringNormal /= ringLength;
+        if (ringLength > 0) ringNormal /= ringLength;
+        // Targets onto the input: all pierced first, then all at their nearest point.
+        auto tryOnInput = [&](const std::vector<Vec3>& targets) {
           for (const Vec3& target : targets) {
-            if (best == 0) break;
+            if (best == 0) return;
             Vec3 x;
-            if (reach > 0 && orientedPierce(target, ringNormal, reach, &x)) tryAt(x, true);
+            if (ringLength > 0 && reach > 0 && orientedPierce(target, ringNormal, reach, &x)) tryAt(x, true);
           }
-        }
-        for (const Vec3& target : targets) {
-          if (best == 0) break;
-          const metric::NearestHit near = bvh.nearest(target, hint);
-          if (near.face != metric::TriangleBvh::kNoFace) tryAt(near.point, true);
-        }
+          for (const Vec3& target : targets) {
+            if (best == 0) return;
+            const metric::NearestHit near = bvh.nearest(target, hint);
+            if (near.face != metric::TriangleBvh::kNoFace) tryAt(near.point, true);
+          }
+        };
+        tryOnInput({start + 0.25 * step, start + 0.5 * step, start + step, centroid});
         // Then a wider search over the ring's inside: halfway from its centroid to each
         // ring vertex and to each ring edge's midpoint, pierced, nearest, then as they are.
         std::vector<Vec3> wide;
@@ -318,16 +320,7 @@ StatusOr<SemiRegularMesh> resample(const TriMesh& mesh, const BaseMesh& base, in
             wide.push_back(0.5 * (centroid + positions[ring[i]]));
             wide.push_back(0.5 * centroid + 0.25 * (positions[ring[i]] + positions[ring[(i + 1) % valence]]));
           }
-          for (const Vec3& target : wide) {
-            if (best == 0) break;
-            Vec3 x;
-            if (ringLength > 0 && reach > 0 && orientedPierce(target, ringNormal, reach, &x)) tryAt(x, true);
-          }
-          for (const Vec3& target : wide) {
-            if (best == 0) break;
-            const metric::NearestHit near = bvh.nearest(target, hint);
-            if (near.face != metric::TriangleBvh::kNoFace) tryAt(near.point, true);
-          }
+          tryOnInput(wide);
         }
         // Last resort, off the input: the relaxed positions themselves.
         for (const Vec3& target : {Vec3(start + 0.5 * step), Vec3(start + step), centroid}) {
@@ -495,14 +488,18 @@ StatusOr<SemiRegularMesh> resample(const TriMesh& mesh, const BaseMesh& base, in
     // input (or unfolds some). Only vertices of slivers and of faces still folded move, so
     // that the rest keep their purely normal details.
     smoothed.assign(edges, 0);
+    // Face abc turned against the input's normals at its corners.
+    auto folded = [&](uint32_t a, uint32_t b, uint32_t c) {
+      const Vec3 nc = (positions[b] - positions[a]).cross(positions[c] - positions[a]);
+      const Vec3 sn = surfaceNormal[a] + surfaceNormal[b] + surfaceNormal[c];
+      return !(nc.dot(sn) > 1e-3 * nc.norm() * sn.norm());
+    };
     auto foldedAround = [&](uint32_t odd, const uint32_t* ring, size_t valence, double* smallest) {
       int folds = 0;
       double m = 180;
       for (size_t i = 0; i < valence; ++i) {
         const uint32_t r0 = ring[i], r1 = ring[(i + 1) % valence];
-        const Vec3 nc = (positions[r0] - positions[odd]).cross(positions[r1] - positions[odd]);
-        const Vec3 sn = surfaceNormal[odd] + surfaceNormal[r0] + surfaceNormal[r1];
-        folds += !(nc.dot(sn) > 1e-3 * nc.norm() * sn.norm());
+        folds += folded(odd, r0, r1);
         m = std::min(m, smallestAngle(positions[odd], positions[r0], positions[r1]));
       }
       *smallest = m;
@@ -511,12 +508,9 @@ StatusOr<SemiRegularMesh> resample(const TriMesh& mesh, const BaseMesh& base, in
     for (int pass = 0; pass < kShapePasses; ++pass) {
       std::vector<uint32_t> slivers;
       for (const Triangle& c : children) {
-        bool bad = smallestAngle(positions[c[0]], positions[c[1]], positions[c[2]]) < kSliverDegrees;
-        if (!bad) {  // or still folded against the input (what the repair above left)
-          const Vec3 nc = (positions[c[1]] - positions[c[0]]).cross(positions[c[2]] - positions[c[0]]);
-          const Vec3 sn = surfaceNormal[c[0]] + surfaceNormal[c[1]] + surfaceNormal[c[2]];
-          bad = !(nc.dot(sn) > 1e-3 * nc.norm() * sn.norm());
-        }
+        // A sliver, or still folded against the input (what the repair above left).
+        const bool bad = smallestAngle(positions[c[0]], positions[c[1]], positions[c[2]]) < kSliverDegrees ||
+                         folded(c[0], c[1], c[2]);
         if (bad)
           for (uint32_t v : c)
             if (v >= vj) slivers.push_back(v - vj);

@@ -142,6 +142,10 @@ float storedRmsError(double rms);
 // alone, a byte a point; a cut stream's points are the whole stream's before the cut.
 std::vector<uint32_t> doublingTruncationBytes(uint64_t length);
 
+// Sets `seam`'s box to patches `a` and `b`'s together: they hold every face along it. The
+// index stores no box for a seam whose box is that (FORMAT.md, flag bit 7).
+void setUnionBox(const StreamRecord& a, const StreamRecord& b, StreamRecord* seam);
+
 // Bytes of header, index and base chunk: what every decoding spends first.
 uint64_t fixedBundleBytes(const BundleIndex& index);
 
