@@ -240,7 +240,7 @@ StatusOr<std::vector<uint8_t>> encodeBundle(const SemiRegularMesh& sr, const Enc
   index.patches.resize(P);
   index.seams.resize(S);
   // The table of stream s as the index stores it: the doubling points of a stream cut at
-  // `cut` (a byte a point: the index stores their errors only), errors through `rms`
+  // `cut` (the index stores their errors only, range-coded), errors through `rms`
   // rounded as stored. The final tables are these at the cuts, the rate control's these
   // of the whole streams; the first are prefixes of the second (but for the cut), so
   // encoder and readers follow one order.

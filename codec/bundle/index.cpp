@@ -1,6 +1,7 @@
-// Header and index of a bundle, version 4 (FORMAT.md). The index is a client's first
-// fetch, so it is packed: varints, chunk ranges implied by their order, boxes, cones and
-// errors in a byte or two. The reader trusts no length: every varint is bounded, every
+// Header and index of a bundle, version 5 (FORMAT.md). The index is a client's first
+// fetch, so it is packed: varints, chunk ranges implied by their order, boxes and cones in
+// a byte or two, seams' boxes and cones implied by their patches', truncation errors
+// range-coded. The reader trusts no length: every varint is bounded, every
 // count checked against the bytes left before anything is allocated.
 #include <algorithm>
 #include <cmath>
@@ -17,15 +18,15 @@ namespace patchwave {
 namespace {
 
 constexpr size_t kMeshDescriptionSize = 100;
-// Smallest stream record: flags, CRC, a 1-byte length, cone and one 1-byte error code
-// (a doubling table of a stream of at most 4 bytes; a seam may imply its box).
-constexpr size_t kMinStreamRecordSize = 1 + 4 + 1 + 3 + 1;
+// Smallest stream record: flags, CRC and a 1-byte length (a seam may imply its box and
+// cone; errors are in the range-coded block after the records).
+constexpr size_t kMinStreamRecordSize = 1 + 4 + 1;
 // A stream's header bytes (the zerotree header): a doubling table's first point.
 constexpr uint32_t kStreamHeaderBytes = 4;
 
 // Stream record flags (FORMAT.md).
 constexpr uint8_t kClusterMask = 3, kFilterLinear = 4, kComplete = 8, kOwnStep = 16, kOwnNormalShift = 32,
-                  kDoublingTable = 64, kUnionBox = 128;
+                  kDoublingTable = 64, kUnionBoxAndCone = 128;
 constexpr uint8_t kUnclassified = 3;
 
 // Box codes: 1/255 of the mesh box per axis; cone half-angle codes: pi/255.
@@ -262,17 +263,49 @@ std::array<uint8_t, 6> boxCodesOf(const BundleIndex& index, const StreamRecord& 
   return c;
 }
 
+// The cone a reader decodes from a record's codes.
+void decodedCone(const ConeCodes& c, std::array<float, 3>* axis, float* cosine) {
+  const auto a = octahedralAxis(c.u, c.v);
+  for (int k = 0; k < 3; ++k) (*axis)[k] = float(a[k]);
+  *cosine = coneCosOf(c.angle);
+}
+
+// Angle between two directions (not necessarily unit), 0 to pi.
+double angleBetween(const std::array<float, 3>& a, const std::array<float, 3>& b) {
+  const double na = std::sqrt(double(a[0]) * a[0] + double(a[1]) * a[1] + double(a[2]) * a[2]),
+               nb = std::sqrt(double(b[0]) * b[0] + double(b[1]) * b[1] + double(b[2]) * b[2]);
+  if (!(na > 0) || !(nb > 0)) return kPi;
+  const double d = (double(a[0]) * b[0] + double(a[1]) * b[1] + double(a[2]) * b[2]) / (na * nb);
+  return std::acos(std::clamp(d, -1.0, 1.0));
+}
+double halfAngle(float cosine) { return std::acos(std::clamp(double(cosine), -1.0, 1.0)); }
+
+// True if the cone (axis, cosine) lies in `outer` (up to 1e-5 rad: a union cone read back
+// and tested against itself).
+bool coneWithin(const std::array<float, 3>& axis, float cosine, const StreamRecord& outer) {
+  if (outer.coneCos <= -1) return true;
+  if (cosine <= -1) return false;
+  return angleBetween(axis, outer.coneAxis) + halfAngle(cosine) <= halfAngle(outer.coneCos) + 1e-5;
+}
+
 void putStream(ByteWriter& w, const BundleIndex& index, uint32_t s, double step, uint8_t normalShift) {
   const StreamRecord& p = index.stream(s);
   const std::array<uint8_t, 6> box = boxCodesOf(index, p);
-  // A seam whose box is its two patches' together stores none.
-  bool unionBox = s >= index.patches.size() && p.patches[0] < index.patches.size() &&
-                  p.patches[1] < index.patches.size();
-  if (unionBox) {
-    const std::array<uint8_t, 6> a = boxCodesOf(index, index.patches[p.patches[0]]),
-                                 b = boxCodesOf(index, index.patches[p.patches[1]]);
+  const ConeCodes cone = coneCodes(p.coneAxis, p.coneCos);
+  // A seam whose box is its two patches' together, and whose cone lies in theirs
+  // together (as the reader decodes them), stores neither.
+  bool unionBoxAndCone = s >= index.patches.size() && p.patches[0] < index.patches.size() &&
+                         p.patches[1] < index.patches.size();
+  if (unionBoxAndCone) {
+    StreamRecord a = index.patches[p.patches[0]], b = index.patches[p.patches[1]];
+    const std::array<uint8_t, 6> ca = boxCodesOf(index, a), cb = boxCodesOf(index, b);
     for (int k = 0; k < 3; ++k)
-      unionBox = unionBox && box[k] == std::min(a[k], b[k]) && box[3 + k] == std::max(a[3 + k], b[3 + k]);
+      unionBoxAndCone = unionBoxAndCone && box[k] == std::min(ca[k], cb[k]) && box[3 + k] == std::max(ca[3 + k], cb[3 + k]);
+    decodedCone(coneCodes(a.coneAxis, a.coneCos), &a.coneAxis, &a.coneCos);
+    decodedCone(coneCodes(b.coneAxis, b.coneCos), &b.coneAxis, &b.coneCos);
+    StreamRecord both;
+    setUnionCone(a, b, &both);
+    unionBoxAndCone = unionBoxAndCone && coneWithin(p.coneAxis, p.coneCos, both);
   }
   const ChunkRecord& chunk = chunkOf(index, s);
   const bool ownStep = p.step != step, ownShift = p.normalShift != normalShift;
@@ -281,19 +314,20 @@ void putStream(ByteWriter& w, const BundleIndex& index, uint32_t s, double step,
   for (size_t i = 0; implied && i < doubling.size(); ++i) implied = p.truncation[i].bytes == doubling[i];
   w.put(uint8_t((p.cluster > 1 ? kUnclassified : p.cluster) | (p.filter ? kFilterLinear : 0) |
                 ((p.flags & kPatchStreamComplete) ? kComplete : 0) | (ownStep ? kOwnStep : 0) |
-                (ownShift ? kOwnNormalShift : 0) | (implied ? kDoublingTable : 0) | (unionBox ? kUnionBox : 0)));
+                (ownShift ? kOwnNormalShift : 0) | (implied ? kDoublingTable : 0) |
+                (unionBoxAndCone ? kUnionBoxAndCone : 0)));
   w.put(chunk.crc32);
   putVarint(w, chunk.length);
   if (ownStep) w.put(p.step);
   if (ownShift) w.put(p.normalShift);
-  if (!unionBox) w.putBytes(box.data(), 6);
-  const ConeCodes cone = coneCodes(p.coneAxis, p.coneCos);
-  w.put(cone.u);
-  w.put(cone.v);
-  w.put(cone.angle);
+  if (!unionBoxAndCone) {
+    w.putBytes(box.data(), 6);
+    w.put(cone.u);
+    w.put(cone.v);
+    w.put(cone.angle);
+  }
   // Points: unless implied (a doubling table), their count and all but the last as byte
-  // increments (the last is at the stream's length); then the first error's code and
-  // the decrements of the others.
+  // increments (the last is at the stream's length). Their errors follow all records.
   const size_t n = std::max<size_t>(1, p.truncation.size());
   if (!implied) putVarint(w, n);
   uint64_t previous = 0;
@@ -303,13 +337,65 @@ void putStream(ByteWriter& w, const BundleIndex& index, uint32_t s, double step,
     putVarint(w, bytes - previous);
     previous = bytes;
   }
-  uint32_t code = p.truncation.empty() ? 0 : rmsCodeOf(p.truncation[0].rmsError);
-  putVarint(w, code);
-  for (size_t i = 1; i < n; ++i) {
-    const uint32_t next = std::min(code, rmsCodeOf(p.truncation[i].rmsError));
-    putVarint(w, code - next);
-    code = next;
+}
+
+// ---- truncation errors, range-coded after the records ----
+// Per stream its first point's code as the change from the first code of the stream of
+// its kind before (they are close: every stream's error with nothing decoded), then each
+// further point's decrement, both in adaptive Exp-Golomb codes, one set of models per
+// kind (patch, seam). Horse, rule 1 (13 patches, 17 seams): 217 codes in 180 bytes, a byte
+// a code before.
+struct ExpGolombModels {
+  BitModel unary[24];
+};
+struct ErrorModels {
+  ExpGolombModels first[2], drop[2];
+};
+constexpr int kMaxExpGolombBits = 16;  // codes are at most 4096, changes 2 x 4096
+
+void putExpGolomb(RangeEncoder& rc, ExpGolombModels& m, uint32_t v) {
+  const uint64_t x = uint64_t(v) + 1;
+  int n = 0;
+  while ((x >> (n + 1)) != 0) ++n;
+  for (int j = 0; j < n; ++j) rc.encode(m.unary[std::min(j, 23)], 1);
+  rc.encode(m.unary[std::min(n, 23)], 0);
+  for (int j = n - 1; j >= 0; --j) rc.encodeBypass(int((x >> j) & 1));
+}
+
+// Refuses (returns false on) a code longer than kMaxExpGolombBits.
+bool getExpGolomb(RangeDecoder& rd, ExpGolombModels& m, uint32_t* v) {
+  int n = 0;
+  while (rd.ready() && rd.decode(m.unary[std::min(n, 23)])) {
+    if (++n > kMaxExpGolombBits) return false;
   }
+  uint64_t x = 1;
+  for (int j = 0; j < n; ++j) x = (x << 1) | uint64_t(rd.ready() ? rd.decodeBypass() : 0);
+  *v = uint32_t(x - 1);
+  return true;
+}
+
+uint32_t zigzag(int64_t d) { return uint32_t(d >= 0 ? 2 * d : -2 * d - 1); }
+int64_t unzigzag(uint32_t z) { return (z & 1) ? -int64_t(z >> 1) - 1 : int64_t(z >> 1); }
+
+std::vector<uint8_t> encodeErrors(const BundleIndex& index) {
+  RangeEncoder rc;
+  ErrorModels m;
+  int64_t first[2] = {0, 0};
+  for (uint32_t s = 0; s < index.streamCount(); ++s) {
+    const StreamRecord& p = index.stream(s);
+    const int kind = s >= index.patches.size();
+    const size_t n = std::max<size_t>(1, p.truncation.size());
+    uint32_t code = p.truncation.empty() ? 0 : rmsCodeOf(p.truncation[0].rmsError);
+    putExpGolomb(rc, m.first[kind], zigzag(int64_t(code) - first[kind]));
+    first[kind] = code;
+    for (size_t i = 1; i < n; ++i) {
+      const uint32_t next = std::min(code, rmsCodeOf(p.truncation[i].rmsError));
+      putExpGolomb(rc, m.drop[kind], code - next);
+      code = next;
+    }
+  }
+  rc.finish();
+  return rc.takeBytes();
 }
 
 Status getStream(ByteReader& r, BundleIndex* index, uint32_t s, double step, uint8_t normalShift,
@@ -324,7 +410,7 @@ Status getStream(ByteReader& r, BundleIndex* index, uint32_t s, double step, uin
   chunk.crc32 = r.get<uint32_t>();
   if (r.failed()) return indexError(at, "truncated " + what + " record");
   const bool seam = s >= index->patches.size();
-  if ((flags & kUnionBox) && !seam) return indexError(at, what + ": unknown flags " + std::to_string(flags));
+  if ((flags & kUnionBoxAndCone) && !seam) return indexError(at, what + ": unknown flags " + std::to_string(flags));
   if ((flags & kClusterMask) == 2) return indexError(at, what + ": cluster code 2");
   p.chunk = 1 + s;
   p.cluster = (flags & kClusterMask) == kUnclassified ? 255 : flags & kClusterMask;
@@ -349,20 +435,22 @@ Status getStream(ByteReader& r, BundleIndex* index, uint32_t s, double step, uin
       return indexError(r.offset() - 1, what + ": normal shift " + std::to_string(p.normalShift));
   }
   const size_t boxAt = r.offset();
-  const uint8_t* box = (flags & kUnionBox) ? nullptr : r.take(6);
-  const uint8_t* cone = r.take(3);
-  if (r.failed()) return indexError(at, "truncated " + what + " record");
-  for (int a = 0; a < 3 && box; ++a) {
-    if (box[a] > box[3 + a])
-      return indexError(boxAt + a, what + ": box codes " + std::to_string(box[a]) + " > " + std::to_string(box[3 + a]));
-    p.boxMin[a] = boxLow(index->boxMin[a], index->boxMax[a], box[a]);
-    p.boxMax[a] = boxHigh(index->boxMin[a], index->boxMax[a], box[3 + a]);
+  if (flags & kUnionBoxAndCone) {
+    // The seam's two patches' (read before it; the partition checked their ids).
+    setUnionBox(index->patches[p.patches[0]], index->patches[p.patches[1]], &p);
+    setUnionCone(index->patches[p.patches[0]], index->patches[p.patches[1]], &p);
+  } else {
+    const uint8_t* box = r.take(6);
+    const uint8_t* cone = r.take(3);
+    if (r.failed()) return indexError(at, "truncated " + what + " record");
+    for (int a = 0; a < 3; ++a) {
+      if (box[a] > box[3 + a])
+        return indexError(boxAt + a, what + ": box codes " + std::to_string(box[a]) + " > " + std::to_string(box[3 + a]));
+      p.boxMin[a] = boxLow(index->boxMin[a], index->boxMax[a], box[a]);
+      p.boxMax[a] = boxHigh(index->boxMin[a], index->boxMax[a], box[3 + a]);
+    }
+    decodedCone({cone[0], cone[1], cone[2]}, &p.coneAxis, &p.coneCos);
   }
-  // The seam's two patches' (read before it; the partition checked their ids).
-  if (!box) setUnionBox(index->patches[p.patches[0]], index->patches[p.patches[1]], &p);
-  const auto axis = octahedralAxis(cone[0], cone[1]);
-  for (int a = 0; a < 3; ++a) p.coneAxis[a] = float(axis[a]);
-  p.coneCos = coneCosOf(cone[2]);
 
   uint64_t points = 0;
   if (flags & kDoublingTable) {
@@ -372,8 +460,8 @@ Status getStream(ByteReader& r, BundleIndex* index, uint32_t s, double step, uin
     for (size_t i = 0; i < doubling.size(); ++i) p.truncation[i].bytes = doubling[i];
   } else {
     PW_RETURN_IF_ERROR(getVarint(r, UINT32_MAX, what + " truncation points", &points));
-    // Each point costs at least one byte (its error code) besides the count.
-    if (points == 0 || points > r.remaining())
+    // Each point but the last costs at least one byte (its increment) besides the count.
+    if (points == 0 || points - 1 > r.remaining())
       return indexError(r.offset() - 1, what + ": " + std::to_string(points) + " truncation points");
     p.truncation.assign(size_t(points), {});
     uint64_t bytes = 0;
@@ -390,15 +478,44 @@ Status getStream(ByteReader& r, BundleIndex* index, uint32_t s, double step, uin
     }
     p.truncation.back().bytes = uint32_t(length);
   }
-  uint64_t code = 0;
-  PW_RETURN_IF_ERROR(getVarint(r, kMaxRmsCode, what + " error code", &code));
-  p.truncation[0].rmsError = rmsOfCode(uint32_t(code));
-  for (size_t i = 1; i < points; ++i) {
-    uint64_t drop = 0;
-    PW_RETURN_IF_ERROR(getVarint(r, code, what + " error decrement", &drop));
-    code -= drop;
-    p.truncation[i].rmsError = rmsOfCode(uint32_t(code));
+  return Status::Ok();
+}
+
+// The errors of every table (their points are read): the range-coded block after the records.
+Status getErrors(ByteReader& r, BundleIndex* index) {
+  uint64_t size = 0;
+  PW_RETURN_IF_ERROR(getVarint(r, UINT32_MAX, "error block length", &size));
+  const size_t at = r.offset();
+  if (size > r.remaining())
+    return indexError(at, "truncation errors of " + std::to_string(size) + " bytes, " + std::to_string(r.remaining()) +
+                              " left in the index");
+  RangeDecoder rd;
+  rd.setInput(r.take(size_t(size)), size_t(size));
+  rd.finish();  // past its bytes it reads zeros
+  ErrorModels m;
+  int64_t first[2] = {0, 0};
+  for (uint32_t s = 0; s < index->streamCount(); ++s) {
+    const bool seam = s >= index->patches.size();
+    StreamRecord& p = seam ? index->seams[s - index->patches.size()] : index->patches[s];
+    const std::string what = (seam ? "seam " : "patch ") + std::to_string(seam ? s - index->patches.size() : s);
+    auto bad = [&](const std::string& why) { return indexError(at, "truncation errors: " + what + ": " + why); };
+    uint32_t change = 0;
+    if (!getExpGolomb(rd, m.first[seam], &change)) return bad("corrupt code");
+    const int64_t code0 = first[seam] + unzigzag(change);
+    if (code0 < 0 || code0 > int64_t(kMaxRmsCode))
+      return bad("error code " + std::to_string(code0) + " outside 0.." + std::to_string(kMaxRmsCode));
+    first[seam] = code0;
+    uint32_t code = uint32_t(code0);
+    p.truncation[0].rmsError = rmsOfCode(code);
+    for (size_t i = 1; i < p.truncation.size(); ++i) {
+      uint32_t drop = 0;
+      if (!getExpGolomb(rd, m.drop[seam], &drop)) return bad("corrupt code");
+      if (drop > code) return bad("error decrement " + std::to_string(drop) + " above the code " + std::to_string(code));
+      code -= drop;
+      p.truncation[i].rmsError = rmsOfCode(code);
+    }
   }
+  if (rd.corrupt()) return indexError(at, "truncation errors: corrupt range code");
   return Status::Ok();
 }
 
@@ -430,6 +547,49 @@ void setUnionBox(const StreamRecord& a, const StreamRecord& b, StreamRecord* sea
     seam->boxMin[k] = std::min(a.boxMin[k], b.boxMin[k]);
     seam->boxMax[k] = std::max(a.boxMax[k], b.boxMax[k]);
   }
+}
+
+void setUnionCone(const StreamRecord& a, const StreamRecord& b, StreamRecord* seam) {
+  // The smallest cone holding both: from a's far side to b's, widened by 2e-5 rad so that
+  // rounding to floats keeps it holding them.
+  const double ta = halfAngle(a.coneCos), tb = halfAngle(b.coneCos), phi = angleBetween(a.coneAxis, b.coneAxis);
+  const StreamRecord* wide = ta >= tb ? &a : &b;
+  double angle = 0;
+  std::array<double, 3> axis{};
+  if (a.coneCos <= -1 || b.coneCos <= -1 || phi >= kPi) {
+    angle = kPi;
+  } else if (phi + std::min(ta, tb) <= std::max(ta, tb)) {
+    angle = std::max(ta, tb);  // one holds the other
+    for (int k = 0; k < 3; ++k) axis[k] = wide->coneAxis[k];
+  } else {
+    angle = (phi + ta + tb) / 2;
+    // a's axis turned towards b's by angle - ta, in their plane.
+    std::array<double, 3> u{}, v{};
+    double nu = 0, nv = 0;
+    for (int k = 0; k < 3; ++k) {
+      u[k] = a.coneAxis[k];
+      nu += u[k] * u[k];
+    }
+    nu = std::sqrt(nu);
+    for (double& x : u) x /= nu;
+    double d = 0;
+    for (int k = 0; k < 3; ++k) d += u[k] * b.coneAxis[k];
+    for (int k = 0; k < 3; ++k) {
+      v[k] = b.coneAxis[k] - d * u[k];
+      nv += v[k] * v[k];
+    }
+    nv = std::sqrt(nv);
+    const double t = angle - ta;
+    for (int k = 0; k < 3; ++k) axis[k] = nv > 0 ? u[k] * std::cos(t) + v[k] / nv * std::sin(t) : u[k];
+  }
+  angle += 2e-5;
+  if (angle >= kPi) {
+    seam->coneAxis = {0, 0, 1};
+    seam->coneCos = -1;
+    return;
+  }
+  for (int k = 0; k < 3; ++k) seam->coneAxis[k] = float(axis[k]);
+  seam->coneCos = floatDown(std::cos(angle));
 }
 
 std::vector<uint32_t> doublingTruncationBytes(uint64_t length) {
@@ -475,6 +635,9 @@ std::vector<uint8_t> writeBundleHeaderAndIndex(const BundleIndex& index) {
   }
   // Streams, patches first: each its chunk's CRC and length, then its record.
   for (uint32_t s = 0; s < index.streamCount(); ++s) putStream(w, index, s, step, normalShift);
+  const std::vector<uint8_t> errors = encodeErrors(index);
+  putVarint(w, errors.size());
+  w.putBytes(errors.data(), errors.size());
   // Steps only when they are not the order a reader derives from the tables anyway.
   const bool derived = index.fetchOrder.empty() || index.fetchOrder == derivedFetchOrder(storedTables(index));
   putVarint(w, derived ? 0 : index.fetchOrder.size());
@@ -622,6 +785,7 @@ StatusOr<BundleIndex> readBundleIndex(const uint8_t* data, size_t size) {
     uint64_t size = 0;
     PW_RETURN_IF_ERROR(getVarint(r, r.remaining() - (P + S) * kMinStreamRecordSize, "partition length", &size));
     const size_t idsAt = r.offset();
+    if (size > r.remaining()) return indexError(idsAt, "partition of " + std::to_string(size) + " bytes past the index");
     RangeDecoder rd;
     rd.setInput(r.take(size_t(size)), size_t(size));
     rd.finish();  // past its bytes it reads zeros: ids out of range, or a corrupt code
@@ -663,6 +827,7 @@ StatusOr<BundleIndex> readBundleIndex(const uint8_t* data, size_t size) {
   }
   index.chunks.resize(1 + size_t(P + S));
   for (uint32_t s = 0; s < P + S; ++s) PW_RETURN_IF_ERROR(getStream(r, &index, s, step, normalShift, &chunkEnd));
+  PW_RETURN_IF_ERROR(getErrors(r, &index));
   if (chunkEnd != index.fileSize)
     return indexError(r.offset(), "the chunks end at byte " + std::to_string(chunkEnd) + ", the file at " +
                                       std::to_string(index.fileSize));

@@ -1,5 +1,6 @@
 #include <catch2/catch.hpp>
 
+#include <algorithm>
 #include <array>
 #include <cmath>
 #include <cstring>
@@ -300,17 +301,17 @@ TEST_CASE("damaged headers and indexes are refused with a reason", "[bundle]") {
   b[9] ^= 1;  // flags, covered by the header CRC
   CHECK_THAT(refusal(b), Catch::Contains("header: CRC"));
 
-  // Versions 2 and 3 are older layouts: refused, with what to do.
-  for (const uint8_t older : {2, 3}) {
+  // Versions 2 to 4 are older layouts: refused, with what to do.
+  for (const uint8_t older : {2, 3, 4}) {
     b = good;
     b[4] = older;
     reseal(&b);
     CHECK_THAT(refusal(b), Catch::Contains("bundle version " + std::to_string(older) + ".x") &&
                                Catch::Contains("re-encode"));
   }
-  b[4] = 5;
+  b[4] = 6;
   reseal(&b);
-  CHECK_THAT(refusal(b), Catch::Contains("bundle version 5.x"));
+  CHECK_THAT(refusal(b), Catch::Contains("bundle version 6.x"));
 
   b.assign(good.begin(), good.begin() + 20);
   CHECK_THAT(refusal(b), Catch::Contains("needs 32"));
@@ -468,18 +469,134 @@ TEST_CASE("stream record fields out of range are refused", "[bundle]") {
   reseal(&b);
   CHECK_THAT(refusal(b), Catch::Contains("seam 0: 100 truncation points"));
 
-  // Error codes: the first above the top code, a decrement below 0.
-  other = index;
-  other.seams[0].truncation[0].rmsError = storedRmsError(0.3);
-  const size_t codeAt = fieldAt(index, other);
-  REQUIRE((good[codeAt] & 0x80) != 0);  // a 2-byte code
-  CHECK_THAT(refusal(spliced(good, codeAt, 2, {0x81, 0x40})), Catch::Contains("seam 0 error code 8193 above 4096"));
-  // A decrement below 0: a table of equal errors (decrement 0) given one of 16383.
-  BundleIndex flat = index;
-  flat.seams[0].truncation[1].rmsError = flat.seams[0].truncation[0].rmsError;
-  const std::vector<uint8_t> flatBytes = writeBundleHeaderAndIndex(flat);
-  REQUIRE(flatBytes[codeAt + 2] == 0);
-  CHECK_THAT(refusal(spliced(flatBytes, codeAt + 2, 1, {0xff, 0x7f})), Catch::Contains("seam 0 error decrement 16383 above"));
+}
+
+// The truncation errors block as the index codes it (index.cpp), from values that may be
+// invalid: per stream (seam or not) point 0's change as given and then its decrements.
+std::vector<uint8_t> codedErrors(const std::vector<std::pair<bool, std::vector<int64_t>>>& streams) {
+  RangeEncoder rc;
+  BitModel models[2][2][24];  // [first, drop][patch, seam][position]
+  auto put = [&](BitModel* m, uint64_t v) {
+    const uint64_t x = v + 1;
+    int n = 0;
+    while ((x >> (n + 1)) != 0) ++n;
+    for (int j = 0; j < n; ++j) rc.encode(m[std::min(j, 23)], 1);
+    rc.encode(m[std::min(n, 23)], 0);
+    for (int j = n - 1; j >= 0; --j) rc.encodeBypass(int((x >> j) & 1));
+  };
+  for (const auto& [seam, values] : streams) {
+    const int64_t d = values[0];
+    put(models[0][seam], uint64_t(d >= 0 ? 2 * d : -2 * d - 1));
+    for (size_t i = 1; i < values.size(); ++i) put(models[1][seam], uint64_t(values[i]));
+  }
+  rc.finish();
+  std::vector<uint8_t> out = rc.takeBytes();
+  out.insert(out.begin(), uint8_t(out.size()));  // its varint length (< 128 here)
+  return out;
+}
+
+// The sample's streams' error values (codes of its tables: changes, then decrements).
+std::vector<std::pair<bool, std::vector<int64_t>>> sampleErrorValues(const BundleIndex& index) {
+  std::vector<std::pair<bool, std::vector<int64_t>>> out;
+  int64_t first[2] = {0, 0};
+  auto code = [](float rms) -> int64_t {  // the code of a stored value (FORMAT.md)
+    if (rms == 0) return 0;
+    for (int64_t c = 1; c <= 4096; ++c)
+      if (std::ldexp(float(32 + (c - 1) % 32), int((c - 1) / 32) - 69) == rms) return c;
+    return -1;
+  };
+  for (uint32_t s = 0; s < index.streamCount(); ++s) {
+    const bool seam = s >= index.patches.size();
+    const auto& t = index.stream(s).truncation;
+    std::vector<int64_t> v;
+    int64_t c = code(t[0].rmsError);
+    v.push_back(c - first[seam]);
+    first[seam] = c;
+    for (size_t i = 1; i < t.size(); ++i) {
+      const int64_t next = code(t[i].rmsError);
+      v.push_back(c - next);
+      c = next;
+    }
+    out.push_back({seam, v});
+  }
+  return out;
+}
+
+TEST_CASE("truncation errors: codes out of range and corrupt codes are refused", "[bundle]") {
+  const BundleIndex index = sampleIndex();
+  const std::vector<uint8_t> good = writeBundleHeaderAndIndex(index);
+  const auto values = sampleErrorValues(index);
+  const std::vector<uint8_t> same = codedErrors(values);
+  const auto found = std::search(good.begin() + kCountsAt, good.end(), same.begin(), same.end());
+  REQUIRE(found != good.end());  // the helper codes as the index does
+  const size_t at = size_t(found - good.begin());
+  auto with = [&](const std::vector<std::pair<bool, std::vector<int64_t>>>& v) {
+    return spliced(good, at, same.size(), codedErrors(v));
+  };
+  CHECK(readBundleIndex(with(values).data(), with(values).size()).ok());
+  // The seam's first code above the top code, and below 0.
+  auto v = values;
+  v[2].second[0] = 5000;
+  CHECK_THAT(refusal(with(v)), Catch::Contains("seam 0: error code") && Catch::Contains("outside 0..4096"));
+  v = values;
+  v[0].second[0] = -1;
+  CHECK_THAT(refusal(with(v)), Catch::Contains("patch 0: error code -1"));
+  // A decrement past 0.
+  v = values;
+  v[1].second[3] = 5000;
+  CHECK_THAT(refusal(with(v)), Catch::Contains("patch 1: error decrement 5000 above the code"));
+  // An Exp-Golomb code of more than 16 bits.
+  v = values;
+  v[0].second[1] = int64_t(1) << 20;
+  CHECK_THAT(refusal(with(v)), Catch::Contains("patch 0: corrupt code"));
+  // A block longer than what is left of the index.
+  std::vector<uint8_t> b = good;
+  b[at] = 0x7f;
+  reseal(&b);
+  CHECK_THAT(refusal(b), Catch::Contains("truncation errors of 127 bytes"));
+}
+
+TEST_CASE("truncation errors of many streams cost well under a byte a point", "[bundle]") {
+  // 40 streams of 5000 bytes (doubling tables of 11 points) whose errors start close
+  // together and fall by 15 to 30 codes a doubling, as the encoder's do.
+  BundleIndex index = sampleIndex();
+  index.chunks.resize(1);
+  index.patches.assign(40, sampleIndex().patches[0]);
+  index.seams.clear();
+  index.fetchOrder.clear();
+  for (uint32_t f = 0; f < index.baseFaces; ++f) index.patchOfBaseFace[f] = f % 40;
+  uint32_t seed = 7;
+  auto rng = [&seed] {  // uniform in [0, 1)
+    seed = seed * 1664525u + 1013904223u;
+    return double(seed >> 8) / double(1u << 24);
+  };
+  size_t points = 0;
+  for (uint32_t p = 0; p < 40; ++p) {
+    index.chunks.push_back({ChunkKind::kPatchStream, p, 0, 5000});
+    StreamRecord& r = index.patches[p];
+    r.chunk = p + 1;
+    r.truncation.clear();
+    double rms = 0.01 * (1 + 0.1 * rng());
+    for (const uint32_t b : doublingTruncationBytes(5000)) {
+      r.truncation.push_back({b, storedRmsError(rms)});
+      rms *= std::exp2(-(15 + 15 * rng()) / 32);
+    }
+    points += r.truncation.size();
+  }
+  const std::vector<uint8_t> bytes = writeBundleHeaderAndIndex(index);
+  auto back = readBundleIndex(bytes.data(), bytes.size());
+  REQUIRE(back.ok());
+  for (uint32_t p = 0; p < 40; ++p)
+    for (size_t i = 0; i < back->patches[p].truncation.size(); ++i)
+      CHECK(back->patches[p].truncation[i].rmsError == index.patches[p].truncation[i].rmsError);
+  // The same index with every error 0 (codes that cost next to nothing): the difference
+  // is what the errors cost.
+  BundleIndex zero = index;
+  for (StreamRecord& r : zero.patches)
+    for (TruncationRecord& t : r.truncation) t.rmsError = 0;
+  const double perPointBits = 8.0 * double(bytes.size() - writeBundleHeaderAndIndex(zero).size()) / double(points);
+  INFO(perPointBits << " bits a point");
+  CHECK(perPointBits <= 6);
 }
 
 // A partition coded as the index codes it (index.cpp), from decisions that may be
@@ -722,20 +839,9 @@ TEST_CASE("doubling tables: points from the length, stored as errors alone", "[b
   explicitPoints.patches[1].truncation[3].bytes = 65;  // no longer the doubling points
   CHECK(writeBundleHeaderAndIndex(explicitPoints).size() >= writeBundleHeaderAndIndex(index).size() + 1 + 6);
 
-  // Its error codes cut short: refused, naming the stream.
-  const std::vector<uint8_t> good = writeBundleHeaderAndIndex(index);
-  BundleIndex other = index;
-  other.patches[1].truncation[3].rmsError = storedRmsError(1.0);
-  const size_t dropAt = fieldAt(index, other);
-  std::vector<uint8_t> b = good;
-  b[dropAt] = 0x80;  // a varint that runs into the next field
-  b[dropAt + 1] = 0x80;
-  b[dropAt + 2] = 0x80;
-  reseal(&b);
-  CHECK_THAT(refusal(b), Catch::Contains("patch 1 error decrement"));
 }
 
-TEST_CASE("a seam's box, when its patches' together, is implied", "[bundle]") {
+TEST_CASE("a seam's box and cone, when its patches' together, are implied", "[bundle]") {
   BundleIndex index = sampleIndex();
   index.patches[1].boxMin = {0, -2, -3};
   index.patches[1].boxMax = {1, 2, 2};
@@ -746,12 +852,22 @@ TEST_CASE("a seam's box, when its patches' together, is implied", "[bundle]") {
   REQUIRE(back.ok());
   CHECK(back->seams[0].boxMin == index.seams[0].boxMin);
   CHECK(back->seams[0].boxMax == index.seams[0].boxMax);
+  // Its cone: the patches' together (here both the same cone), which holds its own.
+  StreamRecord both;
+  setUnionCone(back->patches[0], back->patches[1], &both);
+  CHECK(back->seams[0].coneAxis == both.coneAxis);
+  CHECK(back->seams[0].coneCos == both.coneCos);
+  CHECK(back->seams[0].coneCos <= index.seams[0].coneCos);
   CHECK(writeBundleHeaderAndIndex(*back) == bytes);
-  // Any other box is stored: six bytes more, and read back as given.
+  // A seam cone outside the patches' is stored, box and all.
+  BundleIndex turned = index;
+  turned.seams[0].coneAxis = {1, 0, 0};
+  CHECK(writeBundleHeaderAndIndex(turned).size() == bytes.size() + 9);
+  // Any other box is stored with its cone: nine bytes more, and read back as given.
   BundleIndex other = index;
   other.seams[0].boxMax = {0.5f, 2, 3};
   const std::vector<uint8_t> stored = writeBundleHeaderAndIndex(other);
-  CHECK(stored.size() == bytes.size() + 6);
+  CHECK(stored.size() == bytes.size() + 9);
   auto otherBack = readBundleIndex(stored.data(), stored.size());
   REQUIRE(otherBack.ok());
   CHECK(otherBack->seams[0].boxMax[0] >= 0.5f);
@@ -762,6 +878,53 @@ TEST_CASE("a seam's box, when its patches' together, is implied", "[bundle]") {
   b[flagsAt] |= 0x80;
   reseal(&b);
   CHECK_THAT(refusal(b), Catch::Contains("patch 0: unknown flags"));
+}
+
+TEST_CASE("a union cone holds both cones, and is one of them when it holds the other", "[bundle]") {
+  auto cone = [](std::array<float, 3> axis, double angle) {
+    StreamRecord r;
+    r.coneAxis = axis;
+    r.coneCos = float(std::cos(angle));
+    return r;
+  };
+  auto angleOf = [](const std::array<float, 3>& a, const std::array<float, 3>& b) {
+    double na = 0, nb = 0, d = 0;
+    for (int k = 0; k < 3; ++k) {
+      na += double(a[k]) * a[k];
+      nb += double(b[k]) * b[k];
+      d += double(a[k]) * b[k];
+    }
+    return std::acos(std::clamp(d / std::sqrt(na * nb), -1.0, 1.0));
+  };
+  // Holds: every direction of either cone is within the union's half-angle of its axis.
+  auto holds = [&](const StreamRecord& u, const StreamRecord& c) {
+    if (u.coneCos <= -1) return true;
+    return angleOf(u.coneAxis, c.coneAxis) + std::acos(double(c.coneCos)) <= std::acos(double(u.coneCos)) + 1e-9;
+  };
+  const std::array<std::array<float, 3>, 5> axes{{{0, 0, 1}, {1, 0, 0}, {0.6f, 0.8f, 0}, {-1, 0, 0.1f}, {0, -0.3f, -1}}};
+  for (const auto& a : axes)
+    for (const auto& b : axes)
+      for (const double ta : {0.0, 0.1, 0.7, 1.5})
+        for (const double tb : {0.0, 0.3, 1.2}) {
+          const StreamRecord x = cone(a, ta), y = cone(b, tb);
+          StreamRecord u;
+          setUnionCone(x, y, &u);
+          INFO("ta " << ta << " tb " << tb);
+          CHECK(holds(u, x));
+          CHECK(holds(u, y));
+          // No wider than the two side by side, plus the slack (a float cosine near 1
+          // resolves angles of about 3e-4 rad).
+          if (u.coneCos > -1)
+            CHECK(std::acos(double(u.coneCos)) <= std::max({ta, tb, (angleOf(a, b) + ta + tb) / 2}) + 4e-4);
+        }
+  // One inside the other: the union is the outer one, a little wider.
+  StreamRecord u;
+  setUnionCone(cone({0, 0, 1}, 1.0), cone({0, 0.1f, 1}, 0.2), &u);
+  CHECK(u.coneAxis == std::array<float, 3>{0, 0, 1});
+  CHECK(std::acos(double(u.coneCos)) == Approx(1.0 + 2e-5).margin(1e-6));
+  // Opposite cones: every direction.
+  setUnionCone(cone({0, 0, 1}, 1.2), cone({0, 0, -1}, 1.2), &u);
+  CHECK(u.coneCos == -1);
 }
 
 TEST_CASE("a mesh box of subnormal extent still gives box codes", "[bundle]") {

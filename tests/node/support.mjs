@@ -129,7 +129,7 @@ export function crc32(bytes) {
 
 // Rewrites the chunk and index CRCs of a bundle after its bytes were changed, so that
 // only the decoder's own checks stand between the damage and the output. Walks the
-// version 4 index (codec/bundle/FORMAT.md): chunks lie back to back after it, the base's
+// version 5 index (codec/bundle/FORMAT.md): chunks lie back to back after it, the base's
 // CRC is at index byte 20, each stream's in its record after the flags byte.
 export function fixChecksums(bundle) {
   const view = new DataView(bundle.buffer, bundle.byteOffset, bundle.byteLength);
@@ -164,15 +164,12 @@ export function fixChecksums(bundle) {
     chunk += length;
     if (flags & 16) at += 8;  // own step
     if (flags & 32) at += 1;  // own normal shift
-    at += flags & 128 ? 3 : 9;  // box (a seam may imply it), cone
-    if (flags & 64) {
-      // A doubling table: points at 4 bytes, powers of two from 16 and the length; errors only.
-      let points = length > 4 ? 2 : 1;
-      for (let b = 16; b < length; b *= 2) points++;
-      for (let k = 0; k < points; k++) varint();
-    } else {
+    if (!(flags & 128)) at += 9;  // box and cone (a seam may imply both)
+    if (!(flags & 64)) {
+      // Explicit points: their count and all but the last as byte increments. A doubling
+      // table's points follow from the length; errors are range-coded after the records.
       const points = varint();
-      for (let k = 0; k < 2 * points - 1; k++) varint();
+      for (let k = 0; k < points - 1; k++) varint();
     }
   }
   view.setUint32(16, crc32(bundle.subarray(32, 32 + indexSize)), true);

@@ -13,7 +13,7 @@
 namespace patchwave {
 
 inline constexpr uint8_t kBundleMagic[4] = {'P', 'W', 'A', 'V'};
-inline constexpr uint16_t kBundleVersionMajor = 4;
+inline constexpr uint16_t kBundleVersionMajor = 5;
 inline constexpr uint16_t kBundleVersionMinor = 0;
 inline constexpr size_t kBundleHeaderSize = 32;
 // Refused before allocating: an index larger than this is not a Patchwave index.
@@ -139,12 +139,15 @@ float storedRmsError(double rms);
 // The byte points of a doubling truncation table for a stream of `length` bytes: the
 // stream's 4 header bytes, every power of two from 16 below `length`, then `length`
 // (only `length` when it is at most 4). The index stores such a table as its errors
-// alone, a byte a point; a cut stream's points are the whole stream's before the cut.
+// alone (range-coded); a cut stream's points are the whole stream's before the cut.
 std::vector<uint32_t> doublingTruncationBytes(uint64_t length);
 
-// Sets `seam`'s box to patches `a` and `b`'s together: they hold every face along it. The
-// index stores no box for a seam whose box is that (FORMAT.md, flag bit 7).
+// Sets `seam`'s box to patches `a` and `b`'s together: they hold every face along it.
 void setUnionBox(const StreamRecord& a, const StreamRecord& b, StreamRecord* seam);
+// Sets `seam`'s normal cone to the smallest one holding `a`'s and `b`'s (a little wider).
+// The index stores neither box nor cone for a seam whose box is its patches' together and
+// whose cone lies in theirs (FORMAT.md, flag bit 7): a reader sets these.
+void setUnionCone(const StreamRecord& a, const StreamRecord& b, StreamRecord* seam);
 
 // Bytes of header, index and base chunk: what every decoding spends first.
 uint64_t fixedBundleBytes(const BundleIndex& index);
