@@ -1,7 +1,7 @@
 // The paper's experiments (Fig. 7, 8, 10, Table 1) from the patchwave tool, written to
 // OUT/report.md with hand-written SVG plots. Usage (see README.md here):
 //   node tests/experiments/report.mjs [OUT] [--models horse,venus,bunny,bunny_sgim_sr7]
-//        [--samples N] [--jobs J] [--patch-args '--max-patch-faces 0']
+//        [--samples N] [--jobs J] [--patch-args '--max-patch-faces 0'] [--roi-args '--max-patch-faces 60']
 // PATCHWAVE_BIN (default build/bin/patchwave) and PATCHWAVE_DATA (default ../shared/data).
 import { execFile } from 'node:child_process';
 import { existsSync, mkdirSync, readFileSync, unlinkSync, writeFileSync } from 'node:fs';
@@ -71,6 +71,9 @@ async function bundleInfo(bundle) {
 
 // --patch-args '...': more encode options for the patch variants (e.g. '--max-patch-faces 0').
 const patchArgs = flag('--patch-args', '').split(' ').filter(Boolean);
+// --roi-args '...': encode options of the horse's extra ROI bundles for Fig. 10 (patches cut
+// to compact pieces: a region of interest then takes little besides itself; '' for none).
+const roiArgs = flag('--roi-args', '--max-patch-faces 60').split(' ').filter(Boolean);
 const variants = [
   { key: 'global', label: 'global (--segment none)', args: ['--segment', 'none'], color: '#1f5fbf' },
   { key: 'rule1', label: 'local rule 1', args: ['--segment', 'rule1', ...patchArgs], color: '#2e9d3a' },
@@ -248,15 +251,29 @@ if (horse) {
   // head region (covers it) or whose bbox centre lies in it (tighter, may leave some of the head coarse).
   const g = horse.bundles.global;
   const setups = [{ label: 'global (--bytes N)', key: 'global', covers: true, optsOf: (n) => ['--bytes', String(n)], cmd: 'decode horse_global.pwb --bytes N' }];
-  for (const rule of ['rule1', 'rule2']) {
-    const b = horse.bundles[rule];
-    for (const [how, test] of [['bbox meets the head', intersects], ['bbox centre in the head', centred]]) {
+  // The ROI bundles: each rule encoded again with --roi-args (as a server holding meshes for
+  // region-of-interest viewing would), under keys rule1_roi and rule2_roi.
+  const ruleKeys = ['rule1', 'rule2'];
+  if (roiArgs.length) {
+    for (const rule of ['rule1', 'rule2']) {
+      const key = `${rule}_roi`, path = join(out, `horse_${key}.pwb`);
+      if (!(reuse && existsSync(path))) await run('encode', horse.sr, '-o', path, '--segment', rule, ...patchArgs, ...roiArgs);
+      horse.bundles[key] = { path, info: await bundleInfo(path) };
+      ruleKeys.push(key);
+    }
+  }
+  for (const key of ruleKeys) {
+    const b = horse.bundles[key];
+    const tests = key.endsWith('_roi') ? [['bbox meets the head', intersects]]
+                                       : [['bbox meets the head', intersects], ['bbox centre in the head', centred]];
+    for (const [how, test] of tests) {
       const patches = b.info.patches.map((p, i) => (test(p) ? i : -1)).filter((i) => i >= 0);
       if (!patches.length) continue;
       const roi = patches.join(',');
-      setups.push({ label: `ROI ${rule}, ${how}`, key: rule, patches, covers: test === intersects, patchCount: b.info.patches.length,
+      const name = key.endsWith('_roi') ? `${key.slice(0, 5)} encoded with ${roiArgs.join(' ')}` : key;
+      setups.push({ label: `ROI ${name}, ${how}`, key, patches, covers: test === intersects, patchCount: b.info.patches.length,
                     optsOf: (n) => ['--roi', roi, '--others', 'base', '--bytes', String(n)],
-                    cmd: `decode horse_${rule}.pwb --roi ${roi} --others base --bytes N` });
+                    cmd: `decode horse_${key}.pwb --roi ${roi} --others base --bytes N` });
     }
   }
   // The targets: the head's Hausdorff error of the global synthesis at 1, 2 and 4 b/v.
@@ -375,7 +392,7 @@ if (fig10) {
   md += `## Fig. 10 (horse): bytes for the same local Hausdorff error on the head, global vs ROI\n\n`;
   md += `Head: the longest bbox axis (${fig10.along}) runs nose to tail, the height is the second-longest (${fig10.up}, the legs); of the two end slabs of 15% of the length, the head's spans less height (${fig10.spans.map((s) => s.toFixed(4)).join(' vs ')}: the tail hangs down, the head does not), here the ${fig10.end > 0 ? '+' : '−'}${fig10.along} end. `;
   md += `Head region = the bbox of the original's vertices in that slab, widened by 0.5% of the diagonal: \`--region ${fig10.region}\`. `;
-  md += `ROI patches: those whose bbox (bundle index) meets the region, or whose bbox centre lies in it. Local error: \`patchwave metric SR Y.ply --region ...\` (samples of either surface inside the box, both directions) against the coded semi-regular mesh SR (coding error, as in the paper, whose input is semi-regular); against the original the remeshing error (its Hausdorff is in the Meshes table) is a floor that every decoding reaches near its base rate. `;
+  md += `ROI patches: those whose bbox (bundle index) meets the region, or whose bbox centre lies in it. ${roiArgs.length ? `The ROI bundles (\`horse_rule1_roi.pwb\`, \`horse_rule2_roi.pwb\`) are the rules' bundles encoded again with \`${roiArgs.join(' ')}\` (\`encode SR -o X.pwb --segment RULE ${roiArgs.join(' ')}\`): large patches cut into compact pieces, so that the head's patches hold little else; their Fig. 7 cost is not in the table above (more streams, a larger index). ` : ''}Local error: \`patchwave metric SR Y.ply --region ...\` (samples of either surface inside the box, both directions) against the coded semi-regular mesh SR (coding error, as in the paper, whose input is semi-regular); against the original the remeshing error (its Hausdorff is in the Meshes table) is a floor that every decoding reaches near its base rate. `;
   md += `Target: the head Hausdorff of the global synthesis at 1, 2 and 4 b/v. Bytes by bisection (the least N found with head Hausdorff <= target), each decode spending N bytes in all (header, index, base, streams). Target of the issue: >= 60% fewer bytes with ROI.\n\n`;
   const savings = [];
   for (const t of fig10.targets) {
