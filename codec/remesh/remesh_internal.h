@@ -1,9 +1,11 @@
 // Stages of the remesher shared between its source files (not public API).
 #pragma once
 
+#include <functional>
 #include <vector>
 
 #include "metric/bvh.h"
+#include "patchwave/hierarchy.h"
 #include "patchwave/mesh.h"
 #include "patchwave/remesh.h"
 #include "patchwave/semi_regular.h"
@@ -40,6 +42,37 @@ double smallestAngle(const Vec3& a, const Vec3& b, const Vec3& c);
 // centroid; below zero it is flipped. `hint` (may be null) seeds and receives the BVH face.
 double facingInput(const metric::TriangleBvh& bvh, const TriMesh& mesh, const std::vector<Vec3>& vertexNormal,
                    const Vec3& a, const Vec3& b, const Vec3& c, uint32_t* hint);
+
+// No repair move may make an angle around the moved vertex smaller than this (or than
+// the smallest one before, if that is smaller already).
+inline constexpr double kUnfoldMinDegrees = 1.0;
+
+// The input surface as the resampler's repair passes query it.
+struct InputSurface {
+  const TriMesh& mesh;
+  const metric::TriangleBvh& bvh;
+  const std::vector<Vec3>& faceNormal;    // unit normals of the input's faces
+  const std::vector<Vec3>& vertexNormal;  // smoothVertexNormals(mesh)
+
+  Vec3 normalAt(uint32_t f, const Vec3& p) const;  // smoothNormalAt
+  // The crossing of the line x + t n, |t| <= reach, nearest to x among input faces facing
+  // along n: a thin wall's other side is skipped. False if there is none.
+  bool orientedPierce(const Vec3& x, const Vec3& n, double reach, Vec3* out) const;
+};
+
+// Unfolding, by the very test RemeshReport::flippedVsInput counts (facingInput): the
+// resampler's passes judge a face by the normals where its corners lie, which a face
+// across a crease or a thin part can pass while the input under its centroid faces the
+// other way, and they stop where even the midpoint stays folded. Movable vertices (from
+// `firstMovable` on, not on boundary curves: loopOf < 0) of faces of level `fine` flipped
+// by that test move to where fewer faces of their one-ring are flipped: towards the
+// ring's centroid, back onto the input first (pierced along the ring's facing, then the
+// nearest point, then a wider search inside the ring), left off it only when no point on
+// it unfolds more. `surfaceNormal` follows each move; `moved(v, onInput)` hears of it.
+// Returns whether no face of that level is left flipped (false: some may be).
+bool unfoldLevel(const InputSurface& input, const Hierarchy& h, int fine, uint32_t firstMovable,
+                 const std::vector<int>& loopOf, std::vector<Vec3>* positions, std::vector<Vec3>* surfaceNormal,
+                 const std::function<void(uint32_t, bool)>& moved);
 
 // Quadrisects the base `levels` times, placing every odd vertex on the surface of
 // `mesh` (see remesh.h). Counts placements in `report` (pierced, closestPoint, ...).

@@ -21,7 +21,6 @@
 // move together.
 #include <algorithm>
 #include <cmath>
-#include <functional>
 #include <unordered_map>
 
 #include "metric/bvh.h"
@@ -94,9 +93,6 @@ enum Placement : uint8_t { kSurface = 0, kMidpointClosest = 1, kMidpoint = 2 };
 // Faces with an angle below this are slivers: their odd vertices are relaxed.
 constexpr double kSliverDegrees = 5.0;
 constexpr int kShapePasses = 4;
-// Rounds of unfolding per level: each moves only vertices whose ring gets fewer flips.
-constexpr int kUnfoldRounds = 8;
-constexpr double kUnfoldMinDegrees = 1.0;
 
 
 }  // namespace
@@ -168,30 +164,7 @@ StatusOr<SemiRegularMesh> resample(const TriMesh& mesh, const BaseMesh& base, in
   }
   const BoundaryCurves curves(mesh);
   const std::vector<Vec3> vertexNormal = smoothVertexNormals(mesh);
-  auto normalAt = [&](uint32_t f, const Vec3& p) { return smoothNormalAt(mesh, vertexNormal, f, p); };
-
-  // The crossing of the line x + t n, |t| <= reach, nearest to x among input faces facing
-  // along n: a thin wall's other side is skipped.
-  auto orientedPierce = [&](const Vec3& x, const Vec3& n, double reach, Vec3* out) {
-    bool found = false;
-    double bestT = reach;
-    for (double side : {1.0, -1.0}) {
-      const Vec3 d = side * n;
-      double from = 0;
-      for (int k = 0; k < 8 && from <= bestT; ++k) {  // past at most a few wrong-facing sheets
-        const metric::RayHit hit = bvh.nearestAlongLine(x, d, from, bestT);
-        if (hit.face == metric::RayHit().face) break;
-        if (faceNormal[hit.face].dot(n) > 0) {
-          found = true;
-          bestT = hit.t;
-          *out = x + hit.t * d;
-          break;
-        }
-        from = hit.t + 1e-9 * reach;
-      }
-    }
-    return found;
-  };
+  const InputSurface input{mesh, bvh, faceNormal, vertexNormal};
   const uint32_t vl = h.vertexCount(levels);
   std::vector<Vec3> positions(vl);
   std::vector<Vec3> surfaceNormal(vl, Vec3::Zero());  // the input's normal where each vertex lies
@@ -205,149 +178,6 @@ StatusOr<SemiRegularMesh> resample(const TriMesh& mesh, const BaseMesh& base, in
     paramOf[i] = curves.paramOf[v];
   }
 
-  // Unfolding, by the very test RemeshReport::flippedVsInput counts (facingInput): the
-  // passes below judge a face by the normals where its corners lie, which a face across a
-  // crease or a thin part can pass while the input under its centroid faces the other
-  // way, and they stop where even the midpoint stays folded. Movable vertices (from
-  // `firstMovable` on, not on boundary curves) of faces of level `fine` flipped by that
-  // test move to where fewer faces of their one-ring are flipped: towards the ring's
-  // centroid, back onto the input first, left off it only when no point on it unfolds
-  // more. `moved(v, onInput)` hears of each move. Returns whether no face of that level
-  // is left flipped (false: some may be).
-  auto unfold = [&](int fine, uint32_t firstMovable, const std::function<void(uint32_t, bool)>& moved) {
-    bool skipped = false;  // a suspect that may not move
-    uint32_t hint = metric::TriangleBvh::kNoFace;
-    const bool finest = fine == levels;
-    auto flipped = [&](uint32_t a, uint32_t b, uint32_t c) {
-      return facingInput(bvh, mesh, vertexNormal, positions[a], positions[b], positions[c], &hint) < 0;
-    };
-    std::vector<uint32_t> suspects;  // movable vertices of flipped faces
-    for (const Triangle& c : h.faces(fine))
-      if (flipped(c[0], c[1], c[2]))
-        for (uint32_t v : c)
-          if (v >= firstMovable) suspects.push_back(v);
-    for (int round = 0; round < kUnfoldRounds && !suspects.empty(); ++round) {
-      std::sort(suspects.begin(), suspects.end());
-      suspects.erase(std::unique(suspects.begin(), suspects.end()), suspects.end());
-      std::vector<uint32_t> next;
-      for (uint32_t odd : suspects) {
-        uint32_t ring[64];
-        bool onBoundary = false;
-        const size_t valence = h.oneRing(fine, odd, ring, 64, &onBoundary);
-        // Boundary vertices stay on their curve.
-        if (loopOf[odd] >= 0 || onBoundary || valence < 3 || valence > 64) {
-          skipped = true;
-          continue;
-        }
-        // Flipped faces around it, how far they are turned (sum of -cos over them) and
-        // the smallest angle.
-        double depth = 0, smallest = 180;
-        auto flippedAround = [&]() {
-          int n = 0;
-          depth = 0;
-          smallest = 180;
-          for (size_t i = 0; i < valence; ++i) {
-            const Vec3 &a = positions[odd], &b = positions[ring[i]], &c = positions[ring[(i + 1) % valence]];
-            smallest = std::min(smallest, smallestAngle(a, b, c));
-            const double f = facingInput(bvh, mesh, vertexNormal, a, b, c, &hint);
-            if (!(f < 0)) continue;
-            ++n;
-            depth -= f / std::max((b - a).cross(c - a).norm(), 1e-300);
-          }
-          return n;
-        };
-        const int before = flippedAround();
-        if (before == 0) continue;
-        const double depthBefore = depth;
-        // No unfolding by a near-degenerate face: the angles may not fall below this.
-        const double angleFloor = std::min(smallest, kUnfoldMinDegrees);
-        const Vec3 start = positions[odd], startNormal = surfaceNormal[odd];
-        Vec3 centroid = Vec3::Zero();
-        for (size_t i = 0; i < valence; ++i) centroid += positions[ring[i]];
-        centroid /= double(valence);
-        Vec3 step = centroid - start;
-        step -= step.dot(startNormal) * startNormal;
-        int best = before;
-        double bestDepth = depthBefore;
-        Vec3 bestPosition = start, bestNormal = startNormal;
-        bool bestOnSurface = true;
-        // At the finest level (no children inherit it) a move on the input that only
-        // turns the flipped faces less is progress too: it lowers the level's total turn
-        // without adding a flip. Rounds are bounded anyway.
-        auto tryAt = [&](const Vec3& x, bool onSurface) {
-          positions[odd] = x;
-          const int n = flippedAround();
-          if (smallest < angleFloor) return;
-          if (n < best || (finest && onSurface && n == best && depth < bestDepth - 1e-9)) {
-            bestDepth = depth;
-            const metric::NearestHit near = bvh.nearest(x, hint);
-            best = n;
-            bestPosition = x;
-            bestNormal = near.face != metric::TriangleBvh::kNoFace ? normalAt(near.face, near.point) : startNormal;
-            bestOnSurface = onSurface;
-          }
-        };
-        // On the input: the smallest tangential move first, then the ring's centroid;
-        // each pierced along the way the ring itself faces onto a sheet facing that way
-        // (on a thin wall the nearest point may lie on the other side), then the nearest.
-        Vec3 ringNormal = Vec3::Zero();
-        double reach = 0;
-        for (size_t i = 0; i < valence; ++i) {
-          ringNormal += positions[ring[i]].cross(positions[ring[(i + 1) % valence]]);
-          reach = std::max(reach, (positions[ring[i]] - centroid).norm());
-        }
-        const double ringLength = ringNormal.norm();
-        if (ringLength > 0) ringNormal /= ringLength;
-        // Targets onto the input: all pierced first, then all at their nearest point.
-        auto tryOnInput = [&](const std::vector<Vec3>& targets) {
-          for (const Vec3& target : targets) {
-            if (best == 0) return;
-            Vec3 x;
-            if (ringLength > 0 && reach > 0 && orientedPierce(target, ringNormal, reach, &x)) tryAt(x, true);
-          }
-          for (const Vec3& target : targets) {
-            if (best == 0) return;
-            const metric::NearestHit near = bvh.nearest(target, hint);
-            if (near.face != metric::TriangleBvh::kNoFace) tryAt(near.point, true);
-          }
-        };
-        tryOnInput({start + 0.25 * step, start + 0.5 * step, start + step, centroid});
-        // Then a wider search over the ring's inside: halfway from its centroid to each
-        // ring vertex and to each ring edge's midpoint, pierced, nearest, then as they are.
-        std::vector<Vec3> wide;
-        if (best > 0) {
-          for (size_t i = 0; i < valence; ++i) {
-            wide.push_back(0.5 * (centroid + positions[ring[i]]));
-            wide.push_back(0.5 * centroid + 0.25 * (positions[ring[i]] + positions[ring[(i + 1) % valence]]));
-          }
-          tryOnInput(wide);
-        }
-        // Last resort, off the input: the relaxed positions themselves.
-        for (const Vec3& target : {Vec3(start + 0.5 * step), Vec3(start + step), centroid}) {
-          if (best == 0) break;
-          tryAt(target, false);
-        }
-        for (const Vec3& target : wide) {
-          if (best == 0) break;
-          tryAt(target, false);
-        }
-        positions[odd] = bestPosition;
-        surfaceNormal[odd] = bestNormal;
-        if (best < before || bestDepth < depthBefore) moved(odd, bestOnSurface);
-        if (best == 0) continue;
-        // Still flipped around it: its neighbours of this level may unfold what it cannot.
-        next.push_back(odd);
-        for (size_t i = 0; i < valence; ++i) {
-          const uint32_t r0 = ring[i], r1 = ring[(i + 1) % valence];
-          if (!flipped(odd, r0, r1)) continue;
-          if (r0 >= firstMovable) next.push_back(r0);
-          if (r1 >= firstMovable) next.push_back(r1);
-        }
-      }
-      suspects = std::move(next);
-    }
-    return suspects.empty() && !skipped;
-  };
 
   PredictionScratch scratch;
   int level = 0;
@@ -382,7 +212,7 @@ StatusOr<SemiRegularMesh> resample(const TriMesh& mesh, const BaseMesh& base, in
         if (s >= curves.length[id]) s -= curves.length[id];
         positions[odd] = curves.at(mesh, id, s);
         const metric::NearestHit near = bvh.nearest(positions[odd]);
-        surfaceNormal[odd] = near.face != ~0u ? normalAt(near.face, near.point) : frame0(e);
+        surfaceNormal[odd] = near.face != ~0u ? input.normalAt(near.face, near.point) : frame0(e);
         loopOf[odd] = id;
         paramOf[odd] = s;
         continue;
@@ -393,13 +223,13 @@ StatusOr<SemiRegularMesh> resample(const TriMesh& mesh, const BaseMesh& base, in
       const metric::RayHit hit = bvh.nearestAlongLine(prediction, frame.normal, -cap, cap);
       if (hit.face != metric::RayHit().face && faceNormal[hit.face].dot(frame.normal) > 0.2) {
         positions[odd] = prediction + hit.t * frame.normal;
-        surfaceNormal[odd] = normalAt(hit.face, positions[odd]);
+        surfaceNormal[odd] = input.normalAt(hit.face, positions[odd]);
         continue;
       }
       const metric::NearestHit near = bvh.nearest(prediction);
       if (near.face != ~0u && near.squaredDistance <= cap * cap && faceNormal[near.face].dot(frame.normal) > 0) {
         positions[odd] = near.point;
-        surfaceNormal[odd] = normalAt(near.face, near.point);
+        surfaceNormal[odd] = input.normalAt(near.face, near.point);
         nearestPlaced[e] = 1;
         continue;
       }
@@ -413,7 +243,7 @@ StatusOr<SemiRegularMesh> resample(const TriMesh& mesh, const BaseMesh& base, in
       if (placement[e] == kMidpointClosest) {
         const metric::NearestHit near = bvh.nearest(mid);
         positions[odd] = near.face != ~0u ? near.point : mid;
-        surfaceNormal[odd] = near.face != ~0u ? normalAt(near.face, near.point) : frame0(e);
+        surfaceNormal[odd] = near.face != ~0u ? input.normalAt(near.face, near.point) : frame0(e);
       } else if (placement[e] == kMidpoint) {
         positions[odd] = mid;
         surfaceNormal[odd] = frame0(e);
@@ -467,7 +297,7 @@ StatusOr<SemiRegularMesh> resample(const TriMesh& mesh, const BaseMesh& base, in
           const metric::NearestHit near = bvh.nearest(positions[odd] + step);
           if (near.face == ~0u) continue;
           positions[odd] = near.point;
-          surfaceNormal[odd] = normalAt(near.face, near.point);
+          surfaceNormal[odd] = input.normalAt(near.face, near.point);
           relaxed[e] = 1;
           changed = true;
         }
@@ -543,12 +373,12 @@ StatusOr<SemiRegularMesh> resample(const TriMesh& mesh, const BaseMesh& base, in
           const metric::RayHit hit = bvh.nearestAlongLine(target, startNormal, -reach, reach);
           if (hit.face != metric::RayHit().face && faceNormal[hit.face].dot(startNormal) > 0.2) {
             positions[odd] = target + hit.t * startNormal;
-            surfaceNormal[odd] = normalAt(hit.face, positions[odd]);
+            surfaceNormal[odd] = input.normalAt(hit.face, positions[odd]);
           } else {
             const metric::NearestHit near = bvh.nearest(target);
             if (near.face == ~0u) continue;
             positions[odd] = near.point;
-            surfaceNormal[odd] = normalAt(near.face, near.point);
+            surfaceNormal[odd] = input.normalAt(near.face, near.point);
           }
           double after = 0;
           const int foldsAfter = foldedAround(odd, ringBuffer, valence, &after);
@@ -568,7 +398,7 @@ StatusOr<SemiRegularMesh> resample(const TriMesh& mesh, const BaseMesh& base, in
     }
 
     // Repaired level by level, as a coarse flip is inherited by the children.
-    finestClean = unfold(j + 1, vj, [&](uint32_t v, bool onInput) {
+    finestClean = unfoldLevel(input, h, j + 1, vj, loopOf, &positions, &surfaceNormal, [&](uint32_t v, bool onInput) {
       const uint32_t e = v - vj;
       placement[e] = onInput ? kSurface : kMidpoint;
       relaxed[e] = onInput;
@@ -596,7 +426,9 @@ StatusOr<SemiRegularMesh> resample(const TriMesh& mesh, const BaseMesh& base, in
   // Last, on the finest mesh every non-base vertex may move: a flip next to a vertex of
   // a coarser level (or in a crumple of the input around a base vertex) that no odd
   // vertex of the finest level could unfold alone.
-  if (!finestClean) finestClean = unfold(levels, v0, [&](uint32_t v, bool onInput) { kind[v] = onInput ? kRelaxed : kOffInput; });
+  if (!finestClean)
+    finestClean = unfoldLevel(input, h, levels, v0, loopOf, &positions, &surfaceNormal,
+                              [&](uint32_t v, bool onInput) { kind[v] = onInput ? kRelaxed : kOffInput; });
   // Then a face still flipped moves its movable corners together (a face bridging a
   // crease, whose corners each keep the other's faces flipped when moved alone): every
   // combination of a few places per corner (where it is, halfway to its ring's centroid
@@ -635,7 +467,7 @@ StatusOr<SemiRegularMesh> resample(const TriMesh& mesh, const BaseMesh& base, in
         const double len = facing.norm();
         for (const Vec3& target : {Vec3(0.5 * (positions[v] + centroid)), centroid}) {
           Vec3 x;
-          if (len > 0 && reach > 0 && orientedPierce(target, facing / len, reach, &x)) o.push_back(x);
+          if (len > 0 && reach > 0 && input.orientedPierce(target, facing / len, reach, &x)) o.push_back(x);
           const metric::NearestHit near = bvh.nearest(target, hint);
           if (near.face != metric::TriangleBvh::kNoFace) o.push_back(near.point);
         }
@@ -679,7 +511,7 @@ StatusOr<SemiRegularMesh> resample(const TriMesh& mesh, const BaseMesh& base, in
         positions[v] = options[i][bestChoice[i]];
         if (bestChoice[i] == 0) continue;
         const metric::NearestHit near = bvh.nearest(positions[v], hint);
-        if (near.face != metric::TriangleBvh::kNoFace) surfaceNormal[v] = normalAt(near.face, near.point);
+        if (near.face != metric::TriangleBvh::kNoFace) surfaceNormal[v] = input.normalAt(near.face, near.point);
         kind[v] = kRelaxed;  // every option but the first lies on the input
       }
     }
