@@ -12,12 +12,7 @@
 #include <cstring>
 #include <string>
 
-#include "patchwave/coding.h"
-#include "patchwave/io.h"
-#include "patchwave/patches.h"
-#include "patchwave/segment.h"
-#include "patchwave/semi_regular.h"
-#include "patchwave/wavelet.h"
+#include "patch_tools.h"
 
 namespace pw = patchwave;
 
@@ -50,18 +45,13 @@ int main(int argc, char** argv) {
   int rule = 1;
   for (int i = 2; i + 1 < argc; ++i)
     if (!std::strcmp(argv[i], "--rule")) rule = std::atoi(argv[i + 1]);
-  auto mesh = pw::readMesh(argv[1]);
-  if (!mesh.ok()) return std::fprintf(stderr, "%s\n", mesh.status().message().c_str()), 1;
-  auto sr = pw::detectSubdivision(*mesh);
-  if (!sr.ok() || sr->levels == 0) return std::fprintf(stderr, "not semi-regular\n"), 1;
-  auto hb = pw::Hierarchy::build(sr->baseVertexCount, sr->baseFaces, sr->levels);
-  if (!hb.ok()) return 1;
-  const pw::Hierarchy& h = *hb;
+  auto in = pw::tools::readSemiRegular(argv[1]);
+  if (!in) return 1;
+  const pw::Hierarchy& h = in->h;
+  const pw::SemiRegularMesh& sr = in->sr;
   const int L = h.levels();
-  pw::SegmentOptions so;
-  so.rule = rule == 1 ? pw::AggregationRule::kFirstLevel : pw::AggregationRule::kCoarsest;
-  auto part = pw::segmentSurface(h, sr->positions, pw::WaveletFilter::kButterfly, so);
-  if (!part.ok()) return 1;
+  auto part = pw::tools::segmentByRule(*in, rule == 1 ? pw::AggregationRule::kFirstLevel : pw::AggregationRule::kCoarsest);
+  if (!part) return 1;
   auto lb = pw::PatchLayout::build(h, part->patchOfBaseFace, uint32_t(part->patchCount()));
   auto one = pw::PatchLayout::build(h, std::vector<uint32_t>(h.faceCount(0), 0), 1);
   if (!lb.ok() || !one.ok()) return 1;
@@ -69,8 +59,8 @@ int main(int argc, char** argv) {
   std::printf("%s: rule %d, %u patches, %u seams, %d levels, %u coefficients\n", argv[1], rule, layout.patchCount(),
               layout.seamCount(), L, pw::coefficientCount(h));
 
-  const std::vector<pw::Vec3> global = pw::analyzePatches(h, *one, sr->positions, {});
-  const std::vector<pw::Vec3> local = pw::analyzePatches(h, layout, sr->positions, {});
+  const std::vector<pw::Vec3> global = pw::analyzePatches(h, *one, sr.positions, {});
+  const std::vector<pw::Vec3> local = pw::analyzePatches(h, layout, sr.positions, {});
 
   // Class of a coefficient: 0 interior (stencil sees its patch only), 1 border-adjacent
   // (some stencil vertex unavailable), 2 seam.
@@ -106,20 +96,10 @@ int main(int argc, char** argv) {
                   (p.n + p.t) / std::max(1e-300, g.n + g.t));
     }
 
-  const double diagonal = pw::boundingBox(sr->positions).diagonal();
-  const pw::QuantizerParams params{diagonal / 4096.0, 2};
-  auto code = [&](const pw::PatchLayout& lay, const std::vector<pw::Vec3>& d, std::vector<pw::ZerotreeStream>* out) {
-    for (uint32_t s = 0; s < lay.streamCount(); ++s) {
-      auto tree = lay.tree(h, s);
-      auto q = pw::quantizeTree(*tree, d, params);
-      auto z = pw::encodeZerotree(*tree, *q);
-      out->push_back(std::move(z).value());
-    }
-  };
-  std::vector<pw::ZerotreeStream> a, b, c;
-  code(*one, global, &a);
-  code(*one, local, &b);
-  code(layout, local, &c);
+  const pw::QuantizerParams params{in->diagonal / 4096.0, 2};
+  const std::vector<pw::ZerotreeStream> a = pw::tools::codeStreams(h, *one, global, params),
+                                        b = pw::tools::codeStreams(h, *one, local, params),
+                                        c = pw::tools::codeStreams(h, layout, local, params);
   auto total = [](const std::vector<pw::ZerotreeStream>& v) {
     size_t n = 0;
     for (auto& s : v) n += s.bytes.size();

@@ -13,13 +13,8 @@
 #include <cstdio>
 #include <string>
 
-#include "patchwave/coding.h"
-#include "patchwave/io.h"
-#include "patchwave/patches.h"
+#include "patch_tools.h"
 #include "patchwave/range_coder.h"
-#include "patchwave/segment.h"
-#include "patchwave/semi_regular.h"
-#include "patchwave/wavelet.h"
 
 namespace pw = patchwave;
 
@@ -31,42 +26,21 @@ int main(int argc, char** argv) {
   pw::ContextCounts counts{};
   std::string names;
   for (int i = 1; i < argc; ++i) {
-    auto mesh = pw::readMesh(argv[i]);
-    if (!mesh.ok()) {
-      std::fprintf(stderr, "%s\n", mesh.status().message().c_str());
-      return 1;
-    }
-    auto sr = pw::detectSubdivision(*mesh);
-    if (!sr.ok() || sr->levels == 0) {
-      std::fprintf(stderr, "%s: not a semi-regular mesh\n", argv[i]);
-      return 1;
-    }
-    auto h = pw::Hierarchy::build(sr->baseVertexCount, sr->baseFaces, sr->levels);
-    if (!h.ok()) return 1;
-    const double diagonal = pw::boundingBox(sr->positions).diagonal();
-    std::vector<std::vector<uint32_t>> partitions{std::vector<uint32_t>(h->faceCount(0), 0)};
-    for (const auto rule : {pw::AggregationRule::kFirstLevel, pw::AggregationRule::kCoarsest}) {
-      pw::SegmentOptions so;
-      so.rule = rule;
-      auto part = pw::segmentSurface(*h, sr->positions, pw::WaveletFilter::kButterfly, so);
-      if (part.ok()) partitions.push_back(part->patchOfBaseFace);
-    }
+    auto in = pw::tools::readSemiRegular(argv[i]);
+    if (!in) return 1;
+    std::vector<std::vector<uint32_t>> partitions{std::vector<uint32_t>(in->h.faceCount(0), 0)};
+    for (const auto rule : {pw::AggregationRule::kFirstLevel, pw::AggregationRule::kCoarsest})
+      if (auto part = pw::tools::segmentByRule(*in, rule)) partitions.push_back(part->patchOfBaseFace);
     for (const auto& partition : partitions) {
       const uint32_t patches = *std::max_element(partition.begin(), partition.end()) + 1;
-      auto layout = pw::PatchLayout::build(*h, partition, patches);
+      auto layout = pw::PatchLayout::build(in->h, partition, patches);
       if (!layout.ok()) continue;
-      const std::vector<pw::Vec3> details = pw::analyzePatches(*h, *layout, sr->positions, {});
+      const std::vector<pw::Vec3> details = pw::analyzePatches(in->h, *layout, in->sr.positions, {});
       for (const double fraction : {1.0 / 4096, 1.0 / 16384, 1.0 / 65536}) {
-        const pw::QuantizerParams params{diagonal * fraction, 2};
         pw::ZerotreeOptions options;
         options.contexts = pw::ContextMode::kFull;
         options.firstBits = &counts;
-        for (uint32_t s = 0; s < layout->streamCount(); ++s) {
-          auto tree = layout->tree(*h, s);
-          if (!tree.ok()) continue;
-          auto q = pw::quantizeTree(*tree, details, params);
-          if (q.ok()) (void)pw::encodeZerotree(*tree, *q, options);
-        }
+        (void)pw::tools::codeStreams(in->h, *layout, details, {in->diagonal * fraction, 2}, options);
       }
     }
     const std::string path = argv[i];
