@@ -3,6 +3,8 @@
 #include <algorithm>
 #include <deque>
 #include <map>
+#include <queue>
+#include <utility>
 
 #include "patchwave/segment.h"
 
@@ -78,11 +80,16 @@ size_t mergeSmallPatches(const Hierarchy& h, uint32_t minFaces, std::vector<uint
   }
   std::vector<uint8_t> settled(count, 0);  // merged away, or without neighbours
   size_t merged = 0;
-  for (;;) {
-    uint32_t small = kNone;
-    for (uint32_t q = 0; q < count; ++q)
-      if (!settled[q] && into[q] == q && size[q] < minFaces && (small == kNone || size[q] < size[small])) small = q;
-    if (small == kNone) break;
+  // The smallest patch first (ties: the lowest id): a heap of (size, patch), entries of
+  // merged or grown patches skipped when they come up.
+  using Entry = std::pair<uint32_t, uint32_t>;
+  std::priority_queue<Entry, std::vector<Entry>, std::greater<Entry>> smallest;
+  for (uint32_t q = 0; q < count; ++q)
+    if (size[q] < minFaces) smallest.push({size[q], q});
+  while (!smallest.empty()) {
+    const auto [entrySize, small] = smallest.top();
+    smallest.pop();
+    if (settled[small] || into[small] != small || size[small] != entrySize) continue;
     uint32_t best = kNone;
     for (const auto& [q, edges] : shared[small]) {
       if (best == kNone) {
@@ -108,6 +115,7 @@ size_t mergeSmallPatches(const Hierarchy& h, uint32_t minFaces, std::vector<uint
     size[best] += size[small];
     settled[small] = 1;
     ++merged;
+    if (size[best] < minFaces) smallest.push({size[best], best});
   }
   if (merged == 0) return 0;
   for (uint32_t& q : patch) q = root(q);
