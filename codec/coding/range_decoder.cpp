@@ -1,3 +1,5 @@
+#include <algorithm>
+
 #include "patchwave/range_coder.h"
 
 namespace patchwave {
@@ -17,6 +19,25 @@ int RangeDecoder::decode(BitModel& model) {
   }
   model.update(bit);
   return bit;
+}
+
+bool RangeDecoder::readyFor(const BitModel* model) {
+  if (ready()) return true;
+  if (finished_) return false;  // not reached: ready() pads after finish()
+  // Out of bytes: zeros stand in for the missing ones.
+  while (initLeft_ > 0 || range_ < kTop) {
+    if (placeholders_ == kMaxPlaceholders) return false;
+    if (initLeft_ > 0) --initLeft_;
+    else range_ <<= 8;
+    code_ <<= 8;
+    ++placeholders_;
+  }
+  // The true code lies in [code_, code_ + 256^placeholders - 1], and below range_ in a
+  // valid stream: the decision is known if both ends fall on one side of its bound.
+  const uint64_t low = code_;
+  const uint64_t high = std::min<uint64_t>(low + ((uint64_t(1) << (8 * placeholders_)) - 1), uint64_t(range_) - 1);
+  const uint64_t bound = model ? uint64_t(range_ >> BitModel::kBits) * model->probabilityOfZero() : range_ >> 1;
+  return low < range_ && (low < bound) == (high < bound);
 }
 
 int RangeDecoder::decodeBypass() {

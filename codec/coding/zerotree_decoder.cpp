@@ -1,5 +1,6 @@
 // Zerotree decoder: the shared walk over a policy that decodes each bit. The walk stops
-// before any decision whose bytes have not arrived; feed() resumes it there.
+// before any decision that the bytes arrived so far do not determine; feed() resumes it
+// there.
 #include <string>
 
 #include "zerotree_walker.h"
@@ -12,9 +13,11 @@ class DecoderIO {
  public:
   explicit DecoderIO(RangeDecoder& rc) : rc_(rc) {}
 
-  bool ready() {
+  // Ready for a decision coded with `model` (null: bypass): its bytes are there, or the
+  // missing ones cannot change it.
+  bool ready(const BitModel* model) {
     if (broken_) return false;
-    if (!rc_.ready()) return false;
+    if (!rc_.readyFor(model)) return false;
     // A valid stream keeps code < range and never needs more than the (at most 4)
     // trailing zeros the encoder left out.
     if (rc_.corrupt() || rc_.padded() > 4) {

@@ -25,7 +25,7 @@ class EncoderIO {
             const std::function<void(const TruncationPoint&, const ZerotreeView&)>& observer)
       : s_(s), d_(d), options_(options), topD_(topD), topL_(topL), observer_(observer) {}
 
-  bool ready() {
+  bool ready(const BitModel*) {
     if (rc_.decodablePrefix() >= lastPointPrefix_ + options_.pointSpacing) addPoint();
     return true;
   }

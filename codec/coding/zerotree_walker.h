@@ -1,11 +1,11 @@
 // The zerotree traversal shared by encoder and decoder: one piece of code walks the lists
 // in both directions, over an IO policy that either encodes the true bit (encoder) or
 // decodes it (decoder). The walk is an explicit state machine: every decision is preceded
-// by io.ready(), and when that says "not yet" the cursor in State already names the next
-// decision, so walk() can return and later resume exactly there.
+// by io.ready(model), and when that says "not yet" the cursor in State already names the
+// next decision, so walk() can return and later resume exactly there.
 //
 // IO policy:
-//   bool ready();                                       before each decision
+//   bool ready(const BitModel* model);                  before each decision, its model
 //   int decide(Kind, int c, uint32_t k, int n, BitModel* model);   model null: bypass
 //   void significant(int c, uint32_t k, int n);         k became significant at plane n
 //   void refined(int c, uint32_t k, int n);             bit n of k is known
@@ -137,9 +137,10 @@ class Walker {
     for (ComponentState& cs : s_.component) cs.refineEnd = cs.lspSize;
   }
 
-  bool gate() {
+  // Before each decision, with the model it will be coded with (null: bypass).
+  bool gate(const BitModel* m) {
     if (s_.decisions >= s_.decisionLimit) return false;
-    return io_.ready();
+    return io_.ready(m);
   }
 
   int decide(Kind kind, int c, uint32_t k, BitModel* m) {
@@ -170,16 +171,18 @@ class Walker {
     while (cur.read < cs.lipSize) {
       const uint32_t k = cs.lip[cur.read];
       if (cur.phase == 0) {
-        if (!gate()) return false;
-        if (!decide(Kind::kCoefSig, c, k, model(s_, Kind::kCoefSig, lipContext(s_, c, k)))) {
+        BitModel* m = model(s_, Kind::kCoefSig, lipContext(s_, c, k));
+        if (!gate(m)) return false;
+        if (!decide(Kind::kCoefSig, c, k, m)) {
           cs.lip[cur.write++] = k;
           ++cur.read;
           continue;
         }
         cur.phase = 1;
       }
-      if (!gate()) return false;
-      becomeSignificant(c, cs, k, decide(Kind::kSign, c, k, signModel(c, k)));
+      BitModel* m = signModel(c, k);
+      if (!gate(m)) return false;
+      becomeSignificant(c, cs, k, decide(Kind::kSign, c, k, m));
       cur.phase = 0;
       ++cur.read;
     }
@@ -201,9 +204,10 @@ class Walker {
       if (entry & kTypeB) {
         // Type B, L(e): any grandchild or deeper significant? Then each child becomes a
         // type-A set of its own.
-        if (!gate()) return false;
         const int sigChildren = std::min(2, countSignificant(cs, child, nc, kNone));
-        if (!decide(Kind::kSetB, c, k, model(s_, Kind::kSetB, kCtxSetB + cls * 3 + sigChildren))) {
+        BitModel* m = model(s_, Kind::kSetB, kCtxSetB + cls * 3 + sigChildren);
+        if (!gate(m)) return false;
+        if (!decide(Kind::kSetB, c, k, m)) {
           cs.lis[cur.write++] = entry;
           ++cur.read;
           continue;
@@ -215,9 +219,10 @@ class Walker {
       // Type A, D(e): any descendant significant? Then code each child (phase 1: its
       // significance, phase 2: its sign).
       if (cur.phase == 0) {
-        if (!gate()) return false;
         const int ownSig = cs.mag[k] != 0;
-        if (!decide(Kind::kSetA, c, k, model(s_, Kind::kSetA, kCtxSetA + cls * 2 + ownSig))) {
+        BitModel* m = model(s_, Kind::kSetA, kCtxSetA + cls * 2 + ownSig);
+        if (!gate(m)) return false;
+        if (!decide(Kind::kSetA, c, k, m)) {
           cs.lis[cur.write++] = entry;
           ++cur.read;
           continue;
@@ -230,20 +235,22 @@ class Walker {
       while (cur.child < nc) {
         const uint32_t x = child[cur.child];
         if (cur.phase == 1) {
-          if (!gate()) return false;
           const int earlier = countSignificant(cs, child, cur.child, kNone);
           const int lastAllZero = cur.child == nc - 1 && earlier == 0;
           const int ctx = kCtxChild +
                           (((childCls * 2 + parentSig) * 3 + std::min(2, earlier)) * 2 + lastAllZero);
-          if (!decide(Kind::kChildSig, c, x, model(s_, Kind::kChildSig, ctx))) {
+          BitModel* m = model(s_, Kind::kChildSig, ctx);
+          if (!gate(m)) return false;
+          if (!decide(Kind::kChildSig, c, x, m)) {
             cs.lip[cs.lipSize++] = x;
             ++cur.child;
             continue;
           }
           cur.phase = 2;
         }
-        if (!gate()) return false;
-        becomeSignificant(c, cs, x, decide(Kind::kSign, c, x, signModel(c, x)));
+        BitModel* m = signModel(c, x);
+        if (!gate(m)) return false;
+        becomeSignificant(c, cs, x, decide(Kind::kSign, c, x, m));
         cur.phase = 1;
         ++cur.child;
       }
@@ -263,12 +270,13 @@ class Walker {
     const int n = cur.plane;
     while (cur.read < cs.refineEnd) {
       const uint32_t k = cs.lsp[cur.read];
-      if (!gate()) return false;
       const int32_t m = cs.mag[k];
       const uint32_t magnitude = uint32_t(m < 0 ? -m : m);
       const int first = magnitude == (uint32_t(1) << cs.plane[k]);
       const int ctx = kCtxRefine + (componentClass(c) * 4 + levelClass(levelOf(s_, k))) * 2 + first;
-      if (decide(Kind::kRefine, c, k, model(s_, Kind::kRefine, ctx)))
+      BitModel* bitModel = model(s_, Kind::kRefine, ctx);
+      if (!gate(bitModel)) return false;
+      if (decide(Kind::kRefine, c, k, bitModel))
         cs.mag[k] = m < 0 ? m - (int32_t(1) << n) : m + (int32_t(1) << n);
       cs.plane[k] = int8_t(n);
       io_.refined(c, k, n);

@@ -119,6 +119,46 @@ TEST_CASE("decodablePrefix is exactly the prefix each decision needs", "[coding]
   }
 }
 
+TEST_CASE("readyFor decodes past ready() what a prefix determines, never a wrong bit", "[coding][range]") {
+  for (uint32_t seed = 1; seed <= 3; ++seed) {
+    const auto ds = randomDecisions(2000, seed);
+    const Encoded e = encodeAll(ds);
+    size_t beyond = 0, prefixes = 0;
+    for (size_t n = 0; n + 1 < e.bytes.size(); n += 1 + n / 8) {
+      // Decisions ready() takes from the first n bytes.
+      size_t exact = 0;
+      while (exact < ds.size() && e.prefix[exact] <= n) ++exact;
+      RangeDecoder dec;
+      BitModel models[5];
+      dec.setInput(e.bytes.data(), n);
+      size_t i = 0, wrong = 0;
+      auto modelOf = [&](size_t k) { return ds[k].model < 0 ? nullptr : &models[ds[k].model]; };
+      while (i < ds.size() && dec.readyFor(modelOf(i))) {
+        const int bit = ds[i].model < 0 ? dec.decodeBypass() : dec.decode(models[ds[i].model]);
+        wrong += bit != ds[i].bit;
+        ++i;
+      }
+      CHECK(wrong == 0);
+      CHECK(i >= exact);
+      beyond += i - exact;
+      ++prefixes;
+      // The rest arrives: the placeholders give way to the real bytes, every later bit right.
+      dec.setInput(e.bytes.data() + n, e.bytes.size() - n);
+      dec.finish();
+      for (; i < ds.size(); ++i) {
+        REQUIRE(dec.readyFor(modelOf(i)));
+        const int bit = ds[i].model < 0 ? dec.decodeBypass() : dec.decode(models[ds[i].model]);
+        wrong += bit != ds[i].bit;
+      }
+      CHECK(wrong == 0);
+      CHECK_FALSE(dec.corrupt());
+    }
+    // A prefix mostly determines a few decisions past ready()'s last.
+    INFO(beyond << " decisions past ready() over " << prefixes << " prefixes");
+    CHECK(beyond > 2 * prefixes);
+  }
+}
+
 TEST_CASE("range coder compresses skewed bits near their entropy", "[coding][range]") {
   std::mt19937 rng(11);
   std::bernoulli_distribution one(0.05);

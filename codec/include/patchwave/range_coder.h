@@ -98,6 +98,7 @@ class RangeDecoder {
   // Makes the next decision decodable: shifts in the bytes it needs. False when a byte
   // has not arrived (state stays consistent; call again after setInput).
   bool ready() {
+    if (!fillPlaceholders()) return false;
     while (initLeft_ > 0) {
       int b;
       if (!nextByte(&b)) return false;
@@ -112,7 +113,13 @@ class RangeDecoder {
     }
     return true;
   }
-  // Both only after ready() returned true.
+  // Like ready(), but where bytes have not arrived (before finish()) it shifts in
+  // placeholders (at most kMaxPlaceholders bytes, the real ones replace them as they
+  // come) and answers whether the next decision, coded with `model` (null: a bypass bit),
+  // comes out the same whatever those bytes are. A prefix of a stream so decodes about
+  // as far as its bytes determine, a few decisions past what ready() allows.
+  bool readyFor(const BitModel* model);
+  // Both only after ready() or readyFor() (with the same model) returned true.
   int decode(BitModel& model);
   int decodeBypass();
 
@@ -123,6 +130,21 @@ class RangeDecoder {
 
  private:
   static constexpr uint32_t kTop = 1u << 24;
+
+  static constexpr int kMaxPlaceholders = 3;
+
+  // Replaces placeholder bytes (the lowest `placeholders_` bytes of code_, shifted in as
+  // zeros: every later step only shifted and subtracted, so adding a byte's value at its
+  // place gives the exact state). False while some are still missing.
+  bool fillPlaceholders() {
+    while (placeholders_ > 0) {
+      int b;
+      if (!nextByte(&b)) return false;
+      code_ += uint32_t(b) << (8 * (placeholders_ - 1));
+      --placeholders_;
+    }
+    return true;
+  }
 
   bool nextByte(int* b) {
     if (inPos_ < inSize_) {
@@ -139,6 +161,7 @@ class RangeDecoder {
   uint32_t range_ = 0xffffffffu;
   uint32_t code_ = 0;
   int initLeft_ = 4;
+  int placeholders_ = 0;
   const uint8_t* in_ = nullptr;
   size_t inSize_ = 0, inPos_ = 0;
   bool finished_ = false;
