@@ -106,8 +106,9 @@ struct ZerotreeOptions {
 
 // A prefix of the stream and what it buys.
 struct TruncationPoint {
-  uint64_t bytes = 0;      // a prefix this long decodes `decisions` decisions (no finish()
-                           // needed unless it is the whole stream)
+  uint64_t bytes = 0;      // a prefix this long decodes at least `decisions` decisions (no
+                           // finish() needed unless it is the whole stream; the decoder
+                           // takes a few more where the missing bytes cannot change them)
   uint64_t decisions = 0;  // decisions coded up to this point
   // Estimated squared surface error: per coefficient its squared error in world units
   // (exact for coefficients still at 0, interval^2 / 12 for the others) times 4^-j, the
@@ -252,7 +253,7 @@ class ZerotreeView {
 };
 
 // Resumable decoder: feed() the stream in pieces of any size; it decodes as far as the
-// bytes allow and resumes there on the next feed(). Memory is bounded by the tree size
+// bytes determine (RangeDecoder::readyFor) and resumes there on the next feed(). Memory is bounded by the tree size
 // whatever the bytes say; a piece is read in place, not copied (except the unread rest of
 // a piece when a decision limit stops decoding early).
 class ZerotreeDecoder {
