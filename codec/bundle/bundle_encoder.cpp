@@ -44,8 +44,11 @@ double psnrOf(double diagonal, double rms) {
   return rms > 0 ? 20.0 * std::log10(diagonal / rms) : std::numeric_limits<double>::infinity();
 }
 
+// A stream as the bundle holds it: its zerotree header goes to the index record, the
+// chunk (stream.bytes, points in chunk bytes) is what follows it.
 struct CodedStream {
   std::shared_ptr<const CoefficientTree> tree;
+  std::array<uint8_t, ZerotreeDecoder::kHeaderSize> header{};
   ZerotreeStream stream;
   QuantizerParams params;
 };
@@ -59,6 +62,7 @@ StatusOr<TriMesh> decodeGrants(const Hierarchy& h, const PatchLayout& layout, co
     if (grant[s] == 0) continue;
     auto decoder = ZerotreeDecoder::create(streams[s].tree);
     if (!decoder.ok()) return decoder.status();
+    PW_RETURN_IF_ERROR(decoder->feed(streams[s].header.data(), streams[s].header.size()));
     PW_RETURN_IF_ERROR(decoder->feed(streams[s].stream.bytes.data(), size_t(grant[s])));
     if (grant[s] == streams[s].stream.bytes.size()) PW_RETURN_IF_ERROR(decoder->finish());
     decoder->view().scatter(streams[s].params, &details);
@@ -195,6 +199,7 @@ StatusOr<std::vector<uint8_t>> encodeBundle(const SemiRegularMesh& sr, const Enc
   rep.normalShare = detailStatistics(h, details).overall.normalShare();
   const QuantizerParams params{o.relativeStep * diagonal, o.normalShift};
   std::vector<CodedStream> streams(layout.streamCount());
+  constexpr size_t kHeader = ZerotreeDecoder::kHeaderSize;
   auto codeStream = [&](uint32_t s, const std::vector<Vec3>& d, CodedStream* out) -> Status {
     if (!out->tree) {
       auto tree = layout.tree(h, s);
@@ -206,6 +211,10 @@ StatusOr<std::vector<uint8_t>> encodeBundle(const SemiRegularMesh& sr, const Enc
     auto coded = encodeZerotree(*out->tree, *q);
     if (!coded.ok()) return coded.status();
     out->stream = std::move(coded).value();
+    std::vector<uint8_t>& bytes = out->stream.bytes;
+    std::copy(bytes.begin(), bytes.begin() + kHeader, out->header.begin());
+    bytes.erase(bytes.begin(), bytes.begin() + kHeader);
+    for (TruncationPoint& p : out->stream.points) p.bytes = p.bytes > kHeader ? p.bytes - kHeader : 0;
     out->params = params;
     return Status::Ok();
   };
@@ -244,7 +253,7 @@ StatusOr<std::vector<uint8_t>> encodeBundle(const SemiRegularMesh& sr, const Enc
   // rounded as stored. The final tables are these at the cuts, the rate control's these
   // of the whole streams; the first are prefixes of the second (but for the cut), so
   // encoder and readers follow one order.
-  static_assert(ZerotreeDecoder::kHeaderSize == 4, "doubling tables start after the stream header");
+  static_assert(ZerotreeDecoder::kHeaderSize == sizeof(StreamRecord::streamHeader), "the index holds stream headers");
   auto tableOf = [&](uint32_t s, uint64_t cut, const std::function<double(double)>& rms) {
     const auto& points = streams[s].stream.points;
     std::vector<TruncationRecord> t;
@@ -360,6 +369,7 @@ StatusOr<std::vector<uint8_t>> encodeBundle(const SemiRegularMesh& sr, const Enc
     for (uint32_t s = 0; s < streams.size(); ++s) {
       StreamRecord& r = s < P ? index.patches[s] : index.seams[s - P];
       r.truncation = tableOf(s, cut[s], rmsAt(budget));
+      r.streamHeader = streams[s].header;
       r.flags = cut[s] == streams[s].stream.bytes.size() ? kPatchStreamComplete : 0;
       index.chunks[1 + s].length = cut[s];
     }
@@ -382,7 +392,7 @@ StatusOr<std::vector<uint8_t>> encodeBundle(const SemiRegularMesh& sr, const Enc
   uint64_t targetBytes = o.targetBytes;
   if (o.targetBpv > 0) targetBytes = uint64_t(std::floor(o.targetBpv * index.inputVertices / 8.0));
   if (targetBytes > 0) {
-    if (targetBytes < fixedBytes + ZerotreeDecoder::kHeaderSize)
+    if (targetBytes < fixedBytes)
       return InvalidArgument("a budget of " + std::to_string(targetBytes) + " bytes does not hold the " +
                              std::to_string(fixedBytes) + "-byte header, index and base mesh");
     rateBudget = targetBytes - fixedBytes;

@@ -21,8 +21,6 @@ constexpr size_t kMeshDescriptionSize = 100;
 // Smallest stream record: flags, CRC and a 1-byte length (a seam may imply its box and
 // cone; errors are in the range-coded block after the records).
 constexpr size_t kMinStreamRecordSize = 1 + 4 + 1;
-// A stream's header bytes (the zerotree header): a doubling table's first point.
-constexpr uint32_t kStreamHeaderBytes = 4;
 
 // Stream record flags (FORMAT.md).
 constexpr uint8_t kClusterMask = 3, kFilterLinear = 4, kComplete = 8, kOwnStep = 16, kOwnNormalShift = 32,
@@ -339,16 +337,20 @@ void putStream(ByteWriter& w, const BundleIndex& index, uint32_t s, double step,
   }
 }
 
-// ---- truncation errors, range-coded after the records ----
-// Per stream its first point's code as the change from the first code of the stream of
-// its kind before (they are close: every stream's error with nothing decoded), then each
-// further point's decrement, both in adaptive Exp-Golomb codes, one set of models per
-// kind (patch, seam). Horse, rule 1 (13 patches, 17 seams): 217 codes in 180 bytes, a byte
-// a code before.
+// ---- stream headers and truncation errors, range-coded after the records ----
+// Per stream its zerotree header (the format byte, 1 bit when it repeats the stream
+// before's; each component's bit-planes as the change from the stream before's), then
+// its first point's error code as the change from the first code of the stream of its
+// kind before (they are close: every stream's error with nothing decoded), then each
+// further point's decrement, all in adaptive Exp-Golomb codes, errors with one set of
+// models per kind (patch, seam). Horse, rule 1 (13 patches, 17 seams): 30 headers and 217
+// error codes in 218 bytes; they took 120 bytes in the chunks and 247 in the records before.
 struct ExpGolombModels {
   BitModel unary[24];
 };
-struct ErrorModels {
+struct StreamFieldModels {
+  BitModel sameFormat;
+  ExpGolombModels planes[3];
   ExpGolombModels first[2], drop[2];
 };
 constexpr int kMaxExpGolombBits = 16;  // codes are at most 4096, changes 2 x 4096
@@ -377,13 +379,20 @@ bool getExpGolomb(RangeDecoder& rd, ExpGolombModels& m, uint32_t* v) {
 uint32_t zigzag(int64_t d) { return uint32_t(d >= 0 ? 2 * d : -2 * d - 1); }
 int64_t unzigzag(uint32_t z) { return (z & 1) ? -int64_t(z >> 1) - 1 : int64_t(z >> 1); }
 
-std::vector<uint8_t> encodeErrors(const BundleIndex& index) {
+std::vector<uint8_t> encodeStreamFields(const BundleIndex& index) {
   RangeEncoder rc;
-  ErrorModels m;
+  StreamFieldModels m;
   int64_t first[2] = {0, 0};
+  std::array<uint8_t, 4> header{};  // the stream before's
   for (uint32_t s = 0; s < index.streamCount(); ++s) {
     const StreamRecord& p = index.stream(s);
     const int kind = s >= index.patches.size();
+    const int sameFormat = s > 0 && p.streamHeader[0] == header[0];
+    if (s > 0) rc.encode(m.sameFormat, sameFormat);
+    for (int k = 0; k < 8 && !sameFormat; ++k) rc.encodeBypass((p.streamHeader[0] >> k) & 1);
+    for (int c = 0; c < 3; ++c)
+      putExpGolomb(rc, m.planes[c], zigzag(int64_t(p.streamHeader[1 + c]) - int64_t(header[1 + c])));
+    header = p.streamHeader;
     const size_t n = std::max<size_t>(1, p.truncation.size());
     uint32_t code = p.truncation.empty() ? 0 : rmsCodeOf(p.truncation[0].rmsError);
     putExpGolomb(rc, m.first[kind], zigzag(int64_t(code) - first[kind]));
@@ -481,24 +490,38 @@ Status getStream(ByteReader& r, BundleIndex* index, uint32_t s, double step, uin
   return Status::Ok();
 }
 
-// The errors of every table (their points are read): the range-coded block after the records.
-Status getErrors(ByteReader& r, BundleIndex* index) {
+// Every stream's header and its table's errors (the points are read): the range-coded
+// block after the records.
+Status getStreamFields(ByteReader& r, BundleIndex* index) {
   uint64_t size = 0;
-  PW_RETURN_IF_ERROR(getVarint(r, UINT32_MAX, "error block length", &size));
+  PW_RETURN_IF_ERROR(getVarint(r, UINT32_MAX, "stream fields length", &size));
   const size_t at = r.offset();
   if (size > r.remaining())
-    return indexError(at, "truncation errors of " + std::to_string(size) + " bytes, " + std::to_string(r.remaining()) +
+    return indexError(at, "stream fields of " + std::to_string(size) + " bytes, " + std::to_string(r.remaining()) +
                               " left in the index");
   RangeDecoder rd;
   rd.setInput(r.take(size_t(size)), size_t(size));
   rd.finish();  // past its bytes it reads zeros
-  ErrorModels m;
+  StreamFieldModels m;
   int64_t first[2] = {0, 0};
+  std::array<uint8_t, 4> header{};
   for (uint32_t s = 0; s < index->streamCount(); ++s) {
     const bool seam = s >= index->patches.size();
     StreamRecord& p = seam ? index->seams[s - index->patches.size()] : index->patches[s];
     const std::string what = (seam ? "seam " : "patch ") + std::to_string(seam ? s - index->patches.size() : s);
-    auto bad = [&](const std::string& why) { return indexError(at, "truncation errors: " + what + ": " + why); };
+    auto bad = [&](const std::string& why) { return indexError(at, "stream fields: " + what + ": " + why); };
+    if (!(s > 0 && rd.ready() && rd.decode(m.sameFormat))) {
+      header[0] = 0;
+      for (int k = 0; k < 8; ++k) header[0] |= uint8_t((rd.ready() ? rd.decodeBypass() : 0) << k);
+    }
+    for (int c = 0; c < 3; ++c) {
+      uint32_t change = 0;
+      if (!getExpGolomb(rd, m.planes[c], &change)) return bad("corrupt code");
+      const int64_t planes = int64_t(header[1 + c]) + unzigzag(change);
+      if (planes < 0 || planes > 255) return bad("bit-planes " + std::to_string(planes) + " outside 0..255");
+      header[1 + c] = uint8_t(planes);
+    }
+    p.streamHeader = header;
     uint32_t change = 0;
     if (!getExpGolomb(rd, m.first[seam], &change)) return bad("corrupt code");
     const int64_t code0 = first[seam] + unzigzag(change);
@@ -515,7 +538,7 @@ Status getErrors(ByteReader& r, BundleIndex* index) {
       p.truncation[i].rmsError = rmsOfCode(code);
     }
   }
-  if (rd.corrupt()) return indexError(at, "truncation errors: corrupt range code");
+  if (rd.corrupt()) return indexError(at, "stream fields: corrupt range code");
   return Status::Ok();
 }
 
@@ -594,10 +617,9 @@ void setUnionCone(const StreamRecord& a, const StreamRecord& b, StreamRecord* se
 
 std::vector<uint32_t> doublingTruncationBytes(uint64_t length) {
   const uint32_t end = uint32_t(std::min<uint64_t>(length, UINT32_MAX));
-  std::vector<uint32_t> out;
-  if (end > kStreamHeaderBytes) out.push_back(kStreamHeaderBytes);
+  std::vector<uint32_t> out{0};
   for (uint64_t b = 16; b < end; b *= 2) out.push_back(uint32_t(b));
-  out.push_back(end);
+  if (end > 0) out.push_back(end);
   return out;
 }
 
@@ -635,9 +657,9 @@ std::vector<uint8_t> writeBundleHeaderAndIndex(const BundleIndex& index) {
   }
   // Streams, patches first: each its chunk's CRC and length, then its record.
   for (uint32_t s = 0; s < index.streamCount(); ++s) putStream(w, index, s, step, normalShift);
-  const std::vector<uint8_t> errors = encodeErrors(index);
-  putVarint(w, errors.size());
-  w.putBytes(errors.data(), errors.size());
+  const std::vector<uint8_t> fields = encodeStreamFields(index);
+  putVarint(w, fields.size());
+  w.putBytes(fields.data(), fields.size());
   // Steps only when they are not the order a reader derives from the tables anyway.
   const bool derived = index.fetchOrder.empty() || index.fetchOrder == derivedFetchOrder(storedTables(index));
   putVarint(w, derived ? 0 : index.fetchOrder.size());
@@ -827,7 +849,7 @@ StatusOr<BundleIndex> readBundleIndex(const uint8_t* data, size_t size) {
   }
   index.chunks.resize(1 + size_t(P + S));
   for (uint32_t s = 0; s < P + S; ++s) PW_RETURN_IF_ERROR(getStream(r, &index, s, step, normalShift, &chunkEnd));
-  PW_RETURN_IF_ERROR(getErrors(r, &index));
+  PW_RETURN_IF_ERROR(getStreamFields(r, &index));
   if (chunkEnd != index.fileSize)
     return indexError(r.offset(), "the chunks end at byte " + std::to_string(chunkEnd) + ", the file at " +
                                       std::to_string(index.fileSize));

@@ -471,11 +471,17 @@ TEST_CASE("stream record fields out of range are refused", "[bundle]") {
 
 }
 
-// The truncation errors block as the index codes it (index.cpp), from values that may be
-// invalid: per stream (seam or not) point 0's change as given and then its decrements.
-std::vector<uint8_t> codedErrors(const std::vector<std::pair<bool, std::vector<int64_t>>>& streams) {
+// The stream fields block as the index codes it (index.cpp), from values that may be
+// invalid: per stream its header (format 0x21, bit-plane changes as given), then (seam or
+// not) point 0's change as given and its decrements.
+struct StreamValues {
+  bool seam;
+  std::vector<int64_t> errors;              // point 0's change, then decrements
+  std::array<int64_t, 3> planes{0, 0, 0};  // changes from the stream before's
+};
+std::vector<uint8_t> codedFields(const std::vector<StreamValues>& streams) {
   RangeEncoder rc;
-  BitModel models[2][2][24];  // [first, drop][patch, seam][position]
+  BitModel sameFormat, planes[3][24], models[2][2][24];  // [first, drop][patch, seam][position]
   auto put = [&](BitModel* m, uint64_t v) {
     const uint64_t x = v + 1;
     int n = 0;
@@ -484,10 +490,16 @@ std::vector<uint8_t> codedErrors(const std::vector<std::pair<bool, std::vector<i
     rc.encode(m[std::min(n, 23)], 0);
     for (int j = n - 1; j >= 0; --j) rc.encodeBypass(int((x >> j) & 1));
   };
-  for (const auto& [seam, values] : streams) {
-    const int64_t d = values[0];
-    put(models[0][seam], uint64_t(d >= 0 ? 2 * d : -2 * d - 1));
-    for (size_t i = 1; i < values.size(); ++i) put(models[1][seam], uint64_t(values[i]));
+  auto zigzag = [](int64_t d) { return uint64_t(d >= 0 ? 2 * d : -2 * d - 1); };
+  for (size_t s = 0; s < streams.size(); ++s) {
+    if (s == 0)
+      for (int k = 0; k < 8; ++k) rc.encodeBypass((0x21 >> k) & 1);
+    else
+      rc.encode(sameFormat, 1);
+    for (int c = 0; c < 3; ++c) put(planes[c], zigzag(streams[s].planes[c]));
+    const auto& values = streams[s].errors;
+    put(models[0][streams[s].seam], zigzag(values[0]));
+    for (size_t i = 1; i < values.size(); ++i) put(models[1][streams[s].seam], uint64_t(values[i]));
   }
   rc.finish();
   std::vector<uint8_t> out = rc.takeBytes();
@@ -495,9 +507,17 @@ std::vector<uint8_t> codedErrors(const std::vector<std::pair<bool, std::vector<i
   return out;
 }
 
-// The sample's streams' error values (codes of its tables: changes, then decrements).
-std::vector<std::pair<bool, std::vector<int64_t>>> sampleErrorValues(const BundleIndex& index) {
-  std::vector<std::pair<bool, std::vector<int64_t>>> out;
+// The sample's stream headers: format 0x21 (zerotree version 1, primed contexts), bit-planes.
+BundleIndex withHeaders(BundleIndex index) {
+  index.patches[0].streamHeader = {0x21, 12, 10, 11};
+  index.patches[1].streamHeader = {0x21, 13, 10, 9};
+  index.seams[0].streamHeader = {0x21, 9, 8, 8};
+  return index;
+}
+
+// The sample's streams' values (plane changes; codes of its tables: changes, then decrements).
+std::vector<StreamValues> sampleValues(const BundleIndex& index) {
+  std::vector<StreamValues> out;
   int64_t first[2] = {0, 0};
   auto code = [](float rms) -> int64_t {  // the code of a stored value (FORMAT.md)
     if (rms == 0) return 0;
@@ -517,43 +537,54 @@ std::vector<std::pair<bool, std::vector<int64_t>>> sampleErrorValues(const Bundl
       v.push_back(c - next);
       c = next;
     }
-    out.push_back({seam, v});
+    StreamValues values{seam, v};
+    for (int c = 0; c < 3; ++c)
+      values.planes[c] = int64_t(index.stream(s).streamHeader[1 + c]) - (s ? index.stream(s - 1).streamHeader[1 + c] : 0);
+    out.push_back(values);
   }
   return out;
 }
 
-TEST_CASE("truncation errors: codes out of range and corrupt codes are refused", "[bundle]") {
-  const BundleIndex index = sampleIndex();
+TEST_CASE("stream fields: headers round-trip; codes out of range and corrupt codes are refused", "[bundle]") {
+  const BundleIndex index = withHeaders(sampleIndex());
   const std::vector<uint8_t> good = writeBundleHeaderAndIndex(index);
-  const auto values = sampleErrorValues(index);
-  const std::vector<uint8_t> same = codedErrors(values);
+  auto back = readBundleIndex(good.data(), good.size());
+  REQUIRE(back.ok());
+  for (uint32_t s = 0; s < 3; ++s) CHECK(back->stream(s).streamHeader == index.stream(s).streamHeader);
+  const auto values = sampleValues(index);
+  const std::vector<uint8_t> same = codedFields(values);
   const auto found = std::search(good.begin() + kCountsAt, good.end(), same.begin(), same.end());
   REQUIRE(found != good.end());  // the helper codes as the index does
   const size_t at = size_t(found - good.begin());
-  auto with = [&](const std::vector<std::pair<bool, std::vector<int64_t>>>& v) {
-    return spliced(good, at, same.size(), codedErrors(v));
-  };
+  auto with = [&](const std::vector<StreamValues>& v) { return spliced(good, at, same.size(), codedFields(v)); };
   CHECK(readBundleIndex(with(values).data(), with(values).size()).ok());
   // The seam's first code above the top code, and below 0.
   auto v = values;
-  v[2].second[0] = 5000;
+  v[2].errors[0] = 5000;
   CHECK_THAT(refusal(with(v)), Catch::Contains("seam 0: error code") && Catch::Contains("outside 0..4096"));
   v = values;
-  v[0].second[0] = -1;
+  v[0].errors[0] = -1;
   CHECK_THAT(refusal(with(v)), Catch::Contains("patch 0: error code -1"));
   // A decrement past 0.
   v = values;
-  v[1].second[3] = 5000;
+  v[1].errors[3] = 5000;
   CHECK_THAT(refusal(with(v)), Catch::Contains("patch 1: error decrement 5000 above the code"));
   // An Exp-Golomb code of more than 16 bits.
   v = values;
-  v[0].second[1] = int64_t(1) << 20;
+  v[0].errors[1] = int64_t(1) << 20;
   CHECK_THAT(refusal(with(v)), Catch::Contains("patch 0: corrupt code"));
+  // Bit-planes below 0 and above a byte.
+  v = values;
+  v[1].planes[2] = -12;  // from the patch before's 11
+  CHECK_THAT(refusal(with(v)), Catch::Contains("patch 1: bit-planes -1 outside 0..255"));
+  v = values;
+  v[2].planes[0] = 300;
+  CHECK_THAT(refusal(with(v)), Catch::Contains("seam 0: bit-planes 313 outside 0..255"));
   // A block longer than what is left of the index.
   std::vector<uint8_t> b = good;
   b[at] = 0x7f;
   reseal(&b);
-  CHECK_THAT(refusal(b), Catch::Contains("truncation errors of 127 bytes"));
+  CHECK_THAT(refusal(b), Catch::Contains("stream fields of 127 bytes"));
 }
 
 TEST_CASE("truncation errors of many streams cost well under a byte a point", "[bundle]") {
@@ -824,11 +855,10 @@ TEST_CASE("patch ids cost little in runs, nothing for one patch", "[bundle]") {
 
 TEST_CASE("doubling tables: points from the length, stored as errors alone", "[bundle]") {
   CHECK(doublingTruncationBytes(0) == std::vector<uint32_t>{0});
-  CHECK(doublingTruncationBytes(4) == std::vector<uint32_t>{4});
-  CHECK(doublingTruncationBytes(5) == std::vector<uint32_t>{4, 5});
-  CHECK(doublingTruncationBytes(16) == std::vector<uint32_t>{4, 16});
-  CHECK(doublingTruncationBytes(17) == std::vector<uint32_t>{4, 16, 17});
-  CHECK(doublingTruncationBytes(300) == std::vector<uint32_t>{4, 16, 32, 64, 128, 256, 300});
+  CHECK(doublingTruncationBytes(4) == std::vector<uint32_t>{0, 4});
+  CHECK(doublingTruncationBytes(16) == std::vector<uint32_t>{0, 16});
+  CHECK(doublingTruncationBytes(17) == std::vector<uint32_t>{0, 16, 17});
+  CHECK(doublingTruncationBytes(300) == std::vector<uint32_t>{0, 16, 32, 64, 128, 256, 300});
   // A cut stream's points are the whole stream's before the cut, then the cut.
   const std::vector<uint32_t> whole = doublingTruncationBytes(5000), cut = doublingTruncationBytes(300);
   CHECK(std::equal(cut.begin(), cut.end() - 1, whole.begin()));

@@ -61,6 +61,9 @@ struct StreamRecord {
   float coneCos = -1;               // -1 when the stream's surface faces every way
   std::vector<TruncationRecord> truncation;
   std::array<uint32_t, 2> patches{0, 0};  // seams: the two patches, patches[0] < patches[1]
+  // The stream's zerotree header (format, bit-planes), kept in the index: the chunk holds
+  // the range-coded bit-planes after it, so a chunk's first byte already decodes.
+  std::array<uint8_t, 4> streamHeader{};
 };
 using PatchRecord = StreamRecord;
 
@@ -136,9 +139,9 @@ std::vector<FetchStep> derivedFetchOrder(const BundleIndex& index);
 // mantissa floats, 2^-64 to 2^64, or 0): the encoder orders streams by these, as readers do.
 float storedRmsError(double rms);
 
-// The byte points of a doubling truncation table for a stream of `length` bytes: the
-// stream's 4 header bytes, every power of two from 16 below `length`, then `length`
-// (only `length` when it is at most 4). The index stores such a table as its errors
+// The byte points of a doubling truncation table for a chunk of `length` bytes: 0
+// (nothing fetched), every power of two from 16 below `length`, then `length` (only 0
+// when the chunk is empty). The index stores such a table as its errors
 // alone (range-coded); a cut stream's points are the whole stream's before the cut.
 std::vector<uint32_t> doublingTruncationBytes(uint64_t length);
 
