@@ -1,7 +1,7 @@
 // The paper's experiments (Fig. 7, 8, 10, Table 1) from the patchwave tool, written to
 // OUT/report.md with hand-written SVG plots. Usage (see README.md here):
 //   node tests/experiments/report.mjs [OUT] [--models horse,venus,bunny,bunny_sgim_sr7]
-//        [--samples N] [--jobs J] [--patch-args '--max-patch-faces 0'] [--roi-args '--max-patch-faces 60']
+//        [--samples N] [--jobs J] [--patch-args '--max-patch-faces 0'] [--roi-args '--max-patch-faces -1']
 // PATCHWAVE_BIN (default build/bin/patchwave) and PATCHWAVE_DATA (default ../shared/data).
 import { execFile } from 'node:child_process';
 import { existsSync, mkdirSync, readFileSync, unlinkSync, writeFileSync } from 'node:fs';
@@ -73,7 +73,7 @@ async function bundleInfo(bundle) {
 const patchArgs = flag('--patch-args', '').split(' ').filter(Boolean);
 // --roi-args '...': encode options of the horse's extra ROI bundles for Fig. 10 (patches cut
 // to compact pieces: a region of interest then takes little besides itself; '' for none).
-const roiArgs = flag('--roi-args', '--max-patch-faces 60').split(' ').filter(Boolean);
+const roiArgs = flag('--roi-args', '--max-patch-faces -1').split(' ').filter(Boolean);
 const variants = [
   { key: 'global', label: 'global (--segment none)', args: ['--segment', 'none'], color: '#1f5fbf' },
   { key: 'rule1', label: 'local rule 1', args: ['--segment', 'rule1', ...patchArgs], color: '#2e9d3a' },
