@@ -1,5 +1,3 @@
-#include <algorithm>
-
 #include "patchwave/range_coder.h"
 
 namespace patchwave {
@@ -32,12 +30,14 @@ bool RangeDecoder::readyFor(const BitModel* model) {
     code_ <<= 8;
     ++placeholders_;
   }
-  // The true code lies in [code_, code_ + 256^placeholders - 1], and below range_ in a
-  // valid stream: the decision is known if both ends fall on one side of its bound.
+  // The true code lies in [code_, code_ + 256^placeholders - 1]. The decision is known
+  // if both ends fall on one side of its bound, and only if no end is corrupt (code >=
+  // range): a decoder given all the bytes would stop there, so this one must too
+  // (found by fuzz_stream_decoder: pieces and whole then decoded different lengths).
   const uint64_t low = code_;
-  const uint64_t high = std::min<uint64_t>(low + ((uint64_t(1) << (8 * placeholders_)) - 1), uint64_t(range_) - 1);
+  const uint64_t high = low + ((uint64_t(1) << (8 * placeholders_)) - 1);
   const uint64_t bound = model ? uint64_t(range_ >> BitModel::kBits) * model->probabilityOfZero() : range_ >> 1;
-  return low < range_ && (low < bound) == (high < bound);
+  return high < range_ && (low < bound) == (high < bound);
 }
 
 int RangeDecoder::decodeBypass() {

@@ -1,5 +1,6 @@
 #include <catch2/catch.hpp>
 
+#include <algorithm>
 #include <cmath>
 #include <random>
 
@@ -157,6 +158,41 @@ TEST_CASE("readyFor decodes past ready() what a prefix determines, never a wrong
     INFO(beyond << " decisions past ready() over " << prefixes << " prefixes");
     CHECK(beyond > 2 * prefixes);
   }
+}
+
+TEST_CASE("readyFor on garbage: in pieces it stops where the whole bytes find it corrupt", "[coding][range]") {
+  // A decoder given all the bytes stops at the first decision whose code is out of range;
+  // one given them in pieces must not decode past it on placeholders (fuzz_stream_decoder).
+  // The code register starts with the first 4 bytes against a range of 2^32 - 1: all
+  // 0xff is corrupt at once. Placeholders for them must not pass for a valid code.
+  std::mt19937 rng(5);
+  size_t differing = 0;
+  for (int trial = 0; trial < 300; ++trial) {
+    std::vector<uint8_t> bytes(8 + rng() % 40);
+    for (uint8_t& b : bytes) b = uint8_t(rng());
+    if (trial % 2 == 0) std::fill(bytes.begin(), bytes.begin() + 4, uint8_t(0xff));
+    auto run = [&](size_t piece) {
+      RangeDecoder dec;
+      BitModel models[5];
+      std::vector<int> bits;
+      size_t at = 0;
+      for (;;) {
+        for (;;) {
+          BitModel* m = bits.size() % 3 == 0 ? nullptr : &models[bits.size() % 5];
+          if (!dec.readyFor(m)) break;
+          if (dec.corrupt()) return bits;  // as the zerotree decoder: stop, broken
+          bits.push_back(m ? dec.decode(*m) : dec.decodeBypass());
+        }
+        if (at == bytes.size()) return bits;
+        const size_t n = std::min(piece, bytes.size() - at);
+        dec.setInput(bytes.data() + at, n);
+        at += n;
+      }
+    };
+    const std::vector<int> whole = run(bytes.size());
+    for (const size_t piece : {1, 2, 3, 5}) differing += run(piece) != whole;
+  }
+  CHECK(differing == 0);
 }
 
 TEST_CASE("range coder compresses skewed bits near their entropy", "[coding][range]") {
