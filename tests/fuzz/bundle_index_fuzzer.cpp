@@ -55,7 +55,7 @@ void check(const uint8_t* data, size_t size) {
     for (uint32_t s = 0; s < index->streamCount(); ++s) {
       const auto &p = index->stream(s), &q = back->stream(s);
       if (p.truncation.size() != q.truncation.size() || p.step != q.step || p.normalShift != q.normalShift ||
-          p.patches != q.patches)
+          p.patches != q.patches || p.streamHeader != q.streamHeader)
         __builtin_trap();
       for (size_t i = 0; i < p.truncation.size(); ++i)
         if (p.truncation[i].bytes != q.truncation[i].bytes || p.truncation[i].rmsError != q.truncation[i].rmsError)
