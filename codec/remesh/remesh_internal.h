@@ -74,6 +74,17 @@ bool unfoldLevel(const InputSurface& input, const Hierarchy& h, int fine, uint32
                  const std::vector<int>& loopOf, std::vector<Vec3>* positions, std::vector<Vec3>* surfaceNormal,
                  const std::function<void(uint32_t, bool)>& moved);
 
+// The last resort on the finest level, after unfoldLevel: a face still flipped moves its
+// movable corners together (a face bridging a crease, whose corners each keep the
+// other's faces flipped when moved alone). Every combination of a few places per corner
+// (where it is; halfway to its ring's centroid and there, pierced along the ring's facing
+// or nearest; small steps towards each ring vertex, onto the input) is tried, and the one
+// with fewest flipped faces around them kept, no angle falling below kUnfoldMinDegrees
+// (or the smallest before). `moved(v)` hears of each corner that moved.
+void unfoldCorners(const InputSurface& input, const Hierarchy& h, uint32_t firstMovable, const std::vector<int>& loopOf,
+                   std::vector<Vec3>* positions, std::vector<Vec3>* surfaceNormal,
+                   const std::function<void(uint32_t)>& moved);
+
 // Quadrisects the base `levels` times, placing every odd vertex on the surface of
 // `mesh` (see remesh.h). Counts placements in `report` (pierced, closestPoint, ...).
 StatusOr<SemiRegularMesh> resample(const TriMesh& mesh, const BaseMesh& base, int levels,

@@ -1,5 +1,6 @@
 // Unfolding a level of the resampled mesh by the very test RemeshReport::flippedVsInput
-// counts (facingInput); see unfoldLevel in remesh_internal.h.
+// counts (facingInput): unfoldLevel moves vertices one at a time, unfoldCorners a flipped
+// face's corners together (remesh_internal.h). Both aim through a one-ring's shape.
 #include <algorithm>
 #include <cmath>
 
@@ -12,6 +13,28 @@ namespace patchwave::remeshing {
 namespace {
 // Rounds of unfolding per level: each moves only vertices whose ring gets fewer flips.
 constexpr int kUnfoldRounds = 8;
+
+// A one-ring's centroid, the unit normal the ring faces (zero if it faces no way) and its
+// reach (the farthest ring vertex from the centroid): where and how far to pierce.
+struct RingShape {
+  Vec3 centroid = Vec3::Zero(), facing = Vec3::Zero();
+  double reach = 0;
+  bool faces = false;  // the facing has a direction
+  bool pierces() const { return faces && reach > 0; }
+};
+RingShape ringShape(const std::vector<Vec3>& positions, const uint32_t* ring, size_t valence) {
+  RingShape r;
+  for (size_t i = 0; i < valence; ++i) r.centroid += positions[ring[i]];
+  r.centroid /= double(valence);
+  for (size_t i = 0; i < valence; ++i) {
+    r.facing += positions[ring[i]].cross(positions[ring[(i + 1) % valence]]);
+    r.reach = std::max(r.reach, (positions[ring[i]] - r.centroid).norm());
+  }
+  const double length = r.facing.norm();
+  r.faces = length > 0;
+  if (r.faces) r.facing /= length;
+  return r;
+}
 }  // namespace
 
 Vec3 InputSurface::normalAt(uint32_t f, const Vec3& p) const { return smoothNormalAt(mesh, vertexNormal, f, p); }
@@ -95,9 +118,8 @@ bool unfoldLevel(const InputSurface& input, const Hierarchy& h, int fine, uint32
       // No unfolding by a near-degenerate face: the angles may not fall below this.
       const double angleFloor = std::min(smallest, kUnfoldMinDegrees);
       const Vec3 start = positions[odd], startNormal = surfaceNormal[odd];
-      Vec3 centroid = Vec3::Zero();
-      for (size_t i = 0; i < valence; ++i) centroid += positions[ring[i]];
-      centroid /= double(valence);
+      const RingShape shape = ringShape(positions, ring, valence);
+      const Vec3& centroid = shape.centroid;
       Vec3 step = centroid - start;
       step -= step.dot(startNormal) * startNormal;
       int best = before;
@@ -123,20 +145,12 @@ bool unfoldLevel(const InputSurface& input, const Hierarchy& h, int fine, uint32
       // On the input: the smallest tangential move first, then the ring's centroid;
       // each pierced along the way the ring itself faces onto a sheet facing that way
       // (on a thin wall the nearest point may lie on the other side), then the nearest.
-      Vec3 ringNormal = Vec3::Zero();
-      double reach = 0;
-      for (size_t i = 0; i < valence; ++i) {
-        ringNormal += positions[ring[i]].cross(positions[ring[(i + 1) % valence]]);
-        reach = std::max(reach, (positions[ring[i]] - centroid).norm());
-      }
-      const double ringLength = ringNormal.norm();
-      if (ringLength > 0) ringNormal /= ringLength;
       // Targets onto the input: all pierced first, then all at their nearest point.
       auto tryOnInput = [&](const std::vector<Vec3>& targets) {
         for (const Vec3& target : targets) {
           if (best == 0) return;
           Vec3 x;
-          if (ringLength > 0 && reach > 0 && input.orientedPierce(target, ringNormal, reach, &x)) tryAt(x, true);
+          if (shape.pierces() && input.orientedPierce(target, shape.facing, shape.reach, &x)) tryAt(x, true);
         }
         for (const Vec3& target : targets) {
           if (best == 0) return;
@@ -180,6 +194,90 @@ bool unfoldLevel(const InputSurface& input, const Hierarchy& h, int fine, uint32
     suspects = std::move(next);
   }
   return suspects.empty() && !skipped;
+}
+
+void unfoldCorners(const InputSurface& input, const Hierarchy& h, uint32_t firstMovable, const std::vector<int>& loopOf,
+                   std::vector<Vec3>* positionsOut, std::vector<Vec3>* surfaceNormalOut,
+                   const std::function<void(uint32_t)>& moved) {
+  const metric::TriangleBvh& bvh = input.bvh;
+  const TriMesh& mesh = input.mesh;
+  const std::vector<Vec3>& vertexNormal = input.vertexNormal;
+  std::vector<Vec3>& positions = *positionsOut;
+  std::vector<Vec3>& surfaceNormal = *surfaceNormalOut;
+  uint32_t hint = metric::TriangleBvh::kNoFace;
+  auto flipped = [&](uint32_t a, uint32_t b, uint32_t c) {
+    return facingInput(bvh, mesh, vertexNormal, positions[a], positions[b], positions[c], &hint) < 0;
+  };
+  const std::vector<Triangle>& finest = h.faces(h.levels());
+  for (const Triangle& face : finest) {
+    if (!flipped(face[0], face[1], face[2])) continue;
+    std::vector<uint32_t> corners;
+    std::vector<std::vector<Vec3>> options;
+    std::vector<Triangle> around;
+    for (uint32_t v : face) {
+      if (v < firstMovable || loopOf[v] >= 0) continue;
+      uint32_t ring[64];
+      bool onBoundary = false;
+      const size_t valence = h.oneRing(h.levels(), v, ring, 64, &onBoundary);
+      if (onBoundary || valence < 3 || valence > 64) continue;
+      corners.push_back(v);
+      for (size_t i = 0; i < valence; ++i) {
+        Triangle t{v, ring[i], ring[(i + 1) % valence]};
+        while (t[0] > t[1] || t[0] > t[2]) t = Triangle{t[1], t[2], t[0]};
+        around.push_back(t);
+      }
+      const RingShape shape = ringShape(positions, ring, valence);
+      std::vector<Vec3> o{positions[v]};
+      for (const Vec3& target : {Vec3(0.5 * (positions[v] + shape.centroid)), shape.centroid}) {
+        Vec3 x;
+        if (shape.pierces() && input.orientedPierce(target, shape.facing, shape.reach, &x)) o.push_back(x);
+        const metric::NearestHit near = bvh.nearest(target, hint);
+        if (near.face != metric::TriangleBvh::kNoFace) o.push_back(near.point);
+      }
+      // and small steps towards each ring vertex, which turn it about its neighbours
+      for (size_t i = 0; i < valence; ++i) {
+        const metric::NearestHit near = bvh.nearest(positions[v] + 0.2 * (positions[ring[i]] - positions[v]), hint);
+        if (near.face != metric::TriangleBvh::kNoFace) o.push_back(near.point);
+      }
+      options.push_back(std::move(o));
+    }
+    if (corners.size() < 2) continue;
+    std::sort(around.begin(), around.end());
+    around.erase(std::unique(around.begin(), around.end()), around.end());
+    auto count = [&](double* smallest) {
+      int n = 0;
+      *smallest = 180;
+      for (const Triangle& t : around) {
+        n += flipped(t[0], t[1], t[2]);
+        *smallest = std::min(*smallest, smallestAngle(positions[t[0]], positions[t[1]], positions[t[2]]));
+      }
+      return n;
+    };
+    double smallest = 0;
+    const int before = count(&smallest);
+    const double floor = std::min(smallest, kUnfoldMinDegrees);
+    int best = before;
+    std::vector<size_t> choice(corners.size(), 0), bestChoice = choice;
+    for (;;) {  // every combination, as a mixed-radix counter
+      size_t k = 0;
+      while (k < corners.size() && ++choice[k] == options[k].size()) choice[k++] = 0;
+      if (k == corners.size()) break;
+      for (size_t i = 0; i < corners.size(); ++i) positions[corners[i]] = options[i][choice[i]];
+      const int n = count(&smallest);
+      if (n < best && smallest >= floor) {
+        best = n;
+        bestChoice = choice;
+      }
+    }
+    for (size_t i = 0; i < corners.size(); ++i) {
+      const uint32_t v = corners[i];
+      positions[v] = options[i][bestChoice[i]];
+      if (bestChoice[i] == 0) continue;
+      const metric::NearestHit near = bvh.nearest(positions[v], hint);
+      if (near.face != metric::TriangleBvh::kNoFace) surfaceNormal[v] = input.normalAt(near.face, near.point);
+      moved(v);  // every option but the first lies on the input
+    }
+  }
 }
 
 }  // namespace patchwave::remeshing
