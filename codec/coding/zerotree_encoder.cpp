@@ -23,7 +23,10 @@ class EncoderIO {
   EncoderIO(const State& s, const QuantizedDetails& d, const ZerotreeOptions& options,
             const std::array<std::vector<int8_t>, 3>& topD, const std::array<std::vector<int8_t>, 3>& topL,
             const std::function<void(const TruncationPoint&, const ZerotreeView&)>& observer)
-      : s_(s), d_(d), options_(options), topD_(topD), topL_(topL), observer_(observer) {}
+      : s_(s), d_(d), options_(options), topD_(topD), topL_(topL), observer_(observer) {
+    for (int c = 0; c < 3; ++c)
+      weight_[c] = std::ldexp(d.params.step * d.params.step, c == 0 ? -2 * d.params.normalShift : 0);
+  }
 
   bool ready(const BitModel*) {
     if (rc_.decodablePrefix() >= lastPointPrefix_ + options_.pointSpacing) addPoint();
@@ -54,11 +57,11 @@ class EncoderIO {
   // never increases (rounding of x + negative is monotone).
   void significant(int c, uint32_t k, int n) {
     const double x = exact(c, k);
-    const double delta = weight(c, k) * (std::ldexp(1.0, 2 * n) / 12 - x * x);
+    const double delta = weight_[c] * (std::ldexp(1.0, 2 * n) / 12 - x * x);
     error_ = std::max(0.0, error_ + std::min(0.0, delta));
   }
-  void refined(int c, uint32_t k, int n) {
-    error_ = std::max(0.0, error_ - weight(c, k) * std::ldexp(1.0, 2 * n) / 4);
+  void refined(int c, uint32_t, int n) {
+    error_ = std::max(0.0, error_ - weight_[c] * std::ldexp(1.0, 2 * n) / 4);
   }
   void passEnd() { addPoint(); }
 
@@ -68,14 +71,13 @@ class EncoderIO {
     const int32_t q = d_.q[c][k];
     return q == 0 ? 0.0 : q > 0 ? q + 0.5 : q - 0.5;
   }
-  // (step 2^j / s_c)^2 4^-j = (step / s_c)^2: quantised units squared to world units
-  // squared, times the area a detail of level j moves (~4^-j of a level-0 one), so the
-  // estimate follows the surface distance. Unweighted world units overrated fine levels
-  // up to 4^(L-1)-fold and skewed the byte split between patch streams: horse rule 1
-  // at 1.5 b/v 75.3 -> 76.7 dB, rule 2 76.4 -> 77.2 dB (global unchanged, 78.3 dB).
-  double weight(int c, uint32_t) const {
-    return std::ldexp(d_.params.step * d_.params.step, c == 0 ? -2 * d_.params.normalShift : 0);
-  }
+  // A component's weight: (step 2^j / s_c)^2 4^-j = (step / s_c)^2, quantised units
+  // squared to world units squared, times the area a detail of level j moves (~4^-j of a
+  // level-0 one), so the estimate follows the surface distance; the same at every level.
+  // Unweighted world units overrated fine levels up to 4^(L-1)-fold and skewed the byte
+  // split between patch streams: horse rule 1 at 1.5 b/v 75.3 -> 76.7 dB, rule 2 76.4 ->
+  // 77.2 dB (global unchanged, 78.3 dB).
+  double weight(int c) const { return weight_[c]; }
 
   void addPoint() {
     TruncationPoint p;
@@ -96,6 +98,7 @@ class EncoderIO {
  private:
   const State& s_;
   const QuantizedDetails& d_;
+  std::array<double, 3> weight_{};
   const ZerotreeOptions& options_;
   const std::array<std::vector<int8_t>, 3>& topD_;
   const std::array<std::vector<int8_t>, 3>& topL_;
@@ -198,7 +201,7 @@ StatusOr<ZerotreeStream> encodeZerotree(
   for (const uint32_t k : nodes)
     for (int c = 0; c < 3; ++c) {
       const double x = io.exact(c, k);
-      initial += io.weight(c, k) * x * x;
+      initial += io.weight(c) * x * x;
     }
   io.setInitialError(initial);
   io.addPoint();  // the header alone: nothing decoded yet
