@@ -107,11 +107,9 @@ Status BundleDecoder::feedStream(uint32_t stream, const uint8_t* data, size_t si
       if (!tree.ok()) return tree.status();
       s.tree = std::make_shared<const CoefficientTree>(std::move(tree).value());
     }
-    auto decoder = ZerotreeDecoder::create(s.tree);
-    if (!decoder.ok()) return decoder.status();
     // The stream's header is in its index record; the chunk continues it.
-    const std::array<uint8_t, 4>& header = index_.stream(stream).streamHeader;
-    PW_RETURN_IF_ERROR(decoder->feed(header.data(), header.size()));
+    auto decoder = ZerotreeDecoder::create(s.tree, index_.stream(stream).streamHeader);
+    if (!decoder.ok()) return decoder.status();
     s.decoder = std::make_unique<ZerotreeDecoder>(std::move(decoder).value());
   }
   s.received += size;

@@ -60,9 +60,8 @@ StatusOr<TriMesh> decodeGrants(const Hierarchy& h, const PatchLayout& layout, co
   std::vector<Vec3> details(coefficientCount(h), Vec3::Zero());
   for (size_t s = 0; s < streams.size(); ++s) {
     if (grant[s] == 0) continue;
-    auto decoder = ZerotreeDecoder::create(streams[s].tree);
+    auto decoder = ZerotreeDecoder::create(streams[s].tree, streams[s].header);
     if (!decoder.ok()) return decoder.status();
-    PW_RETURN_IF_ERROR(decoder->feed(streams[s].header.data(), streams[s].header.size()));
     PW_RETURN_IF_ERROR(decoder->feed(streams[s].stream.bytes.data(), size_t(grant[s])));
     if (grant[s] == streams[s].stream.bytes.size()) PW_RETURN_IF_ERROR(decoder->finish());
     decoder->view().scatter(streams[s].params, &details);

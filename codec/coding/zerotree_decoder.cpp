@@ -56,6 +56,14 @@ StatusOr<ZerotreeDecoder> ZerotreeDecoder::create(std::shared_ptr<const Coeffici
   return d;
 }
 
+StatusOr<ZerotreeDecoder> ZerotreeDecoder::create(std::shared_ptr<const CoefficientTree> tree,
+                                                  const std::array<uint8_t, 4>& header) {
+  static_assert(sizeof(header) == kHeaderSize, "a stream header is kHeaderSize bytes");
+  auto d = create(std::move(tree));
+  if (d.ok()) PW_RETURN_IF_ERROR(d->feed(header.data(), header.size()));
+  return d;
+}
+
 Status ZerotreeDecoder::parseHeader() {
   const uint8_t format = header_[0];
   if ((format & 0x0f) != 1)

@@ -263,6 +263,10 @@ class ZerotreeDecoder {
   static StatusOr<ZerotreeDecoder> create(const Hierarchy& hierarchy, const std::vector<uint32_t>& roots);
   // A decoder of the stream of `tree` (shared, not copied).
   static StatusOr<ZerotreeDecoder> create(std::shared_ptr<const CoefficientTree> tree);
+  // The same, given the stream's header apart (a bundle keeps it in its index): feed()
+  // then takes the bytes after it. Fails on a bad header.
+  static StatusOr<ZerotreeDecoder> create(std::shared_ptr<const CoefficientTree> tree,
+                                          const std::array<uint8_t, 4>& header);
 
   // Appends bytes and decodes. An error (bad header, corrupt stream) is final: every later
   // call returns it again.
