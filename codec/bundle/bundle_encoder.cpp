@@ -120,6 +120,46 @@ void describeFaces(const std::vector<Vec3>& p, const std::vector<Triangle>& face
   }
 }
 
+// Patches merged where neighbours chose the same filter (connected through seams whose
+// two sides agree): patchOf maps old patches to new ones, numbered by their first old
+// patch; a merged patch keeps its cluster when all its parts share it.
+struct AdaptiveMerge {
+  std::vector<uint32_t> patchOf;
+  std::vector<uint8_t> clusters;
+  std::vector<WaveletFilter> filters;
+};
+AdaptiveMerge mergeAlike(const PatchLayout& layout, const std::vector<WaveletFilter>& filters,
+                         const std::vector<uint8_t>& clusters) {
+  const uint32_t P = layout.patchCount();
+  std::vector<uint32_t> root(P);
+  for (uint32_t p = 0; p < P; ++p) root[p] = p;
+  auto find = [&](uint32_t p) {
+    while (root[p] != p) p = root[p] = root[root[p]];
+    return p;
+  };
+  for (uint32_t s = 0; s < layout.seamCount(); ++s) {
+    const auto [a, b] = layout.seam(s).patch;
+    if (filters[a] != filters[b]) continue;
+    const uint32_t ra = find(a), rb = find(b);
+    if (ra != rb) root[std::max(ra, rb)] = std::min(ra, rb);
+  }
+  AdaptiveMerge m;
+  m.patchOf.assign(P, kNone);
+  std::vector<uint32_t> idOfRoot(P, kNone);
+  for (uint32_t p = 0; p < P; ++p) {
+    const uint32_t r = find(p);
+    if (idOfRoot[r] == kNone) {
+      idOfRoot[r] = uint32_t(m.filters.size());
+      m.filters.push_back(filters[p]);
+      m.clusters.push_back(clusters[p]);
+    } else if (m.clusters[idOfRoot[r]] != clusters[p]) {
+      m.clusters[idOfRoot[r]] = 255;
+    }
+    m.patchOf[p] = idOfRoot[r];
+  }
+  return m;
+}
+
 }  // namespace
 
 StatusOr<std::vector<uint8_t>> encodeBundle(const SemiRegularMesh& sr, const EncodeOptions& o,
@@ -185,40 +225,44 @@ StatusOr<std::vector<uint8_t>> encodeBundle(const SemiRegularMesh& sr, const Enc
     facePatch = partition->patchOfBaseFace;
     clusterOfPatch = partition->clusterOfPatch;
   }
-  auto layoutBuilt = PatchLayout::build(h, facePatch, uint32_t(clusterOfPatch.size()));
-  if (!layoutBuilt.ok()) return layoutBuilt.status();
-  const PatchLayout& layout = *layoutBuilt;
-  const uint32_t P = layout.patchCount(), S = layout.seamCount();
-  rep.patches = P;
-  rep.seams = S;
-
-  // 3. Wavelets, per patch filter, and one embedded stream per patch and per seam.
-  std::vector<WaveletFilter> filters(P, o.filter);
-  std::vector<Vec3> details = analyzePatches(h, layout, positions, filters);
-  rep.normalShare = detailStatistics(h, details).overall.normalShare();
+  // 3. Wavelets, per patch filter, and one embedded stream per patch and per seam. The
+  //    adaptive chain codes twice: once to choose each patch's filter, then, if some
+  //    neighbours chose alike, again with them merged (below).
   const QuantizerParams params{o.relativeStep * diagonal, o.normalShift};
-  std::vector<CodedStream> streams(layout.streamCount());
   constexpr size_t kHeader = ZerotreeDecoder::kHeaderSize;
-  auto codeStream = [&](uint32_t s, const std::vector<Vec3>& d, CodedStream* out) -> Status {
-    if (!out->tree) {
-      auto tree = layout.tree(h, s);
-      if (!tree.ok()) return tree.status();
-      out->tree = std::make_shared<const CoefficientTree>(std::move(tree).value());
-    }
-    auto q = quantizeTree(*out->tree, d, params);
-    if (!q.ok()) return q.status();
-    auto coded = encodeZerotree(*out->tree, *q);
-    if (!coded.ok()) return coded.status();
-    out->stream = std::move(coded).value();
-    std::vector<uint8_t>& bytes = out->stream.bytes;
-    std::copy(bytes.begin(), bytes.begin() + kHeader, out->header.begin());
-    bytes.erase(bytes.begin(), bytes.begin() + kHeader);
-    for (TruncationPoint& p : out->stream.points) p.bytes = p.bytes > kHeader ? p.bytes - kHeader : 0;
-    out->params = params;
-    return Status::Ok();
-  };
-  for (uint32_t s = 0; s < streams.size(); ++s) PW_RETURN_IF_ERROR(codeStream(s, details, &streams[s]));
-  if (o.adaptive) {
+  std::unique_ptr<PatchLayout> layoutHolder;
+  std::vector<WaveletFilter> filters;
+  std::vector<Vec3> details;
+  std::vector<CodedStream> streams;
+  for (bool chosen = false;;) {
+    auto layoutBuilt = PatchLayout::build(h, facePatch, uint32_t(clusterOfPatch.size()));
+    if (!layoutBuilt.ok()) return layoutBuilt.status();
+    layoutHolder = std::make_unique<PatchLayout>(std::move(layoutBuilt).value());
+    const PatchLayout& layout = *layoutHolder;
+    const uint32_t P = layout.patchCount();
+    if (!chosen) filters.assign(P, o.filter);
+    details = analyzePatches(h, layout, positions, filters);
+    streams.assign(layout.streamCount(), CodedStream{});
+    auto codeStream = [&](uint32_t s, const std::vector<Vec3>& d, CodedStream* out) -> Status {
+      if (!out->tree) {
+        auto tree = layout.tree(h, s);
+        if (!tree.ok()) return tree.status();
+        out->tree = std::make_shared<const CoefficientTree>(std::move(tree).value());
+      }
+      auto q = quantizeTree(*out->tree, d, params);
+      if (!q.ok()) return q.status();
+      auto coded = encodeZerotree(*out->tree, *q);
+      if (!coded.ok()) return coded.status();
+      out->stream = std::move(coded).value();
+      std::vector<uint8_t>& bytes = out->stream.bytes;
+      std::copy(bytes.begin(), bytes.begin() + kHeader, out->header.begin());
+      bytes.erase(bytes.begin(), bytes.begin() + kHeader);
+      for (TruncationPoint& p : out->stream.points) p.bytes = p.bytes > kHeader ? p.bytes - kHeader : 0;
+      out->params = params;
+      return Status::Ok();
+    };
+    for (uint32_t s = 0; s < streams.size(); ++s) PW_RETURN_IF_ERROR(codeStream(s, details, &streams[s]));
+    if (!o.adaptive || chosen) break;
     // A patch's filter touches only its own details (its stencils see its own vertices,
     // its seams' and the base), so each patch picks independently.
     const WaveletFilter other = o.filter == WaveletFilter::kButterfly ? WaveletFilter::kLinear : WaveletFilter::kButterfly;
@@ -236,7 +280,23 @@ StatusOr<std::vector<uint8_t>> encodeBundle(const SemiRegularMesh& sr, const Enc
       if (filters[p] == other)
         for (uint32_t k = 0; k < details.size(); ++k)
           if (layout.owner(k) == p) details[k] = alternative[k];
+    // Neighbours that chose the same treatment gain nothing from their border: it costs
+    // index bytes, a seam stream and one-sided predictions. They merge, and the merged
+    // partition is coded again (with one treatment everywhere, the global chain).
+    const AdaptiveMerge merge = mergeAlike(layout, filters, clusterOfPatch);
+    if (merge.filters.size() == P) break;
+    for (uint32_t& f : facePatch) f = merge.patchOf[f];
+    clusterOfPatch = merge.clusters;
+    filters = merge.filters;
+    rep.notes.push_back("adaptive: " + std::to_string(P) + " patches merged into " + std::to_string(filters.size()) +
+                        " of distinct filters");
+    chosen = true;
   }
+  const PatchLayout& layout = *layoutHolder;
+  const uint32_t P = layout.patchCount(), S = layout.seamCount();
+  rep.patches = P;
+  rep.seams = S;
+  rep.normalShare = detailStatistics(h, details).overall.normalShare();
   for (const CodedStream& c : streams) rep.fullStreamBytes += c.stream.bytes.size();
 
   auto totalError = [&](const std::vector<uint64_t>& grant) {

@@ -327,7 +327,7 @@ int main(int argc, char** argv) {
   std::string segmentName = "rule1";
   encode->add_option("--segment", segmentName, "Patches: none (one patch, the global chain), rule1 or rule2")
       ->check(CLI::IsMember({"none", "rule1", "rule2"}));
-  encode->add_flag("--adaptive", encodeOptions.adaptive, "Per patch, the filter that codes it in fewer bytes");
+  encode->add_flag("--adaptive", encodeOptions.adaptive, "Per patch, the filter that codes it in fewer bytes; neighbours that chose alike merge");
   addPatchSizeOptions(encode, &encodeOptions.patchSizes);
   auto* rate = encode->add_option_group("rate", "Rate target (default: the whole stream)");
   rate->add_option("--bytes", encodeOptions.targetBytes, "Bundle size in bytes, at most");

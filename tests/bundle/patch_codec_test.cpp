@@ -10,6 +10,8 @@
 
 #include "patchwave/decode.h"
 #include "patchwave/encode.h"
+#include "patchwave/hierarchy.h"
+#include "patchwave/wavelet.h"
 #include "patchwave/metric.h"
 #include "bundle_test_util.h"
 #include "support/mesh_checks.h"
@@ -259,4 +261,65 @@ TEST_CASE("segmentation rules and the adaptive filter choice encode and decode",
     REQUIRE(mesh.ok());
     CHECK(psnr(input, *mesh) > 60);
   }
+}
+
+TEST_CASE("the adaptive chain merges neighbours that chose the same filter and keeps the others' borders",
+          "[bundle][patch]") {
+  // The icosahedron subdivided three times: above z = 0 by midpoints (the linear filter
+  // predicts it exactly), below by Butterfly (which predicts that exactly).
+  const TriMesh ico = test::icosahedron();
+  auto hierarchy = Hierarchy::build(uint32_t(ico.positions.size()), ico.triangles, 3);
+  REQUIRE(hierarchy.ok());
+  WaveletOptions linear;
+  linear.filter = WaveletFilter::kLinear;
+  const std::vector<Vec3> faceted = synthesize(*hierarchy, ico.positions, {}, linear);
+  const std::vector<Vec3> smooth = synthesize(*hierarchy, ico.positions, {});
+  TriMesh input;
+  input.triangles = hierarchy->faces(3);
+  for (size_t v = 0; v < smooth.size(); ++v) input.positions.push_back(faceted[v].z() > 0 ? faceted[v] : smooth[v]);
+  const SemiRegularMesh sr = detected(test::shuffled(input, 5));
+  // Quarters: by the side of z = 0 and of x = 0 of each base face's centroid.
+  std::vector<uint32_t> partition;
+  for (const Triangle& t : sr.baseFaces) {
+    const Vec3 c = (sr.positions[t[0]] + sr.positions[t[1]] + sr.positions[t[2]]) / 3;
+    partition.push_back((c.z() > 0 ? 2 : 0) + (c.x() > 0 ? 1 : 0));
+  }
+  EncodeOptions options;
+  options.partition = &partition;
+  EncodeReport plain, adaptive;
+  auto fixedFilter = encodeBundle(sr, options, &plain);
+  REQUIRE(fixedFilter.ok());
+  REQUIRE(plain.patches == 4);
+  options.adaptive = true;
+  auto file = encodeBundle(sr, options, &adaptive);
+  REQUIRE(file.ok());
+  // The faceted quarters chose the linear filter and merged, as did the smooth ones.
+  CHECK(adaptive.patches == 2);
+  CHECK(adaptive.seams == 1);
+  CHECK(adaptive.fullStreamBytes < plain.fullStreamBytes);
+  auto index = readBundleIndex(file->data(), file->size());
+  REQUIRE(index.ok());
+  REQUIRE(index->patches.size() == 2);
+  CHECK(index->patches[0].filter != index->patches[1].filter);
+  auto mesh = decodeBundleFile(*file);
+  REQUIRE(mesh.ok());
+  CHECK(psnr(input, *mesh) > 60);
+
+  // One filter chosen everywhere (the bumpy sphere: a midpoint moved along its radius,
+  // which the linear filter's details follow) merges every patch: the global chain's
+  // bundle with that filter, byte for byte.
+  const SemiRegularMesh bumpy = detected(bumpySphere(3));
+  EncodeOptions rule1;
+  rule1.segmentation = Segmentation::kRule1;
+  rule1.adaptive = true;
+  auto merged = encodeBundle(bumpy, rule1, &adaptive);
+  REQUIRE(merged.ok());
+  CHECK(adaptive.patches == 1);
+  auto mergedIndex = readBundleIndex(merged->data(), merged->size());
+  REQUIRE(mergedIndex.ok());
+  EncodeOptions global;
+  global.filter = WaveletFilter(mergedIndex->patches[0].filter);
+  auto one = encodeBundle(bumpy, global);
+  REQUIRE(one.ok());
+  CHECK(*merged == *one);
 }

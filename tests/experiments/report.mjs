@@ -380,6 +380,7 @@ const check = (key, ok) => {
   return `${bad.length ? 'NOT MET' : 'met'} (${vs.length - bad.length} of ${vs.length} rates above 0.5 b/v; worst gap ${Number.isFinite(worst) ? f(worst) + ' dB' : 'no decode'}${bad.length ? '; fails at ' + bad.map((x) => `${x.m} ${x.bpv}`).join(', ') : ''})`;
 };
 md += `**Targets.** rule1 within 1 dB of global: ${check('rule1', (g) => g >= -1)}. rule2 within 1 dB: ${check('rule2', (g) => g >= -1)}. adaptive >= global: ${check('adaptive', (g) => g >= 0)}.\n\n`;
+md += `The adaptive chain merges neighbours that chose the same filter: its bundles hold ${models.map((m) => `${m.name} ${m.bundles.adaptive.info.patches.length}`).join(', ')} patch(es), filters ${models.map((m) => `${m.name} ${[...new Set(m.bundles.adaptive.info.patches.map((p) => p.filter))].join('+')}`).join(', ')}. One patch is the global chain with that filter: adaptive >= global then says that no patch coded in fewer bytes with the other filter, not that patches beat global.\n\n`;
 
 if (fig8) {
   md += `## Fig. 8 (horse): global synthesis vs subdivision on smooth patches and details on rough ones\n\n`;

@@ -31,7 +31,10 @@ struct EncodeOptions {
   const std::vector<uint32_t>* partition = nullptr;
   // Segmentation: the patch sizes kept (segment.h).
   PatchSizes patchSizes;
-  // Per patch, the filter (Butterfly or linear) whose stream is smaller at the same step.
+  // Per patch, the filter (Butterfly or linear) whose stream is smaller at the same step;
+  // then neighbours that chose the same filter merge (a border between them costs index
+  // bytes, a seam stream and one-sided predictions, and buys nothing for compression).
+  // One filter everywhere gives the global chain with that filter.
   bool adaptive = false;
   // Quantisation step of level-0 tangent details as a fraction of the bounding-box
   // diagonal; the full stream reaches about that precision.
