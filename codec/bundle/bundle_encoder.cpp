@@ -225,73 +225,111 @@ StatusOr<std::vector<uint8_t>> encodeBundle(const SemiRegularMesh& sr, const Enc
     facePatch = partition->patchOfBaseFace;
     clusterOfPatch = partition->clusterOfPatch;
   }
-  // 3. Wavelets, per patch filter, and one embedded stream per patch and per seam. The
-  //    adaptive chain codes twice: once to choose each patch's filter, then, if some
-  //    neighbours chose alike, again with them merged (below).
+  // 3. Wavelets, per patch filter, and one embedded stream per patch and per seam.
   const QuantizerParams params{o.relativeStep * diagonal, o.normalShift};
   constexpr size_t kHeader = ZerotreeDecoder::kHeaderSize;
-  std::unique_ptr<PatchLayout> layoutHolder;
-  std::vector<WaveletFilter> filters;
-  std::vector<Vec3> details;
-  std::vector<CodedStream> streams;
-  for (bool chosen = false;;) {
-    auto layoutBuilt = PatchLayout::build(h, facePatch, uint32_t(clusterOfPatch.size()));
+  auto codeStream = [&](const PatchLayout& layout, uint32_t s, const std::vector<Vec3>& d, CodedStream* out) -> Status {
+    if (!out->tree) {
+      auto tree = layout.tree(h, s);
+      if (!tree.ok()) return tree.status();
+      out->tree = std::make_shared<const CoefficientTree>(std::move(tree).value());
+    }
+    auto q = quantizeTree(*out->tree, d, params);
+    if (!q.ok()) return q.status();
+    auto coded = encodeZerotree(*out->tree, *q);
+    if (!coded.ok()) return coded.status();
+    out->stream = std::move(coded).value();
+    std::vector<uint8_t>& bytes = out->stream.bytes;
+    std::copy(bytes.begin(), bytes.begin() + kHeader, out->header.begin());
+    bytes.erase(bytes.begin(), bytes.begin() + kHeader);
+    for (TruncationPoint& p : out->stream.points) p.bytes = p.bytes > kHeader ? p.bytes - kHeader : 0;
+    out->params = params;
+    return Status::Ok();
+  };
+  struct Coding {
+    std::unique_ptr<PatchLayout> layout;
+    std::vector<WaveletFilter> filters;
+    std::vector<Vec3> details;
+    std::vector<CodedStream> streams;
+    // Full streams plus about what a stream's index record and fields take (horse, rule 1:
+    // 760 B of index for 30 streams), to compare partitions.
+    uint64_t cost() const {
+      uint64_t bytes = 20 * streams.size();
+      for (const CodedStream& c : streams) bytes += c.stream.bytes.size();
+      return bytes;
+    }
+  };
+  auto codeAll = [&](const std::vector<uint32_t>& partition, uint32_t patches,
+                     std::vector<WaveletFilter> patchFilters) -> StatusOr<Coding> {
+    auto layoutBuilt = PatchLayout::build(h, partition, patches);
     if (!layoutBuilt.ok()) return layoutBuilt.status();
-    layoutHolder = std::make_unique<PatchLayout>(std::move(layoutBuilt).value());
-    const PatchLayout& layout = *layoutHolder;
-    const uint32_t P = layout.patchCount();
-    if (!chosen) filters.assign(P, o.filter);
-    details = analyzePatches(h, layout, positions, filters);
-    streams.assign(layout.streamCount(), CodedStream{});
-    auto codeStream = [&](uint32_t s, const std::vector<Vec3>& d, CodedStream* out) -> Status {
-      if (!out->tree) {
-        auto tree = layout.tree(h, s);
-        if (!tree.ok()) return tree.status();
-        out->tree = std::make_shared<const CoefficientTree>(std::move(tree).value());
-      }
-      auto q = quantizeTree(*out->tree, d, params);
-      if (!q.ok()) return q.status();
-      auto coded = encodeZerotree(*out->tree, *q);
-      if (!coded.ok()) return coded.status();
-      out->stream = std::move(coded).value();
-      std::vector<uint8_t>& bytes = out->stream.bytes;
-      std::copy(bytes.begin(), bytes.begin() + kHeader, out->header.begin());
-      bytes.erase(bytes.begin(), bytes.begin() + kHeader);
-      for (TruncationPoint& p : out->stream.points) p.bytes = p.bytes > kHeader ? p.bytes - kHeader : 0;
-      out->params = params;
-      return Status::Ok();
-    };
-    for (uint32_t s = 0; s < streams.size(); ++s) PW_RETURN_IF_ERROR(codeStream(s, details, &streams[s]));
-    if (!o.adaptive || chosen) break;
+    Coding c;
+    c.layout = std::make_unique<PatchLayout>(std::move(layoutBuilt).value());
+    c.filters = std::move(patchFilters);
+    c.details = analyzePatches(h, *c.layout, positions, c.filters);
+    c.streams.resize(c.layout->streamCount());
+    for (uint32_t s = 0; s < c.streams.size(); ++s)
+      PW_RETURN_IF_ERROR(codeStream(*c.layout, s, c.details, &c.streams[s]));
+    return c;
+  };
+  auto first = codeAll(facePatch, uint32_t(clusterOfPatch.size()), std::vector<WaveletFilter>(clusterOfPatch.size(), o.filter));
+  if (!first.ok()) return first.status();
+  Coding coding = std::move(first).value();
+  if (o.adaptive) {
     // A patch's filter touches only its own details (its stencils see its own vertices,
     // its seams' and the base), so each patch picks independently.
+    const PatchLayout& layout = *coding.layout;
+    const uint32_t P = layout.patchCount();
+    std::vector<WaveletFilter>& filters = coding.filters;
     const WaveletFilter other = o.filter == WaveletFilter::kButterfly ? WaveletFilter::kLinear : WaveletFilter::kButterfly;
     const std::vector<Vec3> alternative = analyzePatches(h, layout, positions, std::vector<WaveletFilter>(P, other));
     for (uint32_t p = 0; p < P; ++p) {
       CodedStream trial;
-      trial.tree = streams[p].tree;
-      PW_RETURN_IF_ERROR(codeStream(p, alternative, &trial));
-      if (trial.stream.bytes.size() < streams[p].stream.bytes.size()) {
-        streams[p] = std::move(trial);
+      trial.tree = coding.streams[p].tree;
+      PW_RETURN_IF_ERROR(codeStream(layout, p, alternative, &trial));
+      if (trial.stream.bytes.size() < coding.streams[p].stream.bytes.size()) {
+        coding.streams[p] = std::move(trial);
         filters[p] = other;
       }
     }
     for (uint32_t p = 0; p < P; ++p)
       if (filters[p] == other)
-        for (uint32_t k = 0; k < details.size(); ++k)
-          if (layout.owner(k) == p) details[k] = alternative[k];
+        for (uint32_t k = 0; k < coding.details.size(); ++k)
+          if (layout.owner(k) == p) coding.details[k] = alternative[k];
     // Neighbours that chose the same treatment gain nothing from their border: it costs
     // index bytes, a seam stream and one-sided predictions. They merge, and the merged
     // partition is coded again (with one treatment everywhere, the global chain).
     const AdaptiveMerge merge = mergeAlike(layout, filters, clusterOfPatch);
-    if (merge.filters.size() == P) break;
-    for (uint32_t& f : facePatch) f = merge.patchOf[f];
-    clusterOfPatch = merge.clusters;
-    filters = merge.filters;
-    rep.notes.push_back("adaptive: " + std::to_string(P) + " patches merged into " + std::to_string(filters.size()) +
-                        " of distinct filters");
-    chosen = true;
+    if (merge.filters.size() < P) {
+      rep.notes.push_back("adaptive: " + std::to_string(P) + " patches merged into " +
+                          std::to_string(merge.filters.size()) + " of distinct filters");
+      for (uint32_t& f : facePatch) f = merge.patchOf[f];
+      clusterOfPatch = merge.clusters;
+      auto merged = codeAll(facePatch, uint32_t(clusterOfPatch.size()), merge.filters);
+      if (!merged.ok()) return merged.status();
+      coding = std::move(merged).value();
+    }
+    // Patches of different filters must also beat one patch of either filter: the
+    // fewest bytes for the same step.
+    for (const WaveletFilter f : {WaveletFilter::kButterfly, WaveletFilter::kLinear}) {
+      if (coding.layout->patchCount() == 1) break;
+      const std::vector<uint32_t> one(facePatch.size(), 0);
+      auto single = codeAll(one, 1, {f});
+      if (!single.ok()) return single.status();
+      if (single->cost() >= coding.cost()) continue;
+      rep.notes.push_back("adaptive: one patch of the " +
+                          std::string(f == WaveletFilter::kButterfly ? "Butterfly" : "linear") +
+                          " filter codes in fewer bytes than " + std::to_string(coding.layout->patchCount()) +
+                          " patches of both");
+      facePatch = one;
+      clusterOfPatch = {255};
+      coding = std::move(single).value();
+    }
   }
+  const std::vector<WaveletFilter>& filters = coding.filters;
+  const std::vector<Vec3>& details = coding.details;
+  std::vector<CodedStream>& streams = coding.streams;
+  std::unique_ptr<PatchLayout>& layoutHolder = coding.layout;
   const PatchLayout& layout = *layoutHolder;
   const uint32_t P = layout.patchCount(), S = layout.seamCount();
   rep.patches = P;

@@ -304,6 +304,14 @@ TEST_CASE("the adaptive chain merges neighbours that chose the same filter and k
   auto mesh = decodeBundleFile(*file);
   REQUIRE(mesh.ok());
   CHECK(psnr(input, *mesh) > 60);
+  // Both filters' patches together beat one patch of either filter.
+  for (const WaveletFilter f : {WaveletFilter::kButterfly, WaveletFilter::kLinear}) {
+    EncodeOptions one;
+    one.filter = f;
+    auto single = encodeBundle(sr, one);
+    REQUIRE(single.ok());
+    CHECK(file->size() < single->size());
+  }
 
   // One filter chosen everywhere (the bumpy sphere: a midpoint moved along its radius,
   // which the linear filter's details follow) merges every patch: the global chain's

@@ -149,6 +149,24 @@ for (const m of models) {
     unlinkSync(mesh);
     return { ...p, used: d.bytes, ...e };
   });
+  // The rules' rates again at equal stream bytes: global decoded with N less the rule's
+  // extra header and index bytes, so that what is left of the gap is coding, not index.
+  const equal = [];
+  for (const key of ['rule1', 'rule2']) {
+    const b = m.bundles[key].info;
+    const extra = b.fixed - m.bundles.global.info.fixed;
+    for (const r of grid) {
+      const bytes = Math.round((r * m.vertices) / 8);
+      if (r > 0.5 && bytes >= b.fixed && bytes < b.file_size) equal.push({ key, bpv: r, bytes: bytes - extra, extra });
+    }
+  }
+  m.equal = await pool(equal, async (p, i) => {
+    const mesh = join(out, `${m.name}_eq_${i}.ply`);
+    await decode(m.bundles.global.path, mesh, ['--bytes', String(p.bytes)]);
+    const e = await metric(m.original, mesh, ['--samples', String(samples)]);
+    unlinkSync(mesh);
+    return { ...p, ...e };
+  });
   log(`  ${m.name} done`);
 }
 
@@ -368,6 +386,20 @@ for (const m of models) {
         const g = p.below ? -Infinity : p.psnr - row[0].psnr;
         verdicts.push({ m: m.name, key: variants[k].key, bpv: r, gap: g });
       }
+    }
+  }
+  const eqRates = [...new Set(m.equal.map((p) => p.bpv))];
+  if (eqRates.length) {
+    const extra = (key) => m.equal.find((p) => p.key === key)?.extra;
+    md += `\nAt equal stream bytes (global decoded with N less the rule's extra header and index bytes: rule1 ${extra('rule1') ?? '—'} B, rule2 ${extra('rule2') ?? '—'} B), what is left of the gap is coding:\n\n`;
+    md += `| b/v | rule1 − global, equal stream bytes | rule2 − global, equal stream bytes |\n|---:|---:|---:|\n`;
+    for (const r of eqRates) {
+      const cell = (key) => {
+        const e = m.equal.find((p) => p.key === key && p.bpv === r);
+        const p = at(key, r);
+        return e && p && !p.below ? f(p.psnr - e.psnr) : '—';
+      };
+      md += `| ${r} | ${cell('rule1')} | ${cell('rule2')} |\n`;
     }
   }
   md += `\nBase only (header+index+base): ${variants.map((v) => { const p = m.rd.find((q) => q.v.key === v.key && q.baseOnly); return `${v.key} ${f(p.bpv, 3)} b/v ${f(p.psnr)} dB`; }).join('; ')}.\n`;

@@ -34,7 +34,9 @@ struct EncodeOptions {
   // Per patch, the filter (Butterfly or linear) whose stream is smaller at the same step;
   // then neighbours that chose the same filter merge (a border between them costs index
   // bytes, a seam stream and one-sided predictions, and buys nothing for compression).
-  // One filter everywhere gives the global chain with that filter.
+  // One filter everywhere gives the global chain with that filter; patches of both filters
+  // are kept only if they take fewer bytes than one patch of either (streams plus about
+  // 20 B a stream of index).
   bool adaptive = false;
   // Quantisation step of level-0 tangent details as a fraction of the bounding-box
   // diagonal; the full stream reaches about that precision.
