@@ -4,7 +4,7 @@
 //        [--samples N] [--jobs J] [--patch-args '--max-patch-faces 0'] [--roi-args '--max-patch-faces -1']
 // PATCHWAVE_BIN (default build/bin/patchwave) and PATCHWAVE_DATA (default ../shared/data).
 import { execFile } from 'node:child_process';
-import { existsSync, mkdirSync, readFileSync, unlinkSync, writeFileSync } from 'node:fs';
+import { existsSync, mkdirSync, readFileSync, renameSync, unlinkSync, writeFileSync } from 'node:fs';
 import { dirname, join, resolve } from 'node:path';
 import { fileURLToPath } from 'node:url';
 
@@ -247,22 +247,35 @@ if (horse) {
   const intersects = (p) => [0, 1, 2].every((k) => p.bbox_min[k] <= box[3 + k] && p.bbox_max[k] >= box[k]);
   const centred = (p) => [0, 1, 2].every((k) => { const c = (p.bbox_min[k] + p.bbox_max[k]) / 2; return c >= box[k] && c <= box[3 + k]; });
 
-  const bisect = async (label, bundle, lowBytes, highBytes, optsOf, target) => {
-    const mesh = join(out, 'horse_fig10.ply');
+  // Bisections run in parallel (the job pool), each with its own files; the best decoding
+  // found is kept (renamed) for its error against the original.
+  const bisect = async (label, bundle, lowBytes, highBytes, optsOf, target, name) => {
+    const mesh = join(out, `horse_fig10_${name}.ply`), best = join(out, `horse_fig10_${name}_best.ply`);
     const at = async (n) => {
       const d = await decode(bundle, mesh, optsOf(n));
       return { bytes: d.bytes, ...(await headMetric(mesh)) };
     };
     let hiPt = await at(highBytes);
-    if (hiPt.hausdorff > target) return { label, reached: false, best: hiPt };
+    if (hiPt.hausdorff > target) {
+      unlinkSync(mesh);
+      return { label, reached: false, best: hiPt };
+    }
+    renameSync(mesh, best);
     let a = lowBytes, b = highBytes;
     for (let it = 0; it < 14 && b - a > Math.max(16, 0.005 * b); ++it) {
       const mid = Math.round((a + b) / 2);
       const p = await at(mid);
-      if (p.hausdorff <= target) { b = mid; hiPt = p; } else a = mid;
+      if (p.hausdorff <= target) {
+        b = mid;
+        hiPt = p;
+        renameSync(mesh, best);
+      } else {
+        a = mid;
+      }
     }
-    await decode(bundle, mesh, optsOf(hiPt.bytes));
-    return { label, reached: true, ...hiPt, original: await headVsOriginal(mesh) };
+    const original = await headVsOriginal(best);
+    for (const f of [mesh, best]) if (existsSync(f)) unlinkSync(f);
+    return { label, reached: true, ...hiPt, original };
   };
 
   // The decodings compared: global, and per rule the ROI of the patches whose bbox meets the
@@ -302,11 +315,11 @@ if (horse) {
     await decode(g.path, mesh10, ['--bytes', String(targetBytes)]);
     const target = (await headMetric(mesh10)).hausdorff;
     const t = { bpv, targetBytes, target, rows: [] };
-    for (const st of setups) {
+    t.rows = await pool(setups, async (st, i) => {
       const b = horse.bundles[st.key];
-      t.rows.push({ ...(await bisect(st.label, b.path, b.info.fixed, b.info.file_size, st.optsOf, target)),
-                    cmd: st.cmd, patches: st.patches, patchCount: st.patchCount });
-    }
+      return { ...(await bisect(st.label, b.path, b.info.fixed, b.info.file_size, st.optsOf, target, `${bpv}_${i}`)),
+               cmd: st.cmd, patches: st.patches, patchCount: st.patchCount };
+    });
     fig10.targets.push(t);
   }
 }
