@@ -331,3 +331,27 @@ TEST_CASE("the adaptive chain merges neighbours that chose the same filter and k
   REQUIRE(one.ok());
   CHECK(*merged == *one);
 }
+
+TEST_CASE("the adaptive chain on degenerate partitions encodes, decodes and never grows the bundle",
+          "[bundle][patch]") {
+  const TriMesh input = bumpySphere(3);
+  const SemiRegularMesh sr = detected(input);
+  for (const auto& [name, partition] : partitionsOf(sr)) {
+    INFO(name);
+    EncodeOptions options;
+    options.partition = &partition;
+    auto plain = encodeBundle(sr, options);
+    REQUIRE(plain.ok());
+    options.adaptive = true;
+    EncodeReport report;
+    auto file = encodeBundle(sr, options, &report);
+    REQUIRE(file.ok());
+    CHECK(file->size() <= plain->size());
+    // The bumpy sphere takes one filter everywhere: every partition merges into one patch.
+    CHECK(report.patches == 1);
+    auto mesh = decodeBundleFile(*file);
+    REQUIRE(mesh.ok());
+    CHECK(openEdges(mesh->triangles) == 0);
+    CHECK(psnr(input, *mesh) > 60);
+  }
+}
