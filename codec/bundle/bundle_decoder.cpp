@@ -64,10 +64,7 @@ Status BundleDecoder::setBaseMesh(const TriMesh& base) {
   return Status::Ok();
 }
 
-std::string BundleDecoder::nameOf(uint32_t stream) const {
-  return stream < index_.patches.size() ? "patch " + std::to_string(stream)
-                                        : "seam " + std::to_string(stream - index_.patches.size());
-}
+std::string BundleDecoder::nameOf(uint32_t stream) const { return index_.streamName(stream); }
 
 Status BundleDecoder::checkStream(uint32_t stream) const {
   if (stream >= index_.streamCount())

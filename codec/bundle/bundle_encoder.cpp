@@ -11,6 +11,7 @@
 
 #include "coding/draco_base.h"
 #include "core/byte_io.h"
+#include "core/disjoint_sets.h"
 #include "core/crc32.h"
 #include "patchwave/coding.h"
 #include "patchwave/decode.h"
@@ -131,23 +132,16 @@ struct AdaptiveMerge {
 AdaptiveMerge mergeAlike(const PatchLayout& layout, const std::vector<WaveletFilter>& filters,
                          const std::vector<uint8_t>& clusters) {
   const uint32_t P = layout.patchCount();
-  std::vector<uint32_t> root(P);
-  for (uint32_t p = 0; p < P; ++p) root[p] = p;
-  auto find = [&](uint32_t p) {
-    while (root[p] != p) p = root[p] = root[root[p]];
-    return p;
-  };
+  DisjointSets alike(P);
   for (uint32_t s = 0; s < layout.seamCount(); ++s) {
     const auto [a, b] = layout.seam(s).patch;
-    if (filters[a] != filters[b]) continue;
-    const uint32_t ra = find(a), rb = find(b);
-    if (ra != rb) root[std::max(ra, rb)] = std::min(ra, rb);
+    if (filters[a] == filters[b]) alike.unite(a, b);
   }
   AdaptiveMerge m;
   m.patchOf.assign(P, kNone);
   std::vector<uint32_t> idOfRoot(P, kNone);
   for (uint32_t p = 0; p < P; ++p) {
-    const uint32_t r = find(p);
+    const uint32_t r = alike.find(p);
     if (idOfRoot[r] == kNone) {
       idOfRoot[r] = uint32_t(m.filters.size());
       m.filters.push_back(filters[p]);
@@ -292,10 +286,10 @@ StatusOr<std::vector<uint8_t>> encodeBundle(const SemiRegularMesh& sr, const Enc
         filters[p] = other;
       }
     }
-    for (uint32_t p = 0; p < P; ++p)
-      if (filters[p] == other)
-        for (uint32_t k = 0; k < coding.details.size(); ++k)
-          if (layout.owner(k) == p) coding.details[k] = alternative[k];
+    for (uint32_t k = 0; k < coding.details.size(); ++k) {
+      const uint32_t owner = layout.owner(k);  // a stream: patches first, then seams
+      if (owner < P && filters[owner] == other) coding.details[k] = alternative[k];
+    }
     // Neighbours that chose the same treatment gain nothing from their border: it costs
     // index bytes, a seam stream and one-sided predictions. They merge, and the merged
     // partition is coded again (with one treatment everywhere, the global chain).
@@ -329,8 +323,7 @@ StatusOr<std::vector<uint8_t>> encodeBundle(const SemiRegularMesh& sr, const Enc
   const std::vector<WaveletFilter>& filters = coding.filters;
   const std::vector<Vec3>& details = coding.details;
   std::vector<CodedStream>& streams = coding.streams;
-  std::unique_ptr<PatchLayout>& layoutHolder = coding.layout;
-  const PatchLayout& layout = *layoutHolder;
+  const PatchLayout& layout = *coding.layout;
   const uint32_t P = layout.patchCount(), S = layout.seamCount();
   rep.patches = P;
   rep.seams = S;
@@ -425,7 +418,7 @@ StatusOr<std::vector<uint8_t>> encodeBundle(const SemiRegularMesh& sr, const Enc
   index.patchOfBaseFace = facePatch;
   index.chunks.resize(1 + streams.size());
   for (uint32_t s = 0; s < streams.size(); ++s) {
-    StreamRecord& r = s < P ? index.patches[s] : index.seams[s - P];
+    StreamRecord& r = index.stream(s);
     index.chunks[1 + s].kind = s < P ? ChunkKind::kPatchStream : ChunkKind::kSeamStream;
     r.chunk = 1 + s;
     r.cluster = s < P ? clusterOfPatch[s] : 255;
@@ -448,7 +441,7 @@ StatusOr<std::vector<uint8_t>> encodeBundle(const SemiRegularMesh& sr, const Enc
         for (uint32_t f = f0 << (2 * L); f < (f0 + 1) << (2 * L); ++f) facesOf[P + seamOfBaseEdge[e]].push_back(f);
     }
     for (uint32_t s = 0; s < streams.size(); ++s) {
-      StreamRecord& r = s < P ? index.patches[s] : index.seams[s - P];
+      StreamRecord& r = index.stream(s);
       describeFaces(positions, codedMesh.triangles, facesOf[s], &r);
       // A seam's box: its two patches' together, which the index need not store.
       if (s >= P) setUnionBox(index.patches[r.patches[0]], index.patches[r.patches[1]], &r);
@@ -464,7 +457,7 @@ StatusOr<std::vector<uint8_t>> encodeBundle(const SemiRegularMesh& sr, const Enc
   // stored; the index shrinks with the cuts, its tables keep the points before them).
   auto setTables = [&](const std::vector<uint64_t>& cut, uint64_t budget) {
     for (uint32_t s = 0; s < streams.size(); ++s) {
-      StreamRecord& r = s < P ? index.patches[s] : index.seams[s - P];
+      StreamRecord& r = index.stream(s);
       r.truncation = tableOf(s, cut[s], rmsAt(budget));
       r.streamHeader = streams[s].header;
       r.flags = cut[s] == streams[s].stream.bytes.size() ? kPatchStreamComplete : 0;

@@ -295,13 +295,14 @@ void putStream(ByteWriter& w, const BundleIndex& index, uint32_t s, double step,
   bool unionBoxAndCone = s >= index.patches.size() && p.patches[0] < index.patches.size() &&
                          p.patches[1] < index.patches.size();
   if (unionBoxAndCone) {
-    StreamRecord a = index.patches[p.patches[0]], b = index.patches[p.patches[1]];
-    const std::array<uint8_t, 6> ca = boxCodesOf(index, a), cb = boxCodesOf(index, b);
+    const StreamRecord &pa = index.patches[p.patches[0]], &pb = index.patches[p.patches[1]];
+    const std::array<uint8_t, 6> ca = boxCodesOf(index, pa), cb = boxCodesOf(index, pb);
     for (int k = 0; k < 3; ++k)
       unionBoxAndCone = unionBoxAndCone && box[k] == std::min(ca[k], cb[k]) && box[3 + k] == std::max(ca[3 + k], cb[3 + k]);
-    decodedCone(coneCodes(a.coneAxis, a.coneCos), &a.coneAxis, &a.coneCos);
-    decodedCone(coneCodes(b.coneAxis, b.coneCos), &b.coneAxis, &b.coneCos);
-    StreamRecord both;
+    // The patches' cones as a reader decodes them (only the cone fields are set).
+    StreamRecord a, b, both;
+    decodedCone(coneCodes(pa.coneAxis, pa.coneCos), &a.coneAxis, &a.coneCos);
+    decodedCone(coneCodes(pb.coneAxis, pb.coneCos), &b.coneAxis, &b.coneCos);
     setUnionCone(a, b, &both);
     unionBoxAndCone = unionBoxAndCone && coneWithin(p.coneAxis, p.coneCos, both);
   }
@@ -409,10 +410,9 @@ std::vector<uint8_t> encodeStreamFields(const BundleIndex& index) {
 
 Status getStream(ByteReader& r, BundleIndex* index, uint32_t s, double step, uint8_t normalShift,
                  uint64_t* chunkEnd) {
-  StreamRecord& p = s < index->patches.size() ? index->patches[s] : index->seams[s - index->patches.size()];
+  StreamRecord& p = index->stream(s);
   ChunkRecord& chunk = index->chunks[1 + s];
-  const std::string what = (s < index->patches.size() ? "patch " : "seam ") +
-                           std::to_string(s < index->patches.size() ? s : s - uint32_t(index->patches.size()));
+  const std::string what = index->streamName(s);
   const size_t at = r.offset();
   const uint8_t flags = r.get<uint8_t>();
   chunk.kind = s < index->patches.size() ? ChunkKind::kPatchStream : ChunkKind::kSeamStream;
@@ -507,8 +507,8 @@ Status getStreamFields(ByteReader& r, BundleIndex* index) {
   std::array<uint8_t, 4> header{};
   for (uint32_t s = 0; s < index->streamCount(); ++s) {
     const bool seam = s >= index->patches.size();
-    StreamRecord& p = seam ? index->seams[s - index->patches.size()] : index->patches[s];
-    const std::string what = (seam ? "seam " : "patch ") + std::to_string(seam ? s - index->patches.size() : s);
+    StreamRecord& p = index->stream(s);
+    const std::string what = index->streamName(s);
     auto bad = [&](const std::string& why) { return indexError(at, "stream fields: " + what + ": " + why); };
     if (!(s > 0 && rd.ready() && rd.decode(m.sameFormat))) {
       header[0] = 0;
@@ -546,7 +546,7 @@ Status getStreamFields(ByteReader& r, BundleIndex* index) {
 BundleIndex storedTables(const BundleIndex& index) {
   BundleIndex out = index;
   for (uint32_t s = 0; s < out.streamCount(); ++s) {
-    StreamRecord& p = s < out.patches.size() ? out.patches[s] : out.seams[s - out.patches.size()];
+    StreamRecord& p = out.stream(s);
     const uint64_t length = chunkOf(index, s).length;
     if (p.truncation.empty()) p.truncation.push_back({0, 0});
     uint32_t code = rmsCodeOf(p.truncation[0].rmsError), previous = 0;

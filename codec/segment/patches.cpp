@@ -6,6 +6,7 @@
 #include <queue>
 #include <utility>
 
+#include "core/disjoint_sets.h"
 #include "patchwave/segment.h"
 
 namespace patchwave {
@@ -61,13 +62,9 @@ size_t mergeSmallPatches(const Hierarchy& h, uint32_t minFaces, std::vector<uint
                          std::vector<uint8_t>* clusterOfPatch) {
   std::vector<uint32_t>& patch = *patchOfBaseFace;
   const uint32_t count = uint32_t(clusterOfPatch->size());
-  std::vector<uint32_t> size(count, 0), into(count);  // into: union-find parent
-  for (uint32_t q = 0; q < count; ++q) into[q] = q;
+  std::vector<uint32_t> size(count, 0);
   for (const uint32_t q : patch) ++size[q];
-  auto root = [&](uint32_t q) {
-    while (into[q] != q) q = into[q] = into[into[q]];
-    return q;
-  };
+  DisjointSets merges(count);
   // Shared base edges between patches (current roots), kept up to date on merges.
   std::vector<std::map<uint32_t, uint32_t>> shared(count);
   for (uint32_t e = 0; e < h.edgeCount(0); ++e) {
@@ -89,7 +86,7 @@ size_t mergeSmallPatches(const Hierarchy& h, uint32_t minFaces, std::vector<uint
   while (!smallest.empty()) {
     const auto [entrySize, small] = smallest.top();
     smallest.pop();
-    if (settled[small] || into[small] != small || size[small] != entrySize) continue;
+    if (settled[small] || !merges.isRoot(small) || size[small] != entrySize) continue;
     uint32_t best = kNone;
     for (const auto& [q, edges] : shared[small]) {
       if (best == kNone) {
@@ -111,14 +108,14 @@ size_t mergeSmallPatches(const Hierarchy& h, uint32_t minFaces, std::vector<uint
       shared[best][q] += edges;
     }
     shared[small].clear();
-    into[small] = best;
+    merges.unite(small, best);
     size[best] += size[small];
     settled[small] = 1;
     ++merged;
     if (size[best] < minFaces) smallest.push({size[best], best});
   }
   if (merged == 0) return 0;
-  for (uint32_t& q : patch) q = root(q);
+  for (uint32_t& q : patch) q = merges.find(q);
   renumberPatches(patchOfBaseFace, clusterOfPatch);
   return merged;
 }
