@@ -303,21 +303,23 @@ StatusOr<std::vector<uint8_t>> encodeBundle(const SemiRegularMesh& sr, const Enc
       if (!merged.ok()) return merged.status();
       coding = std::move(merged).value();
     }
-    // Patches of different filters must also beat one patch of either filter: the
-    // fewest bytes for the same step.
-    for (const WaveletFilter f : {WaveletFilter::kButterfly, WaveletFilter::kLinear}) {
-      if (coding.layout->patchCount() == 1) break;
+    // Patches of different filters must also beat one patch of either filter: of the
+    // three, the fewest bytes for the same step (each single is tried, the cheaper wins).
+    const uint32_t mixed = coding.layout->patchCount();
+    if (mixed > 1) {
       const std::vector<uint32_t> one(facePatch.size(), 0);
-      auto single = codeAll(one, 1, {f});
-      if (!single.ok()) return single.status();
-      if (single->cost() >= coding.cost()) continue;
-      rep.notes.push_back("adaptive: one patch of the " +
-                          std::string(f == WaveletFilter::kButterfly ? "Butterfly" : "linear") +
-                          " filter codes in fewer bytes than " + std::to_string(coding.layout->patchCount()) +
-                          " patches of both");
-      facePatch = one;
-      clusterOfPatch = {255};
-      coding = std::move(single).value();
+      for (const WaveletFilter f : {WaveletFilter::kButterfly, WaveletFilter::kLinear}) {
+        auto single = codeAll(one, 1, {f});
+        if (!single.ok()) return single.status();
+        if (single->cost() >= coding.cost()) continue;
+        rep.notes.push_back("adaptive: one patch of the " +
+                            std::string(f == WaveletFilter::kButterfly ? "Butterfly" : "linear") +
+                            " filter codes in fewer bytes than " + std::to_string(mixed) + " patches of both" +
+                            (coding.layout->patchCount() == 1 ? " and one of the other filter" : ""));
+        facePatch = one;
+        clusterOfPatch = {255};
+        coding = std::move(single).value();
+      }
     }
   }
   const std::vector<WaveletFilter>& filters = coding.filters;

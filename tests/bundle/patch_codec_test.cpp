@@ -355,3 +355,68 @@ TEST_CASE("the adaptive chain on degenerate partitions encodes, decodes and neve
     CHECK(psnr(input, *mesh) > 60);
   }
 }
+
+TEST_CASE("the adaptive chain keeps one patch, of the cheaper filter, when that beats patches of both",
+          "[bundle][patch]") {
+  // The icosahedron of the test above, faceted above z = zc: at a coarse step the border's
+  // seam and records cost more than a filter loses on the other's part.
+  const TriMesh ico = test::icosahedron();
+  auto hierarchy = Hierarchy::build(uint32_t(ico.positions.size()), ico.triangles, 3);
+  REQUIRE(hierarchy.ok());
+  WaveletOptions linear;
+  linear.filter = WaveletFilter::kLinear;
+  const std::vector<Vec3> faceted = synthesize(*hierarchy, ico.positions, {}, linear);
+  const std::vector<Vec3> smooth = synthesize(*hierarchy, ico.positions, {});
+  // Faceted above z = -0.4 at a step of 2^-7: one Butterfly patch beats the two patches
+  // of both filters, and one linear patch beats that (an encoder stopping at the first
+  // single that wins keeps 42 bytes too many). Above z = 0.5 at 2^-8: one Butterfly patch.
+  // Each quartered partition first merges into two patches, one of each filter.
+  struct Case {
+    double zc, step;
+    WaveletFilter expected;
+  };
+  for (const Case& c : {Case{-0.4, 1.0 / (1 << 7), WaveletFilter::kLinear}, Case{0.5, 1.0 / (1 << 8), WaveletFilter::kButterfly}}) {
+    const double zc = c.zc;
+    const WaveletFilter expected = c.expected;
+    INFO("faceted above z = " << zc);
+    TriMesh input;
+    input.triangles = hierarchy->faces(3);
+    for (size_t v = 0; v < smooth.size(); ++v) input.positions.push_back(faceted[v].z() > zc ? faceted[v] : smooth[v]);
+    const SemiRegularMesh sr = detected(test::shuffled(input, 5));
+    std::vector<uint32_t> partition;
+    for (const Triangle& t : sr.baseFaces) {
+      const Vec3 c = (sr.positions[t[0]] + sr.positions[t[1]] + sr.positions[t[2]]) / 3;
+      partition.push_back((c.z() > 0 ? 2 : 0) + (c.x() > 0 ? 1 : 0));
+    }
+    EncodeOptions options;
+    options.partition = &partition;
+    options.relativeStep = c.step;
+    options.adaptive = true;
+    EncodeReport report;
+    auto file = encodeBundle(sr, options, &report);
+    REQUIRE(file.ok());
+    CHECK(report.patches == 1);
+    bool split = false, single = false;
+    for (const std::string& note : report.notes) {
+      split = split || note.find("merged into 2") != std::string::npos;
+      single = single || note.find("one patch of the") != std::string::npos;
+    }
+    CHECK(split);
+    CHECK(single);
+    // Byte for byte the global chain with the cheaper filter, and no larger than the other.
+    EncodeOptions one;
+    one.relativeStep = options.relativeStep;
+    one.filter = expected;
+    auto cheaper = encodeBundle(sr, one);
+    one.filter = expected == WaveletFilter::kLinear ? WaveletFilter::kButterfly : WaveletFilter::kLinear;
+    auto dearer = encodeBundle(sr, one);
+    REQUIRE(cheaper.ok());
+    REQUIRE(dearer.ok());
+    CHECK(*file == *cheaper);
+    CHECK(file->size() < dearer->size());
+    auto mesh = decodeBundleFile(*file);
+    REQUIRE(mesh.ok());
+    CHECK(openEdges(mesh->triangles) == 0);
+  }
+}
+
