@@ -425,6 +425,30 @@ const check = (key, ok) => {
   return `${bad.length ? 'NOT MET' : 'met'} (${vs.length - bad.length} of ${vs.length} rates above 0.5 b/v; worst gap ${Number.isFinite(worst) ? f(worst) + ' dB' : 'no decode'}${bad.length ? '; fails at ' + bad.map((x) => `${x.m} ${x.bpv}`).join(', ') : ''})`;
 };
 md += `**Targets.** rule1 within 1 dB of global: ${check('rule1', (g) => g >= -1)}. rule2 within 1 dB: ${check('rule2', (g) => g >= -1)}. adaptive >= global: ${check('adaptive', (g) => g >= 0)}.\n\n`;
+// The paper states its loss as an average ("3 or 4 dB in average ... for a bitrate greater
+// than 0.5 b/v"): the gap averaged over log rate (trapezoids between the rates above 0.5
+// b/v, as a Bjontegaard delta averages PSNR), with and without the index's extra bytes.
+const meanGap = (points) => {
+  const ps = points.filter((x) => Number.isFinite(x.gap)).sort((a, b) => a.bpv - b.bpv);
+  if (ps.length < 2) return null;
+  let area = 0;
+  for (let i = 1; i < ps.length; ++i) area += ((ps[i].gap + ps[i - 1].gap) / 2) * Math.log(ps[i].bpv / ps[i - 1].bpv);
+  return { gap: area / Math.log(ps[ps.length - 1].bpv / ps[0].bpv), from: ps[0].bpv, to: ps[ps.length - 1].bpv };
+};
+const equalGaps = (m, key) => m.equal.filter((e) => e.key === key).map((e) => {
+  const p = m.rd.find((q) => q.v.key === key && q.bpv === e.bpv && !q.full && !q.baseOnly);
+  return { bpv: e.bpv, gap: p && !p.below ? p.psnr - e.psnr : NaN };
+});
+md += `Averaged over log rate (the paper's measure of its 3-4 dB: the gap integrated over log b/v between the rates above 0.5 b/v, divided by the log range), in dB:\n\n`;
+md += `| mesh | rates | rule1 − global | rule2 − global | rule1, equal stream bytes | rule2, equal stream bytes |\n|---|---|---:|---:|---:|---:|\n`;
+for (const m of models) {
+  const whole = (key) => meanGap(verdicts.filter((x) => x.m === m.name && x.key === key));
+  const coding = (key) => meanGap(equalGaps(m, key));
+  const cell = (a) => (a ? f(a.gap) : '—');
+  const range = whole('rule1') ?? whole('rule2');
+  md += `| ${m.name} | ${range ? `${range.from}–${range.to} b/v` : '—'} | ${cell(whole('rule1'))} | ${cell(whole('rule2'))} | ${cell(coding('rule1'))} | ${cell(coding('rule2'))} |\n`;
+}
+md += `\n`;
 md += `The adaptive chain merges neighbours that chose the same filter: its bundles hold ${models.map((m) => `${m.name} ${m.bundles.adaptive.info.patches.length}`).join(', ')} patch(es), filters ${models.map((m) => `${m.name} ${[...new Set(m.bundles.adaptive.info.patches.map((p) => p.filter))].join('+')}`).join(', ')}. One patch is the global chain with that filter: adaptive >= global then says that no patch coded in fewer bytes with the other filter, not that patches beat global.\n\n`;
 
 if (fig8) {
