@@ -48,6 +48,33 @@ std::map<std::string, std::vector<uint32_t>> partitionsOf(const SemiRegularMesh&
   return out;
 }
 
+// The icosahedron subdivided three times, by midpoints (which the linear filter predicts
+// exactly) where a vertex lies above z = zc, by Butterfly (which predicts that exactly)
+// elsewhere, detected from a shuffled copy; `input` gets the mesh before shuffling.
+SemiRegularMesh facetedAbove(double zc, TriMesh* input) {
+  const TriMesh ico = test::icosahedron();
+  auto hierarchy = Hierarchy::build(uint32_t(ico.positions.size()), ico.triangles, 3);
+  REQUIRE(hierarchy.ok());
+  WaveletOptions linear;
+  linear.filter = WaveletFilter::kLinear;
+  const std::vector<Vec3> faceted = synthesize(*hierarchy, ico.positions, {}, linear);
+  const std::vector<Vec3> smooth = synthesize(*hierarchy, ico.positions, {});
+  input->triangles = hierarchy->faces(3);
+  input->positions.clear();
+  for (size_t v = 0; v < smooth.size(); ++v) input->positions.push_back(faceted[v].z() > zc ? faceted[v] : smooth[v]);
+  return detected(test::shuffled(*input, 5));
+}
+
+// Quarters: by the side of z = 0 and of x = 0 of each base face's centroid.
+std::vector<uint32_t> quarters(const SemiRegularMesh& sr) {
+  std::vector<uint32_t> partition;
+  for (const Triangle& t : sr.baseFaces) {
+    const Vec3 c = (sr.positions[t[0]] + sr.positions[t[1]] + sr.positions[t[2]]) / 3;
+    partition.push_back((c.z() > 0 ? 2 : 0) + (c.x() > 0 ? 1 : 0));
+  }
+  return partition;
+}
+
 BundleDecoder openWithBase(const std::vector<uint8_t>& file) {
   auto decoder = BundleDecoder::open(file.data(), file.size());
   REQUIRE(decoder.ok());
@@ -265,25 +292,10 @@ TEST_CASE("segmentation rules and the adaptive filter choice encode and decode",
 
 TEST_CASE("the adaptive chain merges neighbours that chose the same filter and keeps the others' borders",
           "[bundle][patch]") {
-  // The icosahedron subdivided three times: above z = 0 by midpoints (the linear filter
-  // predicts it exactly), below by Butterfly (which predicts that exactly).
-  const TriMesh ico = test::icosahedron();
-  auto hierarchy = Hierarchy::build(uint32_t(ico.positions.size()), ico.triangles, 3);
-  REQUIRE(hierarchy.ok());
-  WaveletOptions linear;
-  linear.filter = WaveletFilter::kLinear;
-  const std::vector<Vec3> faceted = synthesize(*hierarchy, ico.positions, {}, linear);
-  const std::vector<Vec3> smooth = synthesize(*hierarchy, ico.positions, {});
+  // Faceted above z = 0, smooth below, in quarters.
   TriMesh input;
-  input.triangles = hierarchy->faces(3);
-  for (size_t v = 0; v < smooth.size(); ++v) input.positions.push_back(faceted[v].z() > 0 ? faceted[v] : smooth[v]);
-  const SemiRegularMesh sr = detected(test::shuffled(input, 5));
-  // Quarters: by the side of z = 0 and of x = 0 of each base face's centroid.
-  std::vector<uint32_t> partition;
-  for (const Triangle& t : sr.baseFaces) {
-    const Vec3 c = (sr.positions[t[0]] + sr.positions[t[1]] + sr.positions[t[2]]) / 3;
-    partition.push_back((c.z() > 0 ? 2 : 0) + (c.x() > 0 ? 1 : 0));
-  }
+  const SemiRegularMesh sr = facetedAbove(0, &input);
+  const std::vector<uint32_t> partition = quarters(sr);
   EncodeOptions options;
   options.partition = &partition;
   EncodeReport plain, adaptive;
@@ -358,16 +370,8 @@ TEST_CASE("the adaptive chain on degenerate partitions encodes, decodes and neve
 
 TEST_CASE("the adaptive chain keeps one patch, of the cheaper filter, when that beats patches of both",
           "[bundle][patch]") {
-  // The icosahedron of the test above, faceted above z = zc: at a coarse step the border's
-  // seam and records cost more than a filter loses on the other's part.
-  const TriMesh ico = test::icosahedron();
-  auto hierarchy = Hierarchy::build(uint32_t(ico.positions.size()), ico.triangles, 3);
-  REQUIRE(hierarchy.ok());
-  WaveletOptions linear;
-  linear.filter = WaveletFilter::kLinear;
-  const std::vector<Vec3> faceted = synthesize(*hierarchy, ico.positions, {}, linear);
-  const std::vector<Vec3> smooth = synthesize(*hierarchy, ico.positions, {});
-  // Faceted above z = -0.4 at a step of 2^-7: one Butterfly patch beats the two patches
+  // The faceted icosahedron in quarters again: at a coarse step the border's seam and
+  // records cost more than a filter loses on the other's part. Faceted above z = -0.4 at a step of 2^-7: one Butterfly patch beats the two patches
   // of both filters, and one linear patch beats that (an encoder stopping at the first
   // single that wins keeps 42 bytes too many). Above z = 0.5 at 2^-8: one Butterfly patch.
   // Each quartered partition first merges into two patches, one of each filter.
@@ -380,14 +384,8 @@ TEST_CASE("the adaptive chain keeps one patch, of the cheaper filter, when that 
     const WaveletFilter expected = c.expected;
     INFO("faceted above z = " << zc);
     TriMesh input;
-    input.triangles = hierarchy->faces(3);
-    for (size_t v = 0; v < smooth.size(); ++v) input.positions.push_back(faceted[v].z() > zc ? faceted[v] : smooth[v]);
-    const SemiRegularMesh sr = detected(test::shuffled(input, 5));
-    std::vector<uint32_t> partition;
-    for (const Triangle& t : sr.baseFaces) {
-      const Vec3 c = (sr.positions[t[0]] + sr.positions[t[1]] + sr.positions[t[2]]) / 3;
-      partition.push_back((c.z() > 0 ? 2 : 0) + (c.x() > 0 ? 1 : 0));
-    }
+    const SemiRegularMesh sr = facetedAbove(zc, &input);
+    const std::vector<uint32_t> partition = quarters(sr);
     EncodeOptions options;
     options.partition = &partition;
     options.relativeStep = c.step;
@@ -403,7 +401,7 @@ TEST_CASE("the adaptive chain keeps one patch, of the cheaper filter, when that 
     }
     CHECK(split);
     CHECK(single);
-    // Byte for byte the global chain with the cheaper filter, and no larger than the other.
+    // Byte for byte the global chain with the cheaper filter, smaller than the other one.
     EncodeOptions one;
     one.relativeStep = options.relativeStep;
     one.filter = expected;
