@@ -441,14 +441,20 @@ const equalGaps = (m, key) => m.equal.filter((e) => e.key === key).map((e) => {
 });
 md += `Averaged over log rate (the paper's measure of its 3-4 dB: the gap integrated over log b/v between the rates above 0.5 b/v, divided by the log range), in dB:\n\n`;
 md += `| mesh | rates | rule1 − global | rule2 − global | rule1, equal stream bytes | rule2, equal stream bytes |\n|---|---|---:|---:|---:|---:|\n`;
+const averaged = { rule1: [], rule2: [] };
 for (const m of models) {
   const whole = (key) => meanGap(verdicts.filter((x) => x.m === m.name && x.key === key));
   const coding = (key) => meanGap(equalGaps(m, key));
   const cell = (a) => (a ? f(a.gap) : '—');
   const range = whole('rule1') ?? whole('rule2');
+  for (const key of ['rule1', 'rule2']) if (whole(key)) averaged[key].push({ m: m.name, gap: whole(key).gap });
   md += `| ${m.name} | ${range ? `${range.from}–${range.to} b/v` : '—'} | ${cell(whole('rule1'))} | ${cell(whole('rule2'))} | ${cell(coding('rule1'))} | ${cell(coding('rule2'))} |\n`;
 }
-md += `\n`;
+const averageVerdict = (key) => {
+  const bad = averaged[key].filter((x) => x.gap < -1);
+  return `${averaged[key].length - bad.length} of ${averaged[key].length} meshes${bad.length ? ` (not ${bad.map((x) => `${x.m} ${f(x.gap)} dB`).join(', ')})` : ''}`;
+};
+md += `\nAveraged, local is within 1 dB of global: rule1 on ${averageVerdict('rule1')}, rule2 on ${averageVerdict('rule2')}.\n\n`;
 md += `The adaptive chain merges neighbours that chose the same filter: its bundles hold ${models.map((m) => `${m.name} ${m.bundles.adaptive.info.patches.length}`).join(', ')} patch(es), filters ${models.map((m) => `${m.name} ${[...new Set(m.bundles.adaptive.info.patches.map((p) => p.filter))].join('+')}`).join(', ')}. One patch is the global chain with that filter: adaptive >= global then says that no patch coded in fewer bytes with the other filter, not that patches beat global.\n\n`;
 
 if (fig8) {
