@@ -20,8 +20,7 @@ int RangeDecoder::decode(BitModel& model) {
 }
 
 bool RangeDecoder::readyFor(const BitModel* model) {
-  if (ready()) return true;
-  if (finished_) return false;  // not reached: ready() pads after finish()
+  if (ready()) return true;  // always after finish(): missing bytes are zeros then
   // Out of bytes: zeros stand in for the missing ones.
   while (initLeft_ > 0 || range_ < kTop) {
     if (placeholders_ == kMaxPlaceholders) return false;

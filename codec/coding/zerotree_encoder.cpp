@@ -57,11 +57,11 @@ class EncoderIO {
   // never increases (rounding of x + negative is monotone).
   void significant(int c, uint32_t k, int n) {
     const double x = exact(c, k);
-    const double delta = weight_[c] * (std::ldexp(1.0, 2 * n) / 12 - x * x);
+    const double delta = weight(c) * (std::ldexp(1.0, 2 * n) / 12 - x * x);
     error_ = std::max(0.0, error_ + std::min(0.0, delta));
   }
   void refined(int c, uint32_t, int n) {
-    error_ = std::max(0.0, error_ - weight_[c] * std::ldexp(1.0, 2 * n) / 4);
+    error_ = std::max(0.0, error_ - weight(c) * std::ldexp(1.0, 2 * n) / 4);
   }
   void passEnd() { addPoint(); }
 

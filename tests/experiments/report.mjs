@@ -382,11 +382,18 @@ md += `Command per point: \`patchwave decode X.pwb -o Y.ply --bytes N\`, then th
 md += `"—": N is below the bundle's header+index+base, nothing decodes. A rate above a bundle's length is that bundle whole (marked *). `;
 md += `Targets: local within 1 dB of global above 0.5 b/v; adaptive >= global.\n\n`;
 const verdicts = [];
+// A variant's decoding at a grid rate (not its whole-bundle or base-only point).
+const rdAt = (m, key, bpv) => m.rd.find((p) => p.v.key === key && p.bpv === bpv && !p.full && !p.baseOnly);
+// Each rule's gap at equal stream bytes, per rate (NaN where the rule decodes nothing).
+const equalGaps = (m, key) => m.equal.filter((e) => e.key === key).map((e) => {
+  const p = rdAt(m, key, e.bpv);
+  return { bpv: e.bpv, gap: p && !p.below ? p.psnr - e.psnr : NaN };
+});
 for (const m of models) {
   writeFileSync(join(out, `fig7_${m.name}.svg`), rdSvg(m));
   md += `### ${m.name}\n\n![Fig. 7 ${m.name}](fig7_${m.name}.svg)\n\n`;
   md += `| b/v | bytes | ${variants.map((v) => `PSNR ${v.key}`).join(' | ')} | rule1 − global | rule2 − global | adaptive − global |\n|---:|---:|${variants.map(() => '---:').join('|')}|---:|---:|---:|\n`;
-  const at = (key, bpv) => m.rd.find((p) => p.v.key === key && p.bpv === bpv && !p.full && !p.baseOnly);
+  const at = (key, bpv) => rdAt(m, key, bpv);
   for (const r of m.grid) {
     const row = variants.map((v) => at(v.key, r));
     if (row.every((p) => !p)) continue;
@@ -406,11 +413,11 @@ for (const m of models) {
     const extra = (key) => m.equal.find((p) => p.key === key)?.extra;
     md += `\nAt equal stream bytes (global decoded with N less the rule's extra header and index bytes: rule1 ${extra('rule1') ?? '—'} B, rule2 ${extra('rule2') ?? '—'} B), what is left of the gap is coding:\n\n`;
     md += `| b/v | rule1 − global, equal stream bytes | rule2 − global, equal stream bytes |\n|---:|---:|---:|\n`;
+    const gaps = { rule1: equalGaps(m, 'rule1'), rule2: equalGaps(m, 'rule2') };
     for (const r of eqRates) {
       const cell = (key) => {
-        const e = m.equal.find((p) => p.key === key && p.bpv === r);
-        const p = at(key, r);
-        return e && p && !p.below ? f(p.psnr - e.psnr) : '—';
+        const g = gaps[key].find((x) => x.bpv === r);
+        return g && Number.isFinite(g.gap) ? f(g.gap) : '—';
       };
       md += `| ${r} | ${cell('rule1')} | ${cell('rule2')} |\n`;
     }
@@ -435,20 +442,19 @@ const meanGap = (points) => {
   for (let i = 1; i < ps.length; ++i) area += ((ps[i].gap + ps[i - 1].gap) / 2) * Math.log(ps[i].bpv / ps[i - 1].bpv);
   return { gap: area / Math.log(ps[ps.length - 1].bpv / ps[0].bpv), from: ps[0].bpv, to: ps[ps.length - 1].bpv };
 };
-const equalGaps = (m, key) => m.equal.filter((e) => e.key === key).map((e) => {
-  const p = m.rd.find((q) => q.v.key === key && q.bpv === e.bpv && !q.full && !q.baseOnly);
-  return { bpv: e.bpv, gap: p && !p.below ? p.psnr - e.psnr : NaN };
-});
 md += `Averaged over log rate (the paper's measure of its 3-4 dB: the gap integrated over log b/v between the rates above 0.5 b/v, divided by the log range), in dB:\n\n`;
 md += `| mesh | rates | rule1 − global | rule2 − global | rule1, equal stream bytes | rule2, equal stream bytes |\n|---|---|---:|---:|---:|---:|\n`;
 const averaged = { rule1: [], rule2: [] };
 for (const m of models) {
-  const whole = (key) => meanGap(verdicts.filter((x) => x.m === m.name && x.key === key));
-  const coding = (key) => meanGap(equalGaps(m, key));
+  const whole = {}, coding = {};
+  for (const key of ['rule1', 'rule2']) {
+    whole[key] = meanGap(verdicts.filter((x) => x.m === m.name && x.key === key));
+    coding[key] = meanGap(equalGaps(m, key));
+    if (whole[key]) averaged[key].push({ m: m.name, gap: whole[key].gap });
+  }
   const cell = (a) => (a ? f(a.gap) : '—');
-  const range = whole('rule1') ?? whole('rule2');
-  for (const key of ['rule1', 'rule2']) if (whole(key)) averaged[key].push({ m: m.name, gap: whole(key).gap });
-  md += `| ${m.name} | ${range ? `${range.from}–${range.to} b/v` : '—'} | ${cell(whole('rule1'))} | ${cell(whole('rule2'))} | ${cell(coding('rule1'))} | ${cell(coding('rule2'))} |\n`;
+  const range = whole.rule1 ?? whole.rule2;
+  md += `| ${m.name} | ${range ? `${range.from}–${range.to} b/v` : '—'} | ${cell(whole.rule1)} | ${cell(whole.rule2)} | ${cell(coding.rule1)} | ${cell(coding.rule2)} |\n`;
 }
 const averageVerdict = (key) => {
   const bad = averaged[key].filter((x) => x.gap < -1);
