@@ -11,6 +11,11 @@
 #   patchwave           the command-line tool (tools/).                       native only
 # Each concern folder lists its own sources in its CMakeLists.txt.
 
+# The private headers beside the code, for the project's own tests, tools and the
+# WebAssembly bindings (a library user includes only include/patchwave/).
+add_library(patchwave_internal INTERFACE)
+target_include_directories(patchwave_internal INTERFACE ${CMAKE_CURRENT_SOURCE_DIR})
+
 function(patchwave_library name)
   add_library(${name} STATIC)
   target_include_directories(${name} PUBLIC ${CMAKE_CURRENT_SOURCE_DIR}/include
@@ -36,7 +41,11 @@ add_subdirectory(wavelet)
 add_subdirectory(coding)
 add_subdirectory(patch)
 add_subdirectory(bundle)
+add_subdirectory(decode)
 add_subdirectory(segment)
+if(NOT EMSCRIPTEN)
+  add_subdirectory(encode)
+endif()
 
 if(NOT EMSCRIPTEN)
   patchwave_library(patchwave_io)

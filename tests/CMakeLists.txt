@@ -7,7 +7,7 @@ include(Catch)
 # Catch2's main is slow to compile: build it once.
 add_library(patchwave_test_support STATIC support/catch_main.cpp support/test_meshes.cpp)
 target_include_directories(patchwave_test_support PUBLIC ${CMAKE_CURRENT_SOURCE_DIR})
-target_link_libraries(patchwave_test_support PUBLIC patchwave_core Catch2::Catch2)
+target_link_libraries(patchwave_test_support PUBLIC patchwave_core patchwave_internal Catch2::Catch2)
 target_compile_definitions(patchwave_test_support PUBLIC
   PATCHWAVE_SHARED_DATA="${PATCHWAVE_SHARED_DATA}")
 
@@ -21,7 +21,6 @@ function(patchwave_test name)
   cmake_parse_arguments(ARG "" "" "SOURCES;LIBS" ${ARGN})
   add_executable(${name} ${ARG_SOURCES})
   target_link_libraries(${name} PRIVATE patchwave_test_support ${ARG_LIBS})
-  target_include_directories(${name} PRIVATE ${CMAKE_SOURCE_DIR}/codec)
   target_compile_options(${name} PRIVATE ${PATCHWAVE_WARNINGS})
   catch_discover_tests(${name} TEST_SPEC "~[shared]~[benchmark]")
   if(PATCHWAVE_HAVE_SHARED_DATA)

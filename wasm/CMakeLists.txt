@@ -1,8 +1,7 @@
 # The decoder side of codec/ as an ES module for browsers, Web Workers and Node.
 # Output: wasm/dist/patchwave.mjs + patchwave.wasm (ignored by git), loaded by wasm/index.mjs.
 add_executable(patchwave_wasm bindings.cpp geometry.cpp)
-target_link_libraries(patchwave_wasm PRIVATE patchwave_core)
-target_include_directories(patchwave_wasm PRIVATE ${CMAKE_SOURCE_DIR}/codec)  # core/crc32.h
+target_link_libraries(patchwave_wasm PRIVATE patchwave_internal patchwave_core)
 set_target_properties(patchwave_wasm PROPERTIES
   OUTPUT_NAME patchwave
   SUFFIX .mjs

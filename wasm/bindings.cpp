@@ -12,7 +12,7 @@
 #include "core/crc32.h"
 #include "geometry.h"
 #include "patchwave/decode.h"
-#include "patchwave/hierarchy.h"
+#include "hierarchy/hierarchy.h"
 
 namespace pw = patchwave;
 using emscripten::val;
@@ -139,7 +139,7 @@ class BundleDecoderHandle {
       patch.set("filter", p.filter);
       patch.set("normalShift", p.normalShift);
       patch.set("flags", p.flags);
-      patch.set("complete", (p.flags & pw::kPatchStreamComplete) != 0);
+      patch.set("complete", (p.flags & pw::kStreamComplete) != 0);
       patch.set("step", p.step);
       val pbox = val::object();
       pbox.set("min", floatArray(p.boxMin));
@@ -248,7 +248,7 @@ class BundleDecoderHandle {
     return guarded([&]() -> std::string {
       if (!decoder_) return "no bundle is open";
       fromTypedArray(bytes, &scratch_);
-      const pw::Status status = decoder_->feedPatch(patch, scratch_.data(), scratch_.size());
+      const pw::Status status = decoder_->feedStream(patch, scratch_.data(), scratch_.size());
       return status.ok() ? "" : status.message();
     });
   }
@@ -256,7 +256,7 @@ class BundleDecoderHandle {
   std::string finishPatch(uint32_t patch) {
     return guarded([&]() -> std::string {
       if (!decoder_) return "no bundle is open";
-      const pw::Status status = decoder_->finishPatch(patch);
+      const pw::Status status = decoder_->finishStream(patch);
       if (!status.ok()) return status.message();
       finished_[patch] = 1;
       return "";
@@ -266,7 +266,7 @@ class BundleDecoderHandle {
   std::string dropPatch(uint32_t patch) {
     return guarded([&]() -> std::string {
       if (!decoder_) return "no bundle is open";
-      const pw::Status status = decoder_->dropPatch(patch);
+      const pw::Status status = decoder_->dropStream(patch);
       if (!status.ok()) return status.message();
       finished_[patch] = 0;
       return "";

@@ -1,4 +1,1 @@
-target_sources(patchwave_core PRIVATE index.cpp bundle_decoder.cpp)
-if(NOT EMSCRIPTEN)
-  target_sources(patchwave_codec PRIVATE bundle_encoder.cpp)
-endif()
+target_sources(patchwave_core PRIVATE index.cpp)

@@ -12,7 +12,7 @@
 #include "core/byte_io.h"
 #include "core/crc32.h"
 #include "patchwave/bundle.h"
-#include "patchwave/range_coder.h"
+#include "coding/range_coder.h"
 
 namespace patchwave {
 namespace {
@@ -312,7 +312,7 @@ void putStream(ByteWriter& w, const BundleIndex& index, uint32_t s, double step,
   bool implied = p.truncation.size() == doubling.size();
   for (size_t i = 0; implied && i < doubling.size(); ++i) implied = p.truncation[i].bytes == doubling[i];
   w.put(uint8_t((p.cluster > 1 ? kUnclassified : p.cluster) | (p.filter ? kFilterLinear : 0) |
-                ((p.flags & kPatchStreamComplete) ? kComplete : 0) | (ownStep ? kOwnStep : 0) |
+                ((p.flags & kStreamComplete) ? kComplete : 0) | (ownStep ? kOwnStep : 0) |
                 (ownShift ? kOwnNormalShift : 0) | (implied ? kDoublingTable : 0) |
                 (unionBoxAndCone ? kUnionBoxAndCone : 0)));
   w.put(chunk.crc32);
@@ -424,7 +424,7 @@ Status getStream(ByteReader& r, BundleIndex* index, uint32_t s, double step, uin
   p.chunk = 1 + s;
   p.cluster = (flags & kClusterMask) == kUnclassified ? 255 : flags & kClusterMask;
   p.filter = (flags & kFilterLinear) ? 1 : 0;
-  p.flags = (flags & kComplete) ? kPatchStreamComplete : 0;
+  p.flags = (flags & kComplete) ? kStreamComplete : 0;
   uint64_t length = 0;
   PW_RETURN_IF_ERROR(getVarint(r, std::min<uint64_t>(index->fileSize - *chunkEnd, UINT32_MAX),
                                what + " stream length past the file", &length));
@@ -901,8 +901,13 @@ StatusOr<BundleIndex> readBundleIndex(const uint8_t* data, size_t size) {
 }
 
 std::vector<uint64_t> fetchGrants(const BundleIndex& index, uint64_t budget, const std::vector<uint8_t>* allowed) {
-  std::vector<uint64_t> grant(index.streamCount(), 0);
-  for (const FetchStep& f : index.fetchOrder) {
+  return fetchGrants(index.fetchOrder, index.streamCount(), budget, allowed);
+}
+
+std::vector<uint64_t> fetchGrants(const std::vector<FetchStep>& order, uint32_t streams, uint64_t budget,
+                                  const std::vector<uint8_t>* allowed) {
+  std::vector<uint64_t> grant(streams, 0);
+  for (const FetchStep& f : order) {
     if (budget == 0) break;
     if (f.stream >= grant.size() || (allowed && (f.stream >= allowed->size() || !(*allowed)[f.stream]))) continue;
     if (f.bytes <= grant[f.stream]) continue;

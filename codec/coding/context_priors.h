@@ -7,7 +7,7 @@
 #include <array>
 #include <cstdint>
 
-#include "patchwave/coding.h"
+#include "coding/coding.h"
 
 namespace patchwave::zerotree_detail {
 

@@ -1,7 +1,7 @@
 #include <cmath>
 #include <string>
 
-#include "patchwave/coding.h"
+#include "coding/coding.h"
 
 namespace patchwave {
 

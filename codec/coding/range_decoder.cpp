@@ -1,4 +1,4 @@
-#include "patchwave/range_coder.h"
+#include "coding/range_coder.h"
 
 namespace patchwave {
 

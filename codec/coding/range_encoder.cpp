@@ -1,6 +1,6 @@
 #include <cassert>
 
-#include "patchwave/range_coder.h"
+#include "coding/range_coder.h"
 
 namespace patchwave {
 namespace {

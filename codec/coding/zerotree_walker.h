@@ -15,7 +15,7 @@
 #include <algorithm>
 #include <cassert>
 
-#include "patchwave/coding.h"
+#include "coding/coding.h"
 
 namespace patchwave::zerotree_detail {
 

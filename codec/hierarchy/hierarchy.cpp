@@ -1,4 +1,4 @@
-#include "patchwave/hierarchy.h"
+#include "hierarchy/hierarchy.h"
 
 #include <algorithm>
 #include <string>

@@ -9,7 +9,7 @@
 #include <unordered_map>
 #include <vector>
 
-#include "patchwave/hierarchy.h"
+#include "hierarchy/hierarchy.h"
 
 namespace patchwave::hierarchy_detail {
 

@@ -6,7 +6,7 @@
 #include <map>
 #include <string>
 
-#include "patchwave/patches.h"
+#include "patch/patches.h"
 
 namespace patchwave {
 namespace {

@@ -2,7 +2,7 @@
 // side of a seam is fanned onto the finer side's seam vertices (patches.h).
 #include <algorithm>
 
-#include "patchwave/patches.h"
+#include "patch/patches.h"
 
 namespace patchwave {
 namespace {

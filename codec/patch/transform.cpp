@@ -2,7 +2,7 @@
 // both directions, so encoder and decoder predict every vertex identically.
 #include <algorithm>
 
-#include "patchwave/patches.h"
+#include "patch/patches.h"
 #include "wavelet/wavelet_internal.h"
 
 namespace patchwave {

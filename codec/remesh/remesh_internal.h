@@ -5,7 +5,8 @@
 #include <vector>
 
 #include "metric/bvh.h"
-#include "patchwave/hierarchy.h"
+#include "hierarchy/hierarchy.h"
+#include "wavelet/transform.h"
 #include "patchwave/mesh.h"
 #include "patchwave/remesh.h"
 #include "patchwave/semi_regular.h"

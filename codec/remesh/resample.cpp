@@ -24,8 +24,8 @@
 #include <unordered_map>
 
 #include "metric/bvh.h"
-#include "patchwave/hierarchy.h"
-#include "patchwave/wavelet.h"
+#include "hierarchy/hierarchy.h"
+#include "wavelet/transform.h"
 #include "remesh/remesh_internal.h"
 
 namespace patchwave::remeshing {

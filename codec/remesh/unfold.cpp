@@ -5,7 +5,7 @@
 #include <cmath>
 
 #include "metric/bvh.h"
-#include "patchwave/hierarchy.h"
+#include "hierarchy/hierarchy.h"
 #include "remesh/remesh_internal.h"
 
 namespace patchwave::remeshing {

@@ -2,7 +2,7 @@
 // the hat functions of the nested meshes (linear subdivision's basis functions).
 #include <cassert>
 
-#include "patchwave/segment.h"
+#include "segment/segment_stages.h"
 
 namespace patchwave {
 namespace {

@@ -2,7 +2,7 @@
 #include <algorithm>
 #include <numeric>
 
-#include "patchwave/segment.h"
+#include "segment/segment_stages.h"
 
 namespace patchwave {
 

@@ -3,7 +3,7 @@
 #include <algorithm>
 #include <cmath>
 
-#include "patchwave/segment.h"
+#include "segment/segment_stages.h"
 
 namespace patchwave {
 

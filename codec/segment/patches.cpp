@@ -7,7 +7,7 @@
 #include <utility>
 
 #include "core/disjoint_sets.h"
-#include "patchwave/segment.h"
+#include "segment/segment_stages.h"
 
 namespace patchwave {
 

@@ -1,5 +1,5 @@
 // The 3-of-4 rule: face clusters of one level carried to the next coarser level.
-#include "patchwave/segment.h"
+#include "segment/segment_stages.h"
 
 namespace patchwave {
 

@@ -1,7 +1,7 @@
 // Region growing: vertex clusters become face clusters, from seed faces outwards.
 #include <algorithm>
 
-#include "patchwave/segment.h"
+#include "segment/segment_stages.h"
 
 namespace patchwave {
 namespace {

@@ -3,7 +3,7 @@
 #include <cmath>
 #include <string>
 
-#include "patchwave/segment.h"
+#include "segment/segment_stages.h"
 
 namespace patchwave {
 namespace {
@@ -115,8 +115,13 @@ StatusOr<Partition> segmentSurface(const Hierarchy& h, const std::vector<Vec3>& 
   return segment(h, analyze(h, positions, wavelet), options);
 }
 
-std::vector<Rgb> patchFaceColors(const Hierarchy& h, const Partition& p) {
-  const int levels = h.levels();
+StatusOr<Partition> segmentSurface(const SemiRegularMesh& mesh, WaveletFilter filter, const SegmentOptions& options) {
+  auto h = Hierarchy::build(mesh.baseVertexCount, mesh.baseFaces, mesh.levels);
+  if (!h.ok()) return h.status();
+  return segmentSurface(*h, mesh.positions, filter, options);
+}
+
+std::vector<Rgb> patchFaceColors(const Partition& p, int levels) {
   std::vector<Rgb> patchColor(p.patchCount());
   for (size_t i = 0; i < patchColor.size(); ++i) {
     // Golden-ratio steps spread hues evenly however many patches there are.
@@ -124,7 +129,7 @@ std::vector<Rgb> patchFaceColors(const Hierarchy& h, const Partition& p) {
     const double rough = p.clusters > 1 ? double(p.clusterOfPatch[i]) / double(p.clusters - 1) : 1.0;
     patchColor[i] = hsv(hue, 0.65, 0.35 + 0.6 * rough);
   }
-  std::vector<Rgb> colors(h.faceCount(levels));
+  std::vector<Rgb> colors(p.patchOfBaseFace.size() << (2 * levels));
   for (uint32_t f = 0; f < colors.size(); ++f)
     colors[f] = patchColor[p.patchOfBaseFace[Hierarchy::baseAncestor(levels, f)]];
   return colors;

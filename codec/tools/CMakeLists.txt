@@ -1,6 +1,6 @@
 add_executable(patchwave_cli patchwave.cpp remesh_command.cpp)
 set_target_properties(patchwave_cli PROPERTIES OUTPUT_NAME patchwave
                                                 RUNTIME_OUTPUT_DIRECTORY ${CMAKE_BINARY_DIR}/bin)
-target_link_libraries(patchwave_cli PRIVATE patchwave_io patchwave_metric patchwave_codec patchwave_remesh CLI11::CLI11
+target_link_libraries(patchwave_cli PRIVATE patchwave_internal patchwave_io patchwave_metric patchwave_codec patchwave_remesh CLI11::CLI11
                                             nlohmann_json::nlohmann_json)
 target_compile_options(patchwave_cli PRIVATE ${PATCHWAVE_WARNINGS})

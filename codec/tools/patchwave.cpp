@@ -10,8 +10,9 @@
 #include <nlohmann/json.hpp>
 
 #include "patchwave/bundle.h"
+#include "patchwave/decode.h"
 #include "patchwave/encode.h"
-#include "patchwave/hierarchy.h"
+#include "hierarchy/hierarchy.h"
 #include "patchwave/io.h"
 #include "patchwave/metric.h"
 #include "patchwave/segment.h"
@@ -170,7 +171,7 @@ json bundleJson(const std::string& path, const std::vector<uint8_t>& file) {
     for (const pw::TruncationRecord& t : p.truncation) points.push_back({{"bytes", t.bytes}, {"rms", t.rmsError}});
     json record = {{"chunk", p.chunk}, {"cluster", p.cluster}, {"filter", p.filter == 0 ? "butterfly" : "linear"},
                    {"normal_shift", p.normalShift}, {"step", p.step},
-                   {"complete", bool(p.flags & pw::kPatchStreamComplete)}, {"crc32", index.chunks[p.chunk].crc32},
+                   {"complete", bool(p.flags & pw::kStreamComplete)}, {"crc32", index.chunks[p.chunk].crc32},
                    {"length", index.chunks[p.chunk].length}, {"bbox_min", p.boxMin}, {"bbox_max", p.boxMax},
                    {"cone_axis", p.coneAxis}, {"cone_cos", p.coneCos}, {"truncation", points}};
     if (s < index.patches.size()) {
@@ -448,17 +449,18 @@ int main(int argc, char** argv) {
     } else if (*encode) {
       const pw::TriMesh mesh = orFail(pw::readMesh(input));
       auto sr = pw::detectSubdivision(mesh, maxLevels);
-      encodeOptions.inputVertices = uint32_t(mesh.positions.size());
-      encodeOptions.inputFaces = uint32_t(mesh.triangles.size());
+      pw::EncodeSource source;
+      source.inputVertices = uint32_t(mesh.positions.size());
+      source.inputFaces = uint32_t(mesh.triangles.size());
       if (!sr.ok() || sr->levels == 0) {  // irregular (or unclean): remesh first
         if (encode->count("--levels")) encodeRemesh.levels = maxLevels;
-        sr = orFail(pw::tools::remeshForEncode(mesh, input, encodeRemesh, &encodeOptions));
+        sr = orFail(pw::tools::remeshForEncode(mesh, input, encodeRemesh, &source));
       }
       encodeOptions.filter = filterName == "linear" ? pw::WaveletFilter::kLinear : pw::WaveletFilter::kButterfly;
       encodeOptions.segmentation = segmentationOf(segmentName);
-      encodeOptions.reference = &mesh;
+      source.reference = &mesh;
       pw::EncodeReport report;
-      const std::vector<uint8_t> bundle = orFail(pw::encodeBundle(*sr, encodeOptions, &report), input);
+      const std::vector<uint8_t> bundle = orFail(pw::encodeBundle(*sr, encodeOptions, source, &report), input);
       orFail(pw::writeFile(output, bundle));
       std::printf("%s: %llu bytes (%.3f bits per input vertex): header+index %llu, base %llu, stream %llu of %llu\n",
                   output.c_str(), (unsigned long long)report.bundleBytes, report.bitsPerInputVertex,
@@ -477,16 +479,15 @@ int main(int argc, char** argv) {
       const pw::TriMesh mesh = orFail(pw::readMesh(input));
       const pw::SemiRegularMesh sr =
           semiRegularOrFail(mesh, input, maxLevels, "segmentation needs wavelet levels to measure roughness");
-      const pw::Hierarchy h = orFail(pw::Hierarchy::build(sr.baseVertexCount, sr.baseFaces, sr.levels), input);
       const pw::WaveletFilter filter = filterName == "linear" ? pw::WaveletFilter::kLinear : pw::WaveletFilter::kButterfly;
       pw::Partition partitions[2];
       for (int r = 0; r < 2; ++r) {
         segmentOptions.rule = r == 0 ? pw::AggregationRule::kFirstLevel : pw::AggregationRule::kCoarsest;
-        partitions[r] = orFail(pw::segmentSurface(h, sr.positions, filter, segmentOptions), input);
+        partitions[r] = orFail(pw::segmentSurface(sr, filter, segmentOptions), input);
       }
       const pw::Partition& chosen = partitions[rule - 1];
       pw::WriteOptions options;
-      options.faceColors = pw::patchFaceColors(h, chosen);
+      options.faceColors = pw::patchFaceColors(chosen, sr.levels);
       orFail(pw::writeMesh(output, orFail(pw::toTriMesh(sr), input), options));
       std::printf("%s: %d levels over %u base vertices, %zu base faces; %s filter, %d clusters\n", input.c_str(),
                   sr.levels, sr.baseVertexCount, sr.baseFaces.size(), filterName.c_str(), segmentOptions.clusters);

@@ -153,7 +153,7 @@ void printRemeshRecord(const nlohmann::json& j) {
 }
 
 StatusOr<SemiRegularMesh> remeshForEncode(const TriMesh& mesh, const std::string& path,
-                                          const RemeshOptions& options, EncodeOptions* encodeOptions) {
+                                          const RemeshOptions& options, EncodeSource* source) {
   const auto t0 = std::chrono::steady_clock::now();
   RemeshReport report;
   auto sr = remesh(mesh, options, &report);
@@ -161,12 +161,12 @@ StatusOr<SemiRegularMesh> remeshForEncode(const TriMesh& mesh, const std::string
   std::printf("%s: irregular, remeshed first\n", path.c_str());
   printReport(path, report, sr->positions.size(), size_t(sr->baseFaces.size()) << (2 * sr->levels),
               secondsSince(t0));
-  encodeOptions->inputVertices = uint32_t(mesh.positions.size());
-  encodeOptions->inputFaces = uint32_t(mesh.triangles.size());
-  encodeOptions->remeshRms = report.distance.rms;
-  encodeOptions->remeshHausdorff = report.distance.hausdorff;
-  encodeOptions->hasRemesh = true;
-  RemeshRecord& m = encodeOptions->remesh;
+  source->inputVertices = uint32_t(mesh.positions.size());
+  source->inputFaces = uint32_t(mesh.triangles.size());
+  source->remeshRms = report.distance.rms;
+  source->remeshHausdorff = report.distance.hausdorff;
+  source->hasRemesh = true;
+  RemeshRecord& m = source->remesh;
   m.psnr = report.distance.psnr;
   m.inputDiagonal = report.distance.diagonal;
   m.normalShare = float(report.details.overall.normalShare());

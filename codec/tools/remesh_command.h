@@ -7,7 +7,6 @@
 #include <nlohmann/json.hpp>
 
 #include "patchwave/bundle.h"
-
 #include "patchwave/encode.h"
 #include "patchwave/remesh.h"
 #include "patchwave/semi_regular.h"
@@ -33,9 +32,9 @@ RemeshCommand* addRemeshCommand(CLI::App& app);
 Status runRemeshCommand(const RemeshCommand& command);
 
 // For encode: remeshes `mesh` (read from `path`), prints the report, and records the
-// remeshing error and the input's size in `encodeOptions`.
+// remeshing error and the input's size in `source`.
 StatusOr<SemiRegularMesh> remeshForEncode(const TriMesh& mesh, const std::string& path,
-                                          const RemeshOptions& options, EncodeOptions* encodeOptions);
+                                          const RemeshOptions& options, EncodeSource* source);
 
 // `info` of a bundle: its 'RMSH' section as JSON, and as text from that JSON.
 nlohmann::json remeshRecordJson(const BundleIndex& index);

@@ -2,7 +2,7 @@
 // has before it needs the frame.
 #include <cmath>
 
-#include "patchwave/wavelet.h"
+#include "wavelet/transform.h"
 #include "wavelet_internal.h"
 
 namespace patchwave {

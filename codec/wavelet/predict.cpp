@@ -1,6 +1,6 @@
 // Prediction of odd vertices: the modified Butterfly (with the four-point rule along
 // boundaries) and the midpoint. The rule choice is documented at StencilRule.
-#include "patchwave/wavelet.h"
+#include "wavelet/transform.h"
 #include "wavelet_internal.h"
 
 namespace patchwave {

@@ -2,7 +2,7 @@
 // remesh whose details lie along the normal costs about one scalar per vertex to code.
 #include <cmath>
 
-#include "patchwave/wavelet.h"
+#include "wavelet/transform.h"
 #include "wavelet_internal.h"
 
 namespace patchwave {

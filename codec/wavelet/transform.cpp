@@ -3,7 +3,7 @@
 // level j only: the decoder can stop, or resume, at any level.
 #include <algorithm>
 
-#include "patchwave/wavelet.h"
+#include "wavelet/transform.h"
 #include "wavelet_internal.h"
 
 namespace patchwave {

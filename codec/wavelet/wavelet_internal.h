@@ -3,8 +3,8 @@
 // let the transform fetch each edge's stencil once for both prediction and frame.
 #pragma once
 
-#include "patchwave/hierarchy.h"
-#include "patchwave/wavelet.h"
+#include "hierarchy/hierarchy.h"
+#include "wavelet/transform.h"
 
 namespace patchwave::wavelet_detail {
 

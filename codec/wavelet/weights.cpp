@@ -4,7 +4,7 @@
 // [0, pi/4], where a Taylor polynomial in Horner form (+ and * only) is accurate to an ulp.
 #include <cassert>
 
-#include "patchwave/wavelet.h"
+#include "wavelet/transform.h"
 
 namespace patchwave {
 namespace {

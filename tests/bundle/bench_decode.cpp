@@ -21,6 +21,7 @@
 #include <vector>
 
 #include "geometry.h"
+#include "patchwave/decode.h"
 #include "patchwave/encode.h"
 #include "patchwave/io.h"
 

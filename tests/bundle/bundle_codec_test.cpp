@@ -23,10 +23,10 @@ using test::psnr;
 
 TEST_CASE("whole bundle decodes close to the input, as estimated", "[bundle][codec]") {
   const TriMesh input = bumpySphere(4);
-  EncodeOptions options;
-  options.reference = &input;
+  EncodeSource source;
+  source.reference = &input;
   EncodeReport report;
-  auto file = encodeBundle(detected(input), options, &report);
+  auto file = encodeBundle(detected(input), EncodeOptions{}, source, &report);
   REQUIRE(file.ok());
   CHECK(report.bundleBytes == file->size());
   CHECK(report.streamBytes == report.fullStreamBytes);
@@ -37,7 +37,7 @@ TEST_CASE("whole bundle decodes close to the input, as estimated", "[bundle][cod
   CHECK(index->levels == 4);
   CHECK(index->baseVertices == 12);
   CHECK(index->inputVertices == input.positions.size());
-  CHECK((index->patches[0].flags & kPatchStreamComplete) != 0);
+  CHECK((index->patches[0].flags & kStreamComplete) != 0);
 
   DecodeReport decodeReport;
   auto mesh = decodeBundleFile(*file, UINT64_MAX, -1, &decodeReport);
@@ -102,7 +102,7 @@ TEST_CASE("a stream fed in random pieces decodes bit-identically", "[bundle][cod
   bool previewed = false;
   while (at < stream.length) {
     const uint64_t n = std::min<uint64_t>(stream.length - at, 1 + rng() % 97);
-    REQUIRE(decoder->feedPatch(0, file->data() + stream.offset + at, size_t(n)).ok());
+    REQUIRE(decoder->feedStream(0, file->data() + stream.offset + at, size_t(n)).ok());
     at += n;
     if (!previewed && at > stream.length / 2) {  // synthesis on demand mid-stream
       auto partial = decoder->mesh();
@@ -111,11 +111,11 @@ TEST_CASE("a stream fed in random pieces decodes bit-identically", "[bundle][cod
       previewed = true;
     }
   }
-  REQUIRE(decoder->finishPatch(0).ok());
+  REQUIRE(decoder->finishStream(0).ok());
   auto pieces = decoder->mesh();
   REQUIRE(pieces.ok());
   CHECK(pieces->positions == whole->positions);
-  CHECK(decoder->feedPatch(0, file->data(), 1).message().find("more bytes") != std::string::npos);
+  CHECK(decoder->feedStream(0, file->data(), 1).message().find("more bytes") != std::string::npos);
 }
 
 TEST_CASE("rate targets: bytes, bits per vertex, PSNR", "[bundle][codec]") {
@@ -125,14 +125,14 @@ TEST_CASE("rate targets: bytes, bits per vertex, PSNR", "[bundle][codec]") {
   EncodeOptions bytes;
   bytes.targetBytes = 3000;
   EncodeReport report;
-  auto cut = encodeBundle(sr, bytes, &report);
+  auto cut = encodeBundle(sr, bytes, {}, &report);
   REQUIRE(cut.ok());
   CHECK(cut->size() <= 3000);
   CHECK(cut->size() > 2800);
   CHECK(report.streamBytes < report.fullStreamBytes);
   auto index = readBundleIndex(cut->data(), cut->size());
   REQUIRE(index.ok());
-  CHECK((index->patches[0].flags & kPatchStreamComplete) == 0);
+  CHECK((index->patches[0].flags & kStreamComplete) == 0);
   CHECK(index->patches[0].truncation.back().bytes == index->chunks[1].length);
   auto decoded = decodeBundleFile(*cut);
   REQUIRE(decoded.ok());
@@ -145,8 +145,9 @@ TEST_CASE("rate targets: bytes, bits per vertex, PSNR", "[bundle][codec]") {
 
   EncodeOptions quality;
   quality.targetPsnr = 60;
-  quality.reference = &input;
-  auto byPsnr = encodeBundle(sr, quality, &report);
+  EncodeSource source;
+  source.reference = &input;
+  auto byPsnr = encodeBundle(sr, quality, source, &report);
   REQUIRE(byPsnr.ok());
   auto mesh = decodeBundleFile(*byPsnr);
   REQUIRE(mesh.ok());
@@ -180,7 +181,7 @@ TEST_CASE("a damaged stream costs only its patch; a damaged base is an error", "
   DecodeReport report;
   auto damaged = decodeBundleFile(stream, UINT64_MAX, -1, &report);
   REQUIRE(damaged.ok());
-  REQUIRE(report.damagedPatches == std::vector<uint32_t>{0});
+  REQUIRE(report.damagedStreams == std::vector<uint32_t>{0});
   REQUIRE(report.notes.size() == 1);
   CHECK_THAT(report.notes[0], Catch::Contains("CRC"));
   CHECK(damaged->positions == baseOnly->positions);
@@ -219,7 +220,7 @@ TEST_CASE("faults: every truncation and sampled bit flips of a small bundle", "[
     }
     INFO("prefix of " << n << " bytes: " << (mesh.ok() ? "" : mesh.status().message()));
     REQUIRE(mesh.ok());
-    CHECK(report.damagedPatches.empty());
+    CHECK(report.damagedStreams.empty());
     auto asPrefix = decodeBundleFile(*file, n);
     REQUIRE(asPrefix.ok());
     CHECK(mesh->positions == asPrefix->positions);
@@ -236,7 +237,7 @@ TEST_CASE("faults: every truncation and sampled bit flips of a small bundle", "[
       CHECK_FALSE(mesh.ok());
     } else {
       REQUIRE(mesh.ok());
-      CHECK(report.damagedPatches == std::vector<uint32_t>{0});
+      CHECK(report.damagedStreams == std::vector<uint32_t>{0});
     }
   }
 }

@@ -7,7 +7,7 @@
 
 #include "core/crc32.h"
 #include "patchwave/bundle.h"
-#include "patchwave/range_coder.h"
+#include "coding/range_coder.h"
 
 using namespace patchwave;
 
@@ -31,24 +31,24 @@ BundleIndex sampleIndex() {
                   {ChunkKind::kPatchStream, 0x22222222u, 0, 5000},
                   {ChunkKind::kPatchStream, 0x33333333u, 0, 300},
                   {ChunkKind::kSeamStream, 0x44444444u, 0, 200}};
-  PatchRecord patch;
+  StreamRecord patch;
   patch.chunk = 1;
   patch.filter = 1;
   patch.normalShift = 2;
-  patch.flags = kPatchStreamComplete;
+  patch.flags = kStreamComplete;
   patch.step = 0.001;
   patch.boxMin = {-1, -2, -3};
   patch.boxMax = {0.5f, 0.25f, 3};
   patch.coneAxis = {0, 0, 1};
   patch.coneCos = 0.5f;
   patch.truncation = {{4, storedRmsError(0.5)}, {100, storedRmsError(0.05)}, {5000, storedRmsError(0.001)}};
-  PatchRecord second = patch;
+  StreamRecord second = patch;
   second.chunk = 2;
   second.cluster = 1;
   second.step = 0.002;  // its own step
   second.truncation.clear();  // a doubling table: stored as its errors alone
   for (const uint32_t b : doublingTruncationBytes(300)) second.truncation.push_back({b, storedRmsError(3.0 / b)});
-  PatchRecord seam = patch;
+  StreamRecord seam = patch;
   seam.chunk = 3;
   seam.cluster = 255;
   seam.filter = 0;
@@ -137,7 +137,7 @@ TEST_CASE("index round trip", "[bundle]") {
   }
   REQUIRE(back->patches.size() == 2);
   CHECK(back->patches[0].filter == 1);
-  CHECK(back->patches[0].flags == kPatchStreamComplete);
+  CHECK(back->patches[0].flags == kStreamComplete);
   CHECK(back->patches[0].step == 0.001);
   CHECK(back->patches[1].step == 0.002);
   CHECK(back->patches[0].normalShift == 2);
@@ -196,7 +196,7 @@ TEST_CASE("boxes are stored outward, cones widened: both still hold what they he
     return double(seed >> 8) / double(1u << 24);
   };
   for (int trial = 0; trial < 200; ++trial) {
-    PatchRecord& p = index.patches[0];
+    StreamRecord& p = index.patches[0];
     for (int a = 0; a < 3; ++a) {
       const double lo = index.boxMin[a], span = index.boxMax[a] - lo;
       double u = next(), v = next();
@@ -210,7 +210,7 @@ TEST_CASE("boxes are stored outward, cones widened: both still hold what they he
     const std::vector<uint8_t> bytes = writeBundleHeaderAndIndex(index);
     auto back = readBundleIndex(bytes.data(), bytes.size());
     REQUIRE(back.ok());
-    const PatchRecord& q = back->patches[0];
+    const StreamRecord& q = back->patches[0];
     for (int a = 0; a < 3; ++a) {
       CHECK(q.boxMin[a] <= p.boxMin[a]);
       CHECK(q.boxMax[a] >= p.boxMax[a]);

@@ -10,8 +10,8 @@
 
 #include "patchwave/decode.h"
 #include "patchwave/encode.h"
-#include "patchwave/hierarchy.h"
-#include "patchwave/wavelet.h"
+#include "hierarchy/hierarchy.h"
+#include "wavelet/transform.h"
 #include "patchwave/metric.h"
 #include "bundle_test_util.h"
 #include "support/mesh_checks.h"
@@ -109,7 +109,7 @@ std::vector<uint8_t> encodedWith(const SemiRegularMesh& sr, const std::vector<ui
                                  EncodeReport* report = nullptr) {
   EncodeOptions options;
   options.partition = &partition;
-  auto file = encodeBundle(sr, options, report);
+  auto file = encodeBundle(sr, options, {}, report);
   REQUIRE(file.ok());
   return std::move(file).value();
 }
@@ -173,7 +173,7 @@ TEST_CASE("a damaged seam or patch stream leaves the others whole", "[bundle][pa
     DecodeReport report;
     auto mesh = decodeBundleFile(bad, UINT64_MAX, -1, &report);
     REQUIRE(mesh.ok());
-    REQUIRE(report.damagedPatches == std::vector<uint32_t>{damaged});
+    REQUIRE(report.damagedStreams == std::vector<uint32_t>{damaged});
     // Patches that do not need the damaged stream are bit-identical.
     for (uint32_t p = 0; p < index.patches.size(); ++p) {
       const auto needed = probe.streamsOfPatch(p);
@@ -277,11 +277,11 @@ TEST_CASE("segmentation rules and the adaptive filter choice encode and decode",
     EncodeOptions options;
     options.segmentation = s;
     EncodeReport plain, adaptive;
-    auto file = encodeBundle(sr, options, &plain);
+    auto file = encodeBundle(sr, options, {}, &plain);
     REQUIRE(file.ok());
     CHECK(plain.patches >= 1);
     options.adaptive = true;
-    auto best = encodeBundle(sr, options, &adaptive);
+    auto best = encodeBundle(sr, options, {}, &adaptive);
     REQUIRE(best.ok());
     CHECK(adaptive.fullStreamBytes <= plain.fullStreamBytes);
     auto mesh = decodeBundleFile(*best);
@@ -299,11 +299,11 @@ TEST_CASE("the adaptive chain merges neighbours that chose the same filter and k
   EncodeOptions options;
   options.partition = &partition;
   EncodeReport plain, adaptive;
-  auto fixedFilter = encodeBundle(sr, options, &plain);
+  auto fixedFilter = encodeBundle(sr, options, {}, &plain);
   REQUIRE(fixedFilter.ok());
   REQUIRE(plain.patches == 4);
   options.adaptive = true;
-  auto file = encodeBundle(sr, options, &adaptive);
+  auto file = encodeBundle(sr, options, {}, &adaptive);
   REQUIRE(file.ok());
   // The faceted quarters chose the linear filter and merged, as did the smooth ones.
   CHECK(adaptive.patches == 2);
@@ -332,7 +332,7 @@ TEST_CASE("the adaptive chain merges neighbours that chose the same filter and k
   EncodeOptions rule1;
   rule1.segmentation = Segmentation::kRule1;
   rule1.adaptive = true;
-  auto merged = encodeBundle(bumpy, rule1, &adaptive);
+  auto merged = encodeBundle(bumpy, rule1, {}, &adaptive);
   REQUIRE(merged.ok());
   CHECK(adaptive.patches == 1);
   auto mergedIndex = readBundleIndex(merged->data(), merged->size());
@@ -356,7 +356,7 @@ TEST_CASE("the adaptive chain on degenerate partitions encodes, decodes and neve
     REQUIRE(plain.ok());
     options.adaptive = true;
     EncodeReport report;
-    auto file = encodeBundle(sr, options, &report);
+    auto file = encodeBundle(sr, options, {}, &report);
     REQUIRE(file.ok());
     CHECK(file->size() <= plain->size());
     // The bumpy sphere takes one filter everywhere: every partition merges into one patch.
@@ -391,7 +391,7 @@ TEST_CASE("the adaptive chain keeps one patch, of the cheaper filter, when that 
     options.relativeStep = c.step;
     options.adaptive = true;
     EncodeReport report;
-    auto file = encodeBundle(sr, options, &report);
+    auto file = encodeBundle(sr, options, {}, &report);
     REQUIRE(file.ok());
     CHECK(report.patches == 1);
     bool split = false, single = false;

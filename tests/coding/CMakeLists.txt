@@ -6,7 +6,7 @@ patchwave_test(test_coding SOURCES
 
 # Speed and compression figures (not a test): ./build/tests/coding/bench_coding [--speed|--sizes|--rd]
 add_executable(bench_coding bench_coding.cpp coding_test_data.cpp)
-target_link_libraries(bench_coding PRIVATE patchwave_core patchwave_metric)
+target_link_libraries(bench_coding PRIVATE patchwave_internal patchwave_core patchwave_metric)
 target_include_directories(bench_coding PRIVATE ${CMAKE_SOURCE_DIR}/tests)
 target_compile_definitions(bench_coding PRIVATE PATCHWAVE_SHARED_DATA="${PATCHWAVE_SHARED_DATA}")
 

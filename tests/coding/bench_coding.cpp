@@ -22,7 +22,7 @@
 #include <string>
 
 #include "coding/coding_test_data.h"
-#include "patchwave/coding.h"
+#include "coding/coding.h"
 #include "patchwave/metric.h"
 #include "patchwave/semi_regular.h"
 

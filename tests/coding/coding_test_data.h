@@ -4,8 +4,8 @@
 #include <cstdint>
 #include <vector>
 
-#include "patchwave/coding.h"
-#include "patchwave/hierarchy.h"
+#include "coding/coding.h"
+#include "hierarchy/hierarchy.h"
 #include "patchwave/mesh.h"
 
 namespace patchwave::test {

@@ -3,7 +3,7 @@
 #include <cmath>
 
 #include "coding_test_data.h"
-#include "patchwave/coding.h"
+#include "coding/coding.h"
 #include "support/test_meshes.h"
 
 using namespace patchwave;

@@ -4,7 +4,7 @@
 #include <cmath>
 #include <random>
 
-#include "patchwave/range_coder.h"
+#include "coding/range_coder.h"
 
 using namespace patchwave;
 

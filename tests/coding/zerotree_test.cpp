@@ -5,7 +5,7 @@
 #include <string>
 
 #include "coding_test_data.h"
-#include "patchwave/coding.h"
+#include "coding/coding.h"
 #include "support/test_meshes.h"
 
 using namespace patchwave;

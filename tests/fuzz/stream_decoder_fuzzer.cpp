@@ -6,9 +6,9 @@
 #include <cstdint>
 #include <vector>
 
-#include "patchwave/coding.h"
-#include "patchwave/hierarchy.h"
-#include "patchwave/patches.h"
+#include "coding/coding.h"
+#include "hierarchy/hierarchy.h"
+#include "patch/patches.h"
 #include "support/test_meshes.h"
 
 namespace {

@@ -4,6 +4,7 @@
 #include <filesystem>
 
 #include "patchwave/io.h"
+#include "hierarchy/hierarchy.h"
 #include "patchwave/semi_regular.h"
 #include "support/test_meshes.h"
 

@@ -3,7 +3,7 @@
 #include <algorithm>
 #include <set>
 
-#include "patchwave/hierarchy.h"
+#include "hierarchy/hierarchy.h"
 #include "patchwave/topology.h"
 #include "support/hierarchy_helpers.h"
 #include "support/test_meshes.h"

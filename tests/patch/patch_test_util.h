@@ -11,8 +11,8 @@
 #include <string>
 #include <vector>
 
-#include "patchwave/hierarchy.h"
-#include "patchwave/patches.h"
+#include "hierarchy/hierarchy.h"
+#include "patch/patches.h"
 #include "support/hierarchy_helpers.h"
 #include "support/test_meshes.h"
 

@@ -6,12 +6,12 @@
 #include <optional>
 #include <vector>
 
-#include "patchwave/coding.h"
+#include "coding/coding.h"
 #include "patchwave/io.h"
-#include "patchwave/patches.h"
-#include "patchwave/segment.h"
+#include "patch/patches.h"
+#include "segment/segment_stages.h"
 #include "patchwave/semi_regular.h"
-#include "patchwave/wavelet.h"
+#include "wavelet/transform.h"
 
 namespace patchwave::tools {
 

@@ -14,7 +14,7 @@
 #include <string>
 
 #include "patch_tools.h"
-#include "patchwave/range_coder.h"
+#include "coding/range_coder.h"
 
 namespace pw = patchwave;
 

@@ -2,7 +2,7 @@
 
 #include <set>
 
-#include "patchwave/segment.h"
+#include "segment/segment_stages.h"
 #include "segment_test_util.h"
 
 using namespace patchwave;

@@ -2,7 +2,7 @@
 
 #include <vector>
 
-#include "patchwave/segment.h"
+#include "segment/segment_stages.h"
 
 using namespace patchwave;
 

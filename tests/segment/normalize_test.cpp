@@ -3,8 +3,8 @@
 #include <algorithm>
 #include <random>
 
-#include "patchwave/segment.h"
-#include "patchwave/wavelet.h"
+#include "segment/segment_stages.h"
+#include "wavelet/transform.h"
 #include "segment_test_util.h"
 
 using namespace patchwave;

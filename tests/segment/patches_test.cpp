@@ -3,7 +3,7 @@
 #include <set>
 #include <vector>
 
-#include "patchwave/segment.h"
+#include "segment/segment_stages.h"
 #include "segment_test_util.h"
 
 using namespace patchwave;

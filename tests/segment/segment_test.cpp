@@ -5,9 +5,9 @@
 #include <random>
 
 #include "patchwave/io.h"
-#include "patchwave/segment.h"
+#include "segment/segment_stages.h"
 #include "patchwave/semi_regular.h"
-#include "patchwave/wavelet.h"
+#include "wavelet/transform.h"
 #include "segment_test_util.h"
 
 using namespace patchwave;
@@ -196,7 +196,7 @@ TEST_CASE("patch colours: one per patch, the smooth cluster darker", "[segment]"
   const CapSphere& s = capSphere();
   auto p = segmentSurface(s.h, s.positions);
   REQUIRE(p.ok());
-  const std::vector<Rgb> colors = patchFaceColors(s.h, *p);
+  const std::vector<Rgb> colors = patchFaceColors(*p, s.h.levels());
   REQUIRE(colors.size() == s.h.faceCount(3));
   std::vector<Rgb> ofPatch(p->patchCount());
   std::vector<bool> seen(p->patchCount(), false);

@@ -6,9 +6,9 @@
 #include <random>
 #include <vector>
 
-#include "patchwave/hierarchy.h"
+#include "hierarchy/hierarchy.h"
 #include "patchwave/mesh.h"
-#include "patchwave/segment.h"
+#include "segment/segment_stages.h"
 #include "support/hierarchy_helpers.h"
 #include "support/test_meshes.h"
 

@@ -3,7 +3,7 @@
 
 #include <catch2/catch.hpp>
 
-#include "patchwave/hierarchy.h"
+#include "hierarchy/hierarchy.h"
 #include "patchwave/mesh.h"
 
 namespace patchwave::test {

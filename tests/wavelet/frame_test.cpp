@@ -2,7 +2,7 @@
 
 #include <cmath>
 
-#include "patchwave/wavelet.h"
+#include "wavelet/transform.h"
 #include "wavelet_test_util.h"
 
 using namespace patchwave;

@@ -3,7 +3,7 @@
 #include <cmath>
 #include <map>
 
-#include "patchwave/wavelet.h"
+#include "wavelet/transform.h"
 #include "wavelet_test_util.h"
 
 using namespace patchwave;

@@ -6,7 +6,7 @@
 
 #include "patchwave/io.h"
 #include "patchwave/semi_regular.h"
-#include "patchwave/wavelet.h"
+#include "wavelet/transform.h"
 #include "wavelet_test_util.h"
 
 using namespace patchwave;

@@ -7,7 +7,7 @@
 #include <random>
 #include <vector>
 
-#include "patchwave/hierarchy.h"
+#include "hierarchy/hierarchy.h"
 #include "patchwave/mesh.h"
 #include "support/hierarchy_helpers.h"
 #include "support/test_meshes.h"

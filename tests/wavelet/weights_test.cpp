@@ -3,7 +3,7 @@
 #include <cmath>
 #include <vector>
 
-#include "patchwave/wavelet.h"
+#include "wavelet/transform.h"
 
 using namespace patchwave;
 

@@ -23,9 +23,14 @@ inline constexpr uint32_t kMaxIndexSize = 64u << 20;
 // for one patch, so the count alone must not decide an allocation.
 inline constexpr uint32_t kMaxBaseFaces = 1u << 24;
 
-// PatchRecord::flags: the stream is the encoder's whole stream (its decoder pads the
+// StreamRecord::flags: the stream is the encoder's whole stream (its decoder pads the
 // final zeros the encoder left out), not a prefix cut by rate control.
-inline constexpr uint8_t kPatchStreamComplete = 1;
+inline constexpr uint8_t kStreamComplete = 1;
+
+// The base chunk: a wrapper of kBaseChunkHeaderSize bytes (encoding, 3 reserved zero
+// bytes, the bitstream's length) before the base mesh's bitstream.
+inline constexpr size_t kBaseChunkHeaderSize = 8;
+inline constexpr uint8_t kBaseEncodingDraco = 0;
 
 enum class ChunkKind : uint8_t { kBase = 0, kPatchStream = 1, kSeamStream = 2 };
 
@@ -65,7 +70,6 @@ struct StreamRecord {
   // the range-coded bit-planes after it, so a chunk's first byte already decodes.
   std::array<uint8_t, 4> streamHeader{};
 };
-using PatchRecord = StreamRecord;
 
 // One step of the encoder's rate-distortion order: stream `stream` (patches first,
 // then seams) is fetched up to its first `bytes` bytes.
@@ -131,6 +135,9 @@ struct BundleIndex {
 // bytes in the index's fetch order gets. `allowed` (optional, one flag a stream) skips
 // the steps of other streams. A step that does not fit entirely is taken in part.
 std::vector<uint64_t> fetchGrants(const BundleIndex& index, uint64_t budget,
+                                  const std::vector<uint8_t>* allowed = nullptr);
+// The same for a fetch order over `streams` streams.
+std::vector<uint64_t> fetchGrants(const std::vector<FetchStep>& order, uint32_t streams, uint64_t budget,
                                   const std::vector<uint8_t>* allowed = nullptr);
 // The rate-distortion order of streams given their (bytes, squared error) points, 0 bytes
 // meaning the first point's error: every stream's lower convex hull, all hull segments by

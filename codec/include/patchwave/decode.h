@@ -1,9 +1,15 @@
-// Decoding a bundle, piece by piece: header and index first, then the base mesh, then
-// bytes of any patch stream in pieces of any size and any order. Decoding resumes where
-// it stopped; mesh() synthesises the surface from whatever has arrived.
+// Decoding a bundle. Three entry points, from the most to the least control:
+//   - BundleDecoder: piece by piece, as a streaming client does. Header and index first,
+//     then the base mesh, then bytes of any stream in pieces of any size and any order;
+//     decoding resumes where it stopped, and mesh() synthesises the surface from
+//     whatever has arrived;
+//   - whole files held in memory (or their first bytes): openBundleFile, then
+//     feedBundleFile or feedSelective (a byte budget, a region of interest);
+//   - natively, decodeBundleFile and decodeBundleSelective do all of it in one call.
 //
-// Portable (native and WebAssembly): the base chunk's Draco bytes are decoded outside,
-// natively by decodeBaseChunk (patchwave_codec) or in JavaScript, and handed to setBaseMesh.
+// Everything but the base chunk's Draco bitstream is portable (native and WebAssembly,
+// patchwave_core). Natively decodeBaseChunk decodes it (patchwave_codec, libdraco); in the
+// browser, Draco's JavaScript decoder does, and its mesh goes to setBaseMesh.
 #pragma once
 
 #include <cstdint>
@@ -12,14 +18,14 @@
 #include <vector>
 
 #include "patchwave/bundle.h"
-#include "patchwave/coding.h"
-#include "patchwave/hierarchy.h"
 #include "patchwave/mesh.h"
-#include "patchwave/patches.h"
 #include "patchwave/status.h"
 #include "patchwave/wavelet.h"
 
 namespace patchwave {
+
+class Hierarchy;
+class PatchLayout;
 
 // Decoder memory is about 80 bytes a finest face over all levels (hierarchy, stream
 // state, positions), so an index whose finest level exceeds this many faces is refused
@@ -38,7 +44,7 @@ StatusOr<BytesView> baseChunkDraco(const uint8_t* chunk, size_t size);
 // How the decoder builds a surface from what has arrived (BundleDecoder::mesh).
 struct MeshRequest {
   // Per patch depth, 0 .. levels (-1 or missing entries: the finest). Neighbours at
-  // different depths are stitched without cracks (patchFaces in patches.h).
+  // different depths are stitched without cracks.
   std::vector<int> patchDepth;
   int depth = -1;  // the depth of patches not in patchDepth (-1: the finest)
 };
@@ -53,6 +59,9 @@ class BundleDecoder {
  public:
   // `data` holds at least the header and the index (bundleHeaderAndIndexSize()).
   static StatusOr<BundleDecoder> open(const uint8_t* data, size_t size);
+  BundleDecoder(BundleDecoder&&) noexcept;
+  BundleDecoder& operator=(BundleDecoder&&) noexcept;
+  ~BundleDecoder();
 
   const BundleIndex& index() const { return index_; }
 
@@ -60,11 +69,13 @@ class BundleDecoder {
   // it against the index, builds the hierarchy and the patch layout (whose seams must
   // be the index's).
   Status setBaseMesh(const TriMesh& base);
-  bool hasBase() const { return hierarchy_ != nullptr; }
-  const Hierarchy& hierarchy() const { return *hierarchy_; }
-  const PatchLayout& layout() const { return *layout_; }
+  bool hasBase() const;
+  // Internal structures (codec/hierarchy/hierarchy.h, codec/patch/patches.h), once the
+  // base is set.
+  const Hierarchy& hierarchy() const;
+  const PatchLayout& layout() const;
 
-  // Streams: patches 0 .. P-1, then seams P .. P+S-1 (index().stream(s)).
+  // Streams: patches' 0 .. P-1, then seams' P .. P+S-1 (index().stream(s)).
   uint32_t streamCount() const { return index_.streamCount(); }
   // The streams patch p needs: its own, then its seams'.
   std::vector<uint32_t> streamsOfPatch(uint32_t patch) const;
@@ -76,13 +87,8 @@ class BundleDecoder {
   // Forgets what a stream gave (a damaged chunk): its coefficients are then 0, and
   // feeding may start again from its first byte.
   Status dropStream(uint32_t stream);
-  uint64_t bytesReceived(uint32_t stream) const { return streams_[stream].received; }
-  bool finished(uint32_t stream) const { return streams_[stream].finished; }
-
-  // Patch-numbered shorthands (stream = patch).
-  Status feedPatch(uint32_t patch, const uint8_t* data, size_t size) { return feedStream(patch, data, size); }
-  Status finishPatch(uint32_t patch) { return finishStream(patch); }
-  Status dropPatch(uint32_t patch) { return dropStream(patch); }
+  uint64_t bytesReceived(uint32_t stream) const;
+  bool finished(uint32_t stream) const;
 
   // The surface at level `depth` (-1: the finest) from what has arrived.
   StatusOr<TriMesh> mesh(int depth = -1) const;
@@ -93,21 +99,65 @@ class BundleDecoder {
   std::vector<WaveletFilter> filters() const;
 
  private:
-  struct StreamState {
-    std::shared_ptr<const CoefficientTree> tree;
-    std::unique_ptr<ZerotreeDecoder> decoder;  // made at the first byte
-    uint64_t received = 0;
-    uint32_t crc = 0;
-    bool finished = false;
-  };
+  struct Decoded;  // what the base and the streams gave
+  BundleDecoder();
   Status checkStream(uint32_t stream) const;
-  std::string nameOf(uint32_t stream) const;
 
   BundleIndex index_;
-  std::vector<Vec3> basePositions_;
-  std::unique_ptr<Hierarchy> hierarchy_;  // stable address: the layout and trees point to it
-  std::unique_ptr<PatchLayout> layout_;
-  std::vector<StreamState> streams_;
+  std::unique_ptr<Decoded> decoded_;
 };
+
+// ---- Whole files --------------------------------------------------------------------
+
+// What whole-file and selective decoding report: a stream that fails its CRC or decodes
+// as corrupt costs only that stream; it is listed, and the surface is synthesised
+// without its details. A damaged header, index or base mesh is an error (nothing can be
+// decoded without them).
+struct DecodeReport {
+  uint64_t bytesUsed = 0;
+  std::vector<uint32_t> damagedStreams;
+  std::vector<std::string> notes;  // one line per damaged stream
+};
+
+// A bundle file in memory, or its first `size` bytes: the decoder over its header and
+// index, and the base chunk's Draco bytes (within `size`, their CRC checked) for the
+// caller to decode and give to decoder.setBaseMesh.
+struct OpenedFile {
+  BundleDecoder decoder;
+  BytesView baseDraco;
+};
+StatusOr<OpenedFile> openBundleFile(const uint8_t* data, size_t size);
+
+// After setBaseMesh: feeds every stream as far as the first `size` bytes of the file go
+// (a short file is a prefix, an interrupted download).
+Status feedBundleFile(BundleDecoder* decoder, const uint8_t* data, size_t size, DecodeReport* report = nullptr);
+
+// Selective decoding: `bytes` spent over header, index, base and streams in the
+// encoder's rate-distortion order; with a region of interest, the ROI patches' streams
+// (their own and their seams') get the budget, and the other patches are the base
+// (depth 0), the subdivision surface without details, or get `othersBytes` of their
+// streams in the same order.
+enum class OthersMode : uint8_t { kBase, kSubdivision, kBytes };
+struct SelectiveDecode {
+  uint64_t bytes = UINT64_MAX;
+  int depth = -1;             // depth of the decoded patches (-1: finest)
+  std::vector<uint32_t> roi;  // empty: every patch
+  OthersMode others = OthersMode::kBase;
+  uint64_t othersBytes = 0;
+};
+// After setBaseMesh: feeds what `request` grants from the whole file at `data`, and
+// returns the depths to synthesise with (BundleDecoder::mesh).
+StatusOr<MeshRequest> feedSelective(BundleDecoder* decoder, const uint8_t* data, const SelectiveDecode& request,
+                                    DecodeReport* report = nullptr);
+
+// ---- Native only (patchwave_codec: libdraco) ------------------------------------------
+
+// The base chunk's mesh.
+StatusOr<TriMesh> decodeBaseChunk(const uint8_t* chunk, size_t size);
+// A whole bundle file, or its first `maxBytes` bytes, at `depth` (-1: finest).
+StatusOr<TriMesh> decodeBundleFile(const std::vector<uint8_t>& file, uint64_t maxBytes = UINT64_MAX,
+                                   int depth = -1, DecodeReport* report = nullptr);
+StatusOr<PatchMesh> decodeBundleSelective(const std::vector<uint8_t>& file, const SelectiveDecode& request,
+                                          DecodeReport* report = nullptr);
 
 }  // namespace patchwave

@@ -9,6 +9,8 @@
 #include <Eigen/Core>
 #include <Eigen/Geometry>  // cross products
 
+#include "patchwave/limits.h"
+
 namespace patchwave {
 
 using Vec3 = Eigen::Vector3d;

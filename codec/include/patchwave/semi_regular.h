@@ -5,7 +5,6 @@
 
 #include <vector>
 
-#include "patchwave/hierarchy.h"
 #include "patchwave/mesh.h"
 #include "patchwave/status.h"
 
@@ -24,7 +23,7 @@ struct SemiRegularMesh {
 // and returns it in the implicit numbering. A mesh with no such structure comes back
 // with levels == 0 and itself as the base. Fails if the mesh is not a manifold,
 // consistently oriented triangle mesh without unreferenced vertices.
-StatusOr<SemiRegularMesh> detectSubdivision(const TriMesh& mesh, int maxLevels = 12);
+StatusOr<SemiRegularMesh> detectSubdivision(const TriMesh& mesh, int maxLevels = kMaxLevels);
 
 // The same semi-regular mesh over another numbering of its base: `baseFaces` are the
 // base's faces in a new order and rotation over new vertex ids, `baseVertexToOld` maps

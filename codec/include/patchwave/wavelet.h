@@ -1,22 +1,11 @@
-// The wavelet transform of the semi-regular hierarchy (hierarchy.h).
-//
-// Unlifted and interpolating: coarse vertices never move, and the detail of the odd
-// vertex of edge e of level j is its position at level j+1 minus a prediction made from
-// level-j positions only. Details of all levels form one array indexed by coefficient
-// k = v - V_0 (v the odd vertex), level by level: level j's block starts at
-// detailOffset(h, j) and holds edgeCount(j) entries, in edge order.
-//
-// Every function that a decoder runs (predict, localFrame, synthesizeLevel, synthesize)
-// uses only +, -, *, / and sqrt, in a fixed order, and no libm transcendental, so native
-// and WebAssembly builds give bit-identical positions from identical details.
+// Wavelets as a library user chooses and measures them: the prediction filter of a
+// patch's stream, and how much of the detail energy lies along the normal (what makes a
+// remesh cheap to code). The transform itself is internal (codec/wavelet/transform.h).
 #pragma once
 
 #include <cstddef>
 #include <cstdint>
 #include <vector>
-
-#include "patchwave/hierarchy.h"
-#include "patchwave/mesh.h"
 
 namespace patchwave {
 
@@ -24,115 +13,6 @@ enum class WaveletFilter : uint8_t {
   kButterfly = 0,  // modified Butterfly inside, four-point rule along boundaries
   kLinear = 1,     // midpoint of the edge
 };
-
-struct WaveletOptions {
-  WaveletFilter filter = WaveletFilter::kButterfly;
-  // Details as (normal, tangent, bitangent) components of localFrame() rather than x, y, z.
-  bool localFrame = true;
-};
-
-// Which rule predicted an odd vertex. The Butterfly filter chooses, for edge (a, b):
-// - boundary edge: kFourPoint along (before, a, b, after); kMidpoint when the boundary
-//   loop is too short to hold four distinct points (before == b or after == a). There
-//   is no corner rule: topology cannot tell a corner from a boundary vertex of the same
-//   valence on a smooth curve, so corners (of a planar grid, say) get rounded off;
-// - interior edge, an endpoint interior of valence k >= 3, k != 6 ("extraordinary"):
-//   that endpoint's modified-Butterfly stencil (kExtraordinary), or the average of both
-//   endpoints' stencils when both are extraordinary (kTwoExtraordinary);
-// - any other interior edge: the eight-point rule. With both endpoints interior of
-//   valence 6 every wing exists (kRegular). An edge touching the boundary may miss
-//   wings: a missing wing across edge (x, y) of triangle (x, y, z) is replaced by its
-//   reflection x + y - z (kReflectedWings). This keeps affine reproduction, needs no
-//   special tables for boundary valences, and degrades to the midpoint when all four
-//   wings are missing. Boundary vertices never use a modified stencil: their ring is
-//   not a closed fan, which the Fourier-derived weights assume.
-// Interior vertices of valence < 3 (only a two-face "pillow" has them) count as regular,
-// so every configuration the hierarchy builds has a defined prediction.
-enum class StencilRule : uint8_t {
-  kMidpoint,
-  kFourPoint,
-  kRegular,
-  kReflectedWings,
-  kExtraordinary,
-  kTwoExtraordinary,
-};
-
-// Buffers reused across predictions so that whole levels run without allocating once
-// warm: two one-ring buffers and the modified-Butterfly weights per valence met so far.
-// Not thread-safe: one per thread.
-class PredictionScratch {
- public:
-  // A buffer of at least `n` entries; `which` (0 or 1) selects one of two.
-  uint32_t* ring(int which, size_t n);
-  // Modified-Butterfly weights s_0 .. s_{k-1} for valence k >= 3, computed once.
-  const double* butterflyWeights(size_t valence);
-
- private:
-  std::vector<uint32_t> ring_[2];
-  std::vector<double> weights_;     // valence k at offset k (k - 1) / 2
-  std::vector<uint8_t> haveWeights_;
-};
-
-// cos(2 pi numerator / denominator), denominator in 1 .. 2^40, from +, -, *, / only, so
-// every platform gets the same bits (within 1e-15 of the exact value). Exact at
-// multiples of a quarter turn.
-double cosTwoPiFraction(int64_t numerator, int64_t denominator);
-
-// Weight of the extraordinary vertex itself in its modified-Butterfly stencil.
-inline constexpr double kButterflyCenterWeight = 0.75;
-// Modified Butterfly (Zorin, Schroeder, Sweldens 1996) ring weights for an interior vertex
-// of valence k >= 3, ring e_0 .. e_{k-1} with e_0 the other endpoint of the edge:
-//   k = 3: (5/12, -1/12, -1/12);  k = 4: (3/8, 0, -1/8, 0);
-//   k >= 5: s_j = (1/4 + cos(2 pi j / k) + 1/2 cos(4 pi j / k)) / k.
-// The s_j sum to 1/4, so with the centre's 3/4 the stencil sums to 1. Writes k values.
-void modifiedButterflyWeights(size_t valence, double* out);
-
-// Prediction of the odd vertex of edge e of level j from level-j positions
-// (positions[v] for v < vertexCount(level)).
-Vec3 predict(const Hierarchy& hierarchy, int level, uint32_t edge, const Vec3* positions,
-             WaveletFilter filter, PredictionScratch& scratch, StencilRule* rule = nullptr);
-
-// Orthonormal frame at the odd vertex of edge e of level j, from level-j positions:
-// - normal: the normalised sum of the unit normals of the edge's one or two faces. Unit
-//   (not area-weighted) normals, so a sliver on one side does not tilt the frame;
-//   if they cancel, face[0]'s normal; if that face is degenerate too, +z;
-// - tangent: b - a made orthogonal to the normal and normalised; if b - a is (nearly)
-//   parallel to the normal or zero, the global axis least aligned with the normal;
-// - bitangent = normal x tangent.
-struct Frame {
-  Vec3 normal, tangent, bitangent;
-};
-Frame localFrame(const Hierarchy& hierarchy, int level, uint32_t edge, const Vec3* positions);
-
-// (normal . v, tangent . v, bitangent . v), and back.
-Vec3 toFrame(const Frame& frame, const Vec3& v);
-Vec3 fromFrame(const Frame& frame, const Vec3& components);
-
-// Coefficient index of the first detail of a level: vertexCount(level) - vertexCount(0).
-inline size_t detailOffset(const Hierarchy& h, int level) {
-  return size_t(h.vertexCount(level)) - h.vertexCount(0);
-}
-
-// Details of every level (detailOffset(h, levels()) entries) from the finest positions
-// (vertexCount(levels()) entries; an empty result if there are fewer).
-std::vector<Vec3> analyze(const Hierarchy& hierarchy, const std::vector<Vec3>& positions,
-                          const WaveletOptions& options = {});
-
-// One synthesis step (0 <= level < levels(), else nothing happens): from
-// positions[0 .. vertexCount(level)) writes the odd vertices of level + 1, growing
-// `positions` to vertexCount(level + 1) if shorter. `details` points
-// at this level's edgeCount(level) details (the block at detailOffset(h, level)), or is
-// nullptr for pure subdivision. `scratch` may be nullptr (then a local one is used).
-void synthesizeLevel(const Hierarchy& hierarchy, int level, const Vec3* details,
-                     const WaveletOptions& options, std::vector<Vec3>* positions,
-                     PredictionScratch* scratch = nullptr);
-
-// Positions of level `depth` (levels() when negative or too large) from the base
-// positions and the details. A level whose block lies beyond details.size() is
-// subdivided without details, so empty `details` gives the pure subdivision surface.
-std::vector<Vec3> synthesize(const Hierarchy& hierarchy, const std::vector<Vec3>& basePositions,
-                             const std::vector<Vec3>& details, const WaveletOptions& options = {},
-                             int depth = -1);
 
 // Energy of details split by frame component: sums of squares of the normal, tangent and
 // bitangent components.
@@ -153,12 +33,5 @@ struct DetailStatistics {
   std::vector<DetailEnergy> levels;  // one per level of details, coarsest first
   DetailEnergy overall;
 };
-
-// Statistics of details in local-frame components (analyze with localFrame = true).
-DetailStatistics detailStatistics(const Hierarchy& hierarchy, const std::vector<Vec3>& localDetails);
-// The same for details analysed with any options: global details are expressed in the
-// local frames of `positions` (the finest positions) first; empty if they are too few.
-DetailStatistics detailStatistics(const Hierarchy& hierarchy, const std::vector<Vec3>& positions,
-                                  const std::vector<Vec3>& details, const WaveletOptions& options);
 
 }  // namespace patchwave

@@ -1,19 +1,51 @@
 #include <algorithm>
 #include <string>
 
+#include "coding/coding.h"
 #include "core/byte_io.h"
 #include "core/crc32.h"
+#include "hierarchy/hierarchy.h"
+#include "patch/patches.h"
 #include "patchwave/decode.h"
 
 namespace patchwave {
 
+struct BundleDecoder::Decoded {
+  struct Stream {
+    std::shared_ptr<const CoefficientTree> tree;
+    std::unique_ptr<ZerotreeDecoder> decoder;  // made at the first byte
+    uint64_t received = 0;
+    uint32_t crc = 0;
+    bool finished = false;
+  };
+  std::vector<Vec3> basePositions;
+  Hierarchy hierarchy;
+  PatchLayout layout;  // refers to `hierarchy`: Decoded stays at one address
+  std::vector<Stream> streams;
+};
+
+BundleDecoder::BundleDecoder() = default;
+BundleDecoder::BundleDecoder(BundleDecoder&&) noexcept = default;
+BundleDecoder& BundleDecoder::operator=(BundleDecoder&&) noexcept = default;
+BundleDecoder::~BundleDecoder() = default;
+
+bool BundleDecoder::hasBase() const { return decoded_ != nullptr; }
+const Hierarchy& BundleDecoder::hierarchy() const { return decoded_->hierarchy; }
+const PatchLayout& BundleDecoder::layout() const { return decoded_->layout; }
+uint64_t BundleDecoder::bytesReceived(uint32_t stream) const {
+  return decoded_ && stream < decoded_->streams.size() ? decoded_->streams[stream].received : 0;
+}
+bool BundleDecoder::finished(uint32_t stream) const {
+  return decoded_ && stream < decoded_->streams.size() && decoded_->streams[stream].finished;
+}
+
 StatusOr<BytesView> baseChunkDraco(const uint8_t* chunk, size_t size) {
   ByteReader r(chunk, size);
   const uint8_t encoding = r.get<uint8_t>();
-  r.skip(3);
+  r.skip(kBaseChunkHeaderSize - 5);  // reserved
   const uint32_t length = r.get<uint32_t>();
   if (r.failed()) return FormatError("base chunk: " + std::to_string(size) + " bytes, too short for its header");
-  if (encoding != 0) return Unsupported("base chunk: unknown encoding " + std::to_string(encoding));
+  if (encoding != kBaseEncodingDraco) return Unsupported("base chunk: unknown encoding " + std::to_string(encoding));
   const uint8_t* draco = r.take(length);
   if (!draco)
     return FormatError("base chunk: Draco length " + std::to_string(length) + " exceeds the " +
@@ -43,8 +75,7 @@ Status BundleDecoder::setBaseMesh(const TriMesh& base) {
                        std::to_string(index_.baseVertices) + " and " + std::to_string(index_.baseFaces));
   auto built = Hierarchy::build(index_.baseVertices, base.triangles, index_.levels);
   if (!built.ok()) return FormatError("base mesh: " + built.status().message());
-  auto hierarchy = std::make_unique<Hierarchy>(std::move(built).value());
-  auto layout = PatchLayout::build(*hierarchy, index_.patchOfBaseFace, uint32_t(index_.patches.size()));
+  auto layout = PatchLayout::build(*built, index_.patchOfBaseFace, uint32_t(index_.patches.size()));
   if (!layout.ok()) return FormatError("bundle index: " + layout.status().message());
   // The seams follow from the partition; the index must list the same ones.
   if (layout->seamCount() != index_.seams.size())
@@ -56,33 +87,28 @@ Status BundleDecoder::setBaseMesh(const TriMesh& base) {
                          std::to_string(index_.seams[s].patches[0]) + " and " +
                          std::to_string(index_.seams[s].patches[1]) + ", the partition says " +
                          std::to_string(layout->seam(s).patch[0]) + " and " + std::to_string(layout->seam(s).patch[1]));
-  hierarchy_ = std::move(hierarchy);
-  layout_ = std::make_unique<PatchLayout>(std::move(layout).value());
-  basePositions_ = base.positions;
-  streams_.clear();
-  streams_.resize(index_.streamCount());
+  decoded_.reset(new Decoded{base.positions, std::move(built).value(), std::move(layout).value(), {}});
+  decoded_->streams.resize(index_.streamCount());
   return Status::Ok();
 }
-
-std::string BundleDecoder::nameOf(uint32_t stream) const { return index_.streamName(stream); }
 
 Status BundleDecoder::checkStream(uint32_t stream) const {
   if (stream >= index_.streamCount())
     return InvalidArgument("no stream " + std::to_string(stream) + " (the bundle has " +
                            std::to_string(index_.patches.size()) + " patches and " +
                            std::to_string(index_.seams.size()) + " seams)");
-  if (!hierarchy_) return InvalidArgument("the base mesh must come before patch and seam streams");
+  if (!decoded_) return InvalidArgument("the base mesh must come before patch and seam streams");
   return Status::Ok();
 }
 
 std::vector<uint32_t> BundleDecoder::streamsOfPatch(uint32_t patch) const {
-  if (!layout_ || patch >= index_.patches.size()) return {};
-  return layout_->streamsOfPatch(patch);
+  if (!decoded_ || patch >= index_.patches.size()) return {};
+  return decoded_->layout.streamsOfPatch(patch);
 }
 
 Status BundleDecoder::dropStream(uint32_t stream) {
   PW_RETURN_IF_ERROR(checkStream(stream));
-  StreamState& s = streams_[stream];
+  Decoded::Stream& s = decoded_->streams[stream];
   s.decoder.reset();
   s.received = 0;
   s.crc = 0;
@@ -92,15 +118,15 @@ Status BundleDecoder::dropStream(uint32_t stream) {
 
 Status BundleDecoder::feedStream(uint32_t stream, const uint8_t* data, size_t size) {
   PW_RETURN_IF_ERROR(checkStream(stream));
-  StreamState& s = streams_[stream];
+  Decoded::Stream& s = decoded_->streams[stream];
   const uint64_t length = index_.chunks[index_.stream(stream).chunk].length;
   if (s.finished || size > length - s.received)
-    return FormatError(nameOf(stream) + ": more bytes than its stream's " + std::to_string(length));
+    return FormatError(index_.streamName(stream) + ": more bytes than its stream's " + std::to_string(length));
   if (size == 0) return s.decoder ? s.decoder->status() : Status::Ok();
   if (!s.decoder) {
     // State for this stream's coefficients only, made when its first byte arrives.
     if (!s.tree) {
-      auto tree = layout_->tree(*hierarchy_, stream);
+      auto tree = decoded_->layout.tree(decoded_->hierarchy, stream);
       if (!tree.ok()) return tree.status();
       s.tree = std::make_shared<const CoefficientTree>(std::move(tree).value());
     }
@@ -116,26 +142,28 @@ Status BundleDecoder::feedStream(uint32_t stream, const uint8_t* data, size_t si
 
 Status BundleDecoder::finishStream(uint32_t stream) {
   PW_RETURN_IF_ERROR(checkStream(stream));
-  StreamState& s = streams_[stream];
+  Decoded::Stream& s = decoded_->streams[stream];
   const StreamRecord& record = index_.stream(stream);
   const ChunkRecord& chunk = index_.chunks[record.chunk];
   if (s.received != chunk.length)
-    return FormatError(nameOf(stream) + ": " + std::to_string(s.received) + " of " + std::to_string(chunk.length) +
+    return FormatError(index_.streamName(stream) + ": " + std::to_string(s.received) + " of " + std::to_string(chunk.length) +
                        " bytes received");
-  if (s.crc != chunk.crc32) return FormatError(nameOf(stream) + ": CRC mismatch");
+  if (s.crc != chunk.crc32) return FormatError(index_.streamName(stream) + ": CRC mismatch");
   s.finished = true;
   // A stream cut by rate control ends mid-code: its last bytes are all there is.
-  if (!(record.flags & kPatchStreamComplete) || !s.decoder) return Status::Ok();
+  if (!(record.flags & kStreamComplete) || !s.decoder) return Status::Ok();
   return s.decoder->finish();
 }
 
 std::vector<Vec3> BundleDecoder::details() const {
-  std::vector<Vec3> all(hierarchy_ ? coefficientCount(*hierarchy_) : 0, Vec3::Zero());
-  for (uint32_t i = 0; i < streams_.size(); ++i) {
-    if (!streams_[i].decoder) continue;
+  if (!decoded_) return {};
+  std::vector<Vec3> all(coefficientCount(decoded_->hierarchy), Vec3::Zero());
+  for (uint32_t i = 0; i < decoded_->streams.size(); ++i) {
+    const Decoded::Stream& stream = decoded_->streams[i];
+    if (!stream.decoder) continue;
     const StreamRecord& record = index_.stream(i);
     // Streams own disjoint trees: each writes its own coefficients only.
-    streams_[i].decoder->view().scatter(QuantizerParams{record.step, record.normalShift}, &all);
+    stream.decoder->view().scatter(QuantizerParams{record.step, record.normalShift}, &all);
   }
   return all;
 }
@@ -147,25 +175,27 @@ std::vector<WaveletFilter> BundleDecoder::filters() const {
 }
 
 StatusOr<TriMesh> BundleDecoder::mesh(int depth) const {
-  if (!hierarchy_) return InvalidArgument("no base mesh yet");
-  const int levels = hierarchy_->levels();
+  if (!decoded_) return InvalidArgument("no base mesh yet");
+  const Hierarchy& h = decoded_->hierarchy;
+  const int levels = h.levels();
   if (depth < 0 || depth > levels) depth = levels;
   TriMesh out;
-  out.positions = synthesizePatches(*hierarchy_, *layout_, basePositions_, details(), filters(), depth);
-  out.triangles = hierarchy_->faces(depth);
+  out.positions = synthesizePatches(h, decoded_->layout, decoded_->basePositions, details(), filters(), depth);
+  out.triangles = h.faces(depth);
   return out;
 }
 
 StatusOr<PatchMesh> BundleDecoder::mesh(const MeshRequest& request) const {
-  if (!hierarchy_) return InvalidArgument("no base mesh yet");
-  const int levels = hierarchy_->levels();
+  if (!decoded_) return InvalidArgument("no base mesh yet");
+  const Hierarchy& h = decoded_->hierarchy;
+  const int levels = h.levels();
   auto clampDepth = [levels](int d) { return d < 0 || d > levels ? levels : d; };
   std::vector<int> depth(index_.patches.size(), clampDepth(request.depth));
   for (size_t p = 0; p < depth.size() && p < request.patchDepth.size(); ++p) depth[p] = clampDepth(request.patchDepth[p]);
   const int deepest = depth.empty() ? 0 : *std::max_element(depth.begin(), depth.end());
   PatchMesh out;
-  out.mesh.positions = synthesizePatches(*hierarchy_, *layout_, basePositions_, details(), filters(), deepest);
-  out.mesh.triangles = patchFaces(*hierarchy_, *layout_, depth, &out.mesh.positions, &out.facePatch);
+  out.mesh.positions = synthesizePatches(h, decoded_->layout, decoded_->basePositions, details(), filters(), deepest);
+  out.mesh.triangles = patchFaces(h, decoded_->layout, depth, &out.mesh.positions, &out.facePatch);
   return out;
 }
 

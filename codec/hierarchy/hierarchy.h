@@ -26,8 +26,6 @@
 
 namespace patchwave {
 
-inline constexpr uint32_t kNone = 0xffffffffu;
-
 // An edge of one level: endpoints in the order of face[0], and its one or two faces.
 struct Edge {
   std::array<uint32_t, 2> vertex;

@@ -32,11 +32,11 @@
 #include <cstdint>
 #include <vector>
 
-#include "patchwave/coding.h"
-#include "patchwave/hierarchy.h"
+#include "coding/coding.h"
+#include "hierarchy/hierarchy.h"
 #include "patchwave/mesh.h"
 #include "patchwave/status.h"
-#include "patchwave/wavelet.h"
+#include "wavelet/transform.h"
 
 namespace patchwave {
 

@@ -26,9 +26,9 @@
 #include <memory>
 #include <vector>
 
-#include "patchwave/hierarchy.h"
+#include "hierarchy/hierarchy.h"
 #include "patchwave/mesh.h"
-#include "patchwave/range_coder.h"
+#include "coding/range_coder.h"
 #include "patchwave/status.h"
 
 namespace patchwave {

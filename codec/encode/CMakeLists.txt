@@ -1,0 +1,9 @@
+target_sources(patchwave_codec PRIVATE
+  encoder.cpp
+  base_coding.cpp
+  partition.cpp
+  stream_coding.cpp
+  adaptive_filters.cpp
+  calibration.cpp
+  rate_control.cpp
+  assembly.cpp)

@@ -1,0 +1,117 @@
+// Stage 4: the streams' error estimates (per truncation point, from the coder) scaled by
+// surface distances measured at a few budgets, and the tables and fetch order that
+// follow from them, as readers derive them.
+#include <algorithm>
+#include <cmath>
+
+#include "encode/stages.h"
+#include "patchwave/metric.h"
+
+namespace patchwave::encode {
+namespace {
+
+constexpr int kCalibrationPoints = 6;
+
+// Estimated error of a stream given its first `bytes` bytes: between two of its points,
+// interpolated in bytes (a pass decoded in part has lowered the error in part).
+double errorAt(const std::vector<TruncationPoint>& points, uint64_t bytes) {
+  if (bytes <= points.front().bytes) return points.front().error;
+  for (size_t i = 1; i < points.size(); ++i) {
+    if (points[i].bytes < bytes) continue;
+    const TruncationPoint &a = points[i - 1], &b = points[i];
+    const double t = b.bytes > a.bytes ? double(bytes - a.bytes) / double(b.bytes - a.bytes) : 1.0;
+    return a.error + (b.error - a.error) * t;
+  }
+  return points.back().error;
+}
+
+}  // namespace
+
+StatusOr<TriMesh> decodeGrants(const CodedBase& base, const StreamCoding& coding, const std::vector<uint64_t>& grant) {
+  const Hierarchy& h = base.hierarchy;
+  std::vector<Vec3> details(coefficientCount(h), Vec3::Zero());
+  for (size_t s = 0; s < coding.streams.size(); ++s) {
+    if (grant[s] == 0) continue;
+    const CodedStream& stream = coding.streams[s];
+    auto decoder = ZerotreeDecoder::create(stream.tree, stream.header);
+    if (!decoder.ok()) return decoder.status();
+    PW_RETURN_IF_ERROR(decoder->feed(stream.stream.bytes.data(), size_t(grant[s])));
+    if (grant[s] == stream.stream.bytes.size()) PW_RETURN_IF_ERROR(decoder->finish());
+    decoder->view().scatter(stream.params, &details);
+  }
+  const std::vector<Vec3> basePositions(base.positions.begin(), base.positions.begin() + base.baseVertexCount());
+  TriMesh m;
+  m.positions = synthesizePatches(h, *coding.layout, basePositions, details, coding.filters);
+  m.triangles = h.faces(h.levels());
+  return m;
+}
+
+double RateModel::totalError(const std::vector<uint64_t>& grant) const {
+  double e = 0;
+  for (size_t s = 0; s < coding_->streams.size(); ++s) e += errorAt(coding_->streams[s].stream.points, grant[s]);
+  return e;
+}
+
+double RateModel::rms(double budget, double error) const {
+  if (bytes_.empty()) return std::sqrt(error);
+  size_t i = 0;
+  while (i + 1 < bytes_.size() && bytes_[i + 1] <= budget) ++i;
+  double r = ratio_[i];
+  if (i + 1 < bytes_.size() && budget > bytes_[i]) {  // interpolate in log-log
+    const double t = std::log(budget / bytes_[i]) / std::log(bytes_[i + 1] / bytes_[i]);
+    r = std::exp(std::log(ratio_[i]) * (1 - t) + std::log(ratio_[i + 1]) * t);
+  }
+  return std::sqrt(std::max(0.0, r * error));
+}
+
+std::vector<TruncationRecord> RateModel::table(uint32_t s, uint64_t cut, uint64_t budget) const {
+  const auto& points = coding_->streams[s].stream.points;
+  std::vector<TruncationRecord> t;
+  for (const uint32_t bytes : doublingTruncationBytes(cut)) {
+    const float stored = storedRmsError(rms(double(budget), errorAt(points, bytes)));
+    t.push_back({bytes, t.empty() ? stored : std::min(stored, t.back().rmsError)});
+  }
+  return t;
+}
+
+std::vector<uint64_t> RateModel::grants(uint64_t budget) const {
+  // The whole streams' tables: a cut stream's table is a prefix of its whole one (but
+  // for the cut), so encoder and readers follow one order.
+  const uint32_t streams = uint32_t(coding_->streams.size());
+  std::vector<std::vector<std::pair<double, double>>> tables(streams);
+  for (uint32_t s = 0; s < streams; ++s)
+    for (const TruncationRecord& t : table(s, coding_->streams[s].stream.bytes.size(), budget))
+      tables[s].push_back({double(t.bytes), double(t.rmsError) * double(t.rmsError)});
+  return fetchGrants(fetchOrderOf(tables), streams, budget);
+}
+
+Status RateModel::calibrate(unsigned threads) {
+  const Hierarchy& h = base_->hierarchy;
+  TriMesh coded;
+  coded.positions = base_->positions;
+  coded.triangles = h.faces(h.levels());
+  MetricOptions quick;
+  quick.samples = 2 * coded.triangles.size();
+  quick.threads = threads;
+  const uint64_t fullBytes = coding_->fullBytes();
+  std::vector<double> bytes, ratio;
+  for (int i = 1; i <= kCalibrationPoints; ++i) {
+    const uint64_t budget = uint64_t(std::exp(
+        std::log(64.0) + (std::log(double(std::max<uint64_t>(fullBytes, 65))) - std::log(64.0)) * i /
+                             double(kCalibrationPoints)));
+    const std::vector<uint64_t> grant = grants(budget);  // the estimates' order
+    const double error = totalError(grant);
+    if (error <= 0) continue;
+    auto decoded = decodeGrants(*base_, *coding_, grant);
+    if (!decoded.ok()) return decoded.status();
+    auto d = surfaceDistance(coded, *decoded, quick);
+    if (!d.ok()) return d.status();
+    bytes.push_back(double(budget));
+    ratio.push_back(std::max(d->rms * d->rms, 1e-300) / error);
+  }
+  bytes_ = std::move(bytes);
+  ratio_ = std::move(ratio);
+  return Status::Ok();
+}
+
+}  // namespace patchwave::encode

@@ -1,0 +1,114 @@
+// Stage 5: how much of each stream goes in. A byte or bit-rate target spends what the
+// header, index and base leave, in the fetch order; a PSNR target takes the first budget
+// whose estimate meets it, then checks by measurement and moves on while it falls short.
+#include <algorithm>
+#include <cmath>
+#include <limits>
+#include <string>
+
+#include "encode/stages.h"
+#include "patchwave/metric.h"
+
+namespace patchwave::encode {
+namespace {
+
+double psnrOf(double diagonal, double rms) {
+  return rms > 0 ? 20.0 * std::log10(diagonal / rms) : std::numeric_limits<double>::infinity();
+}
+
+// The coded mesh, the reference when the caller gives none.
+TriMesh codedMesh(const CodedBase& base) {
+  return TriMesh{base.positions, base.hierarchy.faces(base.hierarchy.levels())};
+}
+
+// PSNR against the reference from the calibrated estimate, the remeshing error added in
+// quadrature.
+double estimatedPsnr(const RateModel& model, double referenceDiagonal, double remeshRms, double budget,
+                     const std::vector<uint64_t>& grant) {
+  const double coding = model.rms(budget, model.totalError(grant));
+  return psnrOf(referenceDiagonal, std::sqrt(coding * coding + remeshRms * remeshRms));
+}
+
+StatusOr<RateCut> cutToBytes(uint64_t targetBytes, const StreamCoding& coding, const RateModel& model,
+                             BundleDraft* draft) {
+  std::vector<uint64_t> full(coding.streams.size());
+  for (size_t s = 0; s < full.size(); ++s) full[s] = coding.streams[s].stream.bytes.size();
+  // The largest the index gets (every stream whole): what a byte budget must hold first.
+  const size_t fixedBytes = draft->fixedBytes(full, coding.fullBytes(), model);
+  if (targetBytes < fixedBytes)
+    return InvalidArgument("a budget of " + std::to_string(targetBytes) + " bytes does not hold the " +
+                           std::to_string(fixedBytes) + "-byte header, index and base mesh");
+  RateCut r;
+  r.budget = targetBytes - fixedBytes;
+  r.cut = model.grants(r.budget);
+  // Cut streams keep fewer points: spend what the smaller index leaves, while it fits.
+  for (int round = 0; round < 3; ++round) {
+    const uint64_t used = draft->fixedBytes(r.cut, r.budget, model);
+    if (used >= targetBytes || targetBytes - used <= r.budget) break;
+    const uint64_t more = targetBytes - used;
+    const std::vector<uint64_t> wider = model.grants(more);
+    uint64_t total = draft->fixedBytes(wider, more, model);
+    for (const uint64_t c : wider) total += c;
+    if (total > targetBytes) break;
+    r.budget = more;
+    r.cut = wider;
+  }
+  return r;
+}
+
+StatusOr<RateCut> cutToPsnr(double target, unsigned threads, const TriMesh& reference, double diagonal,
+                            double remeshRms, const CodedBase& base, const StreamCoding& coding, const RateModel& model,
+                            std::vector<std::string>* notes) {
+  const uint64_t fullBytes = coding.fullBytes();
+  uint64_t budget = 64;
+  while (budget < fullBytes &&
+         estimatedPsnr(model, diagonal, remeshRms, double(budget), model.grants(budget)) < target)
+    budget += budget / 16 + 1;
+  budget = std::min(budget, fullBytes);
+  RateCut r;
+  for (int attempt = 0;; ++attempt) {
+    auto decoded = decodeGrants(base, coding, model.grants(budget));
+    if (!decoded.ok()) return decoded.status();
+    MetricOptions metric;
+    metric.threads = threads;
+    auto d = surfaceDistance(reference, *decoded, metric);
+    if (!d.ok()) return d.status();
+    r.measuredPsnr = d->psnr;
+    if (d->psnr >= target || budget >= fullBytes || attempt == 8) break;
+    budget = std::min(fullBytes, budget + budget / 8 + 1);
+  }
+  if (r.measuredPsnr < target)
+    notes->push_back("PSNR target " + std::to_string(target) + " dB not reached: " + std::to_string(r.measuredPsnr) +
+                     " dB");
+  r.budget = budget;
+  r.cut = model.grants(budget);
+  return r;
+}
+
+}  // namespace
+
+StatusOr<RateCut> controlRate(const EncodeOptions& o, const EncodeSource& source, const CodedBase& base,
+                              const StreamCoding& coding, const RateModel& model, BundleDraft* draft,
+                              std::vector<std::string>* notes) {
+  const TriMesh coded = codedMesh(base);
+  const TriMesh& reference = source.reference ? *source.reference : coded;
+  const double diagonal = boundingBox(reference.positions).diagonal();
+  uint64_t targetBytes = o.targetBytes;
+  if (o.targetBpv > 0) targetBytes = uint64_t(std::floor(o.targetBpv * draft->index().inputVertices / 8.0));
+  StatusOr<RateCut> r = RateCut{};
+  if (targetBytes > 0) {
+    r = cutToBytes(targetBytes, coding, model, draft);
+  } else if (o.targetPsnr > 0) {
+    r = cutToPsnr(o.targetPsnr, o.threads, reference, diagonal, source.remeshRms, base, coding, model, notes);
+  } else {
+    for (const CodedStream& c : coding.streams) r->cut.push_back(c.stream.bytes.size());
+    r->budget = coding.fullBytes();
+  }
+  if (!r.ok()) return r;
+  uint64_t kept = 0;
+  for (const uint64_t c : r->cut) kept += c;
+  r->estimatedPsnr = estimatedPsnr(model, diagonal, source.remeshRms, double(kept), r->cut);
+  return r;
+}
+
+}  // namespace patchwave::encode
