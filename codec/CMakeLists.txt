@@ -1,15 +1,18 @@
 # Libraries, one a concern, so that each builds and tests on its own:
-#   patchwave_core      the decoder side and the connectivity code: portable C++17 with
-#                       Eigen only, compiled natively and to WebAssembly (core/, mesh/,
-#                       hierarchy/, wavelet/, coding/, patch/, bundle/ decoder side, segment/).
-#   patchwave_io        mesh files (io/): zlib, tinygltf.                     native only
-#   patchwave_metric    surface distance (metric/): BVH, threads.             native only
-#   patchwave_codec     the encoder and native decoding (bundle/ encoder side, coding/
-#                       Draco base): Draco, metric.                           native only
-#   patchwave_remesh    irregular meshes to semi-regular ones (remesh/): metric's BVH.
-#                                                                             native only
-#   patchwave           the command-line tool (tools/).                       native only
-# Each concern folder lists its own sources in its CMakeLists.txt.
+#   patchwave_core      what decoding needs, and nothing else: portable C++17 with Eigen
+#                       only, compiled natively and to WebAssembly (core/, mesh basics,
+#                       the hierarchy, synthesis, zerotree decoding, the patch layout and
+#                       stitching, the bundle index reader and fetch order, decode/).
+#   patchwave_codec     the encoder and native decoding: encode/, segment/, analysis,
+#                       quantisation and the encoders of coding/, the index writer,
+#                       subdivision detection, topology statistics, the Draco base and
+#                       decode/'s libdraco entry points. Draco, metric.    native only
+#   patchwave_io        mesh files (io/): zlib, tinygltf.                  native only
+#   patchwave_metric    surface distance (metric/): BVH, threads.          native only
+#   patchwave_remesh    irregular meshes to semi-regular ones (remesh/).    native only
+#   patchwave           the command-line tool (tools/).                    native only
+# Each concern folder lists its own sources in its CMakeLists.txt, core's and codec's
+# files side by side.
 
 # The private headers beside the code, for the project's own tests, tools and the
 # WebAssembly bindings (a library user includes only include/patchwave/).
@@ -42,8 +45,8 @@ add_subdirectory(coding)
 add_subdirectory(patch)
 add_subdirectory(bundle)
 add_subdirectory(decode)
-add_subdirectory(segment)
 if(NOT EMSCRIPTEN)
+  add_subdirectory(segment)
   add_subdirectory(encode)
 endif()
 
@@ -58,7 +61,7 @@ if(NOT EMSCRIPTEN)
   add_subdirectory(metric)
 
   patchwave_library(patchwave_remesh)
-  target_link_libraries(patchwave_remesh PUBLIC patchwave_core patchwave_metric)
+  target_link_libraries(patchwave_remesh PUBLIC patchwave_codec patchwave_metric)
   add_subdirectory(remesh)
 
   if(NOT PATCHWAVE_FUZZ)

@@ -376,7 +376,7 @@ class HierarchyHandle {
       const std::vector<uint32_t> flat = fromTypedArray<uint32_t>(faces);
       if (flat.size() % 3 != 0)
         return "face index array length " + std::to_string(flat.size()) + " is not a multiple of 3";
-      if (levels >= 0 && levels <= 12 && (uint64_t(flat.size() / 3) << (2 * levels)) > kMaxFinestFaces)
+      if (levels >= 0 && levels <= pw::kMaxLevels && (uint64_t(flat.size() / 3) << (2 * levels)) > kMaxFinestFaces)
         return pw::tooManyDecodedFaces(uint64_t(flat.size() / 3) << (2 * levels), levels);
       std::vector<pw::Triangle> triangles(flat.size() / 3);
       for (size_t i = 0; i < triangles.size(); ++i)

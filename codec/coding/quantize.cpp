@@ -5,15 +5,6 @@
 
 namespace patchwave {
 
-uint32_t coefficientCount(const Hierarchy& h) { return h.vertexCount(h.levels()) - h.vertexCount(0); }
-
-int coefficientLevel(const Hierarchy& h, uint32_t k) {
-  const uint32_t v0 = h.vertexCount(0);
-  int j = 0;
-  while (j + 1 < h.levels() && k >= h.vertexCount(j + 1) - v0) ++j;
-  return j;
-}
-
 namespace {
 
 Status checkInput(size_t details, uint32_t count, const QuantizerParams& params) {
@@ -22,8 +13,8 @@ Status checkInput(size_t details, uint32_t count, const QuantizerParams& params)
                            " coefficients");
   if (!(params.step > 0) || !std::isfinite(params.step))
     return InvalidArgument("quantize: the step must be positive and finite");
-  if (params.normalShift < 0 || params.normalShift > 16)
-    return InvalidArgument("quantize: normalShift must be in 0..16");
+  if (params.normalShift < 0 || params.normalShift > kMaxNormalShift)
+    return InvalidArgument("quantize: normalShift must be in 0.." + std::to_string(kMaxNormalShift));
   return Status::Ok();
 }
 

@@ -13,7 +13,7 @@ namespace zerotree_detail {
 Status initState(std::shared_ptr<const CoefficientTree> tree, State* s) {
   if (!tree) return InvalidArgument("zerotree: no tree");
   const int L = tree->levels;
-  if (L > 12) return InvalidArgument("zerotree: more than 12 levels");
+  if (L > kMaxLevels) return InvalidArgument("zerotree: more than " + std::to_string(kMaxLevels) + " levels");
   const uint32_t nodes = tree->size();
   if (tree->level.size() != nodes || tree->parent.size() != nodes || tree->childStart.size() != size_t(nodes) + 1 ||
       tree->rootCount > nodes)
@@ -73,6 +73,15 @@ void startStream(State* s, const std::array<int, 3>& planes, PassOrder order, Co
 
 }  // namespace zerotree_detail
 
+uint32_t coefficientCount(const Hierarchy& h) { return h.vertexCount(h.levels()) - h.vertexCount(0); }
+
+int coefficientLevel(const Hierarchy& h, uint32_t k) {
+  const uint32_t v0 = h.vertexCount(0);
+  int j = 0;
+  while (j + 1 < h.levels() && k >= h.vertexCount(j + 1) - v0) ++j;
+  return j;
+}
+
 std::vector<uint32_t> baseRoots(const Hierarchy& h) {
   std::vector<uint32_t> roots(h.levels() > 0 ? h.edgeCount(0) : 0);
   for (uint32_t e = 0; e < roots.size(); ++e) roots[e] = e;
@@ -82,7 +91,7 @@ std::vector<uint32_t> baseRoots(const Hierarchy& h) {
 StatusOr<CoefficientTree> buildCoefficientTree(const Hierarchy& h, const std::vector<uint32_t>& roots,
                                                const std::function<bool(uint32_t)>& keep, bool withGlobalMap) {
   const int L = h.levels();
-  if (L > 12) return InvalidArgument("zerotree: more than 12 levels");
+  if (L > kMaxLevels) return InvalidArgument("zerotree: more than " + std::to_string(kMaxLevels) + " levels");
   CoefficientTree t;
   t.levels = L;
   t.coefficientCount = coefficientCount(h);

@@ -202,7 +202,8 @@ void Hierarchy::refine(Level& coarse, Level* fine) {
 
 StatusOr<Hierarchy> Hierarchy::build(uint32_t baseVertexCount, const std::vector<Triangle>& baseFaces,
                                      int levels) {
-  if (levels < 0 || levels > 12) return InvalidArgument("level count must be in 0..12");
+  if (levels < 0 || levels > kMaxLevels)
+    return InvalidArgument("level count must be in 0.." + std::to_string(kMaxLevels));
   // Every count must fit in 32 bits at the finest level.
   if ((uint64_t(baseFaces.size()) << (2 * levels)) >= 0xffffffffull / 3)
     return InvalidArgument(std::to_string(levels) + " levels of " + std::to_string(baseFaces.size()) +

@@ -1,2 +1,2 @@
-target_sources(patchwave_core PRIVATE normalize.cpp aggregate.cpp kmeans.cpp region_growing.cpp project.cpp
-                                      patches.cpp segment.cpp)
+target_sources(patchwave_codec PRIVATE normalize.cpp aggregate.cpp kmeans.cpp region_growing.cpp project.cpp
+                                       patches.cpp segment.cpp)

@@ -1,1 +1,4 @@
-target_sources(patchwave_core PRIVATE weights.cpp predict.cpp frame.cpp transform.cpp statistics.cpp)
+target_sources(patchwave_core PRIVATE weights.cpp predict.cpp frame.cpp synthesis.cpp)
+if(NOT EMSCRIPTEN)
+  target_sources(patchwave_codec PRIVATE analysis.cpp statistics.cpp)
+endif()

@@ -2,11 +2,11 @@ patchwave_test(test_coding SOURCES
   coding_test_data.cpp
   quantize_test.cpp
   range_coder_test.cpp
-  zerotree_test.cpp)
+  zerotree_test.cpp LIBS patchwave_codec)
 
 # Speed and compression figures (not a test): ./build/tests/coding/bench_coding [--speed|--sizes|--rd]
 add_executable(bench_coding bench_coding.cpp coding_test_data.cpp)
-target_link_libraries(bench_coding PRIVATE patchwave_internal patchwave_core patchwave_metric)
+target_link_libraries(bench_coding PRIVATE patchwave_internal patchwave_codec patchwave_metric)
 target_include_directories(bench_coding PRIVATE ${CMAKE_SOURCE_DIR}/tests)
 target_compile_definitions(bench_coding PRIVATE PATCHWAVE_SHARED_DATA="${PATCHWAVE_SHARED_DATA}")
 

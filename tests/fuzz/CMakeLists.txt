@@ -25,7 +25,7 @@ function(patchwave_fuzzer name source)
                                         -rss_limit_mb=2048 ${scratch} ${corpus})
 endfunction()
 
-patchwave_fuzzer(fuzz_bundle_index bundle_index_fuzzer.cpp LIBS patchwave_core)
+patchwave_fuzzer(fuzz_bundle_index bundle_index_fuzzer.cpp LIBS patchwave_codec)
 patchwave_fuzzer(fuzz_stream_decoder stream_decoder_fuzzer.cpp LIBS patchwave_core)
 target_sources(fuzz_stream_decoder PRIVATE ${CMAKE_SOURCE_DIR}/tests/support/test_meshes.cpp)
 foreach(format Ply Obj Off Stl Gltf)

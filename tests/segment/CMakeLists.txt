@@ -7,4 +7,4 @@ patchwave_test(test_segment
     project_test.cpp
     patches_test.cpp
     segment_test.cpp
-  LIBS patchwave_io)
+  LIBS patchwave_codec patchwave_io)

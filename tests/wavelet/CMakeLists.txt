@@ -5,4 +5,4 @@ patchwave_test(test_wavelet
     frame_test.cpp
     transform_test.cpp
     statistics_test.cpp
-  LIBS patchwave_io)
+  LIBS patchwave_codec patchwave_io)

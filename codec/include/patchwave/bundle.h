@@ -8,6 +8,7 @@
 #include <string>
 #include <vector>
 
+#include "patchwave/limits.h"
 #include "patchwave/status.h"
 
 namespace patchwave {

@@ -1,6 +1,5 @@
-// Analysis (fine positions -> details) and synthesis (details -> positions), level by
-// level. Unlifted, so analysis has no order dependence and synthesis of level j+1 needs
-// level j only: the decoder can stop, or resume, at any level.
+// Synthesis (details -> positions), level by level. Unlifted, so synthesis of level j+1
+// needs level j only: the decoder can stop, or resume, at any level.
 #include <algorithm>
 
 #include "wavelet/transform.h"
@@ -10,23 +9,6 @@ namespace patchwave {
 
 using wavelet_detail::frameFromStencil;
 using wavelet_detail::predictFromStencil;
-
-std::vector<Vec3> analyze(const Hierarchy& h, const std::vector<Vec3>& positions, const WaveletOptions& options) {
-  const int levels = h.levels();
-  if (positions.size() < h.vertexCount(levels)) return {};
-  std::vector<Vec3> details(detailOffset(h, levels));
-  PredictionScratch scratch;
-  const Vec3* p = positions.data();
-  for (int j = 0; j < levels; ++j) {
-    Vec3* out = details.data() + detailOffset(h, j);
-    for (uint32_t e = 0; e < h.edgeCount(j); ++e) {
-      const OddStencil s = h.stencil(j, e);
-      const Vec3 d = p[h.oddVertex(j, e)] - predictFromStencil(h, j, s, p, options.filter, scratch, nullptr);
-      out[e] = options.localFrame ? toFrame(frameFromStencil(s, p), d) : d;
-    }
-  }
-  return details;
-}
 
 void synthesizeLevel(const Hierarchy& h, int level, const Vec3* details, const WaveletOptions& options,
                      std::vector<Vec3>* positions, PredictionScratch* scratch) {

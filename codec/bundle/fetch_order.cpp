@@ -1,0 +1,104 @@
+// The fetch order: the rate-distortion order of streams a reader derives from the
+// truncation tables (and the encoder orders its streams by), and the bytes a budget buys.
+#include <algorithm>
+#include <cmath>
+
+#include "patchwave/bundle.h"
+
+namespace patchwave {
+
+std::vector<uint64_t> fetchGrants(const BundleIndex& index, uint64_t budget, const std::vector<uint8_t>* allowed) {
+  return fetchGrants(index.fetchOrder, index.streamCount(), budget, allowed);
+}
+
+std::vector<uint64_t> fetchGrants(const std::vector<FetchStep>& order, uint32_t streams, uint64_t budget,
+                                  const std::vector<uint8_t>* allowed) {
+  std::vector<uint64_t> grant(streams, 0);
+  for (const FetchStep& f : order) {
+    if (budget == 0) break;
+    if (f.stream >= grant.size() || (allowed && (f.stream >= allowed->size() || !(*allowed)[f.stream]))) continue;
+    if (f.bytes <= grant[f.stream]) continue;
+    const uint64_t cost = std::min<uint64_t>(f.bytes - grant[f.stream], budget);
+    grant[f.stream] += cost;
+    budget -= cost;
+  }
+  return grant;
+}
+
+uint64_t fixedBundleBytes(const BundleIndex& index) {
+  const ChunkRecord& base = index.chunks[0];
+  return base.offset + base.length;
+}
+
+constexpr int kSubsteps = 8;  // FORMAT.md: the derived fetch order
+
+std::vector<FetchStep> fetchOrderOf(const std::vector<std::vector<std::pair<double, double>>>& points) {
+  struct Segment {
+    uint32_t stream, bytes;
+    double slope;
+  };
+  // Lower convex hull of (bytes, error) points, from 0 bytes at the first point's error.
+  auto hullOf = [](const std::vector<std::pair<double, double>>& pts) {
+    std::vector<std::pair<double, double>> hull{{0.0, pts.front().second}};
+    for (const auto& q : pts) {
+      if (q.first <= hull.back().first) {
+        if (q.second < hull.back().second && hull.size() > 1) hull.back().second = q.second;
+        continue;
+      }
+      while (hull.size() >= 2) {
+        const auto& a = hull[hull.size() - 2];
+        const auto& b = hull.back();
+        // Drop b if it lies on or above the chord a-q.
+        if ((b.second - a.second) * (q.first - a.first) >= (q.second - a.second) * (b.first - a.first)) hull.pop_back();
+        else break;
+      }
+      hull.push_back(q);
+    }
+    return hull;
+  };
+  std::vector<Segment> segments;
+  for (uint32_t s = 0; s < points.size(); ++s) {
+    const auto& pts = points[s];
+    if (pts.empty()) continue;
+    // Tables hold few points (about one per doubling of the stream), so whole segments
+    // would hand out bytes coarsely. Each hull segment gets kSubsteps - 1 points between
+    // its ends, the error falling geometrically (convex, like a bit-plane coder's), and the
+    // hull is taken again: streams interleave at an eighth of a segment.
+    const std::vector<std::pair<double, double>> coarse = hullOf(pts);
+    std::vector<std::pair<double, double>> fine{coarse.front()};
+    for (size_t i = 1; i < coarse.size(); ++i) {
+      const auto& a = coarse[i - 1];
+      const auto& b = coarse[i];
+      const double span = b.first - a.first;
+      for (int k = 1; k < kSubsteps && span >= 2.0 * kSubsteps; ++k) {
+        const double t = double(k) / kSubsteps;
+        const double error = a.second > 0 && b.second > 0 ? a.second * std::pow(b.second / a.second, t)
+                                                           : a.second + (b.second - a.second) * t;
+        fine.push_back({std::floor(a.first + span * t), error});
+      }
+      fine.push_back(b);
+    }
+    const std::vector<std::pair<double, double>> hull = hullOf(fine);
+    for (size_t i = 1; i < hull.size(); ++i)
+      segments.push_back({s, uint32_t(hull[i].first),
+                          (hull[i].second - hull[i - 1].second) / (hull[i].first - hull[i - 1].first)});
+  }
+  std::stable_sort(segments.begin(), segments.end(),
+                   [](const Segment& a, const Segment& b) { return a.slope < b.slope; });
+  std::vector<FetchStep> out;
+  for (const Segment& g : segments) {
+    if (!out.empty() && out.back().stream == g.stream) out.back().bytes = std::max(out.back().bytes, g.bytes);
+    else out.push_back({g.stream, g.bytes});
+  }
+  return out;
+}
+
+std::vector<FetchStep> derivedFetchOrder(const BundleIndex& index) {
+  std::vector<std::vector<std::pair<double, double>>> points(index.streamCount());
+  for (uint32_t s = 0; s < index.streamCount(); ++s)
+    for (const TruncationRecord& t : index.stream(s).truncation)
+      points[s].push_back({double(t.bytes), double(t.rmsError) * double(t.rmsError)});
+  return fetchOrderOf(points);
+}
+
+}  // namespace patchwave
