@@ -2,15 +2,23 @@
 
 #include <chrono>
 #include <cstdio>
-#include <iostream>
+#include <memory>
 
 #include <nlohmann/json.hpp>
 
+#include "command_util.h"
+#include "commands.h"
 #include "patchwave/io.h"
 
 namespace patchwave::tools {
 
 namespace {
+
+struct RemeshCommand {
+  std::string input, output;
+  RemeshOptions options;
+  bool json = false;
+};
 
 double secondsSince(std::chrono::steady_clock::time_point t0) {
   return std::chrono::duration<double>(std::chrono::steady_clock::now() - t0).count();
@@ -76,32 +84,8 @@ nlohmann::json reportJson(const RemeshReport& r, size_t srVertices, size_t srFac
           {"seconds", seconds}};
 }
 
-}  // namespace
-
-void addRemeshSizeOptions(CLI::App* app, RemeshOptions* o, const std::string& levelsName) {
-  if (!levelsName.empty())
-    app->add_option(levelsName, o->levels, "Quadrisection levels of the remesh (default: from the target)")
-        ->check(CLI::Range(1, 8));
-  app->add_option("--base-faces", o->baseFaces, "Faces of the remesh's base mesh (default: from the target)")
-      ->check(CLI::Range(size_t(1), size_t(1) << 26));
-  app->add_option("--max-vertices", o->maxVertices, "At most this many remesh vertices");
-  app->add_option("--vertex-ratio", o->vertexRatio, "Remesh vertices per input vertex aimed at (default 2.5)")
-      ->check(CLI::Range(0.1, 64.0));
-}
-
-RemeshCommand* addRemeshCommand(CLI::App& app) {
-  static RemeshCommand command;
-  command.app = app.add_subcommand("remesh", "Remesh any manifold triangle mesh to a semi-regular one");
-  command.app->add_option("IN", command.input, "Input mesh")->required();
-  command.app->add_option("-o,--output", command.output, "Semi-regular mesh to write (base vertices first, "
-                                                         "faces in hierarchical order)")
-      ->required();
-  addRemeshSizeOptions(command.app, &command.options);
-  command.app->add_flag("--json", command.json, "Print the report as JSON");
-  return &command;
-}
-
-Status runRemeshCommand(const RemeshCommand& c) {
+// Remeshes, writes, prints the report.
+Status runRemesh(const RemeshCommand& c) {
   const auto t0 = std::chrono::steady_clock::now();
   auto mesh = readMesh(c.input);
   if (!mesh.ok()) return mesh.status();
@@ -116,12 +100,37 @@ Status runRemeshCommand(const RemeshCommand& c) {
     nlohmann::json j = reportJson(report, tri->positions.size(), tri->triangles.size(), seconds);
     j["input"] = c.input;
     j["output"] = c.output;
-    std::cout << j.dump(2) << "\n";
+    printJson(j);
   } else {
     std::printf("%s: remeshed %s\n", c.output.c_str(), c.input.c_str());
     printReport(c.input, report, tri->positions.size(), tri->triangles.size(), seconds);
   }
   return Status::Ok();
+}
+
+}  // namespace
+
+void addRemeshSizeOptions(CLI::App* app, RemeshOptions* o, const std::string& levelsName) {
+  if (!levelsName.empty())
+    app->add_option(levelsName, o->levels, "Quadrisection levels of the remesh (default: from the target)")
+        ->check(CLI::Range(1, 8));
+  app->add_option("--base-faces", o->baseFaces, "Faces of the remesh's base mesh (default: from the target)")
+      ->check(CLI::Range(size_t(1), size_t(1) << 26));
+  app->add_option("--max-vertices", o->maxVertices, "At most this many remesh vertices");
+  app->add_option("--vertex-ratio", o->vertexRatio, "Remesh vertices per input vertex aimed at (default 2.5)")
+      ->check(CLI::Range(0.1, 64.0));
+}
+
+Command addRemeshCommand(CLI::App& app) {
+  auto c = std::make_shared<RemeshCommand>();
+  CLI::App* remesh = app.add_subcommand("remesh", "Remesh any manifold triangle mesh to a semi-regular one");
+  remesh->add_option("IN", c->input, "Input mesh")->required();
+  remesh->add_option("-o,--output", c->output, "Semi-regular mesh to write (base vertices first, "
+                                               "faces in hierarchical order)")
+      ->required();
+  addRemeshSizeOptions(remesh, &c->options);
+  remesh->add_flag("--json", c->json, "Print the report as JSON");
+  return {remesh, [c] { orFail(runRemesh(*c)); }};
 }
 
 nlohmann::json remeshRecordJson(const BundleIndex& index) {

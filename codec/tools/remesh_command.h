@@ -1,4 +1,5 @@
-// `patchwave remesh`, and the remeshing that `patchwave encode` applies to irregular input.
+// The remeshing that `patchwave encode` applies to irregular input and `info` reports from
+// a bundle, beside `patchwave remesh` itself (registered through commands.h).
 #pragma once
 
 #include <string>
@@ -7,7 +8,6 @@
 #include <nlohmann/json.hpp>
 
 #include "patchwave/bundle.h"
-
 #include "patchwave/encode.h"
 #include "patchwave/remesh.h"
 #include "patchwave/semi_regular.h"
@@ -15,22 +15,9 @@
 
 namespace patchwave::tools {
 
-struct RemeshCommand {
-  CLI::App* app = nullptr;
-  std::string input, output;
-  RemeshOptions options;
-  bool json = false;
-};
-
 // Adds --levels/--base-faces/--max-vertices/--vertex-ratio (the sizing of remesh.h) to a
 // subcommand; an empty `levelsName` leaves --levels to the caller (encode's own).
 void addRemeshSizeOptions(CLI::App* app, RemeshOptions* options, const std::string& levelsName = "--levels");
-
-// Registers `remesh` on the tool.
-RemeshCommand* addRemeshCommand(CLI::App& app);
-
-// Runs it: remeshes, writes, prints the report.
-Status runRemeshCommand(const RemeshCommand& command);
 
 // For encode: remeshes `mesh` (read from `path`), prints the report, and records the
 // remeshing error and the input's size in `encodeOptions`.

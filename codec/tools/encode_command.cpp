@@ -1,0 +1,106 @@
+// `patchwave encode IN -o OUT.pwb`: a semi-regular mesh (an irregular one is remeshed
+// first) into a bundle of patch and seam streams.
+#include <cstdio>
+#include <memory>
+#include <string>
+#include <vector>
+
+#include "command_util.h"
+#include "commands.h"
+#include "patchwave/encode.h"
+#include "patchwave/hierarchy.h"
+#include "patchwave/io.h"
+#include "remesh_command.h"
+
+namespace patchwave::tools {
+
+namespace {
+
+struct EncodeCommand {
+  CLI::App* app = nullptr;  // to tell whether --levels was given
+  std::string input, output;
+  EncodeOptions options;
+  std::string filterName = "butterfly", segmentName = "rule1";
+  int maxLevels = 12;
+  RemeshOptions remesh;  // for irregular input
+};
+
+// --segment none|rule1|rule2
+Segmentation segmentationOf(const std::string& name) {
+  return name == "none" ? Segmentation::kNone : name == "rule2" ? Segmentation::kRule2 : Segmentation::kRule1;
+}
+
+// The input's semi-regular structure, or its remesh when it has none (or is unclean).
+// Records the input's size in `options` either way.
+SemiRegularMesh semiRegularInput(const EncodeCommand& c, const TriMesh& mesh, EncodeOptions* options) {
+  auto sr = detectSubdivision(mesh, c.maxLevels);
+  options->inputVertices = uint32_t(mesh.positions.size());
+  options->inputFaces = uint32_t(mesh.triangles.size());
+  if (sr.ok() && sr->levels > 0) return std::move(sr).value();
+  RemeshOptions remesh = c.remesh;
+  if (c.app->count("--levels")) remesh.levels = c.maxLevels;  // then --levels sizes the remesh
+  return orFail(remeshForEncode(mesh, c.input, remesh, options));
+}
+
+void printReport(const EncodeCommand& c, const SemiRegularMesh& sr, const EncodeReport& report) {
+  std::printf("%s: %llu bytes (%.3f bits per input vertex): header+index %llu, base %llu, stream %llu of %llu\n",
+              c.output.c_str(), (unsigned long long)report.bundleBytes, report.bitsPerInputVertex,
+              (unsigned long long)report.headerBytes, (unsigned long long)report.baseBytes,
+              (unsigned long long)report.streamBytes, (unsigned long long)report.fullStreamBytes);
+  std::printf("  %d levels over %u base vertices, %zu base faces; normal share of detail energy %.3f\n", sr.levels,
+              sr.baseVertexCount, sr.baseFaces.size(), report.normalShare);
+  std::printf("  %u patches (segment %s), %u seams\n", report.patches, c.segmentName.c_str(), report.seams);
+  std::printf("  estimated PSNR %.2f dB", report.estimatedPsnr);
+  if (report.measuredPsnr > 0) std::printf(", measured %.2f dB", report.measuredPsnr);
+  std::printf("\n");
+  for (const std::string& note : report.notes) std::printf("  note: %s\n", note.c_str());
+}
+
+void runEncode(const EncodeCommand& c) {
+  const TriMesh mesh = orFail(readMesh(c.input));
+  EncodeOptions options = c.options;
+  const SemiRegularMesh sr = semiRegularInput(c, mesh, &options);
+  options.filter = filterOf(c.filterName);
+  options.segmentation = segmentationOf(c.segmentName);
+  options.reference = &mesh;
+  EncodeReport report;
+  const std::vector<uint8_t> bundle = orFail(encodeBundle(sr, options, &report), c.input);
+  orFail(writeFile(c.output, bundle));
+  printReport(c, sr, report);
+}
+
+// --bytes, --bpv or --psnr: at most one.
+void addRateOptions(CLI::App* encode, EncodeOptions* o) {
+  auto* rate = encode->add_option_group("rate", "Rate target (default: the whole stream)");
+  rate->add_option("--bytes", o->targetBytes, "Bundle size in bytes, at most");
+  rate->add_option("--bpv", o->targetBpv, "Bits per input vertex, whole bundle");
+  rate->add_option("--psnr", o->targetPsnr, "PSNR in dB against the input (measured)");
+  rate->require_option(0, 1);
+}
+
+}  // namespace
+
+Command addEncodeCommand(CLI::App& app) {
+  auto c = std::make_shared<EncodeCommand>();
+  CLI::App* encode = c->app = app.add_subcommand("encode", "Encode a semi-regular mesh into a bundle (.pwb)");
+  encode->add_option("IN", c->input, "Semi-regular mesh (subdivision connectivity, any vertex order)")->required();
+  encode->add_option("-o,--output", c->output, "Bundle to write (.pwb)")->required();
+  addMaxLevelsOption(encode, &c->maxLevels);
+  encode->add_option("--filter", c->filterName, "Prediction filter")->check(CLI::IsMember({"butterfly", "linear"}));
+  encode->add_option("--segment", c->segmentName, "Patches: none (one patch, the global chain), rule1 or rule2")
+      ->check(CLI::IsMember({"none", "rule1", "rule2"}));
+  encode->add_flag("--adaptive", c->options.adaptive,
+                   "Per patch, the filter that codes it in fewer bytes; neighbours that chose alike merge");
+  addPatchSizeOptions(encode, &c->options.patchSizes);
+  addRateOptions(encode, &c->options);
+  encode->add_option("--step", c->options.relativeStep, "Finest quantisation step, fraction of the bbox diagonal")
+      ->check(CLI::Range(1e-9, 1.0));
+  encode->add_option("--normal-shift", c->options.normalShift, "Quantise normal details 2^K finer")
+      ->check(CLI::Range(0, 16));
+  encode->add_option("--base-bits", c->options.basePositionBits, "Draco position bits of the base mesh")
+      ->check(CLI::Range(8, 30));
+  addRemeshSizeOptions(encode, &c->remesh, "");  // irregular input: --levels sizes the remesh
+  return {encode, [c] { runEncode(*c); }};
+}
+
+}  // namespace patchwave::tools
