@@ -55,12 +55,9 @@ std::string plural(size_t n, const char* word) {
   return std::to_string(n) + " " + w;
 }
 
-}  // namespace
-
-StatusOr<TriMesh> cleanMesh(const TriMesh& input, const CleanOptions& options, CleanReport* report) {
-  CleanReport local;
-  CleanReport& rep = report ? *report : local;
-  rep = CleanReport();
+// Refuses what no repair can mend: no faces or vertices, an index out of range, a
+// coordinate that is not finite.
+Status checkInput(const TriMesh& input) {
   if (input.triangles.empty() || input.positions.empty())
     return InvalidArgument("empty mesh (" + std::to_string(input.positions.size()) + " vertices, " +
                            std::to_string(input.triangles.size()) + " faces): nothing to remesh");
@@ -73,95 +70,103 @@ StatusOr<TriMesh> cleanMesh(const TriMesh& input, const CleanOptions& options, C
   for (size_t v = 0; v < n; ++v)
     if (!input.positions[v].allFinite())
       return FormatError("vertex " + std::to_string(v) + " has a coordinate that is not finite");
+  return Status::Ok();
+}
 
-  // Weld vertices at identical positions.
+// Per input vertex, the first vertex at its exact position.
+std::vector<uint32_t> weldVertices(const std::vector<Vec3>& positions, CleanReport* rep) {
+  const size_t n = positions.size();
   std::vector<uint32_t> weld(n);
-  {
-    std::unordered_map<PositionKey, uint32_t, PositionHash> first;
-    first.reserve(n * 2);
-    for (size_t v = 0; v < n; ++v) {
-      auto [it, inserted] = first.emplace(keyOf(input.positions[v]), uint32_t(v));
-      weld[v] = it->second;
-      if (!inserted) ++rep.weldedVertices;
-    }
+  std::unordered_map<PositionKey, uint32_t, PositionHash> first;
+  first.reserve(n * 2);
+  for (size_t v = 0; v < n; ++v) {
+    auto [it, inserted] = first.emplace(keyOf(positions[v]), uint32_t(v));
+    weld[v] = it->second;
+    if (!inserted) ++rep->weldedVertices;
   }
-  // Faces with three distinct vertices, once each (orientation-independent).
+  return weld;
+}
+
+// The welded faces with three distinct vertices, once each (orientation-independent).
+std::vector<Triangle> distinctFaces(const std::vector<Triangle>& triangles, const std::vector<uint32_t>& weld,
+                                    CleanReport* rep) {
   std::vector<Triangle> faces;
-  faces.reserve(input.triangles.size());
-  {
-    std::unordered_map<uint64_t, std::vector<uint32_t>> byMinEdge;  // key of two smallest
-    for (const Triangle& t0 : input.triangles) {
-      const Triangle t = {weld[t0[0]], weld[t0[1]], weld[t0[2]]};
-      if (t[0] == t[1] || t[1] == t[2] || t[2] == t[0]) {
-        ++rep.degenerateFaces;
-        continue;
-      }
-      std::array<uint32_t, 3> s = t;
-      std::sort(s.begin(), s.end());
-      auto& bucket = byMinEdge[edgeKey(s[0], s[1])];
-      bool duplicate = false;
-      for (uint32_t g : bucket) {
-        std::array<uint32_t, 3> o = faces[g];
-        std::sort(o.begin(), o.end());
-        if (o == s) duplicate = true;
-      }
-      if (duplicate) {
-        ++rep.duplicateFaces;
-        continue;
-      }
-      bucket.push_back(uint32_t(faces.size()));
-      faces.push_back(t);
+  faces.reserve(triangles.size());
+  std::unordered_map<uint64_t, std::vector<uint32_t>> byMinEdge;  // key of two smallest
+  for (const Triangle& t0 : triangles) {
+    const Triangle t = {weld[t0[0]], weld[t0[1]], weld[t0[2]]};
+    if (t[0] == t[1] || t[1] == t[2] || t[2] == t[0]) {
+      ++rep->degenerateFaces;
+      continue;
     }
+    std::array<uint32_t, 3> s = t;
+    std::sort(s.begin(), s.end());
+    auto& bucket = byMinEdge[edgeKey(s[0], s[1])];
+    bool duplicate = false;
+    for (uint32_t g : bucket) {
+      std::array<uint32_t, 3> o = faces[g];
+      std::sort(o.begin(), o.end());
+      if (o == s) duplicate = true;
+    }
+    if (duplicate) {
+      ++rep->duplicateFaces;
+      continue;
+    }
+    bucket.push_back(uint32_t(faces.size()));
+    faces.push_back(t);
   }
-  if (faces.empty()) return InvalidArgument("every face is degenerate (a repeated vertex): nothing to remesh");
+  return faces;
+}
 
-  // Components through shared vertices; drop specks beside a larger component.
-  {
-    std::vector<uint32_t> parent(n);
-    std::iota(parent.begin(), parent.end(), 0u);
-    for (const Triangle& t : faces) {
-      const uint32_t a = findRoot(parent, t[0]);
-      parent[findRoot(parent, t[1])] = a;
-      parent[findRoot(parent, t[2])] = a;
-    }
-    std::unordered_map<uint32_t, size_t> facesOf;
-    for (const Triangle& t : faces) ++facesOf[findRoot(parent, t[0])];
-    size_t largest = 0;
-    for (auto& [root, count] : facesOf) largest = std::max(largest, count);
-    if (largest > options.tinyComponentFaces) {
-      std::vector<Triangle> kept;
-      kept.reserve(faces.size());
-      for (const Triangle& t : faces) {
-        if (facesOf[findRoot(parent, t[0])] > options.tinyComponentFaces) kept.push_back(t);
-        else ++rep.droppedComponentFaces;
-      }
-      for (auto& [root, count] : facesOf) rep.droppedComponents += count <= options.tinyComponentFaces;
-      faces.swap(kept);
-    }
+// Components through shared vertices (of `n`); specks beside a larger component go.
+void dropTinyComponents(size_t n, const CleanOptions& options, std::vector<Triangle>* faces, CleanReport* rep) {
+  std::vector<uint32_t> parent(n);
+  std::iota(parent.begin(), parent.end(), 0u);
+  for (const Triangle& t : *faces) {
+    const uint32_t a = findRoot(parent, t[0]);
+    parent[findRoot(parent, t[1])] = a;
+    parent[findRoot(parent, t[2])] = a;
   }
+  std::unordered_map<uint32_t, size_t> facesOf;
+  for (const Triangle& t : *faces) ++facesOf[findRoot(parent, t[0])];
+  size_t largest = 0;
+  for (auto& [root, count] : facesOf) largest = std::max(largest, count);
+  if (largest <= options.tinyComponentFaces) return;
+  std::vector<Triangle> kept;
+  kept.reserve(faces->size());
+  for (const Triangle& t : *faces) {
+    if (facesOf[findRoot(parent, t[0])] > options.tinyComponentFaces) kept.push_back(t);
+    else ++rep->droppedComponentFaces;
+  }
+  for (auto& [root, count] : facesOf) rep->droppedComponents += count <= options.tinyComponentFaces;
+  faces->swap(kept);
+}
 
-  // Compact: referenced vertices only, in their first order.
+// The mesh of `faces` over the referenced vertices only, in their first order.
+TriMesh compact(const std::vector<Vec3>& positions, std::vector<Triangle> faces, CleanReport* rep) {
   TriMesh out;
-  {
-    std::vector<uint32_t> newIndex(n, kNone);
-    for (Triangle& t : faces)
-      for (uint32_t& v : t) {
-        if (newIndex[v] == kNone) {
-          newIndex[v] = uint32_t(out.positions.size());
-          out.positions.push_back(input.positions[v]);
-        }
-        v = newIndex[v];
+  std::vector<uint32_t> newIndex(positions.size(), kNone);
+  for (Triangle& t : faces)
+    for (uint32_t& v : t) {
+      if (newIndex[v] == kNone) {
+        newIndex[v] = uint32_t(out.positions.size());
+        out.positions.push_back(positions[v]);
       }
-    rep.unreferencedVertices = n - rep.weldedVertices - out.positions.size();
-    out.triangles = std::move(faces);
-  }
+      v = newIndex[v];
+    }
+  rep->unreferencedVertices = positions.size() - rep->weldedVertices - out.positions.size();
+  out.triangles = std::move(faces);
+  return out;
+}
 
-  // Manifold check, naming the first offending edge.
-  const size_t m = out.positions.size();
-  std::unordered_map<uint64_t, std::array<uint32_t, 3>> edgeFaces;  // up to 2 faces + count
-  edgeFaces.reserve(out.triangles.size() * 2);
-  for (size_t f = 0; f < out.triangles.size(); ++f) {
-    const Triangle& t = out.triangles[f];
+// Per edge (edgeKey), its first two faces and how many it has.
+using EdgeFaces = std::unordered_map<uint64_t, std::array<uint32_t, 3>>;
+
+EdgeFaces edgeFacesOf(const TriMesh& mesh) {
+  EdgeFaces edgeFaces;
+  edgeFaces.reserve(mesh.triangles.size() * 2);
+  for (size_t f = 0; f < mesh.triangles.size(); ++f) {
+    const Triangle& t = mesh.triangles[f];
     for (int k = 0; k < 3; ++k) {
       auto& e = edgeFaces.try_emplace(edgeKey(t[k], t[(k + 1) % 3]), std::array<uint32_t, 3>{kNone, kNone, 0})
                     .first->second;
@@ -169,81 +174,117 @@ StatusOr<TriMesh> cleanMesh(const TriMesh& input, const CleanOptions& options, C
       ++e[2];
     }
   }
-  {
-    const TopologyStats s = analyzeTopology(out);
-    if (!s.manifold()) {
-      std::string first;
-      for (auto& [key, e] : edgeFaces)
-        if (e[2] > 2) {
-          first = "; e.g. the edge of input-order vertices " + std::to_string(key >> 32) + " and " +
-                  std::to_string(key & 0xffffffffu) + " has " + std::to_string(e[2]) + " faces";
-          break;
-        }
-      return TopologyError("not a manifold surface: " + plural(s.nonManifoldEdges, "non-manifold edge") +
-                           " (more than two faces), " + plural(s.nonManifoldVertices, "non-manifold vertex") +
-                           " (faces in more than one fan)" + first +
-                           "; the remesher needs a manifold mesh (split or delete the extra sheets first)");
+  return edgeFaces;
+}
+
+// Refuses a non-manifold mesh, naming the first offending edge.
+Status checkManifold(const TriMesh& mesh, const EdgeFaces& edgeFaces) {
+  const TopologyStats s = analyzeTopology(mesh);
+  if (s.manifold()) return Status::Ok();
+  std::string first;
+  for (auto& [key, e] : edgeFaces)
+    if (e[2] > 2) {
+      first = "; e.g. the edge of input-order vertices " + std::to_string(key >> 32) + " and " +
+              std::to_string(key & 0xffffffffu) + " has " + std::to_string(e[2]) + " faces";
+      break;
     }
+  return TopologyError("not a manifold surface: " + plural(s.nonManifoldEdges, "non-manifold edge") +
+                       " (more than two faces), " + plural(s.nonManifoldVertices, "non-manifold vertex") +
+                       " (faces in more than one fan)" + first +
+                       "; the remesher needs a manifold mesh (split or delete the extra sheets first)");
+}
+
+// Orientation, spread face to face from one seed per component.
+struct Orientation {
+  const TriMesh& mesh;
+  const EdgeFaces& edgeFaces;
+  std::vector<int8_t> flip;  // per face: 1 turned, 0 kept, -1 not reached yet
+  std::vector<uint32_t> queue, members;
+
+  // Spreads from `seed` over its component; fails where two faces cannot agree. The
+  // component then takes whichever orientation most of its faces had.
+  Status spreadFrom(uint32_t seed) {
+    flip[seed] = 0;
+    queue.assign(1, seed);
+    members.clear();
+    for (size_t qi = 0; qi < queue.size(); ++qi) {
+      const uint32_t f = queue[qi];
+      members.push_back(f);
+      const Triangle& t = mesh.triangles[f];
+      for (int k = 0; k < 3; ++k) PW_RETURN_IF_ERROR(agree(f, t[k], t[(k + 1) % 3]));
+    }
+    size_t flipped = 0;
+    for (uint32_t f : members) flipped += flip[f];
+    if (2 * flipped > members.size())
+      for (uint32_t f : members) flip[f] ^= 1;
+    return Status::Ok();
   }
 
-  // Orientation: spread from one face per component; a component is then turned to
-  // whichever orientation most of its faces had.
-  {
-    std::vector<int8_t> flip(out.triangles.size(), -1);
-    std::vector<uint32_t> queue, members;
-    for (size_t seed = 0; seed < out.triangles.size(); ++seed) {
-      if (flip[seed] >= 0) continue;
-      flip[seed] = 0;
-      queue.assign(1, uint32_t(seed));
-      members.clear();
-      for (size_t qi = 0; qi < queue.size(); ++qi) {
-        const uint32_t f = queue[qi];
-        members.push_back(f);
-        const Triangle& t = out.triangles[f];
-        for (int k = 0; k < 3; ++k) {
-          const uint32_t a = t[k], b = t[(k + 1) % 3];
-          const auto& e = edgeFaces[edgeKey(a, b)];
-          if (e[2] != 2) continue;
-          const uint32_t g = e[0] == f ? e[1] : e[0];
-          // Does g run a -> b too (then they disagree as stored)?
-          const Triangle& u = out.triangles[g];
-          bool same = false;
-          for (int i = 0; i < 3; ++i) same |= u[i] == a && u[(i + 1) % 3] == b;
-          const int8_t want = int8_t(flip[f] ^ (same ? 1 : 0));
-          if (flip[g] < 0) {
-            flip[g] = want;
-            queue.push_back(g);
-          } else if (flip[g] != want) {
-            return TopologyError("not orientable: faces " + std::to_string(f) + " and " + std::to_string(g) +
-                                 " cannot agree (a Moebius-like component); the remesher needs an orientable surface");
-          }
-        }
-      }
-      size_t flipped = 0;
-      for (uint32_t f : members) flipped += flip[f];
-      if (2 * flipped > members.size())
-        for (uint32_t f : members) flip[f] ^= 1;
+  // Face f's neighbour across its edge a -> b must run b -> a once both are turned.
+  Status agree(uint32_t f, uint32_t a, uint32_t b) {
+    const auto& e = edgeFaces.at(edgeKey(a, b));
+    if (e[2] != 2) return Status::Ok();
+    const uint32_t g = e[0] == f ? e[1] : e[0];
+    // Does g run a -> b too (then they disagree as stored)?
+    const Triangle& u = mesh.triangles[g];
+    bool same = false;
+    for (int i = 0; i < 3; ++i) same |= u[i] == a && u[(i + 1) % 3] == b;
+    const int8_t want = int8_t(flip[f] ^ (same ? 1 : 0));
+    if (flip[g] < 0) {
+      flip[g] = want;
+      queue.push_back(g);
+    } else if (flip[g] != want) {
+      return TopologyError("not orientable: faces " + std::to_string(f) + " and " + std::to_string(g) +
+                           " cannot agree (a Moebius-like component); the remesher needs an orientable surface");
     }
-    for (size_t f = 0; f < out.triangles.size(); ++f)
-      if (flip[f] == 1) {
-        std::swap(out.triangles[f][1], out.triangles[f][2]);
-        ++rep.reorientedFaces;
-      }
+    return Status::Ok();
   }
-  (void)m;
+};
 
-  if (rep.weldedVertices) rep.notes.push_back("welded " + plural(rep.weldedVertices, "duplicate vertex"));
-  if (rep.degenerateFaces) rep.notes.push_back("dropped " + plural(rep.degenerateFaces, "degenerate face") +
-                                               " (a repeated vertex)");
-  if (rep.duplicateFaces) rep.notes.push_back("dropped " + plural(rep.duplicateFaces, "duplicate face"));
-  if (rep.droppedComponents)
-    rep.notes.push_back("dropped " + plural(rep.droppedComponents, "tiny component") + " (" +
-                        plural(rep.droppedComponentFaces, "face") + ", at most " +
-                        std::to_string(options.tinyComponentFaces) + " each)");
-  if (rep.unreferencedVertices)
-    rep.notes.push_back("dropped " + plural(rep.unreferencedVertices, "unreferenced vertex"));
-  if (rep.reorientedFaces)
-    rep.notes.push_back("turned " + plural(rep.reorientedFaces, "face") + " to agree with their neighbours");
+// Turns faces so that each component agrees with the orientation most of its faces had.
+Status orient(TriMesh* mesh, const EdgeFaces& edgeFaces, CleanReport* rep) {
+  Orientation o{*mesh, edgeFaces, std::vector<int8_t>(mesh->triangles.size(), -1), {}, {}};
+  for (size_t seed = 0; seed < mesh->triangles.size(); ++seed)
+    if (o.flip[seed] < 0) PW_RETURN_IF_ERROR(o.spreadFrom(uint32_t(seed)));
+  for (size_t f = 0; f < mesh->triangles.size(); ++f)
+    if (o.flip[f] == 1) {
+      std::swap(mesh->triangles[f][1], mesh->triangles[f][2]);
+      ++rep->reorientedFaces;
+    }
+  return Status::Ok();
+}
+
+// One line per repair made, for the user.
+void noteRepairs(const CleanOptions& options, CleanReport* rep) {
+  if (rep->weldedVertices) rep->notes.push_back("welded " + plural(rep->weldedVertices, "duplicate vertex"));
+  if (rep->degenerateFaces)
+    rep->notes.push_back("dropped " + plural(rep->degenerateFaces, "degenerate face") + " (a repeated vertex)");
+  if (rep->duplicateFaces) rep->notes.push_back("dropped " + plural(rep->duplicateFaces, "duplicate face"));
+  if (rep->droppedComponents)
+    rep->notes.push_back("dropped " + plural(rep->droppedComponents, "tiny component") + " (" +
+                         plural(rep->droppedComponentFaces, "face") + ", at most " +
+                         std::to_string(options.tinyComponentFaces) + " each)");
+  if (rep->unreferencedVertices)
+    rep->notes.push_back("dropped " + plural(rep->unreferencedVertices, "unreferenced vertex"));
+  if (rep->reorientedFaces)
+    rep->notes.push_back("turned " + plural(rep->reorientedFaces, "face") + " to agree with their neighbours");
+}
+
+}  // namespace
+
+StatusOr<TriMesh> cleanMesh(const TriMesh& input, const CleanOptions& options, CleanReport* report) {
+  CleanReport local;
+  CleanReport& rep = report ? *report : local;
+  rep = CleanReport();
+  PW_RETURN_IF_ERROR(checkInput(input));
+  std::vector<Triangle> faces = distinctFaces(input.triangles, weldVertices(input.positions, &rep), &rep);
+  if (faces.empty()) return InvalidArgument("every face is degenerate (a repeated vertex): nothing to remesh");
+  dropTinyComponents(input.positions.size(), options, &faces, &rep);
+  TriMesh out = compact(input.positions, std::move(faces), &rep);
+  const EdgeFaces edgeFaces = edgeFacesOf(out);
+  PW_RETURN_IF_ERROR(checkManifold(out, edgeFaces));
+  PW_RETURN_IF_ERROR(orient(&out, edgeFaces, &rep));
+  noteRepairs(options, &rep);
   return out;
 }
 
