@@ -124,7 +124,7 @@ Status measureRemesh(const TriMesh& input, const SemiRegularMesh& sr, unsigned t
   for (const Triangle& t : tri->triangles) {
     const double faceMin = remeshing::smallestAngle(p[t[0]], p[t[1]], p[t[2]]);
     minAngle = std::min(minAngle, faceMin);
-    slivers += faceMin < 5.0;
+    slivers += faceMin < remeshing::kSliverDegrees;
   }
   rep->minAngleDegrees = minAngle;
   rep->sliverShare = tri->triangles.empty() ? 0.0 : double(slivers) / double(tri->triangles.size());

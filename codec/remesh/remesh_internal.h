@@ -1,6 +1,7 @@
 // Stages of the remesher shared between its source files (not public API).
 #pragma once
 
+#include <algorithm>
 #include <functional>
 #include <vector>
 
@@ -12,6 +13,20 @@
 #include "patchwave/status.h"
 
 namespace patchwave::remeshing {
+
+// One-ring buffers hold this many vertices; a vertex of a larger ring is left where it is.
+inline constexpr size_t kMaxRing = 64;
+
+// Faces with an angle below this are slivers: the resampler relaxes their odd vertices,
+// the report counts their share.
+inline constexpr double kSliverDegrees = 5.0;
+
+// Sorts `v` and drops repeats.
+template <class T>
+void sortUnique(std::vector<T>* v) {
+  std::sort(v->begin(), v->end());
+  v->erase(std::unique(v->begin(), v->end()), v->end());
+}
 
 // A base mesh whose vertices are input vertices: base vertex i is input vertex
 // inputVertex[i]; faces keep the input's orientation.

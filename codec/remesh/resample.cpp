@@ -90,10 +90,13 @@ struct BoundaryCurves {
 // How an odd vertex was placed; a fallback only ever moves down this list.
 enum Placement : uint8_t { kSurface = 0, kMidpointClosest = 1, kMidpoint = 2 };
 
-// Faces with an angle below this are slivers: their odd vertices are relaxed.
-constexpr double kSliverDegrees = 5.0;
+// Passes of shape relaxation per level, and fold-over repair passes that relax
+// tangentially before falling back down the placements.
 constexpr int kShapePasses = 4;
+constexpr int kRelaxPasses = 6;
 
+// How each odd vertex ended up, for the report.
+enum Kind : uint8_t { kPierced, kClosest, kRelaxed, kSmoothed, kOffInput, kOnCurve };
 
 }  // namespace
 
@@ -147,14 +150,9 @@ double facingInput(const metric::TriangleBvh& bvh, const TriMesh& mesh, const st
   return (b - a).cross(c - a).dot(smoothNormalAt(mesh, vertexNormal, hit.face, hit.point));
 }
 
-StatusOr<SemiRegularMesh> resample(const TriMesh& mesh, const BaseMesh& base, int levels,
-                                   RemeshReport* report) {
-  const uint32_t v0 = uint32_t(base.inputVertex.size());
-  auto built = Hierarchy::build(v0, base.faces, levels);
-  if (!built.ok()) return Status(built.status().code(), "base mesh: " + built.status().message());
-  const Hierarchy& h = *built;
+namespace {
 
-  const metric::TriangleBvh bvh(mesh);
+std::vector<Vec3> unitFaceNormals(const TriMesh& mesh) {
   std::vector<Vec3> faceNormal(mesh.triangles.size());
   for (size_t f = 0; f < mesh.triangles.size(); ++f) {
     const Triangle& t = mesh.triangles[f];
@@ -162,250 +160,338 @@ StatusOr<SemiRegularMesh> resample(const TriMesh& mesh, const BaseMesh& base, in
     const double len = n.norm();
     faceNormal[f] = len > 0 ? Vec3(n / len) : Vec3::Zero();
   }
-  const BoundaryCurves curves(mesh);
-  const std::vector<Vec3> vertexNormal = smoothVertexNormals(mesh);
-  const InputSurface input{mesh, bvh, faceNormal, vertexNormal};
-  const uint32_t vl = h.vertexCount(levels);
-  std::vector<Vec3> positions(vl);
-  std::vector<Vec3> surfaceNormal(vl, Vec3::Zero());  // the input's normal where each vertex lies
-  std::vector<int> loopOf(vl, -1);
-  std::vector<double> paramOf(vl, 0);
-  for (uint32_t i = 0; i < v0; ++i) {
-    const uint32_t v = base.inputVertex[i];
-    positions[i] = mesh.positions[v];
-    surfaceNormal[i] = vertexNormal[v];
-    loopOf[i] = curves.loopOf[v];
-    paramOf[i] = curves.paramOf[v];
+  return faceNormal;
+}
+
+// The quadrisection's state: per vertex of the finest level where it is, the input's
+// normal there, the boundary curve it lies on and how it was placed; per edge of the
+// level being split (j), how its odd vertex (vj + e) stands.
+struct Resampler {
+  const InputSurface& input;
+  const BoundaryCurves& curves;
+  const Hierarchy& h;
+  const uint32_t baseVertices;
+  std::vector<Vec3> positions;
+  std::vector<Vec3> surfaceNormal;  // the input's normal where each vertex lies
+  std::vector<int> loopOf;          // per vertex, its input boundary loop (-1 inside)
+  std::vector<double> paramOf;      // and its arc length along that loop
+  std::vector<uint8_t> kind;        // per vertex, a Kind
+  PredictionScratch scratch;
+  int j = 0;
+  uint32_t vj = 0, edges = 0;
+  std::vector<uint8_t> placement, nearestPlaced, relaxed, smoothed;  // per edge of level j
+
+  Resampler(const InputSurface& input, const BoundaryCurves& curves, const Hierarchy& h, const BaseMesh& base)
+      : input(input), curves(curves), h(h), baseVertices(uint32_t(base.inputVertex.size())) {
+    const uint32_t vl = h.vertexCount(h.levels());
+    positions.resize(vl);
+    surfaceNormal.assign(vl, Vec3::Zero());
+    loopOf.assign(vl, -1);
+    paramOf.assign(vl, 0);
+    kind.assign(vl, kPierced);
+    for (uint32_t i = 0; i < baseVertices; ++i) {
+      const uint32_t v = base.inputVertex[i];
+      positions[i] = input.mesh.positions[v];
+      surfaceNormal[i] = input.vertexNormal[v];
+      loopOf[i] = curves.loopOf[v];
+      paramOf[i] = curves.paramOf[v];
+    }
   }
 
-
-  PredictionScratch scratch;
-  int level = 0;
-  auto frame0 = [&](uint32_t e) -> Vec3 {
-    const Edge& edge = h.edge(level, e);
-    const Vec3 m = surfaceNormal[edge.vertex[0]] + surfaceNormal[edge.vertex[1]];
-    const double len = m.norm();
-    return len > 0 ? Vec3(m / len) : Vec3::Zero();
-  };
-  std::vector<uint8_t> placement, nearestPlaced, relaxed, smoothed;
-  constexpr int kRelaxPasses = 6;
-  // How each odd vertex ended up, for the report.
-  enum Kind : uint8_t { kPierced, kClosest, kRelaxed, kSmoothed, kOffInput, kOnCurve };
-  std::vector<uint8_t> kind(vl, kPierced);
-  bool finestClean = false;  // no face of the finest level is flipped
-  for (int j = 0; j < levels; ++j) {
-    level = j;
-    const uint32_t vj = h.vertexCount(j), edges = h.edgeCount(j);
+  // Splits level `level` into the next; returns whether no face of the new level is left
+  // flipped.
+  bool quadrisect(int level) {
+    j = level;
+    vj = h.vertexCount(j);
+    edges = h.edgeCount(j);
     placement.assign(edges, kSurface);
     relaxed.assign(edges, 0);
     nearestPlaced.assign(edges, 0);
-    for (uint32_t e = 0; e < edges; ++e) {
-      const Edge& edge = h.edge(j, e);
-      const uint32_t odd = h.oddVertex(j, e);
-      const uint32_t a = edge.vertex[0], b = edge.vertex[1];
-      if (edge.isBoundary() && loopOf[a] >= 0 && loopOf[a] == loopOf[b]) {
-        // Face order runs a -> b, as the input's boundary half-edges do.
-        const int id = loopOf[a];
-        double delta = paramOf[b] - paramOf[a];
-        if (delta <= 0) delta += curves.length[id];
-        double s = paramOf[a] + 0.5 * delta;
-        if (s >= curves.length[id]) s -= curves.length[id];
-        positions[odd] = curves.at(mesh, id, s);
-        const metric::NearestHit near = bvh.nearest(positions[odd]);
-        surfaceNormal[odd] = near.face != ~0u ? input.normalAt(near.face, near.point) : frame0(e);
-        loopOf[odd] = id;
-        paramOf[odd] = s;
-        continue;
-      }
-      const Vec3 prediction = predict(h, j, e, positions.data(), WaveletFilter::kButterfly, scratch);
-      const Frame frame = localFrame(h, j, e, positions.data());
-      const double cap = 0.5 * (positions[b] - positions[a]).norm();
-      const metric::RayHit hit = bvh.nearestAlongLine(prediction, frame.normal, -cap, cap);
-      if (hit.face != metric::RayHit().face && faceNormal[hit.face].dot(frame.normal) > 0.2) {
-        positions[odd] = prediction + hit.t * frame.normal;
-        surfaceNormal[odd] = input.normalAt(hit.face, positions[odd]);
-        continue;
-      }
-      const metric::NearestHit near = bvh.nearest(prediction);
-      if (near.face != ~0u && near.squaredDistance <= cap * cap && faceNormal[near.face].dot(frame.normal) > 0) {
-        positions[odd] = near.point;
-        surfaceNormal[odd] = input.normalAt(near.face, near.point);
-        nearestPlaced[e] = 1;
-        continue;
-      }
-      placement[e] = kMidpointClosest;
-    }
-    // The fallbacks, computed where needed.
-    auto place = [&](uint32_t e) {
-      const Edge& edge = h.edge(j, e);
-      const uint32_t odd = h.oddVertex(j, e);
-      const Vec3 mid = 0.5 * (positions[edge.vertex[0]] + positions[edge.vertex[1]]);
-      if (placement[e] == kMidpointClosest) {
-        const metric::NearestHit near = bvh.nearest(mid);
-        positions[odd] = near.face != ~0u ? near.point : mid;
-        surfaceNormal[odd] = near.face != ~0u ? input.normalAt(near.face, near.point) : frame0(e);
-      } else if (placement[e] == kMidpoint) {
-        positions[odd] = mid;
-        surfaceNormal[odd] = frame0(e);
-      }
-    };
-    for (uint32_t e = 0; e < edges; ++e)
-      if (placement[e] != kSurface) place(e);
+    for (uint32_t e = 0; e < edges; ++e) placeOdd(e);
+    for (uint32_t e = 0; e < edges; ++e)  // the fallbacks, computed where needed
+      if (placement[e] != kSurface) placeFallback(e);
+    repairFolds();
+    relaxShapes();
+    // Repaired level by level, as a coarse flip is inherited by the children.
+    const bool clean = unfoldLevel(input, h, j + 1, vj, loopOf, &positions, &surfaceNormal,
+                                   [this](uint32_t v, bool onInput) { unfolded(v - vj, onInput); });
+    recordKinds();
+    return clean;
+  }
 
-    // Fold-over repair: children must face the way the input does where they lie.
+  // Last, on the finest mesh every non-base vertex may move: a flip next to a vertex of a
+  // coarser level (or in a crumple of the input around a base vertex) that no odd vertex
+  // of the finest level could unfold alone. Then a face still flipped moves its movable
+  // corners together.
+  void unfoldFinest() {
+    const bool clean = unfoldLevel(input, h, h.levels(), baseVertices, loopOf, &positions, &surfaceNormal,
+                                   [this](uint32_t v, bool onInput) { kind[v] = onInput ? kRelaxed : kOffInput; });
+    if (!clean)
+      unfoldCorners(input, h, baseVertices, loopOf, &positions, &surfaceNormal,
+                    [this](uint32_t v) { kind[v] = kRelaxed; });
+  }
+
+  void countPlacements(RemeshReport* report) const {
+    size_t count[6] = {0, 0, 0, 0, 0, 0};
+    for (uint32_t v = baseVertices; v < kind.size(); ++v) ++count[kind[v]];
+    report->pierced = count[kPierced];
+    report->closestPoint = count[kClosest];
+    report->relaxed = count[kRelaxed];
+    report->smoothed = count[kSmoothed];
+    report->midpoint = count[kOffInput];
+    report->boundaryCurve = count[kOnCurve];
+  }
+
+ private:
+  void setOnInput(uint32_t v, uint32_t face, const Vec3& p) {
+    positions[v] = p;
+    surfaceNormal[v] = input.normalAt(face, p);
+  }
+
+  // The crossing of x + t n, |t| <= reach, nearest to x, if the input faces along n there.
+  bool pierce(uint32_t v, const Vec3& x, const Vec3& n, double reach) {
+    const metric::RayHit hit = input.bvh.nearestAlongLine(x, n, -reach, reach);
+    if (hit.face == metric::RayHit().face || !(input.faceNormal[hit.face].dot(n) > 0.2)) return false;
+    setOnInput(v, hit.face, x + hit.t * n);
+    return true;
+  }
+
+  // The normalised mean of the surface normals at edge e's ends.
+  Vec3 edgeNormal(uint32_t e) const {
+    const Edge& edge = h.edge(j, e);
+    const Vec3 m = surfaceNormal[edge.vertex[0]] + surfaceNormal[edge.vertex[1]];
+    const double len = m.norm();
+    return len > 0 ? Vec3(m / len) : Vec3::Zero();
+  }
+
+  // The first place of edge e's odd vertex: a boundary edge's on its curve; else pierced
+  // along the decoder's frame normal through the Butterfly prediction, else the closest
+  // point to the prediction if near and facing alike, else a fallback.
+  void placeOdd(uint32_t e) {
+    const Edge& edge = h.edge(j, e);
+    const uint32_t a = edge.vertex[0], b = edge.vertex[1];
+    if (edge.isBoundary() && loopOf[a] >= 0 && loopOf[a] == loopOf[b]) return placeOnCurve(e);
+    const uint32_t odd = h.oddVertex(j, e);
+    const Vec3 prediction = predict(h, j, e, positions.data(), WaveletFilter::kButterfly, scratch);
+    const Frame frame = localFrame(h, j, e, positions.data());
+    const double cap = 0.5 * (positions[b] - positions[a]).norm();
+    if (pierce(odd, prediction, frame.normal, cap)) return;
+    const metric::NearestHit near = input.bvh.nearest(prediction);
+    if (near.face != ~0u && near.squaredDistance <= cap * cap && input.faceNormal[near.face].dot(frame.normal) > 0) {
+      setOnInput(odd, near.face, near.point);
+      nearestPlaced[e] = 1;
+      return;
+    }
+    placement[e] = kMidpointClosest;
+  }
+
+  // The arc-length midpoint of the input boundary between the edge's ends; face order
+  // runs a -> b, as the input's boundary half-edges do.
+  void placeOnCurve(uint32_t e) {
+    const Edge& edge = h.edge(j, e);
+    const uint32_t odd = h.oddVertex(j, e);
+    const uint32_t a = edge.vertex[0], b = edge.vertex[1];
+    const int id = loopOf[a];
+    double delta = paramOf[b] - paramOf[a];
+    if (delta <= 0) delta += curves.length[id];
+    double s = paramOf[a] + 0.5 * delta;
+    if (s >= curves.length[id]) s -= curves.length[id];
+    positions[odd] = curves.at(input.mesh, id, s);
+    const metric::NearestHit near = input.bvh.nearest(positions[odd]);
+    surfaceNormal[odd] = near.face != ~0u ? input.normalAt(near.face, near.point) : edgeNormal(e);
+    loopOf[odd] = id;
+    paramOf[odd] = s;
+  }
+
+  // Edge e's odd vertex by its fallback placement: the closest point to the edge midpoint,
+  // or the midpoint itself.
+  void placeFallback(uint32_t e) {
+    const Edge& edge = h.edge(j, e);
+    const uint32_t odd = h.oddVertex(j, e);
+    const Vec3 mid = 0.5 * (positions[edge.vertex[0]] + positions[edge.vertex[1]]);
+    if (placement[e] == kMidpointClosest) {
+      const metric::NearestHit near = input.bvh.nearest(mid);
+      positions[odd] = near.face != ~0u ? near.point : mid;
+      surfaceNormal[odd] = near.face != ~0u ? input.normalAt(near.face, near.point) : edgeNormal(e);
+    } else if (placement[e] == kMidpoint) {
+      positions[odd] = mid;
+      surfaceNormal[odd] = edgeNormal(e);
+    }
+  }
+
+  // The odd corners of child face c, as edges of level j.
+  void addOddCorners(const Triangle& c, std::vector<uint32_t>* out) const {
+    for (uint32_t v : c)
+      if (v >= vj) out->push_back(v - vj);
+  }
+
+  // Fold-over repair: children must face the way the input does where they lie.
+  // Terminates: every pass relaxes or demotes at least one vertex, relaxing only for
+  // kRelaxPasses passes, and states only go down.
+  void repairFolds() {
+    for (int pass = 0;; ++pass) {
+      std::vector<uint32_t> folded = foldedChildren();
+      if (folded.empty()) break;
+      sortUnique(&folded);
+      if (pass < kRelaxPasses && relaxTangentially(folded)) continue;
+      if (!demote(folded)) break;
+    }
+  }
+
+  // The odd corners of children facing against the input where they lie (or degenerate).
+  std::vector<uint32_t> foldedChildren() const {
     const std::vector<Triangle>& parents = h.faces(j);
     const std::vector<Triangle>& children = h.faces(j + 1);
-    // Terminates: every pass demotes at least one vertex, and states only go down.
-    for (int pass = 0;; ++pass) {
-      std::vector<uint32_t> demote;
-      for (uint32_t f = 0; f < parents.size(); ++f) {
-        const Triangle& p = parents[f];
-        const Vec3 np = (positions[p[1]] - positions[p[0]]).cross(positions[p[2]] - positions[p[0]]);
-        const double lp = np.norm();
-        if (!(lp > 0)) continue;
-        for (int k = 0; k < 4; ++k) {
-          const Triangle& c = children[4 * f + k];
-          const Vec3 nc = (positions[c[1]] - positions[c[0]]).cross(positions[c[2]] - positions[c[0]]);
-          const double lc = nc.norm();
-          // Folded: facing against the input where it lies (or degenerate).
-          const Vec3 sn = surfaceNormal[c[0]] + surfaceNormal[c[1]] + surfaceNormal[c[2]];
-          if (lc > 1e-9 * lp && nc.dot(sn) > 1e-3 * lc * sn.norm()) continue;
-          for (uint32_t v : c)
-            if (v >= vj) demote.push_back(v - vj);
-        }
+    std::vector<uint32_t> folded;
+    for (uint32_t f = 0; f < parents.size(); ++f) {
+      const Triangle& p = parents[f];
+      const Vec3 np = (positions[p[1]] - positions[p[0]]).cross(positions[p[2]] - positions[p[0]]);
+      const double lp = np.norm();
+      if (!(lp > 0)) continue;
+      for (int k = 0; k < 4; ++k) {
+        const Triangle& c = children[4 * f + k];
+        const Vec3 nc = (positions[c[1]] - positions[c[0]]).cross(positions[c[2]] - positions[c[0]]);
+        const double lc = nc.norm();
+        const Vec3 sn = surfaceNormal[c[0]] + surfaceNormal[c[1]] + surfaceNormal[c[2]];
+        if (lc > 1e-9 * lp && nc.dot(sn) > 1e-3 * lc * sn.norm()) continue;
+        addOddCorners(c, &folded);
       }
-      if (demote.empty()) break;
-      bool changed = false;
-      std::sort(demote.begin(), demote.end());
-      demote.erase(std::unique(demote.begin(), demote.end()), demote.end());
-      if (pass < kRelaxPasses) {
-        // First, tangential relaxation: towards the centroid of the fine one-ring in the
-        // input's tangent plane, then back onto the surface. Keeps the vertex on the
-        // input, where a midpoint would leave it.
-        for (uint32_t e : demote) {
-          const uint32_t odd = h.oddVertex(j, e);
-          if (loopOf[odd] >= 0) continue;  // boundary vertices stay on their curve
-          uint32_t ringBuffer[64];
-          const size_t valence = h.oneRing(j + 1, odd, ringBuffer, 64);
-          if (valence == 0 || valence > 64) continue;
-          Vec3 centroid = Vec3::Zero();
-          for (size_t i = 0; i < valence; ++i) centroid += positions[ringBuffer[i]];
-          centroid /= double(valence);
-          const Vec3 n = surfaceNormal[odd];
-          Vec3 step = centroid - positions[odd];
-          step -= step.dot(n) * n;
-          const metric::NearestHit near = bvh.nearest(positions[odd] + step);
-          if (near.face == ~0u) continue;
-          positions[odd] = near.point;
-          surfaceNormal[odd] = input.normalAt(near.face, near.point);
-          relaxed[e] = 1;
-          changed = true;
-        }
-        if (changed) continue;
-      }
-      for (uint32_t e : demote) {
-        if (placement[e] == kMidpoint) continue;
-        // The closest point to the midpoint first: it stays on the input.
-        placement[e] = uint8_t(placement[e] + 1);
-        place(e);
-        changed = true;
-      }
-      if (!changed) break;
     }
-    // Shape relaxation: odd vertices of slivers move towards their fine one-ring's
-    // centroid in the input's tangent plane, then back onto the input along its normal,
-    // when that raises the smallest angle around them and turns no face against the
-    // input (or unfolds some). Only vertices of slivers and of faces still folded move, so
-    // that the rest keep their purely normal details.
+    return folded;
+  }
+
+  // Towards the centroid of the fine one-ring in the input's tangent plane, then back
+  // onto the surface: keeps the vertex on the input, where a midpoint would leave it.
+  // Returns whether any moved.
+  bool relaxTangentially(const std::vector<uint32_t>& folded) {
+    bool changed = false;
+    for (uint32_t e : folded) {
+      const uint32_t odd = h.oddVertex(j, e);
+      if (loopOf[odd] >= 0) continue;  // boundary vertices stay on their curve
+      uint32_t ring[kMaxRing];
+      const size_t valence = h.oneRing(j + 1, odd, ring, kMaxRing);
+      if (valence == 0 || valence > kMaxRing) continue;
+      Vec3 centroid = Vec3::Zero();
+      for (size_t i = 0; i < valence; ++i) centroid += positions[ring[i]];
+      centroid /= double(valence);
+      const Vec3 n = surfaceNormal[odd];
+      Vec3 step = centroid - positions[odd];
+      step -= step.dot(n) * n;
+      const metric::NearestHit near = input.bvh.nearest(positions[odd] + step);
+      if (near.face == ~0u) continue;
+      setOnInput(odd, near.face, near.point);
+      relaxed[e] = 1;
+      changed = true;
+    }
+    return changed;
+  }
+
+  // One placement down (the closest point to the midpoint first: it stays on the
+  // input); returns whether any could go down.
+  bool demote(const std::vector<uint32_t>& folded) {
+    bool changed = false;
+    for (uint32_t e : folded) {
+      if (placement[e] == kMidpoint) continue;
+      placement[e] = uint8_t(placement[e] + 1);
+      placeFallback(e);
+      changed = true;
+    }
+    return changed;
+  }
+
+  // Shape relaxation: odd vertices of slivers and of faces still folded move towards
+  // their fine one-ring's centroid when that raises the smallest angle around them and
+  // turns no face against the input (or unfolds some); the rest keep their purely normal
+  // details.
+  void relaxShapes() {
     smoothed.assign(edges, 0);
-    // Face abc turned against the input's normals at its corners.
-    auto folded = [&](uint32_t a, uint32_t b, uint32_t c) {
-      const Vec3 nc = (positions[b] - positions[a]).cross(positions[c] - positions[a]);
-      const Vec3 sn = surfaceNormal[a] + surfaceNormal[b] + surfaceNormal[c];
-      return !(nc.dot(sn) > 1e-3 * nc.norm() * sn.norm());
-    };
-    auto foldedAround = [&](uint32_t odd, const uint32_t* ring, size_t valence, double* smallest) {
-      int folds = 0;
-      double m = 180;
-      for (size_t i = 0; i < valence; ++i) {
-        const uint32_t r0 = ring[i], r1 = ring[(i + 1) % valence];
-        folds += folded(odd, r0, r1);
-        m = std::min(m, smallestAngle(positions[odd], positions[r0], positions[r1]));
-      }
-      *smallest = m;
-      return folds;
-    };
     for (int pass = 0; pass < kShapePasses; ++pass) {
-      std::vector<uint32_t> slivers;
-      for (const Triangle& c : children) {
-        // A sliver, or still folded against the input (what the repair above left).
-        const bool bad = smallestAngle(positions[c[0]], positions[c[1]], positions[c[2]]) < kSliverDegrees ||
-                         folded(c[0], c[1], c[2]);
-        if (bad)
-          for (uint32_t v : c)
-            if (v >= vj) slivers.push_back(v - vj);
-      }
-      std::sort(slivers.begin(), slivers.end());
-      slivers.erase(std::unique(slivers.begin(), slivers.end()), slivers.end());
+      std::vector<uint32_t> bad;  // of slivers, or of faces the repair above left folded
+      for (const Triangle& c : h.faces(j + 1))
+        if (sliver(c) || folded(c[0], c[1], c[2])) addOddCorners(c, &bad);
+      sortUnique(&bad);
       size_t moved = 0;
-      for (uint32_t e : slivers) {
-        const uint32_t odd = h.oddVertex(j, e);
-        if (loopOf[odd] >= 0) continue;  // boundary vertices stay on their curve
-        uint32_t ringBuffer[64];
-        bool onBoundary = false;
-        const size_t valence = h.oneRing(j + 1, odd, ringBuffer, 64, &onBoundary);
-        if (onBoundary || valence < 3 || valence > 64) continue;
-        double before = 0;
-        const int foldsBefore = foldedAround(odd, ringBuffer, valence, &before);
-        Vec3 centroid = Vec3::Zero();
-        double reach = 0;
-        for (size_t i = 0; i < valence; ++i) {
-          centroid += positions[ringBuffer[i]];
-          reach = std::max(reach, (positions[ringBuffer[i]] - positions[odd]).norm());
-        }
-        centroid /= double(valence);
-        const Vec3 start = positions[odd], startNormal = surfaceNormal[odd];
-        Vec3 step = centroid - start;
-        step -= step.dot(startNormal) * startNormal;
-        bool accepted = false;
-        for (double lambda : {0.25, 0.5, 1.0}) {  // the smallest move that helps
-          const Vec3 target = start + lambda * step;
-          const metric::RayHit hit = bvh.nearestAlongLine(target, startNormal, -reach, reach);
-          if (hit.face != metric::RayHit().face && faceNormal[hit.face].dot(startNormal) > 0.2) {
-            positions[odd] = target + hit.t * startNormal;
-            surfaceNormal[odd] = input.normalAt(hit.face, positions[odd]);
-          } else {
-            const metric::NearestHit near = bvh.nearest(target);
-            if (near.face == ~0u) continue;
-            positions[odd] = near.point;
-            surfaceNormal[odd] = input.normalAt(near.face, near.point);
-          }
-          double after = 0;
-          const int foldsAfter = foldedAround(odd, ringBuffer, valence, &after);
-          if (foldsAfter < foldsBefore || (foldsAfter == foldsBefore && after > before + 1e-6)) {
-            accepted = true;
-            break;
-          }
-          positions[odd] = start;
-          surfaceNormal[odd] = startNormal;
-        }
-        if (!accepted) continue;
+      for (uint32_t e : bad) {
+        if (!relaxShape(e)) continue;
         placement[e] = kSurface;  // on the input now, whatever it was before
         smoothed[e] = 1;
         ++moved;
       }
       if (moved == 0) break;
     }
+  }
 
-    // Repaired level by level, as a coarse flip is inherited by the children.
-    finestClean = unfoldLevel(input, h, j + 1, vj, loopOf, &positions, &surfaceNormal, [&](uint32_t v, bool onInput) {
-      const uint32_t e = v - vj;
-      placement[e] = onInput ? kSurface : kMidpoint;
-      relaxed[e] = onInput;
-      smoothed[e] = 0;
-      nearestPlaced[e] = 0;
-    });
+  bool sliver(const Triangle& c) const {
+    return smallestAngle(positions[c[0]], positions[c[1]], positions[c[2]]) < kSliverDegrees;
+  }
 
+  // Face abc turned against the input's normals at its corners.
+  bool folded(uint32_t a, uint32_t b, uint32_t c) const {
+    const Vec3 nc = (positions[b] - positions[a]).cross(positions[c] - positions[a]);
+    const Vec3 sn = surfaceNormal[a] + surfaceNormal[b] + surfaceNormal[c];
+    return !(nc.dot(sn) > 1e-3 * nc.norm() * sn.norm());
+  }
+
+  // Folded faces around `odd` and, in `smallest`, the smallest angle among them all.
+  int foldedAround(uint32_t odd, const uint32_t* ring, size_t valence, double* smallest) const {
+    int folds = 0;
+    double m = 180;
+    for (size_t i = 0; i < valence; ++i) {
+      const uint32_t r0 = ring[i], r1 = ring[(i + 1) % valence];
+      folds += folded(odd, r0, r1);
+      m = std::min(m, smallestAngle(positions[odd], positions[r0], positions[r1]));
+    }
+    *smallest = m;
+    return folds;
+  }
+
+  // Moves edge e's odd vertex the smallest step towards its ring's centroid (in the
+  // tangent plane, then back onto the input along its normal) that folds fewer faces
+  // around it or widens its smallest angle; returns whether one did.
+  bool relaxShape(uint32_t e) {
+    const uint32_t odd = h.oddVertex(j, e);
+    if (loopOf[odd] >= 0) return false;  // boundary vertices stay on their curve
+    uint32_t ring[kMaxRing];
+    bool onBoundary = false;
+    const size_t valence = h.oneRing(j + 1, odd, ring, kMaxRing, &onBoundary);
+    if (onBoundary || valence < 3 || valence > kMaxRing) return false;
+    double before = 0;
+    const int foldsBefore = foldedAround(odd, ring, valence, &before);
+    Vec3 centroid = Vec3::Zero();
+    double reach = 0;
+    for (size_t i = 0; i < valence; ++i) {
+      centroid += positions[ring[i]];
+      reach = std::max(reach, (positions[ring[i]] - positions[odd]).norm());
+    }
+    centroid /= double(valence);
+    const Vec3 start = positions[odd], startNormal = surfaceNormal[odd];
+    Vec3 step = centroid - start;
+    step -= step.dot(startNormal) * startNormal;
+    for (double lambda : {0.25, 0.5, 1.0}) {
+      const Vec3 target = start + lambda * step;
+      if (!pierce(odd, target, startNormal, reach)) {
+        const metric::NearestHit near = input.bvh.nearest(target);
+        if (near.face == ~0u) continue;
+        setOnInput(odd, near.face, near.point);
+      }
+      double after = 0;
+      const int foldsAfter = foldedAround(odd, ring, valence, &after);
+      if (foldsAfter < foldsBefore || (foldsAfter == foldsBefore && after > before + 1e-6)) return true;
+      positions[odd] = start;
+      surfaceNormal[odd] = startNormal;
+    }
+    return false;
+  }
+
+  // unfoldLevel moved edge e's odd vertex, onto the input or off it.
+  void unfolded(uint32_t e, bool onInput) {
+    placement[e] = onInput ? kSurface : kMidpoint;
+    relaxed[e] = onInput;
+    smoothed[e] = 0;
+    nearestPlaced[e] = 0;
+  }
+
+  void recordKinds() {
     for (uint32_t e = 0; e < edges; ++e) {
       const uint32_t odd = h.oddVertex(j, e);
       if (placement[e] == kSurface) {
@@ -414,38 +500,35 @@ StatusOr<SemiRegularMesh> resample(const TriMesh& mesh, const BaseMesh& base, in
         else if (relaxed[e]) kind[odd] = kRelaxed;
         else if (nearestPlaced[e]) kind[odd] = kClosest;
         else kind[odd] = kPierced;
-      } else if (placement[e] == kMidpointClosest) {
-        kind[odd] = kClosest;
       } else {
-        kind[odd] = kOffInput;
-        // A boundary odd vertex keeps its curve parameter, so that its children return
-        // to the curve.
+        // Off the input, a boundary odd vertex keeps its curve parameter, so that its
+        // children return to the curve.
+        kind[odd] = placement[e] == kMidpointClosest ? kClosest : kOffInput;
       }
     }
   }
-  // Last, on the finest mesh every non-base vertex may move: a flip next to a vertex of
-  // a coarser level (or in a crumple of the input around a base vertex) that no odd
-  // vertex of the finest level could unfold alone.
-  if (!finestClean)
-    finestClean = unfoldLevel(input, h, levels, v0, loopOf, &positions, &surfaceNormal,
-                              [&](uint32_t v, bool onInput) { kind[v] = onInput ? kRelaxed : kOffInput; });
-  // Then a face still flipped moves its movable corners together.
-  if (!finestClean) unfoldCorners(input, h, v0, loopOf, &positions, &surfaceNormal, [&](uint32_t v) { kind[v] = kRelaxed; });
-  if (report) {
-    size_t count[6] = {0, 0, 0, 0, 0, 0};
-    for (uint32_t v = v0; v < vl; ++v) ++count[kind[v]];
-    report->pierced = count[kPierced];
-    report->closestPoint = count[kClosest];
-    report->relaxed = count[kRelaxed];
-    report->smoothed = count[kSmoothed];
-    report->midpoint = count[kOffInput];
-    report->boundaryCurve = count[kOnCurve];
-  }
+};
+
+}  // namespace
+
+StatusOr<SemiRegularMesh> resample(const TriMesh& mesh, const BaseMesh& base, int levels, RemeshReport* report) {
+  auto built = Hierarchy::build(uint32_t(base.inputVertex.size()), base.faces, levels);
+  if (!built.ok()) return Status(built.status().code(), "base mesh: " + built.status().message());
+  const metric::TriangleBvh bvh(mesh);
+  const std::vector<Vec3> faceNormal = unitFaceNormals(mesh);
+  const BoundaryCurves curves(mesh);
+  const std::vector<Vec3> vertexNormal = smoothVertexNormals(mesh);
+  const InputSurface input{mesh, bvh, faceNormal, vertexNormal};
+  Resampler r(input, curves, *built, base);
+  bool finestClean = false;  // no face of the finest level is flipped
+  for (int j = 0; j < levels; ++j) finestClean = r.quadrisect(j);
+  if (!finestClean) r.unfoldFinest();
+  if (report) r.countPlacements(report);
   SemiRegularMesh sr;
-  sr.baseVertexCount = v0;
+  sr.baseVertexCount = r.baseVertices;
   sr.baseFaces = base.faces;
   sr.levels = levels;
-  sr.positions = std::move(positions);
+  sr.positions = std::move(r.positions);
   return sr;
 }
 

@@ -60,223 +60,328 @@ bool InputSurface::orientedPierce(const Vec3& x, const Vec3& n, double reach, Ve
   return found;
 }
 
-bool unfoldLevel(const InputSurface& input, const Hierarchy& h, int fine, uint32_t firstMovable,
-                 const std::vector<int>& loopOf, std::vector<Vec3>* positionsOut, std::vector<Vec3>* surfaceNormalOut,
-                 const std::function<void(uint32_t, bool)>& moved) {
-  const metric::TriangleBvh& bvh = input.bvh;
-  const TriMesh& mesh = input.mesh;
-  const std::vector<Vec3>& vertexNormal = input.vertexNormal;
-  std::vector<Vec3>& positions = *positionsOut;
-  std::vector<Vec3>& surfaceNormal = *surfaceNormalOut;
-  bool skipped = false;  // a suspect that may not move
-  uint32_t hint = metric::TriangleBvh::kNoFace;
-  const bool finest = fine == h.levels();
-  auto flipped = [&](uint32_t a, uint32_t b, uint32_t c) {
-    return facingInput(bvh, mesh, vertexNormal, positions[a], positions[b], positions[c], &hint) < 0;
-  };
-  std::vector<uint32_t> suspects;  // movable vertices of flipped faces
-  for (const Triangle& c : h.faces(fine)) {
-    if (!flipped(c[0], c[1], c[2])) continue;
-    const size_t before = suspects.size();
-    for (uint32_t v : c)
-      if (v >= firstMovable) suspects.push_back(v);
-    skipped = skipped || suspects.size() == before;  // a flipped face nothing here may move
-  }
-  for (int round = 0; round < kUnfoldRounds && !suspects.empty(); ++round) {
-    std::sort(suspects.begin(), suspects.end());
-    suspects.erase(std::unique(suspects.begin(), suspects.end()), suspects.end());
-    std::vector<uint32_t> next;
-    for (uint32_t odd : suspects) {
-      uint32_t ring[64];
-      bool onBoundary = false;
-      const size_t valence = h.oneRing(fine, odd, ring, 64, &onBoundary);
-      // Boundary vertices stay on their curve.
-      if (loopOf[odd] >= 0 || onBoundary || valence < 3 || valence > 64) {
-        skipped = true;
-        continue;
-      }
-      // Flipped faces around it, how far they are turned (sum of -cos over them) and
-      // the smallest angle.
-      double depth = 0, smallest = 180;
-      auto flippedAround = [&]() {
-        int n = 0;
-        depth = 0;
-        smallest = 180;
-        for (size_t i = 0; i < valence; ++i) {
-          const Vec3 &a = positions[odd], &b = positions[ring[i]], &c = positions[ring[(i + 1) % valence]];
-          smallest = std::min(smallest, smallestAngle(a, b, c));
-          const double f = facingInput(bvh, mesh, vertexNormal, a, b, c, &hint);
-          if (!(f < 0)) continue;
-          ++n;
-          depth -= f / std::max((b - a).cross(c - a).norm(), 1e-300);
-        }
-        return n;
-      };
-      const int before = flippedAround();
-      if (before == 0) continue;
-      const double depthBefore = depth;
-      // No unfolding by a near-degenerate face: the angles may not fall below this.
-      const double angleFloor = std::min(smallest, kUnfoldMinDegrees);
-      const Vec3 start = positions[odd], startNormal = surfaceNormal[odd];
-      const RingShape shape = ringShape(positions, ring, valence);
-      const Vec3& centroid = shape.centroid;
-      Vec3 step = centroid - start;
-      step -= step.dot(startNormal) * startNormal;
-      int best = before;
-      double bestDepth = depthBefore;
-      Vec3 bestPosition = start, bestNormal = startNormal;
-      bool bestOnSurface = true;
-      // At the finest level (no children inherit it) a move on the input that only
-      // turns the flipped faces less is progress too: it lowers the level's total turn
-      // without adding a flip. Rounds are bounded anyway.
-      auto tryAt = [&](const Vec3& x, bool onSurface) {
-        positions[odd] = x;
-        const int n = flippedAround();
-        if (smallest < angleFloor) return;
-        if (n < best || (finest && onSurface && n == best && depth < bestDepth - 1e-9)) {
-          bestDepth = depth;
-          const metric::NearestHit near = bvh.nearest(x, hint);
-          best = n;
-          bestPosition = x;
-          bestNormal = near.face != metric::TriangleBvh::kNoFace ? input.normalAt(near.face, near.point) : startNormal;
-          bestOnSurface = onSurface;
-        }
-      };
-      // On the input: the smallest tangential move first, then the ring's centroid;
-      // each pierced along the way the ring itself faces onto a sheet facing that way
-      // (on a thin wall the nearest point may lie on the other side), then the nearest.
-      // Targets onto the input: all pierced first, then all at their nearest point.
-      auto tryOnInput = [&](const std::vector<Vec3>& targets) {
-        for (const Vec3& target : targets) {
-          if (best == 0) return;
-          Vec3 x;
-          if (shape.pierces() && input.orientedPierce(target, shape.facing, shape.reach, &x)) tryAt(x, true);
-        }
-        for (const Vec3& target : targets) {
-          if (best == 0) return;
-          const metric::NearestHit near = bvh.nearest(target, hint);
-          if (near.face != metric::TriangleBvh::kNoFace) tryAt(near.point, true);
-        }
-      };
-      tryOnInput({start + 0.25 * step, start + 0.5 * step, start + step, centroid});
-      // Then a wider search over the ring's inside: halfway from its centroid to each
-      // ring vertex and to each ring edge's midpoint, pierced, nearest, then as they are.
-      std::vector<Vec3> wide;
-      if (best > 0) {
-        for (size_t i = 0; i < valence; ++i) {
-          wide.push_back(0.5 * (centroid + positions[ring[i]]));
-          wide.push_back(0.5 * centroid + 0.25 * (positions[ring[i]] + positions[ring[(i + 1) % valence]]));
-        }
-        tryOnInput(wide);
-      }
-      // Last resort, off the input: the relaxed positions themselves.
-      for (const Vec3& target : {Vec3(start + 0.5 * step), Vec3(start + step), centroid}) {
-        if (best == 0) break;
-        tryAt(target, false);
-      }
-      for (const Vec3& target : wide) {
-        if (best == 0) break;
-        tryAt(target, false);
-      }
-      positions[odd] = bestPosition;
-      surfaceNormal[odd] = bestNormal;
-      if (best < before || bestDepth < depthBefore) moved(odd, bestOnSurface);
-      if (best == 0) continue;
-      // Still flipped around it: its neighbours of this level may unfold what it cannot.
-      next.push_back(odd);
-      for (size_t i = 0; i < valence; ++i) {
-        const uint32_t r0 = ring[i], r1 = ring[(i + 1) % valence];
-        if (!flipped(odd, r0, r1)) continue;
-        if (r0 >= firstMovable) next.push_back(r0);
-        if (r1 >= firstMovable) next.push_back(r1);
-      }
-    }
-    suspects = std::move(next);
-  }
-  return suspects.empty() && !skipped;
-}
+namespace {
 
-void unfoldCorners(const InputSurface& input, const Hierarchy& h, uint32_t firstMovable, const std::vector<int>& loopOf,
-                   std::vector<Vec3>* positionsOut, std::vector<Vec3>* surfaceNormalOut,
-                   const std::function<void(uint32_t)>& moved) {
-  const metric::TriangleBvh& bvh = input.bvh;
-  const TriMesh& mesh = input.mesh;
-  const std::vector<Vec3>& vertexNormal = input.vertexNormal;
-  std::vector<Vec3>& positions = *positionsOut;
-  std::vector<Vec3>& surfaceNormal = *surfaceNormalOut;
+// What both unfolding passes work on: the input, the positions they move, and the BVH
+// hint their queries share (the face found last, near the next query).
+struct Unfolding {
+  const InputSurface& input;
+  std::vector<Vec3>& positions;
+  std::vector<Vec3>& surfaceNormal;
   uint32_t hint = metric::TriangleBvh::kNoFace;
-  auto flipped = [&](uint32_t a, uint32_t b, uint32_t c) {
-    return facingInput(bvh, mesh, vertexNormal, positions[a], positions[b], positions[c], &hint) < 0;
-  };
-  const std::vector<Triangle>& finest = h.faces(h.levels());
-  for (const Triangle& face : finest) {
-    if (!flipped(face[0], face[1], face[2])) continue;
-    std::vector<uint32_t> corners;
-    std::vector<std::vector<Vec3>> options;
-    std::vector<Triangle> around;
+
+  Unfolding(const InputSurface& input, std::vector<Vec3>* positions, std::vector<Vec3>* surfaceNormal)
+      : input(input), positions(*positions), surfaceNormal(*surfaceNormal) {}
+
+  // facingInput, the test the report counts flips with.
+  double facing(const Vec3& a, const Vec3& b, const Vec3& c) {
+    return facingInput(input.bvh, input.mesh, input.vertexNormal, a, b, c, &hint);
+  }
+  bool flipped(uint32_t a, uint32_t b, uint32_t c) { return facing(positions[a], positions[b], positions[c]) < 0; }
+};
+
+// One vertex of unfoldLevel looking for the place where fewest faces of its one-ring are
+// flipped: where it starts, and the best place tried so far.
+struct VertexSearch {
+  Unfolding& u;
+  const bool finest;  // of the hierarchy: no children inherit a flip
+  const uint32_t v;
+  const uint32_t* ring;
+  const size_t valence;
+  // Of the last count: how far the flipped faces are turned (sum of -cos over them) and
+  // the smallest angle around v.
+  double depth = 0, smallest = 180;
+  int before = 0;
+  double depthBefore = 0, angleFloor = 0;
+  Vec3 start, startNormal, step;  // step: towards the ring's centroid, tangential
+  RingShape shape;
+  int best = 0;
+  double bestDepth = 0;
+  Vec3 bestPosition, bestNormal;
+  bool bestOnSurface = true;
+
+  VertexSearch(Unfolding& u, bool finest, uint32_t v, const uint32_t* ring, size_t valence)
+      : u(u), finest(finest), v(v), ring(ring), valence(valence) {}
+
+  // Flipped faces around v where it is now; sets depth and smallest.
+  int flippedAround() {
+    int n = 0;
+    depth = 0;
+    smallest = 180;
+    for (size_t i = 0; i < valence; ++i) {
+      const Vec3 &a = u.positions[v], &b = u.positions[ring[i]], &c = u.positions[ring[(i + 1) % valence]];
+      smallest = std::min(smallest, smallestAngle(a, b, c));
+      const double f = u.facing(a, b, c);
+      if (!(f < 0)) continue;
+      ++n;
+      depth -= f / std::max((b - a).cross(c - a).norm(), 1e-300);
+    }
+    return n;
+  }
+
+  // Where v starts; false if nothing around it is flipped.
+  bool begin() {
+    before = flippedAround();
+    if (before == 0) return false;
+    depthBefore = depth;
+    // No unfolding by a near-degenerate face: the angles may not fall below this.
+    angleFloor = std::min(smallest, kUnfoldMinDegrees);
+    start = u.positions[v];
+    startNormal = u.surfaceNormal[v];
+    shape = ringShape(u.positions, ring, valence);
+    step = shape.centroid - start;
+    step -= step.dot(startNormal) * startNormal;
+    best = before;
+    bestDepth = depthBefore;
+    bestPosition = start;
+    bestNormal = startNormal;
+    return true;
+  }
+
+  // At the finest level (no children inherit it) a move on the input that only turns the
+  // flipped faces less is progress too: it lowers the level's total turn without adding
+  // a flip. Rounds are bounded anyway.
+  void tryAt(const Vec3& x, bool onSurface) {
+    u.positions[v] = x;
+    const int n = flippedAround();
+    if (smallest < angleFloor) return;
+    if (n < best || (finest && onSurface && n == best && depth < bestDepth - 1e-9)) {
+      bestDepth = depth;
+      const metric::NearestHit near = u.input.bvh.nearest(x, u.hint);
+      best = n;
+      bestPosition = x;
+      bestNormal = near.face != metric::TriangleBvh::kNoFace ? u.input.normalAt(near.face, near.point) : startNormal;
+      bestOnSurface = onSurface;
+    }
+  }
+
+  // Targets onto the input: all pierced first, along the way the ring itself faces onto a
+  // sheet facing that way (on a thin wall the nearest point may lie on the other side),
+  // then all at their nearest point.
+  void tryOnInput(const std::vector<Vec3>& targets) {
+    for (const Vec3& target : targets) {
+      if (best == 0) return;
+      Vec3 x;
+      if (shape.pierces() && u.input.orientedPierce(target, shape.facing, shape.reach, &x)) tryAt(x, true);
+    }
+    for (const Vec3& target : targets) {
+      if (best == 0) return;
+      const metric::NearestHit near = u.input.bvh.nearest(target, u.hint);
+      if (near.face != metric::TriangleBvh::kNoFace) tryAt(near.point, true);
+    }
+  }
+
+  // Halfway from the ring's centroid to each ring vertex and to each ring edge's midpoint.
+  std::vector<Vec3> insideRing() const {
+    std::vector<Vec3> wide;
+    for (size_t i = 0; i < valence; ++i) {
+      wide.push_back(0.5 * (shape.centroid + u.positions[ring[i]]));
+      wide.push_back(0.5 * shape.centroid + 0.25 * (u.positions[ring[i]] + u.positions[ring[(i + 1) % valence]]));
+    }
+    return wide;
+  }
+
+  // On the input: the smallest tangential move first, then the ring's centroid; then a
+  // wider search over the ring's inside; last resort, off the input, the relaxed
+  // positions themselves.
+  void search() {
+    const Vec3& centroid = shape.centroid;
+    tryOnInput({start + 0.25 * step, start + 0.5 * step, start + step, centroid});
+    std::vector<Vec3> wide;
+    if (best > 0) {
+      wide = insideRing();
+      tryOnInput(wide);
+    }
+    for (const Vec3& target : {Vec3(start + 0.5 * step), Vec3(start + step), centroid}) {
+      if (best == 0) break;
+      tryAt(target, false);
+    }
+    for (const Vec3& target : wide) {
+      if (best == 0) break;
+      tryAt(target, false);
+    }
+  }
+};
+
+// One call of unfoldLevel: the level and what on it may move.
+struct LevelUnfolding : Unfolding {
+  const Hierarchy& h;
+  const int fine;
+  const uint32_t firstMovable;
+  const std::vector<int>& loopOf;
+  const std::function<void(uint32_t, bool)>& moved;
+  bool skipped = false;  // a suspect that may not move
+
+  LevelUnfolding(const InputSurface& input, const Hierarchy& h, int fine, uint32_t firstMovable,
+                 const std::vector<int>& loopOf, std::vector<Vec3>* positions, std::vector<Vec3>* surfaceNormal,
+                 const std::function<void(uint32_t, bool)>& moved)
+      : Unfolding(input, positions, surfaceNormal), h(h), fine(fine), firstMovable(firstMovable), loopOf(loopOf),
+        moved(moved) {}
+
+  // The movable corners of flipped faces.
+  std::vector<uint32_t> suspects() {
+    std::vector<uint32_t> found;
+    for (const Triangle& c : h.faces(fine)) {
+      if (!flipped(c[0], c[1], c[2])) continue;
+      const size_t before = found.size();
+      for (uint32_t v : c)
+        if (v >= firstMovable) found.push_back(v);
+      skipped = skipped || found.size() == before;  // a flipped face nothing here may move
+    }
+    return found;
+  }
+
+  // Moves v to its best place; where faces around it stay flipped, v and the movable
+  // corners of those faces go to `next` (its neighbours may unfold what it cannot).
+  void unfoldVertex(uint32_t v, std::vector<uint32_t>* next) {
+    uint32_t ring[kMaxRing];
+    bool onBoundary = false;
+    const size_t valence = h.oneRing(fine, v, ring, kMaxRing, &onBoundary);
+    // Boundary vertices stay on their curve.
+    if (loopOf[v] >= 0 || onBoundary || valence < 3 || valence > kMaxRing) {
+      skipped = true;
+      return;
+    }
+    VertexSearch s(*this, fine == h.levels(), v, ring, valence);
+    if (!s.begin()) return;
+    s.search();
+    positions[v] = s.bestPosition;
+    surfaceNormal[v] = s.bestNormal;
+    if (s.best < s.before || s.bestDepth < s.depthBefore) moved(v, s.bestOnSurface);
+    if (s.best == 0) return;
+    next->push_back(v);
+    for (size_t i = 0; i < valence; ++i) {
+      const uint32_t r0 = ring[i], r1 = ring[(i + 1) % valence];
+      if (!flipped(v, r0, r1)) continue;
+      if (r0 >= firstMovable) next->push_back(r0);
+      if (r1 >= firstMovable) next->push_back(r1);
+    }
+  }
+};
+
+// One flipped face of unfoldCorners: its movable corners, the places each may take
+// (the first where it is) and the faces around them.
+struct CornerUnfolding : Unfolding {
+  const Hierarchy& h;
+  const uint32_t firstMovable;
+  const std::vector<int>& loopOf;
+  std::vector<uint32_t> corners;
+  std::vector<std::vector<Vec3>> places;
+  std::vector<Triangle> around;  // each once, its smallest vertex first
+
+  CornerUnfolding(const InputSurface& input, const Hierarchy& h, uint32_t firstMovable, const std::vector<int>& loopOf,
+                  std::vector<Vec3>* positions, std::vector<Vec3>* surfaceNormal)
+      : Unfolding(input, positions, surfaceNormal), h(h), firstMovable(firstMovable), loopOf(loopOf) {}
+
+  // Where corner v may go: where it is; halfway to its ring's centroid and there, pierced
+  // along the ring's facing or nearest; small steps towards each ring vertex, which turn
+  // it about its neighbours, onto the input.
+  std::vector<Vec3> placesOf(uint32_t v, const uint32_t* ring, size_t valence) {
+    const RingShape shape = ringShape(positions, ring, valence);
+    std::vector<Vec3> o{positions[v]};
+    for (const Vec3& target : {Vec3(0.5 * (positions[v] + shape.centroid)), shape.centroid}) {
+      Vec3 x;
+      if (shape.pierces() && input.orientedPierce(target, shape.facing, shape.reach, &x)) o.push_back(x);
+      const metric::NearestHit near = input.bvh.nearest(target, hint);
+      if (near.face != metric::TriangleBvh::kNoFace) o.push_back(near.point);
+    }
+    for (size_t i = 0; i < valence; ++i) {
+      const metric::NearestHit near = input.bvh.nearest(positions[v] + 0.2 * (positions[ring[i]] - positions[v]), hint);
+      if (near.face != metric::TriangleBvh::kNoFace) o.push_back(near.point);
+    }
+    return o;
+  }
+
+  // The corners of `face` that may move (not base, not on a boundary curve or ring).
+  void gather(const Triangle& face) {
+    corners.clear();
+    places.clear();
+    around.clear();
     for (uint32_t v : face) {
       if (v < firstMovable || loopOf[v] >= 0) continue;
-      uint32_t ring[64];
+      uint32_t ring[kMaxRing];
       bool onBoundary = false;
-      const size_t valence = h.oneRing(h.levels(), v, ring, 64, &onBoundary);
-      if (onBoundary || valence < 3 || valence > 64) continue;
+      const size_t valence = h.oneRing(h.levels(), v, ring, kMaxRing, &onBoundary);
+      if (onBoundary || valence < 3 || valence > kMaxRing) continue;
       corners.push_back(v);
       for (size_t i = 0; i < valence; ++i) {
         Triangle t{v, ring[i], ring[(i + 1) % valence]};
         while (t[0] > t[1] || t[0] > t[2]) t = Triangle{t[1], t[2], t[0]};
         around.push_back(t);
       }
-      const RingShape shape = ringShape(positions, ring, valence);
-      std::vector<Vec3> o{positions[v]};
-      for (const Vec3& target : {Vec3(0.5 * (positions[v] + shape.centroid)), shape.centroid}) {
-        Vec3 x;
-        if (shape.pierces() && input.orientedPierce(target, shape.facing, shape.reach, &x)) o.push_back(x);
-        const metric::NearestHit near = bvh.nearest(target, hint);
-        if (near.face != metric::TriangleBvh::kNoFace) o.push_back(near.point);
-      }
-      // and small steps towards each ring vertex, which turn it about its neighbours
-      for (size_t i = 0; i < valence; ++i) {
-        const metric::NearestHit near = bvh.nearest(positions[v] + 0.2 * (positions[ring[i]] - positions[v]), hint);
-        if (near.face != metric::TriangleBvh::kNoFace) o.push_back(near.point);
-      }
-      options.push_back(std::move(o));
+      places.push_back(placesOf(v, ring, valence));
     }
-    if (corners.size() < 2) continue;
-    std::sort(around.begin(), around.end());
-    around.erase(std::unique(around.begin(), around.end()), around.end());
-    auto count = [&](double* smallest) {
-      int n = 0;
-      *smallest = 180;
-      for (const Triangle& t : around) {
-        n += flipped(t[0], t[1], t[2]);
-        *smallest = std::min(*smallest, smallestAngle(positions[t[0]], positions[t[1]], positions[t[2]]));
-      }
-      return n;
-    };
+    sortUnique(&around);
+  }
+
+  int flippedAround(double* smallest) {
+    int n = 0;
+    *smallest = 180;
+    for (const Triangle& t : around) {
+      n += flipped(t[0], t[1], t[2]);
+      *smallest = std::min(*smallest, smallestAngle(positions[t[0]], positions[t[1]], positions[t[2]]));
+    }
+    return n;
+  }
+
+  // Of every combination of places, the first with fewest flipped faces around, no angle
+  // below kUnfoldMinDegrees (or the smallest before).
+  std::vector<size_t> bestChoice() {
     double smallest = 0;
-    const int before = count(&smallest);
+    int best = flippedAround(&smallest);
     const double floor = std::min(smallest, kUnfoldMinDegrees);
-    int best = before;
     std::vector<size_t> choice(corners.size(), 0), bestChoice = choice;
     for (;;) {  // every combination, as a mixed-radix counter
       size_t k = 0;
-      while (k < corners.size() && ++choice[k] == options[k].size()) choice[k++] = 0;
+      while (k < corners.size() && ++choice[k] == places[k].size()) choice[k++] = 0;
       if (k == corners.size()) break;
-      for (size_t i = 0; i < corners.size(); ++i) positions[corners[i]] = options[i][choice[i]];
-      const int n = count(&smallest);
+      for (size_t i = 0; i < corners.size(); ++i) positions[corners[i]] = places[i][choice[i]];
+      const int n = flippedAround(&smallest);
       if (n < best && smallest >= floor) {
         best = n;
         bestChoice = choice;
       }
     }
+    return bestChoice;
+  }
+
+  void moveTo(const std::vector<size_t>& choice, const std::function<void(uint32_t)>& moved) {
     for (size_t i = 0; i < corners.size(); ++i) {
       const uint32_t v = corners[i];
-      positions[v] = options[i][bestChoice[i]];
-      if (bestChoice[i] == 0) continue;
-      const metric::NearestHit near = bvh.nearest(positions[v], hint);
+      positions[v] = places[i][choice[i]];
+      if (choice[i] == 0) continue;
+      const metric::NearestHit near = input.bvh.nearest(positions[v], hint);
       if (near.face != metric::TriangleBvh::kNoFace) surfaceNormal[v] = input.normalAt(near.face, near.point);
-      moved(v);  // every option but the first lies on the input
+      moved(v);  // every place but the first lies on the input
     }
+  }
+};
+
+}  // namespace
+
+bool unfoldLevel(const InputSurface& input, const Hierarchy& h, int fine, uint32_t firstMovable,
+                 const std::vector<int>& loopOf, std::vector<Vec3>* positions, std::vector<Vec3>* surfaceNormal,
+                 const std::function<void(uint32_t, bool)>& moved) {
+  LevelUnfolding level(input, h, fine, firstMovable, loopOf, positions, surfaceNormal, moved);
+  std::vector<uint32_t> suspects = level.suspects();
+  for (int round = 0; round < kUnfoldRounds && !suspects.empty(); ++round) {
+    sortUnique(&suspects);
+    std::vector<uint32_t> next;
+    for (uint32_t v : suspects) level.unfoldVertex(v, &next);
+    suspects = std::move(next);
+  }
+  return suspects.empty() && !level.skipped;
+}
+
+void unfoldCorners(const InputSurface& input, const Hierarchy& h, uint32_t firstMovable, const std::vector<int>& loopOf,
+                   std::vector<Vec3>* positions, std::vector<Vec3>* surfaceNormal,
+                   const std::function<void(uint32_t)>& moved) {
+  CornerUnfolding face(input, h, firstMovable, loopOf, positions, surfaceNormal);
+  for (const Triangle& t : h.faces(h.levels())) {
+    if (!face.flipped(t[0], t[1], t[2])) continue;
+    face.gather(t);
+    if (face.corners.size() < 2) continue;
+    face.moveTo(face.bestChoice(), moved);
   }
 }
 
