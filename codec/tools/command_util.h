@@ -19,9 +19,10 @@ struct Failure {
   std::string message;
 };
 
-// Nothing, or a Failure with the message (prefixed by `context`, e.g. the file name).
+// Throws a Failure if `status` is an error: its message, prefixed by `context` (e.g. the
+// file name) if there is one.
 void orFail(const Status& status, const std::string& context = "");
-// The value, or a Failure as above.
+// The value, or that Failure.
 template <class T>
 T orFail(StatusOr<T> result, const std::string& context = "") {
   if (!result.ok()) orFail(result.status(), context);

@@ -1,3 +1,5 @@
+// `patchwave remesh IN -o OUT.ply`, and the remeshing `encode` applies to irregular input
+// (its report, and the record a bundle keeps of it).
 #include "remesh_command.h"
 
 #include <chrono>
