@@ -90,13 +90,13 @@ StatusOr<EncodedBaseMesh> encodeBaseMesh(const TriMesh& base, const BaseMeshOpti
   std::unordered_multimap<uint64_t, uint32_t> grid;
   grid.reserve(V * 2);
   for (uint32_t v = 0; v < V; ++v) grid.emplace(hashOf(cellOf(base.positions[v])), v);
-  out.originalVertex.assign(V, UINT32_MAX);
+  out.originalVertex.assign(V, kNone);
   std::vector<uint8_t> taken(V, 0);
   for (uint32_t d = 0; d < V; ++d) {
     const Vec3& p = out.decoded.positions[d];
     const auto c = cellOf(p);
     double best = std::numeric_limits<double>::infinity();
-    uint32_t bestVertex = UINT32_MAX;
+    uint32_t bestVertex = kNone;
     for (int dx = -1; dx <= 1; ++dx)
       for (int dy = -1; dy <= 1; ++dy)
         for (int dz = -1; dz <= 1; ++dz) {
@@ -106,7 +106,7 @@ StatusOr<EncodedBaseMesh> encodeBaseMesh(const TriMesh& base, const BaseMeshOpti
             if (dist < best) best = dist, bestVertex = it->second;
           }
         }
-    if (bestVertex == UINT32_MAX || taken[bestVertex])
+    if (bestVertex == kNone || taken[bestVertex])
       return InvalidArgument("base mesh: vertices closer than the Draco quantisation step (" +
                              std::to_string(options.positionBits) + " bits); use more bits");
     taken[bestVertex] = 1;

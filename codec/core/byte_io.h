@@ -1,14 +1,33 @@
-// Little-endian byte writing and bounds-checked reading of binary formats. A reader never
-// moves outside its buffer, whatever a length read from the data says.
+// Little-endian byte writing and bounds-checked reading of binary formats (the bundle,
+// and the mesh readers' binary files). A reader never moves outside its buffer, whatever
+// a length read from the data says.
 #pragma once
 
+#include <algorithm>
 #include <cstdint>
 #include <cstring>
-#include <type_traits>
 #include <string>
+#include <string_view>
+#include <type_traits>
 #include <vector>
 
 namespace patchwave {
+
+enum class Endian { kLittle, kBig };
+
+inline constexpr Endian kHostEndian = __BYTE_ORDER__ == __ORDER_LITTLE_ENDIAN__ ? Endian::kLittle : Endian::kBig;
+
+// Loads a T stored at `p` in byte order `e`; `p` need not be aligned.
+template <class T>
+T loadScalar(const void* p, Endian e) {
+  static_assert(std::is_trivially_copyable_v<T>);
+  unsigned char b[sizeof(T)];
+  std::memcpy(b, p, sizeof(T));
+  if (e != kHostEndian) std::reverse(b, b + sizeof(T));
+  T v;
+  std::memcpy(&v, b, sizeof(T));
+  return v;
+}
 
 class ByteWriter {
  public:
@@ -35,23 +54,33 @@ class ByteWriter {
 
 class ByteReader {
  public:
-  ByteReader(const uint8_t* data, size_t size) : data_(data), size_(size) {}
+  ByteReader(const uint8_t* data, size_t size, size_t offset = 0)
+      : data_(data), size_(size), pos_(std::min(offset, size)) {}
+  explicit ByteReader(std::string_view bytes, size_t offset = 0)
+      : ByteReader(reinterpret_cast<const uint8_t*>(bytes.data()), bytes.size(), offset) {}
   size_t offset() const { return pos_; }
+  size_t size() const { return size_; }
   size_t remaining() const { return size_ - pos_; }
   bool failed() const { return failed_; }
 
   // Reads a value; on a short buffer returns 0, sets failed() and stays put.
   template <class T>
-  T get() {
+  T get(Endian e = Endian::kLittle) {
     static_assert(std::is_arithmetic_v<T>);
     T value{};
+    read(value, e);
+    return value;
+  }
+  // The same, telling whether the bytes were there.
+  template <class T>
+  bool read(T& out, Endian e = Endian::kLittle) {
     if (sizeof(T) > remaining()) {
       failed_ = true;
-      return value;
+      return false;
     }
-    std::memcpy(&value, data_ + pos_, sizeof(T));
+    out = loadScalar<T>(data_ + pos_, e);
     pos_ += sizeof(T);
-    return value;
+    return true;
   }
   // A pointer to the next n bytes, or nullptr (and failed()) if fewer remain.
   const uint8_t* take(uint64_t n) {
@@ -68,7 +97,7 @@ class ByteReader {
  private:
   const uint8_t* data_;
   size_t size_;
-  size_t pos_ = 0;
+  size_t pos_;
   bool failed_ = false;
 };
 

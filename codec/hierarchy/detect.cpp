@@ -15,7 +15,6 @@
 #include "patchwave/semi_regular.h"
 
 namespace patchwave {
-using hierarchy_detail::edgeKey;
 
 namespace {
 
@@ -234,7 +233,7 @@ StatusOr<SemiRegularMesh> renumberOntoBase(const SemiRegularMesh& sr, uint32_t b
     oddOfLevel[j].reserve(old.edgeCount(j));
     for (uint32_t e = 0; e < old.edgeCount(j); ++e) {
       const Edge& edge = old.edge(j, e);
-      oddOfLevel[j].emplace(hierarchy_detail::edgeKey(edge.vertex[0], edge.vertex[1]), old.oddVertex(j, e));
+      oddOfLevel[j].emplace(edgeKey(edge.vertex[0], edge.vertex[1]), old.oddVertex(j, e));
     }
   }
   std::vector<uint32_t> toOld = baseVertexToOld;

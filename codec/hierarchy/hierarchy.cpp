@@ -1,3 +1,4 @@
+#include "core/edge_key.h"
 #include "hierarchy/hierarchy.h"
 
 #include <algorithm>
@@ -36,7 +37,7 @@ Status Hierarchy::buildBase(uint32_t vertexCount, const std::vector<Triangle>& f
   for (uint32_t f = 0; f < faceCount; ++f)
     for (uint32_t k = 0; k < 3; ++k) {
       const uint32_t a = faces[f][k], b = faces[f][next3(k)];
-      half[f * 3 + k] = {(uint64_t(std::min(a, b)) << 32) | std::max(a, b), f * 3 + k};
+      half[f * 3 + k] = {edgeKey(a, b), f * 3 + k};
     }
   std::vector<HalfEdge> sorted = half;
   std::sort(sorted.begin(), sorted.end(), [](const HalfEdge& x, const HalfEdge& y) {

@@ -9,13 +9,11 @@
 #include <unordered_map>
 #include <vector>
 
+#include "core/edge_key.h"
+#include "core/edge_key.h"
 #include "hierarchy/hierarchy.h"
 
 namespace patchwave::hierarchy_detail {
-
-inline uint64_t edgeKey(uint32_t a, uint32_t b) {
-  return (uint64_t(std::min(a, b)) << 32) | std::max(a, b);
-}
 
 // Odd vertex by edge key, for one level of the other numbering.
 using OddVertexTable = std::unordered_map<uint64_t, uint32_t>;

@@ -19,7 +19,8 @@
 #include <string>
 #include <vector>
 
-#include "io/byte_reader.h"
+#include "core/byte_io.h"
+#include "io/mesh_builder.h"
 #include "io/formats.h"
 #include "io/mesh_builder.h"
 
@@ -79,24 +80,24 @@ bool ignoreImage(tinygltf::Image*, const int, std::string*, std::string*, int, i
 // The GLB container is checked here, so that its errors carry byte offsets; tinygltf
 // then sees exactly the `length` bytes the header declares.
 Status checkGlb(std::string_view b, const std::string& name, size_t& length) {
-  ByteReader r(b, name);
-  if (b.size() < 20) return r.error(b.size(), "truncated GLB header");
+  auto error = [&](size_t at, std::string_view message) { return locatedError(name, "byte", at, message); };
+  if (b.size() < 20) return error(b.size(), "truncated GLB header");
   const uint32_t version = loadScalar<uint32_t>(b.data() + 4, Endian::kLittle);
   const uint32_t declared = loadScalar<uint32_t>(b.data() + 8, Endian::kLittle);
   const uint32_t jsonLength = loadScalar<uint32_t>(b.data() + 12, Endian::kLittle);
   const uint32_t jsonType = loadScalar<uint32_t>(b.data() + 16, Endian::kLittle);
-  if (version != 2) return r.error(4, "GLB version " + std::to_string(version) + " is not supported (2 expected)");
+  if (version != 2) return error(4, "GLB version " + std::to_string(version) + " is not supported (2 expected)");
   if (declared > b.size())
-    return r.error(8, "the header declares " + std::to_string(declared) + " bytes but the file has " +
+    return error(8, "the header declares " + std::to_string(declared) + " bytes but the file has " +
                           std::to_string(b.size()));
-  if (jsonType != 0x4E4F534Au) return r.error(16, "the first GLB chunk is not JSON");
+  if (jsonType != 0x4E4F534Au) return error(16, "the first GLB chunk is not JSON");
   const uint64_t jsonEnd = 20 + uint64_t(jsonLength);
   if (jsonLength == 0 || jsonEnd > declared)
-    return r.error(12, "JSON chunk of " + std::to_string(jsonLength) + " bytes does not fit in the file");
+    return error(12, "JSON chunk of " + std::to_string(jsonLength) + " bytes does not fit in the file");
   if (jsonEnd + 8 <= declared) {
     const uint32_t binLength = loadScalar<uint32_t>(b.data() + jsonEnd, Endian::kLittle);
     if (jsonEnd + 8 + binLength > declared)
-      return r.error(size_t(jsonEnd), "binary chunk of " + std::to_string(binLength) + " bytes does not fit in the file");
+      return error(size_t(jsonEnd), "binary chunk of " + std::to_string(binLength) + " bytes does not fit in the file");
   }
   length = declared;
   return Status::Ok();

@@ -10,7 +10,8 @@
 #include <string>
 #include <vector>
 
-#include "io/byte_reader.h"
+#include "core/byte_io.h"
+#include "io/mesh_builder.h"
 #include "io/formats.h"
 #include "io/mesh_builder.h"
 #include "io/text_reader.h"
@@ -204,11 +205,11 @@ std::string describe(const Where& w) { return std::string(w.item) + " " + ordina
 // Binary body: values decoded from bytes in either byte order.
 class BinarySource {
  public:
-  BinarySource(ByteReader& r, Endian e) : r_(r), endian_(e) {}
+  BinarySource(ByteReader& r, Endian e, std::string_view name) : r_(r), endian_(e), name_(name) {}
 
   bool scalar(PlyType t, double& v) {
     mark_ = r_.offset();
-    const char* p = r_.take(sizeOf(t));
+    const uint8_t* p = r_.take(sizeOf(t));
     if (!p) return false;
     switch (t) {
       case PlyType::kFloat32: v = loadScalar<float>(p, endian_); break;
@@ -219,7 +220,7 @@ class BinarySource {
   }
   bool integer(PlyType t, int64_t& v) {  // t is an integer type (the header checks)
     mark_ = r_.offset();
-    const char* p = r_.take(sizeOf(t));
+    const uint8_t* p = r_.take(sizeOf(t));
     if (!p) return false;
     v = loadInteger(p, t);
     return true;
@@ -231,12 +232,12 @@ class BinarySource {
   }
   size_t mark() const { return mark_; }
   Status failed(const Where& w) const {
-    return r_.error(r_.offset(), std::string("truncated ") + w.kind + " (" + describe(w) + ")");
+    return errorAt(r_.offset(), std::string("truncated ") + w.kind + " (" + describe(w) + ")");
   }
-  Status errorAt(size_t at, std::string_view message) const { return r_.error(at, message); }
+  Status errorAt(size_t at, std::string_view message) const { return locatedError(name_, "byte", at, message); }
 
  private:
-  int64_t loadInteger(const char* p, PlyType t) const {
+  int64_t loadInteger(const uint8_t* p, PlyType t) const {
     switch (t) {
       case PlyType::kInt8: return loadScalar<int8_t>(p, endian_);
       case PlyType::kUint8: return loadScalar<uint8_t>(p, endian_);
@@ -250,6 +251,7 @@ class BinarySource {
 
   ByteReader& r_;
   Endian endian_;
+  std::string_view name_;
   size_t mark_ = 0;
 };
 
@@ -414,8 +416,8 @@ StatusOr<TriMesh> readPly(std::string_view bytes, const std::string& name) {
     AsciiSource src(text);
     PW_RETURN_IF_ERROR(readBody(src, h, mesh));
   } else {
-    ByteReader bytesReader(bytes, name, text.offset());
-    BinarySource src(bytesReader, h.encoding == PlyEncoding::kBinaryLittle ? Endian::kLittle : Endian::kBig);
+    ByteReader bytesReader(bytes, text.offset());
+    BinarySource src(bytesReader, h.encoding == PlyEncoding::kBinaryLittle ? Endian::kLittle : Endian::kBig, name);
     PW_RETURN_IF_ERROR(readBody(src, h, mesh));
   }
   PW_RETURN_IF_ERROR(checkHasFaces(name, mesh, h.elements[h.faceElement].count));

@@ -9,7 +9,8 @@
 #include <unordered_map>
 #include <vector>
 
-#include "io/byte_reader.h"
+#include "core/byte_io.h"
+#include "io/mesh_builder.h"
 #include "io/formats.h"
 #include "io/mesh_builder.h"
 #include "io/text_reader.h"
@@ -60,12 +61,13 @@ class VertexWelder {
 };
 
 StatusOr<TriMesh> readBinaryStl(std::string_view bytes, const std::string& name) {
-  ByteReader r(bytes, name);
-  if (bytes.size() < kBinaryHeader) return r.error(bytes.size(), "truncated binary STL header (84 bytes needed)");
+  ByteReader r(bytes);
+  auto error = [&](size_t at, std::string_view message) { return locatedError(name, "byte", at, message); };
+  if (bytes.size() < kBinaryHeader) return error(bytes.size(), "truncated binary STL header (84 bytes needed)");
   const uint32_t count = loadScalar<uint32_t>(bytes.data() + 80, Endian::kLittle);
   const uint64_t need = kBinaryHeader + uint64_t(count) * kBinaryTriangle;
   if (need > bytes.size())
-    return r.error(80, "the header declares " + std::to_string(count) + " triangles (" + std::to_string(need) +
+    return error(80, "the header declares " + std::to_string(count) + " triangles (" + std::to_string(need) +
                            " bytes) but the file has " + std::to_string(bytes.size()) + " bytes");
   r.skip(kBinaryHeader);
 
@@ -74,13 +76,13 @@ StatusOr<TriMesh> readBinaryStl(std::string_view bytes, const std::string& name)
   VertexWelder welder(mesh);
   welder.reserve(size_t(count) * 3);
   for (uint32_t i = 0; i < count; ++i) {
-    const char* p = r.take(kBinaryTriangle) + 12;  // skip the normal
+    const uint8_t* p = r.take(kBinaryTriangle) + 12;  // skip the normal
     uint32_t corner[3];
     for (int k = 0; k < 3; ++k) {
       const Vec3 v(loadScalar<float>(p + 12 * k, Endian::kLittle), loadScalar<float>(p + 12 * k + 4, Endian::kLittle),
                    loadScalar<float>(p + 12 * k + 8, Endian::kLittle));
       if (!isFinite(v))
-        return r.error(kBinaryHeader + size_t(i) * kBinaryTriangle + 12 + 12 * k,
+        return error(kBinaryHeader + size_t(i) * kBinaryTriangle + 12 + 12 * k,
                        "triangle " + ordinal(i, count) + " has a non-finite coordinate");
       if (!welder.add(v, corner[k])) return Unsupported(name + ": more than 2^32-1 vertices are not supported");
     }

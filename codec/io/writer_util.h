@@ -7,7 +7,8 @@
 #include <string>
 #include <type_traits>
 
-#include "io/byte_reader.h"
+#include "core/byte_io.h"
+#include "io/mesh_builder.h"
 
 namespace patchwave::io {
 

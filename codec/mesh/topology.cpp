@@ -1,3 +1,4 @@
+#include "core/edge_key.h"
 #include "patchwave/topology.h"
 
 #include <algorithm>
@@ -43,7 +44,7 @@ TopologyStats analyzeTopology(const TriMesh& mesh) {
   for (uint32_t f = 0; f < F; ++f)
     for (uint32_t k = 0; k < 3; ++k) {
       const uint32_t a = faces[f][k], b = faces[f][(k + 1) % 3];
-      half.push_back({(uint64_t(std::min(a, b)) << 32) | std::max(a, b), f * 3 + k});
+      half.push_back({edgeKey(a, b), f * 3 + k});
     }
   std::sort(half.begin(), half.end(), [](const Half& x, const Half& y) {
     return x.key != y.key ? x.key < y.key : x.corner < y.corner;

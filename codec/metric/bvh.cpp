@@ -170,7 +170,7 @@ NearestHit TriangleBvh::nearest(const Vec3& p, uint32_t hintFace) const {
   NearestHit best;
   if (nodes_.empty()) return best;
 
-  uint32_t hintSlot = kNoFace;
+  uint32_t hintSlot = kNone;
   if (hintFace < slotOfFace_.size()) {
     hintSlot = slotOfFace_[hintFace];
     const auto& t = corners_[hintSlot];

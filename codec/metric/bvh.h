@@ -27,8 +27,6 @@ struct RayHit {
 // Immutable after construction, so any number of threads may query it at once.
 class TriangleBvh {
  public:
-  static constexpr uint32_t kNoFace = ~0u;
-
   // Every face index of `mesh` must be a valid vertex index (callers validate first).
   explicit TriangleBvh(const TriMesh& mesh);
 
@@ -37,7 +35,7 @@ class TriangleBvh {
   // makes the search cheap when queries come in spatially coherent order. The hint
   // changes the time taken, and between faces at equal distance which one is reported,
   // but not the distance beyond rounding.
-  NearestHit nearest(const Vec3& p, uint32_t hintFace = kNoFace) const;
+  NearestHit nearest(const Vec3& p, uint32_t hintFace = kNone) const;
 
   // The crossing of the line origin + t * direction, t in [tMin, tMax] (tMin may be
   // negative: both ways along the line), with the smallest |t|. Triangles are hit from

@@ -184,7 +184,7 @@ OneSidedDistance measure(const TriMesh& from, const SampleLayout& layout, const 
     size_t face = size_t(std::upper_bound(layout.firstSample.begin(), layout.firstSample.end(),
                                           begin) - layout.firstSample.begin()) - 1;
     ChunkSums s;
-    uint32_t hint = TriangleBvh::kNoFace;
+    uint32_t hint = kNone;
     for (size_t i = begin; i < end; ++i) {
       while (i >= layout.firstSample[face + 1]) ++face;
       const size_t count = layout.firstSample[face + 1] - layout.firstSample[face];
@@ -218,7 +218,7 @@ OneSidedDistance measure(const TriMesh& from, const SampleLayout& layout, const 
   forEachChunk(vertexMax.size(), threads, [&](size_t chunk) {
     const size_t begin = chunk * kChunkSize;
     const size_t end = std::min(from.positions.size(), begin + kChunkSize);
-    uint32_t hint = TriangleBvh::kNoFace;
+    uint32_t hint = kNone;
     double max = 0;
     for (size_t v = begin; v < end; ++v) {
       if (!referenced[v] || !inside(region, from.positions[v])) continue;
@@ -342,7 +342,7 @@ StatusOr<std::vector<double>> vertexDistances(const TriMesh& from, const TriMesh
                [&](size_t chunk) {
                  const size_t begin = chunk * kChunkSize;
                  const size_t end = std::min(distance.size(), begin + kChunkSize);
-                 uint32_t hint = TriangleBvh::kNoFace;
+                 uint32_t hint = kNone;
                  for (size_t v = begin; v < end; ++v) {
                    const metric::NearestHit hit = bvh.nearest(from.positions[v], hint);
                    hint = hit.face;

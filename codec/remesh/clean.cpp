@@ -10,6 +10,8 @@
 #include <string>
 #include <unordered_map>
 
+#include "core/disjoint_sets.h"
+#include "core/edge_key.h"
 #include "patchwave/remesh.h"
 
 namespace patchwave {
@@ -39,15 +41,6 @@ PositionKey keyOf(const Vec3& p) {
   return k;
 }
 
-uint64_t edgeKey(uint32_t a, uint32_t b) {
-  if (a > b) std::swap(a, b);
-  return (uint64_t(a) << 32) | b;
-}
-
-uint32_t findRoot(std::vector<uint32_t>& parent, uint32_t x) {
-  while (parent[x] != x) x = parent[x] = parent[parent[x]];
-  return x;
-}
 
 std::string plural(size_t n, const char* word) {
   std::string w = word;
@@ -120,22 +113,20 @@ std::vector<Triangle> distinctFaces(const std::vector<Triangle>& triangles, cons
 
 // Components through shared vertices (of `n`); specks beside a larger component go.
 void dropTinyComponents(size_t n, const CleanOptions& options, std::vector<Triangle>* faces, CleanReport* rep) {
-  std::vector<uint32_t> parent(n);
-  std::iota(parent.begin(), parent.end(), 0u);
+  DisjointSets components(n);
   for (const Triangle& t : *faces) {
-    const uint32_t a = findRoot(parent, t[0]);
-    parent[findRoot(parent, t[1])] = a;
-    parent[findRoot(parent, t[2])] = a;
+    components.unite(t[1], t[0]);
+    components.unite(t[2], t[0]);
   }
   std::unordered_map<uint32_t, size_t> facesOf;
-  for (const Triangle& t : *faces) ++facesOf[findRoot(parent, t[0])];
+  for (const Triangle& t : *faces) ++facesOf[components.find(t[0])];
   size_t largest = 0;
   for (auto& [root, count] : facesOf) largest = std::max(largest, count);
   if (largest <= options.tinyComponentFaces) return;
   std::vector<Triangle> kept;
   kept.reserve(faces->size());
   for (const Triangle& t : *faces) {
-    if (facesOf[findRoot(parent, t[0])] > options.tinyComponentFaces) kept.push_back(t);
+    if (facesOf[components.find(t[0])] > options.tinyComponentFaces) kept.push_back(t);
     else ++rep->droppedComponentFaces;
   }
   for (auto& [root, count] : facesOf) rep->droppedComponents += count <= options.tinyComponentFaces;

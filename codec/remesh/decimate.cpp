@@ -16,6 +16,7 @@
 
 #include <Eigen/Dense>
 
+#include "core/edge_key.h"
 #include "remesh/remesh_internal.h"
 
 namespace patchwave::remeshing {
@@ -60,9 +61,8 @@ class Decimator {
 
     // Boundary loops: the boundary half-edges a -> b (face order) chain into loops.
     std::unordered_map<uint64_t, int> edgeUse;
-    auto key = [](uint32_t a, uint32_t b) { return (uint64_t(std::min(a, b)) << 32) | std::max(a, b); };
     for (const Triangle& t : faces_)
-      for (int k = 0; k < 3; ++k) ++edgeUse[key(t[k], t[(k + 1) % 3])];
+      for (int k = 0; k < 3; ++k) ++edgeUse[edgeKey(t[k], t[(k + 1) % 3])];
     std::vector<uint32_t> next(n, kNone);
     boundary_.assign(n, 0);
     quadric_.assign(n, Quadric::Zero());
@@ -76,7 +76,7 @@ class Decimator {
       }
       for (int k = 0; k < 3; ++k) {
         const uint32_t u = t[k], w = t[(k + 1) % 3];
-        if (edgeUse[key(u, w)] != 1) continue;
+        if (edgeUse[edgeKey(u, w)] != 1) continue;
         next[u] = w;
         boundary_[u] = boundary_[w] = 1;
         // A plane through the boundary edge, perpendicular to its face: keeps the

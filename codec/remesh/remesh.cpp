@@ -149,7 +149,7 @@ Status measureRemesh(const TriMesh& input, const SemiRegularMesh& sr, unsigned t
   {
     const metric::TriangleBvh bvh(input);
     const std::vector<Vec3> inputNormals = remeshing::smoothVertexNormals(input);
-    uint32_t hint = metric::TriangleBvh::kNoFace;
+    uint32_t hint = kNone;
     for (const Triangle& t : tri->triangles)
       rep->flippedVsInput += remeshing::facingInput(bvh, input, inputNormals, p[t[0]], p[t[1]], p[t[2]], &hint) < 0;
   }

@@ -23,6 +23,7 @@
 #include <cmath>
 #include <unordered_map>
 
+#include "core/edge_key.h"
 #include "metric/bvh.h"
 #include "hierarchy/hierarchy.h"
 #include "wavelet/transform.h"
@@ -43,13 +44,12 @@ struct BoundaryCurves {
   explicit BoundaryCurves(const TriMesh& mesh) {
     const size_t n = mesh.positions.size();
     std::unordered_map<uint64_t, int> use;
-    auto key = [](uint32_t a, uint32_t b) { return (uint64_t(std::min(a, b)) << 32) | std::max(a, b); };
     for (const Triangle& t : mesh.triangles)
-      for (int k = 0; k < 3; ++k) ++use[key(t[k], t[(k + 1) % 3])];
+      for (int k = 0; k < 3; ++k) ++use[edgeKey(t[k], t[(k + 1) % 3])];
     std::vector<uint32_t> next(n, kNone);
     for (const Triangle& t : mesh.triangles)
       for (int k = 0; k < 3; ++k)
-        if (use[key(t[k], t[(k + 1) % 3])] == 1) next[t[k]] = t[(k + 1) % 3];
+        if (use[edgeKey(t[k], t[(k + 1) % 3])] == 1) next[t[k]] = t[(k + 1) % 3];
     loopOf.assign(n, -1);
     paramOf.assign(n, 0);
     for (uint32_t v = 0; v < n; ++v) {
@@ -144,8 +144,8 @@ double smallestAngle(const Vec3& a, const Vec3& b, const Vec3& c) {
 
 double facingInput(const metric::TriangleBvh& bvh, const TriMesh& mesh, const std::vector<Vec3>& vertexNormal,
                    const Vec3& a, const Vec3& b, const Vec3& c, uint32_t* hint) {
-  const metric::NearestHit hit = bvh.nearest((a + b + c) / 3.0, hint ? *hint : metric::TriangleBvh::kNoFace);
-  if (hit.face == metric::TriangleBvh::kNoFace) return 0;
+  const metric::NearestHit hit = bvh.nearest((a + b + c) / 3.0, hint ? *hint : kNone);
+  if (hit.face == kNone) return 0;
   if (hint) *hint = hit.face;
   return (b - a).cross(c - a).dot(smoothNormalAt(mesh, vertexNormal, hit.face, hit.point));
 }

@@ -68,7 +68,7 @@ struct Unfolding {
   const InputSurface& input;
   std::vector<Vec3>& positions;
   std::vector<Vec3>& surfaceNormal;
-  uint32_t hint = metric::TriangleBvh::kNoFace;
+  uint32_t hint = kNone;
 
   Unfolding(const InputSurface& input, std::vector<Vec3>* positions, std::vector<Vec3>* surfaceNormal)
       : input(input), positions(*positions), surfaceNormal(*surfaceNormal) {}
@@ -150,7 +150,7 @@ struct VertexSearch {
       const metric::NearestHit near = u.input.bvh.nearest(x, u.hint);
       best = n;
       bestPosition = x;
-      bestNormal = near.face != metric::TriangleBvh::kNoFace ? u.input.normalAt(near.face, near.point) : startNormal;
+      bestNormal = near.face != kNone ? u.input.normalAt(near.face, near.point) : startNormal;
       bestOnSurface = onSurface;
     }
   }
@@ -167,7 +167,7 @@ struct VertexSearch {
     for (const Vec3& target : targets) {
       if (best == 0) return;
       const metric::NearestHit near = u.input.bvh.nearest(target, u.hint);
-      if (near.face != metric::TriangleBvh::kNoFace) tryAt(near.point, true);
+      if (near.face != kNone) tryAt(near.point, true);
     }
   }
 
@@ -283,11 +283,11 @@ struct CornerUnfolding : Unfolding {
       Vec3 x;
       if (shape.pierces() && input.orientedPierce(target, shape.facing, shape.reach, &x)) o.push_back(x);
       const metric::NearestHit near = input.bvh.nearest(target, hint);
-      if (near.face != metric::TriangleBvh::kNoFace) o.push_back(near.point);
+      if (near.face != kNone) o.push_back(near.point);
     }
     for (size_t i = 0; i < valence; ++i) {
       const metric::NearestHit near = input.bvh.nearest(positions[v] + 0.2 * (positions[ring[i]] - positions[v]), hint);
-      if (near.face != metric::TriangleBvh::kNoFace) o.push_back(near.point);
+      if (near.face != kNone) o.push_back(near.point);
     }
     return o;
   }
@@ -351,7 +351,7 @@ struct CornerUnfolding : Unfolding {
       positions[v] = places[i][choice[i]];
       if (choice[i] == 0) continue;
       const metric::NearestHit near = input.bvh.nearest(positions[v], hint);
-      if (near.face != metric::TriangleBvh::kNoFace) surfaceNormal[v] = input.normalAt(near.face, near.point);
+      if (near.face != kNone) surfaceNormal[v] = input.normalAt(near.face, near.point);
       moved(v);  // every place but the first lies on the input
     }
   }

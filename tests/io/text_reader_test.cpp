@@ -2,7 +2,8 @@
 
 #include <string>
 
-#include "io/byte_reader.h"
+#include "core/byte_io.h"
+#include "io/mesh_builder.h"
 #include "io/text_reader.h"
 
 using namespace patchwave;
@@ -48,7 +49,7 @@ TEST_CASE("Number parsing takes whole tokens only", "[io]") {
 
 TEST_CASE("ByteReader never reads past the end", "[io]") {
   const std::string bytes("\x01\x02\x03\x04\x05", 5);
-  ByteReader r(bytes, "b.bin");
+  ByteReader r(bytes);
   uint32_t v;
   REQUIRE(r.read(v, Endian::kBig));
   CHECK(v == 0x01020304u);
@@ -57,5 +58,5 @@ TEST_CASE("ByteReader never reads past the end", "[io]") {
   CHECK_FALSE(r.skip(2));
   CHECK(r.skip(1));
   CHECK(r.take(1) == nullptr);
-  CHECK(r.error(3, "bad").message() == "b.bin: byte 3: bad");
+  CHECK(locatedError("b.bin", "byte", 3, "bad").message() == "b.bin: byte 3: bad");
 }

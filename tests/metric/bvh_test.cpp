@@ -85,6 +85,6 @@ TEST_CASE("bvh: coincident triangles and equal centroids still build a shallow t
 TEST_CASE("bvh: an empty mesh finds nothing") {
   const TriangleBvh bvh(TriMesh{});
   const NearestHit hit = bvh.nearest(Vec3(0, 0, 0));
-  CHECK(hit.face == TriangleBvh::kNoFace);
+  CHECK(hit.face == patchwave::kNone);
   CHECK(std::isinf(hit.squaredDistance));
 }
