@@ -13,7 +13,7 @@ if(NOT CMAKE_BUILD_TYPE AND NOT CMAKE_CONFIGURATION_TYPES)
 endif()
 set(CMAKE_EXPORT_COMPILE_COMMANDS ON)
 # Warnings for the project's own targets (codec, tools, tests); not for dependencies.
-set(PATCHWAVE_WARNINGS $<$<CXX_COMPILER_ID:GNU,Clang>:-Wall -Wextra -Wno-sign-compare>)
+set(PATCHWAVE_WARNINGS $<$<CXX_COMPILER_ID:GNU,Clang>:-Wall -Wextra -Wshadow -Wno-sign-compare>)
 
 # GCC 12's SLP vectoriser drops in-place float rounding (p[0] = double(float(p[0])) for two
 # neighbouring elements compiles to nothing at -O2), which would break the float

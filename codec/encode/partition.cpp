@@ -46,7 +46,7 @@ StatusOr<PatchPartition> choosePartition(const SemiRegularMesh& sr, const CodedB
                                          const EncodeOptions& o) {
   if (o.partition) return givenPartition(sr, base, *o.partition);
   const Hierarchy& h = base.hierarchy;
-  if (o.segmentation == Segmentation::kNone) return PatchPartition{std::vector<uint32_t>(h.faceCount(0), 0), {255}};
+  if (o.segmentation == Segmentation::kOnePatch) return PatchPartition{std::vector<uint32_t>(h.faceCount(0), 0), {255}};
   SegmentOptions so;
   so.rule = o.segmentation == Segmentation::kRule1 ? AggregationRule::kFirstLevel : AggregationRule::kCoarsest;
   so.sizes = o.patchSizes;

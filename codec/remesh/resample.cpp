@@ -181,8 +181,9 @@ struct Resampler {
   uint32_t vj = 0, edges = 0;
   std::vector<uint8_t> placement, nearestPlaced, relaxed, smoothed;  // per edge of level j
 
-  Resampler(const InputSurface& input, const BoundaryCurves& curves, const Hierarchy& h, const BaseMesh& base)
-      : input(input), curves(curves), h(h), baseVertices(uint32_t(base.inputVertex.size())) {
+  Resampler(const InputSurface& surface, const BoundaryCurves& boundaries, const Hierarchy& hierarchy,
+            const BaseMesh& base)
+      : input(surface), curves(boundaries), h(hierarchy), baseVertices(uint32_t(base.inputVertex.size())) {
     const uint32_t vl = h.vertexCount(h.levels());
     positions.resize(vl);
     surfaceNormal.assign(vl, Vec3::Zero());

@@ -70,8 +70,8 @@ struct Unfolding {
   std::vector<Vec3>& surfaceNormal;
   uint32_t hint = kNone;
 
-  Unfolding(const InputSurface& input, std::vector<Vec3>* positions, std::vector<Vec3>* surfaceNormal)
-      : input(input), positions(*positions), surfaceNormal(*surfaceNormal) {}
+  Unfolding(const InputSurface& surface, std::vector<Vec3>* remeshed, std::vector<Vec3>* normals)
+      : input(surface), positions(*remeshed), surfaceNormal(*normals) {}
 
   // facingInput, the test the report counts flips with.
   double facing(const Vec3& a, const Vec3& b, const Vec3& c) {
@@ -100,8 +100,8 @@ struct VertexSearch {
   Vec3 bestPosition, bestNormal;
   bool bestOnSurface = true;
 
-  VertexSearch(Unfolding& u, bool finest, uint32_t v, const uint32_t* ring, size_t valence)
-      : u(u), finest(finest), v(v), ring(ring), valence(valence) {}
+  VertexSearch(Unfolding& unfolding, bool atFinest, uint32_t vertex, const uint32_t* ringVertices, size_t count)
+      : u(unfolding), finest(atFinest), v(vertex), ring(ringVertices), valence(count) {}
 
   // Flipped faces around v where it is now; sets depth and smallest.
   int flippedAround() {
@@ -212,11 +212,11 @@ struct LevelUnfolding : Unfolding {
   const std::function<void(uint32_t, bool)>& moved;
   bool skipped = false;  // a suspect that may not move
 
-  LevelUnfolding(const InputSurface& input, const Hierarchy& h, int fine, uint32_t firstMovable,
-                 const std::vector<int>& loopOf, std::vector<Vec3>* positions, std::vector<Vec3>* surfaceNormal,
-                 const std::function<void(uint32_t, bool)>& moved)
-      : Unfolding(input, positions, surfaceNormal), h(h), fine(fine), firstMovable(firstMovable), loopOf(loopOf),
-        moved(moved) {}
+  LevelUnfolding(const InputSurface& surface, const Hierarchy& hierarchy, int level, uint32_t movableFrom,
+                 const std::vector<int>& boundaryLoop, std::vector<Vec3>* remeshed, std::vector<Vec3>* normals,
+                 const std::function<void(uint32_t, bool)>& onMove)
+      : Unfolding(surface, remeshed, normals), h(hierarchy), fine(level), firstMovable(movableFrom),
+        loopOf(boundaryLoop), moved(onMove) {}
 
   // The movable corners of flipped faces.
   std::vector<uint32_t> suspects() {
@@ -269,9 +269,9 @@ struct CornerUnfolding : Unfolding {
   std::vector<std::vector<Vec3>> places;
   std::vector<Triangle> around;  // each once, its smallest vertex first
 
-  CornerUnfolding(const InputSurface& input, const Hierarchy& h, uint32_t firstMovable, const std::vector<int>& loopOf,
-                  std::vector<Vec3>* positions, std::vector<Vec3>* surfaceNormal)
-      : Unfolding(input, positions, surfaceNormal), h(h), firstMovable(firstMovable), loopOf(loopOf) {}
+  CornerUnfolding(const InputSurface& surface, const Hierarchy& hierarchy, uint32_t movableFrom,
+                  const std::vector<int>& boundaryLoop, std::vector<Vec3>* remeshed, std::vector<Vec3>* normals)
+      : Unfolding(surface, remeshed, normals), h(hierarchy), firstMovable(movableFrom), loopOf(boundaryLoop) {}
 
   // Where corner v may go: where it is; halfway to its ring's centroid and there, pierced
   // along the ring's facing or nearest; small steps towards each ring vertex, which turn

@@ -27,7 +27,7 @@ struct EncodeCommand {
 
 // --segment none|rule1|rule2
 Segmentation segmentationOf(const std::string& name) {
-  return name == "none" ? Segmentation::kNone : name == "rule2" ? Segmentation::kRule2 : Segmentation::kRule1;
+  return name == "none" ? Segmentation::kOnePatch : name == "rule2" ? Segmentation::kRule2 : Segmentation::kRule1;
 }
 
 // The input's semi-regular structure, or its remesh when it has none (or is unclean).

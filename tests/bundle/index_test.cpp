@@ -538,8 +538,8 @@ std::vector<StreamValues> sampleValues(const BundleIndex& index) {
       c = next;
     }
     StreamValues values{seam, v};
-    for (int c = 0; c < 3; ++c)
-      values.planes[c] = int64_t(index.stream(s).streamHeader[1 + c]) - (s ? index.stream(s - 1).streamHeader[1 + c] : 0);
+    for (int k = 0; k < 3; ++k)
+      values.planes[k] = int64_t(index.stream(s).streamHeader[1 + k]) - (s ? index.stream(s - 1).streamHeader[1 + k] : 0);
     out.push_back(values);
   }
   return out;

@@ -19,7 +19,7 @@ namespace patchwave {
 
 // How the encoder cuts the surface into patches (segment.h).
 enum class Segmentation : uint8_t {
-  kNone = 0,   // one patch: the global chain
+  kOnePatch = 0,  // one patch: the global chain
   kRule1 = 1,  // aggregation rule 1
   kRule2 = 2,  // aggregation rule 2
 };
@@ -27,7 +27,7 @@ enum class Segmentation : uint8_t {
 // The coding parameters.
 struct EncodeOptions {
   WaveletFilter filter = WaveletFilter::kButterfly;
-  Segmentation segmentation = Segmentation::kNone;
+  Segmentation segmentation = Segmentation::kOnePatch;
   // Patch per base face of the input (sr.baseFaces order), instead of segmenting.
   const std::vector<uint32_t>* partition = nullptr;
   // Segmentation: the patch sizes kept (segment.h).
