@@ -731,6 +731,33 @@ StatusOr<size_t> bundleHeaderAndIndexSize(const uint8_t* data, size_t size) {
   return kBundleHeaderSize + size_t(indexSize);
 }
 
+StatusOr<BundlePrefix> readBundlePrefix(const uint8_t* data, size_t size) {
+  BundlePrefix prefix;
+  if (size < kBundleHeaderSize) {
+    prefix.needed = kBundleHeaderSize;
+    return prefix;
+  }
+  auto total = bundleHeaderAndIndexSize(data, size);
+  if (!total.ok()) return total.status();
+  prefix.headerAndIndexSize = *total;
+  ByteReader h(data, kBundleHeaderSize);
+  h.skip(20);
+  prefix.fileSize = h.get<uint64_t>();
+  // The mesh description's base chunk length and CRC (index bytes 16..23).
+  constexpr size_t kBaseFieldsEnd = kBundleHeaderSize + 24;
+  if (size < kBaseFieldsEnd) {
+    prefix.needed = kBaseFieldsEnd;
+    return prefix;
+  }
+  ByteReader r(data + kBaseFieldsEnd - 8, 8);
+  const uint32_t length = r.get<uint32_t>();
+  const uint32_t crc = r.get<uint32_t>();
+  prefix.hasBase = length >= kBaseChunkHeaderSize && length <= kMaxIndexSize && *total <= prefix.fileSize &&
+                   length <= prefix.fileSize - *total;
+  if (prefix.hasBase) prefix.base = {ChunkKind::kBase, crc, *total, length};
+  return prefix;
+}
+
 StatusOr<BundleIndex> readBundleIndex(const uint8_t* data, size_t size) {
   auto total = bundleHeaderAndIndexSize(data, size);
   if (!total.ok()) return total.status();

@@ -976,3 +976,44 @@ TEST_CASE("a mesh box of subnormal extent still gives box codes", "[bundle]") {
   }
   CHECK(writeBundleHeaderAndIndex(*back) == bytes);
 }
+
+TEST_CASE("a bundle's first bytes tell its sizes, then the base's range, before the whole index", "[bundle]") {
+  const BundleIndex index = sampleIndex();
+  const std::vector<uint8_t> bytes = writeBundleHeaderAndIndex(index);
+  const size_t baseFieldsEnd = kBundleHeaderSize + 24;  // the mesh description's base length and CRC
+  for (size_t n = 0; n <= bytes.size(); ++n) {
+    INFO(n << " first bytes");
+    auto prefix = readBundlePrefix(bytes.data(), n);
+    REQUIRE(prefix.ok());
+    if (n < kBundleHeaderSize) {
+      CHECK(prefix->needed == kBundleHeaderSize);
+      CHECK_FALSE(prefix->hasBase);
+      continue;
+    }
+    CHECK(prefix->headerAndIndexSize == bytes.size());
+    CHECK(prefix->fileSize == index.fileSize);
+    CHECK(prefix->hasBase == (n >= baseFieldsEnd));
+    CHECK(prefix->needed == (n >= baseFieldsEnd ? 0 : baseFieldsEnd));
+    if (!prefix->hasBase) continue;
+    CHECK(prefix->base.offset == index.chunks[0].offset);
+    CHECK(prefix->base.length == index.chunks[0].length);
+    CHECK(prefix->base.crc32 == index.chunks[0].crc32);
+  }
+  // The header is checked as bundleHeaderAndIndexSize checks it.
+  std::vector<uint8_t> damaged = bytes;
+  damaged[0] ^= 1;
+  CHECK_THAT(readBundlePrefix(damaged.data(), damaged.size()).status().message(), Catch::Contains("not a Patchwave bundle"));
+  damaged = bytes;
+  damaged[12] ^= 1;
+  CHECK_THAT(readBundlePrefix(damaged.data(), damaged.size()).status().message(), Catch::Contains("CRC mismatch"));
+  // A base the file cannot hold, or too short for its own wrapper, is not named (the
+  // index's CRC, which would refuse it, needs the whole index).
+  for (const uint32_t length : {uint32_t(index.fileSize), uint32_t(kBaseChunkHeaderSize - 1)}) {
+    std::vector<uint8_t> b = bytes;
+    std::memcpy(b.data() + kBundleHeaderSize + 16, &length, 4);
+    auto prefix = readBundlePrefix(b.data(), b.size());
+    REQUIRE(prefix.ok());
+    CHECK_FALSE(prefix->hasBase);
+    CHECK(prefix->needed == 0);
+  }
+}

@@ -175,4 +175,21 @@ StatusOr<size_t> bundleHeaderAndIndexSize(const uint8_t* data, size_t size);
 // Parses header and index; checks magic, version, CRCs and that every range lies in the file.
 StatusOr<BundleIndex> readBundleIndex(const uint8_t* data, size_t size);
 
+// What a bundle's first bytes tell before the whole index has arrived (a streaming
+// client's first range request): the header and index size, the file size and, once the
+// index's first 24 bytes are there too, the base chunk's range and CRC, so that the base
+// can be fetched (and shown once its own CRC holds) before the rest of the index. The
+// header is checked as bundleHeaderAndIndexSize checks it; the base's fields only against
+// the file size (the index's CRC needs the whole index), and a base larger than an index
+// may be (kMaxIndexSize) is left for the index to confirm. `needed` is how many first
+// bytes tell more (0 once everything here is known).
+struct BundlePrefix {
+  size_t needed = 0;
+  size_t headerAndIndexSize = 0;
+  uint64_t fileSize = 0;
+  bool hasBase = false;
+  ChunkRecord base;
+};
+StatusOr<BundlePrefix> readBundlePrefix(const uint8_t* data, size_t size);
+
 }  // namespace patchwave
