@@ -47,15 +47,37 @@ std::string guarded(F&& body) {
   }
 }
 
-val floatArray(const std::array<float, 3>& a) {
+// A JavaScript array of f(x) for each x of `items`.
+template <class Items, class F>
+val arrayOf(const Items& items, F&& f) {
   val out = val::array();
-  for (float x : a) out.call<void>("push", x);
+  for (const auto& x : items) out.call<void>("push", f(x));
   return out;
 }
 
-val doubleArray(const std::array<double, 3>& a) {
-  val out = val::array();
-  for (double x : a) out.call<void>("push", x);
+template <class T>
+val numbers(const std::array<T, 3>& a) {
+  return arrayOf(a, [](T x) { return x; });
+}
+
+template <class T>
+val box(const std::array<T, 3>& min, const std::array<T, 3>& max) {
+  val out = val::object();
+  out.set("min", numbers(min));
+  out.set("max", numbers(max));
+  return out;
+}
+
+// A byte count from JavaScript: Infinity (or anything past 2^64) is every byte.
+uint64_t byteCount(double n) {
+  if (!(n < 18446744073709551616.0)) return UINT64_MAX;
+  return n > 0 ? uint64_t(n) : 0;
+}
+
+// {error}: how every call that returns an object reports a failure.
+val errorObject(const std::string& message) {
+  val out = val::object();
+  out.set("error", message);
   return out;
 }
 
@@ -68,14 +90,140 @@ const char* chunkKindName(pw::ChunkKind kind) {
   return "unknown";
 }
 
-// {size} or {error}: how many bytes header and index take, from the first 32.
+val chunkObject(const pw::ChunkRecord& c) {
+  val out = val::object();
+  out.set("kind", std::string(chunkKindName(c.kind)));
+  out.set("crc32", c.crc32);
+  out.set("offset", double(c.offset));
+  out.set("length", double(c.length));
+  return out;
+}
+
+// Stream s's record with its chunk's range and CRC (seams: the two patches they join).
+val streamObject(const pw::BundleIndex& x, uint32_t s) {
+  const pw::StreamRecord& p = x.stream(s);
+  const pw::ChunkRecord& chunk = x.chunks[p.chunk];
+  val out = val::object();
+  out.set("stream", s);
+  out.set("kind", std::string(s < x.patches.size() ? "patch" : "seam"));
+  out.set("chunk", p.chunk);
+  out.set("offset", double(chunk.offset));
+  out.set("length", double(chunk.length));
+  out.set("crc32", chunk.crc32);
+  out.set("cluster", p.cluster);
+  out.set("filter", p.filter);
+  out.set("normalShift", p.normalShift);
+  out.set("flags", p.flags);
+  out.set("complete", (p.flags & pw::kStreamComplete) != 0);
+  out.set("step", p.step);
+  out.set("box", box(p.boxMin, p.boxMax));
+  val cone = val::object();
+  cone.set("axis", numbers(p.coneAxis));
+  cone.set("cos", p.coneCos);
+  out.set("cone", cone);
+  out.set("truncation", arrayOf(p.truncation, [](const pw::TruncationRecord& t) {
+            val point = val::object();
+            point.set("bytes", t.bytes);
+            point.set("rmsError", t.rmsError);
+            return point;
+          }));
+  if (s >= x.patches.size()) out.set("patches", arrayOf(p.patches, [](uint32_t q) { return q; }));
+  return out;
+}
+
+// The index as a plain object (u64 fields as numbers: exact below 2^53).
+val indexObject(const pw::BundleIndex& x) {
+  val out = val::object();
+  out.set("versionMajor", x.versionMajor);
+  out.set("versionMinor", x.versionMinor);
+  out.set("flags", x.flags);
+  out.set("fileSize", double(x.fileSize));
+  out.set("inputVertices", x.inputVertices);
+  out.set("inputFaces", x.inputFaces);
+  out.set("baseVertices", x.baseVertices);
+  out.set("baseFaces", x.baseFaces);
+  out.set("levels", x.levels);
+  out.set("box", box(x.boxMin, x.boxMax));
+  out.set("remeshRms", x.remeshRms);
+  out.set("remeshHausdorff", x.remeshHausdorff);
+  out.set("chunks", arrayOf(x.chunks, chunkObject));
+  val patches = val::array(), seams = val::array();
+  for (uint32_t s = 0; s < x.streamCount(); ++s) (s < x.patches.size() ? patches : seams).call<void>("push", streamObject(x, s));
+  out.set("seams", seams);
+  out.set("fetchOrder", arrayOf(x.fetchOrder, [](const pw::FetchStep& f) {
+            val step = val::object();
+            step.set("stream", f.stream);
+            step.set("bytes", f.bytes);
+            return step;
+          }));
+  val partition = val::global("Uint32Array").new_(x.patchOfBaseFace.size());
+  partition.call<void>("set", val(emscripten::typed_memory_view(x.patchOfBaseFace.size(), x.patchOfBaseFace.data())));
+  out.set("patchOfBaseFace", partition);
+  out.set("extensionTags", arrayOf(x.extensions, [](const pw::ExtensionSection& e) { return e.tag; }));
+  out.set("patches", patches);
+  return out;
+}
+
+// What whole-file feeding reports: the damaged streams, one note each, the bytes used.
+val reportObject(const pw::DecodeReport& report) {
+  val out = val::object();
+  out.set("damaged", arrayOf(report.damagedStreams, [](uint32_t s) { return s; }));
+  out.set("notes", arrayOf(report.notes, [](const std::string& note) { return note; }));
+  out.set("bytesUsed", double(report.bytesUsed));
+  return out;
+}
+
+// {size} or {error}: how many bytes header and index take, from the first bytes.
 val headerAndIndexSize(const val& bytes) {
   const std::vector<uint8_t> data = fromTypedArray<uint8_t>(bytes);
   auto size = pw::bundleHeaderAndIndexSize(data.data(), data.size());
+  if (!size.ok()) return errorObject(size.status().message());
   val out = val::object();
-  if (size.ok()) out.set("size", double(*size));
-  else out.set("error", size.status().message());
+  out.set("size", double(*size));
   return out;
+}
+
+// What a bundle's first bytes tell before its index is whole (pw::readBundlePrefix):
+// {needed, headerAndIndexSize, fileSize, base: {offset, length, crc32} or null} or {error}.
+val bundlePrefix(const val& bytes) {
+  const std::vector<uint8_t> data = fromTypedArray<uint8_t>(bytes);
+  auto prefix = pw::readBundlePrefix(data.data(), data.size());
+  if (!prefix.ok()) return errorObject(prefix.status().message());
+  val out = val::object();
+  out.set("needed", double(prefix->needed));
+  out.set("headerAndIndexSize", double(prefix->headerAndIndexSize));
+  out.set("fileSize", double(prefix->fileSize));
+  out.set("base", prefix->hasBase ? chunkObject(prefix->base) : val::null());
+  return out;
+}
+
+double crc32(const val& bytes) {
+  const std::vector<uint8_t> data = fromTypedArray<uint8_t>(bytes);
+  return pw::crc32(data.data(), data.size());
+}
+
+// {offset, length} of the Draco bitstream inside a base chunk's bytes, or {error}.
+val baseChunkDraco(const val& bytes) {
+  const std::vector<uint8_t> data = fromTypedArray<uint8_t>(bytes);
+  auto draco = pw::baseChunkDraco(data.data(), data.size());
+  if (!draco.ok()) return errorObject(draco.status().message());
+  val out = val::object();
+  out.set("offset", double(draco->data - data.data()));
+  out.set("length", double(draco->size));
+  return out;
+}
+
+// Bytes per stream that `budget` buys along a fetch order (Uint32Array of stream, bytes
+// pairs) over `streams` streams; `allowed` (Uint8Array, one flag a stream, or null).
+val fetchGrants(const val& order, uint32_t streams, double budget, const val& allowed) {
+  const std::vector<uint32_t> flat = fromTypedArray<uint32_t>(order);
+  std::vector<pw::FetchStep> steps(flat.size() / 2);
+  for (size_t k = 0; k < steps.size(); ++k) steps[k] = {flat[2 * k], flat[2 * k + 1]};
+  std::vector<uint8_t> flags;
+  if (!allowed.isNull() && !allowed.isUndefined()) fromTypedArray(allowed, &flags);
+  const std::vector<uint64_t> grant =
+      pw::fetchGrants(steps, streams, byteCount(budget), allowed.isNull() || allowed.isUndefined() ? nullptr : &flags);
+  return arrayOf(grant, [](uint64_t n) { return double(n); });
 }
 
 // Bytes the allocator hands out now (tests check that dispose() returns them).
@@ -88,105 +236,45 @@ class BundleDecoderHandle {
       fromTypedArray(bytes, &scratch_);
       auto opened = pw::BundleDecoder::open(scratch_.data(), scratch_.size());
       if (!opened.ok()) return opened.status().message();
-      decoder_.emplace(std::move(opened).value());
-      const pw::BundleIndex& index = decoder_->index();
-      baseFacePatch_.assign(index.patchOfBaseFace.begin(), index.patchOfBaseFace.end());
+      adopt(std::move(opened).value());
       return "";
     });
   }
 
-  // The index as a plain object (u64 fields as numbers: exact below 2^53).
-  val index() const {
-    if (!decoder_) return val::null();
-    const pw::BundleIndex& x = decoder_->index();
+  // A whole file in memory, or its first bytes (pw::openBundleFile): {offset, length} of
+  // the base's Draco bitstream in it, or {error}. The file stays here for feedFile(),
+  // once the caller has decoded the Draco bytes and set the base mesh.
+  val openFile(const val& bytes) {
     val out = val::object();
-    out.set("versionMajor", x.versionMajor);
-    out.set("versionMinor", x.versionMinor);
-    out.set("flags", x.flags);
-    out.set("fileSize", double(x.fileSize));
-    out.set("inputVertices", x.inputVertices);
-    out.set("inputFaces", x.inputFaces);
-    out.set("baseVertices", x.baseVertices);
-    out.set("baseFaces", x.baseFaces);
-    out.set("levels", x.levels);
-    val box = val::object();
-    box.set("min", doubleArray(x.boxMin));
-    box.set("max", doubleArray(x.boxMax));
-    out.set("box", box);
-    out.set("remeshRms", x.remeshRms);
-    out.set("remeshHausdorff", x.remeshHausdorff);
-    val chunks = val::array();
-    for (const pw::ChunkRecord& c : x.chunks) {
-      val chunk = val::object();
-      chunk.set("kind", std::string(chunkKindName(c.kind)));
-      chunk.set("crc32", c.crc32);
-      chunk.set("offset", double(c.offset));
-      chunk.set("length", double(c.length));
-      chunks.call<void>("push", chunk);
-    }
-    out.set("chunks", chunks);
-    val patches = val::array(), seams = val::array();
-    for (uint32_t s = 0; s < x.streamCount(); ++s) {
-      const pw::StreamRecord& p = x.stream(s);
-      val patch = val::object();
-      patch.set("stream", s);
-      patch.set("kind", std::string(s < x.patches.size() ? "patch" : "seam"));
-      patch.set("chunk", p.chunk);
-      patch.set("offset", double(x.chunks[p.chunk].offset));
-      patch.set("length", double(x.chunks[p.chunk].length));
-      patch.set("crc32", x.chunks[p.chunk].crc32);
-      patch.set("cluster", p.cluster);
-      patch.set("filter", p.filter);
-      patch.set("normalShift", p.normalShift);
-      patch.set("flags", p.flags);
-      patch.set("complete", (p.flags & pw::kStreamComplete) != 0);
-      patch.set("step", p.step);
-      val pbox = val::object();
-      pbox.set("min", floatArray(p.boxMin));
-      pbox.set("max", floatArray(p.boxMax));
-      patch.set("box", pbox);
-      val cone = val::object();
-      cone.set("axis", floatArray(p.coneAxis));
-      cone.set("cos", p.coneCos);
-      patch.set("cone", cone);
-      val truncation = val::array();
-      for (const pw::TruncationRecord& t : p.truncation) {
-        val point = val::object();
-        point.set("bytes", t.bytes);
-        point.set("rmsError", t.rmsError);
-        truncation.call<void>("push", point);
-      }
-      patch.set("truncation", truncation);
-      if (s < x.patches.size()) {
-        patches.call<void>("push", patch);
-      } else {
-        val two = val::array();
-        two.call<void>("push", p.patches[0]);
-        two.call<void>("push", p.patches[1]);
-        patch.set("patches", two);
-        seams.call<void>("push", patch);
-      }
-    }
-    out.set("seams", seams);
-    val order = val::array();
-    for (const pw::FetchStep& f : x.fetchOrder) {
-      val step = val::object();
-      step.set("stream", f.stream);
-      step.set("bytes", f.bytes);
-      order.call<void>("push", step);
-    }
-    out.set("fetchOrder", order);
-    val partition = val::global("Uint32Array").new_(x.patchOfBaseFace.size());
-    partition.call<void>("set", val(emscripten::typed_memory_view(x.patchOfBaseFace.size(), x.patchOfBaseFace.data())));
-    out.set("patchOfBaseFace", partition);
-    out.set("extensionTags", [&] {
-      val tags = val::array();
-      for (const pw::ExtensionSection& e : x.extensions) tags.call<void>("push", e.tag);
-      return tags;
-    }());
-    out.set("patches", patches);
-    return out;
+    const std::string error = guarded([&]() -> std::string {
+      fromTypedArray(bytes, &file_);
+      auto opened = pw::openBundleFile(file_.data(), file_.size());
+      if (!opened.ok()) return opened.status().message();
+      out.set("offset", double(opened->baseDraco.data - file_.data()));
+      out.set("length", double(opened->baseDraco.size));
+      adopt(std::move(opened->decoder));
+      return "";
+    });
+    return error.empty() ? out : errorObject(error);
   }
+
+  // Feeds every stream as far as the file opened by openFile() goes (pw::feedBundleFile):
+  // {damaged, notes, bytesUsed} or {error}.
+  val feedFile() {
+    pw::DecodeReport report;
+    const std::string error = guarded([&]() -> std::string {
+      if (!hasBase()) return "no base mesh yet";
+      const pw::Status status = pw::feedBundleFile(&*decoder_, file_.data(), file_.size(), &report);
+      std::vector<uint8_t>().swap(file_);
+      return status.ok() ? "" : status.message();
+    });
+    return error.empty() ? reportObject(report) : errorObject(error);
+  }
+
+  val index() const { return decoder_ ? indexObject(decoder_->index()) : val::null(); }
+
+  // The base chunk's {offset, length, crc32} in the file.
+  val baseRange() const { return decoder_ ? chunkObject(decoder_->index().chunks[0]) : val::null(); }
 
   // {offset, length} of the Draco bitstream inside the base chunk, or {error}. Checks
   // the chunk's length and CRC against the index first.
@@ -206,8 +294,7 @@ class BundleDecoderHandle {
       out.set("length", double(draco->size));
       return "";
     });
-    if (!error.empty()) out.set("error", error);
-    return out;
+    return error.empty() ? out : errorObject(error);
   }
 
   // The base mesh as Draco decoded it: float32 x, y, z per vertex, 3 indices per face.
@@ -227,8 +314,6 @@ class BundleDecoderHandle {
       for (size_t t = 0; t < base.triangles.size(); ++t) base.triangles[t] = {f[3 * t], f[3 * t + 1], f[3 * t + 2]};
       const pw::Status status = decoder_->setBaseMesh(base);
       if (!status.ok()) return status.message();
-      std::vector<uint8_t>().swap(finished_);
-      finished_.assign(decoder_->index().streamCount(), 0);
       clearGeometry();
       return "";
     });
@@ -238,40 +323,28 @@ class BundleDecoderHandle {
 
   // The streams patch `patch` needs (its own, then its seams'), as an array.
   val streamsOfPatch(uint32_t patch) const {
-    val out = val::array();
-    if (!hasBase()) return out;
-    for (const uint32_t s : decoder_->streamsOfPatch(patch)) out.call<void>("push", s);
-    return out;
+    if (!hasBase()) return val::array();
+    return arrayOf(decoder_->streamsOfPatch(patch), [](uint32_t s) { return s; });
   }
 
-  std::string feedPatch(uint32_t patch, const val& bytes) {
+  std::string feedStream(uint32_t stream, const val& bytes) {
     return guarded([&]() -> std::string {
       if (!decoder_) return "no bundle is open";
       fromTypedArray(bytes, &scratch_);
-      const pw::Status status = decoder_->feedStream(patch, scratch_.data(), scratch_.size());
-      return status.ok() ? "" : status.message();
+      return decoder_->feedStream(stream, scratch_.data(), scratch_.size()).message();
     });
   }
 
-  std::string finishPatch(uint32_t patch) {
-    return guarded([&]() -> std::string {
-      if (!decoder_) return "no bundle is open";
-      const pw::Status status = decoder_->finishStream(patch);
-      if (!status.ok()) return status.message();
-      finished_[patch] = 1;
-      return "";
-    });
+  std::string finishStream(uint32_t stream) {
+    return guarded([&]() -> std::string { return decoder_ ? decoder_->finishStream(stream).message() : "no bundle is open"; });
   }
 
-  std::string dropPatch(uint32_t patch) {
-    return guarded([&]() -> std::string {
-      if (!decoder_) return "no bundle is open";
-      const pw::Status status = decoder_->dropStream(patch);
-      if (!status.ok()) return status.message();
-      finished_[patch] = 0;
-      return "";
-    });
+  std::string dropStream(uint32_t stream) {
+    return guarded([&]() -> std::string { return decoder_ ? decoder_->dropStream(stream).message() : "no bundle is open"; });
   }
+
+  double streamBytesReceived(uint32_t stream) const { return decoder_ ? double(decoder_->bytesReceived(stream)) : 0; }
+  bool streamFinished(uint32_t stream) const { return decoder_ && decoder_->finished(stream); }
 
   // Synthesises the surface with a depth per patch (Int32Array; -1 or missing: the
   // finest), stitched where neighbours differ, and fills the output arrays.
@@ -301,12 +374,6 @@ class BundleDecoderHandle {
   }
   uint32_t meshVertexCount() const { return uint32_t(mesh_.positions.size()); }
   uint32_t meshFaceCount() const { return uint32_t(mesh_.triangles.size()); }
-
-  double bytesReceived(uint32_t patch) const {
-    if (!hasBase() || patch >= finished_.size()) return 0;
-    return double(decoder_->bytesReceived(patch));
-  }
-  bool patchFinished(uint32_t patch) const { return patch < finished_.size() && finished_[patch]; }
 
   // Vertex and face counts of a level (0 before the base mesh, or for a level out of range).
   uint32_t vertexCount(int level) const {
@@ -351,6 +418,13 @@ class BundleDecoderHandle {
   val patchIds() const { return val(emscripten::typed_memory_view(patchIds_.size(), patchIds_.data())); }
 
  private:
+  // The decoder of an opened bundle, and the patch of each base face for patchIds().
+  void adopt(pw::BundleDecoder&& decoder) {
+    decoder_.emplace(std::move(decoder));
+    const pw::BundleIndex& index = decoder_->index();
+    baseFacePatch_.assign(index.patchOfBaseFace.begin(), index.patchOfBaseFace.end());
+  }
+
   void clearGeometry() {
     mesh_ = pw::TriMesh{};
     depth_ = -1;
@@ -361,8 +435,8 @@ class BundleDecoderHandle {
 
   std::optional<pw::BundleDecoder> decoder_;
   std::vector<uint8_t> scratch_;  // input bytes, reused so that feeding does not churn the heap
+  std::vector<uint8_t> file_;     // a whole file between openFile() and feedFile()
   std::vector<uint16_t> baseFacePatch_;  // patch ids beyond 65535 wrap in patchIds()
-  std::vector<uint8_t> finished_;
   pw::TriMesh mesh_;
   int depth_ = -1;
   std::vector<float> positions_, normals_;
@@ -423,12 +497,19 @@ class HierarchyHandle {
 
 EMSCRIPTEN_BINDINGS(patchwave) {
   emscripten::function("headerAndIndexSize", &headerAndIndexSize);
+  emscripten::function("bundlePrefix", &bundlePrefix);
+  emscripten::function("crc32", &crc32);
+  emscripten::function("baseChunkDraco", &baseChunkDraco);
+  emscripten::function("fetchGrants", &fetchGrants);
   emscripten::function("heapInUse", &heapInUse);
 
   emscripten::class_<BundleDecoderHandle>("BundleDecoder")
       .constructor<>()
       .function("open", &BundleDecoderHandle::open)
+      .function("openFile", &BundleDecoderHandle::openFile)
+      .function("feedFile", &BundleDecoderHandle::feedFile)
       .function("index", &BundleDecoderHandle::index)
+      .function("baseRange", &BundleDecoderHandle::baseRange)
       .function("checkBaseChunk", &BundleDecoderHandle::checkBaseChunk)
       .function("setBaseMesh", &BundleDecoderHandle::setBaseMesh)
       .function("hasBase", &BundleDecoderHandle::hasBase)
@@ -436,11 +517,11 @@ EMSCRIPTEN_BINDINGS(patchwave) {
       .function("decodePatches", &BundleDecoderHandle::decodePatches)
       .function("meshVertexCount", &BundleDecoderHandle::meshVertexCount)
       .function("meshFaceCount", &BundleDecoderHandle::meshFaceCount)
-      .function("feedPatch", &BundleDecoderHandle::feedPatch)
-      .function("finishPatch", &BundleDecoderHandle::finishPatch)
-      .function("dropPatch", &BundleDecoderHandle::dropPatch)
-      .function("bytesReceived", &BundleDecoderHandle::bytesReceived)
-      .function("patchFinished", &BundleDecoderHandle::patchFinished)
+      .function("feedStream", &BundleDecoderHandle::feedStream)
+      .function("finishStream", &BundleDecoderHandle::finishStream)
+      .function("dropStream", &BundleDecoderHandle::dropStream)
+      .function("streamBytesReceived", &BundleDecoderHandle::streamBytesReceived)
+      .function("streamFinished", &BundleDecoderHandle::streamFinished)
       .function("vertexCount", &BundleDecoderHandle::vertexCount)
       .function("faceCount", &BundleDecoderHandle::faceCount)
       .function("decode", &BundleDecoderHandle::decode)

@@ -25,7 +25,7 @@ export interface TruncationRecord {
 }
 
 /** A patch stream or a seam stream. */
-export interface PatchRecord {
+export interface StreamRecord {
   /** Stream number: patches 0..P-1, then seams P..P+S-1. */
   stream: number;
   kind: 'patch' | 'seam';
@@ -56,6 +56,9 @@ export interface PatchRecord {
   patches?: [number, number];
 }
 
+/** @deprecated use StreamRecord */
+export type PatchRecord = StreamRecord;
+
 /** The encoder's rate-distortion order: fetch `stream` up to its first `bytes` bytes. */
 export interface FetchStep {
   stream: number;
@@ -76,8 +79,8 @@ export interface BundleIndex {
   remeshRms: number;
   remeshHausdorff: number;
   chunks: ChunkRecord[];
-  patches: PatchRecord[];
-  seams: PatchRecord[];
+  patches: StreamRecord[];
+  seams: StreamRecord[];
   fetchOrder: FetchStep[];
   /** The patch of each base face. */
   patchOfBaseFace: Uint32Array;
@@ -106,6 +109,15 @@ export interface Geometry {
   readonly positions64: Float64Array;
 }
 
+/** A stream the whole-file flow dropped (CRC mismatch, or a stream the decoder found corrupt). */
+export interface DamagedStream {
+  stream: number;
+  /** The decoder's note, e.g. "patchwave: patch 0 (chunk 1) dropped: patch 0: CRC mismatch". */
+  message: string;
+  /** @deprecated use stream */
+  readonly patch: number;
+}
+
 export class Bundle {
   private constructor();
   readonly index: BundleIndex;
@@ -115,18 +127,23 @@ export class Bundle {
   /** Patches 0..patchCount-1, then seams. */
   readonly streamCount: number;
   /** The index record of a stream. */
-  stream(s: number): PatchRecord;
+  stream(s: number): StreamRecord;
   /** The streams patch `patch` needs: its own, then its seams' (after the base is set). */
   streamsOfPatch(patch: number): number[];
+  /** Appends the next bytes of a stream; pieces of any size, decoding resumes. */
   feedStream(stream: number, bytes: Bytes): void;
+  /** The whole stream has arrived: checks its length and CRC. */
   finishStream(stream: number): void;
+  /** Forgets a damaged stream: synthesised without details until fed anew. */
   dropStream(stream: number): void;
   streamBytesReceived(stream: number): number;
+  streamFinished(stream: number): boolean;
   /** Seam k (stream patchCount + k). */
   feedSeam(seam: number, bytes: Bytes): void;
   finishSeam(seam: number): void;
   dropSeam(seam: number): void;
-  streamFinished(stream: number): boolean;
+  /** Bytes of each stream that `budget` stream bytes buy in the index's fetch order. */
+  fetchGrants(budget: number, allowed?: (stream: number) => boolean): number[];
   /**
    * A depth per patch (0..levels; -1 or missing: `depth`, default the finest), stitched
    * without cracks where neighbours differ. Unfed patches are the subdivision surface.
@@ -139,16 +156,20 @@ export class Bundle {
   setBase(chunkBytes: Bytes): Promise<void>;
   /** An already decoded base: float32 x, y, z a vertex and 3 indices a face, Draco's order. */
   setBaseMesh(positions: Float32Array, faces: Uint32Array | ArrayLike<number>): void;
-  /** Appends the next bytes of a patch stream; pieces of any size, decoding resumes. */
+  /** @deprecated use feedStream (patch p's stream is stream p) */
   feed(patch: number, bytes: Bytes): void;
-  /** The whole stream has arrived: checks its length and CRC. */
+  /** @deprecated use finishStream */
   finish(patch: number): void;
-  /** Forgets a damaged patch's stream: synthesised without details until fed anew. */
+  /** @deprecated use dropStream */
   drop(patch: number): void;
-  /** Set by decodeBundle: the patches whose streams were damaged and dropped. */
-  damaged?: { patch: number; stream: number; message: string }[];
+  /** @deprecated use streamBytesReceived */
   bytesReceived(patch: number): number;
+  /** @deprecated use streamFinished */
   finished(patch: number): boolean;
+  /** Set by decodeBundle: the streams that were damaged and dropped. */
+  damaged?: DamagedStream[];
+  /** Set by decodeBundle: the bytes of the file it used. */
+  bytesUsed?: number;
   /** Counts of a level (0 before the base is set). */
   vertexCount(level: number): number;
   faceCount(level: number): number;
@@ -180,8 +201,16 @@ export interface Patchwave {
   readonly module: any;
   /** The Draco decoder in use, loaded on first call. */
   draco(): Promise<DracoDecoderModule>;
-  /** Bytes of header + index, from the first 32 bytes of a bundle. */
+  /** Bytes of header + index, from the first bytes of a bundle (its header at least). */
   headerAndIndexSize(first: Bytes): number;
+  /** What the first bytes of a bundle tell before its index is whole. */
+  bundlePrefix(first: Bytes): BundlePrefix;
+  /** CRC-32 of some bytes, as the bundle's checksums are computed. */
+  crc32(bytes: Bytes): number;
+  /** Where the Draco bitstream lies inside a base chunk's bytes. */
+  baseChunkDraco(chunkBytes: Bytes): { offset: number; length: number };
+  /** Bytes of each stream that `budget` stream bytes buy in the index's fetch order. */
+  fetchGrants(index: BundleIndex, budget: number, allowed?: (stream: number) => boolean): number[];
   /** A bundle from its header and index bytes. */
   openBundle(headerAndIndex: Bytes): Bundle;
   /** A whole file, or its first maxBytes bytes, fed as the native `patchwave decode` does. */
@@ -193,6 +222,17 @@ export interface Patchwave {
   readonly memoryBytes: number;
 }
 
+export interface BundlePrefix {
+  /** First bytes that tell more than these did (0 when everything below is known). */
+  needed: number;
+  /** Bytes of header + index (0 before the header is there). */
+  headerAndIndexSize: number;
+  fileSize: number;
+  /** The base chunk's range and CRC, from the index's first bytes (null while unknown, or
+   *  when the file could not hold it): it can be fetched and checked before the index is whole. */
+  base: ChunkRecord | null;
+}
+
 export interface LoadOptions {
   /** The .wasm bytes (default: read or fetched from dist/ beside index.mjs). */
   wasmBinary?: Uint8Array | ArrayBuffer;
@@ -202,7 +242,7 @@ export interface LoadOptions {
 
 export function loadPatchwave(options?: LoadOptions): Promise<Patchwave>;
 
-/** Bytes of each stream that `budget` stream bytes buy in the index's fetch order. */
+/** @deprecated use Patchwave.fetchGrants or Bundle.fetchGrants (this one needs a module loaded first) */
 export function fetchGrants(index: BundleIndex, budget: number, allowed?: (stream: number) => boolean): number[];
 
 /** Positions and faces of a Draco mesh, in Draco's order. Throws on bytes Draco refuses. */

@@ -3,16 +3,20 @@
 //
 //   import { loadPatchwave } from 'patchwave-wasm';
 //   const pw = await loadPatchwave();                  // Node: reads the .wasm beside this file
-//   const need = pw.headerAndIndexSize(first32Bytes);  // bytes of header + index
+//   const { needed } = pw.bundlePrefix(firstBytes);    // what more the first bytes need
+//   const need = pw.headerAndIndexSize(firstBytes);    // bytes of header + index
 //   const bundle = pw.openBundle(headerAndIndexBytes);
 //   bundle.index.patches[0].truncation;                // plain objects
 //   await bundle.setBase(baseChunkBytes);              // Draco, decoded in JavaScript
-//   bundle.feed(0, someBytes); ... bundle.finish(0);   // any piece sizes; resumes
-//   bundle.feedStream(s, bytes); bundle.streamsOfPatch(p); // patches and seams
+//   bundle.feedStream(s, someBytes); ... bundle.finishStream(s);  // any piece sizes; resumes
+//   bundle.streamsOfPatch(p);                          // a patch's stream and its seams'
 //   bundle.geometryPatches([3, 0, -1]);                // a depth per patch, stitched
 //   const g = bundle.geometry();                       // views on module memory
 //   g.positions; g.normals; g.indices; g.patchIds;
 //   bundle.dispose();
+//
+// The bundle format is read by the module alone (codec/bundle/, codec/decode/): sizes,
+// offsets, CRCs, the base chunk's wrapper and the fetch order all come from its exports.
 //
 // Views are invalidated (length 0) by the next call that may grow module memory: every
 // method of a Bundle but `index`, `levels` and the counters. Copy (`.slice()`) what must
@@ -57,18 +61,28 @@ function streamNumber(stream, count) {
   return stream;
 }
 
-// Bytes of each stream a client spending `budget` stream bytes in the index's fetch order
-// gets (as the native fetchGrants); `allowed(stream)` may skip streams.
-export function fetchGrants(index, budget, allowed = () => true) {
-  const grant = new Array(index.patches.length + index.seams.length).fill(0);
-  for (const step of index.fetchOrder) {
-    if (budget <= 0) break;
-    if (!allowed(step.stream) || step.bytes <= grant[step.stream]) continue;
-    const cost = Math.min(step.bytes - grant[step.stream], budget);
-    grant[step.stream] += cost;
-    budget -= cost;
-  }
-  return grant;
+// The module's answer as a value: its {error} thrown as an Error.
+function result(r) {
+  check(r.error);
+  return r;
+}
+
+// The module last loaded: the deprecated free fetchGrants() needs one (an index comes from one).
+let lastModule = null;
+
+// Bytes of each stream that a client spending `budget` stream bytes in the index's fetch
+// order gets (the module's fetchGrants); `allowed(stream)` may skip streams.
+function grantsOf(module, index, budget, allowed) {
+  const streams = index.patches.length + index.seams.length;
+  const order = Uint32Array.from(index.fetchOrder.flatMap((step) => [step.stream, step.bytes]));
+  const flags = allowed ? Uint8Array.from({ length: streams }, (_, s) => (allowed(s) ? 1 : 0)) : null;
+  return module.fetchGrants(order, streams, budget, flags);
+}
+
+/** @deprecated use pw.fetchGrants(index, budget, allowed) or bundle.fetchGrants(budget, allowed) */
+export function fetchGrants(index, budget, allowed) {
+  if (!lastModule) fail('fetchGrants: no module loaded (call loadPatchwave() first)');
+  return grantsOf(lastModule, index, budget, allowed);
 }
 
 // The Draco decoder: the one given, else npm's draco3d (Node, or a bundler that resolves it).
@@ -118,11 +132,14 @@ export class Bundle {
   #pw;
   #handle;
   #index;
+  #base;
 
   constructor(pw, handle) {
     this.#pw = pw;
     this.#handle = handle;
     this.#index = handle.index();
+    const { offset, length } = handle.baseRange();
+    this.#base = { offset, length };
   }
 
   #live() {
@@ -147,10 +164,7 @@ export class Bundle {
   // The streams patch `patch` needs: its own, then its seams' (after setBase).
   streamsOfPatch(patch) { return this.#live().streamsOfPatch(patchNumber(patch, this.patchCount)); }
   // The byte range of the base chunk in the file: [offset, offset + length).
-  get baseRange() {
-    const c = this.#index.chunks[0];
-    return { offset: c.offset, length: c.length };
-  }
+  get baseRange() { return { ...this.#base }; }
   get hasBase() { return this.#live().hasBase(); }
 
   // The base chunk's bytes (as in the file): checked against the index, Draco decoded
@@ -158,8 +172,7 @@ export class Bundle {
   async setBase(chunkBytes) {
     const bytes = asBytes(chunkBytes, 'base chunk');
     const draco = await this.#pw.draco();
-    const range = this.#live().checkBaseChunk(bytes);
-    check(range.error);
+    const range = result(this.#live().checkBaseChunk(bytes));
     const mesh = decodeDracoMesh(draco, bytes.subarray(range.offset, range.offset + range.length));
     this.setBaseMesh(mesh.positions, mesh.faces);
   }
@@ -171,36 +184,37 @@ export class Bundle {
     check(this.#live().setBaseMesh(positions, Uint32Array.from(faces)));
   }
 
-  // Appends the next bytes of patch `patch`'s stream (any piece size; decoding resumes).
-  feed(patch, bytes) {
-    check(this.#live().feedPatch(patchNumber(patch, this.patchCount), asBytes(bytes, 'stream bytes')));
-  }
-
-  // The whole stream of `patch` has arrived: checks its length and CRC.
-  finish(patch) {
-    check(this.#live().finishPatch(patchNumber(patch, this.patchCount)));
-  }
-
-  // Forgets a damaged patch's stream: it is synthesised without details until fed anew.
-  drop(patch) {
-    check(this.#live().dropPatch(patchNumber(patch, this.patchCount)));
-  }
-
-  bytesReceived(patch) { return this.#live().bytesReceived(patchNumber(patch, this.patchCount)); }
-  finished(patch) { return this.#live().patchFinished(patchNumber(patch, this.patchCount)); }
-
-  // The same for any stream, patch or seam (numbered as in `stream(s)`).
+  // Streams, patches' and seams' (numbered as in `stream(s)`): the next bytes of stream
+  // `s` (any piece size; decoding resumes), the end of it (length and CRC checked), and
+  // forgetting a damaged one (synthesised without details until fed anew).
   feedStream(s, bytes) {
-    check(this.#live().feedPatch(streamNumber(s, this.streamCount), asBytes(bytes, 'stream bytes')));
+    check(this.#live().feedStream(streamNumber(s, this.streamCount), asBytes(bytes, 'stream bytes')));
   }
-  finishStream(s) { check(this.#live().finishPatch(streamNumber(s, this.streamCount))); }
-  dropStream(s) { check(this.#live().dropPatch(streamNumber(s, this.streamCount))); }
-  streamBytesReceived(s) { return this.#live().bytesReceived(streamNumber(s, this.streamCount)); }
+  finishStream(s) { check(this.#live().finishStream(streamNumber(s, this.streamCount))); }
+  dropStream(s) { check(this.#live().dropStream(streamNumber(s, this.streamCount))); }
+  streamBytesReceived(s) { return this.#live().streamBytesReceived(streamNumber(s, this.streamCount)); }
+  streamFinished(s) { return this.#live().streamFinished(streamNumber(s, this.streamCount)); }
   // Seam-numbered shorthands (seam k is stream patchCount + k).
   feedSeam(k, bytes) { this.feedStream(this.patchCount + streamNumber(k, this.seamCount), bytes); }
   finishSeam(k) { this.finishStream(this.patchCount + streamNumber(k, this.seamCount)); }
   dropSeam(k) { this.dropStream(this.patchCount + streamNumber(k, this.seamCount)); }
-  streamFinished(s) { return this.#live().patchFinished(streamNumber(s, this.streamCount)); }
+
+  // Bytes of each stream that `budget` stream bytes buy in the index's fetch order (the
+  // encoder's rate-distortion order); `allowed(stream)` may skip streams.
+  fetchGrants(budget, allowed) { return grantsOf(this.#pw.module, this.#index, budget, allowed); }
+
+  // Patch-numbered names of the stream calls (patch p's own stream is stream p).
+  /** @deprecated use feedStream */
+  feed(patch, bytes) { this.feedStream(patchNumber(patch, this.patchCount), bytes); }
+  /** @deprecated use finishStream */
+  finish(patch) { this.finishStream(patchNumber(patch, this.patchCount)); }
+  /** @deprecated use dropStream */
+  drop(patch) { this.dropStream(patchNumber(patch, this.patchCount)); }
+  /** @deprecated use streamBytesReceived */
+  bytesReceived(patch) { return this.streamBytesReceived(patchNumber(patch, this.patchCount)); }
+  /** @deprecated use streamFinished */
+  finished(patch) { return this.streamFinished(patchNumber(patch, this.patchCount)); }
+
   vertexCount(level) { return this.#live().vertexCount(level); }
   faceCount(level) { return this.#live().faceCount(level); }
 
@@ -215,16 +229,8 @@ export class Bundle {
     const handle = this.#live();
     if (!Number.isInteger(depth)) fail(`depth ${depth} is not an integer`);
     check(handle.decode(depth));
-    return {
-      depth: handle.depth(),
-      vertexCount: handle.vertexCount(handle.depth()),
-      faceCount: handle.faceCount(handle.depth()),
-      positions: handle.positions(),
-      normals: handle.normals(),
-      indices: handle.indices(),
-      patchIds: handle.patchIds(),
-      get positions64() { return handle.positions64(); },
-    };
+    const shown = handle.depth();
+    return surfaceOf(handle, shown, handle.vertexCount(shown), handle.faceCount(shown));
   }
 
   // The surface with a depth per patch: patchDepth[p] (0..levels, -1 or missing: the
@@ -237,16 +243,7 @@ export class Bundle {
     if (!Number.isInteger(depth)) fail(`depth ${depth} is not an integer`);
     const depths = Int32Array.from(patchDepth, (d) => (Number.isInteger(d) ? d : fail(`depth ${d} is not an integer`)));
     check(handle.decodePatches(depths, depth));
-    return {
-      depth: -1,
-      vertexCount: handle.meshVertexCount(),
-      faceCount: handle.meshFaceCount(),
-      positions: handle.positions(),
-      normals: handle.normals(),
-      indices: handle.indices(),
-      patchIds: handle.patchIds(),
-      get positions64() { return handle.positions64(); },
-    };
+    return surfaceOf(handle, -1, handle.meshVertexCount(), handle.meshFaceCount());
   }
 
   // Frees the decoder's memory. The bundle cannot be used afterwards.
@@ -254,6 +251,28 @@ export class Bundle {
     if (this.#handle) this.#handle.delete();
     this.#handle = null;
   }
+}
+
+// The arrays of the surface the module synthesised last (views on its memory).
+function surfaceOf(handle, depth, vertexCount, faceCount) {
+  return {
+    depth, vertexCount, faceCount,
+    positions: handle.positions(),
+    normals: handle.normals(),
+    indices: handle.indices(),
+    patchIds: handle.patchIds(),
+    get positions64() { return handle.positions64(); },
+  };
+}
+
+// A stream the whole-file flow dropped: {stream, message} (and `patch`, its old name).
+function damagedStream(stream, note) {
+  return {
+    stream,
+    message: `patchwave: ${note}`,
+    /** @deprecated use stream */
+    get patch() { return stream; },
+  };
 }
 
 export class Hierarchy {
@@ -278,7 +297,32 @@ export class Hierarchy {
 // draco3d.createDecoderModule(); default: npm's draco3d, loaded when first needed).
 export async function loadPatchwave({ wasmBinary, draco } = {}) {
   const module = await createPatchwaveModule({ wasmBinary: wasmBinary ?? (await wasmBytes()) });
+  lastModule = module;
   let dracoPromise = null;
+  // A whole file in memory, or its first bytes: opened in C++ (header, index, the base
+  // chunk's CRC and wrapper), its base decoded by Draco in JavaScript and set, then every
+  // stream fed as far as the bytes go (C++ again: openBundleFile, feedBundleFile).
+  async function decodeFile(file, maxBytes) {
+    const all = asBytes(file, 'bundle');
+    const bytes = all.subarray(0, Math.min(all.length, maxBytes));
+    const handle = new module.BundleDecoder();
+    let bundle = null;
+    try {
+      const base = result(handle.openFile(bytes));
+      bundle = new Bundle(pw, handle);
+      // `bytes` is the caller's memory: no module view to lose while Draco loads.
+      const mesh = decodeDracoMesh(await pw.draco(), bytes.subarray(base.offset, base.offset + base.length));
+      bundle.setBaseMesh(mesh.positions, mesh.faces);
+      const report = result(handle.feedFile());
+      bundle.damaged = report.damaged.map((s, k) => damagedStream(s, report.notes[k]));
+      bundle.bytesUsed = report.bytesUsed;
+      return bundle;
+    } catch (error) {
+      if (bundle) bundle.dispose();
+      else handle.delete();
+      throw error;
+    }
+  }
   const pw = {
     module,
     // The Draco decoder module in use (loaded on first call).
@@ -286,12 +330,25 @@ export async function loadPatchwave({ wasmBinary, draco } = {}) {
       dracoPromise ??= dracoModule(draco);
       return dracoPromise;
     },
-    // Bytes of header + index, from the first 32 bytes (or more) of a bundle.
+    // Bytes of header + index, from the first bytes of a bundle (the header at least).
     headerAndIndexSize(first) {
-      const r = module.headerAndIndexSize(asBytes(first, 'header'));
-      check(r.error);
-      return r.size;
+      return result(module.headerAndIndexSize(asBytes(first, 'header'))).size;
     },
+    // What the first bytes of a bundle tell before its index is whole: {needed (first
+    // bytes that tell more; 0 when all is known), headerAndIndexSize, fileSize, base
+    // ({offset, length, crc32} of the base chunk, or null while unknown)}.
+    bundlePrefix(first) {
+      return result(module.bundlePrefix(asBytes(first, 'bundle prefix')));
+    },
+    // CRC-32 of some bytes, as the bundle's checksums are computed.
+    crc32(bytes) { return module.crc32(asBytes(bytes, 'bytes')); },
+    // {offset, length} of the Draco bitstream inside a base chunk's bytes.
+    baseChunkDraco(chunkBytes) {
+      const { offset, length } = result(module.baseChunkDraco(asBytes(chunkBytes, 'base chunk')));
+      return { offset, length };
+    },
+    // Bytes of each stream that `budget` stream bytes buy in an index's fetch order.
+    fetchGrants(index, budget, allowed) { return grantsOf(module, index, budget, allowed); },
     // A bundle from its header and index bytes (more bytes may follow; they are ignored).
     openBundle(bytes) {
       const handle = new module.BundleDecoder();
@@ -303,39 +360,10 @@ export async function loadPatchwave({ wasmBinary, draco } = {}) {
       return new Bundle(pw, handle);
     },
     // A whole bundle file, or its first `maxBytes` bytes, as the native `patchwave decode`
-    // reads it: header and index, base, then whatever of each stream is there.
+    // reads it: header and index, base, then whatever of each stream is there. A damaged
+    // stream costs only its own details: it is dropped and listed in `bundle.damaged`.
     async decodeBundle(file, { maxBytes = Infinity } = {}) {
-      const all = asBytes(file, 'bundle');
-      const bytes = all.subarray(0, Math.min(all.length, maxBytes));
-      if (bytes.length < 32) fail(`${bytes.length} bytes do not hold the 32-byte bundle header`);
-      const need = pw.headerAndIndexSize(bytes.subarray(0, 32));
-      if (need > bytes.length) fail(`${bytes.length} bytes do not hold the header and index (${need} bytes)`);
-      const bundle = pw.openBundle(bytes.subarray(0, need));
-      try {
-        const { index } = bundle;
-        const base = bundle.baseRange;
-        if (base.offset + base.length > bytes.length)
-          fail(`${bytes.length} bytes do not hold the base mesh (it ends at byte ${base.offset + base.length})`);
-        await bundle.setBase(bytes.subarray(base.offset, base.offset + base.length));
-        // A short file decodes as a prefix; a damaged stream costs only its patch
-        // (listed in bundle.damaged), as in the native decoder.
-        bundle.damaged = [];
-        [...index.patches, ...index.seams].forEach((patch, p) => {
-          if (patch.offset >= bytes.length) return;
-          const end = Math.min(patch.offset + patch.length, bytes.length);
-          try {
-            bundle.feedStream(p, bytes.subarray(patch.offset, end));
-            if (end === patch.offset + patch.length) bundle.finishStream(p);
-          } catch (error) {
-            bundle.dropStream(p);
-            bundle.damaged.push({ patch: p, stream: p, message: error.message });
-          }
-        });
-        return bundle;
-      } catch (error) {
-        bundle.dispose();
-        throw error;
-      }
+      return decodeFile(file, maxBytes);
     },
     buildHierarchy(baseVertexCount, faces, levels) {
       const handle = new module.Hierarchy(baseVertexCount, Uint32Array.from(faces), levels);

@@ -58,7 +58,8 @@ test('draco3d decodes the base exactly as the native libdraco does', async () =>
     const bundle = pw.openBundle(file);
     const { offset, length } = bundle.baseRange;
     const chunk = file.subarray(offset, offset + length);
-    const draco3dMesh = decodeDracoMesh(draco, chunk.subarray(8, 8 + new DataView(chunk.buffer, chunk.byteOffset).getUint32(4, true)));
+    const inner = pw.baseChunkDraco(chunk);
+    const draco3dMesh = decodeDracoMesh(draco, chunk.subarray(inner.offset, inner.offset + inner.length));
     const native = nativeDecode(name, '--depth', '0');
     assert.deepEqual(Float64Array.from(draco3dMesh.positions), native.positions, `${name}: base positions`);
     assert.deepEqual(draco3dMesh.faces, native.faces, `${name}: base faces`);
@@ -160,15 +161,15 @@ test('streams fed in pieces of 1 byte, 1..500 bytes and all at once give the sam
       }
       const limit = stops.length ? stops[0] : end;
       const next = Math.min(limit, at + nextSize(), end);
-      bundle.feed(0, bytes.slice(at, next));  // a copy: the module must not keep a view on it
+      bundle.feedStream(0, bytes.slice(at, next));  // a copy: the module must not keep a view on it
       at = next;
       // An unasked-for synthesis midway must not disturb the decoder.
       if (rng() < 0.002) bundle.geometry(Math.floor(rng() * 3));
     }
-    assert.equal(bundle.bytesReceived(0), patch.length);
-    assert.equal(bundle.finished(0), false);
-    bundle.finish(0);
-    assert.equal(bundle.finished(0), true);
+    assert.equal(bundle.streamBytesReceived(0), patch.length);
+    assert.equal(bundle.streamFinished(0), false);
+    bundle.finishStream(0);
+    assert.equal(bundle.streamFinished(0), true);
     assertSameSurface(bundle.geometry(), expected.get(bytes.length), `${label}, whole stream`);
     bundle.dispose();
   }

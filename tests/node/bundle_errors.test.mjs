@@ -81,7 +81,7 @@ test('base chunk: damaged, truncated, forged with valid checksums, or missing', 
   const bundle = pw.openBundle(file);
   await assert.rejects(bundle.setBase(file.subarray(from, to - 1)), /base chunk: .* bytes, the index says/);
   assert.throws(() => bundle.geometry(), /no base mesh yet/);
-  assert.throws(() => bundle.feed(0, file.subarray(...layout.stream)), /base mesh must come before/);
+  assert.throws(() => bundle.feedStream(0, file.subarray(...layout.stream)), /base mesh must come before/);
   bundle.dispose();
   // With the checksums forged, Draco and the hierarchy see the damage: an error, or a
   // surface (a changed coordinate is still a mesh), never a crash.
@@ -110,6 +110,7 @@ test('stream: damaged, truncated, over-fed, or forged with valid checksums', asy
     const at = from + Math.floor(rng() * (to - from));
     const damaged = await pw.decodeBundle(flip(file, at, k % 8));
     assert.equal(damaged.damaged.length, 1, `byte ${at}`);
+    assert.equal(damaged.damaged[0].stream, 0, `byte ${at}`);
     assert.match(damaged.damaged[0].message, /patch 0: CRC mismatch/, `byte ${at}`);
     assert.deepEqual(damaged.geometry().positions64.slice(), expected, `byte ${at}`);
     damaged.dispose();
@@ -122,15 +123,15 @@ test('stream: damaged, truncated, over-fed, or forged with valid checksums', asy
   }
   const bundle = pw.openBundle(file);
   await bundle.setBase(file.subarray(...layout.base));
-  bundle.feed(0, file.subarray(from, to - 10));
-  assert.throws(() => bundle.finish(0), /patch 0: \d+ of \d+ bytes received/);
-  assert.throws(() => bundle.feed(0, new Uint8Array(11)), /more bytes than its stream/);
-  bundle.feed(0, file.subarray(to - 10, to));
-  bundle.finish(0);
-  assert.throws(() => bundle.feed(0, file.subarray(0, 1)), /more bytes than its stream/);
-  assert.throws(() => bundle.feed(1, file.subarray(0, 1)), /no patch 1/);
-  assert.throws(() => bundle.feed(-1, file.subarray(0, 1)), /no patch -1/);
-  assert.throws(() => bundle.feed(0, 'bytes'), /must be a Uint8Array/);
+  bundle.feedStream(0, file.subarray(from, to - 10));
+  assert.throws(() => bundle.finishStream(0), /patch 0: \d+ of \d+ bytes received/);
+  assert.throws(() => bundle.feedStream(0, new Uint8Array(11)), /more bytes than its stream/);
+  bundle.feedStream(0, file.subarray(to - 10, to));
+  bundle.finishStream(0);
+  assert.throws(() => bundle.feedStream(0, file.subarray(0, 1)), /more bytes than its stream/);
+  assert.throws(() => bundle.feedStream(1, file.subarray(0, 1)), /no stream 1/);
+  assert.throws(() => bundle.feedStream(-1, file.subarray(0, 1)), /no stream -1/);
+  assert.throws(() => bundle.feedStream(0, 'bytes'), /must be a Uint8Array/);
   assert.throws(() => bundle.geometry(9), /depth 9 out of range/);
   assert.throws(() => bundle.geometry(1.5), /not an integer/);
   bundle.dispose();
@@ -144,7 +145,7 @@ test('stream: damaged, truncated, over-fed, or forged with valid checksums', asy
   prefix.dispose();
   // A stream cut by rate control finishes without the tail padding.
   const cut = await pw.decodeBundle(cutFile);
-  assert.equal(cut.finished(0), true);
+  assert.equal(cut.streamFinished(0), true);
   cut.dispose();
   await assertAlive();
 });

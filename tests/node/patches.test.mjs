@@ -6,7 +6,7 @@ import { test, before } from 'node:test';
 import assert from 'node:assert/strict';
 import { readFileSync } from 'node:fs';
 import { join } from 'node:path';
-import { loadPatchwave, fetchGrants } from '../../wasm/index.mjs';
+import { loadPatchwave } from '../../wasm/index.mjs';
 import { makeSemiRegular, random, readObj, runTool, tempDir } from './support.mjs';
 
 const dir = tempDir();
@@ -144,7 +144,8 @@ test('byte budgets in the fetch order: the native --bytes surface', async () => 
   for (const extra of [0, 100, 700, 2000, file.length]) {
     const bytes = fixed + extra;
     const bundle = await opened();
-    const grant = fetchGrants(bundle.index, extra);
+    const grant = bundle.fetchGrants(extra);
+    assert.deepEqual(pw.fetchGrants(bundle.index, extra), grant);
     const rng = random(extra);
     grant.forEach((n, s) => { if (n > 0) feed(bundle, s, n, rng); });
     assertSameSurface(bundle.geometry(), nativeDecode('--bytes', String(bytes)), `${bytes} bytes`);
