@@ -1,9 +1,9 @@
 // Copies the viewer into one folder for any static host (the layout server/viewer.mjs
 // serves from the repository's folders):
 //   node server/build-site.mjs OUT [BUNDLE.pwb ...]
-// OUT/index.html, patchwave-*.js, scheduler.js; OUT/wasm/ (index.mjs, dist/);
+// OUT/index.html and web/'s scripts; OUT/wasm/ (index.mjs, dist/);
 // OUT/three/ (three.module.js, OrbitControls, Draco's decoder); OUT/models/ (the bundles).
-import { cpSync, existsSync, mkdirSync } from 'node:fs';
+import { cpSync, existsSync, mkdirSync, readdirSync } from 'node:fs';
 import { basename, dirname, join } from 'node:path';
 import { fileURLToPath } from 'node:url';
 import { checkViewerFiles } from './viewer.mjs';
@@ -23,7 +23,8 @@ const copy = (from, to) => {
   mkdirSync(dirname(join(out, to)), { recursive: true });
   cpSync(join(repo, from), join(out, to), { recursive: true });
 };
-for (const f of ['index.html', 'patchwave-loader.js', 'patchwave-worker.js', 'patchwave-viewer.js', 'scheduler.js']) copy(`web/${f}`, f);
+// The page and every script beside it (the viewer, the loader and its pieces, the worker).
+for (const f of readdirSync(join(repo, 'web')).filter((f) => f === 'index.html' || f.endsWith('.js'))) copy(`web/${f}`, f);
 copy('wasm/index.mjs', 'wasm/index.mjs');
 copy('wasm/dist/patchwave.mjs', 'wasm/dist/patchwave.mjs');
 copy('wasm/dist/patchwave.wasm', 'wasm/dist/patchwave.wasm');

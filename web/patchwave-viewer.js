@@ -63,8 +63,8 @@ export class PatchwaveViewerElement extends HTMLElement {
     this.scene = new Scene();
     this.scene.background = new Color(this.getAttribute('background') || '#1d2026');
     this.camera = new PerspectiveCamera(40, 1, 0.01, 100);
-    this.scene.add(new AmbientLight(0xffffff, 0.55));
-    const sun = new DirectionalLight(0xffffff, 2.2);
+    this.scene.add(new AmbientLight('white', 0.55));
+    const sun = new DirectionalLight('white', 2.2);
     sun.position.set(1, 2, 3);
     this.camera.add(sun);
     this.scene.add(this.camera);

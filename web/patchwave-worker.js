@@ -1,52 +1,55 @@
 // Patchwave decoding worker (a classic worker: Draco's decoder is a classic script; the
-// Patchwave module is an ES module, loaded with import()). One worker serves several
-// bundles; each lives in its own decoder. Messages (all carry `bundle`, a number):
-//   init {wasmPath, dracoPath}            -> ready | error
-//   open {bytes}                          -> opened {index} | error
-//   base {bytes}                          -> geometry (depth 0) | error
-//   feed {stream, bytes, end}             -> (geometry later) | streamError {stream, message}
-//   suppress {streams}                    streams shown without details (kept, re-fed later)
-//   target {depth}                        finest depth to show (default: the bundle's levels)
-//   ack                                   the last geometry is applied; send the next
-//   close
-// Geometry goes out one level deeper at a time, so the page can morph each step, and
-// only after the page acknowledged the previous one (no queue of stale surfaces).
-/* eslint-env worker */
+// Patchwave module is an ES module, loaded with import()). It holds the WebAssembly
+// module, the only reader of the bundle format: the page asks it what the first bytes
+// of a file tell, and hands it the bytes of the header and index, the base chunk and
+// the streams. One worker serves several bundles; each lives in its own decoder. The
+// messages are listed in decoder-channel.js, the page's side.
+/* global importScripts */
 'use strict';
 
 let pw = null;
 let api = null;
-let ready = null;
+let moduleReady = null;  // the Patchwave module (the probe needs no more)
 const bundles = new Map();
+
+// The parent edge of a vertex no level has yet (a new vertex's second end, until found).
+const NO_VERTEX = -1;
 
 function post(message, transfer = []) {
   self.postMessage(message, transfer);
 }
 
+// Draco's decoder, for the base mesh. The module object is a thenable: hand it on inside
+// an object, then drop `then` so that promises do not try to adopt it.
+async function loadDraco(dracoPath) {
+  importScripts(new URL('draco_wasm_wrapper.js', dracoPath).href);
+  const dracoWasm = await fetchBytes(new URL('draco_decoder.wasm', dracoPath).href);
+  const { module } = await new Promise((resolve, reject) => {
+    try {
+      self.DracoDecoderModule({ wasmBinary: dracoWasm, onModuleLoaded: (m) => resolve({ module: m }) });
+    } catch (error) {
+      reject(error);
+    }
+  });
+  delete module.then;
+  return module;
+}
+
+// The Patchwave module, with Draco's decoder loading beside it: bundles can be probed
+// and opened before Draco is there; the base waits for it. `ready` is sent once both are.
 async function init({ wasmPath, dracoPath }) {
-  // Draco's decoder and the Patchwave module load side by side.
-  const dracoReady = (async () => {
-    importScripts(new URL('draco_wasm_wrapper.js', dracoPath).href);
-    const dracoWasm = await fetchBytes(new URL('draco_decoder.wasm', dracoPath).href);
-    const m = await new Promise((resolve, reject) => {
-      try {
-        // The module object is a thenable: hand it on inside an object, then drop `then`
-        // so that promises do not try to adopt it.
-        self.DracoDecoderModule({ wasmBinary: dracoWasm, onModuleLoaded: (module) => resolve({ module }) });
-      } catch (error) {
-        reject(error);
-      }
-    }).then(({ module }) => module);
-    delete m.then;
-    return { m };
+  const draco = loadDraco(dracoPath);
+  const patchwave = (async () => {
+    const [module, wasmBinary] = await Promise.all([
+      import(new URL('index.mjs', wasmPath).href),
+      fetchBytes(new URL('dist/patchwave.wasm', wasmPath).href),
+    ]);
+    api = module;
+    pw = await api.loadPatchwave({ wasmBinary, draco });
   })();
-  const [module, wasmBinary] = await Promise.all([
-    import(new URL('index.mjs', wasmPath).href),
-    fetchBytes(new URL('dist/patchwave.wasm', wasmPath).href),
-  ]);
-  api = module;
-  const { m: draco } = await dracoReady;
-  pw = await api.loadPatchwave({ wasmBinary, draco });
+  // A failure is reported where it matters: here for the module, at the base for Draco.
+  Promise.all([draco, patchwave]).then(() => post({ type: 'ready' }), () => {});
+  await patchwave;
 }
 
 async function fetchBytes(url) {
@@ -55,32 +58,36 @@ async function fetchBytes(url) {
   return new Uint8Array(await response.arrayBuffer());
 }
 
-// Stream ids: 'p<k>' for patch k, 's<k>' for seam k (seams once bundles have them).
-function feedStream(b, stream, bytes) {
-  const [kind, k] = [stream[0], Number(stream.slice(1))];
-  if (kind === 'p') b.bundle.feed(k, bytes);
-  else if (typeof b.bundle.feedSeam === 'function') b.bundle.feedSeam(k, bytes);
-  else throw new Error(`patchwave: seam streams are not supported by this decoder`);
-}
-function finishStream(b, stream) {
-  const [kind, k] = [stream[0], Number(stream.slice(1))];
-  if (kind === 'p') b.bundle.finish(k);
-  else b.bundle.finishSeam?.(k);
-}
-function dropStream(b, stream) {
-  const [kind, k] = [stream[0], Number(stream.slice(1))];
-  if (kind === 'p') b.bundle.drop(k);
-  else b.bundle.dropSeam?.(k);
+// One bundle being decoded, and what the page has been sent of it.
+class Decoding {
+  constructor(id, bundle, target) {
+    this.id = id;
+    this.bundle = bundle;
+    this.depth = -1;            // the depth of the last geometry sent
+    this.target = Math.max(0, Math.min(bundle.levels, target ?? Infinity));
+    this.dirty = false;         // the surface changed since the last geometry sent
+    this.waiting = false;       // the page has not acknowledged the last geometry yet
+    this.timer = 0;
+    this.received = new Map();  // stream -> {pieces, end}: what came, to feed again after suppress
+    this.suppressed = new Set();
+    this.failed = new Set();
+    this.vertexCount = 0;       // of the last geometry sent
+  }
+
+  feed(stream, pieces, end) {
+    for (const piece of pieces) if (piece.length) this.bundle.feedStream(stream, piece);
+    if (end) this.bundle.finishStream(stream);
+  }
 }
 
 // The parent edge of each vertex new at `depth`, from that level's faces: an odd vertex
 // (index >= V of the coarser level) has exactly two even neighbours, its edge's ends; the
 // odd vertex of edge e of the coarser level is vertex V + e (nested numbering).
 function parentEdges(indices, coarseVertices, vertices) {
-  const parents = new Uint32Array((vertices - coarseVertices) * 2).fill(0xffffffff);
+  const parents = new Int32Array((vertices - coarseVertices) * 2).fill(NO_VERTEX);
   const note = (odd, even) => {
     const k = (odd - coarseVertices) * 2;
-    if (parents[k] === 0xffffffff) parents[k] = even;
+    if (parents[k] === NO_VERTEX) parents[k] = even;
     else if (parents[k] !== even) parents[k + 1] = even;
   };
   for (let f = 0; f < indices.length; f += 3) {
@@ -126,7 +133,8 @@ function sendGeometry(b) {
 }
 
 function schedule(b) {
-  if (b.timer) return;
+  b.dirty = true;
+  if (b.timer || b.waiting) return;
   // Let queued feeds in first: one decode for all of them.
   b.timer = setTimeout(() => {
     b.timer = 0;
@@ -138,17 +146,9 @@ function schedule(b) {
   }, 0);
 }
 
-// The base chunk before the index is open: Draco's mesh is the depth-0 surface (the same
-// vertices and faces the decoder builds from it), drawn at once. Unchecked data is not
-// shown: the chunk's CRC and Draco's own checks must pass.
-async function preview(id, bytes, crc) {
-  const started = performance.now();
-  if (crc32(bytes) !== crc) return;
-  const view = new DataView(bytes.buffer, bytes.byteOffset, bytes.byteLength);
-  const length = view.getUint32(4, true);
-  if (view.getUint8(0) !== 0 || 8 + length > bytes.length) return;
-  const mesh = api.decodeDracoMesh(await pw.draco(), bytes.subarray(8, 8 + length));
-  const { positions, faces } = mesh;
+// Unit area-weighted vertex normals of a float mesh (the preview's; the decoder's own
+// surfaces come with theirs).
+function vertexNormals(positions, faces) {
   const normals = new Float32Array(positions.length);
   for (let f = 0; f < faces.length; f += 3) {
     const a = faces[f] * 3, b = faces[f + 1] * 3, c = faces[f + 2] * 3;
@@ -161,6 +161,23 @@ async function preview(id, bytes, crc) {
     const l = Math.hypot(normals[i], normals[i + 1], normals[i + 2]) || 1;
     normals[i] /= l; normals[i + 1] /= l; normals[i + 2] /= l;
   }
+  return normals;
+}
+
+// The base chunk before the index is open: Draco's mesh is the depth-0 surface (the same
+// vertices and faces the decoder builds from it), drawn at once. Unchecked data is not
+// shown: the chunk's CRC (the index's, read early) and Draco's own checks must pass.
+async function preview(id, bytes, crc) {
+  const started = performance.now();
+  if (pw.crc32(bytes) !== crc) return;
+  let inner;
+  try {
+    inner = pw.baseChunkDraco(bytes);
+  } catch {
+    return;  // not a base chunk after all: the index will say what is wrong
+  }
+  const { positions, faces } = api.decodeDracoMesh(await pw.draco(), bytes.subarray(inner.offset, inner.offset + inner.length));
+  const normals = vertexNormals(positions, faces);
   const patchIds = new Uint16Array(positions.length / 3);
   post({
     type: 'geometry', bundle: id, preview: true, depth: 0, vertexCount: positions.length / 3, faceCount: faces.length / 3,
@@ -168,113 +185,92 @@ async function preview(id, bytes, crc) {
   }, [positions.buffer, normals.buffer, faces.buffer, patchIds.buffer]);
 }
 
-// CRC-32 (IEEE, as the bundle's), for the preview's check before the decoder's own.
-let crcTable = null;
-function crc32(bytes) {
-  if (!crcTable) {
-    crcTable = new Uint32Array(256);
-    for (let n = 0; n < 256; n++) {
-      let c = n;
-      for (let k = 0; k < 8; k++) c = c & 1 ? 0xedb88320 ^ (c >>> 1) : c >>> 1;
-      crcTable[n] = c >>> 0;
-    }
+// A stream's next bytes. A damaged stream costs only its own region: it is dropped and
+// the page told; the rest goes on.
+function feed(b, { stream, bytes, end }) {
+  if (b.failed.has(stream)) return;
+  let kept = b.received.get(stream);
+  if (!kept) b.received.set(stream, (kept = { pieces: [], end: false }));
+  kept.pieces.push(bytes);
+  kept.end ||= end;
+  if (b.suppressed.has(stream)) return;
+  try {
+    b.feed(stream, [bytes], end);
+  } catch (error) {
+    b.failed.add(stream);
+    b.received.delete(stream);
+    try { b.bundle.dropStream(stream); } catch { /* already unusable */ }
+    post({ type: 'streamError', bundle: b.id, stream, message: error.message });
   }
-  let c = 0xffffffff;
-  for (let i = 0; i < bytes.length; i++) c = crcTable[(c ^ bytes[i]) & 0xff] ^ (c >>> 8);
-  return (c ^ 0xffffffff) >>> 0;
+  schedule(b);
 }
+
+// The streams now set aside are dropped; those set aside before and no longer are fed
+// again from what had arrived.
+function suppress(b, { streams }) {
+  const next = new Set(streams);
+  for (const s of next) if (!b.suppressed.has(s) && !b.failed.has(s)) b.bundle.dropStream(s);
+  for (const s of b.suppressed) {
+    const kept = b.received.get(s);
+    if (!next.has(s) && !b.failed.has(s) && kept) b.feed(s, kept.pieces, kept.end);
+  }
+  b.suppressed = next;
+  schedule(b);
+}
+
+async function setBase(b, { bytes }) {
+  const started = performance.now();
+  await b.bundle.setBase(bytes);
+  const counts = Array.from({ length: b.bundle.levels + 1 }, (_, j) => [b.bundle.vertexCount(j), b.bundle.faceCount(j)]);
+  post({ type: 'based', bundle: b.id, ms: performance.now() - started, counts });
+  schedule(b);
+}
+
+// Messages about one open bundle.
+const onBundle = {
+  base: setBase,
+  feed,
+  suppress,
+  target(b, { depth }) {
+    b.target = Math.max(0, Math.min(b.bundle.levels, depth));
+    schedule(b);
+  },
+  ack(b) {
+    b.waiting = false;
+    if (b.dirty) schedule(b);
+  },
+  close(b) {
+    clearTimeout(b.timer);
+    b.bundle.dispose();
+    bundles.delete(b.id);
+  },
+};
 
 async function handle(message) {
   const { type, bundle: id } = message;
   if (type === 'init') {
-    ready ??= init(message);
-    await ready;
-    post({ type: 'ready' });
-    return;
+    moduleReady ??= init(message);
+    return moduleReady;
   }
-  await ready;
-  if (type === 'preview') {
+  await moduleReady;
+  if (type === 'probe') {
+    try {
+      post({ type: 'probed', bundle: id, prefix: pw.bundlePrefix(message.bytes) });
+    } catch (error) {
+      post({ type: 'probed', bundle: id, error: error.message });
+    }
+  } else if (type === 'preview') {
     try {
       await preview(id, message.bytes, message.crc32);
     } finally {
       post({ type: 'previewed', bundle: id });
     }
-    return;
-  }
-  let b = bundles.get(id);
-  if (type === 'open') {
+  } else if (type === 'open') {
     const bundle = pw.openBundle(message.bytes);
-    b = { id, bundle, depth: -1, target: Math.max(0, Math.min(bundle.levels, message.target ?? Infinity)), dirty: false, waiting: false, timer: 0,
-          received: new Map(), suppressed: new Set(), failed: new Set(), vertexCount: 0 };
-    bundles.set(id, b);
-    post({ type: 'opened', bundle: id, index: bundle.index });
-    return;
-  }
-  if (!b) return;  // closed meanwhile
-  switch (type) {
-    case 'base': {
-      const started = performance.now();
-      await b.bundle.setBase(message.bytes);
-      const levels = b.bundle.levels;
-      const counts = Array.from({ length: levels + 1 }, (_, j) => [b.bundle.vertexCount(j), b.bundle.faceCount(j)]);
-      post({ type: 'based', bundle: id, ms: performance.now() - started, counts });
-      b.dirty = true;
-      schedule(b);
-      break;
-    }
-    case 'feed': {
-      const { stream, bytes, end } = message;
-      if (b.failed.has(stream)) return;
-      let kept = b.received.get(stream);
-      if (!kept) b.received.set(stream, (kept = { pieces: [], end: false }));
-      kept.pieces.push(bytes);
-      kept.end ||= end;
-      if (b.suppressed.has(stream)) return;
-      try {
-        if (bytes.length) feedStream(b, stream, bytes);
-        if (end) finishStream(b, stream);
-      } catch (error) {
-        // A damaged stream costs only its own region: drop it and go on without it.
-        b.failed.add(stream);
-        b.received.delete(stream);
-        try { dropStream(b, stream); } catch { /* already unusable */ }
-        post({ type: 'streamError', bundle: id, stream, message: error.message });
-      }
-      b.dirty = true;
-      schedule(b);
-      break;
-    }
-    case 'suppress': {
-      const next = new Set(message.streams);
-      for (const s of next) if (!b.suppressed.has(s) && !b.failed.has(s)) dropStream(b, s);
-      for (const s of b.suppressed) {
-        if (next.has(s) || b.failed.has(s)) continue;
-        const kept = b.received.get(s);
-        if (!kept) continue;
-        for (const piece of kept.pieces) feedStream(b, s, piece);
-        if (kept.end) finishStream(b, s);
-      }
-      b.suppressed = next;
-      b.dirty = true;
-      schedule(b);
-      break;
-    }
-    case 'target':
-      b.target = Math.max(0, Math.min(b.bundle.levels, message.depth));
-      b.dirty = true;
-      schedule(b);
-      break;
-    case 'ack':
-      b.waiting = false;
-      if (b.dirty) schedule(b);
-      break;
-    case 'close':
-      clearTimeout(b.timer);
-      b.bundle.dispose();
-      bundles.delete(id);
-      break;
-    default:
-      break;
+    bundles.set(id, new Decoding(id, bundle, message.target));
+    post({ type: 'opened', bundle: id, index: bundle.index, baseRange: bundle.baseRange });
+  } else if (bundles.has(id)) {
+    await onBundle[type]?.(bundles.get(id), message);  // (a bundle closed meanwhile: nothing)
   }
 }
 

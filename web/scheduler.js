@@ -9,18 +9,20 @@
 //      projected to pixels at the stream's distance, weighted by its box's projected size;
 // and skips streams whose box is outside the view frustum or whose patch faces away from
 // the eye (normal cone), and streams whose error already projects below a pixel threshold.
+import { DEFAULT_SETTINGS } from './settings.js';
 
-// Streams of an index (the wasm module's plain objects). Patch k is 'p<k>', seam k 's<k>'.
+// Streams of an index (the wasm module's plain objects). Patch k is 'p<k>', seam k 's<k>';
+// `stream` is the decoder's number (patches first, then seams).
 export function streamsOf(index) {
   const streams = index.patches.map((p, k) => ({
-    id: `p${k}`, kind: 'patch', patches: [k], offset: p.offset, length: p.length,
+    id: `p${k}`, stream: p.stream ?? k, kind: 'patch', patches: [k], offset: p.offset, length: p.length,
     truncation: p.truncation?.length ? p.truncation : [{ bytes: p.length, rmsError: 0 }],
     box: p.box, cone: p.cone, cluster: p.cluster,
   }));
   for (const [k, s] of (index.seams ?? []).entries()) {
     const patches = s.patches ?? [s.a, s.b].filter((x) => x !== undefined);
     streams.push({
-      id: `s${k}`, kind: 'seam', patches, offset: s.offset, length: s.length,
+      id: `s${k}`, stream: s.stream ?? index.patches.length + k, kind: 'seam', patches, offset: s.offset, length: s.length,
       truncation: s.truncation?.length ? s.truncation : [{ bytes: s.length, rmsError: 0 }],
       box: s.box ?? unionBox(patches.map((p) => index.patches[p].box)),
       cone: s.cone ?? { axis: [0, 0, 1], cos: -1 }, cluster: Math.max(...patches.map((p) => index.patches[p].cluster)),
@@ -52,7 +54,7 @@ export function errorAt(stream, bytes) {
 
 // The end (exclusive, stream-relative) of the next request from `received`: the next
 // truncation point at least `minRequest` ahead, at most `maxRequest` ahead.
-export function nextEnd(stream, received, { minRequest = 4096, maxRequest = 65536 } = {}) {
+export function nextEnd(stream, received, { minRequest = DEFAULT_SETTINGS.minRequest, maxRequest = DEFAULT_SETTINGS.maxRequest } = {}) {
   const limit = Math.min(stream.length, received + maxRequest);
   for (const point of stream.truncation) {
     if (point.bytes >= received + minRequest) return Math.min(point.bytes, limit);
@@ -98,7 +100,7 @@ export function facesAway(box, cone, eye) {
 // view: {eye, planes, focalPx (pixels per world unit at distance 1), roi: Set of patch
 // numbers, suppressed: Set of stream ids, pixelThreshold}.
 export function plan(streams, state, view, options = {}) {
-  const threshold = view.pixelThreshold ?? 0.5;
+  const threshold = view.pixelThreshold ?? DEFAULT_SETTINGS.pixelThreshold;
   const wanted = [];
   for (const s of streams) {
     const st = state.get(s.id) ?? { received: 0 };

@@ -129,7 +129,7 @@ export function stats(page) {
     return {
       longestRenderMs: el.longestRenderMs ?? 0,
       ...m.stats, history: m.history, requestLog: m.requestLog, errors: m.errors,
-      streams: m.streams.map((s) => ({ id: s.id, patches: s.patches, offset: s.offset, length: s.length, received: m.streamState.get(s.id).received })),
+      streams: m.streams.map((s) => ({ id: s.id, patches: s.patches, offset: s.offset, length: s.length, received: m.received(s.id) })),
       culled: m.culledStreams(),
       longTasks: window.__longTasks,
     };
@@ -151,5 +151,5 @@ export function checkWantedWhole(s, assert) {
 // The page's model has everything the current view wants.
 export const wantedLoaded = () => {
   const m = document.querySelector('patchwave-viewer')?.model;
-  return !!m && m.stats.firstRenderMs > 0 && m.index && !m.inflight.size && m.ranked().length === 0 && !m.morph;
+  return !!m && m.stats.firstRenderMs > 0 && m.index && !m.fetcher.inflight.size && m.ranked().length === 0 && !m.morph;
 };

@@ -167,7 +167,7 @@ test('turning away cancels the request in flight and fetches nothing; turning ba
   const { url } = await serve({ delayMs: 400 });
   const page = await newPage(browser);
   await page.goto(`${url}?threshold=0&src=models/sample.pwb`);
-  await waitFor(page, () => document.querySelector('patchwave-viewer')?.model?.inflight.size > 0);
+  await waitFor(page, () => document.querySelector('patchwave-viewer')?.model?.fetcher.inflight.size > 0);
   const turn = (away) => page.evaluate((away) => {
     const el = document.querySelector('patchwave-viewer');
     const { min, max } = el.model.index.box;
@@ -261,7 +261,7 @@ test('errors: a missing bundle and a file that is not a bundle give clear messag
     return page.evaluate(() => document.querySelector('patchwave-viewer').shadowRoot.querySelector('.messages').textContent);
   };
   assert.match(await message('models/missing.pwb'), /missing\.pwb: HTTP 404/);
-  assert.match(await message('index.html'), /index\.html: not a Patchwave bundle/);
+  assert.match(await message('index.html'), /index\.html: (patchwave: )?not a Patchwave bundle/);
   await page.close();
 });
 

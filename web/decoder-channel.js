@@ -1,0 +1,87 @@
+// DecoderChannel: one model's conversation with a decoding worker (patchwave-worker.js),
+// which holds the WebAssembly module: the only reader of the bundle format. Requests go
+// out as messages, their bytes transferred rather than copied; answers come back to the
+// handlers given. One worker serves several models: every message carries `bundle`, the
+// channel's number, and the loader's pool hands each channel the answers for its number.
+//
+//   page -> worker                          worker -> page
+//   probe {bytes}                           probed {prefix}: what the first bytes tell
+//                                             (the module's bundlePrefix), or {error}
+//   preview {bytes, crc32}                  geometry {preview: true} (the base chunk,
+//                                             before the index, if its CRC holds), previewed
+//   open {bytes, target}                    opened {index, baseRange}
+//   base {bytes}                            based {ms, counts}, then geometry
+//   feed {stream, bytes, end}               geometry (later), or streamError {stream, message}
+//   suppress {streams}                      streams shown without details (kept, re-fed later)
+//   target {depth}                          finest depth to show
+//   ack                                     the last geometry is shown: send the next
+//   close
+//   (any)                                   error {stage, message}
+// Streams are the decoder's numbers (patches first, then seams). Geometry goes out one
+// level deeper at a time and only once the page acknowledged the one before.
+export class DecoderChannel {
+  // slot: the loader's worker {worker, users, listeners, readyMs}; handlers: {opened,
+  // based, geometry, streamError, error}, each called with the worker's message.
+  constructor(slot, id, handlers) {
+    this.slot = slot;
+    this.id = id;
+    this.handlers = handlers;
+    this.answers = new Map();  // 'probed' | 'previewed' -> {resolve, reject} of the request waiting
+    this.closed = false;
+    slot.listeners.set(id, (message) => this.receive(message));
+  }
+
+  // Time the worker took to load its modules (0 until it has).
+  get readyMs() { return this.slot.readyMs ?? 0; }
+
+  post(message, transfer = []) {
+    if (this.closed) return;
+    this.slot.worker.postMessage({ ...message, bundle: this.id }, transfer);
+  }
+
+  // Posts a request whose answer comes as `answer`; one of each kind at a time.
+  ask(answer, message, transfer) {
+    return new Promise((resolve, reject) => {
+      this.answers.set(answer, { resolve, reject });
+      this.post(message, transfer);
+    });
+  }
+
+  // What the first bytes of the file tell (see the module's bundlePrefix): a copy goes.
+  probe(bytes) { return this.ask('probed', { type: 'probe', bytes }, [bytes.buffer]).then((m) => m.prefix); }
+  // The base chunk's bytes before the index is open: shown if its CRC holds.
+  preview(bytes, crc32) { return this.ask('previewed', { type: 'preview', bytes, crc32 }, [bytes.buffer]); }
+  open(bytes, target) { this.post({ type: 'open', bytes, target }, [bytes.buffer]); }
+  setBase(bytes) { this.post({ type: 'base', bytes }, [bytes.buffer]); }
+  feed(stream, bytes, end) { this.post({ type: 'feed', stream, bytes, end }, [bytes.buffer]); }
+  suppress(streams) { this.post({ type: 'suppress', streams }); }
+  target(depth) { this.post({ type: 'target', depth }); }
+  ack() { this.post({ type: 'ack' }); }
+
+  close() {
+    this.post({ type: 'close' });
+    this.closed = true;
+    this.slot.listeners.delete(this.id);
+    this.cancelAnswers();
+  }
+
+  // Requests still waiting end (as cancelled): the worker failed, or the model closed.
+  cancelAnswers() {
+    for (const { reject } of this.answers.values()) reject(new DOMException('no answer', 'AbortError'));
+    this.answers.clear();
+  }
+
+  receive(m) {
+    if (this.closed) return;
+    const waiting = this.answers.get(m.type);
+    if (waiting) {
+      this.answers.delete(m.type);
+      if (m.error) waiting.reject(new Error(m.error));
+      else waiting.resolve(m);
+      return;
+    }
+    // The model hears of the failure itself (handlers.error).
+    if (m.type === 'error') this.cancelAnswers();
+    this.handlers[m.type]?.(m);
+  }
+}

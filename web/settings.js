@@ -1,0 +1,43 @@
+// The viewer's tunables, in one place: every one a named setting with its default here.
+// PatchwaveLoader.setSettings({ ... }) (or its named setters) changes them for the models
+// it loads next; <patchwave-viewer> maps its attributes onto them. No three.js here, so
+// the scheduler and the Node tests read the same defaults.
+export const DEFAULT_SETTINGS = Object.freeze({
+  // Bytes of the first request: the header, the index and, after them, the start of the
+  // base (a longer index costs one request more; the module says how long it is).
+  indexGuess: 2048,
+  // Range requests open at once.
+  maxInFlight: 3,
+  // A stream request that fails (network, HTTP error) is made again this many times,
+  // from where its bytes stopped, before the stream is given up ...
+  retries: 3,
+  // ... the k-th time after retryDelayMs x 2^k milliseconds.
+  retryDelayMs: 250,
+  // A stream request ends at the first truncation point at least minRequest bytes ahead
+  // of what has arrived, and at most maxRequest bytes ahead.
+  minRequest: 4096,
+  maxRequest: 65536,
+  // A stream is not refined further once its estimated error projects below this many
+  // pixels (0: fetch everything).
+  pixelThreshold: 0.5,
+  // Geomorph between two surfaces, milliseconds (0: none).
+  morphMs: 250,
+  // The finest depth shown (0: the base mesh only).
+  maxDepth: Infinity,
+  // Decoding workers; each serves several models.
+  workerLimit: 2,
+});
+
+// Settings counted in whole units, and the least each may be (as the loader's setters
+// always clamped them).
+const WHOLE = { indexGuess: 1, maxInFlight: 1, workerLimit: 1, retries: 0, retryDelayMs: 0, minRequest: 1, maxRequest: 1 };
+
+// `settings` with `changes` applied (known names only; whole-unit ones clamped).
+export function withSettings(settings, changes) {
+  const out = { ...settings };
+  for (const [name, value] of Object.entries(changes ?? {})) {
+    if (!(name in DEFAULT_SETTINGS)) throw new Error(`patchwave: unknown setting ${name}`);
+    out[name] = name in WHOLE ? Math.max(WHOLE[name], Number(value) | 0) : Number(value);
+  }
+  return out;
+}
