@@ -2,6 +2,7 @@
 import { test } from 'node:test';
 import assert from 'node:assert/strict';
 import { streamsOf, errorAt, nextEnd, boxInFrustum, facesAway, plan } from '../../web/scheduler.js';
+import { DEFAULT_SETTINGS, withSettings } from '../../web/settings.js';
 
 const box = (cx, cy, cz, h = 0.5) => ({ min: [cx - h, cy - h, cz - h], max: [cx + h, cy + h, cz + h] });
 const truncation = [{ bytes: 100, rmsError: 0.1 }, { bytes: 1000, rmsError: 0.01 }, { bytes: 5000, rmsError: 0.001 }];
@@ -19,6 +20,7 @@ test('streams: one per patch, then one per seam with the union of its patches\' 
     seams: [{ offset: 10000, length: 50, patches: [0, 1] }] };
   const streams = streamsOf(index);
   assert.deepEqual(streams.map((x) => x.id), ['p0', 'p1', 's0']);
+  assert.deepEqual(streams.map((x) => x.stream), [0, 1, 2], 'the decoder\'s stream numbers');
   assert.deepEqual(streams[2].patches, [0, 1]);
   assert.deepEqual(streams[2].box, { min: [-0.5, -0.5, -0.5], max: [2.5, 0.5, 0.5] });
   assert.deepEqual(streams[2].truncation, [{ bytes: 50, rmsError: 0 }]);
@@ -85,4 +87,14 @@ test('plan: a stream whose error projects below the threshold is not fetched; cl
   assert.equal(plan(streams, state, { ...view, pixelThreshold: 1 }).length, 0);
   assert.equal(plan(streams, state, { ...view, pixelThreshold: 0.5 }).length, 1);
   assert.equal(plan(streams, state, { ...view, eye: [0, 0, 3], planes: null, pixelThreshold: 1 }).length, 1);
+});
+
+test('settings: one set of named defaults, the scheduler\'s among them; changes checked and clamped', () => {
+  const [st] = streamsOf({ patches: [patch({ truncation: [{ bytes: 200000, rmsError: 0 }], length: 200000 })] });
+  assert.equal(nextEnd(st, 0), DEFAULT_SETTINGS.maxRequest);
+  assert.equal(nextEnd(st, 0, { maxRequest: 100 }), 100);
+  const changed = withSettings(DEFAULT_SETTINGS, { indexGuess: 0, maxInFlight: '4', pixelThreshold: 2, maxDepth: Infinity });
+  assert.deepEqual([changed.indexGuess, changed.maxInFlight, changed.pixelThreshold, changed.maxDepth], [1, 4, 2, Infinity]);
+  assert.equal(DEFAULT_SETTINGS.indexGuess, 2048, 'the defaults stay as they are');
+  assert.throws(() => withSettings(DEFAULT_SETTINGS, { indexGues: 10 }), /unknown setting indexGues/);
 });
