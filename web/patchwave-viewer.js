@@ -12,7 +12,12 @@ import {
   WebGLRenderer,
 } from 'three';
 import { OrbitControls } from 'three/addons/controls/OrbitControls.js';
-import { PatchwaveLoader } from './patchwave-loader.js';
+import { PatchwaveLoader, DEFAULT_SETTINGS } from './patchwave-loader.js';
+
+// Attributes that are the loader's settings (settings.js): kept for later models once set.
+const LOADER_ATTRIBUTES = { 'worker-limit': 'workerLimit', 'max-in-flight': 'maxInFlight', 'index-guess': 'indexGuess' };
+// Attributes of one model: their default when the attribute is gone.
+const MODEL_ATTRIBUTES = { 'pixel-threshold': 'pixelThreshold', 'max-depth': 'maxDepth' };
 
 const STYLE = `
 :host { display: block; position: relative; width: 100%; height: 480px; overflow: hidden;
@@ -118,14 +123,17 @@ export class PatchwaveViewerElement extends HTMLElement {
     const decoder = this.getAttribute('decoder-path');
     if (wasm) this.loader.setWasmPath(new URL(wasm, document.baseURI).href);
     if (decoder) this.loader.setDecoderPath(new URL(decoder, document.baseURI).href);
-    if (this.hasAttribute('worker-limit')) this.loader.setWorkerLimit(Number(this.getAttribute('worker-limit')));
-    if (this.hasAttribute('max-in-flight')) this.loader.setMaxInFlight(Number(this.getAttribute('max-in-flight')));
-    if (this.hasAttribute('index-guess')) this.loader.setIndexGuess(Number(this.getAttribute('index-guess')));
+    const changes = {};
+    for (const [attribute, name] of Object.entries(LOADER_ATTRIBUTES)) {
+      if (this.hasAttribute(attribute)) changes[name] = this.getAttribute(attribute);
+    }
+    for (const [attribute, name] of Object.entries(MODEL_ATTRIBUTES)) {
+      changes[name] = this.hasAttribute(attribute) ? this.getAttribute(attribute) : DEFAULT_SETTINGS[name];
+    }
+    this.loader.setSettings(changes);
     const url = new URL(src, document.baseURI).href;
     const model = this.loader.load(url, () => this.dispatchEvent(new CustomEvent('load', { detail: model })));
     this.model = model;
-    if (this.hasAttribute('pixel-threshold')) model.pixelThreshold = Number(this.getAttribute('pixel-threshold'));
-    if (this.hasAttribute('max-depth')) model.setMaxDepth(Number(this.getAttribute('max-depth')));
     for (const type of ['change', 'geometry', 'progress', 'streamerror']) model.addEventListener(type, () => this.invalidate());
     // Compile the shader while the first bytes load, not at the first frame that draws it.
     this.renderer.compileAsync?.(model, this.camera, this.scene).catch(() => {});

@@ -4,7 +4,6 @@
 // of a file tell, and hands it the bytes of the header and index, the base chunk and
 // the streams. One worker serves several bundles; each lives in its own decoder. The
 // messages are listed in decoder-channel.js, the page's side.
-/* global importScripts */
 'use strict';
 
 let pw = null;

@@ -106,13 +106,12 @@ export function plan(streams, state, view, options = {}) {
     const st = state.get(s.id) ?? { received: 0 };
     if (st.failed || st.received >= s.length || view.suppressed?.has(s.id)) continue;
     const roi = s.patches.some((p) => view.roi?.has(p));
-    let visible = true, pixels = 0, score = 0;
-    if (view.planes) visible = boxInFrustum(s.box, view.planes) && !facesAway(s.box, s.cone, view.eye);
+    const visible = !view.planes || (boxInFrustum(s.box, view.planes) && !facesAway(s.box, s.cone, view.eye));
     const { c, r } = boxCentreRadius(s.box);
     const dist = Math.max(1e-9, Math.hypot(c[0] - view.eye[0], c[1] - view.eye[1], c[2] - view.eye[2]) - r);
-    pixels = (2 * r * view.focalPx) / dist;
+    const pixels = (2 * r * view.focalPx) / dist;
     const errorPx = (errorAt(s, st.received) * view.focalPx) / dist;
-    score = errorPx * pixels;
+    const score = errorPx * pixels;
     if (!roi && (!visible || errorPx < threshold)) continue;
     wanted.push({
       stream: s, roi, visible, errorPx, score,

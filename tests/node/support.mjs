@@ -147,7 +147,6 @@ export function fixChecksums(bundle) {
   const baseLength = view.getUint32(32 + 16, true);
   view.setUint32(32 + 20, crc32(bundle.subarray(chunk, chunk + baseLength)), true);
   chunk += baseLength;
-  const baseFaces = view.getUint32(32 + 12, true);
   at = 32 + 100;
   const patches = varint(), seams = varint();
   // The range-coded partition, after its length (none for one patch).
