@@ -14,6 +14,11 @@ endif()
 set(CMAKE_EXPORT_COMPILE_COMMANDS ON)
 # Warnings for the project's own targets (codec, tools, tests); not for dependencies.
 set(PATCHWAVE_WARNINGS $<$<CXX_COMPILER_ID:GNU,Clang>:-Wall -Wextra -Wshadow -Wno-sign-compare>)
+# The test command builds with warnings as errors, so the tree stays warning-free.
+option(PATCHWAVE_WERROR "Treat warnings in the project's own targets as errors" OFF)
+if(PATCHWAVE_WERROR)
+  list(APPEND PATCHWAVE_WARNINGS $<$<CXX_COMPILER_ID:GNU,Clang>:-Werror>)
+endif()
 
 # GCC 12's SLP vectoriser drops in-place float rounding (p[0] = double(float(p[0])) for two
 # neighbouring elements compiles to nothing at -O2), which would break the float

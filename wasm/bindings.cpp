@@ -11,8 +11,8 @@
 
 #include "core/crc32.h"
 #include "geometry.h"
-#include "patchwave/decode.h"
 #include "hierarchy/hierarchy.h"
+#include "patchwave/decode.h"
 
 namespace pw = patchwave;
 using emscripten::val;
@@ -83,9 +83,12 @@ val errorObject(const std::string& message) {
 
 const char* chunkKindName(pw::ChunkKind kind) {
   switch (kind) {
-    case pw::ChunkKind::kBase: return "base";
-    case pw::ChunkKind::kPatchStream: return "patch";
-    case pw::ChunkKind::kSeamStream: return "seam";
+    case pw::ChunkKind::kBase:
+      return "base";
+    case pw::ChunkKind::kPatchStream:
+      return "patch";
+    case pw::ChunkKind::kSeamStream:
+      return "seam";
   }
   return "unknown";
 }
@@ -148,7 +151,8 @@ val indexObject(const pw::BundleIndex& x) {
   out.set("remeshHausdorff", x.remeshHausdorff);
   out.set("chunks", arrayOf(x.chunks, chunkObject));
   val patches = val::array(), seams = val::array();
-  for (uint32_t s = 0; s < x.streamCount(); ++s) (s < x.patches.size() ? patches : seams).call<void>("push", streamObject(x, s));
+  for (uint32_t s = 0; s < x.streamCount(); ++s)
+    (s < x.patches.size() ? patches : seams).call<void>("push", streamObject(x, s));
   out.set("seams", seams);
   out.set("fetchOrder", arrayOf(x.fetchOrder, [](const pw::FetchStep& f) {
             val step = val::object();
@@ -336,11 +340,13 @@ class BundleDecoderHandle {
   }
 
   std::string finishStream(uint32_t stream) {
-    return guarded([&]() -> std::string { return decoder_ ? decoder_->finishStream(stream).message() : "no bundle is open"; });
+    return guarded(
+        [&]() -> std::string { return decoder_ ? decoder_->finishStream(stream).message() : "no bundle is open"; });
   }
 
   std::string dropStream(uint32_t stream) {
-    return guarded([&]() -> std::string { return decoder_ ? decoder_->dropStream(stream).message() : "no bundle is open"; });
+    return guarded(
+        [&]() -> std::string { return decoder_ ? decoder_->dropStream(stream).message() : "no bundle is open"; });
   }
 
   double streamBytesReceived(uint32_t stream) const { return decoder_ ? double(decoder_->bytesReceived(stream)) : 0; }
@@ -377,10 +383,12 @@ class BundleDecoderHandle {
 
   // Vertex and face counts of a level (0 before the base mesh, or for a level out of range).
   uint32_t vertexCount(int level) const {
-    return hasBase() && level >= 0 && level <= decoder_->hierarchy().levels() ? decoder_->hierarchy().vertexCount(level) : 0;
+    return hasBase() && level >= 0 && level <= decoder_->hierarchy().levels() ? decoder_->hierarchy().vertexCount(level)
+                                                                              : 0;
   }
   uint32_t faceCount(int level) const {
-    return hasBase() && level >= 0 && level <= decoder_->hierarchy().levels() ? decoder_->hierarchy().faceCount(level) : 0;
+    return hasBase() && level >= 0 && level <= decoder_->hierarchy().levels() ? decoder_->hierarchy().faceCount(level)
+                                                                              : 0;
   }
 
   // Synthesises the surface at `depth` (-1: the finest) and fills the output arrays.
@@ -434,8 +442,8 @@ class BundleDecoderHandle {
   }
 
   std::optional<pw::BundleDecoder> decoder_;
-  std::vector<uint8_t> scratch_;  // input bytes, reused so that feeding does not churn the heap
-  std::vector<uint8_t> file_;     // a whole file between openFile() and feedFile()
+  std::vector<uint8_t> scratch_;         // input bytes, reused so that feeding does not churn the heap
+  std::vector<uint8_t> file_;            // a whole file between openFile() and feedFile()
   std::vector<uint16_t> baseFacePatch_;  // patch ids beyond 65535 wrap in patchIds()
   pw::TriMesh mesh_;
   int depth_ = -1;
@@ -453,8 +461,7 @@ class HierarchyHandle {
       if (levels >= 0 && levels <= pw::kMaxLevels && (uint64_t(flat.size() / 3) << (2 * levels)) > kMaxFinestFaces)
         return pw::tooManyDecodedFaces(uint64_t(flat.size() / 3) << (2 * levels), levels);
       std::vector<pw::Triangle> triangles(flat.size() / 3);
-      for (size_t i = 0; i < triangles.size(); ++i)
-        triangles[i] = {flat[3 * i], flat[3 * i + 1], flat[3 * i + 2]};
+      for (size_t i = 0; i < triangles.size(); ++i) triangles[i] = {flat[3 * i], flat[3 * i + 1], flat[3 * i + 2]};
       auto built = pw::Hierarchy::build(baseVertexCount, triangles, levels);
       if (!built.ok()) return built.status().message();
       hierarchy_ = std::move(built).value();

@@ -49,8 +49,10 @@ std::vector<FetchStep> fetchOrderOf(const std::vector<std::vector<std::pair<doub
         const auto& a = hull[hull.size() - 2];
         const auto& b = hull.back();
         // Drop b if it lies on or above the chord a-q.
-        if ((b.second - a.second) * (q.first - a.first) >= (q.second - a.second) * (b.first - a.first)) hull.pop_back();
-        else break;
+        if ((b.second - a.second) * (q.first - a.first) >= (q.second - a.second) * (b.first - a.first))
+          hull.pop_back();
+        else
+          break;
       }
       hull.push_back(q);
     }
@@ -73,22 +75,24 @@ std::vector<FetchStep> fetchOrderOf(const std::vector<std::vector<std::pair<doub
       for (int k = 1; k < kSubsteps && span >= 2.0 * kSubsteps; ++k) {
         const double t = double(k) / kSubsteps;
         const double error = a.second > 0 && b.second > 0 ? a.second * std::pow(b.second / a.second, t)
-                                                           : a.second + (b.second - a.second) * t;
+                                                          : a.second + (b.second - a.second) * t;
         fine.push_back({std::floor(a.first + span * t), error});
       }
       fine.push_back(b);
     }
     const std::vector<std::pair<double, double>> hull = hullOf(fine);
     for (size_t i = 1; i < hull.size(); ++i)
-      segments.push_back({s, uint32_t(hull[i].first),
-                          (hull[i].second - hull[i - 1].second) / (hull[i].first - hull[i - 1].first)});
+      segments.push_back(
+          {s, uint32_t(hull[i].first), (hull[i].second - hull[i - 1].second) / (hull[i].first - hull[i - 1].first)});
   }
   std::stable_sort(segments.begin(), segments.end(),
                    [](const Segment& a, const Segment& b) { return a.slope < b.slope; });
   std::vector<FetchStep> out;
   for (const Segment& g : segments) {
-    if (!out.empty() && out.back().stream == g.stream) out.back().bytes = std::max(out.back().bytes, g.bytes);
-    else out.push_back({g.stream, g.bytes});
+    if (!out.empty() && out.back().stream == g.stream)
+      out.back().bytes = std::max(out.back().bytes, g.bytes);
+    else
+      out.push_back({g.stream, g.bytes});
   }
   return out;
 }

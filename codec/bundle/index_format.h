@@ -21,7 +21,7 @@ inline constexpr size_t kMinStreamRecordSize = 1 + 4 + 1;
 
 // Stream record flags (FORMAT.md).
 inline constexpr uint8_t kClusterMask = 3, kFilterLinear = 4, kComplete = 8, kOwnStep = 16, kOwnNormalShift = 32,
-                  kDoublingTable = 64, kUnionBoxAndCone = 128;
+                         kDoublingTable = 64, kUnionBoxAndCone = 128;
 inline constexpr uint8_t kUnclassified = 3;
 
 // Box codes: 1/255 of the mesh box per axis; cone half-angle codes: pi/255.

@@ -49,8 +49,7 @@ bool getExpGolomb(RangeDecoder& rd, ExpGolombModels& m, uint32_t* v) {
   return true;
 }
 
-Status getStream(ByteReader& r, BundleIndex* index, uint32_t s, double step, uint8_t normalShift,
-                 uint64_t* chunkEnd) {
+Status getStream(ByteReader& r, BundleIndex* index, uint32_t s, double step, uint8_t normalShift, uint64_t* chunkEnd) {
   StreamRecord& p = index->stream(s);
   ChunkRecord& chunk = index->chunks[1 + s];
   const std::string what = index->streamName(s);
@@ -95,7 +94,8 @@ Status getStream(ByteReader& r, BundleIndex* index, uint32_t s, double step, uin
     if (r.failed()) return indexError(at, "truncated " + what + " record");
     for (int a = 0; a < 3; ++a) {
       if (box[a] > box[3 + a])
-        return indexError(boxAt + a, what + ": box codes " + std::to_string(box[a]) + " > " + std::to_string(box[3 + a]));
+        return indexError(boxAt + a,
+                          what + ": box codes " + std::to_string(box[a]) + " > " + std::to_string(box[3 + a]));
       p.boxMin[a] = boxLow(index->boxMin[a], index->boxMax[a], box[a]);
       p.boxMax[a] = boxHigh(index->boxMin[a], index->boxMax[a], box[3 + a]);
     }
@@ -174,7 +174,8 @@ Status getStreamFields(ByteReader& r, BundleIndex* index) {
     for (size_t i = 1; i < p.truncation.size(); ++i) {
       uint32_t drop = 0;
       if (!getExpGolomb(rd, m.drop[seam], &drop)) return bad("corrupt code");
-      if (drop > code) return bad("error decrement " + std::to_string(drop) + " above the code " + std::to_string(code));
+      if (drop > code)
+        return bad("error decrement " + std::to_string(drop) + " above the code " + std::to_string(code));
       code -= drop;
       p.truncation[i].rmsError = rmsOfCode(code);
     }
@@ -214,11 +215,11 @@ Status getMeshDescription(ByteReader& r, BundleIndex* index, MeshDescription* d)
   if (!(d->step > 0) || !std::isfinite(d->step)) return indexError(28, "quantisation step is not positive");
   if (index->baseFaces == 0 || index->baseVertices < 3) return indexError(8, "empty base mesh");
   if (index->baseFaces > kMaxBaseFaces)
-    return indexError(12, std::to_string(index->baseFaces) + " base faces (at most " + std::to_string(kMaxBaseFaces) +
-                              ")");
+    return indexError(12,
+                      std::to_string(index->baseFaces) + " base faces (at most " + std::to_string(kMaxBaseFaces) + ")");
   for (int a = 0; a < 3; ++a)
-    if (!std::isfinite(index->boxMin[a]) || !std::isfinite(index->boxMax[a]) || !(index->boxMin[a] <= index->boxMax[a]) ||
-        !std::isfinite(index->boxMax[a] - index->boxMin[a]))
+    if (!std::isfinite(index->boxMin[a]) || !std::isfinite(index->boxMax[a]) ||
+        !(index->boxMin[a] <= index->boxMax[a]) || !std::isfinite(index->boxMax[a] - index->boxMin[a]))
       return indexError(36, "the mesh bounding box is not a box");
   return Status::Ok();
 }
@@ -252,7 +253,8 @@ Status getPartition(ByteReader& r, uint32_t P, int bits, BundleIndex* index) {
       const bool back = before != UINT32_MAX && bitOf(m.back);
       const uint32_t p = back ? before : get();
       if (p >= P)
-        return idError("base face " + std::to_string(f) + " names patch " + std::to_string(p) + " of " + std::to_string(P));
+        return idError("base face " + std::to_string(f) + " names patch " + std::to_string(p) + " of " +
+                       std::to_string(P));
       if (p == current)
         return idError("base face " + std::to_string(f) + ": a patch change to the same patch " + std::to_string(p));
       before = current;
@@ -281,8 +283,8 @@ Status getCountsAndPartition(ByteReader& r, uint32_t baseLength, BundleIndex* in
   // records, and the base faces against the base chunk (Draco spends more than a bit on
   // 64 faces; a coded partition may spend less).
   if ((P + S) * kMinStreamRecordSize > r.remaining())
-    return indexError(r.offset(), std::to_string(P) + " patches and " + std::to_string(S) +
-                                      " seams do not fit in the index");
+    return indexError(r.offset(),
+                      std::to_string(P) + " patches and " + std::to_string(S) + " seams do not fit in the index");
   if (index->baseFaces > 64 * uint64_t(baseLength) + 64)
     return indexError(12, std::to_string(index->baseFaces) + " base faces in a base chunk of " +
                               std::to_string(baseLength) + " bytes");
@@ -351,8 +353,7 @@ Status getExtensions(ByteReader& r, BundleIndex* index) {
 
 StatusOr<size_t> bundleHeaderAndIndexSize(const uint8_t* data, size_t size) {
   if (size < kBundleHeaderSize)
-    return FormatError("bundle header: " + std::to_string(size) + " bytes, needs " +
-                       std::to_string(kBundleHeaderSize));
+    return FormatError("bundle header: " + std::to_string(size) + " bytes, needs " + std::to_string(kBundleHeaderSize));
   if (!std::equal(kBundleMagic, kBundleMagic + 4, data)) return FormatError("not a Patchwave bundle (bad magic)");
   ByteReader r(data, kBundleHeaderSize);
   r.skip(4);
@@ -440,7 +441,8 @@ StatusOr<BundleIndex> readBundleIndex(const uint8_t* data, size_t size) {
   bool derive = false;
   PW_RETURN_IF_ERROR(getFetchOrder(r, &index, &derive));
   PW_RETURN_IF_ERROR(getExtensions(r, &index));
-  if (r.remaining() != 0) return indexError(r.offset(), std::to_string(r.remaining()) + " bytes after the last section");
+  if (r.remaining() != 0)
+    return indexError(r.offset(), std::to_string(r.remaining()) + " bytes after the last section");
   if (derive) index.fetchOrder = derivedFetchOrder(index);
   return index;
 }

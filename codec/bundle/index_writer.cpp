@@ -159,13 +159,14 @@ void putStream(ByteWriter& w, const BundleIndex& index, uint32_t s, double step,
   const ConeCodes cone = coneCodes(p.coneAxis, p.coneCos);
   // A seam whose box is its two patches' together, and whose cone lies in theirs
   // together (as the reader decodes them), stores neither.
-  bool unionBoxAndCone = s >= index.patches.size() && p.patches[0] < index.patches.size() &&
-                         p.patches[1] < index.patches.size();
+  bool unionBoxAndCone =
+      s >= index.patches.size() && p.patches[0] < index.patches.size() && p.patches[1] < index.patches.size();
   if (unionBoxAndCone) {
     const StreamRecord &pa = index.patches[p.patches[0]], &pb = index.patches[p.patches[1]];
     const std::array<uint8_t, 6> ca = boxCodesOf(index, pa), cb = boxCodesOf(index, pb);
     for (int k = 0; k < 3; ++k)
-      unionBoxAndCone = unionBoxAndCone && box[k] == std::min(ca[k], cb[k]) && box[3 + k] == std::max(ca[3 + k], cb[3 + k]);
+      unionBoxAndCone =
+          unionBoxAndCone && box[k] == std::min(ca[k], cb[k]) && box[3 + k] == std::max(ca[3 + k], cb[3 + k]);
     // The patches' cones as a reader decodes them (only the cone fields are set).
     StreamRecord a, b, both;
     decodedCone(coneCodes(pa.coneAxis, pa.coneCos), &a.coneAxis, &a.coneCos);
@@ -254,7 +255,8 @@ BundleIndex storedTables(const BundleIndex& index) {
       TruncationRecord& t = p.truncation[i];
       code = std::min(code, rmsCodeOf(t.rmsError));
       t.rmsError = rmsOfCode(code);
-      t.bytes = i + 1 == p.truncation.size() ? uint32_t(length) : std::clamp<uint32_t>(t.bytes, previous, uint32_t(length));
+      t.bytes =
+          i + 1 == p.truncation.size() ? uint32_t(length) : std::clamp<uint32_t>(t.bytes, previous, uint32_t(length));
       previous = t.bytes;
     }
   }

@@ -26,9 +26,9 @@
 #include <memory>
 #include <vector>
 
+#include "coding/range_coder.h"
 #include "hierarchy/hierarchy.h"
 #include "patchwave/mesh.h"
-#include "coding/range_coder.h"
 #include "patchwave/status.h"
 
 namespace patchwave {
@@ -100,7 +100,7 @@ using ContextCounts = std::array<std::array<uint64_t, 2>, kContextModels>;
 struct ZerotreeOptions {
   PassOrder order = PassOrder::kPassMajor;
   ContextMode contexts = ContextMode::kPrimed;
-  size_t pointSpacing = 512;  // bytes between truncation points within a pass
+  size_t pointSpacing = 512;           // bytes between truncation points within a pass
   ContextCounts* firstBits = nullptr;  // if set, the encoder adds its fresh models' bits
 };
 
@@ -114,7 +114,7 @@ struct TruncationPoint {
   // (exact for coefficients still at 0, interval^2 / 12 for the others) times 4^-j, the
   // area a detail of level j moves; summed over the trees. Non-increasing.
   double error = 0;
-  int plane = 0;           // the bit-plane being coded
+  int plane = 0;  // the bit-plane being coded
 };
 
 struct ZerotreeStream {
@@ -131,14 +131,14 @@ class ZerotreeView;
 // edge tree's order restricted to the stream. A node of level j < L-1 always has
 // children (every stream's trees reach the finest details). Roots come first.
 struct CoefficientTree {
-  int levels = 0;                      // L of the hierarchy
-  uint32_t coefficientCount = 0;       // V_L - V_0 of the hierarchy
-  std::vector<uint32_t> coefficient;   // local -> global coefficient index
+  int levels = 0;                     // L of the hierarchy
+  uint32_t coefficientCount = 0;      // V_L - V_0 of the hierarchy
+  std::vector<uint32_t> coefficient;  // local -> global coefficient index
   std::vector<uint8_t> level;
-  std::vector<uint32_t> parent;        // local; kNone for a root
-  std::vector<uint32_t> childStart;    // size() + 1 entries
+  std::vector<uint32_t> parent;      // local; kNone for a root
+  std::vector<uint32_t> childStart;  // size() + 1 entries
   std::vector<uint32_t> child;
-  uint32_t rootCount = 0;              // nodes 0 .. rootCount-1 are the roots
+  uint32_t rootCount = 0;  // nodes 0 .. rootCount-1 are the roots
   // Global -> local (kNone outside), kept only when asked for (whole-hierarchy trees).
   std::vector<uint32_t> localOf;
 
@@ -181,12 +181,12 @@ inline constexpr int kModelCount = kContextModels;
 
 // Which decision comes next, saved between feeds.
 struct Cursor {
-  int plane = -1;     // bit-plane n (threshold 2^n); -1 when the stream is complete
-  uint8_t stage = 0;  // index into State::order
-  uint8_t phase = 0;  // step inside the current entry (significance, sign, children)
-  uint8_t child = 0;  // child index inside a set expansion
-  uint32_t read = 0;  // list position being visited
-  uint32_t write = 0; // list position where the next kept entry goes
+  int plane = -1;      // bit-plane n (threshold 2^n); -1 when the stream is complete
+  uint8_t stage = 0;   // index into State::order
+  uint8_t phase = 0;   // step inside the current entry (significance, sign, children)
+  uint8_t child = 0;   // child index inside a set expansion
+  uint32_t read = 0;   // list position being visited
+  uint32_t write = 0;  // list position where the next kept entry goes
 };
 
 struct ComponentState {
@@ -204,7 +204,7 @@ struct ComponentState {
 struct State {
   std::shared_ptr<const CoefficientTree> tree;
   int levels = 0;
-  uint32_t treeSize = 0;              // nodes of the tree
+  uint32_t treeSize = 0;  // nodes of the tree
   PassOrder order = PassOrder::kPassMajor;
   ContextMode contexts = ContextMode::kFull;
   std::array<uint8_t, kStages> stages{};  // pass * 3 + component, in coding order

@@ -6,6 +6,7 @@
 
 namespace patchwave::zerotree_detail {
 
+// clang-format off
 const std::array<uint16_t, kModelCount> kContextPriors = {
      1683, 1024, 1024, 1024, 1024, 1024, 1996, 1541, 1291,  927, 1440, 1432,
      2016, 1553, 1332, 1224, 1375, 1434, 2016, 1611, 1416, 1024, 1440, 1470,
@@ -27,5 +28,6 @@ const std::array<uint16_t, kModelCount> kContextPriors = {
      1319,  695, 1019, 1378,  729, 1024, 1024, 1024, 1024, 1024, 1024, 1024,
      1024, 1024, 1024, 1024, 1024, 1024, 1024, 1024,
 };
+// clang-format on
 
 }  // namespace patchwave::zerotree_detail

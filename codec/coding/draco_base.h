@@ -19,8 +19,8 @@ struct BaseMeshOptions {
 };
 
 struct EncodedBaseMesh {
-  std::vector<uint8_t> bytes;           // the Draco bitstream
-  TriMesh decoded;                      // exactly what a decoder of `bytes` gets
+  std::vector<uint8_t> bytes;            // the Draco bitstream
+  TriMesh decoded;                       // exactly what a decoder of `bytes` gets
   std::vector<uint32_t> originalVertex;  // decoded vertex -> vertex of the input base
 };
 

@@ -40,8 +40,7 @@ StatusOr<QuantizedDetails> quantize(const Hierarchy& h, const std::vector<Vec3>&
       const int shift = (c == 0 ? params.normalShift : 0) - j;
       for (uint32_t k = begin; k < end; ++k) {
         const double x = std::ldexp(details[k][c] / params.step, shift);
-        if (!std::isfinite(x))
-          return InvalidArgument("quantize: detail " + std::to_string(k) + " is not finite");
+        if (!std::isfinite(x)) return InvalidArgument("quantize: detail " + std::to_string(k) + " is not finite");
         if (std::fabs(x) >= limit)
           return InvalidArgument("quantize: detail " + std::to_string(k) +
                                  " needs more than 2^29 steps (step too small)");
@@ -68,7 +67,8 @@ StatusOr<QuantizedDetails> quantizeTree(const CoefficientTree& tree, const std::
       const double x = std::ldexp(details[k][c] / params.step, shift);
       if (!std::isfinite(x)) return InvalidArgument("quantize: detail " + std::to_string(k) + " is not finite");
       if (std::fabs(x) >= limit)
-        return InvalidArgument("quantize: detail " + std::to_string(k) + " needs more than 2^29 steps (step too small)");
+        return InvalidArgument("quantize: detail " + std::to_string(k) +
+                               " needs more than 2^29 steps (step too small)");
       out.scaled[c][i] = x;
       out.q[c][i] = int32_t(std::trunc(x));
     }

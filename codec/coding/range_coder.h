@@ -68,12 +68,12 @@ class RangeEncoder {
 
   uint64_t low_ = 0;  // 33 bits: bit 32 is a carry into the pending bytes
   uint32_t range_ = 0xffffffffu;
-  uint8_t cache_ = 0;        // the byte below any pending 0xff bytes
-  uint64_t cacheSize_ = 1;   // the cache byte plus pending 0xff bytes
-  uint64_t shifts_ = 0;      // bytes shifted out of low_ so far
+  uint8_t cache_ = 0;       // the byte below any pending 0xff bytes
+  uint64_t cacheSize_ = 1;  // the cache byte plus pending 0xff bytes
+  uint64_t shifts_ = 0;     // bytes shifted out of low_ so far
   uint64_t shiftsBeforeLast_ = 0;
   uint64_t decisions_ = 0;
-  bool skipFirst_ = true;    // the first byte of the classic layout is always 0
+  bool skipFirst_ = true;  // the first byte of the classic layout is always 0
   bool finished_ = false;
   std::vector<uint8_t> out_;
 };

@@ -24,8 +24,10 @@ bool RangeDecoder::readyFor(const BitModel* model) {
   // Out of bytes: zeros stand in for the missing ones.
   while (initLeft_ > 0 || range_ < kTop) {
     if (placeholders_ == kMaxPlaceholders) return false;
-    if (initLeft_ > 0) --initLeft_;
-    else range_ <<= 8;
+    if (initLeft_ > 0)
+      --initLeft_;
+    else
+      range_ <<= 8;
     code_ <<= 8;
     ++placeholders_;
   }

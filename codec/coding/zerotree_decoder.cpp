@@ -26,9 +26,7 @@ class DecoderIO {
     }
     return true;
   }
-  int decide(Kind, int, uint32_t, int, BitModel* model) {
-    return model ? rc_.decode(*model) : rc_.decodeBypass();
-  }
+  int decide(Kind, int, uint32_t, int, BitModel* model) { return model ? rc_.decode(*model) : rc_.decodeBypass(); }
   void significant(int, uint32_t, int) {}
   void refined(int, uint32_t, int) {}
   void passEnd() {}
@@ -43,8 +41,7 @@ class DecoderIO {
 }  // namespace
 }  // namespace zerotree_detail
 
-StatusOr<ZerotreeDecoder> ZerotreeDecoder::create(const Hierarchy& hierarchy,
-                                                  const std::vector<uint32_t>& roots) {
+StatusOr<ZerotreeDecoder> ZerotreeDecoder::create(const Hierarchy& hierarchy, const std::vector<uint32_t>& roots) {
   auto tree = buildCoefficientTree(hierarchy, roots, {}, true);
   if (!tree.ok()) return tree.status();
   return create(std::make_shared<const CoefficientTree>(std::move(tree).value()));
@@ -66,17 +63,15 @@ StatusOr<ZerotreeDecoder> ZerotreeDecoder::create(std::shared_ptr<const Coeffici
 
 Status ZerotreeDecoder::parseHeader() {
   const uint8_t format = header_[0];
-  if ((format & 0x0f) != 1)
-    return FormatError("zerotree stream: unknown version " + std::to_string(format & 0x0f));
+  if ((format & 0x0f) != 1) return FormatError("zerotree stream: unknown version " + std::to_string(format & 0x0f));
   if (format & 0x80) return FormatError("zerotree stream: reserved header bit set");
   const int contexts = (format >> 5) & 3;  // every value is a mode
   std::array<int, 3> planes{};
   for (int c = 0; c < 3; ++c) {
     planes[c] = header_[1 + c];
     if (planes[c] > kMaxPlanes)
-      return FormatError("zerotree stream: component " + std::to_string(c) + " claims " +
-                         std::to_string(planes[c]) + " bit-planes (at most " +
-                         std::to_string(kMaxPlanes) + ")");
+      return FormatError("zerotree stream: component " + std::to_string(c) + " claims " + std::to_string(planes[c]) +
+                         " bit-planes (at most " + std::to_string(kMaxPlanes) + ")");
   }
   zerotree_detail::startStream(&state_, planes, PassOrder((format >> 4) & 1), ContextMode(contexts));
   return Status::Ok();
@@ -135,8 +130,7 @@ Status ZerotreeDecoder::feed(const uint8_t* data, size_t size) {
 Status ZerotreeDecoder::finish() {
   if (!status_.ok()) return status_;
   if (!headerRead()) {
-    status_ = FormatError("zerotree stream: " + std::to_string(headerSize_) +
-                          " bytes, shorter than its header");
+    status_ = FormatError("zerotree stream: " + std::to_string(headerSize_) + " bytes, shorter than its header");
     return status_;
   }
   range_.finish();
@@ -149,8 +143,7 @@ Status ZerotreeDecoder::finish() {
 size_t ZerotreeDecoder::memoryBytes() const {
   size_t bytes = sizeof(*this) + held_.capacity();
   for (const auto& cs : state_.component)
-    bytes += (cs.lip.capacity() + cs.lis.capacity() + cs.lsp.capacity() + cs.mag.capacity()) * 4 +
-             cs.plane.capacity();
+    bytes += (cs.lip.capacity() + cs.lis.capacity() + cs.lsp.capacity() + cs.mag.capacity()) * 4 + cs.plane.capacity();
   return bytes;
 }
 

@@ -37,11 +37,21 @@ class EncoderIO {
     int bit = 0;
     switch (kind) {
       case Kind::kCoefSig:
-      case Kind::kChildSig: bit = (magnitude(d_.q[c][k]) >> n) != 0; break;
-      case Kind::kSign: bit = d_.q[c][k] < 0; break;
-      case Kind::kSetA: bit = topD_[c][k] >= n; break;
-      case Kind::kSetB: bit = topL_[c][k] >= n; break;
-      case Kind::kRefine: bit = (magnitude(d_.q[c][k]) >> n) & 1; break;
+      case Kind::kChildSig:
+        bit = (magnitude(d_.q[c][k]) >> n) != 0;
+        break;
+      case Kind::kSign:
+        bit = d_.q[c][k] < 0;
+        break;
+      case Kind::kSetA:
+        bit = topD_[c][k] >= n;
+        break;
+      case Kind::kSetB:
+        bit = topL_[c][k] >= n;
+        break;
+      case Kind::kRefine:
+        bit = (magnitude(d_.q[c][k]) >> n) & 1;
+        break;
     }
     if (model && options_.firstBits && model->seen < BitModel::kWarm)
       ++(*options_.firstBits)[size_t(model - s_.models.data())][bit];
@@ -60,9 +70,7 @@ class EncoderIO {
     const double delta = weight(c) * (std::ldexp(1.0, 2 * n) / 12 - x * x);
     error_ = std::max(0.0, error_ + std::min(0.0, delta));
   }
-  void refined(int c, uint32_t, int n) {
-    error_ = std::max(0.0, error_ - weight(c) * std::ldexp(1.0, 2 * n) / 4);
-  }
+  void refined(int c, uint32_t, int n) { error_ = std::max(0.0, error_ - weight(c) * std::ldexp(1.0, 2 * n) / 4); }
   void passEnd() { addPoint(); }
 
   void setInitialError(double e) { error_ = e; }
@@ -114,16 +122,15 @@ class EncoderIO {
 
 StatusOr<ZerotreeStream> encodeZerotree(
     const Hierarchy& hierarchy, const std::vector<uint32_t>& roots, const QuantizedDetails& details,
-    const ZerotreeOptions& options,
-    const std::function<void(const TruncationPoint&, const ZerotreeView&)>& observer) {
+    const ZerotreeOptions& options, const std::function<void(const TruncationPoint&, const ZerotreeView&)>& observer) {
   auto tree = buildCoefficientTree(hierarchy, roots, {}, true);
   if (!tree.ok()) return tree.status();
   const uint32_t count = tree->coefficientCount;
   for (int c = 0; c < 3; ++c) {
     if (details.q[c].size() != count)
       return InvalidArgument("encodeZerotree: component " + std::to_string(c) + " has " +
-                             std::to_string(details.q[c].size()) + " values for " +
-                             std::to_string(count) + " coefficients");
+                             std::to_string(details.q[c].size()) + " values for " + std::to_string(count) +
+                             " coefficients");
     if (!details.scaled[c].empty() && details.scaled[c].size() != count)
       return InvalidArgument("encodeZerotree: scaled values do not match the coefficients");
   }
@@ -152,8 +159,7 @@ StatusOr<ZerotreeStream> encodeZerotree(
   for (int c = 0; c < 3; ++c) {
     if (details.q[c].size() != count)
       return InvalidArgument("encodeZerotree: component " + std::to_string(c) + " has " +
-                             std::to_string(details.q[c].size()) + " values for " +
-                             std::to_string(count) + " nodes");
+                             std::to_string(details.q[c].size()) + " values for " + std::to_string(count) + " nodes");
     if (!details.scaled[c].empty() && details.scaled[c].size() != count)
       return InvalidArgument("encodeZerotree: scaled values do not match the nodes");
   }
@@ -178,8 +184,8 @@ StatusOr<ZerotreeStream> encodeZerotree(
       const uint32_t k = *it;
       const uint32_t m = magnitude(details.q[c][k]);
       if (m >= (uint32_t(1) << (kMaxPlanes - 1)))
-        return InvalidArgument("encodeZerotree: coefficient " + std::to_string(k) +
-                               " needs more than " + std::to_string(kMaxPlanes) + " planes");
+        return InvalidArgument("encodeZerotree: coefficient " + std::to_string(k) + " needs more than " +
+                               std::to_string(kMaxPlanes) + " planes");
       top = std::max(top, topBit(m));
       uint32_t child[4];
       const int n = childrenOf(s, k, levelOf(s, k), child);

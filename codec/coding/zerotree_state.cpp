@@ -137,8 +137,7 @@ StatusOr<CoefficientTree> buildCoefficientTree(const Hierarchy& h, const std::ve
       for (int c = 0; c < n; ++c) {
         const uint32_t x = child[c] + offset[j + 1];
         if (keep && !keep(x)) continue;
-        if (!mark(x))
-          return InvalidArgument("zerotree: coefficient " + std::to_string(x) + " lies below two roots");
+        if (!mark(x)) return InvalidArgument("zerotree: coefficient " + std::to_string(x) + " lies below two roots");
         t.coefficient.push_back(x);
         t.level.push_back(uint8_t(j + 1));
         t.parent.push_back(i);

@@ -116,9 +116,15 @@ class Walker {
       if (cs.topPlane >= cur.plane) {
         bool complete = false;
         switch (pass) {
-          case kLipPass: complete = lipPass(c, cs); break;
-          case kLisPass: complete = lisPass(c, cs); break;
-          default: complete = refinePass(c, cs); break;
+          case kLipPass:
+            complete = lipPass(c, cs);
+            break;
+          case kLisPass:
+            complete = lisPass(c, cs);
+            break;
+          default:
+            complete = refinePass(c, cs);
+            break;
         }
         if (!complete) return WalkResult::kSuspended;
         io_.passEnd();
@@ -237,8 +243,7 @@ class Walker {
         if (cur.phase == 1) {
           const int earlier = countSignificant(cs, child, cur.child, kNone);
           const int lastAllZero = cur.child == nc - 1 && earlier == 0;
-          const int ctx = kCtxChild +
-                          (((childCls * 2 + parentSig) * 3 + std::min(2, earlier)) * 2 + lastAllZero);
+          const int ctx = kCtxChild + (((childCls * 2 + parentSig) * 3 + std::min(2, earlier)) * 2 + lastAllZero);
           BitModel* m = model(s_, Kind::kChildSig, ctx);
           if (!gate(m)) return false;
           if (!decide(Kind::kChildSig, c, x, m)) {
@@ -276,8 +281,7 @@ class Walker {
       const int ctx = kCtxRefine + (componentClass(c) * 4 + levelClass(levelOf(s_, k))) * 2 + first;
       BitModel* bitModel = model(s_, Kind::kRefine, ctx);
       if (!gate(bitModel)) return false;
-      if (decide(Kind::kRefine, c, k, bitModel))
-        cs.mag[k] = m < 0 ? m - (int32_t(1) << n) : m + (int32_t(1) << n);
+      if (decide(Kind::kRefine, c, k, bitModel)) cs.mag[k] = m < 0 ? m - (int32_t(1) << n) : m + (int32_t(1) << n);
       cs.plane[k] = int8_t(n);
       io_.refined(c, k, n);
       ++cur.read;

@@ -146,8 +146,8 @@ Status BundleDecoder::finishStream(uint32_t stream) {
   const StreamRecord& record = index_.stream(stream);
   const ChunkRecord& chunk = index_.chunks[record.chunk];
   if (s.received != chunk.length)
-    return FormatError(index_.streamName(stream) + ": " + std::to_string(s.received) + " of " + std::to_string(chunk.length) +
-                       " bytes received");
+    return FormatError(index_.streamName(stream) + ": " + std::to_string(s.received) + " of " +
+                       std::to_string(chunk.length) + " bytes received");
   if (s.crc != chunk.crc32) return FormatError(index_.streamName(stream) + ": CRC mismatch");
   s.finished = true;
   // A stream cut by rate control ends mid-code: its last bytes are all there is.
@@ -191,7 +191,8 @@ StatusOr<PatchMesh> BundleDecoder::mesh(const MeshRequest& request) const {
   const int levels = h.levels();
   auto clampDepth = [levels](int d) { return d < 0 || d > levels ? levels : d; };
   std::vector<int> depth(index_.patches.size(), clampDepth(request.depth));
-  for (size_t p = 0; p < depth.size() && p < request.patchDepth.size(); ++p) depth[p] = clampDepth(request.patchDepth[p]);
+  for (size_t p = 0; p < depth.size() && p < request.patchDepth.size(); ++p)
+    depth[p] = clampDepth(request.patchDepth[p]);
   const int deepest = depth.empty() ? 0 : *std::max_element(depth.begin(), depth.end());
   PatchMesh out;
   out.mesh.positions = synthesizePatches(h, decoded_->layout, decoded_->basePositions, details(), filters(), deepest);

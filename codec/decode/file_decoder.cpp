@@ -81,7 +81,8 @@ StatusOr<MeshRequest> feedSelective(BundleDecoder* decoder, const uint8_t* data,
   } else {
     std::vector<uint8_t> inRoi(P, 0), roiStream(index.streamCount(), 0), otherStream(index.streamCount(), 0);
     for (const uint32_t p : request.roi) {
-      if (p >= P) return InvalidArgument("no patch " + std::to_string(p) + " (the bundle has " + std::to_string(P) + ")");
+      if (p >= P)
+        return InvalidArgument("no patch " + std::to_string(p) + " (the bundle has " + std::to_string(P) + ")");
       inRoi[p] = 1;
     }
     for (uint32_t p = 0; p < P; ++p)

@@ -16,7 +16,8 @@ Status pickPerPatch(const CodedBase& base, const QuantizerParams& params, Wavele
                     StreamCoding* coding) {
   const PatchLayout& layout = *coding->layout;
   const uint32_t P = layout.patchCount();
-  const WaveletFilter other = preferred == WaveletFilter::kButterfly ? WaveletFilter::kLinear : WaveletFilter::kButterfly;
+  const WaveletFilter other =
+      preferred == WaveletFilter::kButterfly ? WaveletFilter::kLinear : WaveletFilter::kButterfly;
   const std::vector<Vec3> alternative =
       analyzePatches(base.hierarchy, layout, base.positions, std::vector<WaveletFilter>(P, other));
   for (uint32_t p = 0; p < P; ++p) {

@@ -96,9 +96,9 @@ Status RateModel::calibrate(unsigned threads) {
   const uint64_t fullBytes = coding_->fullBytes();
   std::vector<double> bytes, ratio;
   for (int i = 1; i <= kCalibrationPoints; ++i) {
-    const uint64_t budget = uint64_t(std::exp(
-        std::log(64.0) + (std::log(double(std::max<uint64_t>(fullBytes, 65))) - std::log(64.0)) * i /
-                             double(kCalibrationPoints)));
+    const uint64_t budget =
+        uint64_t(std::exp(std::log(64.0) + (std::log(double(std::max<uint64_t>(fullBytes, 65))) - std::log(64.0)) * i /
+                                               double(kCalibrationPoints)));
     const std::vector<uint64_t> grant = grants(budget);  // the estimates' order
     const double error = totalError(grant);
     if (error <= 0) continue;

@@ -20,8 +20,8 @@ StatusOr<std::vector<uint8_t>> encodeBundle(const SemiRegularMesh& sr, const Enc
   if (!partition.ok()) return partition.status();
 
   const QuantizerParams params{o.relativeStep * boundingBox(sr.positions).diagonal(), o.normalShift};
-  auto coding = encode::codeStreams(*base, *partition,
-                                    std::vector<WaveletFilter>(partition->patchCount(), o.filter), params);
+  auto coding =
+      encode::codeStreams(*base, *partition, std::vector<WaveletFilter>(partition->patchCount(), o.filter), params);
   if (o.adaptive && coding.ok())
     coding = encode::chooseFilters(*base, params, o.filter, std::move(coding).value(), &*partition, &rep.notes);
   if (!coding.ok()) return coding.status();

@@ -42,8 +42,7 @@ StatusOr<PatchPartition> givenPartition(const SemiRegularMesh& sr, const CodedBa
 
 }  // namespace
 
-StatusOr<PatchPartition> choosePartition(const SemiRegularMesh& sr, const CodedBase& base,
-                                         const EncodeOptions& o) {
+StatusOr<PatchPartition> choosePartition(const SemiRegularMesh& sr, const CodedBase& base, const EncodeOptions& o) {
   if (o.partition) return givenPartition(sr, base, *o.partition);
   const Hierarchy& h = base.hierarchy;
   if (o.segmentation == Segmentation::kOnePatch) return PatchPartition{std::vector<uint32_t>(h.faceCount(0), 0), {255}};

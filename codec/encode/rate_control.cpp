@@ -61,8 +61,7 @@ StatusOr<RateCut> cutToPsnr(double target, unsigned threads, const TriMesh& refe
                             std::vector<std::string>* notes) {
   const uint64_t fullBytes = coding.fullBytes();
   uint64_t budget = 64;
-  while (budget < fullBytes &&
-         estimatedPsnr(model, diagonal, remeshRms, double(budget), model.grants(budget)) < target)
+  while (budget < fullBytes && estimatedPsnr(model, diagonal, remeshRms, double(budget), model.grants(budget)) < target)
     budget += budget / 16 + 1;
   budget = std::min(budget, fullBytes);
   RateCut r;

@@ -68,8 +68,8 @@ struct StreamCoding {
 };
 
 // Codes stream s of `layout` from `details`; keeps out->tree when it is set already.
-Status codeStream(const Hierarchy& hierarchy, const PatchLayout& layout, uint32_t s,
-                  const std::vector<Vec3>& details, const QuantizerParams& params, CodedStream* out);
+Status codeStream(const Hierarchy& hierarchy, const PatchLayout& layout, uint32_t s, const std::vector<Vec3>& details,
+                  const QuantizerParams& params, CodedStream* out);
 // Every stream of `partition`, patch p analysed with filters[p].
 StatusOr<StreamCoding> codeStreams(const CodedBase& base, const PatchPartition& partition,
                                    std::vector<WaveletFilter> filters, const QuantizerParams& params);

@@ -23,7 +23,7 @@ constexpr uint8_t kUnset = 255, kCentral = 3;  // face type: 0..2 = corner with 
 inline uint32_t next3(uint32_t k) { return k == 2 ? 0 : k + 1; }
 
 struct CoarseLevel {
-  std::vector<Triangle> faces;                   // coarse faces, input vertex ids
+  std::vector<Triangle> faces;           // coarse faces, input vertex ids
   hierarchy_detail::OddVertexTable odd;  // coarse edge -> its odd vertex (input id)
 };
 
@@ -51,8 +51,10 @@ bool propagate(const Hierarchy& h, uint32_t seed, uint8_t seedType, std::vector<
     for (uint32_t k = 0; k < 3; ++k) {
       const uint8_t want = (t != kCentral && k == t) ? 1 : 0;  // 1 = even
       uint8_t& l = label[faces[f][k]];
-      if (l == kUnset) l = want;
-      else if (l != want) return false;
+      if (l == kUnset)
+        l = want;
+      else if (l != want)
+        return false;
     }
     for (uint32_t l = 0; l < 3; ++l) {
       const uint32_t e = h.faceEdges(0, f)[l];
@@ -63,9 +65,12 @@ bool propagate(const Hierarchy& h, uint32_t seed, uint8_t seedType, std::vector<
         continue;
       }
       uint8_t gt;
-      if (t == kCentral) gt = uint8_t(cornerOf(faces[g], h.oppositeVertex(0, e, g)));
-      else if (oddOdd) gt = kCentral;
-      else gt = uint8_t(cornerOf(faces[g], faces[f][t]));
+      if (t == kCentral)
+        gt = uint8_t(cornerOf(faces[g], h.oppositeVertex(0, e, g)));
+      else if (oddOdd)
+        gt = kCentral;
+      else
+        gt = uint8_t(cornerOf(faces[g], faces[f][t]));
       if (!assign(g, gt)) return false;
     }
   }
@@ -103,8 +108,10 @@ bool inverseSplit(uint32_t vertexCount, const std::vector<Triangle>& faces, Coar
       if (seedFace != kNone) break;
     }
     std::vector<uint8_t> tries;
-    if (seedFace != kNone) tries = {uint8_t(seedCorner)};
-    else seedFace = start, tries = {0, 1, 2, kCentral};
+    if (seedFace != kNone)
+      tries = {uint8_t(seedCorner)};
+    else
+      seedFace = start, tries = {0, 1, 2, kCentral};
     bool ok = false;
     for (uint8_t t : tries) {
       touched.clear();
@@ -156,7 +163,10 @@ StatusOr<SemiRegularMesh> detectSubdivision(const TriMesh& mesh, int maxLevels) 
       if (!used[v]) return TopologyError("vertex " + std::to_string(v) + " is not used by any face");
   }
   // Validates the input (manifold, oriented) before any splitting.
-  { auto check = Hierarchy::build(V, mesh.triangles, 0); if (!check.ok()) return check.status(); }
+  {
+    auto check = Hierarchy::build(V, mesh.triangles, 0);
+    if (!check.ok()) return check.status();
+  }
 
   std::vector<CoarseLevel> steps;  // steps[i]: the split from coarser level to level L - i
   std::vector<Triangle> current = mesh.triangles;

@@ -1,5 +1,5 @@
-#include "core/edge_key.h"
 #include "hierarchy/hierarchy.h"
+#include "core/edge_key.h"
 
 #include <algorithm>
 #include <string>
@@ -25,14 +25,17 @@ Status Hierarchy::buildBase(uint32_t vertexCount, const std::vector<Triangle>& f
     const Triangle& t = faces[f];
     for (uint32_t v : t)
       if (v >= vertexCount)
-        return TopologyError("face " + std::to_string(f) + " names vertex " + std::to_string(v) +
-                             " of " + std::to_string(vertexCount));
+        return TopologyError("face " + std::to_string(f) + " names vertex " + std::to_string(v) + " of " +
+                             std::to_string(vertexCount));
     if (t[0] == t[1] || t[1] == t[2] || t[2] == t[0])
       return TopologyError("face " + std::to_string(f) + " is degenerate (repeated vertex)");
   }
 
   // Sort half-edges by their undirected key, then number edges in face-scan order.
-  struct HalfEdge { uint64_t key; uint32_t corner; };
+  struct HalfEdge {
+    uint64_t key;
+    uint32_t corner;
+  };
   std::vector<HalfEdge> half(faceCount * 3);
   for (uint32_t f = 0; f < faceCount; ++f)
     for (uint32_t k = 0; k < 3; ++k) {
@@ -40,9 +43,8 @@ Status Hierarchy::buildBase(uint32_t vertexCount, const std::vector<Triangle>& f
       half[f * 3 + k] = {edgeKey(a, b), f * 3 + k};
     }
   std::vector<HalfEdge> sorted = half;
-  std::sort(sorted.begin(), sorted.end(), [](const HalfEdge& x, const HalfEdge& y) {
-    return x.key != y.key ? x.key < y.key : x.corner < y.corner;
-  });
+  std::sort(sorted.begin(), sorted.end(),
+            [](const HalfEdge& x, const HalfEdge& y) { return x.key != y.key ? x.key < y.key : x.corner < y.corner; });
   // mate[corner] = the other half-edge of the same edge (kNone on a boundary).
   std::vector<uint32_t> mate(faceCount * 3, kNone);
   for (size_t i = 0; i < sorted.size();) {
@@ -50,14 +52,14 @@ Status Hierarchy::buildBase(uint32_t vertexCount, const std::vector<Triangle>& f
     while (j < sorted.size() && sorted[j].key == sorted[i].key) ++j;
     const uint32_t a = uint32_t(sorted[i].key >> 32), b = uint32_t(sorted[i].key);
     if (j - i > 2)
-      return TopologyError("edge (" + std::to_string(a) + ", " + std::to_string(b) + ") has " +
-                           std::to_string(j - i) + " faces (non-manifold)");
+      return TopologyError("edge (" + std::to_string(a) + ", " + std::to_string(b) + ") has " + std::to_string(j - i) +
+                           " faces (non-manifold)");
     if (j - i == 2) {
       const uint32_t c0 = sorted[i].corner, c1 = sorted[i + 1].corner;
       if (faces[c0 / 3][c0 % 3] == faces[c1 / 3][c1 % 3])
         return TopologyError("faces " + std::to_string(c0 / 3) + " and " + std::to_string(c1 / 3) +
-                             " disagree in orientation across edge (" + std::to_string(a) + ", " +
-                             std::to_string(b) + ")");
+                             " disagree in orientation across edge (" + std::to_string(a) + ", " + std::to_string(b) +
+                             ")");
       mate[c0] = c1;
       mate[c1] = c0;
     }
@@ -87,8 +89,7 @@ Status Hierarchy::buildBase(uint32_t vertexCount, const std::vector<Triangle>& f
     ++incident[v];
     if (out->startCorner[v] == kNone || mate[c] == kNone) {
       if (out->startCorner[v] != kNone && mate[out->startCorner[v]] == kNone)
-        return TopologyError("vertex " + std::to_string(v) +
-                             " has two boundary fans (non-manifold vertex)");
+        return TopologyError("vertex " + std::to_string(v) + " has two boundary fans (non-manifold vertex)");
       out->startCorner[v] = c;
     }
   }
@@ -146,13 +147,12 @@ void Hierarchy::refine(Level& coarse, Level* fine) {
       return &halfId[size_t(e) * 2 + s];
     };
     // For each child c and local edge l: the key slot and the parent edge.
-    uint32_t* slot[4][3] = {
-        {halfAt(0, 0), &interiorId[3 * f + 1], halfAt(2, 0)},
-        {halfAt(0, 1), halfAt(1, 1), &interiorId[3 * f + 2]},
-        {&interiorId[3 * f + 0], halfAt(1, 2), halfAt(2, 2)},
-        {&interiorId[3 * f + 2], &interiorId[3 * f + 0], &interiorId[3 * f + 1]}};
-    const uint32_t parent[4][3] = {{fe[0], fe[1], fe[2]}, {fe[0], fe[1], fe[2]},
-                                   {fe[0], fe[1], fe[2]}, {fe[2], fe[0], fe[1]}};
+    uint32_t* slot[4][3] = {{halfAt(0, 0), &interiorId[3 * f + 1], halfAt(2, 0)},
+                            {halfAt(0, 1), halfAt(1, 1), &interiorId[3 * f + 2]},
+                            {&interiorId[3 * f + 0], halfAt(1, 2), halfAt(2, 2)},
+                            {&interiorId[3 * f + 2], &interiorId[3 * f + 0], &interiorId[3 * f + 1]}};
+    const uint32_t parent[4][3] = {
+        {fe[0], fe[1], fe[2]}, {fe[0], fe[1], fe[2]}, {fe[0], fe[1], fe[2]}, {fe[2], fe[0], fe[1]}};
     for (uint32_t c = 0; c < 4; ++c) {
       const uint32_t g = 4 * f + c;
       const Triangle& ft = fine->faces[g];
@@ -201,8 +201,7 @@ void Hierarchy::refine(Level& coarse, Level* fine) {
   }
 }
 
-StatusOr<Hierarchy> Hierarchy::build(uint32_t baseVertexCount, const std::vector<Triangle>& baseFaces,
-                                     int levels) {
+StatusOr<Hierarchy> Hierarchy::build(uint32_t baseVertexCount, const std::vector<Triangle>& baseFaces, int levels) {
   if (levels < 0 || levels > kMaxLevels)
     return InvalidArgument("level count must be in 0.." + std::to_string(kMaxLevels));
   // Every count must fit in 32 bits at the finest level.
@@ -325,9 +324,8 @@ int Hierarchy::edgeChildren(int level, uint32_t e, uint32_t out[4]) const {
 size_t Hierarchy::memoryBytes() const {
   size_t bytes = 0;
   for (const Level& L : levels_)
-    bytes += L.faces.capacity() * sizeof(Triangle) + L.edges.capacity() * sizeof(Edge) +
-             L.faceEdges.capacity() * 12 + L.startCorner.capacity() * 4 + L.childEdges.capacity() * 16 +
-             L.parentEdge.capacity() * 4;
+    bytes += L.faces.capacity() * sizeof(Triangle) + L.edges.capacity() * sizeof(Edge) + L.faceEdges.capacity() * 12 +
+             L.startCorner.capacity() * 4 + L.childEdges.capacity() * 16 + L.parentEdge.capacity() * 4;
   return bytes;
 }
 

@@ -51,8 +51,7 @@ class Hierarchy {
  public:
   // Builds every level's connectivity from the base. Fails with a message naming the
   // first offending face, edge or vertex if the base is not a valid manifold.
-  static StatusOr<Hierarchy> build(uint32_t baseVertexCount, const std::vector<Triangle>& baseFaces,
-                                   int levels);
+  static StatusOr<Hierarchy> build(uint32_t baseVertexCount, const std::vector<Triangle>& baseFaces, int levels);
 
   int levels() const { return int(levels_.size()) - 1; }
   uint32_t vertexCount(int level) const { return levels_[level].vertexCount; }
@@ -62,9 +61,7 @@ class Hierarchy {
   const std::vector<Triangle>& faces(int level) const { return levels_[level].faces; }
   const Edge& edge(int level, uint32_t e) const { return levels_[level].edges[e]; }
   // Edges of face f: local edge k joins vertex k and vertex k+1 (mod 3).
-  const std::array<uint32_t, 3>& faceEdges(int level, uint32_t f) const {
-    return levels_[level].faceEdges[f];
-  }
+  const std::array<uint32_t, 3>& faceEdges(int level, uint32_t f) const { return levels_[level].faceEdges[f]; }
 
   // The odd vertex that edge e of level j inserts into level j+1.
   uint32_t oddVertex(int level, uint32_t e) const { return levels_[level].vertexCount + e; }

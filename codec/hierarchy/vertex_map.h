@@ -10,7 +10,6 @@
 #include <vector>
 
 #include "core/edge_key.h"
-#include "core/edge_key.h"
 #include "hierarchy/hierarchy.h"
 
 namespace patchwave::hierarchy_detail {

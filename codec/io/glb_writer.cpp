@@ -64,22 +64,35 @@ StatusOr<std::string> encodeGlb(const TriMesh& mesh, const WriteOptions& options
       {{"buffer", 0}, {"byteOffset", positionBytes}, {"byteLength", indexBytes}, {"target", kElementArrayBuffer}},
   });
   Json accessors = Json::array({
-      {{"bufferView", 0}, {"componentType", 5126}, {"count", n}, {"type", "VEC3"},
-       {"min", {lo[0], lo[1], lo[2]}}, {"max", {hi[0], hi[1], hi[2]}}},
-      {{"bufferView", 1}, {"componentType", 5125}, {"count", 3 * m}, {"type", "SCALAR"},
-       {"min", {minIndex}}, {"max", {maxIndex}}},
+      {{"bufferView", 0},
+       {"componentType", 5126},
+       {"count", n},
+       {"type", "VEC3"},
+       {"min", {lo[0], lo[1], lo[2]}},
+       {"max", {hi[0], hi[1], hi[2]}}},
+      {{"bufferView", 1},
+       {"componentType", 5125},
+       {"count", 3 * m},
+       {"type", "SCALAR"},
+       {"min", {minIndex}},
+       {"max", {maxIndex}}},
   });
   if (colors) {
-    bufferViews.push_back({{"buffer", 0}, {"byteOffset", positionBytes + indexBytes}, {"byteLength", colorBytes},
-                           {"byteStride", 4}, {"target", kArrayBuffer}});
-    accessors.push_back({{"bufferView", 2}, {"componentType", 5121}, {"normalized", true}, {"count", n}, {"type", "VEC3"}});
+    bufferViews.push_back({{"buffer", 0},
+                           {"byteOffset", positionBytes + indexBytes},
+                           {"byteLength", colorBytes},
+                           {"byteStride", 4},
+                           {"target", kArrayBuffer}});
+    accessors.push_back(
+        {{"bufferView", 2}, {"componentType", 5121}, {"normalized", true}, {"count", n}, {"type", "VEC3"}});
   }
   const Json gltf = {
       {"asset", {{"version", "2.0"}, {"generator", "Patchwave"}}},
       {"scene", 0},
       {"scenes", Json::array({{{"nodes", {0}}}})},
       {"nodes", Json::array({{{"mesh", 0}}})},
-      {"meshes", Json::array({{{"primitives", Json::array({{{"attributes", attributes}, {"indices", 1}, {"mode", 4}}})}}})},
+      {"meshes",
+       Json::array({{{"primitives", Json::array({{{"attributes", attributes}, {"indices", 1}, {"mode", 4}}})}}})},
       {"buffers", Json::array({{{"byteLength", binBytes}}})},
       {"bufferViews", bufferViews},
       {"accessors", accessors},

@@ -20,7 +20,6 @@
 #include <vector>
 
 #include "core/byte_io.h"
-#include "io/mesh_builder.h"
 #include "io/formats.h"
 #include "io/mesh_builder.h"
 
@@ -88,8 +87,8 @@ Status checkGlb(std::string_view b, const std::string& name, size_t& length) {
   const uint32_t jsonType = loadScalar<uint32_t>(b.data() + 16, Endian::kLittle);
   if (version != 2) return error(4, "GLB version " + std::to_string(version) + " is not supported (2 expected)");
   if (declared > b.size())
-    return error(8, "the header declares " + std::to_string(declared) + " bytes but the file has " +
-                          std::to_string(b.size()));
+    return error(
+        8, "the header declares " + std::to_string(declared) + " bytes but the file has " + std::to_string(b.size()));
   if (jsonType != 0x4E4F534Au) return error(16, "the first GLB chunk is not JSON");
   const uint64_t jsonEnd = 20 + uint64_t(jsonLength);
   if (jsonLength == 0 || jsonEnd > declared)
@@ -113,13 +112,17 @@ struct Elements {
 size_t componentSize(int componentType) {
   switch (componentType) {
     case TINYGLTF_COMPONENT_TYPE_BYTE:
-    case TINYGLTF_COMPONENT_TYPE_UNSIGNED_BYTE: return 1;
+    case TINYGLTF_COMPONENT_TYPE_UNSIGNED_BYTE:
+      return 1;
     case TINYGLTF_COMPONENT_TYPE_SHORT:
-    case TINYGLTF_COMPONENT_TYPE_UNSIGNED_SHORT: return 2;
+    case TINYGLTF_COMPONENT_TYPE_UNSIGNED_SHORT:
+      return 2;
     case TINYGLTF_COMPONENT_TYPE_INT:
     case TINYGLTF_COMPONENT_TYPE_UNSIGNED_INT:
-    case TINYGLTF_COMPONENT_TYPE_FLOAT: return 4;
-    default: return 0;
+    case TINYGLTF_COMPONENT_TYPE_FLOAT:
+      return 4;
+    default:
+      return 0;
   }
 }
 
@@ -130,7 +133,8 @@ class SceneCollector {
   Status collect() {
     const int scene = model_.defaultScene >= 0 ? model_.defaultScene : (model_.scenes.empty() ? -1 : 0);
     if (scene < 0) {
-      for (size_t m = 0; m < model_.meshes.size(); ++m) PW_RETURN_IF_ERROR(addMesh(int(m), Eigen::Affine3d::Identity()));
+      for (size_t m = 0; m < model_.meshes.size(); ++m)
+        PW_RETURN_IF_ERROR(addMesh(int(m), Eigen::Affine3d::Identity()));
     } else {
       if (size_t(scene) >= model_.scenes.size()) return error("scene " + std::to_string(scene) + " does not exist");
       visited_.assign(model_.nodes.size(), false);
@@ -222,7 +226,8 @@ class SceneCollector {
     if (m < 0 || size_t(m) >= model_.meshes.size()) return error("mesh " + std::to_string(m) + " does not exist");
     const auto& primitives = model_.meshes[size_t(m)].primitives;
     for (size_t p = 0; p < primitives.size(); ++p)
-      PW_RETURN_IF_ERROR(addPrimitive(primitives[p], "mesh " + std::to_string(m) + " primitive " + std::to_string(p), transform));
+      PW_RETURN_IF_ERROR(
+          addPrimitive(primitives[p], "mesh " + std::to_string(m) + " primitive " + std::to_string(p), transform));
     return Status::Ok();
   }
 
@@ -254,7 +259,8 @@ class SceneCollector {
     };
 
     if (prim.indices < 0) {
-      if (pos.count % 3 != 0) return error(what + ": " + std::to_string(pos.count) + " vertices do not make whole triangles");
+      if (pos.count % 3 != 0)
+        return error(what + ": " + std::to_string(pos.count) + " vertices do not make whole triangles");
       for (size_t i = 0; i < pos.count; i += 3) addTriangle(i, i + 1, i + 2);
       return Status::Ok();
     }
@@ -264,7 +270,8 @@ class SceneCollector {
     if (type != TINYGLTF_COMPONENT_TYPE_UNSIGNED_BYTE && type != TINYGLTF_COMPONENT_TYPE_UNSIGNED_SHORT &&
         type != TINYGLTF_COMPONENT_TYPE_UNSIGNED_INT)
       return error(what + ": indices must be unsigned integers");
-    if (idx.count % 3 != 0) return error(what + ": " + std::to_string(idx.count) + " indices do not make whole triangles");
+    if (idx.count % 3 != 0)
+      return error(what + ": " + std::to_string(idx.count) + " indices do not make whole triangles");
     uint64_t corner[3];
     for (size_t i = 0; i < idx.count; ++i) {
       const char* p = reinterpret_cast<const char*>(idx.data + i * idx.stride);
@@ -272,7 +279,8 @@ class SceneCollector {
                          : type == TINYGLTF_COMPONENT_TYPE_UNSIGNED_SHORT ? loadScalar<uint16_t>(p, Endian::kLittle)
                                                                           : loadScalar<uint32_t>(p, Endian::kLittle);
       if (v >= pos.count)
-        return error(what + ": index " + std::to_string(v) + " out of range (" + std::to_string(pos.count) + " vertices)");
+        return error(what + ": index " + std::to_string(v) + " out of range (" + std::to_string(pos.count) +
+                     " vertices)");
       corner[i % 3] = v;
       if (i % 3 == 2) addTriangle(corner[0], corner[1], corner[2]);
     }
@@ -314,8 +322,8 @@ StatusOr<TriMesh> readGltf(std::string_view bytes, const std::string& name, cons
              : loader.LoadASCIIFromString(&model, &err, &warn, bytes.data(), unsigned(length), baseDir);
   if (!ok) {
     if (!access.refused.empty() && baseDir.empty())
-      return fileError(name, "refers to an external file (" + access.refused +
-                                 "), which is not read for a mesh held in memory");
+      return fileError(
+          name, "refers to an external file (" + access.refused + "), which is not read for a mesh held in memory");
     return fileError(name, "invalid glTF: " + firstLine(err));
   }
   SceneCollector collector(model, name);

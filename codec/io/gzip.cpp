@@ -25,8 +25,7 @@ constexpr size_t kMaxChunk = size_t(UINT_MAX);
 }  // namespace
 
 bool isGzip(std::string_view b) {
-  return b.size() >= 2 && static_cast<unsigned char>(b[0]) == 0x1f &&
-         static_cast<unsigned char>(b[1]) == 0x8b;
+  return b.size() >= 2 && static_cast<unsigned char>(b[0]) == 0x1f && static_cast<unsigned char>(b[1]) == 0x8b;
 }
 
 StatusOr<std::string> gunzip(std::string_view bytes, const std::string& name) {
@@ -75,8 +74,8 @@ StatusOr<std::string> gunzip(std::string_view bytes, const std::string& name) {
       status = IoError(name + ": out of memory while inflating");
       break;
     }
-    status = locatedError(name, "byte", inPos,
-                          std::string("corrupt gzip data (") + (zs.msg ? zs.msg : "bad stream") + ")");
+    status =
+        locatedError(name, "byte", inPos, std::string("corrupt gzip data (") + (zs.msg ? zs.msg : "bad stream") + ")");
     break;
   }
   inflateEnd(&zs);

@@ -14,8 +14,7 @@
 namespace patchwave::io {
 
 // "name: <unit> <where>: message", e.g. "bunny.ply: byte 1234: truncated face list".
-inline Status locatedError(std::string_view name, std::string_view unit, uint64_t where,
-                           std::string_view message) {
+inline Status locatedError(std::string_view name, std::string_view unit, uint64_t where, std::string_view message) {
   std::string m;
   m.reserve(name.size() + unit.size() + message.size() + 24);
   m.append(name).append(": ").append(unit).append(" ").append(std::to_string(where));
@@ -44,9 +43,7 @@ inline std::string ordinal(uint64_t index, uint64_t count) {
   return std::to_string(index + 1) + " of " + std::to_string(count);
 }
 
-inline bool isFinite(const Vec3& p) {
-  return std::isfinite(p.x()) && std::isfinite(p.y()) && std::isfinite(p.z());
-}
+inline bool isFinite(const Vec3& p) { return std::isfinite(p.x()) && std::isfinite(p.y()) && std::isfinite(p.z()); }
 
 // Appends the polygon idx[0..n) as a fan around idx[0]. Triangles that repeat an index
 // are dropped (io.h documents this). Indices must already be checked against the
@@ -62,8 +59,7 @@ inline void addPolygon(std::vector<Triangle>& out, const uint32_t* idx, size_t n
 inline Status checkHasFaces(std::string_view name, const TriMesh& mesh, uint64_t facesInFile) {
   if (!mesh.triangles.empty()) return Status::Ok();
   if (facesInFile == 0) return fileError(name, "the file holds no faces");
-  return fileError(name, "all " + std::to_string(facesInFile) +
-                             " faces are degenerate (they repeat a vertex)");
+  return fileError(name, "all " + std::to_string(facesInFile) + " faces are degenerate (they repeat a vertex)");
 }
 
 }  // namespace patchwave::io

@@ -26,8 +26,7 @@ StatusOr<TriMesh> readOff(std::string_view bytes, const std::string& name) {
   uint64_t counts[2];
   for (uint64_t& c : counts) {
     if (!t.token(tok)) return t.errorHere("the file ends before the vertex and face counts");
-    if (t.tokenLine() == keywordLine && tok == "BINARY")
-      return Unsupported(name + ": binary OFF is not supported");
+    if (t.tokenLine() == keywordLine && tok == "BINARY") return Unsupported(name + ": binary OFF is not supported");
     if (!parseInteger(tok, c)) return t.error("bad count " + quoted(tok));
   }
   const size_t countLine = t.tokenLine();
@@ -55,7 +54,8 @@ StatusOr<TriMesh> readOff(std::string_view bytes, const std::string& name) {
     for (int a = 0; a < 3; ++a) {
       const bool got = a == 0 ? t.token(tok) : t.tokenOnLine(tok);
       if (!got) return t.errorHere("vertex " + ordinal(i, vertexCount) + " needs 3 coordinates");
-      if (!parseDouble(tok, xyz[a])) return t.error("malformed number " + quoted(tok) + " in vertex " + ordinal(i, vertexCount));
+      if (!parseDouble(tok, xyz[a]))
+        return t.error("malformed number " + quoted(tok) + " in vertex " + ordinal(i, vertexCount));
       if (!std::isfinite(xyz[a]))
         return t.error("vertex " + ordinal(i, vertexCount) + " has a non-finite coordinate " + quoted(tok));
     }
@@ -75,7 +75,7 @@ StatusOr<TriMesh> readOff(std::string_view bytes, const std::string& name) {
     for (uint64_t k = 0; k < n; ++k) {
       if (!t.tokenOnLine(tok))
         return t.errorHere("face " + ordinal(i, faceCount) + " declares " + std::to_string(n) +
-                                       " vertices but its line lists " + std::to_string(k));
+                           " vertices but its line lists " + std::to_string(k));
       int64_t v;
       if (!parseInteger(tok, v)) return t.error("malformed index " + quoted(tok) + " in face " + ordinal(i, faceCount));
       if (v < 0 || uint64_t(v) >= vertexCount)

@@ -11,7 +11,6 @@
 #include <vector>
 
 #include "core/byte_io.h"
-#include "io/mesh_builder.h"
 #include "io/formats.h"
 #include "io/mesh_builder.h"
 #include "io/text_reader.h"
@@ -25,14 +24,18 @@ struct PlyTypeInfo {
   const char* name;     // the classic name
   const char* altName;  // the sized name
   size_t size;
-  int64_t min, max;     // range of the integer types
+  int64_t min, max;  // range of the integer types
 };
 
 constexpr PlyTypeInfo kTypes[] = {
-    {"char", "int8", 1, INT8_MIN, INT8_MAX},         {"uchar", "uint8", 1, 0, UINT8_MAX},
-    {"short", "int16", 2, INT16_MIN, INT16_MAX},     {"ushort", "uint16", 2, 0, UINT16_MAX},
-    {"int", "int32", 4, INT32_MIN, INT32_MAX},       {"uint", "uint32", 4, 0, UINT32_MAX},
-    {"float", "float32", 4, 0, 0},                   {"double", "float64", 8, 0, 0},
+    {"char", "int8", 1, INT8_MIN, INT8_MAX},
+    {"uchar", "uint8", 1, 0, UINT8_MAX},
+    {"short", "int16", 2, INT16_MIN, INT16_MAX},
+    {"ushort", "uint16", 2, 0, UINT16_MAX},
+    {"int", "int32", 4, INT32_MIN, INT32_MAX},
+    {"uint", "uint32", 4, 0, UINT32_MAX},
+    {"float", "float32", 4, 0, 0},
+    {"double", "float64", 8, 0, 0},
 };
 
 const PlyTypeInfo& info(PlyType t) { return kTypes[static_cast<int>(t)]; }
@@ -68,7 +71,7 @@ struct PlyHeader {
   PlyEncoding encoding = PlyEncoding::kAscii;
   std::vector<PlyElement> elements;
   size_t vertexElement = SIZE_MAX, faceElement = SIZE_MAX;
-  std::vector<int> vertexRoles;  // per vertex property: 0, 1, 2 for x, y, z; -1 other
+  std::vector<int> vertexRoles;     // per vertex property: 0, 1, 2 for x, y, z; -1 other
   size_t indexProperty = SIZE_MAX;  // the face property holding the index list
 };
 
@@ -87,10 +90,14 @@ Status parseHeader(TextReader& t, PlyHeader& h) {
     if (tok == "format") {
       std::string_view enc, version;
       if (!t.tokenOnLine(enc) || !t.tokenOnLine(version)) return t.error("incomplete 'format' line");
-      if (enc == "ascii") h.encoding = PlyEncoding::kAscii;
-      else if (enc == "binary_little_endian") h.encoding = PlyEncoding::kBinaryLittle;
-      else if (enc == "binary_big_endian") h.encoding = PlyEncoding::kBinaryBig;
-      else return t.error("unknown PLY format " + quoted(enc));
+      if (enc == "ascii")
+        h.encoding = PlyEncoding::kAscii;
+      else if (enc == "binary_little_endian")
+        h.encoding = PlyEncoding::kBinaryLittle;
+      else if (enc == "binary_big_endian")
+        h.encoding = PlyEncoding::kBinaryBig;
+      else
+        return t.error("unknown PLY format " + quoted(enc));
       haveFormat = true;
     } else if (tok == "element") {
       std::string_view name, count;
@@ -212,9 +219,15 @@ class BinarySource {
     const uint8_t* p = r_.take(sizeOf(t));
     if (!p) return false;
     switch (t) {
-      case PlyType::kFloat32: v = loadScalar<float>(p, endian_); break;
-      case PlyType::kFloat64: v = loadScalar<double>(p, endian_); break;
-      default: v = double(loadInteger(p, t)); break;
+      case PlyType::kFloat32:
+        v = loadScalar<float>(p, endian_);
+        break;
+      case PlyType::kFloat64:
+        v = loadScalar<double>(p, endian_);
+        break;
+      default:
+        v = double(loadInteger(p, t));
+        break;
     }
     return true;
   }
@@ -239,13 +252,20 @@ class BinarySource {
  private:
   int64_t loadInteger(const uint8_t* p, PlyType t) const {
     switch (t) {
-      case PlyType::kInt8: return loadScalar<int8_t>(p, endian_);
-      case PlyType::kUint8: return loadScalar<uint8_t>(p, endian_);
-      case PlyType::kInt16: return loadScalar<int16_t>(p, endian_);
-      case PlyType::kUint16: return loadScalar<uint16_t>(p, endian_);
-      case PlyType::kInt32: return loadScalar<int32_t>(p, endian_);
-      case PlyType::kUint32: return loadScalar<uint32_t>(p, endian_);
-      default: return 0;
+      case PlyType::kInt8:
+        return loadScalar<int8_t>(p, endian_);
+      case PlyType::kUint8:
+        return loadScalar<uint8_t>(p, endian_);
+      case PlyType::kInt16:
+        return loadScalar<int16_t>(p, endian_);
+      case PlyType::kUint16:
+        return loadScalar<uint16_t>(p, endian_);
+      case PlyType::kInt32:
+        return loadScalar<int32_t>(p, endian_);
+      case PlyType::kUint32:
+        return loadScalar<uint32_t>(p, endian_);
+      default:
+        return 0;
     }
   }
 
@@ -289,8 +309,7 @@ class AsciiSource {
   size_t mark() const { return t_.tokenLine(); }
   Status failed(const Where& w) const {
     if (atEnd_) return t_.errorHere("the file ends inside " + describe(w));
-    return t_.error(std::string("expected ") + info(badType_).name + " in " + describe(w) +
-                    ", found " + quoted(tok_));
+    return t_.error(std::string("expected ") + info(badType_).name + " in " + describe(w) + ", found " + quoted(tok_));
   }
   Status errorAt(size_t line, std::string_view message) const { return t_.errorAt(line, message); }
 
@@ -362,8 +381,8 @@ Status readFaces(Source& src, const PlyHeader& h, TriMesh& mesh) {
       int64_t n;
       if (!src.integer(prop.countType, n)) return src.failed(w);
       if (n < 3)
-        return src.errorAt(src.mark(), "face " + ordinal(i, el.count) + " has " + std::to_string(n) +
-                                           " vertices (at least 3 needed)");
+        return src.errorAt(
+            src.mark(), "face " + ordinal(i, el.count) + " has " + std::to_string(n) + " vertices (at least 3 needed)");
       poly.clear();
       for (int64_t k = 0; k < n; ++k) {
         int64_t v;
@@ -411,7 +430,8 @@ StatusOr<TriMesh> readPly(std::string_view bytes, const std::string& name) {
   mesh.positions.resize(size_t(h.elements[h.vertexElement].count));
   // Reserve no more faces than the body could hold at three indices each.
   const PlyElement& faces = h.elements[h.faceElement];
-  mesh.triangles.reserve(size_t(std::min<uint64_t>(faces.count, (text.remaining() + 1) / minEntrySize(h, faces, true))));
+  mesh.triangles.reserve(
+      size_t(std::min<uint64_t>(faces.count, (text.remaining() + 1) / minEntrySize(h, faces, true))));
   if (h.encoding == PlyEncoding::kAscii) {
     AsciiSource src(text);
     PW_RETURN_IF_ERROR(readBody(src, h, mesh));

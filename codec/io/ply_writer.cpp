@@ -34,8 +34,10 @@ std::string encodePly(const TriMesh& mesh, const WriteOptions& options) {
     for (size_t i = 0; i < mesh.vertexCount(); ++i) {
       const Vec3& p = mesh.positions[i];
       for (int a = 0; a < 3; ++a) {
-        if (options.doublePrecision) appendLittleEndian(out, p[a]);
-        else appendLittleEndian(out, float(p[a]));
+        if (options.doublePrecision)
+          appendLittleEndian(out, p[a]);
+        else
+          appendLittleEndian(out, float(p[a]));
       }
       if (vertexColors) out.append(reinterpret_cast<const char*>(options.vertexColors[i].data()), 3);
     }
@@ -57,8 +59,10 @@ std::string encodePly(const TriMesh& mesh, const WriteOptions& options) {
     const Vec3& p = mesh.positions[i];
     for (int a = 0; a < 3; ++a) {
       if (a) out += ' ';
-      if (options.doublePrecision) appendNumber(out, p[a]);
-      else appendNumber(out, float(p[a]));
+      if (options.doublePrecision)
+        appendNumber(out, p[a]);
+      else
+        appendNumber(out, float(p[a]));
     }
     if (vertexColors) appendColor(options.vertexColors[i]);
     out += '\n';

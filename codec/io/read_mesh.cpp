@@ -89,13 +89,20 @@ MeshFormat formatFromPath(std::string_view path) {
 
 const char* formatName(MeshFormat format) {
   switch (format) {
-    case MeshFormat::kObj: return "OBJ";
-    case MeshFormat::kPly: return "PLY";
-    case MeshFormat::kOff: return "OFF";
-    case MeshFormat::kStl: return "STL";
-    case MeshFormat::kGltf: return "glTF";
-    case MeshFormat::kGlb: return "GLB";
-    case MeshFormat::kUnknown: break;
+    case MeshFormat::kObj:
+      return "OBJ";
+    case MeshFormat::kPly:
+      return "PLY";
+    case MeshFormat::kOff:
+      return "OFF";
+    case MeshFormat::kStl:
+      return "STL";
+    case MeshFormat::kGltf:
+      return "glTF";
+    case MeshFormat::kGlb:
+      return "GLB";
+    case MeshFormat::kUnknown:
+      break;
   }
   return "unknown";
 }
@@ -112,8 +119,8 @@ StatusOr<TriMesh> readMesh(const std::string& path) {
   return readMeshFromMemory(bytes, formatFromPath(path), path, baseDir);
 }
 
-StatusOr<TriMesh> readMeshFromMemory(std::string_view bytes, MeshFormat format,
-                                     const std::string& name, const std::string& baseDir) {
+StatusOr<TriMesh> readMeshFromMemory(std::string_view bytes, MeshFormat format, const std::string& name,
+                                     const std::string& baseDir) {
   // Readers report bad input as Status; only allocation can still throw, and a
   // library that promises not to crash turns that into a Status as well.
   try {
@@ -130,13 +137,19 @@ StatusOr<TriMesh> readMeshFromMemory(std::string_view bytes, MeshFormat format,
     if (bytes.substr(0, 3) == "\xEF\xBB\xBF" && !io::isBinaryStl(bytes)) bytes.remove_prefix(3);
     if (format == MeshFormat::kUnknown) format = io::sniffFormat(bytes);
     switch (format) {
-      case MeshFormat::kPly: return io::readPly(bytes, name);
-      case MeshFormat::kObj: return io::readObj(bytes, name);
-      case MeshFormat::kOff: return io::readOff(bytes, name);
-      case MeshFormat::kStl: return io::readStl(bytes, name);
+      case MeshFormat::kPly:
+        return io::readPly(bytes, name);
+      case MeshFormat::kObj:
+        return io::readObj(bytes, name);
+      case MeshFormat::kOff:
+        return io::readOff(bytes, name);
+      case MeshFormat::kStl:
+        return io::readStl(bytes, name);
       case MeshFormat::kGltf:
-      case MeshFormat::kGlb: return io::readGltf(bytes, name, baseDir);
-      case MeshFormat::kUnknown: break;
+      case MeshFormat::kGlb:
+        return io::readGltf(bytes, name, baseDir);
+      case MeshFormat::kUnknown:
+        break;
     }
     return io::fileError(name, "unknown format: the content is not OBJ, PLY, OFF, STL, glTF or GLB");
   } catch (const std::bad_alloc&) {

@@ -10,7 +10,6 @@
 #include <vector>
 
 #include "core/byte_io.h"
-#include "io/mesh_builder.h"
 #include "io/formats.h"
 #include "io/mesh_builder.h"
 #include "io/text_reader.h"
@@ -68,7 +67,7 @@ StatusOr<TriMesh> readBinaryStl(std::string_view bytes, const std::string& name)
   const uint64_t need = kBinaryHeader + uint64_t(count) * kBinaryTriangle;
   if (need > bytes.size())
     return error(80, "the header declares " + std::to_string(count) + " triangles (" + std::to_string(need) +
-                           " bytes) but the file has " + std::to_string(bytes.size()) + " bytes");
+                         " bytes) but the file has " + std::to_string(bytes.size()) + " bytes");
   r.skip(kBinaryHeader);
 
   TriMesh mesh;
@@ -83,7 +82,7 @@ StatusOr<TriMesh> readBinaryStl(std::string_view bytes, const std::string& name)
                    loadScalar<float>(p + 12 * k + 8, Endian::kLittle));
       if (!isFinite(v))
         return error(kBinaryHeader + size_t(i) * kBinaryTriangle + 12 + 12 * k,
-                       "triangle " + ordinal(i, count) + " has a non-finite coordinate");
+                     "triangle " + ordinal(i, count) + " has a non-finite coordinate");
       if (!welder.add(v, corner[k])) return Unsupported(name + ": more than 2^32-1 vertices are not supported");
     }
     addPolygon(mesh.triangles, corner, 3);
@@ -148,7 +147,8 @@ StatusOr<TriMesh> readAsciiStl(std::string_view bytes, const std::string& name) 
       open = true;
       t.nextLine();
     } else {
-      return t.error(std::string("expected ") + (open ? "'facet' or 'endsolid'" : "'solid'") + ", found " + quoted(tok));
+      return t.error(std::string("expected ") + (open ? "'facet' or 'endsolid'" : "'solid'") + ", found " +
+                     quoted(tok));
     }
   }
   if (open) return t.errorHere("the file ends before 'endsolid'");

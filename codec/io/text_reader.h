@@ -76,9 +76,7 @@ class TextReader {
   }
   // "name: line <n>: message", at the line of the last token.
   Status error(std::string_view message) const { return errorAt(tokenLine_, message); }
-  Status errorAt(size_t line, std::string_view message) const {
-    return locatedError(name_, "line", line, message);
-  }
+  Status errorAt(size_t line, std::string_view message) const { return locatedError(name_, "line", line, message); }
 
  private:
   static bool isBlank(char c) { return c == ' ' || c == '\t' || c == '\r' || c == '\v' || c == '\f'; }

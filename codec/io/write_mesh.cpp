@@ -74,9 +74,9 @@ Status writeFileAtomically(const std::string& path, std::string_view bytes) {
   std::string temp;
   int fd = -1;
   for (int attempt = 0; attempt < 100 && fd < 0; ++attempt) {
-    temp = (target.parent_path() / ("." + file + ".tmp-" + std::to_string(::getpid()) + "-" +
-                                    std::to_string(counter++)))
-               .string();
+    temp =
+        (target.parent_path() / ("." + file + ".tmp-" + std::to_string(::getpid()) + "-" + std::to_string(counter++)))
+            .string();
     fd = ::open(temp.c_str(), O_WRONLY | O_CREAT | O_EXCL | O_CLOEXEC, 0666);
     if (fd < 0 && errno != EEXIST) return IoError(path + ": cannot write: " + std::strerror(errno));
   }
@@ -104,8 +104,12 @@ Status writeMesh(const std::string& path, const TriMesh& mesh, const WriteOption
       return InvalidArgument(path + ": face colours can only be written to PLY");
     std::string bytes;
     switch (format) {
-      case MeshFormat::kPly: bytes = io::encodePly(mesh, options); break;
-      case MeshFormat::kObj: bytes = io::encodeObj(mesh, options); break;
+      case MeshFormat::kPly:
+        bytes = io::encodePly(mesh, options);
+        break;
+      case MeshFormat::kObj:
+        bytes = io::encodeObj(mesh, options);
+        break;
       case MeshFormat::kGlb: {
         StatusOr<std::string> glb = io::encodeGlb(mesh, options);
         if (!glb.ok()) return Status(glb.status().code(), path + ": " + glb.status().message());

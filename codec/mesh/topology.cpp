@@ -1,5 +1,5 @@
-#include "core/edge_key.h"
 #include "patchwave/topology.h"
+#include "core/edge_key.h"
 
 #include <algorithm>
 #include <vector>
@@ -18,8 +18,10 @@ TopologyStats analyzeTopology(const TriMesh& mesh) {
   faces.reserve(mesh.triangles.size());
   for (const Triangle& t : mesh.triangles) {
     const bool inRange = t[0] < V && t[1] < V && t[2] < V;
-    if (!inRange || t[0] == t[1] || t[1] == t[2] || t[2] == t[0]) ++s.degenerateFaces;
-    else faces.push_back(t);
+    if (!inRange || t[0] == t[1] || t[1] == t[2] || t[2] == t[0])
+      ++s.degenerateFaces;
+    else
+      faces.push_back(t);
   }
   const uint32_t F = uint32_t(faces.size());
 
@@ -32,13 +34,19 @@ TopologyStats analyzeTopology(const TriMesh& mesh) {
   }
   size_t referenced = 0;
   for (size_t v = 0; v < V; ++v) {
-    if (!used[v]) { ++s.unreferencedVertices; continue; }
+    if (!used[v]) {
+      ++s.unreferencedVertices;
+      continue;
+    }
     ++referenced;
     if (vertexSets.find(uint32_t(v)) == v) ++s.components;
   }
 
   // Half-edges grouped by undirected edge.
-  struct Half { uint64_t key; uint32_t corner; };
+  struct Half {
+    uint64_t key;
+    uint32_t corner;
+  };
   std::vector<Half> half;
   half.reserve(size_t(F) * 3);
   for (uint32_t f = 0; f < F; ++f)
@@ -46,9 +54,8 @@ TopologyStats analyzeTopology(const TriMesh& mesh) {
       const uint32_t a = faces[f][k], b = faces[f][(k + 1) % 3];
       half.push_back({edgeKey(a, b), f * 3 + k});
     }
-  std::sort(half.begin(), half.end(), [](const Half& x, const Half& y) {
-    return x.key != y.key ? x.key < y.key : x.corner < y.corner;
-  });
+  std::sort(half.begin(), half.end(),
+            [](const Half& x, const Half& y) { return x.key != y.key ? x.key < y.key : x.corner < y.corner; });
 
   // Corners of one vertex are joined across manifold edges; the groups left are its fans.
   DisjointSets cornerSets(size_t(F) * 3);

@@ -61,8 +61,7 @@ TriangleBvh::TriangleBvh(const TriMesh& mesh) {
   }
 }
 
-void TriangleBvh::build(uint32_t nodeIndex, std::vector<BuildItem>& items, uint32_t begin,
-                        uint32_t end, int depth) {
+void TriangleBvh::build(uint32_t nodeIndex, std::vector<BuildItem>& items, uint32_t begin, uint32_t end, int depth) {
   depth_ = std::max(depth_, depth);
   Box3 bounds, centroids;
   for (uint32_t i = begin; i < end; ++i) {
@@ -92,8 +91,7 @@ void TriangleBvh::build(uint32_t nodeIndex, std::vector<BuildItem>& items, uint3
       Box3 binBox[kBinCount];
       uint32_t binCount[kBinCount] = {};
       for (uint32_t i = begin; i < end; ++i) {
-        const int bin =
-            std::min(kBinCount - 1, int((items[i].centroid[axis] - centroids.min[axis]) * scale));
+        const int bin = std::min(kBinCount - 1, int((items[i].centroid[axis] - centroids.min[axis]) * scale));
         ++binCount[bin];
         binBox[bin].extend(items[i].min);
         binBox[bin].extend(items[i].max);
@@ -123,8 +121,7 @@ void TriangleBvh::build(uint32_t nodeIndex, std::vector<BuildItem>& items, uint3
       auto isLeft = [&](const BuildItem& item) {
         return std::min(kBinCount - 1, int((item.centroid[bestAxis] - lo) * scale)) < bestSplit;
       };
-      mid = uint32_t(std::partition(items.begin() + begin, items.begin() + end, isLeft) -
-                     items.begin());
+      mid = uint32_t(std::partition(items.begin() + begin, items.begin() + end, isLeft) - items.begin());
     }
   }
   if (mid == begin || mid == end) {
@@ -136,9 +133,7 @@ void TriangleBvh::build(uint32_t nodeIndex, std::vector<BuildItem>& items, uint3
     if (extent[2] > extent[axis]) axis = 2;
     mid = begin + count / 2;
     std::nth_element(items.begin() + begin, items.begin() + mid, items.begin() + end,
-                     [axis](const BuildItem& x, const BuildItem& y) {
-                       return x.centroid[axis] < y.centroid[axis];
-                     });
+                     [axis](const BuildItem& x, const BuildItem& y) { return x.centroid[axis] < y.centroid[axis]; });
   }
 
   const uint32_t children = uint32_t(nodes_.size());
@@ -225,8 +220,8 @@ namespace {
 
 // The t interval of the line inside a box, clipped to [lo, hi]; false when empty.
 template <class NodeT>
-inline bool lineBoxInterval(const NodeT& node, const Vec3& o, const Vec3& inv, double lo, double hi,
-                            double* t0, double* t1) {
+inline bool lineBoxInterval(const NodeT& node, const Vec3& o, const Vec3& inv, double lo, double hi, double* t0,
+                            double* t1) {
   for (int i = 0; i < 3; ++i) {
     double a = (node.min[i] - o[i]) * inv[i];
     double b = (node.max[i] - o[i]) * inv[i];
@@ -266,8 +261,7 @@ inline double lineTriangle(const Vec3& o, const Vec3& d, const Vec3& a, const Ve
 
 }  // namespace
 
-RayHit TriangleBvh::nearestAlongLine(const Vec3& origin, const Vec3& direction, double tMin,
-                                     double tMax) const {
+RayHit TriangleBvh::nearestAlongLine(const Vec3& origin, const Vec3& direction, double tMin, double tMax) const {
   RayHit best;
   if (nodes_.empty() || !(tMin <= tMax)) return best;
   const Vec3 inv(1.0 / direction.x(), 1.0 / direction.y(), 1.0 / direction.z());
@@ -278,8 +272,7 @@ RayHit TriangleBvh::nearestAlongLine(const Vec3& origin, const Vec3& direction, 
   Pending stack[kStackSize];
   int top = 0;
   double t0, t1;
-  if (lineBoxInterval(nodes_[0], origin, inv, tMin, tMax, &t0, &t1))
-    stack[top++] = {0, smallestMagnitude(t0, t1)};
+  if (lineBoxInterval(nodes_[0], origin, inv, tMin, tMax, &t0, &t1)) stack[top++] = {0, smallestMagnitude(t0, t1)};
   double bestAbs = std::numeric_limits<double>::infinity();
   while (top > 0) {
     const Pending pending = stack[--top];

@@ -56,8 +56,7 @@ class TriangleBvh {
   };
   struct BuildItem;
 
-  void build(uint32_t nodeIndex, std::vector<BuildItem>& items, uint32_t begin, uint32_t end,
-             int depth);
+  void build(uint32_t nodeIndex, std::vector<BuildItem>& items, uint32_t begin, uint32_t end, int depth);
 
   std::vector<Node> nodes_;
   std::vector<std::array<Vec3, 3>> corners_;  // by slot (leaf order)

@@ -14,8 +14,7 @@ Vec3 closestPointOnTriangle(const Vec3& p, const Vec3& a, const Vec3& b, const V
 // The point of segment [a, b] nearest to p; a point when a == b.
 Vec3 closestPointOnSegment(const Vec3& p, const Vec3& a, const Vec3& b);
 
-inline double squaredDistanceToTriangle(const Vec3& p, const Vec3& a, const Vec3& b,
-                                        const Vec3& c) {
+inline double squaredDistanceToTriangle(const Vec3& p, const Vec3& a, const Vec3& b, const Vec3& c) {
   return (closestPointOnTriangle(p, a, b, c) - p).squaredNorm();
 }
 

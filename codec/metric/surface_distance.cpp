@@ -65,16 +65,14 @@ Status checkSurface(const TriMesh& mesh, const std::string& role) {
   if (mesh.triangles.empty()) return InvalidArgument("surface distance: " + role + " has no faces");
   for (size_t v = 0; v < mesh.positions.size(); ++v) {
     if (!mesh.positions[v].allFinite()) {
-      return InvalidArgument("surface distance: " + role + " vertex " + std::to_string(v) +
-                             " is not finite");
+      return InvalidArgument("surface distance: " + role + " vertex " + std::to_string(v) + " is not finite");
     }
   }
   for (size_t f = 0; f < mesh.triangles.size(); ++f) {
     for (uint32_t v : mesh.triangles[f]) {
       if (v >= mesh.positions.size()) {
-        return InvalidArgument("surface distance: " + role + " face " + std::to_string(f) +
-                               " refers to vertex " + std::to_string(v) + " of " +
-                               std::to_string(mesh.positions.size()));
+        return InvalidArgument("surface distance: " + role + " face " + std::to_string(f) + " refers to vertex " +
+                               std::to_string(v) + " of " + std::to_string(mesh.positions.size()));
       }
     }
   }
@@ -113,8 +111,7 @@ SampleLayout layoutSamples(std::vector<double> area, double totalArea, double ta
     if (a > 0 && density * a < 1) ++smallCount, smallArea += a;
   }
   const double restArea = totalArea - smallArea;
-  const double restDensity =
-      restArea > 0 ? std::max(0.0, target - double(smallCount)) / restArea : 0.0;
+  const double restDensity = restArea > 0 ? std::max(0.0, target - double(smallCount)) / restArea : 0.0;
 
   SampleLayout layout;
   layout.firstSample.resize(area.size() + 1);
@@ -150,10 +147,18 @@ Eigen::Vector2d stratifiedSample(size_t k, size_t n) {
   for (size_t cells = 1; cells < n; cells *= 4, k >>= 2) {
     const P m01 = 0.5 * (c0 + c1), m12 = 0.5 * (c1 + c2), m20 = 0.5 * (c2 + c0);
     switch (k & 3) {
-      case 0: c0 = m12, c1 = m20, c2 = m01; break;
-      case 1: c1 = m01, c2 = m20; break;
-      case 2: c0 = m01, c2 = m12; break;
-      default: c0 = m20, c1 = m12; break;
+      case 0:
+        c0 = m12, c1 = m20, c2 = m01;
+        break;
+      case 1:
+        c1 = m01, c2 = m20;
+        break;
+      case 2:
+        c0 = m01, c2 = m12;
+        break;
+      default:
+        c0 = m20, c1 = m12;
+        break;
     }
   }
   return (c0 + c1 + c2) / 3.0;
@@ -173,16 +178,17 @@ bool inside(const Box3* region, const Vec3& p) {
 
 // One direction: samples of `from` measured against the BVH of the other surface; with a
 // region, only the samples and vertices inside it.
-OneSidedDistance measure(const TriMesh& from, const SampleLayout& layout, const TriangleBvh& to,
-                         unsigned threads, const Box3* region) {
+OneSidedDistance measure(const TriMesh& from, const SampleLayout& layout, const TriangleBvh& to, unsigned threads,
+                         const Box3* region) {
   const auto start = std::chrono::steady_clock::now();
   const size_t total = layout.total();
   std::vector<ChunkSums> sums((total + kChunkSize - 1) / kChunkSize);
   forEachChunk(sums.size(), threads, [&](size_t chunk) {
     const size_t begin = chunk * kChunkSize, end = std::min(total, begin + kChunkSize);
     // The last face whose first sample is <= begin: it holds `begin`.
-    size_t face = size_t(std::upper_bound(layout.firstSample.begin(), layout.firstSample.end(),
-                                          begin) - layout.firstSample.begin()) - 1;
+    size_t face = size_t(std::upper_bound(layout.firstSample.begin(), layout.firstSample.end(), begin) -
+                         layout.firstSample.begin()) -
+                  1;
     ChunkSums s;
     uint32_t hint = kNone;
     for (size_t i = begin; i < end; ++i) {
@@ -258,8 +264,7 @@ void buildTwo(const TriMesh& a, const TriMesh& b, unsigned threads, std::optiona
   if (threads >= 2) {
     try {
       helper = std::thread([&] { bvhA.emplace(a); });
-    } catch (const std::system_error&) {
-    }
+    } catch (const std::system_error&) {}
   }
   bvhB.emplace(b);
   if (helper.joinable()) {
@@ -293,9 +298,8 @@ StatusOr<SurfaceDistance> surfaceDistance(const TriMesh& reference, const TriMes
     targetA = totalA / (cell * cell);
     targetB = totalB / (cell * cell);
   } else {
-    targetA = targetB = double(options.samples > 0
-                                   ? options.samples
-                                   : 10 * std::max(reference.faceCount(), other.faceCount()));
+    targetA = targetB =
+        double(options.samples > 0 ? options.samples : 10 * std::max(reference.faceCount(), other.faceCount()));
   }
   if (!(targetA <= kMaxSamples && targetB <= kMaxSamples)) {
     return InvalidArgument("surface distance: more than " + std::to_string(size_t(kMaxSamples)) +
@@ -322,33 +326,30 @@ StatusOr<SurfaceDistance> surfaceDistance(const TriMesh& reference, const TriMes
   }
   result.rms = std::max(result.forward.rms, result.backward.rms);
   result.hausdorff = std::max(result.forward.hausdorff, result.backward.hausdorff);
-  result.psnr = result.rms > 0 ? 20.0 * std::log10(result.diagonal / result.rms)
-                               : std::numeric_limits<double>::infinity();
+  result.psnr =
+      result.rms > 0 ? 20.0 * std::log10(result.diagonal / result.rms) : std::numeric_limits<double>::infinity();
   return result;
 }
 
-StatusOr<std::vector<double>> vertexDistances(const TriMesh& from, const TriMesh& to,
-                                              unsigned threads) {
+StatusOr<std::vector<double>> vertexDistances(const TriMesh& from, const TriMesh& to, unsigned threads) {
   PW_RETURN_IF_ERROR(checkSurface(to, "target mesh"));
   for (size_t v = 0; v < from.positions.size(); ++v) {
     if (!from.positions[v].allFinite()) {
-      return InvalidArgument("surface distance: source vertex " + std::to_string(v) +
-                             " is not finite");
+      return InvalidArgument("surface distance: source vertex " + std::to_string(v) + " is not finite");
     }
   }
   const TriangleBvh bvh(to);
   std::vector<double> distance(from.positions.size());
-  forEachChunk((distance.size() + kChunkSize - 1) / kChunkSize, resolveThreads(threads),
-               [&](size_t chunk) {
-                 const size_t begin = chunk * kChunkSize;
-                 const size_t end = std::min(distance.size(), begin + kChunkSize);
-                 uint32_t hint = kNone;
-                 for (size_t v = begin; v < end; ++v) {
-                   const metric::NearestHit hit = bvh.nearest(from.positions[v], hint);
-                   hint = hit.face;
-                   distance[v] = std::sqrt(hit.squaredDistance);
-                 }
-               });
+  forEachChunk((distance.size() + kChunkSize - 1) / kChunkSize, resolveThreads(threads), [&](size_t chunk) {
+    const size_t begin = chunk * kChunkSize;
+    const size_t end = std::min(distance.size(), begin + kChunkSize);
+    uint32_t hint = kNone;
+    for (size_t v = begin; v < end; ++v) {
+      const metric::NearestHit hit = bvh.nearest(from.positions[v], hint);
+      hint = hit.face;
+      distance[v] = std::sqrt(hit.squaredDistance);
+    }
+  });
   return distance;
 }
 

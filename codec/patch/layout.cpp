@@ -156,10 +156,14 @@ StatusOr<PatchLayout> PatchLayout::build(const Hierarchy& h, const std::vector<u
           g.baseEdge = c.baseEdge[i];
           g.x0 = c.point[i];
           g.x1 = c.point[i + 1];
-          if (i > 0) g.o0 = c.point[i - 1];
-          else if (c.closed && m > 2) g.o0 = c.point[m - 1];
-          if (i + 2 <= m) g.o1 = c.point[i + 2];
-          else if (c.closed && m > 2) g.o1 = c.point[i + 2 - m];
+          if (i > 0)
+            g.o0 = c.point[i - 1];
+          else if (c.closed && m > 2)
+            g.o0 = c.point[m - 1];
+          if (i + 2 <= m)
+            g.o1 = c.point[i + 2];
+          else if (c.closed && m > 2)
+            g.o1 = c.point[i + 2 - m];
           out.segments_[j].push_back(g);
         }
       }

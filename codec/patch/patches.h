@@ -41,8 +41,8 @@
 namespace patchwave {
 
 struct SeamInfo {
-  std::array<uint32_t, 2> patch{};    // the two patches, patch[0] < patch[1]
-  std::vector<uint32_t> baseEdges;    // its base edges, increasing
+  std::array<uint32_t, 2> patch{};  // the two patches, patch[0] < patch[1]
+  std::vector<uint32_t> baseEdges;  // its base edges, increasing
 };
 
 // One seam edge of some level and its four-point support along the chain: x0, x1 the

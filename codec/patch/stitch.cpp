@@ -26,8 +26,8 @@ uint32_t baseEdgeBelow(const Hierarchy& h, int j, uint32_t e) {
     // A half keeps an endpoint of its parent; an interior child keeps none.
     const Edge& pe = h.edge(j - 1, parent);
     const Edge& ce = h.edge(j, e);
-    const bool half = ce.vertex[0] == pe.vertex[0] || ce.vertex[0] == pe.vertex[1] ||
-                      ce.vertex[1] == pe.vertex[0] || ce.vertex[1] == pe.vertex[1];
+    const bool half = ce.vertex[0] == pe.vertex[0] || ce.vertex[0] == pe.vertex[1] || ce.vertex[1] == pe.vertex[0] ||
+                      ce.vertex[1] == pe.vertex[1];
     if (!half) return kNone;
     e = parent;
   }

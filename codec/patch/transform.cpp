@@ -127,9 +127,10 @@ std::vector<Vec3> analyzePatches(const Hierarchy& h, const PatchLayout& layout, 
   const Vec3* p = positions.data();
   std::vector<Vec3> reference = referenceStart(h, layout, positions, L);
   for (int j = 0; j < L; ++j)
-    forEachOdd(h, layout, j, p, reference.data(), filters, scratch, [&](uint32_t e, uint32_t k, const Vec3& predicted, const Frame& f) {
-      details[k] = toFrame(f, p[h.oddVertex(j, e)] - predicted);
-    });
+    forEachOdd(h, layout, j, p, reference.data(), filters, scratch,
+               [&](uint32_t e, uint32_t k, const Vec3& predicted, const Frame& f) {
+                 details[k] = toFrame(f, p[h.oddVertex(j, e)] - predicted);
+               });
   return details;
 }
 
@@ -145,9 +146,10 @@ std::vector<Vec3> synthesizePatches(const Hierarchy& h, const PatchLayout& layou
   Vec3* p = positions.data();
   std::vector<Vec3> reference = referenceStart(h, layout, positions, depth);
   for (int j = 0; j < depth; ++j)
-    forEachOdd(h, layout, j, p, reference.data(), filters, scratch, [&](uint32_t e, uint32_t k, const Vec3& predicted, const Frame& f) {
-      p[h.oddVertex(j, e)] = k < details.size() ? Vec3(predicted + fromFrame(f, details[k])) : predicted;
-    });
+    forEachOdd(h, layout, j, p, reference.data(), filters, scratch,
+               [&](uint32_t e, uint32_t k, const Vec3& predicted, const Frame& f) {
+                 p[h.oddVertex(j, e)] = k < details.size() ? Vec3(predicted + fromFrame(f, details[k])) : predicted;
+               });
   return positions;
 }
 

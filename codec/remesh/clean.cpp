@@ -41,10 +41,10 @@ PositionKey keyOf(const Vec3& p) {
   return k;
 }
 
-
 std::string plural(size_t n, const char* word) {
   std::string w = word;
-  if (n != 1) w = w.size() > 5 && w.compare(w.size() - 6, 6, "vertex") == 0 ? w.substr(0, w.size() - 2) + "ices" : w + "s";
+  if (n != 1)
+    w = w.size() > 5 && w.compare(w.size() - 6, 6, "vertex") == 0 ? w.substr(0, w.size() - 2) + "ices" : w + "s";
   return std::to_string(n) + " " + w;
 }
 
@@ -126,8 +126,10 @@ void dropTinyComponents(size_t n, const CleanOptions& options, std::vector<Trian
   std::vector<Triangle> kept;
   kept.reserve(faces->size());
   for (const Triangle& t : *faces) {
-    if (facesOf[components.find(t[0])] > options.tinyComponentFaces) kept.push_back(t);
-    else ++rep->droppedComponentFaces;
+    if (facesOf[components.find(t[0])] > options.tinyComponentFaces)
+      kept.push_back(t);
+    else
+      ++rep->droppedComponentFaces;
   }
   for (auto& [root, count] : facesOf) rep->droppedComponents += count <= options.tinyComponentFaces;
   faces->swap(kept);
@@ -159,8 +161,8 @@ EdgeFaces edgeFacesOf(const TriMesh& mesh) {
   for (size_t f = 0; f < mesh.triangles.size(); ++f) {
     const Triangle& t = mesh.triangles[f];
     for (int k = 0; k < 3; ++k) {
-      auto& e = edgeFaces.try_emplace(edgeKey(t[k], t[(k + 1) % 3]), std::array<uint32_t, 3>{kNone, kNone, 0})
-                    .first->second;
+      auto& e =
+          edgeFaces.try_emplace(edgeKey(t[k], t[(k + 1) % 3]), std::array<uint32_t, 3>{kNone, kNone, 0}).first->second;
       if (e[2] < 2) e[e[2]] = uint32_t(f);
       ++e[2];
     }

@@ -156,8 +156,8 @@ class Decimator {
   // leaves its curve's sideways bends to the details, which lie in the tangent plane
   // there (bunny: 88.2 % normal share with 10, 92.2 % with 100, and 82.95 dB).
   static constexpr double kBoundaryWeight = 100.0;
-  static constexpr double kMinQuality = 0.03;       // refuse new faces worse than this
-  static constexpr double kMinNormalTurn = 0.2;     // cos of the largest turn of a face
+  static constexpr double kMinQuality = 0.03;         // refuse new faces worse than this
+  static constexpr double kMinNormalTurn = 0.2;       // cos of the largest turn of a face
   static constexpr double kMinInputAgreement = 0.05;  // cos against the input normals
 
   struct Candidate {

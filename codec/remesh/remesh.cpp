@@ -3,8 +3,8 @@
 #include <chrono>
 #include <cmath>
 
-#include "metric/bvh.h"
 #include "hierarchy/hierarchy.h"
+#include "metric/bvh.h"
 #include "remesh/remesh_internal.h"
 
 namespace patchwave {

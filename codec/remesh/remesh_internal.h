@@ -5,13 +5,13 @@
 #include <functional>
 #include <vector>
 
-#include "metric/bvh.h"
 #include "hierarchy/hierarchy.h"
-#include "wavelet/transform.h"
+#include "metric/bvh.h"
 #include "patchwave/mesh.h"
 #include "patchwave/remesh.h"
 #include "patchwave/semi_regular.h"
 #include "patchwave/status.h"
+#include "wavelet/transform.h"
 
 namespace patchwave::remeshing {
 
@@ -103,7 +103,6 @@ void unfoldCorners(const InputSurface& input, const Hierarchy& h, uint32_t first
 
 // Quadrisects the base `levels` times, placing every odd vertex on the surface of
 // `mesh` (see remesh.h). Counts placements in `report` (pierced, closestPoint, ...).
-StatusOr<SemiRegularMesh> resample(const TriMesh& mesh, const BaseMesh& base, int levels,
-                                   RemeshReport* report);
+StatusOr<SemiRegularMesh> resample(const TriMesh& mesh, const BaseMesh& base, int levels, RemeshReport* report);
 
 }  // namespace patchwave::remeshing

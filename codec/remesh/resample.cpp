@@ -24,10 +24,10 @@
 #include <unordered_map>
 
 #include "core/edge_key.h"
-#include "metric/bvh.h"
 #include "hierarchy/hierarchy.h"
-#include "wavelet/transform.h"
+#include "metric/bvh.h"
 #include "remesh/remesh_internal.h"
+#include "wavelet/transform.h"
 
 namespace patchwave::remeshing {
 
@@ -35,8 +35,8 @@ namespace {
 
 // The input's boundary loops as arc-length parametrised polylines.
 struct BoundaryCurves {
-  std::vector<int> loopOf;        // per input vertex, -1 inside
-  std::vector<double> paramOf;    // per input vertex, arc length from its loop's start
+  std::vector<int> loopOf;      // per input vertex, -1 inside
+  std::vector<double> paramOf;  // per input vertex, arc length from its loop's start
   std::vector<std::vector<uint32_t>> loops;
   std::vector<std::vector<double>> arc;  // cumulative length at each loop vertex
   std::vector<double> length;
@@ -496,11 +496,16 @@ struct Resampler {
     for (uint32_t e = 0; e < edges; ++e) {
       const uint32_t odd = h.oddVertex(j, e);
       if (placement[e] == kSurface) {
-        if (loopOf[odd] >= 0) kind[odd] = kOnCurve;
-        else if (smoothed[e]) kind[odd] = kSmoothed;
-        else if (relaxed[e]) kind[odd] = kRelaxed;
-        else if (nearestPlaced[e]) kind[odd] = kClosest;
-        else kind[odd] = kPierced;
+        if (loopOf[odd] >= 0)
+          kind[odd] = kOnCurve;
+        else if (smoothed[e])
+          kind[odd] = kSmoothed;
+        else if (relaxed[e])
+          kind[odd] = kRelaxed;
+        else if (nearestPlaced[e])
+          kind[odd] = kClosest;
+        else
+          kind[odd] = kPierced;
       } else {
         // Off the input, a boundary odd vertex keeps its curve parameter, so that its
         // children return to the curve.

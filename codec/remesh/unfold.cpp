@@ -4,8 +4,8 @@
 #include <algorithm>
 #include <cmath>
 
-#include "metric/bvh.h"
 #include "hierarchy/hierarchy.h"
+#include "metric/bvh.h"
 #include "remesh/remesh_internal.h"
 
 namespace patchwave::remeshing {
@@ -215,8 +215,12 @@ struct LevelUnfolding : Unfolding {
   LevelUnfolding(const InputSurface& surface, const Hierarchy& hierarchy, int level, uint32_t movableFrom,
                  const std::vector<int>& boundaryLoop, std::vector<Vec3>* remeshed, std::vector<Vec3>* normals,
                  const std::function<void(uint32_t, bool)>& onMove)
-      : Unfolding(surface, remeshed, normals), h(hierarchy), fine(level), firstMovable(movableFrom),
-        loopOf(boundaryLoop), moved(onMove) {}
+      : Unfolding(surface, remeshed, normals),
+        h(hierarchy),
+        fine(level),
+        firstMovable(movableFrom),
+        loopOf(boundaryLoop),
+        moved(onMove) {}
 
   // The movable corners of flipped faces.
   std::vector<uint32_t> suspects() {

@@ -65,7 +65,9 @@ KMeansResult kmeans(const std::vector<double>& points, int dims, int k, int maxI
   // centres keep their start order).
   std::vector<int> order(k);
   std::iota(order.begin(), order.end(), 0);
-  auto key = [&](int c) { return std::accumulate(r.centre.begin() + c * dims, r.centre.begin() + (c + 1) * dims, 0.0); };
+  auto key = [&](int c) {
+    return std::accumulate(r.centre.begin() + c * dims, r.centre.begin() + (c + 1) * dims, 0.0);
+  };
   std::stable_sort(order.begin(), order.end(), [&](int a, int b) { return key(a) < key(b); });
   std::vector<uint8_t> rank(k);
   std::vector<double> centre(r.centre.size());

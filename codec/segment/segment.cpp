@@ -17,12 +17,24 @@ Rgb hsv(double h, double s, double v) {
   const double x = c * (1.0 - std::abs(std::fmod(hp, 2.0) - 1.0));
   double r = 0, g = 0, b = 0;
   switch (int(hp) % 6) {
-    case 0: r = c, g = x; break;
-    case 1: r = x, g = c; break;
-    case 2: g = c, b = x; break;
-    case 3: g = x, b = c; break;
-    case 4: r = x, b = c; break;
-    default: r = c, b = x; break;
+    case 0:
+      r = c, g = x;
+      break;
+    case 1:
+      r = x, g = c;
+      break;
+    case 2:
+      g = c, b = x;
+      break;
+    case 3:
+      g = x, b = c;
+      break;
+    case 4:
+      r = x, b = c;
+      break;
+    default:
+      r = c, b = x;
+      break;
   }
   const double m = v - c;
   auto byte = [](double t) { return uint8_t(std::clamp(std::lround(255.0 * t), 0L, 255L)); };
@@ -77,11 +89,11 @@ StatusOr<Partition> segment(const Hierarchy& h, const std::vector<Vec3>& details
   p.faceCluster[s] = growRegions(h, s, p.vertexCluster, options.clusters);
   for (int j = s; j > 0; --j) p.faceCluster[j - 1] = projectToCoarser(p.faceCluster[j]);
   p.patchOfBaseFace = connectedPatches(h, 0, p.faceCluster[0], &p.clusterOfPatch);
-  const uint32_t minFaces = options.sizes.minFaces >= 0 ? uint32_t(options.sizes.minFaces)
-                                                       : std::max<uint32_t>(2, h.faceCount(0) / 64);
+  const uint32_t minFaces =
+      options.sizes.minFaces >= 0 ? uint32_t(options.sizes.minFaces) : std::max<uint32_t>(2, h.faceCount(0) / 64);
   const size_t merged = minFaces > 1 ? mergeSmallPatches(h, minFaces, &p.patchOfBaseFace, &p.clusterOfPatch) : 0;
-  const uint32_t maxFaces = options.sizes.maxFaces >= 0 ? uint32_t(options.sizes.maxFaces)
-                                                       : std::max<uint32_t>(16, h.faceCount(0) / 8);
+  const uint32_t maxFaces =
+      options.sizes.maxFaces >= 0 ? uint32_t(options.sizes.maxFaces) : std::max<uint32_t>(16, h.faceCount(0) / 8);
   const size_t regions = p.patchCount();  // the segmentation's, before cutting (Table 1)
   const size_t split = maxFaces > 0 ? splitLargePatches(h, maxFaces, &p.patchOfBaseFace, &p.clusterOfPatch) : 0;
 

@@ -31,8 +31,7 @@ std::vector<double> normalizeLevel(const std::vector<double>& values, double tri
 
 // Per detail level j: the normalised magnitudes (and, when `polarAngle`, the normalised
 // polar angles in `angles`) of its coefficients, in edge order.
-std::vector<std::vector<double>> normalizedMagnitudes(const Hierarchy& hierarchy,
-                                                      const std::vector<Vec3>& localDetails,
+std::vector<std::vector<double>> normalizedMagnitudes(const Hierarchy& hierarchy, const std::vector<Vec3>& localDetails,
                                                       double trimSigmas,
                                                       std::vector<std::vector<double>>* angles = nullptr);
 
@@ -64,8 +63,8 @@ std::vector<double> aggregateOnto(const Hierarchy& hierarchy, const std::vector<
 // when no label changes. Clusters are renumbered by ascending sum of their centre's
 // coordinates, so 0 is the smoothest; an empty cluster keeps its centre.
 struct KMeansResult {
-  std::vector<uint8_t> label;   // per point
-  std::vector<double> centre;   // k x dims, row-major, in the final order
+  std::vector<uint8_t> label;  // per point
+  std::vector<double> centre;  // k x dims, row-major, in the final order
   int iterations = 0;
 };
 KMeansResult kmeans(const std::vector<double>& points, int dims, int k, int maxIterations = 100);

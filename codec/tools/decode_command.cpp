@@ -81,8 +81,9 @@ Command addDecodeCommand(CLI::App& app) {
   CLI::App* decode = app.add_subcommand("decode", "Decode a bundle, or a prefix of it, to a mesh");
   decode->add_option("IN", c->input, "Bundle (.pwb)")->required();
   decode->add_option("-o,--output", c->output, "Mesh to write (PLY, OBJ, GLB)")->required();
-  decode->add_option("--bytes", c->bytes, "Spend N bytes (header, index, base and streams) in the encoder's "
-                                          "rate-distortion order");
+  decode->add_option("--bytes", c->bytes,
+                     "Spend N bytes (header, index, base and streams) in the encoder's "
+                     "rate-distortion order");
   decode->add_option("--prefix", c->prefixBytes, "Decode only the first N bytes of the file (an interrupted download)");
   decode->add_option("--roi", c->roi, "Region of interest: patches P[,P...] (their streams and seams)");
   decode->add_option("--others", c->others,

@@ -7,8 +7,8 @@
 
 #include "command_util.h"
 #include "commands.h"
-#include "patchwave/encode.h"
 #include "hierarchy/hierarchy.h"
+#include "patchwave/encode.h"
 #include "patchwave/io.h"
 #include "remesh_command.h"
 

@@ -9,8 +9,8 @@
 
 #include "command_util.h"
 #include "commands.h"
-#include "patchwave/bundle.h"
 #include "hierarchy/hierarchy.h"
+#include "patchwave/bundle.h"
 #include "patchwave/io.h"
 #include "patchwave/topology.h"
 #include "remesh_command.h"
@@ -69,8 +69,10 @@ void printMesh(const json& j) {
   std::printf("  boundary loops        %zu (%zu edges)\n", j["boundary_loops"].get<size_t>(),
               j["boundary_edges"].get<size_t>());
   std::printf("  components            %zu\n", j["components"].get<size_t>());
-  if (j["genus"].is_null()) std::printf("  genus                 - (non-manifold)\n");
-  else std::printf("  genus                 %lld\n", j["genus"].get<long long>());
+  if (j["genus"].is_null())
+    std::printf("  genus                 - (non-manifold)\n");
+  else
+    std::printf("  genus                 %lld\n", j["genus"].get<long long>());
   std::printf("  euler characteristic  %lld\n", j["euler_characteristic"].get<long long>());
   std::printf("  non-manifold edges    %zu\n", j["non_manifold_edges"].get<size_t>());
   std::printf("  non-manifold vertices %zu\n", j["non_manifold_vertices"].get<size_t>());
@@ -86,9 +88,7 @@ void printMesh(const json& j) {
                 j["base_vertices"].get<unsigned>(), j["base_faces"].get<size_t>());
 }
 
-bool isBundlePath(const std::string& path) {
-  return path.size() >= 4 && path.compare(path.size() - 4, 4, ".pwb") == 0;
-}
+bool isBundlePath(const std::string& path) { return path.size() >= 4 && path.compare(path.size() - 4, 4, ".pwb") == 0; }
 
 // Index record of stream s (a patch's or a seam's), with its chunk's length and CRC.
 json streamJson(const BundleIndex& index, uint32_t s) {
@@ -96,11 +96,19 @@ json streamJson(const BundleIndex& index, uint32_t s) {
   const ChunkRecord& chunk = index.chunks[stream.chunk];
   json points = json::array();
   for (const TruncationRecord& t : stream.truncation) points.push_back({{"bytes", t.bytes}, {"rms", t.rmsError}});
-  return {{"chunk", stream.chunk}, {"cluster", stream.cluster}, {"filter", stream.filter == 0 ? "butterfly" : "linear"},
-          {"normal_shift", stream.normalShift}, {"step", stream.step},
-          {"complete", bool(stream.flags & kStreamComplete)}, {"crc32", chunk.crc32},
-          {"length", chunk.length}, {"bbox_min", stream.boxMin}, {"bbox_max", stream.boxMax},
-          {"cone_axis", stream.coneAxis}, {"cone_cos", stream.coneCos}, {"truncation", points}};
+  return {{"chunk", stream.chunk},
+          {"cluster", stream.cluster},
+          {"filter", stream.filter == 0 ? "butterfly" : "linear"},
+          {"normal_shift", stream.normalShift},
+          {"step", stream.step},
+          {"complete", bool(stream.flags & kStreamComplete)},
+          {"crc32", chunk.crc32},
+          {"length", chunk.length},
+          {"bbox_min", stream.boxMin},
+          {"bbox_max", stream.boxMax},
+          {"cone_axis", stream.coneAxis},
+          {"cone_cos", stream.coneCos},
+          {"truncation", points}};
 }
 
 json bundleJson(const std::string& path, const std::vector<uint8_t>& file) {
@@ -143,16 +151,17 @@ json bundleJson(const std::string& path, const std::vector<uint8_t>& file) {
 }
 
 void printBundle(const json& j) {
-  std::printf("%s: Patchwave bundle %s, %llu bytes (%.3f bits per input vertex)\n", j["file"].get<std::string>().c_str(),
-              j["version"].get<std::string>().c_str(), j["file_size"].get<unsigned long long>(),
-              j["bits_per_input_vertex"].get<double>());
+  std::printf("%s: Patchwave bundle %s, %llu bytes (%.3f bits per input vertex)\n",
+              j["file"].get<std::string>().c_str(), j["version"].get<std::string>().c_str(),
+              j["file_size"].get<unsigned long long>(), j["bits_per_input_vertex"].get<double>());
   std::printf("  input %u vertices, %u faces; base %u vertices, %u faces; %d levels\n",
               j["input_vertices"].get<unsigned>(), j["input_faces"].get<unsigned>(), j["base_vertices"].get<unsigned>(),
               j["base_faces"].get<unsigned>(), j["levels"].get<int>());
   if (j.contains("remesh")) printRemeshRecord(j["remesh"]);
   for (const json& c : j["chunks"])
     std::printf("  chunk %-5s offset %10llu length %10llu crc32 %08x\n", c["kind"].get<std::string>().c_str(),
-                c["offset"].get<unsigned long long>(), c["length"].get<unsigned long long>(), c["crc32"].get<unsigned>());
+                c["offset"].get<unsigned long long>(), c["length"].get<unsigned long long>(),
+                c["crc32"].get<unsigned>());
   std::printf("  %zu patches, %zu seams, %zu fetch steps, %zu extension sections\n", j["patches"].size(),
               j["seams"].size(), j["fetch_order"].size(), j["extensions"].get<size_t>());
   int n = 0;
@@ -175,12 +184,16 @@ void printBundle(const json& j) {
 void runInfo(const InfoCommand& c) {
   if (isBundlePath(c.file)) {
     const json j = bundleJson(c.file, orFail(readFile(c.file)));
-    if (c.json) printJson(j);
-    else printBundle(j);
+    if (c.json)
+      printJson(j);
+    else
+      printBundle(j);
   } else {
     const json j = meshJson(c.file, orFail(readMesh(c.file)));
-    if (c.json) printJson(j);
-    else printMesh(j);
+    if (c.json)
+      printJson(j);
+    else
+      printMesh(j);
   }
 }
 

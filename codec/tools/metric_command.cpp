@@ -29,8 +29,11 @@ json distanceJson(const SurfaceDistance& d) {
   auto side = [](const OneSidedDistance& s) {
     return json{{"rms", s.rms}, {"mean", s.mean}, {"hausdorff", s.hausdorff}, {"samples", s.samples}};
   };
-  return {{"rms", d.rms},           {"hausdorff", d.hausdorff},          {"diagonal", d.diagonal},
-          {"psnr", std::isfinite(d.psnr) ? json(d.psnr) : json("inf")},   {"forward", side(d.forward)},
+  return {{"rms", d.rms},
+          {"hausdorff", d.hausdorff},
+          {"diagonal", d.diagonal},
+          {"psnr", std::isfinite(d.psnr) ? json(d.psnr) : json("inf")},
+          {"forward", side(d.forward)},
           {"backward", side(d.backward)}};
 }
 

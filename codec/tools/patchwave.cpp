@@ -15,9 +15,9 @@ int main(int argc, char** argv) {
   app.set_version_flag("--version", "patchwave 0.1.0");
   // In the order --help lists them (a braced list registers them left to right).
   const std::vector<tools::Command> commands = {
-      tools::addInfoCommand(app),   tools::addMetricCommand(app), tools::addSubdivideCommand(app),
-      tools::addConvertCommand(app), tools::addNoiseCommand(app), tools::addEncodeCommand(app),
-      tools::addRemeshCommand(app), tools::addSegmentCommand(app), tools::addDecodeCommand(app)};
+      tools::addInfoCommand(app),    tools::addMetricCommand(app),  tools::addSubdivideCommand(app),
+      tools::addConvertCommand(app), tools::addNoiseCommand(app),   tools::addEncodeCommand(app),
+      tools::addRemeshCommand(app),  tools::addSegmentCommand(app), tools::addDecodeCommand(app)};
 
   try {
     app.parse(argc, argv);

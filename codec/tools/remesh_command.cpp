@@ -26,25 +26,26 @@ double secondsSince(std::chrono::steady_clock::time_point t0) {
   return std::chrono::duration<double>(std::chrono::steady_clock::now() - t0).count();
 }
 
-void printReport(const std::string& path, const RemeshReport& r, size_t srVertices, size_t srFaces,
-                 double seconds) {
+void printReport(const std::string& path, const RemeshReport& r, size_t srVertices, size_t srFaces, double seconds) {
   for (const std::string& note : r.clean.notes) std::printf("  repaired: %s\n", note.c_str());
-  std::printf("  input %zu vertices, %zu faces -> %zu vertices, %zu faces (%.2f x input vertices)\n",
-              r.inputVertices, r.inputFaces, srVertices, srFaces, double(srVertices) / double(r.inputVertices));
-  std::printf("  base %zu vertices, %zu faces (asked %zu), %d levels\n", r.baseVertices, r.baseFaces,
-              r.targetBaseFaces, r.levels);
+  std::printf("  input %zu vertices, %zu faces -> %zu vertices, %zu faces (%.2f x input vertices)\n", r.inputVertices,
+              r.inputFaces, srVertices, srFaces, double(srVertices) / double(r.inputVertices));
+  std::printf("  base %zu vertices, %zu faces (asked %zu), %d levels\n", r.baseVertices, r.baseFaces, r.targetBaseFaces,
+              r.levels);
   const size_t placed = r.pierced + r.closestPoint + r.relaxed + r.smoothed + r.midpoint + r.boundaryCurve;
-  std::printf("  odd vertices: %zu pierced along the normal (%.1f%%), %zu closest point, %zu relaxed, "
-              "%zu smoothed, %zu midpoint, %zu on boundary curves\n",
-              r.pierced, placed ? 100.0 * double(r.pierced) / double(placed) : 0.0, r.closestPoint, r.relaxed,
-              r.smoothed, r.midpoint, r.boundaryCurve);
+  std::printf(
+      "  odd vertices: %zu pierced along the normal (%.1f%%), %zu closest point, %zu relaxed, "
+      "%zu smoothed, %zu midpoint, %zu on boundary curves\n",
+      r.pierced, placed ? 100.0 * double(r.pierced) / double(placed) : 0.0, r.closestPoint, r.relaxed, r.smoothed,
+      r.midpoint, r.boundaryCurve);
   std::printf("  remeshing error vs %s: RMS %.6g, Hausdorff %.6g (diagonal %.6g), PSNR %.2f dB\n", path.c_str(),
               r.distance.rms, r.distance.hausdorff, r.distance.diagonal, r.distance.psnr);
   std::printf("  normal share of detail energy (Butterfly, decoder frames): %.2f%%\n",
               100.0 * r.details.overall.normalShare());
-  std::printf("  minimum angle %.2f deg, %.3f%% of faces with an angle below 5 deg; flipped faces: %zu vs parent, "
-              "%zu vs input\n",
-              r.minAngleDegrees, 100.0 * r.sliverShare, r.flippedVsParent, r.flippedVsInput);
+  std::printf(
+      "  minimum angle %.2f deg, %.3f%% of faces with an angle below 5 deg; flipped faces: %zu vs parent, "
+      "%zu vs input\n",
+      r.minAngleDegrees, 100.0 * r.sliverShare, r.flippedVsParent, r.flippedVsInput);
   const TopologyStats& a = r.inputTopology;
   const TopologyStats& b = r.outputTopology;
   std::printf("  topology: genus %lld -> %lld, boundary loops %zu -> %zu, components %zu -> %zu, manifold %s: %s\n",
@@ -127,8 +128,10 @@ Command addRemeshCommand(CLI::App& app) {
   auto c = std::make_shared<RemeshCommand>();
   CLI::App* remesh = app.add_subcommand("remesh", "Remesh any manifold triangle mesh to a semi-regular one");
   remesh->add_option("IN", c->input, "Input mesh")->required();
-  remesh->add_option("-o,--output", c->output, "Semi-regular mesh to write (base vertices first, "
-                                               "faces in hierarchical order)")
+  remesh
+      ->add_option("-o,--output", c->output,
+                   "Semi-regular mesh to write (base vertices first, "
+                   "faces in hierarchical order)")
       ->required();
   addRemeshSizeOptions(remesh, &c->options);
   remesh->add_flag("--json", c->json, "Print the report as JSON");
@@ -155,23 +158,22 @@ nlohmann::json remeshRecordJson(const BundleIndex& index) {
 void printRemeshRecord(const nlohmann::json& j) {
   std::string repairs;
   for (const auto& r : j["repairs"]) repairs += (repairs.empty() ? "" : ", ") + r.get<std::string>();
-  std::printf("  remeshed from the input: %u vertices, PSNR %.2f dB (RMS %.4g, Hausdorff %.4g), normal share %.2f%%, "
-              "min angle %.2f deg, %u flipped faces%s%s\n",
-              j["vertices"].get<unsigned>(), j["psnr"].get<double>(), j["rms"].get<double>(),
-              j["hausdorff"].get<double>(), 100.0 * j["normal_share"].get<double>(),
-              j["min_angle_degrees"].get<double>(), j["flipped_faces"].get<unsigned>(),
-              repairs.empty() ? "" : "; repaired: ", repairs.c_str());
+  std::printf(
+      "  remeshed from the input: %u vertices, PSNR %.2f dB (RMS %.4g, Hausdorff %.4g), normal share %.2f%%, "
+      "min angle %.2f deg, %u flipped faces%s%s\n",
+      j["vertices"].get<unsigned>(), j["psnr"].get<double>(), j["rms"].get<double>(), j["hausdorff"].get<double>(),
+      100.0 * j["normal_share"].get<double>(), j["min_angle_degrees"].get<double>(), j["flipped_faces"].get<unsigned>(),
+      repairs.empty() ? "" : "; repaired: ", repairs.c_str());
 }
 
-StatusOr<SemiRegularMesh> remeshForEncode(const TriMesh& mesh, const std::string& path,
-                                          const RemeshOptions& options, EncodeSource* source) {
+StatusOr<SemiRegularMesh> remeshForEncode(const TriMesh& mesh, const std::string& path, const RemeshOptions& options,
+                                          EncodeSource* source) {
   const auto t0 = std::chrono::steady_clock::now();
   RemeshReport report;
   auto sr = remesh(mesh, options, &report);
   if (!sr.ok()) return Status(sr.status().code(), path + ": " + sr.status().message());
   std::printf("%s: irregular, remeshed first\n", path.c_str());
-  printReport(path, report, sr->positions.size(), size_t(sr->baseFaces.size()) << (2 * sr->levels),
-              secondsSince(t0));
+  printReport(path, report, sr->positions.size(), size_t(sr->baseFaces.size()) << (2 * sr->levels), secondsSince(t0));
   source->inputVertices = uint32_t(mesh.positions.size());
   source->inputFaces = uint32_t(mesh.triangles.size());
   source->remeshRms = report.distance.rms;

@@ -21,8 +21,8 @@ void addRemeshSizeOptions(CLI::App* app, RemeshOptions* options, const std::stri
 
 // For encode: remeshes `mesh` (read from `path`), prints the report, and records the
 // remeshing error and the input's size in `source`.
-StatusOr<SemiRegularMesh> remeshForEncode(const TriMesh& mesh, const std::string& path,
-                                          const RemeshOptions& options, EncodeSource* source);
+StatusOr<SemiRegularMesh> remeshForEncode(const TriMesh& mesh, const std::string& path, const RemeshOptions& options,
+                                          EncodeSource* source);
 
 // `info` of a bundle: its 'RMSH' section as JSON, and as text from that JSON.
 nlohmann::json remeshRecordJson(const BundleIndex& index);

@@ -34,15 +34,15 @@ SemiRegularMesh semiRegularOrFail(const TriMesh& mesh, const std::string& path, 
 void printSegmentTable(const std::string& name, const Partition* byRule[2]) {
   const SegmentStatistics& a = byRule[0]->stats;
   const SegmentStatistics& b = byRule[1]->stats;
-  std::printf("  %-24s %8s %8s %9s %8s %9s %8s\n", "", "# vtx", "# face", "# reg. 1", "% rough", "# reg. 2",
-              "% rough");
+  std::printf("  %-24s %8s %8s %9s %8s %9s %8s\n", "", "# vtx", "# face", "# reg. 1", "% rough", "# reg. 2", "% rough");
   std::printf("  %-24s %8zu %8zu %9zu %7.1f%% %9zu %7.1f%%\n", name.c_str(), a.vertices, a.faces, a.regions,
               100 * a.roughShare, b.regions, 100 * b.roughShare);
   for (int r = 0; r < 2; ++r) {
     const SegmentStatistics& s = byRule[r]->stats;
-    std::printf("  rule %d: classified on level %d: %zu regions, %.1f%% rough faces there; %zu small patches merged, "
-                "%zu pieces cut from large ones\n",
-                r + 1, s.supportLevel, s.supportRegions, 100 * s.supportRoughShare, s.mergedRegions, s.splitRegions);
+    std::printf(
+        "  rule %d: classified on level %d: %zu regions, %.1f%% rough faces there; %zu small patches merged, "
+        "%zu pieces cut from large ones\n",
+        r + 1, s.supportLevel, s.supportRegions, 100 * s.supportRoughShare, s.mergedRegions, s.splitRegions);
   }
 }
 
@@ -84,8 +84,10 @@ Command addSegmentCommand(CLI::App& app) {
   CLI::App* segment = app.add_subcommand("segment", "Segment a semi-regular mesh into patches by wavelet roughness");
   segment->add_option("IN", c->input, "Semi-regular mesh (subdivision connectivity, any vertex order)")->required();
   segment->add_option("-o,--output", c->output, "PLY to write: the finest mesh, faces coloured by patch")->required();
-  segment->add_option("--rule", c->rule, "Patches written: rule 1 (first resolution level, projected to the base) "
-                                         "or 2 (base level); the table shows both")
+  segment
+      ->add_option("--rule", c->rule,
+                   "Patches written: rule 1 (first resolution level, projected to the base) "
+                   "or 2 (base level); the table shows both")
       ->check(CLI::IsMember({1, 2}));
   segment->add_option("--clusters", c->options.clusters, "K-means clusters (smooth to rough)")
       ->check(CLI::Range(1, 16));

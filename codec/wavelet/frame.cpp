@@ -29,7 +29,7 @@ Frame frameFromStencil(const OddStencil& s, const Vec3* p) {
   const Vec3& a = p[s.a];
   const Vec3& b = p[s.b];
   Vec3 n0, n1;
-  const bool have0 = unitNormal(a, b, p[s.c], &n0);        // face (a, b, c)
+  const bool have0 = unitNormal(a, b, p[s.c], &n0);                  // face (a, b, c)
   const bool have1 = s.d != kNone && unitNormal(b, a, p[s.d], &n1);  // face (b, a, d)
   Vec3 normal = Vec3::UnitZ();
   if (have0 && have1) {

@@ -8,8 +8,8 @@ namespace wavelet_detail {
 namespace {
 
 // One-ring of v into scratch buffer `which`; returns the valence.
-size_t ringOf(const Hierarchy& h, int level, uint32_t v, PredictionScratch& scratch, int which,
-              bool* boundary, const uint32_t** ring) {
+size_t ringOf(const Hierarchy& h, int level, uint32_t v, PredictionScratch& scratch, int which, bool* boundary,
+              const uint32_t** ring) {
   constexpr size_t kTypical = 32;
   uint32_t* out = scratch.ring(which, kTypical);
   size_t n = h.oneRing(level, v, out, kTypical, boundary);
@@ -25,8 +25,8 @@ bool isExtraordinary(size_t valence, bool boundary) { return !boundary && valenc
 
 // 3/4 v + sum_j s_j e_j with the ring rotated to start at the other endpoint `w`.
 // Returns false if w is not in the ring (cannot happen on a valid hierarchy).
-bool modifiedStencil(const Vec3* p, uint32_t v, uint32_t w, const uint32_t* ring, size_t k,
-                     PredictionScratch& scratch, Vec3* out) {
+bool modifiedStencil(const Vec3* p, uint32_t v, uint32_t w, const uint32_t* ring, size_t k, PredictionScratch& scratch,
+                     Vec3* out) {
   size_t start = 0;
   while (start < k && ring[start] != w) ++start;
   if (start == k) return false;
@@ -42,9 +42,8 @@ bool modifiedStencil(const Vec3* p, uint32_t v, uint32_t w, const uint32_t* ring
 
 }  // namespace
 
-Vec3 predictFromStencil(const Hierarchy& h, int level, const OddStencil& s, const Vec3* p,
-                        WaveletFilter filter, PredictionScratch& scratch, StencilRule* rule,
-                        const VertexMask* mask) {
+Vec3 predictFromStencil(const Hierarchy& h, int level, const OddStencil& s, const Vec3* p, WaveletFilter filter,
+                        PredictionScratch& scratch, StencilRule* rule, const VertexMask* mask) {
   StencilRule used = StencilRule::kMidpoint;
   Vec3 result;
   const Vec3& a = p[s.a];
@@ -95,8 +94,7 @@ Vec3 predictFromStencil(const Hierarchy& h, int level, const OddStencil& s, cons
       const Vec3 w2 = s.wing[2] != kNone ? p[s.wing[2]] : Vec3(a + d - b);
       const Vec3 w3 = s.wing[3] != kNone ? p[s.wing[3]] : Vec3(b + d - a);
       result = 0.5 * (a + b) + 0.125 * (c + d) - 0.0625 * ((w0 + w1) + (w2 + w3));
-      const bool complete = s.wing[0] != kNone && s.wing[1] != kNone && s.wing[2] != kNone &&
-                            s.wing[3] != kNone;
+      const bool complete = s.wing[0] != kNone && s.wing[1] != kNone && s.wing[2] != kNone && s.wing[3] != kNone;
       used = complete ? StencilRule::kRegular : StencilRule::kReflectedWings;
     }
   }
@@ -108,8 +106,7 @@ Vec3 predictFromStencil(const Hierarchy& h, int level, const OddStencil& s, cons
 
 Vec3 predict(const Hierarchy& h, int level, uint32_t edge, const Vec3* positions, WaveletFilter filter,
              PredictionScratch& scratch, StencilRule* rule) {
-  return wavelet_detail::predictFromStencil(h, level, h.stencil(level, edge), positions, filter, scratch,
-                                            rule);
+  return wavelet_detail::predictFromStencil(h, level, h.stencil(level, edge), positions, filter, scratch, rule);
 }
 
 }  // namespace patchwave

@@ -65,7 +65,7 @@ class PredictionScratch {
 
  private:
   std::vector<uint32_t> ring_[2];
-  std::vector<double> weights_;     // valence k at offset k (k - 1) / 2
+  std::vector<double> weights_;  // valence k at offset k (k - 1) / 2
   std::vector<uint8_t> haveWeights_;
 };
 
@@ -85,8 +85,8 @@ void modifiedButterflyWeights(size_t valence, double* out);
 
 // Prediction of the odd vertex of edge e of level j from level-j positions
 // (positions[v] for v < vertexCount(level)).
-Vec3 predict(const Hierarchy& hierarchy, int level, uint32_t edge, const Vec3* positions,
-             WaveletFilter filter, PredictionScratch& scratch, StencilRule* rule = nullptr);
+Vec3 predict(const Hierarchy& hierarchy, int level, uint32_t edge, const Vec3* positions, WaveletFilter filter,
+             PredictionScratch& scratch, StencilRule* rule = nullptr);
 
 // Orthonormal frame at the odd vertex of edge e of level j, from level-j positions:
 // - normal: the normalised sum of the unit normals of the edge's one or two faces. Unit
@@ -105,9 +105,7 @@ Vec3 toFrame(const Frame& frame, const Vec3& v);
 Vec3 fromFrame(const Frame& frame, const Vec3& components);
 
 // Coefficient index of the first detail of a level: vertexCount(level) - vertexCount(0).
-inline size_t detailOffset(const Hierarchy& h, int level) {
-  return size_t(h.vertexCount(level)) - h.vertexCount(0);
-}
+inline size_t detailOffset(const Hierarchy& h, int level) { return size_t(h.vertexCount(level)) - h.vertexCount(0); }
 
 // Details of every level (detailOffset(h, levels()) entries) from the finest positions
 // (vertexCount(levels()) entries; an empty result if there are fewer).
@@ -119,16 +117,14 @@ std::vector<Vec3> analyze(const Hierarchy& hierarchy, const std::vector<Vec3>& p
 // `positions` to vertexCount(level + 1) if shorter. `details` points
 // at this level's edgeCount(level) details (the block at detailOffset(h, level)), or is
 // nullptr for pure subdivision. `scratch` may be nullptr (then a local one is used).
-void synthesizeLevel(const Hierarchy& hierarchy, int level, const Vec3* details,
-                     const WaveletOptions& options, std::vector<Vec3>* positions,
-                     PredictionScratch* scratch = nullptr);
+void synthesizeLevel(const Hierarchy& hierarchy, int level, const Vec3* details, const WaveletOptions& options,
+                     std::vector<Vec3>* positions, PredictionScratch* scratch = nullptr);
 
 // Positions of level `depth` (levels() when negative or too large) from the base
 // positions and the details. A level whose block lies beyond details.size() is
 // subdivided without details, so empty `details` gives the pure subdivision surface.
 std::vector<Vec3> synthesize(const Hierarchy& hierarchy, const std::vector<Vec3>& basePositions,
-                             const std::vector<Vec3>& details, const WaveletOptions& options = {},
-                             int depth = -1);
+                             const std::vector<Vec3>& details, const WaveletOptions& options = {}, int depth = -1);
 
 // Statistics of details in local-frame components (analyze with localFrame = true).
 DetailStatistics detailStatistics(const Hierarchy& hierarchy, const std::vector<Vec3>& localDetails);

@@ -24,9 +24,9 @@ struct VertexMask {
 // With a mask, the stencil's unavailable wings and boundary neighbours must already be
 // kNone; a ring holding an unavailable vertex makes its centre count as a boundary
 // vertex, and a boundary edge missing one neighbour takes the three-point rule.
-Vec3 predictFromStencil(const Hierarchy& hierarchy, int level, const OddStencil& stencil,
-                        const Vec3* positions, WaveletFilter filter, PredictionScratch& scratch,
-                        StencilRule* rule, const VertexMask* mask = nullptr);
+Vec3 predictFromStencil(const Hierarchy& hierarchy, int level, const OddStencil& stencil, const Vec3* positions,
+                        WaveletFilter filter, PredictionScratch& scratch, StencilRule* rule,
+                        const VertexMask* mask = nullptr);
 Frame frameFromStencil(const OddStencil& stencil, const Vec3* positions);
 // The frame of a given unit normal with the tangent along b - a (frameFromStencil's rules).
 Frame frameFromNormal(const Vec3& normal, const Vec3& a, const Vec3& b);

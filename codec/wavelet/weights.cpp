@@ -10,7 +10,7 @@ namespace patchwave {
 namespace {
 
 constexpr double kQuarterPi = 0x1.921fb54442d18p-1;  // pi / 4, correctly rounded
-constexpr int kTerms = 11;                              // x^20/20! < 1e-21 on [0, pi/4]
+constexpr int kTerms = 11;                           // x^20/20! < 1e-21 on [0, pi/4]
 
 // Taylor coefficients 1/(2i)! (cosine) and 1/(2i+1)! (sine) with alternating signs, by
 // division, so that no decimal literal has to be trusted.
@@ -61,11 +61,11 @@ double cosTwoPiFraction(int64_t numerator, int64_t denominator) {
   int64_t q = 8 * n;
   if (q > 4 * d) q = 8 * d - q;  // cos(2 pi - x) = cos x
   double sign = 1.0;
-  if (q > 2 * d) {               // cos(pi - x) = -cos x
+  if (q > 2 * d) {  // cos(pi - x) = -cos x
     q = 4 * d - q;
     sign = -1.0;
   }
-  if (q > d) {                   // cos(pi/2 - x) = sin x
+  if (q > d) {  // cos(pi/2 - x) = sin x
     const double x = kQuarterPi * (double(2 * d - q) / double(d));
     return sign * sinSmall(x);
   }

@@ -5,9 +5,9 @@
 #include <cmath>
 #include <cstring>
 
+#include "coding/range_coder.h"
 #include "core/crc32.h"
 #include "patchwave/bundle.h"
-#include "coding/range_coder.h"
 
 using namespace patchwave;
 
@@ -45,7 +45,7 @@ BundleIndex sampleIndex() {
   StreamRecord second = patch;
   second.chunk = 2;
   second.cluster = 1;
-  second.step = 0.002;  // its own step
+  second.step = 0.002;        // its own step
   second.truncation.clear();  // a doubling table: stored as its errors alone
   for (const uint32_t b : doublingTruncationBytes(300)) second.truncation.push_back({b, storedRmsError(3.0 / b)});
   StreamRecord seam = patch;
@@ -306,8 +306,8 @@ TEST_CASE("damaged headers and indexes are refused with a reason", "[bundle]") {
     b = good;
     b[4] = older;
     reseal(&b);
-    CHECK_THAT(refusal(b), Catch::Contains("bundle version " + std::to_string(older) + ".x") &&
-                               Catch::Contains("re-encode"));
+    CHECK_THAT(refusal(b),
+               Catch::Contains("bundle version " + std::to_string(older) + ".x") && Catch::Contains("re-encode"));
   }
   b[4] = 6;
   reseal(&b);
@@ -379,7 +379,8 @@ TEST_CASE("varints: truncated, overlong and out of range ones are refused", "[bu
   plain.extensions.clear();
   std::vector<uint8_t> b = writeBundleHeaderAndIndex(plain);
   REQUIRE(b.back() == 0);  // no sections
-  CHECK_THAT(refusal(spliced(b, b.size() - 1, 1, {0x80})), Catch::Contains("truncated varint (extension section count)"));
+  CHECK_THAT(refusal(spliced(b, b.size() - 1, 1, {0x80})),
+             Catch::Contains("truncated varint (extension section count)"));
   // Zero patches.
   CHECK_THAT(refusal(spliced(good, kCountsAt, 1, {0x00})), Catch::Contains("0 patches"));
   // More seams than the index holds.
@@ -468,7 +469,6 @@ TEST_CASE("stream record fields out of range are refused", "[bundle]") {
   b[seamPointsAt] = 100;  // more than the bytes left
   reseal(&b);
   CHECK_THAT(refusal(b), Catch::Contains("seam 0: 100 truncation points"));
-
 }
 
 // The stream fields block as the index codes it (index.cpp), from values that may be
@@ -476,7 +476,7 @@ TEST_CASE("stream record fields out of range are refused", "[bundle]") {
 // not) point 0's change as given and its decrements.
 struct StreamValues {
   bool seam;
-  std::vector<int64_t> errors;              // point 0's change, then decrements
+  std::vector<int64_t> errors;             // point 0's change, then decrements
   std::array<int64_t, 3> planes{0, 0, 0};  // changes from the stream before's
 };
 std::vector<uint8_t> codedFields(const std::vector<StreamValues>& streams) {
@@ -539,7 +539,8 @@ std::vector<StreamValues> sampleValues(const BundleIndex& index) {
     }
     StreamValues values{seam, v};
     for (int k = 0; k < 3; ++k)
-      values.planes[k] = int64_t(index.stream(s).streamHeader[1 + k]) - (s ? index.stream(s - 1).streamHeader[1 + k] : 0);
+      values.planes[k] =
+          int64_t(index.stream(s).streamHeader[1 + k]) - (s ? index.stream(s - 1).streamHeader[1 + k] : 0);
     out.push_back(values);
   }
   return out;
@@ -679,7 +680,8 @@ TEST_CASE("the partition: ids and seam pairs are checked", "[bundle]") {
   CHECK_THAT(refusal(with(samplePartition(1, {1, 1}))), Catch::Contains("seam joins patches 1 and 1 of 2"));
   CHECK_THAT(refusal(with(samplePartition(1, {1, 0}))), Catch::Contains("seam joins patches 1 and 0 of 2"));
   // A change to the patch the faces had already: not the one encoding.
-  CHECK_THAT(refusal(with(samplePartition(0, {0, 1}))), Catch::Contains("base face 10: a patch change to the same patch 0"));
+  CHECK_THAT(refusal(with(samplePartition(0, {0, 1}))),
+             Catch::Contains("base face 10: a patch change to the same patch 0"));
   // Cut short, it reads zeros: all faces in patch 0 and the seam (0, 0).
   CHECK_THAT(refusal(with({0})), Catch::Contains("seam joins patches 0 and 0 of 2"));
   // A length past the index.
@@ -848,8 +850,9 @@ TEST_CASE("patch ids cost little in runs, nothing for one patch", "[bundle]") {
   // A face naming a patch past the count is refused.
   const BundleIndex three = withPatches(3, 20);
   const std::vector<uint8_t> b = writeBundleHeaderAndIndex(three);
-  const std::vector<uint8_t> bad = spliced(b, kCountsAt + 2, size_t(b[kCountsAt + 2]) + 1,
-                                           codedPartition(2, 3, std::vector<std::array<uint32_t, 3>>(19, {0, 0, 0}), {}));
+  const std::vector<uint8_t> bad =
+      spliced(b, kCountsAt + 2, size_t(b[kCountsAt + 2]) + 1,
+              codedPartition(2, 3, std::vector<std::array<uint32_t, 3>>(19, {0, 0, 0}), {}));
   CHECK_THAT(refusal(bad), Catch::Contains("base face 0 names patch 3 of 3"));
 }
 
@@ -868,7 +871,6 @@ TEST_CASE("doubling tables: points from the length, stored as errors alone", "[b
   BundleIndex explicitPoints = index;
   explicitPoints.patches[1].truncation[3].bytes = 65;  // no longer the doubling points
   CHECK(writeBundleHeaderAndIndex(explicitPoints).size() >= writeBundleHeaderAndIndex(index).size() + 1 + 6);
-
 }
 
 TEST_CASE("a seam's box and cone, when its patches' together, are implied", "[bundle]") {
@@ -903,7 +905,11 @@ TEST_CASE("a seam's box and cone, when its patches' together, are implied", "[bu
   CHECK(otherBack->seams[0].boxMax[0] >= 0.5f);
   CHECK(otherBack->seams[0].boxMax[0] < 1.0f);
   // A patch may not claim it (it has no two patches).
-  const size_t flagsAt = fieldAt(index, [&] { BundleIndex x = index; x.patches[0].filter = 0; return x; }());
+  const size_t flagsAt = fieldAt(index, [&] {
+    BundleIndex x = index;
+    x.patches[0].filter = 0;
+    return x;
+  }());
   std::vector<uint8_t> b = bytes;
   b[flagsAt] |= 0x80;
   reseal(&b);
@@ -931,7 +937,8 @@ TEST_CASE("a union cone holds both cones, and is one of them when it holds the o
     if (u.coneCos <= -1) return true;
     return angleOf(u.coneAxis, c.coneAxis) + std::acos(double(c.coneCos)) <= std::acos(double(u.coneCos)) + 1e-9;
   };
-  const std::array<std::array<float, 3>, 5> axes{{{0, 0, 1}, {1, 0, 0}, {0.6f, 0.8f, 0}, {-1, 0, 0.1f}, {0, -0.3f, -1}}};
+  const std::array<std::array<float, 3>, 5> axes{
+      {{0, 0, 1}, {1, 0, 0}, {0.6f, 0.8f, 0}, {-1, 0, 0.1f}, {0, -0.3f, -1}}};
   for (const auto& a : axes)
     for (const auto& b : axes)
       for (const double ta : {0.0, 0.1, 0.7, 1.5})
@@ -1002,7 +1009,8 @@ TEST_CASE("a bundle's first bytes tell its sizes, then the base's range, before 
   // The header is checked as bundleHeaderAndIndexSize checks it.
   std::vector<uint8_t> damaged = bytes;
   damaged[0] ^= 1;
-  CHECK_THAT(readBundlePrefix(damaged.data(), damaged.size()).status().message(), Catch::Contains("not a Patchwave bundle"));
+  CHECK_THAT(readBundlePrefix(damaged.data(), damaged.size()).status().message(),
+             Catch::Contains("not a Patchwave bundle"));
   damaged = bytes;
   damaged[12] ^= 1;
   CHECK_THAT(readBundlePrefix(damaged.data(), damaged.size()).status().message(), Catch::Contains("CRC mismatch"));

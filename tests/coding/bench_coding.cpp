@@ -21,8 +21,8 @@
 #include <sstream>
 #include <string>
 
-#include "coding/coding_test_data.h"
 #include "coding/coding.h"
+#include "coding/coding_test_data.h"
 #include "patchwave/metric.h"
 #include "patchwave/semi_regular.h"
 
@@ -170,8 +170,8 @@ void speed(const Hierarchy& h, const std::vector<Vec3>& details, const Quantizer
     }
   std::printf("  %u coefficients, %zu bytes (%.2f bits/coefficient), %.0f decisions\n", coefficientCount(h),
               s.bytes.size(), 8.0 * s.bytes.size() / coefficientCount(h), decisions);
-  std::printf("  encode          %7.2f ms  %6.2f MB/s  %6.1f M decisions/s (all of it: set maxima, lists)\n",
-              enc * 1e3, mb / enc, decisions / enc / 1e6);
+  std::printf("  encode          %7.2f ms  %6.2f MB/s  %6.1f M decisions/s (all of it: set maxima, lists)\n", enc * 1e3,
+              mb / enc, decisions / enc / 1e6);
   std::printf("  decoder create  %7.2f ms\n", create * 1e3);
   std::printf("  decode, whole   %7.2f ms  %6.2f MB/s  %6.1f M decisions/s\n", dec[0] * 1e3, mb / dec[0],
               decisions / dec[0] / 1e6);
@@ -197,7 +197,8 @@ void sizes(const char* name, const Hierarchy& h, const std::vector<Vec3>& detail
   const QuantizedDetails q = quantizeOrDie(h, details, p);
   const double energy = encodeOrDie(h, q).points.front().error;
   std::printf("  %-34s", name);
-  const ZerotreeOptions variants[] = {{}, {PassOrder::kPassMajor, ContextMode::kPerKind, 512},
+  const ZerotreeOptions variants[] = {{},
+                                      {PassOrder::kPassMajor, ContextMode::kPerKind, 512},
                                       {PassOrder::kPassMajor, ContextMode::kSingle, 512},
                                       {PassOrder::kComponentMajor, ContextMode::kFull, 512}};
   size_t full = 0;
@@ -212,8 +213,9 @@ void sizes(const char* name, const Hierarchy& h, const std::vector<Vec3>& detail
 
 void rateDistortion(const TriMesh& original, const Hierarchy& h, const std::vector<Vec3>& base,
                     const std::vector<Vec3>& details, double diagonal) {
-  std::printf("\nRate-distortion, bunny, tangent step diagonal/2^19 (PSNR dB of the symmetric RMS\n"
-              "distance of decoded prefixes; columns: bytes)\n");
+  std::printf(
+      "\nRate-distortion, bunny, tangent step diagonal/2^19 (PSNR dB of the symmetric RMS\n"
+      "distance of decoded prefixes; columns: bytes)\n");
   const double budgets[] = {500, 1000, 2000, 4000, 8000, 16000, 32000, 64000};
   std::printf("  %-28s", "variant");
   for (double b : budgets) std::printf(" %7.0f", b);
@@ -289,9 +291,8 @@ int main(int argc, char** argv) {
     std::printf("bunny: no 7-level structure found\n");
     return 1;
   }
-  const Hierarchy hb = test::hierarchyOf(TriMesh{{sr->positions.begin(), sr->positions.begin() + sr->baseVertexCount},
-                                                 sr->baseFaces},
-                                         7);
+  const Hierarchy hb = test::hierarchyOf(
+      TriMesh{{sr->positions.begin(), sr->positions.begin() + sr->baseVertexCount}, sr->baseFaces}, 7);
   const auto real = midpointAnalysis(hb, sr->positions);
   const double diagonal = boundingBox(bunny.positions).diagonal();
   for (int bits = 10; bits <= 19; bits += 3) {
@@ -305,6 +306,7 @@ int main(int argc, char** argv) {
     std::printf("Speed, bunny details (step diagonal/2^13):\n");
     speed(hb, real, params);
   }
-  if (rd) rateDistortion(bunny, hb, {sr->positions.begin(), sr->positions.begin() + sr->baseVertexCount}, real, diagonal);
+  if (rd)
+    rateDistortion(bunny, hb, {sr->positions.begin(), sr->positions.begin() + sr->baseVertexCount}, real, diagonal);
   return 0;
 }

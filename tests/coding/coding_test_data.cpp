@@ -19,8 +19,8 @@ Hierarchy hierarchyOf(const TriMesh& base, int levels) {
   return std::move(h).value();
 }
 
-std::vector<Vec3> randomDetails(const Hierarchy& h, Shape shape, double scale, uint32_t seed,
-                                double decay, double normalGain) {
+std::vector<Vec3> randomDetails(const Hierarchy& h, Shape shape, double scale, uint32_t seed, double decay,
+                                double normalGain) {
   std::mt19937 rng(seed);
   std::normal_distribution<double> gauss(0.0, 1.0);
   std::exponential_distribution<double> expo(1.0);
@@ -78,8 +78,7 @@ std::vector<Vec3> surfaceDetails(const Hierarchy& h, const std::vector<Vec3>& ba
 
 double squaredError(const Hierarchy& h, const std::vector<Vec3>& a, const std::vector<Vec3>& b) {
   double sum = 0;
-  for (uint32_t k = 0; k < a.size(); ++k)
-    sum += std::ldexp((a[k] - b[k]).squaredNorm(), -2 * coefficientLevel(h, k));
+  for (uint32_t k = 0; k < a.size(); ++k) sum += std::ldexp((a[k] - b[k]).squaredNorm(), -2 * coefficientLevel(h, k));
   return sum;
 }
 

@@ -16,8 +16,8 @@ Hierarchy hierarchyOf(const TriMesh& base, int levels);
 enum class Shape { kLaplace, kGauss };
 // Independent details with magnitudes decaying by `decay` per level (0.5: 2^-j), the
 // normal `normalGain` times larger than the tangents.
-std::vector<Vec3> randomDetails(const Hierarchy& h, Shape shape, double scale, uint32_t seed,
-                                double decay = 0.5, double normalGain = 4.0);
+std::vector<Vec3> randomDetails(const Hierarchy& h, Shape shape, double scale, uint32_t seed, double decay = 0.5,
+                                double normalGain = 4.0);
 // All zero but one coefficient.
 std::vector<Vec3> spikeDetails(const Hierarchy& h, uint32_t k, const Vec3& value);
 // Details of a bumpy closed surface (radius 1 + bumps over the unit sphere, the base

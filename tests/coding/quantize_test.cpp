@@ -2,8 +2,8 @@
 
 #include <cmath>
 
-#include "coding_test_data.h"
 #include "coding/coding.h"
+#include "coding_test_data.h"
 #include "support/test_meshes.h"
 
 using namespace patchwave;

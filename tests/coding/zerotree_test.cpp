@@ -4,8 +4,8 @@
 #include <random>
 #include <string>
 
-#include "coding_test_data.h"
 #include "coding/coding.h"
+#include "coding_test_data.h"
 #include "support/test_meshes.h"
 
 using namespace patchwave;
@@ -26,11 +26,21 @@ std::vector<Case> cases() {
   auto add = [&](std::string name, const TriMesh& base, int levels, int kind) {
     Case c{std::move(name), test::hierarchyOf(base, levels), {}, p};
     switch (kind) {
-      case 0: c.details = test::randomDetails(c.h, test::Shape::kLaplace, 0.02, 17); break;
-      case 1: c.details = test::randomDetails(c.h, test::Shape::kGauss, 0.01, 23); break;
-      case 2: c.details.assign(coefficientCount(c.h), Vec3::Zero()); break;
-      case 3: c.details = test::spikeDetails(c.h, coefficientCount(c.h) - 5, Vec3(0.3, -0.02, 0.005)); break;
-      default: c.details = test::surfaceDetails(c.h, base.positions); break;
+      case 0:
+        c.details = test::randomDetails(c.h, test::Shape::kLaplace, 0.02, 17);
+        break;
+      case 1:
+        c.details = test::randomDetails(c.h, test::Shape::kGauss, 0.01, 23);
+        break;
+      case 2:
+        c.details.assign(coefficientCount(c.h), Vec3::Zero());
+        break;
+      case 3:
+        c.details = test::spikeDetails(c.h, coefficientCount(c.h) - 5, Vec3(0.3, -0.02, 0.005));
+        break;
+      default:
+        c.details = test::surfaceDetails(c.h, base.positions);
+        break;
     }
     out.push_back(std::move(c));
   };
@@ -88,9 +98,8 @@ ZerotreeDecoder decoderFor(const Hierarchy& h, const std::vector<uint32_t>& root
 }
 
 // Decodes the first `size` bytes, finishing when they are the whole stream.
-ZerotreeDecoder decodePrefix(const Hierarchy& h, const std::vector<uint32_t>& roots,
-                             const std::vector<uint8_t>& bytes, size_t size,
-                             uint64_t limit = UINT64_MAX) {
+ZerotreeDecoder decodePrefix(const Hierarchy& h, const std::vector<uint32_t>& roots, const std::vector<uint8_t>& bytes,
+                             size_t size, uint64_t limit = UINT64_MAX) {
   ZerotreeDecoder d = decoderFor(h, roots);
   d.setDecisionLimit(limit);
   REQUIRE(d.feed(bytes.data(), size).ok());
@@ -158,8 +167,7 @@ TEST_CASE("zerotree: every truncation point's prefix decodes the encoder's state
     CHECK(pts.front().decisions == 0);
     CHECK(pts.back().bytes == e.stream.bytes.size());
     for (size_t i = 0; i < pts.size(); ++i) {
-      INFO("point " << i << " of " << pts.size() << ": " << pts[i].bytes << " B, " << pts[i].decisions
-                    << " decisions");
+      INFO("point " << i << " of " << pts.size() << ": " << pts[i].bytes << " B, " << pts[i].decisions << " decisions");
       CHECK(e.snapshotDecisions[i] == pts[i].decisions);
       if (i > 0) {
         CHECK(pts[i].bytes >= pts[i - 1].bytes);
@@ -236,8 +244,8 @@ TEST_CASE("zerotree: error falls as the prefix grows", "[coding][zerotree]") {
     // Actual squared error at 10 increasing prefix lengths.
     std::vector<double> actual;
     for (int i = 1; i <= 10; ++i) {
-      const size_t size = ZerotreeDecoder::kHeaderSize +
-                          (e.stream.bytes.size() - ZerotreeDecoder::kHeaderSize) * i / 10;
+      const size_t size =
+          ZerotreeDecoder::kHeaderSize + (e.stream.bytes.size() - ZerotreeDecoder::kHeaderSize) * i / 10;
       ZerotreeDecoder d = decodePrefix(c.h, roots, e.stream.bytes, size);
       std::vector<Vec3> rec;
       d.view().dequantized(c.params, &rec);

@@ -20,7 +20,8 @@ TEST_CASE("CRC-32 continues across pieces", "[core]") {
   const auto* p = reinterpret_cast<const uint8_t*>(data.data());
   const uint32_t whole = crc32(p, data.size());
   uint32_t running = 0;
-  for (size_t at = 0; at < data.size(); at += 37) running = crc32(p + at, std::min<size_t>(37, data.size() - at), running);
+  for (size_t at = 0; at < data.size(); at += 37)
+    running = crc32(p + at, std::min<size_t>(37, data.size() - at), running);
   CHECK(running == whole);
   data[500] ^= 1;
   CHECK(crc32(p, data.size()) != whole);

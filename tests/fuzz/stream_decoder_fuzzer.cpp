@@ -2,8 +2,8 @@
 // bytes choose: never a crash, bounded memory, and the same result whatever the pieces.
 #include <array>
 #include <cstddef>
-#include <memory>
 #include <cstdint>
+#include <memory>
 #include <vector>
 
 #include "coding/coding.h"

@@ -3,8 +3,8 @@
 #include <algorithm>
 #include <filesystem>
 
-#include "patchwave/io.h"
 #include "hierarchy/hierarchy.h"
+#include "patchwave/io.h"
 #include "patchwave/semi_regular.h"
 #include "support/test_meshes.h"
 
@@ -19,7 +19,6 @@ void checkFaces(const SemiRegularMesh& sr, const TriMesh& fine) {
   CHECK(sameFaces(mesh->triangles, sr.inputIndex, fine.triangles));
 }
 
-
 // Detects the hierarchy of a shuffled copy and checks it reproduces that copy. With an
 // extraordinary vertex the split is unique, and it must be the one that made the mesh;
 // a fully regular mesh (torus, cylinder) has several, any of which is correct.
@@ -32,8 +31,7 @@ void checkRoundTrip(const TriMesh& base, int levels, uint32_t seed, bool uniqueS
   CHECK(sr->baseVertexCount == base.positions.size());
   CHECK(sr->baseFaces.size() == base.triangles.size());
   REQUIRE(sr->inputIndex.size() == fine.positions.size());
-  for (size_t i = 0; i < fine.positions.size(); ++i)
-    CHECK(sr->positions[i] == fine.positions[sr->inputIndex[i]]);
+  for (size_t i = 0; i < fine.positions.size(); ++i) CHECK(sr->positions[i] == fine.positions[sr->inputIndex[i]]);
   // Every odd vertex sits at the midpoint of its edge, as the subdivision put it.
   if (!uniqueSplit) return;
   auto h = Hierarchy::build(sr->baseVertexCount, sr->baseFaces, sr->levels);
@@ -50,8 +48,8 @@ void checkRoundTrip(const TriMesh& base, int levels, uint32_t seed, bool uniqueS
 
 TEST_CASE("detection round trip on shuffled semi-regular meshes", "[detect]") {
   checkRoundTrip(test::icosahedron(), 3, 1);
-  checkRoundTrip(test::uvSphere(5, 7), 2, 2);   // extraordinary poles
-  checkRoundTrip(test::grid(3), 2, 3);          // boundary
+  checkRoundTrip(test::uvSphere(5, 7), 2, 2);         // extraordinary poles
+  checkRoundTrip(test::grid(3), 2, 3);                // boundary
   checkRoundTrip(test::torus(5, 4), 2, 4, false);     // genus 1, no extraordinary vertex
   checkRoundTrip(test::cylinder(5, 3), 1, 5, false);  // two boundaries, all valences regular
 }
@@ -89,8 +87,8 @@ TEST_CASE("detection refuses meshes it cannot number", "[detect]") {
 TEST_CASE("subdivision levels of the shared meshes", "[detect][shared]") {
   const std::filesystem::path dir = PATCHWAVE_SHARED_DATA;
   const std::pair<const char*, int> expected[] = {
-      {"3holes_sr2.ply", 2}, {"elephant_sr2.ply", 2}, {"eight_sr2.ply", 2}, {"bunny_open_sr3.ply", 3},
-      {"bunny_sgim_sr7.ply", 7}, {"casting.ply", 1}, {"david-head.ply", 1}, {"horse.ply", 0}};
+      {"3holes_sr2.ply", 2},     {"elephant_sr2.ply", 2}, {"eight_sr2.ply", 2},  {"bunny_open_sr3.ply", 3},
+      {"bunny_sgim_sr7.ply", 7}, {"casting.ply", 1},      {"david-head.ply", 1}, {"horse.ply", 0}};
   for (const auto& [name, levels] : expected) {
     INFO(name);
     auto mesh = readMesh((dir / name).string());

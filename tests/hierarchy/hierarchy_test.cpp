@@ -29,8 +29,7 @@ Triangle rotatedToMin(Triangle t) {
 }  // namespace
 
 TEST_CASE("level counts follow V+E, 4^j F, and keep topology", "[hierarchy]") {
-  const std::vector<TriMesh> bases = {test::icosahedron(), test::torus(6, 5), test::cylinder(7, 2),
-                                      test::grid(3)};
+  const std::vector<TriMesh> bases = {test::icosahedron(), test::torus(6, 5), test::cylinder(7, 2), test::grid(3)};
   for (const TriMesh& base : bases) {
     const Hierarchy h = buildOf(base, 4);
     const TopologyStats ref = analyzeTopology(base);
@@ -107,8 +106,7 @@ TEST_CASE("one-ring: valence, counter-clockwise order, boundary ends", "[hierarc
       const size_t n = h.oneRing(j, v, ring, 32, &boundary);
       CHECK_FALSE(boundary);
       CHECK(n == (v < 12 ? 5u : 6u));
-      for (size_t i = 0; i < n; ++i)
-        CHECK(faces.count(rotatedToMin({v, ring[i], ring[(i + 1) % n]})) == 1);
+      for (size_t i = 0; i < n; ++i) CHECK(faces.count(rotatedToMin({v, ring[i], ring[(i + 1) % n]})) == 1);
     }
   }
 

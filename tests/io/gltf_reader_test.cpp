@@ -38,7 +38,8 @@ Json document(const std::string& bytes) {
       {"scenes", {{{"nodes", {0}}}}},
       {"nodes", {{{"mesh", 0}, {"translation", {10, 0, 0}}, {"children", {1}}}, {{"mesh", 1}, {"scale", {1, 1, -1}}}}},
       {"meshes",
-       {{{"primitives", {{{"attributes", {{"POSITION", 0}}}, {"indices", 1}}, {{"attributes", {{"POSITION", 0}}}, {"mode", 0}}}}},
+       {{{"primitives",
+          {{{"attributes", {{"POSITION", 0}}}, {"indices", 1}}, {{"attributes", {{"POSITION", 0}}}, {"mode", 0}}}}},
         {{"primitives", {{{"attributes", {{"POSITION", 2}}}}}}},
         {{"primitives", {{{"attributes", {{"POSITION", 0}}}, {"indices", 3}, {"mode", 4}}}}}}},
       {"buffers", {{{"byteLength", bytes.size()}, {"uri", "data:application/octet-stream;base64," + base64(bytes)}}}},
@@ -48,9 +49,19 @@ Json document(const std::string& bytes) {
         {{"buffer", 0}, {"byteOffset", 56}, {"byteLength", 36}},
         {{"buffer", 0}, {"byteOffset", 92}, {"byteLength", 12}}}},
       {"accessors",
-       {{{"bufferView", 0}, {"componentType", 5126}, {"count", 4}, {"type", "VEC3"}, {"min", {0, 0, 0}}, {"max", {1, 1, 0}}},
+       {{{"bufferView", 0},
+         {"componentType", 5126},
+         {"count", 4},
+         {"type", "VEC3"},
+         {"min", {0, 0, 0}},
+         {"max", {1, 1, 0}}},
         {{"bufferView", 1}, {"componentType", 5121}, {"count", 6}, {"type", "SCALAR"}},
-        {{"bufferView", 2}, {"componentType", 5126}, {"count", 3}, {"type", "VEC3"}, {"min", {0, 0, 1}}, {"max", {1, 1, 1}}},
+        {{"bufferView", 2},
+         {"componentType", 5126},
+         {"count", 3},
+         {"type", "VEC3"},
+         {"min", {0, 0, 1}},
+         {"max", {1, 1, 1}}},
         {{"bufferView", 3}, {"componentType", 5123}, {"count", 6}, {"type", "SCALAR"}}}},
   };
 }
@@ -108,7 +119,8 @@ TEST_CASE("glTF error: not valid glTF", "[io][gltf][errors]") {
 TEST_CASE("glTF error: accessors that leave their buffer, bad indices, no faces", "[io][gltf][errors]") {
   Json doc = document(buffer());
   doc["accessors"][0]["count"] = 5;
-  checkFileError("count.gltf", doc.dump(), "mesh 0 primitive 0 POSITION: accessor 0: 5 elements do not fit in buffer view 0");
+  checkFileError("count.gltf", doc.dump(),
+                 "mesh 0 primitive 0 POSITION: accessor 0: 5 elements do not fit in buffer view 0");
 
   doc = document(buffer());
   doc["accessors"][1]["count"] = uint64_t(1) << 62;
@@ -150,7 +162,8 @@ TEST_CASE("GLB error: container problems have byte offsets", "[io][gltf][errors]
     std::ifstream in(path, std::ios::binary);
     bytes.assign(std::istreambuf_iterator<char>(in), std::istreambuf_iterator<char>());
   }
-  checkFileError("cut.glb", bytes.substr(0, bytes.size() - 10), "byte 8: the header declares " + std::to_string(bytes.size()) + " bytes");
+  checkFileError("cut.glb", bytes.substr(0, bytes.size() - 10),
+                 "byte 8: the header declares " + std::to_string(bytes.size()) + " bytes");
   checkFileError("header.glb", bytes.substr(0, 15), "byte 15: truncated GLB header");
   std::string v1 = bytes;
   v1[4] = 1;

@@ -5,8 +5,8 @@
 
 #include <algorithm>
 #include <cmath>
-#include <cstdio>
 #include <cstdint>
+#include <cstdio>
 #include <cstring>
 #include <string>
 #include <string_view>
@@ -80,7 +80,8 @@ inline void checkSameMesh(const TriMesh& a, const TriMesh& b, double tolerance =
       if (std::abs(a.positions[i][k] - b.positions[i][k]) > tolerance * std::max(1.0, std::abs(a.positions[i][k])))
         if (bad++ == 0) {
           char text[96];
-          std::snprintf(text, sizeof text, "vertex %zu axis %d: %.17g vs %.17g", i, k, a.positions[i][k], b.positions[i][k]);
+          std::snprintf(text, sizeof text, "vertex %zu axis %d: %.17g vs %.17g", i, k, a.positions[i][k],
+                        b.positions[i][k]);
           first = text;
         }
   INFO(first);

@@ -52,6 +52,7 @@ TEST_CASE("OBJ error: malformed and non-finite numbers, short faces, no faces", 
   checkFileError("inf.obj", "v 0 0 0\nv 1 -inf 0\n", "line 2: non-finite coordinate '-inf'");
   checkFileError("short_v.obj", "v 0 0\n", "line 1: a vertex needs 3 coordinates");
   checkFileError("index.obj", "v 0 0 0\nv 1 0 0\nv 0 1 0\nf 1 2 x/1\n", "line 4: malformed face index 'x/1'");
-  checkFileError("two.obj", "v 0 0 0\nv 1 0 0\nv 0 1 0\nf 1 2 # why\n", "line 4: a face with 2 vertices (at least 3 needed)");
+  checkFileError("two.obj", "v 0 0 0\nv 1 0 0\nv 0 1 0\nf 1 2 # why\n",
+                 "line 4: a face with 2 vertices (at least 3 needed)");
   checkFileError("empty.obj", "# nothing\nv 0 0 0\n", "the file holds no faces");
 }

@@ -36,22 +36,30 @@ TEST_CASE("OFF: COFF with counts on the keyword line and vertex colours", "[io][
 TEST_CASE("OFF error: face index out of range", "[io][off][errors]") {
   checkFileError("range.off", "OFF\n3 1 0\n0 0 0\n1 0 0\n0 1 0\n3 0 1 3\n",
                  "line 6: face 1 of 1: vertex index 3 out of range (3 vertices)");
-  checkFileError("negative.off", "OFF\n3 1 0\n0 0 0\n1 0 0\n0 1 0\n3 0 -1 2\n", "line 6: face 1 of 1: vertex index -1 out of range");
+  checkFileError("negative.off", "OFF\n3 1 0\n0 0 0\n1 0 0\n0 1 0\n3 0 -1 2\n",
+                 "line 6: face 1 of 1: vertex index -1 out of range");
 }
 
 TEST_CASE("OFF error: counts the file cannot hold", "[io][off][errors]") {
-  checkFileError("claims.off", "OFF\n2147483648 1 0\n0 0 0\n", "line 2: the header declares 2147483648 vertices and 1 faces");
-  checkFileError("claims_faces.off", "OFF\n3 4000000000 0\n0 0 0\n1 0 0\n0 1 0\n3 0 1 2\n", "line 2: the header declares 3 vertices and 4000000000 faces");
+  checkFileError("claims.off", "OFF\n2147483648 1 0\n0 0 0\n",
+                 "line 2: the header declares 2147483648 vertices and 1 faces");
+  checkFileError("claims_faces.off", "OFF\n3 4000000000 0\n0 0 0\n1 0 0\n0 1 0\n3 0 1 2\n",
+                 "line 2: the header declares 3 vertices and 4000000000 faces");
   checkFileError("overflow.off", "OFF\n18446744073709551616 1 0\n", "line 2: bad count");
 }
 
 TEST_CASE("OFF error: non-finite, malformed, short and missing data", "[io][off][errors]") {
   const std::string head = "OFF\n3 1 0\n";
-  checkFileError("nan.off", head + "0 0 0\n1 nan 0\n0 1 0\n3 0 1 2\n", "line 4: vertex 2 of 3 has a non-finite coordinate 'nan'");
-  checkFileError("malformed.off", head + "0 0 0\n1 0 0\n0 1 z\n3 0 1 2\n", "line 5: malformed number 'z' in vertex 3 of 3");
-  checkFileError("short_vertex.off", head + "0 0 0\n1 0\n0 1 0\n3 0 1 2\n", "line 4: vertex 2 of 3 needs 3 coordinates");
-  checkFileError("two.off", head + "0 0 0\n1 0 0\n0 1 0\n2 0 1\n", "line 6: face 1 of 1 has 2 vertices (at least 3 needed)");
-  checkFileError("listed.off", head + "0 0 0\n1 0 0\n0 1 0\n4 0 1 2\n", "line 6: face 1 of 1 declares 4 vertices but its line lists 3");
+  checkFileError("nan.off", head + "0 0 0\n1 nan 0\n0 1 0\n3 0 1 2\n",
+                 "line 4: vertex 2 of 3 has a non-finite coordinate 'nan'");
+  checkFileError("malformed.off", head + "0 0 0\n1 0 0\n0 1 z\n3 0 1 2\n",
+                 "line 5: malformed number 'z' in vertex 3 of 3");
+  checkFileError("short_vertex.off", head + "0 0 0\n1 0\n0 1 0\n3 0 1 2\n",
+                 "line 4: vertex 2 of 3 needs 3 coordinates");
+  checkFileError("two.off", head + "0 0 0\n1 0 0\n0 1 0\n2 0 1\n",
+                 "line 6: face 1 of 1 has 2 vertices (at least 3 needed)");
+  checkFileError("listed.off", head + "0 0 0\n1 0 0\n0 1 0\n4 0 1 2\n",
+                 "line 6: face 1 of 1 declares 4 vertices but its line lists 3");
   checkFileError("ends.off", head + "0 0 0\n1 0 0\n0 1 0\n", "line 5: the file ends before face 1 of 1");
   checkFileError("no_faces.off", "OFF\n3 0 0\n0 0 0\n1 0 0\n0 1 0\n", "the file holds no faces");
   checkFileError("keyword.off", "OFFICE\n3 1 0\n", "line 1: not an OFF file");

@@ -77,8 +77,8 @@ TEST_CASE("PLY with vertex and face colours: header and bytes", "[io][ply]") {
   REQUIRE(writeMesh(path, mesh, options).ok());
   const std::string a = slurp(path);
   CHECK(a.find("format ascii 1.0\n") == 4);
-  CHECK(a.find("end_header\n0 0 0 255 0 0\n1 0 0 0 255 0\n0 1 0 0 0 255\n1 1 0 1 2 3\n3 0 1 2 10 20 30\n3 2 1 3 40 50 60\n") !=
-        std::string::npos);
+  CHECK(a.find("end_header\n0 0 0 255 0 0\n1 0 0 0 255 0\n0 1 0 0 0 255\n1 1 0 1 2 3\n3 0 1 2 10 20 30\n3 2 1 3 40 50 "
+               "60\n") != std::string::npos);
   r = readMesh(path);
   REQUIRE(r.ok());
   checkSameMesh(*r, mesh);

@@ -35,9 +35,12 @@ std::string gzipped(const std::string& data) {
 
 const std::string kObj = "v 0 0 0\nv 1 0 0\nv 0 1 0\nf 1 2 3\n";
 const std::string kOff = "OFF\n3 1 0\n0 0 0\n1 0 0\n0 1 0\n3 0 1 2\n";
-const std::string kPly = "ply\nformat ascii 1.0\nelement vertex 3\nproperty float x\nproperty float y\nproperty float z\n"
-                         "element face 1\nproperty list uchar int vertex_indices\nend_header\n0 0 0\n1 0 0\n0 1 0\n3 0 1 2\n";
-const std::string kStl = "solid t\nfacet normal 0 0 1\nouter loop\nvertex 0 0 0\nvertex 1 0 0\nvertex 0 1 0\nendloop\nendfacet\nendsolid t\n";
+const std::string kPly =
+    "ply\nformat ascii 1.0\nelement vertex 3\nproperty float x\nproperty float y\nproperty float z\n"
+    "element face 1\nproperty list uchar int vertex_indices\nend_header\n0 0 0\n1 0 0\n0 1 0\n3 0 1 2\n";
+const std::string kStl =
+    "solid t\nfacet normal 0 0 1\nouter loop\nvertex 0 0 0\nvertex 1 0 0\nvertex 0 1 0\nendloop\nendfacet\nendsolid "
+    "t\n";
 
 void checkTriangle(const StatusOr<TriMesh>& r) {
   REQUIRE(r.ok());
@@ -85,8 +88,8 @@ TEST_CASE("Format from the content when the name does not tell", "[io]") {
 
 TEST_CASE("gzip: by name, by magic bytes, in memory", "[io][gz]") {
   checkTriangle(readFile("triangle.ply.gz", gzipped(kPly)));
-  checkTriangle(readFile("triangle_obj.gz", gzipped(kObj)));       // format sniffed after inflating
-  checkTriangle(readFile("triangle_gz.off", gzipped(kOff)));       // gzip found by its magic bytes
+  checkTriangle(readFile("triangle_obj.gz", gzipped(kObj)));  // format sniffed after inflating
+  checkTriangle(readFile("triangle_gz.off", gzipped(kOff)));  // gzip found by its magic bytes
   checkTriangle(readFile("members.obj.gz", gzipped("v 0 0 0\nv 1 0 0\n") + gzipped("v 0 1 0\nf 1 2 3\n")));
   checkTriangle(readMeshFromMemory(gzipped(kStl), MeshFormat::kUnknown, "memory"));
 
@@ -108,7 +111,8 @@ TEST_CASE("gzip errors: corrupt, truncated, trailing junk", "[io][gz][errors]") 
   crc[gz.size() - 6] ^= 1;  // the CRC-32 in the trailer
   checkFileError("crc.ply.gz", crc, "corrupt gzip data (incorrect data check)");
   checkFileError("truncated.ply.gz", gz.substr(0, gz.size() - 9), "truncated gzip data");
-  checkFileError("junk.ply.gz", gz + "junk", "byte " + std::to_string(gz.size()) + ": unexpected data after the end of the gzip stream");
+  checkFileError("junk.ply.gz", gz + "junk",
+                 "byte " + std::to_string(gz.size()) + ": unexpected data after the end of the gzip stream");
   checkFileError("header.ply.gz", std::string("\x1f\x8b\x08", 3), "gzip data");
   checkFileError("empty.ply.gz", gzipped(""), "the gzip stream holds no data");
 }
@@ -134,7 +138,8 @@ TEST_CASE("Damaged files of every format fail cleanly", "[io][errors]") {
     options.vertexColors.assign(icosahedron().vertexCount(), Rgb{1, 2, 3});
     REQUIRE(writeMesh(dir + "/" + name, icosahedron(), options).ok());
     std::ifstream in(dir + "/" + name, std::ios::binary);
-    samples.push_back({std::string(std::istreambuf_iterator<char>(in), std::istreambuf_iterator<char>()), formatFromPath(name)});
+    samples.push_back(
+        {std::string(std::istreambuf_iterator<char>(in), std::istreambuf_iterator<char>()), formatFromPath(name)});
   }
   samples.push_back({gzipped(samples.back().first), MeshFormat::kUnknown});
   std::mt19937 rng(12345);
@@ -145,10 +150,18 @@ TEST_CASE("Damaged files of every format fail cleanly", "[io][errors]") {
       for (int e = 0; e < edits && !damaged.empty(); ++e) {
         const size_t at = rng() % damaged.size();
         switch (rng() % 4) {
-          case 0: damaged[at] = char(rng()); break;
-          case 1: damaged.resize(at); break;
-          case 2: damaged.insert(at, damaged.substr(at, rng() % 16)); break;
-          default: damaged[at] = "0123456789 -.\n/e"[rng() % 16]; break;
+          case 0:
+            damaged[at] = char(rng());
+            break;
+          case 1:
+            damaged.resize(at);
+            break;
+          case 2:
+            damaged.insert(at, damaged.substr(at, rng() % 16));
+            break;
+          default:
+            damaged[at] = "0123456789 -.\n/e"[rng() % 16];
+            break;
         }
       }
       auto r = readMeshFromMemory(damaged, rng() % 2 ? format : MeshFormat::kUnknown, "damaged");

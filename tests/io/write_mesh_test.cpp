@@ -35,9 +35,7 @@ TEST_CASE("writeMesh replaces a file and leaves no temporary", "[io][write]") {
   fs::remove_all(dir);
   fs::create_directories(dir);
   const std::string path = dir + "/mesh.ply";
-  {
-    std::ofstream(path) << "old";
-  }
+  { std::ofstream(path) << "old"; }
   REQUIRE(writeMesh(path, icosahedron()).ok());
   CHECK(listing(dir) == std::vector<std::string>{"mesh.ply"});
   auto r = readMesh(path);
@@ -66,7 +64,8 @@ TEST_CASE("writeMesh failures leave nothing behind and keep the old file", "[io]
 
   s = writeMesh(dir + "/mesh.stl", icosahedron());
   CHECK(s.code() == StatusCode::kInvalidArgument);
-  CHECK(s.message() == dir + "/mesh.stl: cannot write STL files (the name must end in .ply, .obj or .glb, optionally with .gz)");
+  CHECK(s.message() ==
+        dir + "/mesh.stl: cannot write STL files (the name must end in .ply, .obj or .glb, optionally with .gz)");
   CHECK(listing(dir) == std::vector<std::string>{"occupied.ply"});
 }
 

@@ -6,6 +6,6 @@ patchwave_test(test_metric
 add_executable(bench_metric bench_metric.cpp ${CMAKE_CURRENT_SOURCE_DIR}/../support/test_meshes.cpp)
 target_include_directories(bench_metric PRIVATE ${CMAKE_CURRENT_SOURCE_DIR}/..)
 target_link_libraries(bench_metric PRIVATE patchwave_internal patchwave_codec patchwave_metric)
-target_compile_options(bench_metric PRIVATE $<$<CXX_COMPILER_ID:GNU,Clang>:-Wall -Wextra -Wno-sign-compare>)
+target_compile_options(bench_metric PRIVATE ${PATCHWAVE_WARNINGS})
 target_compile_definitions(bench_metric PRIVATE
   PATCHWAVE_SHARED_DATA="${PATCHWAVE_SHARED_DATA}" PATCHWAVE_BUILD_DIR="${CMAKE_BINARY_DIR}")

@@ -45,8 +45,7 @@ double noise(uint64_t x) {
 TriMesh perturbed(const TriMesh& mesh, double amplitude) {
   std::vector<Vec3> normal(mesh.vertexCount(), Vec3::Zero());
   for (const auto& t : mesh.triangles) {
-    const Vec3 n = (mesh.positions[t[1]] - mesh.positions[t[0]])
-                       .cross(mesh.positions[t[2]] - mesh.positions[t[0]]);
+    const Vec3 n = (mesh.positions[t[1]] - mesh.positions[t[0]]).cross(mesh.positions[t[2]] - mesh.positions[t[0]]);
     for (uint32_t v : t) normal[v] += n;
   }
   TriMesh out = mesh;
@@ -158,34 +157,32 @@ bool readPly(const std::string& path, TriMesh& mesh, std::string& error) {
   return true;
 }
 
-bool runPair(const char* name, const TriMesh& a, const TriMesh& b,
-             const patchwave::MetricOptions& options) {
+bool runPair(const char* name, const TriMesh& a, const TriMesh& b, const patchwave::MetricOptions& options) {
   const auto start = std::chrono::steady_clock::now();
   auto result = patchwave::surfaceDistance(a, b, options);
-  const double total =
-      std::chrono::duration<double>(std::chrono::steady_clock::now() - start).count();
+  const double total = std::chrono::duration<double>(std::chrono::steady_clock::now() - start).count();
   if (!result.ok()) {
     std::printf("%s: error: %s\n", name, result.status().message().c_str());
     return false;
   }
   const patchwave::SurfaceDistance& d = *result;
   std::printf("%s\n", name);
-  std::printf("  faces A %zu, B %zu; vertices A %zu, B %zu\n", a.faceCount(), b.faceCount(),
-              a.vertexCount(), b.vertexCount());
+  std::printf("  faces A %zu, B %zu; vertices A %zu, B %zu\n", a.faceCount(), b.faceCount(), a.vertexCount(),
+              b.vertexCount());
   std::printf("  BVH build (both)  %7.3f s\n", d.buildSeconds);
   auto direction = [](const char* label, const patchwave::OneSidedDistance& s) {
     const double queries = double(s.samples + s.vertices);
-    std::printf("  %s %7.3f s  %zu samples + %zu vertices  %.2f M queries/s  "
-                "rms %.6g  mean %.6g  hausdorff %.6g\n",
-                label, s.seconds, s.samples, s.vertices, queries / s.seconds * 1e-6, s.rms, s.mean,
-                s.hausdorff);
+    std::printf(
+        "  %s %7.3f s  %zu samples + %zu vertices  %.2f M queries/s  "
+        "rms %.6g  mean %.6g  hausdorff %.6g\n",
+        label, s.seconds, s.samples, s.vertices, queries / s.seconds * 1e-6, s.rms, s.mean, s.hausdorff);
   };
   direction("A -> B          ", d.forward);
   direction("B -> A          ", d.backward);
   std::printf("  total           %7.3f s  (budget %.0f s: %s)\n", total, kBudgetSeconds,
               total < kBudgetSeconds ? "ok" : "OVER");
-  std::printf("  symmetric rms %.6g  hausdorff %.6g  diag %.6g  psnr %.2f dB\n", d.rms,
-              d.hausdorff, d.diagonal, d.psnr);
+  std::printf("  symmetric rms %.6g  hausdorff %.6g  diag %.6g  psnr %.2f dB\n", d.rms, d.hausdorff, d.diagonal,
+              d.psnr);
   return total < kBudgetSeconds;
 }
 
@@ -210,8 +207,7 @@ int main(int argc, char** argv) {
   std::string command;
   for (int i = 0; i < argc; ++i) command += (i ? " " : "") + std::string(argv[i]);
 #ifdef PATCHWAVE_BUILD_DIR
-  std::printf("reproduce: cmake --build %s --target bench_metric && %s\n", PATCHWAVE_BUILD_DIR,
-              command.c_str());
+  std::printf("reproduce: cmake --build %s --target bench_metric && %s\n", PATCHWAVE_BUILD_DIR, command.c_str());
 #else
   std::printf("reproduce: %s\n", command.c_str());
 #endif
@@ -222,13 +218,11 @@ int main(int argc, char** argv) {
   bool ok = true;
   {
     const TriMesh torus = patchwave::test::torus(224, 224);  // 100,352 faces
-    ok &= runPair("torus 224x224 vs noisy copy (normal noise 0.002)", torus,
-                  perturbed(torus, 0.002), options);
+    ok &= runPair("torus 224x224 vs noisy copy (normal noise 0.002)", torus, perturbed(torus, 0.002), options);
   }
   {
     const TriMesh uv = patchwave::test::uvSphere(159, 316);  // 99,856 faces
-    ok &= runPair("uv sphere 159x316 vs icosphere level 6 (81,920 faces)", uv, icosphere(6),
-                  options);
+    ok &= runPair("uv sphere 159x316 vs icosphere level 6 (81,920 faces)", uv, icosphere(6), options);
   }
   const std::string horsePath = dataDir + "/horse.ply";
   if (!dataDir.empty() && std::ifstream(horsePath).good()) {
@@ -239,8 +233,7 @@ int main(int argc, char** argv) {
       ok = false;
     } else {
       const double amplitude = 1e-3 * patchwave::boundingBox(horse.positions).diagonal();
-      ok &= runPair("horse.ply vs noisy copy (normal noise 0.1% of diag)", horse,
-                    perturbed(horse, amplitude), options);
+      ok &= runPair("horse.ply vs noisy copy (normal noise 0.1% of diag)", horse, perturbed(horse, amplitude), options);
     }
   } else {
     std::printf("horse: skipped (%s not found)\n", horsePath.c_str());

@@ -17,8 +17,8 @@ namespace {
 double bruteForce(const TriMesh& mesh, const Vec3& p) {
   double best = std::numeric_limits<double>::infinity();
   for (const auto& t : mesh.triangles) {
-    best = std::min(best, patchwave::metric::squaredDistanceToTriangle(
-                              p, mesh.positions[t[0]], mesh.positions[t[1]], mesh.positions[t[2]]));
+    best = std::min(best, patchwave::metric::squaredDistanceToTriangle(p, mesh.positions[t[0]], mesh.positions[t[1]],
+                                                                       mesh.positions[t[2]]));
   }
   return best;
 }
@@ -27,8 +27,8 @@ double bruteForce(const TriMesh& mesh, const Vec3& p) {
 void checkHit(const TriMesh& mesh, const Vec3& p, const NearestHit& hit) {
   REQUIRE(hit.face < mesh.faceCount());
   const auto& t = mesh.triangles[hit.face];
-  const Vec3 q = patchwave::metric::closestPointOnTriangle(p, mesh.positions[t[0]],
-                                                           mesh.positions[t[1]], mesh.positions[t[2]]);
+  const Vec3 q =
+      patchwave::metric::closestPointOnTriangle(p, mesh.positions[t[0]], mesh.positions[t[1]], mesh.positions[t[2]]);
   CHECK((q - hit.point).norm() < 1e-12);
   CHECK((hit.point - p).squaredNorm() == Approx(hit.squaredDistance).epsilon(1e-12).margin(1e-15));
 }

@@ -37,7 +37,7 @@ TEST_CASE("closest point: every Voronoi region of a right triangle") {
   CHECK(near(closestPointOnTriangle(Vec3(-1, -1, 0.5), a, b, c), a));
   CHECK(near(closestPointOnTriangle(Vec3(2, -0.5, 0.3), a, b, c), b));
   CHECK(near(closestPointOnTriangle(Vec3(-0.5, 3, 0), a, b, c), c));
-  CHECK(near(closestPointOnTriangle(Vec3(0.5, -1, 1), a, b, c), Vec3(0.5, 0, 0)));    // ab
+  CHECK(near(closestPointOnTriangle(Vec3(0.5, -1, 1), a, b, c), Vec3(0.5, 0, 0)));     // ab
   CHECK(near(closestPointOnTriangle(Vec3(-1, 0.25, -1), a, b, c), Vec3(0, 0.25, 0)));  // ca
   CHECK(near(closestPointOnTriangle(Vec3(1, 1, 0), a, b, c), Vec3(0.5, 0.5, 0)));      // bc
   CHECK(near(closestPointOnTriangle(Vec3(0.25, 0.25, 0), a, b, c), Vec3(0.25, 0.25, 0)));

@@ -8,9 +8,9 @@
 using patchwave::MetricOptions;
 using patchwave::StatusCode;
 using patchwave::SurfaceDistance;
+using patchwave::surfaceDistance;
 using patchwave::TriMesh;
 using patchwave::Vec3;
-using patchwave::surfaceDistance;
 
 namespace {
 
@@ -44,8 +44,8 @@ MetricOptions withSamples(size_t samples, unsigned threads = 0) {
 }  // namespace
 
 TEST_CASE("surface distance: identical meshes are at distance zero") {
-  for (const TriMesh& mesh : {patchwave::test::cube(), patchwave::test::torus(30, 16),
-                              patchwave::test::icosahedron()}) {
+  for (const TriMesh& mesh :
+       {patchwave::test::cube(), patchwave::test::torus(30, 16), patchwave::test::icosahedron()}) {
     const SurfaceDistance d = measure(mesh, patchwave::test::shuffled(mesh, 9));
     CHECK(d.rms < 1e-12);
     CHECK(d.hausdorff < 1e-12);
@@ -68,17 +68,15 @@ TEST_CASE("surface distance: unit cube against a translated copy matches the int
   //   each side face: d = delta - x over the strip x < delta outside B, else 0.
   const double delta = 0.1;
   const double band = 4 * delta * delta * delta / 3 - 2 * std::pow(delta, 4);
-  const double squared = delta * delta + delta * delta * std::pow(1 - 2 * delta, 2) + band +
-                         4 * std::pow(delta, 3) / 3;
+  const double squared = delta * delta + delta * delta * std::pow(1 - 2 * delta, 2) + band + 4 * std::pow(delta, 3) / 3;
   // The same in the form the issue gives it: the two must agree.
-  const double issueForm =
-      delta * delta +
-      (delta * delta * std::pow(1 - 2 * delta, 2) + 4 * std::pow(delta, 3) * (1 - 2 * delta) / 3 +
-       2 * std::pow(delta, 4) / 3) +
-      4 * std::pow(delta, 3) / 3;
+  const double issueForm = delta * delta +
+                           (delta * delta * std::pow(1 - 2 * delta, 2) + 4 * std::pow(delta, 3) * (1 - 2 * delta) / 3 +
+                            2 * std::pow(delta, 4) / 3) +
+                           4 * std::pow(delta, 3) / 3;
   REQUIRE(squared == Approx(issueForm).epsilon(1e-14));
-  const double linear = delta + delta * std::pow(1 - 2 * delta, 2) +
-                        (2 * delta * delta - 8 * std::pow(delta, 3) / 3) + 4 * delta * delta / 2;
+  const double linear = delta + delta * std::pow(1 - 2 * delta, 2) + (2 * delta * delta - 8 * std::pow(delta, 3) / 3) +
+                        4 * delta * delta / 2;
   const double rms = std::sqrt(squared / 6), mean = linear / 6;
 
   const TriMesh a = patchwave::test::cube();

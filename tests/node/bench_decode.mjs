@@ -6,7 +6,7 @@
 // Default meshes: bunny_sgim_sr7 from ../shared/data (and a remeshed horse once the
 // native tool has a `remesh` command). Each is encoded whole by the native tool, then
 // decoded fully (header, index, Draco base, stream, synthesis of the finest level, the
-// renderer's arrays) alternately by build/tests/bundle/bench_decode and by the module,
+// renderer's arrays) alternately by build/tests/decode/bench_decode and by the module,
 // `rounds` times `repeat` decodes each. Targets: WebAssembly / native at most 1.5, the
 // module under 150 KB gzip.
 import { execFileSync } from 'node:child_process';
@@ -27,11 +27,11 @@ const option = (name, fallback) => {
 };
 const repeat = option('--repeat', 10);
 const rounds = option('--rounds', 3);
-const benchTool = process.env.PATCHWAVE_BENCH_DECODE ?? join(root, 'build/tests/bundle/bench_decode');
+const benchTool = process.env.PATCHWAVE_BENCH_DECODE ?? join(root, 'build/tests/decode/bench_decode');
 const shared = join(root, '../shared/data');
 
 console.log(`# reproduce: node tests/node/bench_decode.mjs --repeat ${repeat} --rounds ${rounds}${args.length ? ' ' + args.join(' ') : ''}`);
-console.log('#   (after bash .ci/build; native: build/bin/patchwave, build/tests/bundle/bench_decode)');
+console.log('#   (after bash .ci/build; native: build/bin/patchwave, build/tests/decode/bench_decode)');
 
 const median = (v) => [...v].sort((a, b) => a - b)[Math.floor(v.length / 2)];
 const kb = (n) => `${(n / 1024).toFixed(1)} KB`;

@@ -50,7 +50,8 @@ int main(int argc, char** argv) {
   const pw::Hierarchy& h = in->h;
   const pw::SemiRegularMesh& sr = in->sr;
   const int L = h.levels();
-  auto part = pw::tools::segmentByRule(*in, rule == 1 ? pw::AggregationRule::kFirstLevel : pw::AggregationRule::kCoarsest);
+  auto part =
+      pw::tools::segmentByRule(*in, rule == 1 ? pw::AggregationRule::kFirstLevel : pw::AggregationRule::kCoarsest);
   if (!part) return 1;
   auto lb = pw::PatchLayout::build(h, part->patchOfBaseFace, uint32_t(part->patchCount()));
   auto one = pw::PatchLayout::build(h, std::vector<uint32_t>(h.faceCount(0), 0), 1);
@@ -81,7 +82,8 @@ int main(int argc, char** argv) {
     }
   const char* names[3] = {"interior", "border", "seam"};
   std::printf("\nenergy (sum of squares, world units) per level and class; n%% = normal share\n");
-  std::printf("%5s %-8s %8s %12s %6s %12s %6s %7s\n", "level", "class", "count", "global", "n%", "patch", "n%", "ratio");
+  std::printf("%5s %-8s %8s %12s %6s %12s %6s %7s\n", "level", "class", "count", "global", "n%", "patch", "n%",
+              "ratio");
   for (int j = 0; j < L; ++j)
     for (int c = 0; c < 3; ++c) {
       Energy g, p;
@@ -105,15 +107,17 @@ int main(int argc, char** argv) {
     for (auto& s : v) n += s.bytes.size();
     return n;
   };
-  std::printf("\nfull-rate stream bytes: global details, one tree %zu; patch details, one tree %zu (%+.1f%%); "
-              "patch details, per-stream trees %zu (%+.1f%%)\n",
-              total(a), total(b), 100.0 * (double(total(b)) / total(a) - 1), total(c),
-              100.0 * (double(total(c)) / total(a) - 1));
+  std::printf(
+      "\nfull-rate stream bytes: global details, one tree %zu; patch details, one tree %zu (%+.1f%%); "
+      "patch details, per-stream trees %zu (%+.1f%%)\n",
+      total(a), total(b), 100.0 * (double(total(b)) / total(a) - 1), total(c),
+      100.0 * (double(total(c)) / total(a) - 1));
   size_t seamBytes = 0;
   for (uint32_t s = layout.patchCount(); s < layout.streamCount(); ++s) seamBytes += c[s].bytes.size();
   std::printf("  of which seam streams %zu bytes\n", seamBytes);
-  std::printf("\nestimated error (sum of squares) at a budget, one tree each (the per-stream error with an ideal "
-              "split is at least the one-tree figure at the same bytes)\n");
+  std::printf(
+      "\nestimated error (sum of squares) at a budget, one tree each (the per-stream error with an ideal "
+      "split is at least the one-tree figure at the same bytes)\n");
   for (double frac : {0.05, 0.1, 0.2, 0.4}) {
     const uint64_t bytes = uint64_t(frac * total(a));
     const double ea = errorAtBytes(a[0], bytes), eb = errorAtBytes(b[0], bytes);

@@ -60,8 +60,10 @@ TEST_CASE("availability: base, own and own seams' vertices only", "[patch]") {
       continue;
     }
     const uint32_t o = layout.owner(v - V0);
-    if (layout.isSeamStream(o)) CHECK((layout.available(v, 0) && layout.available(v, 1)));
-    else CHECK(layout.available(v, 0) != layout.available(v, 1));
+    if (layout.isSeamStream(o))
+      CHECK((layout.available(v, 0) && layout.available(v, 1)));
+    else
+      CHECK(layout.available(v, 0) != layout.available(v, 1));
   }
 }
 

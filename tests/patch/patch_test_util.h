@@ -4,10 +4,10 @@
 
 #include <catch2/catch.hpp>
 
+#include <algorithm>
 #include <cmath>
 #include <random>
 #include <set>
-#include <algorithm>
 #include <string>
 #include <vector>
 

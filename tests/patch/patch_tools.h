@@ -7,10 +7,10 @@
 #include <vector>
 
 #include "coding/coding.h"
-#include "patchwave/io.h"
 #include "patch/patches.h"
-#include "segment/segment_stages.h"
+#include "patchwave/io.h"
 #include "patchwave/semi_regular.h"
+#include "segment/segment_stages.h"
 #include "wavelet/transform.h"
 
 namespace patchwave::tools {

@@ -14,7 +14,8 @@ TEST_CASE("patches at mixed depths meet without cracks", "[patch]") {
     const std::vector<Vec3> d = analyzePatches(h, layout, p, {WaveletFilter::kButterfly});
     for (int pattern = 0; pattern < 3; ++pattern) {
       std::vector<int> depth(layout.patchCount());
-      for (uint32_t q = 0; q < depth.size(); ++q) depth[q] = pattern == 0 ? int(q % 4) : pattern == 1 ? 3 - int(q % 4) : 2;
+      for (uint32_t q = 0; q < depth.size(); ++q)
+        depth[q] = pattern == 0 ? int(q % 4) : pattern == 1 ? 3 - int(q % 4) : 2;
       std::vector<Vec3> positions = synthesizePatches(h, layout, basePositions, d, {WaveletFilter::kButterfly});
       std::vector<uint32_t> facePatch;
       const std::vector<Triangle> faces = patchFaces(h, layout, depth, &positions, &facePatch);

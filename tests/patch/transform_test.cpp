@@ -37,7 +37,8 @@ TEST_CASE("a patch's vertices depend only on the base, its stream and its seams"
     const PatchLayout layout = test::layoutOf(h, part);
     // Mixed filters: patch p uses Butterfly when p is even.
     std::vector<WaveletFilter> filters(layout.patchCount());
-    for (uint32_t q = 0; q < filters.size(); ++q) filters[q] = q % 2 ? WaveletFilter::kLinear : WaveletFilter::kButterfly;
+    for (uint32_t q = 0; q < filters.size(); ++q)
+      filters[q] = q % 2 ? WaveletFilter::kLinear : WaveletFilter::kButterfly;
     const std::vector<Vec3> all = test::randomDetails(coefficientCount(h), 5);
     const std::vector<Vec3> full = synthesizePatches(h, layout, basePositions, all, filters);
     for (uint32_t a = 0; a < layout.patchCount(); ++a) {

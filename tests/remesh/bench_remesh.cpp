@@ -55,11 +55,16 @@ int main(int argc, char** argv) {
   std::vector<std::string> names;
   for (int i = 1; i < argc; ++i) {
     const std::string a = argv[i];
-    if (i + 1 < argc && a == "--levels") options.levels = std::atoi(argv[++i]);
-    else if (i + 1 < argc && a == "--base-faces") options.baseFaces = std::strtoull(argv[++i], nullptr, 10);
-    else if (i + 1 < argc && a == "--max-vertices") options.maxVertices = std::strtoull(argv[++i], nullptr, 10);
-    else if (i + 1 < argc && a == "--vertex-ratio") options.vertexRatio = std::atof(argv[++i]);
-    else names.push_back(a);
+    if (i + 1 < argc && a == "--levels")
+      options.levels = std::atoi(argv[++i]);
+    else if (i + 1 < argc && a == "--base-faces")
+      options.baseFaces = std::strtoull(argv[++i], nullptr, 10);
+    else if (i + 1 < argc && a == "--max-vertices")
+      options.maxVertices = std::strtoull(argv[++i], nullptr, 10);
+    else if (i + 1 < argc && a == "--vertex-ratio")
+      options.vertexRatio = std::atof(argv[++i]);
+    else
+      names.push_back(a);
   }
   if (names.empty())
     names = {"horse", "bunny", "venus", "nefertiti", "rocker-arm", "fertility", "camelhead", "casting"};
@@ -91,11 +96,12 @@ int main(int argc, char** argv) {
     std::printf("%s %7.0f\n", row.c_str(), double(usage.ru_maxrss) / 1024.0);
     std::fflush(stdout);
   }
-  std::printf("\nPSNR = 20 log10(bbox diagonal / symmetric RMS) against the input; n%% = normal share of the\n"
-              "Butterfly detail energy in decoder frames; <5deg%% = share of faces with an angle below 5 degrees;\n"
-              "flips vs parent / vs the input's smoothed normal at the point nearest each face's centroid;\n"
-              "rem s = remeshing time without measuring; all s includes reading and measuring.\n"
-              "Reproduce: build/tests/remesh/bench_remesh");
+  std::printf(
+      "\nPSNR = 20 log10(bbox diagonal / symmetric RMS) against the input; n%% = normal share of the\n"
+      "Butterfly detail energy in decoder frames; <5deg%% = share of faces with an angle below 5 degrees;\n"
+      "flips vs parent / vs the input's smoothed normal at the point nearest each face's centroid;\n"
+      "rem s = remeshing time without measuring; all s includes reading and measuring.\n"
+      "Reproduce: build/tests/remesh/bench_remesh");
   for (int i = 1; i < argc; ++i) std::printf(" %s", argv[i]);
   std::printf("\n");
   return failures ? 1 : 0;

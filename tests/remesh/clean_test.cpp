@@ -67,8 +67,8 @@ TEST_CASE("clean: duplicate vertices are welded") {
 
 TEST_CASE("clean: degenerate and duplicate faces are dropped") {
   TriMesh mesh = test::icosahedron();
-  mesh.triangles.push_back({0, 0, 1});                                               // repeated vertex
-  mesh.triangles.push_back(mesh.triangles[3]);                                       // duplicate
+  mesh.triangles.push_back({0, 0, 1});                                                           // repeated vertex
+  mesh.triangles.push_back(mesh.triangles[3]);                                                   // duplicate
   mesh.triangles.push_back({mesh.triangles[5][0], mesh.triangles[5][2], mesh.triangles[5][1]});  // reversed copy
   CleanReport report;
   auto out = cleanMesh(mesh, {}, &report);

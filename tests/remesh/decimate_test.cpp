@@ -88,7 +88,8 @@ size_t foldedFaces(const TriMesh& input, const BaseMesh& base) {
   for (const Triangle& t : base.faces) {
     const Vec3 &a = input.positions[base.inputVertex[t[0]]], &b = input.positions[base.inputVertex[t[1]]],
                &c = input.positions[base.inputVertex[t[2]]];
-    const Vec3 sum = normals[base.inputVertex[t[0]]] + normals[base.inputVertex[t[1]]] + normals[base.inputVertex[t[2]]];
+    const Vec3 sum =
+        normals[base.inputVertex[t[0]]] + normals[base.inputVertex[t[1]]] + normals[base.inputVertex[t[2]]];
     folded += !((b - a).cross(c - a).dot(sum) > 0);
   }
   return folded;

@@ -83,8 +83,11 @@ TEST_CASE("resample: no face turns against the input's normal") {
   };
   const Triangle& t0 = torus.triangles[0];
   const double orientation =
-      faceNormal(torus.positions, t0).dot(exactNormal((torus.positions[t0[0]] + torus.positions[t0[1]] +
-                                                       torus.positions[t0[2]]) / 3.0)) > 0 ? 1.0 : -1.0;
+      faceNormal(torus.positions, t0)
+                  .dot(exactNormal((torus.positions[t0[0]] + torus.positions[t0[1]] + torus.positions[t0[2]]) / 3.0)) >
+              0
+          ? 1.0
+          : -1.0;
   const auto& p = sr->positions;
   size_t flipped = 0;
   for (int j = 0; j <= 3; ++j)

@@ -4,8 +4,8 @@
 #include <random>
 
 #include "segment/segment_stages.h"
-#include "wavelet/transform.h"
 #include "segment_test_util.h"
+#include "wavelet/transform.h"
 
 using namespace patchwave;
 using namespace patchwave::segment_test;

@@ -32,8 +32,7 @@ TEST_CASE("patches are the edge-connected components of one cluster", "[segment]
   // (Faces across an edge of the octahedron alternate between top and bottom or between
   // neighbours around a pole.)
   const std::vector<uint8_t> checker = {0, 1, 0, 1, 1, 0, 1, 0};
-  for (uint32_t e = 0; e < h.edgeCount(0); ++e)
-    REQUIRE(checker[h.edge(0, e).face[0]] != checker[h.edge(0, e).face[1]]);
+  for (uint32_t e = 0; e < h.edgeCount(0); ++e) REQUIRE(checker[h.edge(0, e).face[0]] != checker[h.edge(0, e).face[1]]);
   const std::vector<uint32_t> each = connectedPatches(h, 0, checker, &clusters);
   CHECK(std::set<uint32_t>(each.begin(), each.end()).size() == 8);
   CHECK(clusters == checker);

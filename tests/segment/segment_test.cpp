@@ -5,10 +5,10 @@
 #include <random>
 
 #include "patchwave/io.h"
-#include "segment/segment_stages.h"
 #include "patchwave/semi_regular.h"
-#include "wavelet/transform.h"
+#include "segment/segment_stages.h"
 #include "segment_test_util.h"
+#include "wavelet/transform.h"
 
 using namespace patchwave;
 using namespace patchwave::segment_test;
@@ -58,8 +58,7 @@ TEST_CASE("a noisy cap on a smooth sphere becomes the rough patch, by both rules
   for (AggregationRule rule : {AggregationRule::kFirstLevel, AggregationRule::kCoarsest}) {
     auto p = segmentSurface(s.h, s.positions, WaveletFilter::kButterfly, withRule(rule));
     REQUIRE(p.ok());
-    INFO("rule " << int(rule) << ": " << p->stats.regions << " regions, " << 100 * p->stats.roughShare
-                 << "% rough");
+    INFO("rule " << int(rule) << ": " << p->stats.regions << " regions, " << 100 * p->stats.roughShare << "% rough");
     checkPatches(s.h, *p);
     const auto [inside, outside] = capAgreement(s.base, *p);
     CHECK(inside >= 0.95);
@@ -209,8 +208,10 @@ TEST_CASE("patch colours: one per patch, the smooth cluster darker", "[segment]"
   int darkestRough = 255, brightestSmooth = 0;
   for (uint32_t id = 0; id < p->patchCount(); ++id) {
     const int brightness = *std::max_element(ofPatch[id].begin(), ofPatch[id].end());
-    if (p->clusterOfPatch[id] == 0) brightestSmooth = std::max(brightestSmooth, brightness);
-    else darkestRough = std::min(darkestRough, brightness);
+    if (p->clusterOfPatch[id] == 0)
+      brightestSmooth = std::max(brightestSmooth, brightness);
+    else
+      darkestRough = std::min(darkestRough, brightness);
   }
   CHECK(brightestSmooth < darkestRough);
   for (size_t a = 0; a < ofPatch.size(); ++a)
@@ -237,9 +238,8 @@ TEST_CASE("Table 1 figures of the shared SGIM bunny", "[segment][shared]") {
     regions[int(rule) - 1] = p->stats.regions;
     WARN("bunny_sgim_sr7 rule " << int(rule) << ": " << p->stats.vertices << " vertices, " << p->stats.faces
                                 << " faces, " << p->stats.regions << " regions, " << 100 * p->stats.roughShare
-                                << "% rough (support level " << p->stats.supportLevel << ": "
-                                << p->stats.supportRegions << " regions, " << 100 * p->stats.supportRoughShare
-                                << "% rough)");
+                                << "% rough (support level " << p->stats.supportLevel << ": " << p->stats.supportRegions
+                                << " regions, " << 100 * p->stats.supportRoughShare << "% rough)");
   }
   CHECK(regions[0] >= 1);
   CHECK(regions[1] >= 1);

@@ -140,10 +140,9 @@ TEST_CASE("boundary edges follow the four-point rule", "[wavelet][predict]") {
 }
 
 TEST_CASE("every configuration the hierarchy builds gets a finite prediction", "[wavelet][predict]") {
-  const std::vector<TriMesh> bases = {tetrahedron(),         singleTriangle(),     pillow(),
-                                      test::cube(),          test::grid(1),        test::cylinder(3, 1),
-                                      test::uvSphere(3, 3),  test::torus(3, 3),    fan(3),
-                                      fan(9)};
+  const std::vector<TriMesh> bases = {
+      tetrahedron(),        singleTriangle(),     pillow(),          test::cube(), test::grid(1),
+      test::cylinder(3, 1), test::uvSphere(3, 3), test::torus(3, 3), fan(3),       fan(9)};
   for (size_t i = 0; i < bases.size(); ++i) {
     INFO("base " << i);
     const Hierarchy h = buildOf(bases[i], 3);

@@ -84,7 +84,7 @@ TEST_CASE("detail statistics of known details", "[wavelet][statistics]") {
   const Hierarchy h = buildOf(test::icosahedron(), 2);
   const size_t e0 = h.edgeCount(0), e1 = h.edgeCount(1);
   std::vector<Vec3> d(e0 + e1, Vec3::Zero());
-  for (size_t k = 0; k < e0; ++k) d[k] = Vec3(3, 0, 4);      // level 0: |d| = 5
+  for (size_t k = 0; k < e0; ++k) d[k] = Vec3(3, 0, 4);        // level 0: |d| = 5
   for (size_t k = e0; k < e0 + e1; ++k) d[k] = Vec3(0, 1, 0);  // level 1: tangential
   const DetailStatistics s = detailStatistics(h, d);
   REQUIRE(s.levels.size() == 2);

@@ -31,11 +31,16 @@ TEST_CASE("analysis then synthesis reproduces the input", "[wavelet][transform]"
     int levels;
   };
   const Case cases[] = {
-      {"icosahedron", test::icosahedron(), 4},  {"uv sphere", test::uvSphere(5, 7), 3},
-      {"grid", test::grid(3), 4},               {"cylinder", test::cylinder(7, 2), 3},
-      {"torus", test::torus(6, 5), 3},          {"cube", test::cube(2.0), 4},
-      {"tetrahedron", tetrahedron(), 4},        {"triangle", singleTriangle(), 5},
-      {"pillow", pillow(), 4},                  {"fan 9", fan(9, 0.4), 3},
+      {"icosahedron", test::icosahedron(), 4},
+      {"uv sphere", test::uvSphere(5, 7), 3},
+      {"grid", test::grid(3), 4},
+      {"cylinder", test::cylinder(7, 2), 3},
+      {"torus", test::torus(6, 5), 3},
+      {"cube", test::cube(2.0), 4},
+      {"tetrahedron", tetrahedron(), 4},
+      {"triangle", singleTriangle(), 5},
+      {"pillow", pillow(), 4},
+      {"fan 9", fan(9, 0.4), 3},
   };
   for (const Case& c : cases) {
     const Hierarchy h = buildOf(c.base, c.levels);

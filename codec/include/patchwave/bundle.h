@@ -61,7 +61,7 @@ struct StreamRecord {
   uint8_t filter = 0;     // WaveletFilter (patches; seams use the four-point rule)
   uint8_t normalShift = 0;
   uint8_t flags = 0;
-  double step = 0;        // quantisation step, world units
+  double step = 0;  // quantisation step, world units
   std::array<float, 3> boxMin{}, boxMax{};
   std::array<float, 3> coneAxis{};  // normal cone: unit axis and cos of its half-angle,
   float coneCos = -1;               // -1 when the stream's surface faces every way
@@ -122,9 +122,7 @@ struct BundleIndex {
   std::vector<ExtensionSection> extensions;  // other sections, kept as read
 
   uint32_t streamCount() const { return uint32_t(patches.size() + seams.size()); }
-  const StreamRecord& stream(uint32_t s) const {
-    return s < patches.size() ? patches[s] : seams[s - patches.size()];
-  }
+  const StreamRecord& stream(uint32_t s) const { return s < patches.size() ? patches[s] : seams[s - patches.size()]; }
   StreamRecord& stream(uint32_t s) { return s < patches.size() ? patches[s] : seams[s - patches.size()]; }
   // "patch 3" or "seam 0", for messages.
   std::string streamName(uint32_t s) const {

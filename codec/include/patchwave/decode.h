@@ -155,8 +155,8 @@ StatusOr<MeshRequest> feedSelective(BundleDecoder* decoder, const uint8_t* data,
 // The base chunk's mesh.
 StatusOr<TriMesh> decodeBaseChunk(const uint8_t* chunk, size_t size);
 // A whole bundle file, or its first `maxBytes` bytes, at `depth` (-1: finest).
-StatusOr<TriMesh> decodeBundleFile(const std::vector<uint8_t>& file, uint64_t maxBytes = UINT64_MAX,
-                                   int depth = -1, DecodeReport* report = nullptr);
+StatusOr<TriMesh> decodeBundleFile(const std::vector<uint8_t>& file, uint64_t maxBytes = UINT64_MAX, int depth = -1,
+                                   DecodeReport* report = nullptr);
 StatusOr<PatchMesh> decodeBundleSelective(const std::vector<uint8_t>& file, const SelectiveDecode& request,
                                           DecodeReport* report = nullptr);
 

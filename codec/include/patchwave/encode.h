@@ -20,8 +20,8 @@ namespace patchwave {
 // How the encoder cuts the surface into patches (segment.h).
 enum class Segmentation : uint8_t {
   kOnePatch = 0,  // one patch: the global chain
-  kRule1 = 1,  // aggregation rule 1
-  kRule2 = 2,  // aggregation rule 2
+  kRule1 = 1,     // aggregation rule 1
+  kRule2 = 2,     // aggregation rule 2
 };
 
 // The coding parameters.

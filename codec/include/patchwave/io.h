@@ -46,14 +46,14 @@ StatusOr<TriMesh> readMesh(const std::string& path);
 
 // Reads a mesh held in memory, as readMesh does (kUnknown: from the content). `name` is
 // used in messages; `baseDir` resolves external glTF buffers (empty: they are refused).
-StatusOr<TriMesh> readMeshFromMemory(std::string_view bytes, MeshFormat format,
-                                     const std::string& name, const std::string& baseDir = "");
+StatusOr<TriMesh> readMeshFromMemory(std::string_view bytes, MeshFormat format, const std::string& name,
+                                     const std::string& baseDir = "");
 
 struct WriteOptions {
-  bool binary = true;               // PLY: binary little endian (else ASCII)
-  bool doublePrecision = false;     // PLY: x, y, z as double (exact) rather than float
-  std::vector<Rgb> vertexColors;    // PLY, GLB and OBJ: per-vertex colours (empty = none)
-  std::vector<Rgb> faceColors;      // PLY: per-face colours (empty = none)
+  bool binary = true;             // PLY: binary little endian (else ASCII)
+  bool doublePrecision = false;   // PLY: x, y, z as double (exact) rather than float
+  std::vector<Rgb> vertexColors;  // PLY, GLB and OBJ: per-vertex colours (empty = none)
+  std::vector<Rgb> faceColors;    // PLY: per-face colours (empty = none)
 };
 
 // Writes PLY, OBJ or GLB, chosen by extension; a further ".gz" gzips the file. The file

@@ -31,7 +31,10 @@ struct TriMesh {
 struct Box3 {
   Vec3 min = Vec3::Constant(std::numeric_limits<double>::infinity());
   Vec3 max = Vec3::Constant(-std::numeric_limits<double>::infinity());
-  void extend(const Vec3& p) { min = min.cwiseMin(p); max = max.cwiseMax(p); }
+  void extend(const Vec3& p) {
+    min = min.cwiseMin(p);
+    max = max.cwiseMax(p);
+  }
   bool empty() const { return !(min.x() <= max.x()); }
   double diagonal() const { return empty() ? 0.0 : (max - min).norm(); }
 };

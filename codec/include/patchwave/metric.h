@@ -63,7 +63,6 @@ StatusOr<SurfaceDistance> surfaceDistance(const TriMesh& reference, const TriMes
 // Distance from every vertex of `from` (referenced or not) to the surface of `to`, in
 // vertex order: the per-vertex error that colours a mesh. Fails when `to` would fail
 // above or a position of `from` is not finite.
-StatusOr<std::vector<double>> vertexDistances(const TriMesh& from, const TriMesh& to,
-                                              unsigned threads = 0);
+StatusOr<std::vector<double>> vertexDistances(const TriMesh& from, const TriMesh& to, unsigned threads = 0);
 
 }  // namespace patchwave

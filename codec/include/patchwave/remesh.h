@@ -33,14 +33,14 @@ namespace patchwave {
 // ---- cleaning -------------------------------------------------------------------------
 
 struct CleanReport {
-  size_t weldedVertices = 0;       // merged into an earlier vertex at the same position
-  size_t degenerateFaces = 0;      // dropped: a repeated vertex (after welding)
-  size_t duplicateFaces = 0;       // dropped: same three vertices as an earlier face
-  size_t droppedComponents = 0;    // components of few faces beside a larger one
+  size_t weldedVertices = 0;     // merged into an earlier vertex at the same position
+  size_t degenerateFaces = 0;    // dropped: a repeated vertex (after welding)
+  size_t duplicateFaces = 0;     // dropped: same three vertices as an earlier face
+  size_t droppedComponents = 0;  // components of few faces beside a larger one
   size_t droppedComponentFaces = 0;
   size_t unreferencedVertices = 0;  // dropped
-  size_t reorientedFaces = 0;      // flipped to agree with their component
-  std::vector<std::string> notes;  // one line per repair, for the user
+  size_t reorientedFaces = 0;       // flipped to agree with their component
+  std::vector<std::string> notes;   // one line per repair, for the user
 };
 
 struct CleanOptions {
@@ -52,19 +52,18 @@ struct CleanOptions {
 // duplicate or unreferenced elements. Fails on an empty mesh, an index out of range,
 // a position that is not finite, non-manifold edges or vertices, or a component that
 // cannot be oriented (Moebius-like), naming the first offender.
-StatusOr<TriMesh> cleanMesh(const TriMesh& input, const CleanOptions& options = {},
-                            CleanReport* report = nullptr);
+StatusOr<TriMesh> cleanMesh(const TriMesh& input, const CleanOptions& options = {}, CleanReport* report = nullptr);
 
 // ---- sizing and remeshing -------------------------------------------------------------
 
 struct RemeshOptions {
-  int levels = 0;            // 0: chosen from the target
-  size_t baseFaces = 0;      // 0: chosen from the target
-  size_t maxVertices = 0;    // 0: no cap; else the semi-regular mesh has at most this many
+  int levels = 0;          // 0: chosen from the target
+  size_t baseFaces = 0;    // 0: chosen from the target
+  size_t maxVertices = 0;  // 0: no cap; else the semi-regular mesh has at most this many
   // Semi-regular vertices per input vertex aimed at when nothing else is given.
   double vertexRatio = 2.5;
-  unsigned threads = 0;      // for measuring (surface metric)
-  bool measure = true;       // fill RemeshReport's error, share, flips
+  unsigned threads = 0;  // for measuring (surface metric)
+  bool measure = true;   // fill RemeshReport's error, share, flips
 };
 
 struct RemeshReport {
@@ -80,14 +79,14 @@ struct RemeshReport {
   // midpoint: left off the surface (an edge midpoint, or a relaxed place that alone
   // unfolds its one-ring).
   // Measured when options.measure.
-  SurfaceDistance distance;         // input (reference) vs remesh
-  DetailStatistics details;         // Butterfly, decoder frames
+  SurfaceDistance distance;  // input (reference) vs remesh
+  DetailStatistics details;  // Butterfly, decoder frames
   double minAngleDegrees = 0;
-  double sliverShare = 0;           // share of faces with an angle below 5 degrees
-  size_t flippedVsParent = 0;       // children whose normal opposes their parent's
-  size_t flippedVsInput = 0;        // faces whose normal opposes the input's nearby
+  double sliverShare = 0;      // share of faces with an angle below 5 degrees
+  size_t flippedVsParent = 0;  // children whose normal opposes their parent's
+  size_t flippedVsInput = 0;   // faces whose normal opposes the input's nearby
   TopologyStats inputTopology, outputTopology;
-  bool topologyPreserved = false;   // genus, boundary loops, components, manifold
+  bool topologyPreserved = false;  // genus, boundary loops, components, manifold
   double cleanSeconds = 0, decimateSeconds = 0, resampleSeconds = 0, measureSeconds = 0;
 };
 
@@ -107,7 +106,6 @@ StatusOr<SemiRegularMesh> remesh(const TriMesh& input, const RemeshOptions& opti
 
 // Quality figures of a semi-regular mesh against the surface it samples (fills the
 // measured fields of `report`; `input` is the reference of the distance).
-Status measureRemesh(const TriMesh& input, const SemiRegularMesh& sr, unsigned threads,
-                     RemeshReport* report);
+Status measureRemesh(const TriMesh& input, const SemiRegularMesh& sr, unsigned threads, RemeshReport* report);
 
 }  // namespace patchwave

@@ -86,20 +86,20 @@ struct SegmentOptions {
 };
 
 struct SegmentStatistics {
-  size_t vertices = 0;       // of the finest level
-  size_t faces = 0;          // of the finest level
-  size_t regions = 0;        // connected regions of base faces after merging, before
-                             // cutting (Table 1); patchCount() counts the pieces
-  size_t mergedRegions = 0;  // small regions merged into a neighbour (step 8)
+  size_t vertices = 0;         // of the finest level
+  size_t faces = 0;            // of the finest level
+  size_t regions = 0;          // connected regions of base faces after merging, before
+                               // cutting (Table 1); patchCount() counts the pieces
+  size_t mergedRegions = 0;    // small regions merged into a neighbour (step 8)
   uint32_t minPatchFaces = 0;  // the merging threshold used (0 or 1: none)
   size_t splitRegions = 0;     // pieces added by cutting large patches (step 9)
   uint32_t maxPatchFaces = 0;  // the cutting threshold used (0: none)
-  double roughShare = 0;     // share of finest faces in a patch of cluster >= 1
+  double roughShare = 0;       // share of finest faces in a patch of cluster >= 1
   int supportLevel = 0;
-  size_t supportRegions = 0;      // connected same-cluster face sets on the support
-  double supportRoughShare = 0;   // share of support faces (hence of finest faces,
-                                  // each with as many descendants) of cluster >= 1:
-                                  // the paper's "rough triangle rate on the classification"
+  size_t supportRegions = 0;     // connected same-cluster face sets on the support
+  double supportRoughShare = 0;  // share of support faces (hence of finest faces,
+                                 // each with as many descendants) of cluster >= 1:
+                                 // the paper's "rough triangle rate on the classification"
 };
 
 struct Partition {
@@ -110,9 +110,9 @@ struct Partition {
 
   // For pictures and reports:
   int supportLevel = 0;
-  std::vector<double> supportValue;   // aggregated normalised magnitude per support vertex
-  std::vector<double> supportAngle;   // the same for the polar angle (empty unless asked)
-  std::vector<uint8_t> vertexCluster; // K-means class per support vertex
+  std::vector<double> supportValue;    // aggregated normalised magnitude per support vertex
+  std::vector<double> supportAngle;    // the same for the polar angle (empty unless asked)
+  std::vector<uint8_t> vertexCluster;  // K-means class per support vertex
   // K-means centres, clusters x dims row-major: (magnitude) or (magnitude, angle).
   std::vector<double> clusterCentre;
   // faceCluster[j]: cluster per face of level j for j = supportLevel down to 0 (rule 1:

@@ -14,7 +14,7 @@ struct SemiRegularMesh {
   uint32_t baseVertexCount = 0;
   std::vector<Triangle> baseFaces;  // vertices 0 .. baseVertexCount-1
   int levels = 0;
-  std::vector<Vec3> positions;      // V_L positions in the implicit numbering
+  std::vector<Vec3> positions;  // V_L positions in the implicit numbering
   // For a detected mesh: implicit vertex index -> vertex index in the input mesh.
   std::vector<uint32_t> inputIndex;
 };

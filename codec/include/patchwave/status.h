@@ -49,9 +49,18 @@ class StatusOr {
 
   bool ok() const { return status_.ok(); }
   const Status& status() const { return status_; }
-  T& value() & { assert(ok()); return *value_; }
-  const T& value() const& { assert(ok()); return *value_; }
-  T&& value() && { assert(ok()); return std::move(*value_); }
+  T& value() & {
+    assert(ok());
+    return *value_;
+  }
+  const T& value() const& {
+    assert(ok());
+    return *value_;
+  }
+  T&& value() && {
+    assert(ok());
+    return std::move(*value_);
+  }
   T* operator->() { return &value(); }
   const T* operator->() const { return &value(); }
   T& operator*() & { return value(); }
@@ -65,8 +74,8 @@ class StatusOr {
 }  // namespace patchwave
 
 // Early return on failure: PW_RETURN_IF_ERROR(stage(...));
-#define PW_RETURN_IF_ERROR(expr)               \
-  do {                                         \
-    ::patchwave::Status pw_status_ = (expr);   \
-    if (!pw_status_.ok()) return pw_status_;   \
+#define PW_RETURN_IF_ERROR(expr)             \
+  do {                                       \
+    ::patchwave::Status pw_status_ = (expr); \
+    if (!pw_status_.ok()) return pw_status_; \
   } while (0)

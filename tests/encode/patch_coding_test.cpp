@@ -8,14 +8,14 @@
 #include <map>
 #include <string>
 
+#include "encode_test_util.h"
+#include "hierarchy/hierarchy.h"
 #include "patchwave/decode.h"
 #include "patchwave/encode.h"
-#include "hierarchy/hierarchy.h"
-#include "wavelet/transform.h"
 #include "patchwave/metric.h"
-#include "bundle_test_util.h"
 #include "support/mesh_checks.h"
 #include "support/test_meshes.h"
+#include "wavelet/transform.h"
 
 using namespace patchwave;
 
@@ -23,9 +23,9 @@ namespace {
 
 using test::bumpySphere;
 using test::detected;
-using test::psnr;
 using test::differingPositions;
 using test::openEdges;
+using test::psnr;
 
 // Partitions of the detected mesh's base faces (its order).
 std::map<std::string, std::vector<uint32_t>> partitionsOf(const SemiRegularMesh& sr) {
@@ -371,15 +371,16 @@ TEST_CASE("the adaptive chain on degenerate partitions encodes, decodes and neve
 TEST_CASE("the adaptive chain keeps one patch, of the cheaper filter, when that beats patches of both",
           "[bundle][patch]") {
   // The faceted icosahedron in quarters again: at a coarse step the border's seam and
-  // records cost more than a filter loses on the other's part. Faceted above z = -0.4 at a step of 2^-7: one Butterfly patch beats the two patches
-  // of both filters, and one linear patch beats that (an encoder stopping at the first
+  // records cost more than a filter loses on the other's part. Faceted above z = -0.4 at a step of 2^-7: one Butterfly
+  // patch beats the two patches of both filters, and one linear patch beats that (an encoder stopping at the first
   // single that wins keeps 42 bytes too many). Above z = 0.5 at 2^-8: one Butterfly patch.
   // Each quartered partition first merges into two patches, one of each filter.
   struct Case {
     double zc, step;
     WaveletFilter expected;
   };
-  for (const Case& c : {Case{-0.4, 1.0 / (1 << 7), WaveletFilter::kLinear}, Case{0.5, 1.0 / (1 << 8), WaveletFilter::kButterfly}}) {
+  for (const Case& c :
+       {Case{-0.4, 1.0 / (1 << 7), WaveletFilter::kLinear}, Case{0.5, 1.0 / (1 << 8), WaveletFilter::kButterfly}}) {
     const double zc = c.zc;
     const WaveletFilter expected = c.expected;
     INFO("faceted above z = " << zc);
@@ -417,4 +418,3 @@ TEST_CASE("the adaptive chain keeps one patch, of the cheaper filter, when that 
     CHECK(openEdges(mesh->triangles) == 0);
   }
 }
-

@@ -5,10 +5,10 @@
 #include <cmath>
 #include <random>
 
+#include "encode_test_util.h"
 #include "patchwave/decode.h"
 #include "patchwave/encode.h"
 #include "patchwave/metric.h"
-#include "bundle_test_util.h"
 #include "support/test_meshes.h"
 
 using namespace patchwave;

@@ -45,10 +45,14 @@ int main(int argc, char** argv) {
   int repeat = 10, depth = -1;
   bool returnMemory = false;
   for (int i = 1; i < argc; ++i) {
-    if (!std::strcmp(argv[i], "--repeat") && i + 1 < argc) repeat = std::max(1, std::atoi(argv[++i]));
-    else if (!std::strcmp(argv[i], "--depth") && i + 1 < argc) depth = std::atoi(argv[++i]);
-    else if (!std::strcmp(argv[i], "--return-memory")) returnMemory = true;
-    else if (argv[i][0] != '-' && path.empty()) path = argv[i];
+    if (!std::strcmp(argv[i], "--repeat") && i + 1 < argc)
+      repeat = std::max(1, std::atoi(argv[++i]));
+    else if (!std::strcmp(argv[i], "--depth") && i + 1 < argc)
+      depth = std::atoi(argv[++i]);
+    else if (!std::strcmp(argv[i], "--return-memory"))
+      returnMemory = true;
+    else if (argv[i][0] != '-' && path.empty())
+      path = argv[i];
     else {
       std::fprintf(stderr, "usage: bench_decode BUNDLE.pwb [--repeat N] [--depth D] [--return-memory]\n");
       return 2;
@@ -98,9 +102,10 @@ int main(int argc, char** argv) {
     vertices = mesh->positions.size();
     faces = mesh->triangles.size();
   }
-  std::printf("{\"file\": \"%s\", \"repeat\": %d, \"return_memory\": %s, \"vertices\": %zu, \"faces\": %zu, "
-              "\"decode_ms\": %.3f, \"geometry_ms\": %.3f, \"total_ms\": %.3f, \"total_min_ms\": %.3f}\n",
-              path.c_str(), repeat, returnMemory ? "true" : "false", vertices, faces, median(decodeMs), median(geometryMs), median(totalMs),
-              *std::min_element(totalMs.begin(), totalMs.end()));
+  std::printf(
+      "{\"file\": \"%s\", \"repeat\": %d, \"return_memory\": %s, \"vertices\": %zu, \"faces\": %zu, "
+      "\"decode_ms\": %.3f, \"geometry_ms\": %.3f, \"total_ms\": %.3f, \"total_min_ms\": %.3f}\n",
+      path.c_str(), repeat, returnMemory ? "true" : "false", vertices, faces, median(decodeMs), median(geometryMs),
+      median(totalMs), *std::min_element(totalMs.begin(), totalMs.end()));
   return 0;
 }

@@ -1,0 +1,2 @@
+# The encoder end to end: its stages through encodeBundle, checked by decoding.
+patchwave_test(test_encode SOURCES encoder_test.cpp patch_coding_test.cpp LIBS patchwave_codec patchwave_metric)
