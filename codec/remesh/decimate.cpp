@@ -44,7 +44,7 @@ double evaluate(const Quadric& q, const Vec3& p) {
 
 class Decimator {
  public:
-  explicit Decimator(const TriMesh& mesh) : faces_(mesh.triangles) {
+  Decimator(const TriMesh& mesh, const CreaseChains& creases) : faces_(mesh.triangles) {
     const Box3 box = boundingBox(mesh.positions);
     const double scale = box.diagonal() > 0 ? 1.0 / box.diagonal() : 1.0;
     const Vec3 centre = 0.5 * (box.min + box.max);
@@ -99,16 +99,25 @@ class Decimator {
       for (uint32_t w = v; w != kNone && loop_[w] < 0; w = next[w]) loop_[w] = id, ++count;
       loopSize_.push_back(count);
     }
+    addCreases(creases);
   }
 
-  void run(size_t targetFaces) {
+  // Collapses down to each of `targets` (decreasing) in turn, `atTarget(i)` hearing when
+  // target i is reached or nothing more collapses.
+  template <class AtTarget>
+  void run(const std::vector<size_t>& targets, AtTarget atTarget) {
+    size_t next = 0;
+    auto reached = [&] {
+      while (next < targets.size() && aliveFaces_ <= targets[next]) atTarget(next++);
+      return next == targets.size();
+    };
     using Entry = std::pair<double, std::pair<uint32_t, uint32_t>>;  // cost, (vertex, stamp)
     std::priority_queue<Entry, std::vector<Entry>, std::greater<Entry>> heap;
     for (uint32_t u = 0; u < pos_.size(); ++u) {
       const Candidate c = best(u);
       if (c.target != kNone) heap.push({c.cost, {u, stamp_[u]}});
     }
-    while (aliveFaces_ > targetFaces && !heap.empty()) {
+    while (!reached() && !heap.empty()) {
       const Entry top = heap.top();
       heap.pop();
       const uint32_t u = top.second.first;
@@ -131,10 +140,12 @@ class Decimator {
         if (cw.target != kNone) heap.push({cw.cost, {w, stamp_[w]}});
       }
     }
+    while (next < targets.size()) atTarget(next++);  // as far as collapses went
   }
 
   BaseMesh result() const {
     BaseMesh base;
+    base.creases.reserve(creaseEdges_.size());
     std::vector<uint32_t> index(pos_.size(), kNone);
     for (uint32_t f = 0; f < faces_.size(); ++f) {
       if (!alive_[f]) continue;
@@ -148,6 +159,16 @@ class Decimator {
       }
       base.faces.push_back(t);
     }
+    for (const auto& [key, span] : creaseEdges_) {
+      CreaseSpan s = span;
+      s.a = index[s.a];
+      s.b = index[s.b];
+      base.creases.push_back(s);
+    }
+    // In a fixed order: the map's is not.
+    std::sort(base.creases.begin(), base.creases.end(), [](const CreaseSpan& x, const CreaseSpan& y) {
+      return std::make_pair(x.a, x.b) < std::make_pair(y.a, y.b);
+    });
     return base;
   }
 
@@ -165,10 +186,17 @@ class Decimator {
     uint32_t target = kNone;
   };
 
-  // Facing against the input's smoothed normals at its corners.
+  // The input's smoothed normal is no reference on a crease, where it averages both sides.
+  bool onCrease(uint32_t v) const { return !crease_.empty() && crease_[v] != kSmooth; }
+
+  // Facing against the input's smoothed normals at its corners off creases (a face whose
+  // corners all lie on creases has no such reference: not folded).
   bool folded(const Triangle& t) const {
     const Vec3 n = (pos_[t[1]] - pos_[t[0]]).cross(pos_[t[2]] - pos_[t[0]]);
-    return !(n.dot(normals_[t[0]] + normals_[t[1]] + normals_[t[2]]) > 0);
+    Vec3 reference = Vec3::Zero();
+    for (const uint32_t c : t)
+      if (!onCrease(c)) reference += normals_[c];
+    return reference.squaredNorm() > 0 && !(n.dot(reference) > 0);
   }
 
   void ring(uint32_t v, std::vector<uint32_t>* out) const {
@@ -178,8 +206,72 @@ class Decimator {
         if (w != v && std::find(out->begin(), out->end(), w) == out->end()) out->push_back(w);
   }
 
+  // Crease vertices: 0 smooth, 1 inside a chain, 2 a corner.
+  enum : uint8_t { kSmooth = 0, kOnChain = 1, kCorner = 2 };
+
+  // The crease edges, their planes (as boundaries have: through the edge, perpendicular
+  // to each face) and each vertex's role.
+  void addCreases(const CreaseChains& creases) {
+    crease_.assign(pos_.size(), kSmooth);
+    chainSize_.clear();
+    chainClosed_ = creases.closed;
+    for (size_t c = 0; c < creases.chains.size(); ++c)
+      chainSize_.push_back(creases.chains[c].size() - creases.closed[c]);
+    creaseAdjacent_.assign(pos_.size(), {});
+    for (const CreaseSpan& span : creases.inputEdges()) {
+      creaseEdges_[edgeKey(span.a, span.b)] = span;
+      creaseAdjacent_[span.a].push_back(span.b);
+      creaseAdjacent_[span.b].push_back(span.a);
+      for (const uint32_t v : {span.a, span.b}) crease_[v] = creases.corner[v] ? kCorner : kOnChain;
+      for (const uint32_t f : vf_[span.a]) {
+        const Triangle& t = faces_[f];
+        if (std::find(t.begin(), t.end(), span.b) == t.end()) continue;
+        Vec3 nrm = (pos_[t[1]] - pos_[t[0]]).cross(pos_[t[2]] - pos_[t[0]]);
+        Vec3 side = (pos_[span.b] - pos_[span.a]).cross(nrm);
+        if (!(side.norm() > 0)) continue;
+        side.normalize();
+        addPlane(quadric_[span.a], side, pos_[span.a], kBoundaryWeight);
+        addPlane(quadric_[span.b], side, pos_[span.a], kBoundaryWeight);
+      }
+    }
+  }
+
+  // Creases allow u onto v: smooth vertices go anywhere, a chain's vertices along their
+  // chain only (a closed chain keeping three), corners nowhere.
+  bool creaseAllows(uint32_t u, uint32_t v) const {
+    if (crease_.empty() || crease_[u] == kSmooth) return true;
+    if (crease_[u] == kCorner) return false;
+    auto it = creaseEdges_.find(edgeKey(u, v));
+    // A closed chain keeps three vertices, an open one its two corners.
+    if (it == creaseEdges_.end() || chainSize_[it->second.chain] <= (chainClosed_[it->second.chain] ? 3u : 2u))
+      return false;
+    // The merged edge (v, w) must not be a crease edge already (a triangle of creases).
+    const std::vector<uint32_t>& around = creaseAdjacent_[u];
+    const uint32_t w = around[0] == v ? around[1] : around[0];
+    return creaseEdges_.find(edgeKey(v, w)) == creaseEdges_.end();
+  }
+
+  // Collapsing chain vertex u onto v: its two crease edges (u, v) and (u, w) become one,
+  // (v, w), whose arc length runs on from v's without a jump (a closed chain's wrap).
+  void mergeCreases(uint32_t u, uint32_t v) {
+    const std::vector<uint32_t>& around = creaseAdjacent_[u];  // v and w
+    const uint32_t w = around[0] == v ? around[1] : around[0];
+    auto uv = creaseEdges_.find(edgeKey(u, v)), uw = creaseEdges_.find(edgeKey(u, w));
+    const CreaseSpan a = uv->second, b = uw->second;
+    creaseEdges_.erase(uv);
+    creaseEdges_.erase(uw);
+    const double sv = a.a == v ? a.s0 : a.s1, suA = a.a == u ? a.s0 : a.s1;
+    const double suB = b.a == u ? b.s0 : b.s1, sw = b.a == u ? b.s1 : b.s0;
+    creaseEdges_[edgeKey(v, w)] = {v, w, a.chain, sv, sw + (suA - suB)};
+    for (const uint32_t x : {v, w})
+      std::replace(creaseAdjacent_[x].begin(), creaseAdjacent_[x].end(), u, v == x ? w : v);
+    creaseAdjacent_[u].clear();
+    --chainSize_[a.chain];
+  }
+
   // Cost of collapsing u onto v, or a negative value when the collapse is not allowed.
   double collapseCost(uint32_t u, uint32_t v, const std::vector<uint32_t>& ringU) {
+    if (!creaseAllows(u, v)) return -1;
     uint32_t shared[2];
     int sharedCount = 0;
     uint32_t opposite[2];
@@ -246,10 +338,12 @@ class Decimator {
       Vec3 cornerSum = Vec3::Zero();
       for (int k = 0; k < 3; ++k) {
         const uint32_t c = t[k] == u ? v : t[k];
+        if (onCrease(c)) continue;
         cornerSum += normals_[c];
         if (!repairs && newN.dot(normals_[c]) < kMinInputAgreement) return -1;
       }
-      if (repairs && !(newN.dot(cornerSum) > kMinInputAgreement * cornerSum.norm())) return -1;
+      if (repairs && cornerSum.squaredNorm() > 0 && !(newN.dot(cornerSum) > kMinInputAgreement * cornerSum.norm()))
+        return -1;
       const double quality = shapeQuality(q[0], q[1], q[2]);
       worstQuality = std::min(worstQuality, quality);
       oldWorst = std::min(oldWorst, shapeQuality(p[0], p[1], p[2]));
@@ -268,6 +362,7 @@ class Decimator {
   // the base, its tiny fan is folded at every level.
   double spikeCost(uint32_t u, uint32_t v, const std::vector<uint32_t>& ringU) {
     if (boundary_[u] || vf_[u].size() != 3 || ringU.size() != 3) return -1;
+    if (!crease_.empty() && crease_[u] != kSmooth) return -1;
     for (uint32_t w : ringU)
       if (w != v && vf_[w].size() < 4u) return -1;
     Vec3 fan = Vec3::Zero();
@@ -325,6 +420,7 @@ class Decimator {
     vf_[u].clear();
     quadric_[v] += quadric_[u];
     if (alongBoundary) --loopSize_[loop_[u]];
+    if (!crease_.empty() && crease_[u] == kOnChain) mergeCreases(u, v);
   }
 
   std::vector<Vec3> pos_, normals_;
@@ -337,14 +433,30 @@ class Decimator {
   std::vector<uint32_t> stamp_;
   std::vector<uint32_t> scratch_, ringV_;
   size_t aliveFaces_ = 0;
+  std::vector<uint8_t> crease_;  // per vertex: kSmooth, kOnChain, kCorner
+  std::unordered_map<uint64_t, CreaseSpan> creaseEdges_;
+  std::vector<std::vector<uint32_t>> creaseAdjacent_;  // per vertex, its crease neighbours
+  std::vector<size_t> chainSize_;                      // vertices left on each chain
+  std::vector<uint8_t> chainClosed_;
 };
 
 }  // namespace
 
-BaseMesh decimate(const TriMesh& mesh, size_t targetFaces) {
-  Decimator d(mesh);
-  d.run(targetFaces);
-  return d.result();
+BaseMesh decimate(const TriMesh& mesh, size_t targetFaces, const CreaseChains& creases) {
+  return decimate(mesh, std::vector<size_t>{targetFaces}, creases)[0];
+}
+
+std::vector<BaseMesh> decimate(const TriMesh& mesh, const std::vector<size_t>& targetFaces,
+                               const CreaseChains& creases) {
+  std::vector<size_t> order(targetFaces.size());
+  for (size_t i = 0; i < order.size(); ++i) order[i] = i;
+  std::stable_sort(order.begin(), order.end(), [&](size_t a, size_t b) { return targetFaces[a] > targetFaces[b]; });
+  std::vector<size_t> decreasing;
+  for (const size_t i : order) decreasing.push_back(targetFaces[i]);
+  std::vector<BaseMesh> bases(targetFaces.size());
+  Decimator d(mesh, creases);
+  d.run(decreasing, [&](size_t i) { bases[order[i]] = d.result(); });
+  return bases;
 }
 
 }  // namespace patchwave::remeshing

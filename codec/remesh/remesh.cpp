@@ -2,6 +2,9 @@
 #include <algorithm>
 #include <chrono>
 #include <cmath>
+#include <cstdio>
+#include <optional>
+#include <string>
 
 #include "hierarchy/hierarchy.h"
 #include "metric/bvh.h"
@@ -54,6 +57,95 @@ RemeshSize chooseRemeshSize(size_t vertices, size_t faces, const RemeshOptions& 
   return size;
 }
 
+namespace {
+
+// The sizes the sizing loop may try, first the one `options` asks for, then twice the
+// vertices each time up to maxVertexRatio, at most maxFaces faces (the first always).
+// Growth keeps the first try's levels and grows the base while the base stays below half
+// the input's faces: a finer base leaves fewer places where piercing from a coarse one
+// fails (a CAD part's edges, thin parts), deeper levels over the same base do not.
+std::vector<RemeshSize> sizesToTry(const TriMesh& mesh, const RemeshOptions& options, std::vector<double>* ratios) {
+  RemeshOptions o = options;
+  std::vector<RemeshSize> sizes{chooseRemeshSize(mesh.positions.size(), mesh.triangles.size(), o)};
+  ratios->assign(1, o.vertexRatio);
+  const bool sized = options.levels > 0 && options.baseFaces > 0;
+  if (sized || !(options.targetPsnr > 0) || !options.measure) return sizes;
+  if (options.baseFaces == 0) o.levels = sizes[0].levels;
+  while (o.vertexRatio < options.maxVertexRatio) {
+    o.vertexRatio = std::min(2 * o.vertexRatio, options.maxVertexRatio);
+    RemeshSize next = chooseRemeshSize(mesh.positions.size(), mesh.triangles.size(), o);
+    if (options.levels == 0 && options.baseFaces == 0 && 2 * next.baseFaces > mesh.triangles.size()) {
+      RemeshOptions deeper = o;
+      deeper.levels = 0;
+      next = chooseRemeshSize(mesh.positions.size(), mesh.triangles.size(), deeper);
+    }
+    if ((next.baseFaces << (2 * next.levels)) > options.maxFaces) break;
+    if (next.levels == sizes.back().levels && next.baseFaces <= sizes.back().baseFaces) break;  // no bigger
+    sizes.push_back(next);
+    ratios->push_back(o.vertexRatio);
+  }
+  return sizes;
+}
+
+// One try: resamples `base` `levels` times and measures the result.
+StatusOr<SemiRegularMesh> remeshOnce(const TriMesh& input, const TriMesh& mesh, const remeshing::BaseMesh& base,
+                                     const remeshing::CreaseChains& creases, int levels, const RemeshOptions& options,
+                                     RemeshReport* rep) {
+  rep->baseVertices = base.inputVertex.size();
+  rep->baseFaces = base.faces.size();
+  rep->baseCreaseEdges = base.creases.size();
+  // The decimator may stop above its target (topology, fold-overs): keep the cap.
+  if (options.maxVertices > 0)
+    while (levels > 1 && srVertices(base.faces.size(), levels) > double(options.maxVertices)) --levels;
+  rep->levels = levels;
+  auto t0 = std::chrono::steady_clock::now();
+  auto sr = remeshing::resample(mesh, base, levels, creases, rep);
+  if (!sr.ok()) return sr.status();
+  for (const remeshing::CreaseSpan& c : base.creases) sr->creaseEdges.push_back({c.a, c.b});
+  rep->resampleSeconds = secondsSince(t0);
+  if (options.maxVertices > 0 && sr->positions.size() > options.maxVertices)
+    return InvalidArgument("--max-vertices " + std::to_string(options.maxVertices) +
+                           " is below what one level over the smallest base this mesh allows gives (" +
+                           std::to_string(sr->positions.size()) + " vertices)");
+  if (options.measure) {
+    t0 = std::chrono::steady_clock::now();
+    PW_RETURN_IF_ERROR(measureRemesh(input, *sr, options.threads, rep, options.creaseAngleDegrees));
+    rep->measureSeconds = secondsSince(t0);
+    // Topology is judged against the cleaned input (what was meant to be kept).
+    rep->inputTopology = analyzeTopology(mesh);
+    const TopologyStats& a = rep->inputTopology;
+    const TopologyStats& b = rep->outputTopology;
+    rep->topologyPreserved = b.manifold() && b.consistentlyOriented() && a.genus == b.genus &&
+                             a.boundaryLoops == b.boundaryLoops && a.components == b.components;
+  }
+  return sr;
+}
+
+char* formatDb(char* buffer, size_t size, double db) {
+  std::snprintf(buffer, size, "%.2f dB", db);
+  return buffer;
+}
+
+// The report's line on what sizing chose and why.
+std::string sizingNote(const RemeshReport& rep, size_t chosen, const RemeshOptions& o, bool capped) {
+  char psnr[32], target[32];
+  formatDb(psnr, sizeof psnr, rep.tries[chosen].psnr);
+  formatDb(target, sizeof target, o.targetPsnr);
+  const std::string tries = std::to_string(rep.tries.size()) + (rep.tries.size() == 1 ? " try" : " tries");
+  if (!(o.targetPsnr > 0) || !o.measure || (o.levels > 0 && o.baseFaces > 0)) return "sized as asked";
+  if (rep.tries[chosen].psnr >= o.targetPsnr)
+    return std::string(psnr) + " meets the " + target + " target (" + tries + ")";
+  const size_t last = rep.tries.size() - 1;
+  if (last > 0 && rep.tries[last].psnr < rep.tries[last - 1].psnr + kMinSizingGain)
+    return std::string(psnr) + ", below the " + target + " target: more vertices stopped paying (" + tries + ")";
+  return std::string(psnr) + ", below the " + target + " target: " +
+         (capped ? "the size cap is reached"
+                 : "at " + std::to_string(int(o.maxVertexRatio)) + "x the input's vertices") +
+         " (" + tries + ")";
+}
+
+}  // namespace
+
 StatusOr<SemiRegularMesh> remesh(const TriMesh& input, const RemeshOptions& options, RemeshReport* report) {
   RemeshReport local;
   RemeshReport& rep = report ? *report : local;
@@ -66,43 +158,52 @@ StatusOr<SemiRegularMesh> remesh(const TriMesh& input, const RemeshOptions& opti
   rep.inputFaces = mesh.triangles.size();
   rep.cleanSeconds = secondsSince(t0);
 
-  const RemeshSize size = chooseRemeshSize(mesh.positions.size(), mesh.triangles.size(), options);
-  rep.targetBaseFaces = size.baseFaces;
+  std::vector<double> ratios;
+  const std::vector<RemeshSize> sizes = sizesToTry(mesh, options, &ratios);
+  std::vector<size_t> targets;
+  for (const RemeshSize& size : sizes) targets.push_back(size.baseFaces);
   t0 = std::chrono::steady_clock::now();
-  const remeshing::BaseMesh base = remeshing::decimate(mesh, size.baseFaces);
-  rep.decimateSeconds = secondsSince(t0);
-  rep.baseVertices = base.inputVertex.size();
-  rep.baseFaces = base.faces.size();
+  const remeshing::CreaseChains creases = remeshing::findCreases(mesh, options.creaseAngleDegrees);
+  rep.creaseChains = creases.chains.size();
+  rep.creaseVertices = creases.creaseVertices;
+  const std::vector<remeshing::BaseMesh> bases = remeshing::decimate(mesh, targets, creases);
+  const double decimateSeconds = secondsSince(t0);
 
-  // The decimator may stop above its target (topology, fold-overs): keep the cap.
-  int levels = size.levels;
-  if (options.maxVertices > 0)
-    while (levels > 1 && srVertices(base.faces.size(), levels) > double(options.maxVertices)) --levels;
-  rep.levels = levels;
-
-  t0 = std::chrono::steady_clock::now();
-  auto sr = remeshing::resample(mesh, base, levels, &rep);
-  if (!sr.ok()) return sr.status();
-  rep.resampleSeconds = secondsSince(t0);
-  if (options.maxVertices > 0 && sr->positions.size() > options.maxVertices)
-    return InvalidArgument("--max-vertices " + std::to_string(options.maxVertices) +
-                           " is below what one level over the smallest base this mesh allows gives (" +
-                           std::to_string(sr->positions.size()) + " vertices)");
-  if (options.measure) {
-    t0 = std::chrono::steady_clock::now();
-    PW_RETURN_IF_ERROR(measureRemesh(input, *sr, options.threads, &rep));
-    rep.measureSeconds = secondsSince(t0);
-    // Topology is judged against the cleaned input (what was meant to be kept).
-    rep.inputTopology = analyzeTopology(mesh);
-    const TopologyStats& a = rep.inputTopology;
-    const TopologyStats& b = rep.outputTopology;
-    rep.topologyPreserved = b.manifold() && b.consistentlyOriented() && a.genus == b.genus &&
-                            a.boundaryLoops == b.boundaryLoops && a.components == b.components;
+  std::optional<SemiRegularMesh> best;
+  RemeshReport bestReport;
+  size_t chosen = 0;
+  for (size_t i = 0; i < sizes.size(); ++i) {
+    // A decimator stopped by its constraints gives a later try the same base again.
+    if (i > 0 && sizes[i].levels == sizes[i - 1].levels && bases[i].faces.size() == bases[i - 1].faces.size()) break;
+    RemeshReport attempt = rep;
+    attempt.targetBaseFaces = sizes[i].baseFaces;
+    attempt.decimateSeconds = decimateSeconds;
+    attempt.resampleSeconds = 0;
+    attempt.measureSeconds = 0;
+    auto sr = remeshOnce(input, mesh, bases[i], creases, sizes[i].levels, options, &attempt);
+    if (!sr.ok()) return sr.status();
+    rep.tries.push_back({attempt.levels, attempt.baseFaces, sr->positions.size(), ratios[i], attempt.distance.psnr});
+    rep.resampleSeconds += attempt.resampleSeconds;  // every try's time counts
+    rep.measureSeconds += attempt.measureSeconds;
+    if (!best || attempt.distance.psnr > bestReport.distance.psnr) {
+      best = std::move(sr).value();
+      bestReport = attempt;
+      chosen = i;
+    }
+    if (!(attempt.distance.psnr < options.targetPsnr)) break;
+    if (i > 0 && attempt.distance.psnr < rep.tries[i - 1].psnr + kMinSizingGain) break;
   }
-  return sr;
+  const bool capped = sizes.size() < 2 || ratios.back() < options.maxVertexRatio;
+  bestReport.tries = rep.tries;
+  bestReport.resampleSeconds = rep.resampleSeconds;
+  bestReport.measureSeconds = rep.measureSeconds;
+  rep = bestReport;
+  rep.sizing = sizingNote(rep, chosen, options, capped);
+  return std::move(*best);
 }
 
-Status measureRemesh(const TriMesh& input, const SemiRegularMesh& sr, unsigned threads, RemeshReport* rep) {
+Status measureRemesh(const TriMesh& input, const SemiRegularMesh& sr, unsigned threads, RemeshReport* rep,
+                     double creaseAngleDegrees) {
   auto tri = toTriMesh(sr);
   if (!tri.ok()) return tri.status();
   MetricOptions mo;
@@ -148,7 +249,9 @@ Status measureRemesh(const TriMesh& input, const SemiRegularMesh& sr, unsigned t
   rep->flippedVsInput = 0;
   {
     const metric::TriangleBvh bvh(input);
-    const std::vector<Vec3> inputNormals = remeshing::smoothVertexNormals(input);
+    // Each side of a crease judged by its own normals, as the resampler judges it.
+    const std::vector<Vec3> inputNormals =
+        remeshing::smoothCornerNormals(input, remeshing::findCreases(input, creaseAngleDegrees));
     uint32_t hint = kNone;
     for (const Triangle& t : tri->triangles)
       rep->flippedVsInput += remeshing::facingInput(bvh, input, inputNormals, p[t[0]], p[t[1]], p[t[2]], &hint) < 0;

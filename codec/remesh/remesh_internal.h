@@ -29,26 +29,67 @@ void sortUnique(std::vector<T>* v) {
   v->erase(std::unique(v->begin(), v->end()), v->end());
 }
 
+// An edge along a crease chain: the part of chain `chain` from arc length s0 at vertex a
+// to s1 at vertex b (s1 may pass a closed chain's length: at() wraps).
+struct CreaseSpan {
+  uint32_t a = kNone, b = kNone;
+  uint32_t chain = kNone;
+  double s0 = 0, s1 = 0;
+};
+
+// The input's sharp creases (creases.cpp): chains of input vertices between corners (or
+// closed loops), each with its cumulative arc length.
+struct CreaseChains {
+  std::vector<std::vector<uint32_t>> chains;
+  std::vector<std::vector<double>> arc;
+  std::vector<uint8_t> closed;
+  std::vector<uint32_t> chainOf;  // per input vertex inside a chain (not a corner), else kNone
+  std::vector<double> paramOf;    // its arc length along that chain
+  std::vector<uint8_t> corner;    // per input vertex: a chain ends, meets others or turns here
+  size_t creaseVertices = 0;      // vertices on chains (corners once per chain end)
+
+  bool empty() const { return chains.empty(); }
+  // The point at arc length s of a chain.
+  Vec3 at(const TriMesh& mesh, uint32_t chain, double s) const;
+  // Every input edge along a chain.
+  std::vector<CreaseSpan> inputEdges() const;
+};
+
+// Creases of a clean mesh: edges whose faces' normals part by more than `angleDegrees`
+// (0: none), joined into chains; isolated chains of fewer than three edges are noise.
+CreaseChains findCreases(const TriMesh& mesh, double angleDegrees);
+
 // A base mesh whose vertices are input vertices: base vertex i is input vertex
-// inputVertex[i]; faces keep the input's orientation.
+// inputVertex[i]; faces keep the input's orientation. `creases` are its edges along the
+// input's crease chains (a and b base vertices).
 struct BaseMesh {
   std::vector<uint32_t> inputVertex;
   std::vector<Triangle> faces;
+  std::vector<CreaseSpan> creases;
 };
 
 // Half-edge QEM collapses of a clean mesh (cleanMesh) down to about `targetFaces` faces,
 // or as far as topology and the fold-over tests allow. Keeps genus, boundary loops
-// (each at least 3 vertices), components and orientation.
-BaseMesh decimate(const TriMesh& mesh, size_t targetFaces);
+// (each at least 3 vertices), components and orientation, and the creases: corners stay,
+// a crease vertex only moves along its chain, so every chain stays a path of base edges.
+BaseMesh decimate(const TriMesh& mesh, size_t targetFaces, const CreaseChains& creases = {});
+// One decimation passing several targets (any order): the base at each, as decimate()
+// to that target alone gives it, in the order of `targetFaces`.
+std::vector<BaseMesh> decimate(const TriMesh& mesh, const std::vector<size_t>& targetFaces,
+                               const CreaseChains& creases = {});
 
 // Vertex normals (vertexNormals()) averaged `iterations` times over each vertex's faces:
 // the orientation the remesher keeps. A few folded triangles of a scan then no longer
 // decide what counts as a fold-over.
 std::vector<Vec3> smoothVertexNormals(const TriMesh& mesh, int iterations = 2);
 
-// The input's smooth normal at point p of face f: the barycentric blend of its vertex
-// normals (vertexNormals()), normalised; zero on a degenerate face.
-Vec3 smoothNormalAt(const TriMesh& mesh, const std::vector<Vec3>& vertexNormal, uint32_t f, const Vec3& p);
+// Smoothed normals per face corner (3 f + k), as smoothVertexNormals but never across a
+// crease: each side of a crease keeps its own. Without creases, the vertex normals.
+std::vector<Vec3> smoothCornerNormals(const TriMesh& mesh, const CreaseChains& creases, int iterations = 2);
+
+// The input's smooth normal at point p of face f: the barycentric blend of its corner
+// normals (smoothCornerNormals()), normalised; zero on a degenerate face.
+Vec3 smoothNormalAt(const TriMesh& mesh, const std::vector<Vec3>& cornerNormal, uint32_t f, const Vec3& p);
 
 // The smallest angle of triangle abc, in degrees (0 if degenerate).
 double smallestAngle(const Vec3& a, const Vec3& b, const Vec3& c);
@@ -56,7 +97,7 @@ double smallestAngle(const Vec3& a, const Vec3& b, const Vec3& c);
 // How triangle abc faces the input, by the test RemeshReport::flippedVsInput counts: its
 // (unnormalised) normal dotted with smoothNormalAt() at the input point nearest its
 // centroid; below zero it is flipped. `hint` (may be null) seeds and receives the BVH face.
-double facingInput(const metric::TriangleBvh& bvh, const TriMesh& mesh, const std::vector<Vec3>& vertexNormal,
+double facingInput(const metric::TriangleBvh& bvh, const TriMesh& mesh, const std::vector<Vec3>& cornerNormal,
                    const Vec3& a, const Vec3& b, const Vec3& c, uint32_t* hint);
 
 // No repair move may make an angle around the moved vertex smaller than this (or than
@@ -69,6 +110,7 @@ struct InputSurface {
   const metric::TriangleBvh& bvh;
   const std::vector<Vec3>& faceNormal;    // unit normals of the input's faces
   const std::vector<Vec3>& vertexNormal;  // smoothVertexNormals(mesh)
+  const std::vector<Vec3>& cornerNormal;  // smoothCornerNormals(mesh, creases)
 
   Vec3 normalAt(uint32_t f, const Vec3& p) const;  // smoothNormalAt
   // The crossing of the line x + t n, |t| <= reach, nearest to x among input faces facing
@@ -103,6 +145,8 @@ void unfoldCorners(const InputSurface& input, const Hierarchy& h, uint32_t first
 
 // Quadrisects the base `levels` times, placing every odd vertex on the surface of
 // `mesh` (see remesh.h). Counts placements in `report` (pierced, closestPoint, ...).
-StatusOr<SemiRegularMesh> resample(const TriMesh& mesh, const BaseMesh& base, int levels, RemeshReport* report);
+// Odd vertices of crease edges go to the arc-length midpoint of their chain.
+StatusOr<SemiRegularMesh> resample(const TriMesh& mesh, const BaseMesh& base, int levels, const CreaseChains& creases,
+                                   RemeshReport* report);
 
 }  // namespace patchwave::remeshing

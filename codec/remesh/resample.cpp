@@ -96,7 +96,7 @@ constexpr int kShapePasses = 4;
 constexpr int kRelaxPasses = 6;
 
 // How each odd vertex ended up, for the report.
-enum Kind : uint8_t { kPierced, kClosest, kRelaxed, kSmoothed, kOffInput, kOnCurve };
+enum Kind : uint8_t { kPierced, kClosest, kRelaxed, kSmoothed, kOffInput, kOnCurve, kOnCrease, kKinds };
 
 }  // namespace
 
@@ -117,14 +117,14 @@ std::vector<Vec3> smoothVertexNormals(const TriMesh& mesh, int iterations) {
   return n;
 }
 
-Vec3 smoothNormalAt(const TriMesh& mesh, const std::vector<Vec3>& vertexNormal, uint32_t f, const Vec3& p) {
+Vec3 smoothNormalAt(const TriMesh& mesh, const std::vector<Vec3>& cornerNormal, uint32_t f, const Vec3& p) {
   const Triangle& t = mesh.triangles[f];
   const Vec3 &a = mesh.positions[t[0]], &b = mesh.positions[t[1]], &c = mesh.positions[t[2]];
   const Vec3 n = (b - a).cross(c - a);
   const double n2 = n.squaredNorm();
   if (!(n2 > 0)) return Vec3::Zero();
   const double wa = (c - b).cross(p - b).dot(n) / n2, wb = (a - c).cross(p - c).dot(n) / n2;
-  const Vec3 m = wa * vertexNormal[t[0]] + wb * vertexNormal[t[1]] + (1 - wa - wb) * vertexNormal[t[2]];
+  const Vec3 m = wa * cornerNormal[3 * f] + wb * cornerNormal[3 * f + 1] + (1 - wa - wb) * cornerNormal[3 * f + 2];
   const double len = m.norm();
   return len > 0 ? Vec3(m / len) : Vec3(n / std::sqrt(n2));
 }
@@ -142,12 +142,12 @@ double smallestAngle(const Vec3& a, const Vec3& b, const Vec3& c) {
   return best;
 }
 
-double facingInput(const metric::TriangleBvh& bvh, const TriMesh& mesh, const std::vector<Vec3>& vertexNormal,
+double facingInput(const metric::TriangleBvh& bvh, const TriMesh& mesh, const std::vector<Vec3>& cornerNormal,
                    const Vec3& a, const Vec3& b, const Vec3& c, uint32_t* hint) {
   const metric::NearestHit hit = bvh.nearest((a + b + c) / 3.0, hint ? *hint : kNone);
   if (hit.face == kNone) return 0;
   if (hint) *hint = hit.face;
-  return (b - a).cross(c - a).dot(smoothNormalAt(mesh, vertexNormal, hit.face, hit.point));
+  return (b - a).cross(c - a).dot(smoothNormalAt(mesh, cornerNormal, hit.face, hit.point));
 }
 
 namespace {
@@ -169,6 +169,7 @@ std::vector<Vec3> unitFaceNormals(const TriMesh& mesh) {
 struct Resampler {
   const InputSurface& input;
   const BoundaryCurves& curves;
+  const CreaseChains& creases;
   const Hierarchy& h;
   const uint32_t baseVertices;
   std::vector<Vec3> positions;
@@ -180,10 +181,15 @@ struct Resampler {
   int j = 0;
   uint32_t vj = 0, edges = 0;
   std::vector<uint8_t> placement, nearestPlaced, relaxed, smoothed;  // per edge of level j
+  std::vector<CreaseSpan> span;  // per edge of level j: its crease chain (kNone: none)
 
-  Resampler(const InputSurface& surface, const BoundaryCurves& boundaries, const Hierarchy& hierarchy,
-            const BaseMesh& base)
-      : input(surface), curves(boundaries), h(hierarchy), baseVertices(uint32_t(base.inputVertex.size())) {
+  Resampler(const InputSurface& surface, const BoundaryCurves& boundaries, const CreaseChains& chains,
+            const Hierarchy& hierarchy, const BaseMesh& base)
+      : input(surface),
+        curves(boundaries),
+        creases(chains),
+        h(hierarchy),
+        baseVertices(uint32_t(base.inputVertex.size())) {
     const uint32_t vl = h.vertexCount(h.levels());
     positions.resize(vl);
     surfaceNormal.assign(vl, Vec3::Zero());
@@ -197,6 +203,7 @@ struct Resampler {
       loopOf[i] = curves.loopOf[v];
       paramOf[i] = curves.paramOf[v];
     }
+    baseSpans(base);
   }
 
   // Splits level `level` into the next; returns whether no face of the new level is left
@@ -217,6 +224,7 @@ struct Resampler {
     const bool clean = unfoldLevel(input, h, j + 1, vj, loopOf, &positions, &surfaceNormal,
                                    [this](uint32_t v, bool onInput) { unfolded(v - vj, onInput); });
     recordKinds();
+    splitSpans();
     return clean;
   }
 
@@ -233,7 +241,7 @@ struct Resampler {
   }
 
   void countPlacements(RemeshReport* report) const {
-    size_t count[6] = {0, 0, 0, 0, 0, 0};
+    size_t count[kKinds] = {};
     for (uint32_t v = baseVertices; v < kind.size(); ++v) ++count[kind[v]];
     report->pierced = count[kPierced];
     report->closestPoint = count[kClosest];
@@ -241,6 +249,7 @@ struct Resampler {
     report->smoothed = count[kSmoothed];
     report->midpoint = count[kOffInput];
     report->boundaryCurve = count[kOnCurve];
+    report->creaseCurve = count[kOnCrease];
   }
 
  private:
@@ -265,12 +274,57 @@ struct Resampler {
     return len > 0 ? Vec3(m / len) : Vec3::Zero();
   }
 
+  // Level 0's crease edges, from the base's.
+  void baseSpans(const BaseMesh& base) {
+    span.assign(h.edgeCount(0), CreaseSpan{});
+    std::unordered_map<uint64_t, const CreaseSpan*> byEdge;
+    for (const CreaseSpan& c : base.creases) byEdge[edgeKey(c.a, c.b)] = &c;
+    for (uint32_t e = 0; e < h.edgeCount(0); ++e) {
+      const Edge& edge = h.edge(0, e);
+      auto it = byEdge.find(edgeKey(edge.vertex[0], edge.vertex[1]));
+      if (it == byEdge.end()) continue;
+      const CreaseSpan& c = *it->second;
+      span[e] = c.a == edge.vertex[0] ? c : CreaseSpan{c.b, c.a, c.chain, c.s1, c.s0};
+    }
+  }
+
+  // The next level's crease edges: both halves of each (the children of an edge of level
+  // j start with its halves, at vertex[0] first).
+  void splitSpans() {
+    std::vector<CreaseSpan> next(j + 1 < h.levels() ? h.edgeCount(j + 1) : 0);
+    for (uint32_t e = 0; e < edges && !next.empty(); ++e) {
+      const CreaseSpan& c = span[e];
+      if (c.chain == kNone) continue;
+      uint32_t children[4];
+      h.edgeChildren(j, e, children);
+      const uint32_t odd = h.oddVertex(j, e);
+      const double mid = 0.5 * (c.s0 + c.s1);
+      const CreaseSpan halves[2] = {{c.a, odd, c.chain, c.s0, mid}, {odd, c.b, c.chain, mid, c.s1}};
+      for (int k = 0; k < 2; ++k) {
+        const Edge& child = h.edge(j + 1, children[k]);
+        const CreaseSpan& half = halves[k];
+        next[children[k]] = child.vertex[0] == half.a ? half : CreaseSpan{half.b, half.a, half.chain, half.s1, half.s0};
+      }
+    }
+    span = std::move(next);
+  }
+
+  // The arc-length midpoint of the crease chain between the edge's ends.
+  void placeOnCrease(uint32_t e) {
+    const CreaseSpan& c = span[e];
+    const uint32_t odd = h.oddVertex(j, e);
+    positions[odd] = creases.at(input.mesh, c.chain, 0.5 * (c.s0 + c.s1));
+    surfaceNormal[odd] = edgeNormal(e);
+    loopOf[odd] = int(curves.loops.size() + c.chain);  // stays on its chain: nothing relaxes it
+  }
+
   // The first place of edge e's odd vertex: a boundary edge's on its curve; else pierced
   // along the decoder's frame normal through the Butterfly prediction, else the closest
   // point to the prediction if near and facing alike, else a fallback.
   void placeOdd(uint32_t e) {
     const Edge& edge = h.edge(j, e);
     const uint32_t a = edge.vertex[0], b = edge.vertex[1];
+    if (span[e].chain != kNone) return placeOnCrease(e);
     if (edge.isBoundary() && loopOf[a] >= 0 && loopOf[a] == loopOf[b]) return placeOnCurve(e);
     const uint32_t odd = h.oddVertex(j, e);
     const Vec3 prediction = predict(h, j, e, positions.data(), WaveletFilter::kButterfly, scratch);
@@ -392,7 +446,7 @@ struct Resampler {
   bool demote(const std::vector<uint32_t>& folded) {
     bool changed = false;
     for (uint32_t e : folded) {
-      if (placement[e] == kMidpoint) continue;
+      if (placement[e] == kMidpoint || span[e].chain != kNone) continue;  // creases stay on their chain
       placement[e] = uint8_t(placement[e] + 1);
       placeFallback(e);
       changed = true;
@@ -496,7 +550,9 @@ struct Resampler {
     for (uint32_t e = 0; e < edges; ++e) {
       const uint32_t odd = h.oddVertex(j, e);
       if (placement[e] == kSurface) {
-        if (loopOf[odd] >= 0)
+        if (span[e].chain != kNone)
+          kind[odd] = kOnCrease;
+        else if (loopOf[odd] >= 0)
           kind[odd] = kOnCurve;
         else if (smoothed[e])
           kind[odd] = kSmoothed;
@@ -517,15 +573,17 @@ struct Resampler {
 
 }  // namespace
 
-StatusOr<SemiRegularMesh> resample(const TriMesh& mesh, const BaseMesh& base, int levels, RemeshReport* report) {
+StatusOr<SemiRegularMesh> resample(const TriMesh& mesh, const BaseMesh& base, int levels, const CreaseChains& creases,
+                                   RemeshReport* report) {
   auto built = Hierarchy::build(uint32_t(base.inputVertex.size()), base.faces, levels);
   if (!built.ok()) return Status(built.status().code(), "base mesh: " + built.status().message());
   const metric::TriangleBvh bvh(mesh);
   const std::vector<Vec3> faceNormal = unitFaceNormals(mesh);
   const BoundaryCurves curves(mesh);
   const std::vector<Vec3> vertexNormal = smoothVertexNormals(mesh);
-  const InputSurface input{mesh, bvh, faceNormal, vertexNormal};
-  Resampler r(input, curves, *built, base);
+  const std::vector<Vec3> cornerNormal = smoothCornerNormals(mesh, creases);
+  const InputSurface input{mesh, bvh, faceNormal, vertexNormal, cornerNormal};
+  Resampler r(input, curves, creases, *built, base);
   bool finestClean = false;  // no face of the finest level is flipped
   for (int j = 0; j < levels; ++j) finestClean = r.quadrisect(j);
   if (!finestClean) r.unfoldFinest();

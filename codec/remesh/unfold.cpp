@@ -37,7 +37,7 @@ RingShape ringShape(const std::vector<Vec3>& positions, const uint32_t* ring, si
 }
 }  // namespace
 
-Vec3 InputSurface::normalAt(uint32_t f, const Vec3& p) const { return smoothNormalAt(mesh, vertexNormal, f, p); }
+Vec3 InputSurface::normalAt(uint32_t f, const Vec3& p) const { return smoothNormalAt(mesh, cornerNormal, f, p); }
 
 bool InputSurface::orientedPierce(const Vec3& x, const Vec3& n, double reach, Vec3* out) const {
   bool found = false;
@@ -75,7 +75,7 @@ struct Unfolding {
 
   // facingInput, the test the report counts flips with.
   double facing(const Vec3& a, const Vec3& b, const Vec3& c) {
-    return facingInput(input.bvh, input.mesh, input.vertexNormal, a, b, c, &hint);
+    return facingInput(input.bvh, input.mesh, input.cornerNormal, a, b, c, &hint);
   }
   bool flipped(uint32_t a, uint32_t b, uint32_t c) { return facing(positions[a], positions[b], positions[c]) < 0; }
 };

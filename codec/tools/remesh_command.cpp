@@ -32,12 +32,21 @@ void printReport(const std::string& path, const RemeshReport& r, size_t srVertic
               r.inputFaces, srVertices, srFaces, double(srVertices) / double(r.inputVertices));
   std::printf("  base %zu vertices, %zu faces (asked %zu), %d levels\n", r.baseVertices, r.baseFaces, r.targetBaseFaces,
               r.levels);
-  const size_t placed = r.pierced + r.closestPoint + r.relaxed + r.smoothed + r.midpoint + r.boundaryCurve;
+  if (r.tries.size() > 1)
+    for (const RemeshTry& t : r.tries)
+      std::printf("  sizing try: %.2f x input vertices, %zu base faces, %d levels, %zu vertices: %.2f dB\n",
+                  t.vertexRatio, t.baseFaces, t.levels, t.vertices, t.psnr);
+  if (!r.sizing.empty()) std::printf("  sizing: %s\n", r.sizing.c_str());
+  const size_t placed =
+      r.pierced + r.closestPoint + r.relaxed + r.smoothed + r.midpoint + r.boundaryCurve + r.creaseCurve;
   std::printf(
       "  odd vertices: %zu pierced along the normal (%.1f%%), %zu closest point, %zu relaxed, "
-      "%zu smoothed, %zu midpoint, %zu on boundary curves\n",
+      "%zu smoothed, %zu midpoint, %zu on boundary curves, %zu on creases\n",
       r.pierced, placed ? 100.0 * double(r.pierced) / double(placed) : 0.0, r.closestPoint, r.relaxed, r.smoothed,
-      r.midpoint, r.boundaryCurve);
+      r.midpoint, r.boundaryCurve, r.creaseCurve);
+  if (r.creaseChains > 0)
+    std::printf("  creases: %zu chains over %zu input vertices, %zu base edges\n", r.creaseChains, r.creaseVertices,
+                r.baseCreaseEdges);
   std::printf("  remeshing error vs %s: RMS %.6g, Hausdorff %.6g (diagonal %.6g), PSNR %.2f dB\n", path.c_str(),
               r.distance.rms, r.distance.hausdorff, r.distance.diagonal, r.distance.psnr);
   std::printf("  normal share of detail energy (Butterfly, decoder frames): %.2f%%\n",
@@ -55,6 +64,17 @@ void printReport(const std::string& path, const RemeshReport& r, size_t srVertic
               r.decimateSeconds, r.resampleSeconds, r.measureSeconds);
 }
 
+nlohmann::json triesJson(const RemeshReport& r) {
+  nlohmann::json tries = nlohmann::json::array();
+  for (const RemeshTry& t : r.tries)
+    tries.push_back({{"vertex_ratio", t.vertexRatio},
+                     {"base_faces", t.baseFaces},
+                     {"levels", t.levels},
+                     {"vertices", t.vertices},
+                     {"psnr", t.psnr}});
+  return tries;
+}
+
 nlohmann::json reportJson(const RemeshReport& r, size_t srVertices, size_t srFaces, double seconds) {
   return {{"input_vertices", r.inputVertices},
           {"input_faces", r.inputFaces},
@@ -69,6 +89,9 @@ nlohmann::json reportJson(const RemeshReport& r, size_t srVertices, size_t srFac
           {"smoothed", r.smoothed},
           {"midpoint", r.midpoint},
           {"boundary_curve", r.boundaryCurve},
+          {"crease_curve", r.creaseCurve},
+          {"crease_chains", r.creaseChains},
+          {"base_crease_edges", r.baseCreaseEdges},
           {"rms", r.distance.rms},
           {"hausdorff", r.distance.hausdorff},
           {"diagonal", r.distance.diagonal},
@@ -84,6 +107,8 @@ nlohmann::json reportJson(const RemeshReport& r, size_t srVertices, size_t srFac
           {"boundary_loops_out", r.outputTopology.boundaryLoops},
           {"topology_preserved", r.topologyPreserved},
           {"repairs", r.clean.notes},
+          {"sizing", r.sizing},
+          {"sizing_tries", triesJson(r)},
           {"seconds", seconds}};
 }
 
@@ -120,7 +145,17 @@ void addRemeshSizeOptions(CLI::App* app, RemeshOptions* o, const std::string& le
   app->add_option("--base-faces", o->baseFaces, "Faces of the remesh's base mesh (default: from the target)")
       ->check(CLI::Range(size_t(1), size_t(1) << 26));
   app->add_option("--max-vertices", o->maxVertices, "At most this many remesh vertices");
-  app->add_option("--vertex-ratio", o->vertexRatio, "Remesh vertices per input vertex aimed at (default 2.5)")
+  app->add_option("--vertex-ratio", o->vertexRatio, "Remesh vertices per input vertex of the first try (default 2.5)")
+      ->check(CLI::Range(0.1, 64.0));
+  app->add_option("--remesh-psnr", o->targetPsnr,
+                  "Remesh again with more vertices while its PSNR against the input is below this (default 80 dB; "
+                  "0: one try)")
+      ->check(CLI::Range(0.0, 200.0));
+  app->add_option("--crease-angle", o->creaseAngleDegrees,
+                  "Edges whose faces meet at more than this dihedral angle are kept as creases (default 40; 0: none)")
+      ->check(CLI::Range(0.0, 180.0));
+  app->add_option("--max-vertex-ratio", o->maxVertexRatio,
+                  "At most this many remesh vertices per input vertex when sizing by PSNR (default 8)")
       ->check(CLI::Range(0.1, 64.0));
 }
 

@@ -471,7 +471,7 @@ TEST_CASE("stream record fields out of range are refused", "[bundle]") {
   CHECK_THAT(refusal(b), Catch::Contains("seam 0: 100 truncation points"));
 }
 
-// The stream fields block as the index codes it (index.cpp), from values that may be
+// The stream fields block as the index codes it (index_writer.cpp), from values that may be
 // invalid: per stream its header (format 0x21, bit-plane changes as given), then (seam or
 // not) point 0's change as given and its decrements.
 struct StreamValues {
@@ -631,7 +631,7 @@ TEST_CASE("truncation errors of many streams cost well under a byte a point", "[
   CHECK(perPointBits <= 6);
 }
 
-// A partition coded as the index codes it (index.cpp), from decisions that may be
+// A partition coded as the index codes it (index_writer.cpp), from decisions that may be
 // invalid: face 0's id, then per further face {change, back, id} (back only counts once
 // a change has happened; id only when there is no back), then the seam pairs.
 std::vector<uint8_t> codedPartition(int bits, uint32_t first, const std::vector<std::array<uint32_t, 3>>& faces,

@@ -196,6 +196,7 @@ TEST_CASE("remesh: a wavy boundary is kept in the base, so its details stay alon
   RemeshOptions o;
   o.levels = 3;
   o.baseFaces = 100;
+  o.creaseAngleDegrees = 0;  // the waves start at a kink (a crease): this is about the rim
   const RemeshReport r = checkRemesh(cap, o);
   CHECK(r.outputTopology.boundaryLoops == 1);
   CHECK(r.details.overall.normalShare() > 0.88);

@@ -23,7 +23,7 @@ TEST_CASE("resample: new vertices lie on the input surface, base vertices are ke
   const TriMesh sphere = test::uvSphere(32, 64);
   const BaseMesh base = remeshing::decimate(sphere, 80);
   RemeshReport report;
-  auto sr = remeshing::resample(sphere, base, 3, &report);
+  auto sr = remeshing::resample(sphere, base, 3, {}, &report);
   REQUIRE(sr.ok());
   CHECK(sr->levels == 3);
   CHECK(sr->baseVertexCount == base.inputVertex.size());
@@ -44,7 +44,7 @@ TEST_CASE("resample: boundary odd vertices lie on the input's boundary curves") 
   for (Vec3& p : grid.positions) p.z() = 0.2 * std::sin(3 * p.x()) * std::cos(2 * p.y());  // not flat
   const BaseMesh base = remeshing::decimate(grid, 40);
   RemeshReport report;
-  auto sr = remeshing::resample(grid, base, 3, &report);
+  auto sr = remeshing::resample(grid, base, 3, {}, &report);
   REQUIRE(sr.ok());
   CHECK(report.boundaryCurve > 0);
   auto tri = toTriMesh(*sr);
@@ -68,7 +68,7 @@ TEST_CASE("resample: boundary odd vertices lie on the input's boundary curves") 
 TEST_CASE("resample: no face turns against the input's normal") {
   const TriMesh torus = test::torus(48, 24);
   const BaseMesh base = remeshing::decimate(torus, 150);
-  auto sr = remeshing::resample(torus, base, 3, nullptr);
+  auto sr = remeshing::resample(torus, base, 3, {}, nullptr);
   REQUIRE(sr.ok());
   auto h = Hierarchy::build(sr->baseVertexCount, sr->baseFaces, sr->levels);
   REQUIRE(h.ok());
@@ -103,7 +103,7 @@ TEST_CASE("resample: slivers of a flattened sphere are relaxed, details stay nor
   for (Vec3& p : ellipsoid.positions) p.z() *= 0.25;
   const BaseMesh base = remeshing::decimate(ellipsoid, 120);
   RemeshReport report;
-  auto sr = remeshing::resample(ellipsoid, base, 3, &report);
+  auto sr = remeshing::resample(ellipsoid, base, 3, {}, &report);
   REQUIRE(sr.ok());
   REQUIRE(measureRemesh(ellipsoid, *sr, 1, &report).ok());
   CHECK(report.smoothed > 0);
@@ -124,7 +124,7 @@ TEST_CASE("resample: a wavy open sheet keeps its boundary and gets no slivers") 
   for (Vec3& p : grid.positions) p.z() = 0.3 * std::sin(8 * p.x()) * std::cos(6 * p.y());
   const BaseMesh base = remeshing::decimate(grid, 60);
   RemeshReport report;
-  auto sr = remeshing::resample(grid, base, 3, &report);
+  auto sr = remeshing::resample(grid, base, 3, {}, &report);
   REQUIRE(sr.ok());
   REQUIRE(measureRemesh(grid, *sr, 1, &report).ok());
   CHECK(report.minAngleDegrees > 2.0);  // 0.66 degrees from piercing alone
@@ -142,9 +142,9 @@ TEST_CASE("resample: no face of a thin plate is flipped against the input under 
     for (Vec3& p : plate.positions) p.z() *= squash;
     const BaseMesh base = remeshing::decimate(plate, baseFaces);
     RemeshReport report;
-    auto sr = remeshing::resample(plate, base, 3, &report);
+    auto sr = remeshing::resample(plate, base, 3, {}, &report);
     REQUIRE(sr.ok());
-    REQUIRE(measureRemesh(plate, *sr, 1, &report).ok());
+    REQUIRE(measureRemesh(plate, *sr, 1, &report, 0).ok());  // judged without creases, as resampled
     CAPTURE(squash, baseFaces);
     CHECK(report.flippedVsInput == 0);
     CHECK(report.outputTopology.genus == 0);

@@ -18,6 +18,7 @@ struct Level1 {
   Hierarchy h = std::move(Hierarchy::build(12, input.triangles, 1)).value();
   metric::TriangleBvh bvh{input};
   std::vector<Vec3> faceNormal, vertexNormal = remeshing::smoothVertexNormals(input);
+  std::vector<Vec3> cornerNormal = remeshing::smoothCornerNormals(input, {});
   std::vector<Vec3> positions, surfaceNormal;
   std::vector<int> loopOf;
 
@@ -36,11 +37,11 @@ struct Level1 {
     for (uint32_t v = 0; v < positions.size(); ++v) surfaceNormal[v] = positions[v].normalized();
     loopOf.assign(positions.size(), -1);
   }
-  remeshing::InputSurface surface() const { return {input, bvh, faceNormal, vertexNormal}; }
+  remeshing::InputSurface surface() const { return {input, bvh, faceNormal, vertexNormal, cornerNormal}; }
   size_t flipped() const {
     size_t n = 0;
     for (const Triangle& t : h.faces(1))
-      n += remeshing::facingInput(bvh, input, vertexNormal, positions[t[0]], positions[t[1]], positions[t[2]],
+      n += remeshing::facingInput(bvh, input, cornerNormal, positions[t[0]], positions[t[1]], positions[t[2]],
                                   nullptr) < 0;
     return n;
   }

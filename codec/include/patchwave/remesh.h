@@ -60,10 +60,31 @@ struct RemeshOptions {
   int levels = 0;          // 0: chosen from the target
   size_t baseFaces = 0;    // 0: chosen from the target
   size_t maxVertices = 0;  // 0: no cap; else the semi-regular mesh has at most this many
-  // Semi-regular vertices per input vertex aimed at when nothing else is given.
+  // Semi-regular vertices per input vertex of the first try, when nothing else is given.
   double vertexRatio = 2.5;
-  unsigned threads = 0;  // for measuring (surface metric)
-  bool measure = true;   // fill RemeshReport's error, share, flips
+  // Sized by quality: while the remesh's PSNR against the input stays below this, it is
+  // made again with twice the vertices, up to maxVertexRatio times the input's and at
+  // most maxFaces faces, and stops early when growing stops paying (under
+  // kMinSizingGain dB). 0: one try. Needs `measure`; explicit levels and base faces
+  // leave nothing to size.
+  double targetPsnr = 80;
+  double maxVertexRatio = 8;
+  // Edges whose faces meet at more than this dihedral angle are creases: kept as base
+  // edges, their odd vertices on the input's crease curves (0: no creases).
+  double creaseAngleDegrees = 40;
+  size_t maxFaces = size_t(1) << 22;  // ~2M vertices: the remesher's memory and time bound
+  unsigned threads = 0;               // for measuring (surface metric)
+  bool measure = true;                // fill RemeshReport's error, share, flips
+};
+
+// Sizing stops growing when a try gains less than this over the one before (dB).
+inline constexpr double kMinSizingGain = 0.5;
+
+// A try of the sizing loop, for the report.
+struct RemeshTry {
+  int levels = 0;
+  size_t baseFaces = 0, vertices = 0;
+  double vertexRatio = 0, psnr = 0;
 };
 
 struct RemeshReport {
@@ -71,9 +92,14 @@ struct RemeshReport {
   size_t inputVertices = 0, inputFaces = 0;  // after cleaning
   int levels = 0;
   size_t baseVertices = 0, baseFaces = 0;
-  size_t targetBaseFaces = 0;  // what sizing asked of the decimator
+  size_t targetBaseFaces = 0;    // what sizing asked of the decimator
+  std::vector<RemeshTry> tries;  // the sizing loop's, in order; the result is the best
+  std::string sizing;            // what sizing chose and why, one line
   // Placement of odd vertices, over all levels.
-  size_t pierced = 0, closestPoint = 0, relaxed = 0, smoothed = 0, midpoint = 0, boundaryCurve = 0;
+  size_t pierced = 0, closestPoint = 0, relaxed = 0, smoothed = 0, midpoint = 0, boundaryCurve = 0, creaseCurve = 0;
+  // Sharp creases of the input (RemeshOptions::creaseAngleDegrees): chains, the vertices
+  // on them, and the base edges that follow them.
+  size_t creaseChains = 0, creaseVertices = 0, baseCreaseEdges = 0;
   // relaxed: moved tangentially (then back onto the surface) to undo a fold;
   // smoothed: moved the same way to widen the smallest angle of a sliver around it;
   // midpoint: left off the surface (an edge midpoint, or a relaxed place that alone
@@ -106,6 +132,9 @@ StatusOr<SemiRegularMesh> remesh(const TriMesh& input, const RemeshOptions& opti
 
 // Quality figures of a semi-regular mesh against the surface it samples (fills the
 // measured fields of `report`; `input` is the reference of the distance).
-Status measureRemesh(const TriMesh& input, const SemiRegularMesh& sr, unsigned threads, RemeshReport* report);
+// Flips are judged by the input's normals on each side of its creases (as remeshing
+// finds them at `creaseAngleDegrees`).
+Status measureRemesh(const TriMesh& input, const SemiRegularMesh& sr, unsigned threads, RemeshReport* report,
+                     double creaseAngleDegrees = 40);
 
 }  // namespace patchwave

@@ -3,6 +3,7 @@
 // has it in some other vertex and face order.
 #pragma once
 
+#include <array>
 #include <vector>
 
 #include "patchwave/mesh.h"
@@ -17,6 +18,8 @@ struct SemiRegularMesh {
   std::vector<Vec3> positions;  // V_L positions in the implicit numbering
   // For a detected mesh: implicit vertex index -> vertex index in the input mesh.
   std::vector<uint32_t> inputIndex;
+  // Base edges along sharp creases (pairs of base vertices), for a remesh that kept them.
+  std::vector<std::array<uint32_t, 2>> creaseEdges;
 };
 
 // Finds how many times `mesh` is a 1-to-4 split of a coarser mesh (at most `maxLevels`)
