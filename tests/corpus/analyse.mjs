@@ -1,27 +1,40 @@
-// Bytes at a PSNR, read off measured (bytes, PSNR) points by linear interpolation in
-// (log bytes, PSNR) at the first crossing, and the ratios of ours to Draco's with what is
-// known of them when a curve does not reach: an estimate is { bytes, kind } with kind
+// Bytes at a PSNR, read off measured (bytes, PSNR) points: their Pareto front (a point with
+// more bytes and no more PSNR than another is not a choice anyone makes: Draco's bytes are
+// not always monotone in qp), then linear interpolation in (log bytes, PSNR) between the two
+// points around the target. An estimate is { bytes, kind, at } with kind
 //   'exact'        interpolated between two measured points;
-//   'first'        the first point already reaches it (ours: the base, fewer bytes do not
+//   'first'        the cheapest point already reaches it (ours: the base, fewer bytes do not
 //                  decode; Draco: "below qp 6", at most that many bytes);
-//   'not reached'  the last point stays below (Draco: "above qp 16", more bytes than qp 16's).
-// A ratio is { value, bound } with bound '=', '<=' or '>=' (the true ratio is at most /
-// at least value), or null when ours is not reached.
+//   'not reached'  the best point stays below (Draco: "above qp 16", more bytes than qp 16's);
+// and `at` the point the bound comes from. A ratio is { value, bound } with bound '=', '<='
+// or '>=' (the true ratio is at most / at least value), or null when ours is not reached.
+// PSNRs of 200 dB and more are exact decodes up to rounding (plane.off and cube-meshed.off
+// decode to 340 dB, whatever the rate): they count as infinite.
 
 export const levels = [60, 70, 80];
+export const exactPsnr = 200;
+export const psnrValue = (psnr) => (psnr >= exactPsnr ? Infinity : psnr);
 
-// points: [{ bytes, psnr }] along a curve (ours by increasing budget, Draco's by increasing
-// qp); the first crossing of `target` along it.
+export function paretoFront(points) {
+  const ps = points.filter((p) => typeof p.psnr === 'number' && !Number.isNaN(p.psnr))
+    .map((p) => ({ ...p, psnr: psnrValue(p.psnr) }))
+    .sort((a, b) => a.bytes - b.bytes || b.psnr - a.psnr);
+  const front = [];
+  for (const p of ps) if (!front.length || p.psnr > front[front.length - 1].psnr) front.push(p);
+  return front;
+}
+
+// points: [{ bytes, psnr }]; the least bytes that reach `target` on their Pareto front.
 export function bytesAt(points, target) {
-  const ps = points.filter((p) => p.psnr !== undefined && p.psnr !== null && !Number.isNaN(p.psnr));
+  const ps = paretoFront(points);
   if (!ps.length) return null;
   const i = ps.findIndex((p) => p.psnr >= target);
-  if (i < 0) return { bytes: ps[ps.length - 1].bytes, kind: 'not reached' };
-  if (i === 0) return { bytes: ps[0].bytes, kind: 'first' };
+  if (i < 0) return { bytes: ps[ps.length - 1].bytes, kind: 'not reached', at: ps[ps.length - 1] };
+  if (i === 0) return { bytes: ps[0].bytes, kind: 'first', at: ps[0] };
   const a = ps[i - 1], b = ps[i];
-  if (!Number.isFinite(b.psnr)) return { bytes: b.bytes, kind: 'exact' };  // no slope into an exact decode
+  if (!Number.isFinite(b.psnr)) return { bytes: b.bytes, kind: 'exact', at: b };  // no slope into an exact decode
   const t = (target - a.psnr) / (b.psnr - a.psnr);
-  return { bytes: Math.exp(Math.log(a.bytes) + t * Math.log(b.bytes / a.bytes)), kind: 'exact' };
+  return { bytes: Math.exp(Math.log(a.bytes) + t * Math.log(b.bytes / a.bytes)), kind: 'exact', at: b };
 }
 
 // ours / Draco from two estimates (ours: a bundle; Draco: its qp curve).
@@ -65,7 +78,7 @@ export function analyseMesh(r) {
     a.decodeError = r.full?.error ?? null;
     return a;
   }
-  a.full = { psnr: r.full.psnr, bytes: r.bundle.fileSize, used: r.full.used };
+  a.full = { psnr: psnrValue(r.full.psnr), bytes: r.bundle.fileSize, used: r.full.used };
   const points = r.points.filter((p) => !p.error).map((p) => ({ bytes: p.used, psnr: p.psnr }));
   a.ours = {};
   for (const L of levels) a.ours[L] = bytesAt(points, L);

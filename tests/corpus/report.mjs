@@ -9,7 +9,7 @@ import { spawnSync } from 'node:child_process';
 import { mkdirSync, readdirSync, statSync, writeFileSync } from 'node:fs';
 import { basename, dirname, join, relative, resolve } from 'node:path';
 import { fileURLToPath } from 'node:url';
-import { allowedRefusal, analyseMesh, levels, targets } from './analyse.mjs';
+import { allowedRefusal, analyseMesh, exactPsnr, levels, targets } from './analyse.mjs';
 import { dracoQps, knownChunkKinds, measureMesh, which } from './measure.mjs';
 import { ratioSvg } from './plot.mjs';
 
@@ -87,7 +87,7 @@ async function pool(items, fn) {
 }
 
 // ---- formatting
-const fix = (x, d = 1) => (x === null || x === undefined || Number.isNaN(x) ? '—' : x === Infinity ? '∞' : Number(x).toFixed(d));
+const fix = (x, d = 1) => (x === null || x === undefined || Number.isNaN(x) ? '—' : x === Infinity ? 'exact' : Number(x).toFixed(d));
 const pct = (n, d) => (d ? `${((100 * n) / d).toFixed(0)} %` : '—');
 function oursCell(e) {
   if (!e) return '—';
@@ -96,8 +96,8 @@ function oursCell(e) {
 }
 function dracoCell(e) {
   if (!e) return '—';
-  if (e.kind === 'first') return `below qp 6 (≤ ${e.bytes})`;
-  if (e.kind === 'not reached') return `above qp 16 (> ${e.bytes})`;
+  if (e.kind === 'first') return `below qp ${e.at.qp} (≤ ${e.bytes})`;
+  if (e.kind === 'not reached') return `above qp ${e.at.qp} (> ${e.bytes})`;
   return String(Math.round(e.bytes));
 }
 const ratioCell = (r) => (!r ? '—' : `${r.bound === '>=' ? '≥ ' : r.bound === '<=' ? '≤ ' : ''}${r.value.toFixed(2)}`);
@@ -107,7 +107,7 @@ function encodeCell(r) {
   if (!r.encode.ok) return `**refused**: ${r.encode.reason}`;
   const parts = [];
   if (r.encode.repaired.length) parts.push(`repaired: ${r.encode.repaired.join('; ')}`);
-  parts.push(r.encode.remeshed ? 'remeshed' : `semi-regular already (${r.bundle?.levels ?? '?'} levels)`);
+  parts.push(r.encode.remeshed ? 'remeshed' : `semi-regular already (${r.bundle?.levels ?? '?'} level${r.bundle?.levels === 1 ? '' : 's'})`);
   if (r.encode.notes.length) parts.push(`note: ${r.encode.notes.join('; ')}`);
   return parts.join('; ');
 }
@@ -127,11 +127,25 @@ function meshTable(measured, analysed) {
   return md;
 }
 
+// Refused meshes grouped by the gist of their reason (its first clause; the per-mesh
+// table has it whole).
+function refusalGroups(refused) {
+  const groups = new Map();
+  for (const a of refused) {
+    let why = a.reason.startsWith(`${a.name}: `) ? a.reason.slice(a.name.length + 2) : a.reason;
+    why = why.split(';')[0];
+    if (why.length > 80) why = why.split(':')[0];
+    if (allowedRefusal(a.reason)) why += ' (point cloud or empty: allowed)';
+    groups.set(why, [...(groups.get(why) ?? []), a.name]);
+  }
+  return [...groups];
+}
+
 // The issue's targets one by one: met / not met with the numbers.
 function summaryTable(t) {
   const verdict = (ok) => (ok ? 'met' : '**not met**');
   const share = (x) => `${x.met} of ${x.total} (${pct(x.met, x.total)})${x.undetermined ? `, ${x.undetermined} undetermined (a Draco bound: ${x.undeterminedNames.join(', ')})` : ''}`;
-  const refusals = t.refused.map((a) => `${a.name} (${allowedRefusal(a.reason) ? 'point cloud or empty' : a.reason})`).join('; ');
+  const refusals = refusalGroups(t.refused).map(([why, names]) => `${why}: ${names.join(', ')}`).join('; ');
   let md = `| target | measured | verdict |\n|---|---|---|\n`;
   md += `| refused: point clouds and empty files only | ${t.refused.length} of ${t.rows} refused: ${refusals || 'none'} | ${verdict(!t.badRefusals.length)}${t.badRefusals.length ? ` (${t.badRefusals.length} meshes refused)` : ''} |\n`;
   md += `| full-stream PSNR ≥ 80 dB on ≥ 90 % of the meshes | ${share(t.psnr80)} | ${verdict(t.psnr80.met >= 0.9 * t.psnr80.total)} |\n`;
@@ -139,7 +153,9 @@ function summaryTable(t) {
   md += `| at 70 dB, ≤ 0.5 × Draco's bytes on ≥ 80 % of the meshes of ≥ 5,000 vertices | ${share(t.half70)} | ${verdict(t.half70.met >= 0.8 * t.half70.total)} |\n`;
   md += `| at the full stream's PSNR, ≤ 1.05 × Draco's bytes on ≥ 80 % of the meshes | ${share(t.full105)} | ${verdict(t.full105.met >= 0.8 * t.full105.total)} |\n`;
   md += `| median full-stream PSNR (encoded meshes) | ${fix(t.medianPsnr, 2)} dB over ${t.encoded}; ${t.below70} of ${t.encoded} below 70 dB | — |\n`;
-  md += `| median ratio at the full stream's PSNR | ${fix(t.medianRatioFull, 2)} over ${t.ratiosFull} (Draco ${t.medianRatioFull ? fix(1 / t.medianRatioFull, 2) : '—'}× fewer bytes); bundles smaller than Draco at their own PSNR: ${t.smaller.met} of ${t.smaller.total} | — |\n`;
+  const m = t.medianRatioFull;
+  const says = !m ? '' : m > 1 ? `: Draco needs ${fix(m, 2)}× fewer bytes` : `: ${fix(1 / m, 2)}× fewer bytes than Draco`;
+  md += `| median ratio at the full stream's PSNR | ${fix(m, 2)} over ${t.ratiosFull} (bounds at their value)${says}; bundles smaller than Draco at their own PSNR: ${t.smaller.met} of ${t.smaller.total} | — |\n`;
   return md;
 }
 
@@ -153,10 +169,13 @@ function notes(measured) {
     else {
       if (i.non_manifold_edges || i.non_manifold_vertices) n.push(`non-manifold (${i.non_manifold_edges} edges, ${i.non_manifold_vertices} vertices)`);
       if (i.components > 1) n.push(`${i.components} components`);
-      if (i.boundary_loops) n.push(`${i.boundary_loops} boundary loops`);
+      if (i.boundary_loops) n.push(`${i.boundary_loops} boundary loop${i.boundary_loops > 1 ? 's' : ''}`);
       if (i.genus > 0) n.push(`genus ${i.genus}`);
-      if (i.subdivision_levels) n.push(`detected as semi-regular with ${i.subdivision_levels} levels`);
+      if (i.subdivision_levels) n.push(`detected as semi-regular (${i.subdivision_levels} level${i.subdivision_levels > 1 ? 's' : ''}): encoded as it is, not remeshed`);
       if (i.degenerate_faces || i.unreferenced_vertices) n.push(`${i.degenerate_faces} degenerate faces, ${i.unreferenced_vertices} unreferenced vertices`);
+    }
+    if (!r.encode.ok && /not a manifold/.test(r.encode.reason) && !i.error && !i.non_manifold_edges && !i.non_manifold_vertices) {
+      n.push('`info` finds the original manifold, the encoder (after its repairs) does not');
     }
     if (r.encode.ok && r.encode.topology && !/preserved$/.test(r.encode.topology)) n.push(`remesh topology: ${r.encode.topology}`);
     if (r.encode.warnings?.length) n.push(`encode stderr: ${r.encode.warnings.join(' / ')}`);
@@ -182,7 +201,7 @@ function report(measured, analysed, t, ctx) {
   md += `Per mesh: \`patchwave encode MESH -o MESH.pwb\` (no options); the whole bundle decoded (\`patchwave decode MESH.pwb -o X.ply\`) and ${points} prefixes \`decode --bytes N\` at N log-spaced from the header+index+base bytes to the file size; `;
   md += `each measured by \`patchwave metric ORIGINAL X.ply --json${samples ? ` --samples ${samples}` : ''}\` (PSNR = 20 log10(diag / symmetric RMS), ${samples ? `${samples} samples a side` : 'the default 10 × max(faces) samples a side'}). `;
   md += `Draco: \`draco_encoder -i IN -o X.drc -cl 7 -qp Q\` for Q = ${dracoQps[0]}..${dracoQps[dracoQps.length - 1]}, \`draco_decoder -i X.drc -o X.ply\`, the same metric against the original (IN: the original, or its \`patchwave convert\` to PLY when Draco cannot read the format). `;
-  md += `Bytes at a PSNR: linear interpolation in (log bytes, PSNR) between the measured points at the first crossing (for ours the bytes a prefix decode used); "(base)": the header, index and base alone reach it; Draco "below qp 6" / "above qp 16": out of its measured range, so a ratio is then a bound (≥ / ≤). `;
+  md += `Bytes at a PSNR: on the Pareto front of the measured (bytes, PSNR) points (for ours the bytes a prefix decode used; Draco's bytes are not always monotone in qp), linear interpolation in (log bytes, PSNR) between the two points around it; "(base)": the header, index and base alone reach it; Draco "below qp Q" / "above qp Q": out of its measured range, so a ratio is then a bound (≥ / ≤). PSNRs of ${exactPsnr} dB and more are exact decodes up to rounding ("exact"). `;
   md += `Ratio = ours / Draco's bytes; at the full stream's PSNR ours is the whole file.\n\n`;
   md += `## Targets\n\n${summaryTable(t)}\n`;
   md += `Meshes: the ${t.meshes} files with faces (a refused mesh counts as failing every target); meshes of ≥ 5,000 vertices: ${t.half70.total}, counted on the original (\`patchwave info --json\`).\n\n`;
@@ -205,7 +224,7 @@ const measured = await pool(files, async (f) => {
 });
 const analysed = measured.map(analyseMesh);
 const t = targets(analysed);
-writeFileSync(join(out, 'ratios.svg'), ratioSvg(analysed, `Bundle bytes / Draco bytes, ${t.encoded} meshes of libcgal-demo (default encode), sorted by the ratio at the full stream's PSNR`));
+writeFileSync(join(out, 'ratios.svg'), ratioSvg(analysed, `Bundle bytes / Draco bytes per mesh: libcgal-demo, default encode, ${t.ratiosFull} meshes by their ratio at the full stream's PSNR`));
 writeFileSync(join(out, 'report.md'), report(measured, analysed, t, ctx));
 writeFileSync(join(out, 'report.json'), JSON.stringify({ measured, analysed }, (k, v) => (v === Infinity ? 'inf' : v), 1));
 log(`wrote ${rel(join(out, 'report.md'))} and ratios.svg (${basename(out)}/)`);
