@@ -215,6 +215,52 @@ StatusOr<Hierarchy> Hierarchy::build(uint32_t baseVertexCount, const std::vector
   return h;
 }
 
+void Hierarchy::linkCreases(Level* L) {
+  L->creaseDegree.assign(L->vertexCount, 0);
+  L->creaseNext.assign(L->vertexCount, {kNone, kNone});
+  for (uint32_t e = 0; e < L->edges.size(); ++e) {
+    if (!L->crease[e]) continue;
+    for (int k = 0; k < 2; ++k) {
+      const uint32_t v = L->edges[e].vertex[k], w = L->edges[e].vertex[1 - k];
+      if (L->creaseDegree[v] < 2) L->creaseNext[v][L->creaseDegree[v]] = w;
+      ++L->creaseDegree[v];
+    }
+  }
+}
+
+Status Hierarchy::markCreases(const std::vector<uint8_t>& baseEdge) {
+  Level& base = levels_[0];
+  if (baseEdge.size() != base.edges.size())
+    return InvalidArgument("creases: " + std::to_string(baseEdge.size()) + " flags for " +
+                           std::to_string(base.edges.size()) + " base edges");
+  for (uint32_t e = 0; e < baseEdge.size(); ++e)
+    if (baseEdge[e] && base.edges[e].isBoundary())
+      return InvalidArgument("creases: base edge " + std::to_string(e) + " is a boundary edge");
+  bool any = false;
+  for (const uint8_t f : baseEdge) any |= f != 0;
+  for (Level& l : levels_) l.crease.clear();
+  if (!any) return Status::Ok();
+  base.crease.assign(baseEdge.begin(), baseEdge.end());
+  for (uint8_t& f : base.crease) f = f != 0;
+  for (size_t j = 0; j < levels_.size(); ++j) {
+    Level& L = levels_[j];
+    if (j > 0) {  // both halves of a crease edge (its first two children) are creases
+      const Level& coarse = levels_[j - 1];
+      L.crease.assign(L.edges.size(), 0);
+      for (uint32_t e = 0; e < coarse.edges.size(); ++e)
+        if (coarse.crease[e]) L.crease[coarse.childEdges[e][0]] = L.crease[coarse.childEdges[e][1]] = 1;
+    }
+    linkCreases(&L);
+  }
+  return Status::Ok();
+}
+
+uint32_t Hierarchy::creaseOther(int level, uint32_t v, uint32_t w) const {
+  const Level& L = levels_[level];
+  if (L.creaseDegree[v] != 2) return kNone;
+  return L.creaseNext[v][0] == w ? L.creaseNext[v][1] : L.creaseNext[v][0];
+}
+
 int Hierarchy::vertexLevel(uint32_t v) const {
   int j = 0;
   while (j < levels() && v >= levels_[j].vertexCount) ++j;
@@ -286,11 +332,21 @@ OddStencil Hierarchy::stencil(int level, uint32_t e) const {
   s.a = edge.vertex[0];
   s.b = edge.vertex[1];
   s.wing = {kNone, kNone, kNone, kNone};
+  const bool creases = !L.crease.empty();
   auto wingAcross = [&](uint32_t face, uint32_t local) {
     const uint32_t x = L.faceEdges[face][local];
     const uint32_t g = otherFace(level, x, face);
-    return g == kNone ? kNone : oppositeVertex(level, x, g);
+    return g == kNone || (creases && L.crease[x]) ? kNone : oppositeVertex(level, x, g);
   };
+  if (creases) {
+    s.creaseA = L.creaseDegree[s.a] > 0;
+    s.creaseB = L.creaseDegree[s.b] > 0;
+    if (L.crease[e]) {
+      s.crease = true;
+      s.before = creaseOther(level, s.a, s.b);
+      s.after = creaseOther(level, s.b, s.a);
+    }
+  }
   // face[0] lists the edge as (a, b): its local edge k is (a,b), k+1 is (b,c), k+2 is (c,a).
   const uint32_t f0 = edge.face[0];
   const uint32_t k0 = localEdge(L.faceEdges[f0], e);

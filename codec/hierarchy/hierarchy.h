@@ -40,11 +40,18 @@ struct Edge {
 // On a boundary edge, d and the wings 2, 3 are kNone, and `before` / `after` are the
 // boundary neighbours of a and b along the boundary curve (before, a, b, after), the
 // support of the four-point rule.
+// Creases (markCreases): a crease edge takes the four-point rule along its chain, like a
+// boundary edge, with `before` / `after` its chain neighbours (kNone at a corner, where
+// the chain ends or meets others); a wing across a crease edge is kNone (the predictor
+// reflects it); an endpoint on a crease (creaseA / creaseB) never takes a modified
+// stencil, whose ring would mix both sides.
 struct OddStencil {
   uint32_t a, b, c, d;
   std::array<uint32_t, 4> wing;
   uint32_t before = kNone, after = kNone;
   bool boundary = false;
+  bool crease = false;
+  bool creaseA = false, creaseB = false;
 };
 
 class Hierarchy {
@@ -73,6 +80,15 @@ class Hierarchy {
 
   // Predictor neighbourhood of the odd vertex of edge e of level j.
   OddStencil stencil(int level, uint32_t e) const;
+
+  // Sharp creases: `baseEdge` holds a flag per base edge (edgeCount(0) entries). Both
+  // halves of a crease edge are crease edges of the next level, so creases follow their
+  // base edges at every level. Fails on a wrong size or a boundary edge marked.
+  Status markCreases(const std::vector<uint8_t>& baseEdge);
+  bool hasCreases() const { return !levels_[0].crease.empty(); }
+  bool isCrease(int level, uint32_t e) const { return hasCreases() && levels_[level].crease[e]; }
+  // Crease edges at vertex v of a level (0 when it is on none).
+  uint32_t creaseDegree(int level, uint32_t v) const { return hasCreases() ? levels_[level].creaseDegree[v] : 0; }
 
   // One-ring of vertex v at a level, counter-clockwise for an outward orientation; on a
   // boundary it runs from one boundary neighbour to the other. Writes up to `capacity`
@@ -104,11 +120,19 @@ class Hierarchy {
     std::vector<uint32_t> startCorner;
     std::vector<std::array<uint32_t, 4>> childEdges;  // for j < L; kNone-padded
     std::vector<uint32_t> parentEdge;                 // for j >= 1
+    // Creases (empty without): per edge a flag; per vertex its crease edges' count and,
+    // when that is two, the two vertices they lead to.
+    std::vector<uint8_t> crease;
+    std::vector<uint32_t> creaseDegree;
+    std::vector<std::array<uint32_t, 2>> creaseNext;
   };
 
   static Status buildBase(uint32_t vertexCount, const std::vector<Triangle>& faces, Level* out);
   static void refine(Level& coarse, Level* fine);  // also fills coarse.childEdges
   uint32_t boundaryPredecessor(int level, uint32_t v) const;
+  // The chain neighbour of crease vertex v other than w (kNone at a corner).
+  uint32_t creaseOther(int level, uint32_t v, uint32_t w) const;
+  static void linkCreases(Level* level);
   uint32_t boundarySuccessor(int level, uint32_t v) const;
 
   std::vector<Level> levels_;

@@ -93,7 +93,7 @@ void forEachOdd(const Hierarchy& h, const PatchLayout& layout, int j, const Vec3
       if (v != kNone && !mask(v)) v = kNone, masked = true;
     };
     for (uint32_t& w : s.wing) drop(w);
-    if (s.boundary) {
+    if (s.boundary || s.crease) {
       drop(s.before);
       drop(s.after);
     }

@@ -1,1 +1,2 @@
-target_sources(patchwave_remesh PRIVATE clean.cpp creases.cpp decimate.cpp resample.cpp unfold.cpp remesh.cpp)
+target_sources(patchwave_remesh PRIVATE clean.cpp creases.cpp decimate.cpp parametrization.cpp resample.cpp unfold.cpp
+                                         remesh.cpp)

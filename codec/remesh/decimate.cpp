@@ -44,7 +44,8 @@ double evaluate(const Quadric& q, const Vec3& p) {
 
 class Decimator {
  public:
-  Decimator(const TriMesh& mesh, const CreaseChains& creases) : faces_(mesh.triangles) {
+  Decimator(const TriMesh& mesh, const CreaseChains& creases, bool parametrize)
+      : faces_(mesh.triangles), param_(mesh.positions.size()), parametrize_(parametrize) {
     const Box3 box = boundingBox(mesh.positions);
     const double scale = box.diagonal() > 0 ? 1.0 / box.diagonal() : 1.0;
     const Vec3 centre = 0.5 * (box.min + box.max);
@@ -169,6 +170,23 @@ class Decimator {
     std::sort(base.creases.begin(), base.creases.end(), [](const CreaseSpan& x, const CreaseSpan& y) {
       return std::make_pair(x.a, x.b) < std::make_pair(y.a, y.b);
     });
+    // Every input vertex on the base: removed ones where the parametrization put them,
+    // base vertices at a corner of one of their faces.
+    std::vector<uint32_t> baseFace(faces_.size(), kNone);
+    for (uint32_t f = 0, n = 0; f < faces_.size(); ++f)
+      if (alive_[f]) baseFace[f] = n++;
+    if (parametrize_) base.param.resize(pos_.size());
+    for (uint32_t i = 0; i < base.param.size(); ++i) {
+      const SurfacePoint& s = param_.point(i);
+      if (s.face != kNone) {
+        base.param[i] = {baseFace[s.face], s.b};
+        continue;
+      }
+      if (vf_[i].empty()) continue;  // unreferenced (cannot happen on clean input)
+      const uint32_t f = vf_[i][0];
+      const Triangle& t = faces_[f];
+      base.param[i] = {baseFace[f], {t[0] == i ? 1.0 : 0.0, t[1] == i ? 1.0 : 0.0}};
+    }
     return base;
   }
 
@@ -270,8 +288,10 @@ class Decimator {
   }
 
   // Cost of collapsing u onto v, or a negative value when the collapse is not allowed.
-  double collapseCost(uint32_t u, uint32_t v, const std::vector<uint32_t>& ringU) {
+  double collapseCost(uint32_t u, uint32_t v, const std::vector<uint32_t>& ringU, const FlatRing& flat) {
     if (!creaseAllows(u, v)) return -1;
+    // The parametrization must carry every point into the new fan: it may not fold.
+    if (parametrize_ && !flatFanValid(flat, v)) return -1;
     uint32_t shared[2];
     int sharedCount = 0;
     uint32_t opposite[2];
@@ -386,8 +406,9 @@ class Decimator {
     if (vf_[u].empty()) return c;
     std::vector<uint32_t> ringU;
     ring(u, &ringU);
+    const FlatRing flat = parametrize_ ? flattenRing(u, pos_, faces_, vf_[u]) : FlatRing{};
     for (uint32_t v : ringU) {
-      const double cost = collapseCost(u, v, ringU);
+      const double cost = collapseCost(u, v, ringU, flat);
       if (cost >= 0 && (c.target == kNone || cost < c.cost)) c = {cost, v};
     }
     if (c.target == kNone)
@@ -399,6 +420,7 @@ class Decimator {
   }
 
   void collapse(uint32_t u, uint32_t v) {
+    if (parametrize_) param_.collapse(u, v, flattenRing(u, pos_, faces_, vf_[u]), faces_);
     const bool alongBoundary = boundary_[u];
     std::vector<uint32_t> faces = vf_[u];
     for (uint32_t f : faces) {
@@ -438,23 +460,25 @@ class Decimator {
   std::vector<std::vector<uint32_t>> creaseAdjacent_;  // per vertex, its crease neighbours
   std::vector<size_t> chainSize_;                      // vertices left on each chain
   std::vector<uint8_t> chainClosed_;
+  Parametrization param_;
+  bool parametrize_ = true;
 };
 
 }  // namespace
 
-BaseMesh decimate(const TriMesh& mesh, size_t targetFaces, const CreaseChains& creases) {
-  return decimate(mesh, std::vector<size_t>{targetFaces}, creases)[0];
+BaseMesh decimate(const TriMesh& mesh, size_t targetFaces, const CreaseChains& creases, bool parametrize) {
+  return decimate(mesh, std::vector<size_t>{targetFaces}, creases, parametrize)[0];
 }
 
-std::vector<BaseMesh> decimate(const TriMesh& mesh, const std::vector<size_t>& targetFaces,
-                               const CreaseChains& creases) {
+std::vector<BaseMesh> decimate(const TriMesh& mesh, const std::vector<size_t>& targetFaces, const CreaseChains& creases,
+                               bool parametrize) {
   std::vector<size_t> order(targetFaces.size());
   for (size_t i = 0; i < order.size(); ++i) order[i] = i;
   std::stable_sort(order.begin(), order.end(), [&](size_t a, size_t b) { return targetFaces[a] > targetFaces[b]; });
   std::vector<size_t> decreasing;
   for (const size_t i : order) decreasing.push_back(targetFaces[i]);
   std::vector<BaseMesh> bases(targetFaces.size());
-  Decimator d(mesh, creases);
+  Decimator d(mesh, creases, parametrize);
   d.run(decreasing, [&](size_t i) { bases[order[i]] = d.result(); });
   return bases;
 }

@@ -6,6 +6,7 @@
 #include <optional>
 #include <string>
 
+#include "core/edge_key.h"
 #include "hierarchy/hierarchy.h"
 #include "metric/bvh.h"
 #include "remesh/remesh_internal.h"
@@ -58,6 +59,18 @@ RemeshSize chooseRemeshSize(size_t vertices, size_t faces, const RemeshOptions& 
 }
 
 namespace {
+
+// The crease flag of every base edge of `h` from the base's crease edges (vertex pairs).
+std::vector<uint8_t> creaseFlags(const Hierarchy& h, const std::vector<std::array<uint32_t, 2>>& creaseEdges) {
+  std::vector<uint8_t> flags(h.edgeCount(0), 0);
+  if (creaseEdges.empty()) return flags;
+  std::vector<uint64_t> keys;
+  for (const auto& c : creaseEdges) keys.push_back(edgeKey(c[0], c[1]));
+  std::sort(keys.begin(), keys.end());
+  for (uint32_t e = 0; e < flags.size(); ++e)
+    flags[e] = std::binary_search(keys.begin(), keys.end(), edgeKey(h.edge(0, e).vertex[0], h.edge(0, e).vertex[1]));
+  return flags;
+}
 
 // The sizes the sizing loop may try, first the one `options` asks for, then twice the
 // vertices each time up to maxVertexRatio, at most maxFaces faces (the first always).
@@ -166,7 +179,7 @@ StatusOr<SemiRegularMesh> remesh(const TriMesh& input, const RemeshOptions& opti
   const remeshing::CreaseChains creases = remeshing::findCreases(mesh, options.creaseAngleDegrees);
   rep.creaseChains = creases.chains.size();
   rep.creaseVertices = creases.creaseVertices;
-  const std::vector<remeshing::BaseMesh> bases = remeshing::decimate(mesh, targets, creases);
+  const std::vector<remeshing::BaseMesh> bases = remeshing::decimate(mesh, targets, creases, options.parametrize);
   const double decimateSeconds = secondsSince(t0);
 
   std::optional<SemiRegularMesh> best;
@@ -214,6 +227,7 @@ Status measureRemesh(const TriMesh& input, const SemiRegularMesh& sr, unsigned t
 
   auto h = Hierarchy::build(sr.baseVertexCount, sr.baseFaces, sr.levels);
   if (!h.ok()) return h.status();
+  PW_RETURN_IF_ERROR(h->markCreases(creaseFlags(*h, sr.creaseEdges)));  // the codec's predictions
   WaveletOptions wo;
   wo.filter = WaveletFilter::kButterfly;
   wo.localFrame = true;

@@ -11,6 +11,7 @@
 #include "patchwave/remesh.h"
 #include "patchwave/semi_regular.h"
 #include "patchwave/status.h"
+#include "remesh/parametrization.h"
 #include "wavelet/transform.h"
 
 namespace patchwave::remeshing {
@@ -66,17 +67,22 @@ struct BaseMesh {
   std::vector<uint32_t> inputVertex;
   std::vector<Triangle> faces;
   std::vector<CreaseSpan> creases;
+  // Per input vertex, its place on the base (parametrization.h): a base face and
+  // barycentric coordinates in it; a base vertex sits at a corner of one of its faces.
+  std::vector<SurfacePoint> param;
 };
 
 // Half-edge QEM collapses of a clean mesh (cleanMesh) down to about `targetFaces` faces,
 // or as far as topology and the fold-over tests allow. Keeps genus, boundary loops
 // (each at least 3 vertices), components and orientation, and the creases: corners stay,
 // a crease vertex only moves along its chain, so every chain stays a path of base edges.
-BaseMesh decimate(const TriMesh& mesh, size_t targetFaces, const CreaseChains& creases = {});
+// With `parametrize`, collapses keep the parametrization unfolded and the base records
+// every input vertex's place (BaseMesh::param).
+BaseMesh decimate(const TriMesh& mesh, size_t targetFaces, const CreaseChains& creases = {}, bool parametrize = true);
 // One decimation passing several targets (any order): the base at each, as decimate()
 // to that target alone gives it, in the order of `targetFaces`.
 std::vector<BaseMesh> decimate(const TriMesh& mesh, const std::vector<size_t>& targetFaces,
-                               const CreaseChains& creases = {});
+                               const CreaseChains& creases = {}, bool parametrize = true);
 
 // Vertex normals (vertexNormals()) averaged `iterations` times over each vertex's faces:
 // the orientation the remesher keeps. A few folded triangles of a scan then no longer
@@ -145,7 +151,12 @@ void unfoldCorners(const InputSurface& input, const Hierarchy& h, uint32_t first
 
 // Quadrisects the base `levels` times, placing every odd vertex on the surface of
 // `mesh` (see remesh.h). Counts placements in `report` (pierced, closestPoint, ...).
-// Odd vertices of crease edges go to the arc-length midpoint of their chain.
+// The crease flag of every base edge of `h` (the hierarchy of `base`).
+std::vector<uint8_t> baseCreaseFlags(const Hierarchy& h, const BaseMesh& base);
+
+// Odd vertices of crease edges go to the arc-length midpoint of their chain; the others
+// are pierced from their prediction (along the creases) and, with the base's
+// parametrization, kept on the right sheet by it or put at their parametric point.
 StatusOr<SemiRegularMesh> resample(const TriMesh& mesh, const BaseMesh& base, int levels, const CreaseChains& creases,
                                    RemeshReport* report);
 

@@ -21,6 +21,7 @@
 // move together.
 #include <algorithm>
 #include <cmath>
+#include <optional>
 #include <unordered_map>
 
 #include "core/edge_key.h"
@@ -96,7 +97,35 @@ constexpr int kShapePasses = 4;
 constexpr int kRelaxPasses = 6;
 
 // How each odd vertex ended up, for the report.
-enum Kind : uint8_t { kPierced, kClosest, kRelaxed, kSmoothed, kOffInput, kOnCurve, kOnCrease, kKinds };
+enum Kind : uint8_t { kPierced, kClosest, kRelaxed, kSmoothed, kOffInput, kOnCurve, kOnCrease, kParametric, kKinds };
+
+// A pierced crossing is accepted when its parameter lies within this many edge lengths of
+// the odd vertex's own: farther, it is another sheet (a thin part's other side) or another
+// fold of the surface. (A normal crossing and a parameter part by a fraction of an edge
+// where the surface is curved and the base flat: 0.5 edges rejected 40 % on the horse.)
+constexpr double kParameterReach = 2.0;
+
+// Barycentric coordinates, in their base face, of the corners of face f of a level: the
+// base face's corners, halved down the face's child indices (hierarchy.h's numbering).
+std::array<std::array<double, 3>, 3> cornersInBase(int level, uint32_t f) {
+  std::array<std::array<double, 3>, 3> c{{{1, 0, 0}, {0, 1, 0}, {0, 0, 1}}};
+  auto mid = [](const std::array<double, 3>& x, const std::array<double, 3>& y) {
+    return std::array<double, 3>{0.5 * (x[0] + y[0]), 0.5 * (x[1] + y[1]), 0.5 * (x[2] + y[2])};
+  };
+  for (int j = level - 1; j >= 0; --j) {
+    const uint32_t child = (f >> (2 * j)) & 3;
+    const auto m0 = mid(c[0], c[1]), m1 = mid(c[1], c[2]), m2 = mid(c[2], c[0]);
+    if (child == 0)
+      c = {c[0], m0, m2};
+    else if (child == 1)
+      c = {m0, c[1], m1};
+    else if (child == 2)
+      c = {m2, m1, c[2]};
+    else
+      c = {m0, m1, m2};
+  }
+  return c;
+}
 
 }  // namespace
 
@@ -181,7 +210,11 @@ struct Resampler {
   int j = 0;
   uint32_t vj = 0, edges = 0;
   std::vector<uint8_t> placement, nearestPlaced, relaxed, smoothed;  // per edge of level j
-  std::vector<CreaseSpan> span;  // per edge of level j: its crease chain (kNone: none)
+  std::vector<CreaseSpan> span;             // per edge of level j: its crease chain (kNone: none)
+  const InputByParameter* param = nullptr;  // the parametrization's inverse, if the base has one
+  const std::vector<Triangle>* baseFaces = nullptr;
+  std::vector<uint8_t> parametric;  // per edge of level j: placed at its parametric point
+  uint32_t paramHint = kNone;
 
   Resampler(const InputSurface& surface, const BoundaryCurves& boundaries, const CreaseChains& chains,
             const Hierarchy& hierarchy, const BaseMesh& base)
@@ -214,6 +247,7 @@ struct Resampler {
     edges = h.edgeCount(j);
     placement.assign(edges, kSurface);
     relaxed.assign(edges, 0);
+    parametric.assign(edges, 0);
     nearestPlaced.assign(edges, 0);
     for (uint32_t e = 0; e < edges; ++e) placeOdd(e);
     for (uint32_t e = 0; e < edges; ++e)  // the fallbacks, computed where needed
@@ -250,6 +284,7 @@ struct Resampler {
     report->midpoint = count[kOffInput];
     report->boundaryCurve = count[kOnCurve];
     report->creaseCurve = count[kOnCrease];
+    report->parametric = count[kParametric];
   }
 
  private:
@@ -318,6 +353,21 @@ struct Resampler {
     loopOf[odd] = int(curves.loops.size() + c.chain);  // stays on its chain: nothing relaxes it
   }
 
+  // Edge e's odd vertex's parameter: the midpoint, in their base face, of its ends'
+  // places, as a point of the base surface.
+  Vec3 parameterOfOdd(uint32_t e) const {
+    const Edge& edge = h.edge(j, e);
+    const uint32_t f = edge.face[0];
+    const Triangle& t = h.faces(j)[f];
+    const auto corner = cornersInBase(j, f);
+    std::array<double, 3> w{0, 0, 0};
+    for (int k = 0; k < 3; ++k)
+      if (t[k] == edge.vertex[0] || t[k] == edge.vertex[1])
+        for (int c = 0; c < 3; ++c) w[c] += 0.5 * corner[k][c];
+    const Triangle& base = (*baseFaces)[Hierarchy::baseAncestor(j, f)];
+    return w[0] * positions[base[0]] + w[1] * positions[base[1]] + w[2] * positions[base[2]];
+  }
+
   // The first place of edge e's odd vertex: a boundary edge's on its curve; else pierced
   // along the decoder's frame normal through the Butterfly prediction, else the closest
   // point to the prediction if near and facing alike, else a fallback.
@@ -330,6 +380,7 @@ struct Resampler {
     const Vec3 prediction = predict(h, j, e, positions.data(), WaveletFilter::kButterfly, scratch);
     const Frame frame = localFrame(h, j, e, positions.data());
     const double cap = 0.5 * (positions[b] - positions[a]).norm();
+    if (param) return placeByParameter(e, odd, prediction, frame.normal, cap);
     if (pierce(odd, prediction, frame.normal, cap)) return;
     const metric::NearestHit near = input.bvh.nearest(prediction);
     if (near.face != ~0u && near.squaredDistance <= cap * cap && input.faceNormal[near.face].dot(frame.normal) > 0) {
@@ -338,6 +389,32 @@ struct Resampler {
       return;
     }
     placement[e] = kMidpointClosest;
+  }
+
+  // Guided by the parametrization: of the nearest normal crossings ahead and behind (on
+  // sheets facing along the normal), the one whose parameter is nearer the odd vertex's
+  // own, if near enough (the right sheet); else the input point with that parameter.
+  void placeByParameter(uint32_t e, uint32_t odd, const Vec3& prediction, const Vec3& normal, double cap) {
+    const Vec3 q = parameterOfOdd(e);
+    uint32_t bestFace = kNone;
+    Vec3 best = Vec3::Zero();
+    double bestDistance = kParameterReach * 2 * cap;
+    for (const auto& [t0, t1] : {std::pair{0.0, cap}, std::pair{-cap, 0.0}}) {
+      const metric::RayHit hit = input.bvh.nearestAlongLine(prediction, normal, t0, t1);
+      if (hit.face == metric::RayHit().face || !(input.faceNormal[hit.face].dot(normal) > 0.2)) continue;
+      const Vec3 x = prediction + hit.t * normal;
+      const double d = (param->parameterOf(hit.face, x) - q).norm();
+      if (d <= bestDistance) bestDistance = d, best = x, bestFace = hit.face;
+    }
+    if (bestFace != kNone) return setOnInput(odd, bestFace, best);
+    const Vec3 p = param->at(q, &paramHint);
+    const metric::NearestHit near = input.bvh.nearest(p);
+    if (near.face == kNone) {
+      placement[e] = kMidpointClosest;
+      return;
+    }
+    setOnInput(odd, near.face, p);
+    parametric[e] = 1;
   }
 
   // The arc-length midpoint of the input boundary between the edge's ends; face order
@@ -544,6 +621,7 @@ struct Resampler {
     relaxed[e] = onInput;
     smoothed[e] = 0;
     nearestPlaced[e] = 0;
+    parametric[e] = 0;
   }
 
   void recordKinds() {
@@ -560,6 +638,8 @@ struct Resampler {
           kind[odd] = kRelaxed;
         else if (nearestPlaced[e])
           kind[odd] = kClosest;
+        else if (parametric[e])
+          kind[odd] = kParametric;
         else
           kind[odd] = kPierced;
       } else {
@@ -573,10 +653,21 @@ struct Resampler {
 
 }  // namespace
 
+std::vector<uint8_t> baseCreaseFlags(const Hierarchy& h, const BaseMesh& base) {
+  std::unordered_map<uint64_t, uint8_t> crease;
+  for (const CreaseSpan& c : base.creases) crease[edgeKey(c.a, c.b)] = 1;
+  std::vector<uint8_t> flags(h.edgeCount(0), 0);
+  for (uint32_t e = 0; e < flags.size() && !crease.empty(); ++e)
+    flags[e] = crease.count(edgeKey(h.edge(0, e).vertex[0], h.edge(0, e).vertex[1])) > 0;
+  return flags;
+}
+
 StatusOr<SemiRegularMesh> resample(const TriMesh& mesh, const BaseMesh& base, int levels, const CreaseChains& creases,
                                    RemeshReport* report) {
   auto built = Hierarchy::build(uint32_t(base.inputVertex.size()), base.faces, levels);
   if (!built.ok()) return Status(built.status().code(), "base mesh: " + built.status().message());
+  // Predicted as the decoder will: along the creases the bundle tags.
+  PW_RETURN_IF_ERROR(built->markCreases(baseCreaseFlags(*built, base)));
   const metric::TriangleBvh bvh(mesh);
   const std::vector<Vec3> faceNormal = unitFaceNormals(mesh);
   const BoundaryCurves curves(mesh);
@@ -584,6 +675,14 @@ StatusOr<SemiRegularMesh> resample(const TriMesh& mesh, const BaseMesh& base, in
   const std::vector<Vec3> cornerNormal = smoothCornerNormals(mesh, creases);
   const InputSurface input{mesh, bvh, faceNormal, vertexNormal, cornerNormal};
   Resampler r(input, curves, creases, *built, base);
+  std::optional<InputByParameter> param;
+  if (base.param.size() == mesh.positions.size()) {
+    std::vector<Vec3> basePositions;
+    for (const uint32_t v : base.inputVertex) basePositions.push_back(mesh.positions[v]);
+    param.emplace(mesh, base.param, basePositions, base.faces);
+    r.param = &*param;
+    r.baseFaces = &base.faces;
+  }
   bool finestClean = false;  // no face of the finest level is flipped
   for (int j = 0; j < levels; ++j) finestClean = r.quadrisect(j);
   if (!finestClean) r.unfoldFinest();

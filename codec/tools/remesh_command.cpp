@@ -38,12 +38,12 @@ void printReport(const std::string& path, const RemeshReport& r, size_t srVertic
                   t.vertexRatio, t.baseFaces, t.levels, t.vertices, t.psnr);
   if (!r.sizing.empty()) std::printf("  sizing: %s\n", r.sizing.c_str());
   const size_t placed =
-      r.pierced + r.closestPoint + r.relaxed + r.smoothed + r.midpoint + r.boundaryCurve + r.creaseCurve;
+      r.pierced + r.closestPoint + r.relaxed + r.smoothed + r.midpoint + r.boundaryCurve + r.creaseCurve + r.parametric;
   std::printf(
       "  odd vertices: %zu pierced along the normal (%.1f%%), %zu closest point, %zu relaxed, "
-      "%zu smoothed, %zu midpoint, %zu on boundary curves, %zu on creases\n",
+      "%zu smoothed, %zu midpoint, %zu on boundary curves, %zu on creases, %zu parametric\n",
       r.pierced, placed ? 100.0 * double(r.pierced) / double(placed) : 0.0, r.closestPoint, r.relaxed, r.smoothed,
-      r.midpoint, r.boundaryCurve, r.creaseCurve);
+      r.midpoint, r.boundaryCurve, r.creaseCurve, r.parametric);
   if (r.creaseChains > 0)
     std::printf("  creases: %zu chains over %zu input vertices, %zu base edges\n", r.creaseChains, r.creaseVertices,
                 r.baseCreaseEdges);
@@ -90,6 +90,7 @@ nlohmann::json reportJson(const RemeshReport& r, size_t srVertices, size_t srFac
           {"midpoint", r.midpoint},
           {"boundary_curve", r.boundaryCurve},
           {"crease_curve", r.creaseCurve},
+          {"parametric", r.parametric},
           {"crease_chains", r.creaseChains},
           {"base_crease_edges", r.baseCreaseEdges},
           {"rms", r.distance.rms},
@@ -154,6 +155,8 @@ void addRemeshSizeOptions(CLI::App* app, RemeshOptions* o, const std::string& le
   app->add_option("--crease-angle", o->creaseAngleDegrees,
                   "Edges whose faces meet at more than this dihedral angle are kept as creases (default 40; 0: none)")
       ->check(CLI::Range(0.0, 180.0));
+  app->add_flag("!--no-parametrization", o->parametrize,
+                "Pierce without the parametrization built while decimating (for comparisons)");
   app->add_option("--max-vertex-ratio", o->maxVertexRatio,
                   "At most this many remesh vertices per input vertex when sizing by PSNR (default 8)")
       ->check(CLI::Range(0.1, 64.0));

@@ -50,12 +50,12 @@ Vec3 predictFromStencil(const Hierarchy& h, int level, const OddStencil& s, cons
   const Vec3& b = p[s.b];
   if (filter == WaveletFilter::kLinear) {
     result = 0.5 * (a + b);
-  } else if (s.boundary) {
+  } else if (s.boundary || s.crease) {
     // A loop of three boundary vertices still has four (repeated) points; only the
     // degenerate before == b / after == a leaves no curve to follow.
-    if (mask && (s.before == kNone) != (s.after == kNone) && s.before != s.b && s.after != s.a) {
-      // A patch border cuts the boundary curve on one side: quadratic through the three
-      // points there are.
+    if ((mask || s.crease) && (s.before == kNone) != (s.after == kNone) && s.before != s.b && s.after != s.a) {
+      // A patch border cuts the boundary curve on one side, or a crease chain ends at a
+      // corner: quadratic through the three points there are.
       result = s.before == kNone ? Vec3(0.375 * a + 0.75 * b - 0.125 * p[s.after])
                                  : Vec3(0.375 * b + 0.75 * a - 0.125 * p[s.before]);
       used = StencilRule::kFourPoint;
@@ -70,6 +70,8 @@ Vec3 predictFromStencil(const Hierarchy& h, int level, const OddStencil& s, cons
     const uint32_t *ringA = nullptr, *ringB = nullptr;
     const size_t ka = ringOf(h, level, s.a, scratch, 0, &boundaryA, &ringA);
     const size_t kb = ringOf(h, level, s.b, scratch, 1, &boundaryB, &ringB);
+    boundaryA |= s.creaseA;  // a crease parts the ring in two sides
+    boundaryB |= s.creaseB;
     if (mask) {
       // A centre whose ring the patch does not hold entirely is a border vertex.
       for (size_t i = 0; i < ka && !boundaryA; ++i) boundaryA = !(*mask)(ringA[i]);

@@ -250,3 +250,42 @@ TEST_CASE("Butterfly predicts smooth surfaces far better than the midpoint", "[w
     CHECK(levelRms(ht, tb, j) < 0.1 * levelRms(ht, tb, j - 1));
   }
 }
+
+TEST_CASE("a cube with its edges as creases stays a cube at every level, whatever its vertex order",
+          "[wavelet][transform][creases]") {
+  const TriMesh cube = test::shuffled(test::cube(2.0), 3);
+  Hierarchy h = buildOf(cube, 4);
+  // The cube's edges part faces at 90 degrees; the face diagonals are flat.
+  std::vector<uint8_t> crease(h.edgeCount(0), 0);
+  for (uint32_t e = 0; e < h.edgeCount(0); ++e) {
+    const Edge& edge = h.edge(0, e);
+    const Vec3 d = cube.positions[edge.vertex[1]] - cube.positions[edge.vertex[0]];
+    crease[e] = (d.array().abs() > 0).count() == 1;  // along one axis
+  }
+  REQUIRE(std::count(crease.begin(), crease.end(), 1) == 12);
+  REQUIRE(h.markCreases(crease).ok());
+  const std::vector<Vec3> s = synthesize(h, cube.positions, {});
+  // Every vertex on the cube's surface, every crease vertex on a cube edge.
+  for (int level = 1; level <= 4; ++level) {
+    size_t onSurface = 0, onEdges = 0, creaseVertices = 0;
+    for (uint32_t v = 0; v < h.vertexCount(level); ++v) {
+      const Vec3& x = s[v];
+      int atFace = 0;
+      for (int a = 0; a < 3; ++a) atFace += std::abs(x[a]) < 1e-12 || std::abs(x[a] - 2.0) < 1e-12;
+      onSurface += atFace >= 1 && (x.array() >= -1e-12).all() && (x.array() <= 2.0 + 1e-12).all();
+      if (h.creaseDegree(level, v) == 0) continue;
+      ++creaseVertices;
+      onEdges += atFace >= 2;
+    }
+    CAPTURE(level);
+    CHECK(onSurface == h.vertexCount(level));
+    CHECK(creaseVertices == 8 + 12 * ((size_t(1) << level) - 1));
+    CHECK(onEdges == creaseVertices);
+  }
+  // Without the creases the Butterfly rounds the cube off.
+  Hierarchy smooth = buildOf(cube, 2);
+  const std::vector<Vec3> rounded = synthesize(smooth, cube.positions, {});
+  size_t off = 0;
+  for (const Vec3& x : rounded) off += (x.array() < -1e-9).any() || (x.array() > 2.0 + 1e-9).any();
+  CHECK(off > 0);
+}

@@ -72,6 +72,10 @@ struct RemeshOptions {
   // Edges whose faces meet at more than this dihedral angle are creases: kept as base
   // edges, their odd vertices on the input's crease curves (0: no creases).
   double creaseAngleDegrees = 40;
+  // A parametrization of the input over the base, built while decimating (MAPS): a
+  // normal crossing is taken only on the sheet its parameter says, and where none is,
+  // the input point with the odd vertex's parameter.
+  bool parametrize = true;
   size_t maxFaces = size_t(1) << 22;  // ~2M vertices: the remesher's memory and time bound
   unsigned threads = 0;               // for measuring (surface metric)
   bool measure = true;                // fill RemeshReport's error, share, flips
@@ -97,6 +101,7 @@ struct RemeshReport {
   std::string sizing;            // what sizing chose and why, one line
   // Placement of odd vertices, over all levels.
   size_t pierced = 0, closestPoint = 0, relaxed = 0, smoothed = 0, midpoint = 0, boundaryCurve = 0, creaseCurve = 0;
+  size_t parametric = 0;  // at their parametric point: no normal crossing on their sheet
   // Sharp creases of the input (RemeshOptions::creaseAngleDegrees): chains, the vertices
   // on them, and the base edges that follow them.
   size_t creaseChains = 0, creaseVertices = 0, baseCreaseEdges = 0;
