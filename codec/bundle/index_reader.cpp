@@ -296,6 +296,26 @@ Status getCountsAndPartition(ByteReader& r, uint32_t baseLength, BundleIndex* in
   return bits > 0 ? getPartition(r, uint32_t(P), bits, index) : Status::Ok();
 }
 
+// Crease edges: a count, then increasing base edge numbers as increments. A base of F0
+// faces has at most 3 F0 edges; whether each is one is checked when the base arrives.
+Status getCreases(ByteReader& r, BundleIndex* index) {
+  uint64_t count = 0;
+  const uint64_t maxEdges = 3 * uint64_t(index->baseFaces);
+  PW_RETURN_IF_ERROR(getVarint(r, std::min<uint64_t>(maxEdges, r.remaining()), "crease count", &count));
+  index->creaseEdges.resize(size_t(count));
+  uint64_t next = 0;
+  for (uint32_t& e : index->creaseEdges) {
+    uint64_t step = 0;
+    PW_RETURN_IF_ERROR(getVarint(r, maxEdges, "crease edge", &step));
+    if (next + step >= maxEdges)
+      return indexError(r.offset(), "crease edge " + std::to_string(next + step) + " of a base with at most " +
+                                        std::to_string(maxEdges) + " edges");
+    e = uint32_t(next + step);
+    next = e + 1;
+  }
+  return Status::Ok();
+}
+
 // Stored fetch steps, if any (0: readers derive the order from the tables).
 Status getFetchOrder(ByteReader& r, BundleIndex* index, bool* derive) {
   uint64_t steps = 0;
@@ -431,6 +451,7 @@ StatusOr<BundleIndex> readBundleIndex(const uint8_t* data, size_t size) {
   chunkEnd += mesh.baseLength;
 
   PW_RETURN_IF_ERROR(getCountsAndPartition(r, mesh.baseLength, &index));
+  PW_RETURN_IF_ERROR(getCreases(r, &index));
   index.chunks.resize(1 + size_t(index.streamCount()));
   for (uint32_t s = 0; s < index.streamCount(); ++s)
     PW_RETURN_IF_ERROR(getStream(r, &index, s, mesh.step, mesh.normalShift, &chunkEnd));

@@ -299,6 +299,10 @@ std::vector<uint8_t> writeBundleHeaderAndIndex(const BundleIndex& index) {
     putVarint(w, partition.size());
     w.putBytes(partition.data(), partition.size());
   }
+  // Creases: their count, then each base edge number as its increment from the one before.
+  putVarint(w, index.creaseEdges.size());
+  for (size_t i = 0; i < index.creaseEdges.size(); ++i)
+    putVarint(w, index.creaseEdges[i] - (i > 0 ? index.creaseEdges[i - 1] + 1 : 0));
   // Streams, patches first: each its chunk's CRC and length, then its record.
   for (uint32_t s = 0; s < index.streamCount(); ++s) putStream(w, index, s, step, normalShift);
   const std::vector<uint8_t> fields = encodeStreamFields(index);

@@ -75,6 +75,17 @@ Status BundleDecoder::setBaseMesh(const TriMesh& base) {
                        std::to_string(index_.baseVertices) + " and " + std::to_string(index_.baseFaces));
   auto built = Hierarchy::build(index_.baseVertices, base.triangles, index_.levels);
   if (!built.ok()) return FormatError("base mesh: " + built.status().message());
+  if (!index_.creaseEdges.empty()) {
+    std::vector<uint8_t> crease(built->edgeCount(0), 0);
+    for (const uint32_t e : index_.creaseEdges) {
+      if (e >= crease.size())
+        return FormatError("bundle index: crease edge " + std::to_string(e) + " of a base of " +
+                           std::to_string(crease.size()) + " edges");
+      crease[e] = 1;
+    }
+    const Status marked = built->markCreases(crease);
+    if (!marked.ok()) return FormatError("bundle index: " + marked.message());
+  }
   auto layout = PatchLayout::build(*built, index_.patchOfBaseFace, uint32_t(index_.patches.size()));
   if (!layout.ok()) return FormatError("bundle index: " + layout.status().message());
   // The seams follow from the partition; the index must list the same ones.

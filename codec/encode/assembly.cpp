@@ -100,6 +100,7 @@ BundleDraft::BundleDraft(const SemiRegularMesh& sr, const EncodeOptions& o, cons
   index.hasRemesh = source.hasRemesh;
   index.remesh = source.remesh;
   index.patchOfBaseFace = partition.patchOfBaseFace;
+  index.creaseEdges = base.creaseEdges;
   index.chunks.resize(1 + streams);
   for (uint32_t s = 0; s < streams; ++s) {
     StreamRecord& r = index.stream(s);

@@ -29,8 +29,9 @@ namespace patchwave::encode {
 struct CodedBase {
   std::vector<uint8_t> draco;            // the Draco bitstream
   std::vector<uint32_t> originalVertex;  // coded base vertex -> vertex of the input's base
-  Hierarchy hierarchy;                   // over the coded base
+  Hierarchy hierarchy;                   // over the coded base, its creases marked
   std::vector<Vec3> positions;           // every level, implicit numbering of `hierarchy`
+  std::vector<uint32_t> creaseEdges;     // base edges of `hierarchy` along creases, increasing
   uint32_t baseVertexCount() const { return hierarchy.vertexCount(0); }
 };
 StatusOr<CodedBase> codeBase(const SemiRegularMesh& mesh, int positionBits);

@@ -301,17 +301,17 @@ TEST_CASE("damaged headers and indexes are refused with a reason", "[bundle]") {
   b[9] ^= 1;  // flags, covered by the header CRC
   CHECK_THAT(refusal(b), Catch::Contains("header: CRC"));
 
-  // Versions 2 to 4 are older layouts: refused, with what to do.
-  for (const uint8_t older : {2, 3, 4}) {
+  // Versions 2 to 5 are older layouts: refused, with what to do.
+  for (const uint8_t older : {2, 3, 4, 5}) {
     b = good;
     b[4] = older;
     reseal(&b);
     CHECK_THAT(refusal(b),
                Catch::Contains("bundle version " + std::to_string(older) + ".x") && Catch::Contains("re-encode"));
   }
-  b[4] = 6;
+  b[4] = 7;
   reseal(&b);
-  CHECK_THAT(refusal(b), Catch::Contains("bundle version 6.x"));
+  CHECK_THAT(refusal(b), Catch::Contains("bundle version 7.x"));
 
   b.assign(good.begin(), good.begin() + 20);
   CHECK_THAT(refusal(b), Catch::Contains("needs 32"));

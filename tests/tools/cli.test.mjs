@@ -135,7 +135,8 @@ test('remesh and encode take an irregular mesh (npm bunny); non-manifold input i
     assert.equal(report.topology_preserved, true);
     assert.equal(report.flipped_vs_input, 0);
     assert.ok(report.psnr > 55, `psnr ${report.psnr}`);
-    assert.ok(report.vertices >= bunny.positions.length && report.vertices <= 4 * bunny.positions.length);
+    // Sized by quality: at least the input's vertices, at most --max-vertex-ratio (8) times them.
+    assert.ok(report.vertices >= bunny.positions.length && report.vertices <= 8 * bunny.positions.length, `vertices ${report.vertices}`);
     // What was written is detected as 2 levels over the reported base.
     const info = JSON.parse(run('info', '--json', out).stdout);
     assert.equal(info.subdivision_levels, 2);

@@ -14,7 +14,7 @@
 namespace patchwave {
 
 inline constexpr uint8_t kBundleMagic[4] = {'P', 'W', 'A', 'V'};
-inline constexpr uint16_t kBundleVersionMajor = 5;
+inline constexpr uint16_t kBundleVersionMajor = 6;
 inline constexpr uint16_t kBundleVersionMinor = 0;
 inline constexpr size_t kBundleHeaderSize = 32;
 // Refused before allocating: an index larger than this is not a Patchwave index.
@@ -114,6 +114,9 @@ struct BundleIndex {
   double remeshRms = 0, remeshHausdorff = 0;  // 0 when the input was semi-regular
   std::vector<ChunkRecord> chunks;
   std::vector<uint32_t> patchOfBaseFace;  // baseFaces entries, each < patches.size()
+  // Base edges along sharp creases (hierarchy edge numbers of the base, increasing): the
+  // decoder predicts along them as the encoder did (Hierarchy::markCreases).
+  std::vector<uint32_t> creaseEdges;
   std::vector<StreamRecord> patches;
   std::vector<StreamRecord> seams;
   std::vector<FetchStep> fetchOrder;
