@@ -22,9 +22,14 @@ struct EncodedBaseMesh {
   std::vector<uint8_t> bytes;            // the Draco bitstream
   TriMesh decoded;                       // exactly what a decoder of `bytes` gets
   std::vector<uint32_t> originalVertex;  // decoded vertex -> vertex of the input base
+  // Decoded vertices that quantisation put at the very place of another one although
+  // their input vertices lie apart (closer than a step): more bits would part them.
+  size_t mergedVertices = 0;
 };
 
-// Fails when quantisation merges vertices (raise positionBits) or Draco refuses the mesh.
+// Vertices closer together than the quantisation step, and copies of one place, are
+// told apart by the faces around them. Fails when Draco refuses the mesh or changes its
+// connectivity.
 StatusOr<EncodedBaseMesh> encodeBaseMesh(const TriMesh& base, const BaseMeshOptions& options = {});
 StatusOr<TriMesh> decodeBaseMesh(const uint8_t* data, size_t size);
 

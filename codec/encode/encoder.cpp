@@ -14,7 +14,7 @@ StatusOr<std::vector<uint8_t>> encodeBundle(const SemiRegularMesh& sr, const Enc
   if (!(o.relativeStep > 0) || o.relativeStep > 1) return InvalidArgument("relative step must be in (0, 1]");
   if (sr.levels < 1) return InvalidArgument("the mesh has no subdivision levels to code");
 
-  auto base = encode::codeBase(sr, o.basePositionBits);
+  auto base = encode::codeBase(sr, o.basePositionBits, &rep.notes);
   if (!base.ok()) return base.status();
   auto partition = encode::choosePartition(sr, *base, o);
   if (!partition.ok()) return partition.status();

@@ -33,7 +33,11 @@ struct CodedBase {
   std::vector<Vec3> positions;           // every level, implicit numbering of `hierarchy`
   uint32_t baseVertexCount() const { return hierarchy.vertexCount(0); }
 };
-StatusOr<CodedBase> codeBase(const SemiRegularMesh& mesh, int positionBits);
+// The most position bits Draco takes.
+inline constexpr int kMaxBasePositionBits = 30;
+// The base at `positionBits`, or at the fewest more that keep apart the vertices those
+// would merge (with a note saying so).
+StatusOr<CodedBase> codeBase(const SemiRegularMesh& mesh, int positionBits, std::vector<std::string>* notes);
 
 // ---- 2. Partition (partition.cpp) -------------------------------------------------------
 

@@ -36,3 +36,47 @@ TEST_CASE("Draco base: bad input and bad bytes", "[coding][draco]") {
   CHECK_THAT(bad.status().message(), Catch::Contains("Draco"));
   CHECK_FALSE(decodeBaseMesh(junk, 0).ok());
 }
+
+namespace {
+
+// Two icosahedra side by side, the second's vertex 0 moved to `gap` from the first's
+// vertex 3 (0: a copy of it at the very place).
+TriMesh touchingPair(double gap) {
+  const TriMesh one = test::icosahedron();
+  TriMesh two = one;
+  const Vec3 offset = one.positions[3] - one.positions[0] + Vec3(gap, 0, 0);
+  const uint32_t n = uint32_t(one.positions.size());
+  for (const Vec3& p : one.positions) two.positions.push_back(p + offset);
+  for (const Triangle& t : one.triangles) two.triangles.push_back({t[0] + n, t[1] + n, t[2] + n});
+  return two;
+}
+
+void checkPermutation(const EncodedBaseMesh& encoded, const TriMesh& base) {
+  std::vector<uint32_t> sorted = encoded.originalVertex;
+  std::sort(sorted.begin(), sorted.end());
+  for (uint32_t i = 0; i < sorted.size(); ++i) CHECK(sorted[i] == i);
+  CHECK(sameFaces(encoded.decoded.triangles, encoded.originalVertex, base.triangles));
+}
+
+}  // namespace
+
+TEST_CASE("Draco base: copies of a place are told apart by their faces", "[coding][draco]") {
+  const TriMesh base = touchingPair(0.0);
+  REQUIRE(base.positions[12] == base.positions[3]);
+  auto encoded = encodeBaseMesh(base, {12, 0});
+  REQUIRE(encoded.ok());
+  checkPermutation(*encoded, base);
+  CHECK(encoded->mergedVertices == 0);  // they were at one place before
+}
+
+TEST_CASE("Draco base: vertices closer than a step are matched, and counted as merged", "[coding][draco]") {
+  const TriMesh base = touchingPair(1e-5);
+  auto coarse = encodeBaseMesh(base, {12, 0});
+  REQUIRE(coarse.ok());
+  checkPermutation(*coarse, base);
+  CHECK(coarse->mergedVertices == 1);
+  auto fine = encodeBaseMesh(base, {24, 0});
+  REQUIRE(fine.ok());
+  checkPermutation(*fine, base);
+  CHECK(fine->mergedVertices == 0);
+}

@@ -288,3 +288,48 @@ TEST_CASE("a bundle declaring a huge hierarchy is refused before allocating", "[
   REQUIRE_FALSE(opened.ok());
   CHECK_THAT(opened.status().message(), Catch::Contains("more than this decoder holds"));
 }
+
+TEST_CASE("base vertices closer than the Draco step: more bits, a note, a faithful decode", "[bundle][codec]") {
+  // Two bumpy spheres, the second's vertex 0 a hundred-thousandth from the first's vertex 3.
+  const TriMesh one = test::midpointSubdivide(test::icosahedron(), 2);
+  TriMesh two = one;
+  const Vec3 offset = one.positions[3] - one.positions[0] + Vec3(1e-5, 0, 0);
+  const uint32_t n = uint32_t(one.positions.size());
+  for (const Vec3& p : one.positions) two.positions.push_back(p + offset);
+  for (const Triangle& t : one.triangles) two.triangles.push_back({t[0] + n, t[1] + n, t[2] + n});
+  const SemiRegularMesh sr = detected(two);
+  REQUIRE(sr.baseVertexCount == 24);
+  EncodeReport report;
+  auto file = encodeBundle(sr, {}, {}, &report);
+  REQUIRE(file.ok());
+  REQUIRE(report.notes.size() == 1);
+  CHECK_THAT(report.notes[0], Catch::StartsWith("base mesh: at 12 Draco position bits, 1 of its vertices would land on "
+                                                "others closer than a step; coded with"));
+  auto base = decodeBundleFile(*file, UINT64_MAX, 0);
+  REQUIRE(base.ok());
+  REQUIRE(base->positions.size() == 24);
+  double closest = 1e9;
+  for (size_t i = 0; i < 24; ++i)
+    for (size_t j = i + 1; j < 24; ++j) closest = std::min(closest, (base->positions[i] - base->positions[j]).norm());
+  CHECK(closest > 0);     // apart, by about a step of the bits taken
+  CHECK(closest < 1e-3);  // a step of 12 bits
+  auto whole = decodeBundleFile(*file);
+  REQUIRE(whole.ok());
+  CHECK(psnr(two, *whole) > 80);
+}
+
+TEST_CASE("base vertices at one place (a split vertex's copies) code at the asked bits", "[bundle][codec]") {
+  const TriMesh one = test::midpointSubdivide(test::icosahedron(), 2);
+  TriMesh two = one;
+  const Vec3 offset = one.positions[3] - one.positions[0];
+  const uint32_t n = uint32_t(one.positions.size());
+  for (const Vec3& p : one.positions) two.positions.push_back(p + offset);
+  for (const Triangle& t : one.triangles) two.triangles.push_back({t[0] + n, t[1] + n, t[2] + n});
+  EncodeReport report;
+  auto file = encodeBundle(detected(two), {}, {}, &report);
+  REQUIRE(file.ok());
+  CHECK(report.notes.empty());
+  auto whole = decodeBundleFile(*file);
+  REQUIRE(whole.ok());
+  CHECK(psnr(two, *whole) > 80);
+}

@@ -44,7 +44,9 @@ struct EncodeOptions {
   double relativeStep = 1.0 / (1 << 16);
   int normalShift = 2;  // 0 .. kMaxNormalShift
   // 12 bits: the base costs ~35 bits a vertex and caps PSNR near 100 dB (elephant_sr2 and
-  // bunny_open_sr3), far above what streams reach at useful rates.
+  // bunny_open_sr3), far above what streams reach at useful rates. Where these would put
+  // base vertices that lie apart on one place, the encoder takes the fewest more (up to
+  // 30) that part them, and notes it.
   int basePositionBits = 12;
   // Rate targets, at most one (0 = none: the whole stream).
   uint64_t targetBytes = 0;  // whole bundle
