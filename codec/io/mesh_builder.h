@@ -55,10 +55,19 @@ inline void addPolygon(std::vector<Triangle>& out, const uint32_t* idx, size_t n
   }
 }
 
+// A file of vertices only.
+inline Status pointCloudError(std::string_view name, uint64_t vertices, std::string_view detail = "") {
+  std::string m = "the file holds no faces";
+  m.append(detail);
+  if (vertices > 0)
+    m.append(": a point cloud of ").append(std::to_string(vertices)).append(vertices == 1 ? " vertex" : " vertices");
+  return fileError(name, m + (vertices > 0 ? ", which Patchwave does not code" : ""));
+}
+
 // The last step of every reader: a file without a single usable face is refused.
 inline Status checkHasFaces(std::string_view name, const TriMesh& mesh, uint64_t facesInFile) {
   if (!mesh.triangles.empty()) return Status::Ok();
-  if (facesInFile == 0) return fileError(name, "the file holds no faces");
+  if (facesInFile == 0) return pointCloudError(name, mesh.positions.size());
   return fileError(name, "all " + std::to_string(facesInFile) + " faces are degenerate (they repeat a vertex)");
 }
 

@@ -137,7 +137,9 @@ Status findLayout(const TextReader& t, const std::string& name, PlyHeader& h) {
     if (h.elements[e].name == "vertex" && h.vertexElement == SIZE_MAX) h.vertexElement = e;
     if (h.elements[e].name == "face" && h.faceElement == SIZE_MAX) h.faceElement = e;
   }
-  if (h.faceElement == SIZE_MAX) return fileError(name, "the file holds no faces (no 'face' element)");
+  if (h.faceElement == SIZE_MAX)
+    return pointCloudError(name, h.vertexElement == SIZE_MAX ? 0 : h.elements[h.vertexElement].count,
+                           " (no 'face' element)");
   if (h.vertexElement == SIZE_MAX) return fileError(name, "the header has no 'vertex' element");
 
   const PlyElement& v = h.elements[h.vertexElement];

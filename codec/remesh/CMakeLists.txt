@@ -1,1 +1,1 @@
-target_sources(patchwave_remesh PRIVATE clean.cpp decimate.cpp resample.cpp unfold.cpp remesh.cpp)
+target_sources(patchwave_remesh PRIVATE clean.cpp manifold.cpp decimate.cpp resample.cpp unfold.cpp remesh.cpp)

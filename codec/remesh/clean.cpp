@@ -1,8 +1,8 @@
 // Cleaning before remeshing: repairs that cannot change the surface (welding exact
 // duplicates, dropping faces with a repeated vertex, duplicate faces, unreferenced
-// vertices, specks of a few faces beside the real surface, inconsistent orientation) are
-// made and reported; non-manifold connectivity is refused, because which sheet a
-// non-manifold edge belongs to is a guess.
+// vertices, specks of a few faces beside the real surface, inconsistent orientation),
+// then the connectivity made manifold (manifold.h: which sheet a non-manifold edge's
+// faces belong to is a guess, so each is reported). Only what has no surface is refused.
 #include <algorithm>
 #include <cmath>
 #include <cstring>
@@ -13,6 +13,7 @@
 #include "core/disjoint_sets.h"
 #include "core/edge_key.h"
 #include "patchwave/remesh.h"
+#include "remesh/manifold.h"
 
 namespace patchwave {
 
@@ -48,9 +49,12 @@ std::string plural(size_t n, const char* word) {
   return std::to_string(n) + " " + w;
 }
 
-// Refuses what no repair can mend: no faces or vertices, an index out of range, a
-// coordinate that is not finite.
+// Refuses what no repair can mend: no faces (an empty mesh or a point cloud), an index
+// out of range, a coordinate that is not finite.
 Status checkInput(const TriMesh& input) {
+  if (input.triangles.empty() && !input.positions.empty())
+    return InvalidArgument("no faces: a point cloud of " + plural(input.positions.size(), "vertex") +
+                           ", which Patchwave does not code");
   if (input.triangles.empty() || input.positions.empty())
     return InvalidArgument("empty mesh (" + std::to_string(input.positions.size()) + " vertices, " +
                            std::to_string(input.triangles.size()) + " faces): nothing to remesh");
@@ -136,7 +140,7 @@ void dropTinyComponents(size_t n, const CleanOptions& options, std::vector<Trian
 }
 
 // The mesh of `faces` over the referenced vertices only, in their first order.
-TriMesh compact(const std::vector<Vec3>& positions, std::vector<Triangle> faces, CleanReport* rep) {
+TriMesh compact(const std::vector<Vec3>& positions, std::vector<Triangle> faces) {
   TriMesh out;
   std::vector<uint32_t> newIndex(positions.size(), kNone);
   for (Triangle& t : faces)
@@ -147,104 +151,42 @@ TriMesh compact(const std::vector<Vec3>& positions, std::vector<Triangle> faces,
       }
       v = newIndex[v];
     }
-  rep->unreferencedVertices = positions.size() - rep->weldedVertices - out.positions.size();
   out.triangles = std::move(faces);
   return out;
 }
 
-// Per edge (edgeKey), its first two faces and how many it has.
-using EdgeFaces = std::unordered_map<uint64_t, std::array<uint32_t, 3>>;
-
-EdgeFaces edgeFacesOf(const TriMesh& mesh) {
-  EdgeFaces edgeFaces;
-  edgeFaces.reserve(mesh.triangles.size() * 2);
-  for (size_t f = 0; f < mesh.triangles.size(); ++f) {
-    const Triangle& t = mesh.triangles[f];
-    for (int k = 0; k < 3; ++k) {
-      auto& e =
-          edgeFaces.try_emplace(edgeKey(t[k], t[(k + 1) % 3]), std::array<uint32_t, 3>{kNone, kNone, 0}).first->second;
-      if (e[2] < 2) e[e[2]] = uint32_t(f);
-      ++e[2];
-    }
-  }
-  return edgeFaces;
+// Makes `mesh` manifold and consistently oriented (manifold.h); specks the cuts set
+// apart go as the input's do.
+void makeManifold(const CleanOptions& options, TriMesh* mesh, CleanReport* rep) {
+  const remeshing::ManifoldRepair m = remeshing::repairManifold(mesh);
+  rep->nonManifoldEdges = m.nonManifoldEdges;
+  rep->separatedFaces = m.separatedFaces;
+  rep->sheetCuts = m.sheetCuts;
+  rep->orientationCuts = m.orientationCuts;
+  rep->splitVertices = m.splitVertices;
+  rep->addedVertices = m.addedVertices;
+  rep->reorientedFaces = m.reorientedFaces;
+  if (!m.changedConnectivity()) return;
+  const size_t faces = mesh->triangles.size();
+  dropTinyComponents(mesh->positions.size(), options, &mesh->triangles, rep);
+  if (mesh->triangles.size() != faces) *mesh = compact(mesh->positions, std::move(mesh->triangles));
 }
 
-// Refuses a non-manifold mesh, naming the first offending edge.
-Status checkManifold(const TriMesh& mesh, const EdgeFaces& edgeFaces) {
-  const TopologyStats s = analyzeTopology(mesh);
-  if (s.manifold()) return Status::Ok();
-  std::string first;
-  for (auto& [key, e] : edgeFaces)
-    if (e[2] > 2) {
-      first = "; e.g. the edge of input-order vertices " + std::to_string(key >> 32) + " and " +
-              std::to_string(key & 0xffffffffu) + " has " + std::to_string(e[2]) + " faces";
-      break;
-    }
-  return TopologyError("not a manifold surface: " + plural(s.nonManifoldEdges, "non-manifold edge") +
-                       " (more than two faces), " + plural(s.nonManifoldVertices, "non-manifold vertex") +
-                       " (faces in more than one fan)" + first +
-                       "; the remesher needs a manifold mesh (split or delete the extra sheets first)");
-}
-
-// Orientation, spread face to face from one seed per component.
-struct Orientation {
-  const TriMesh& mesh;
-  const EdgeFaces& edgeFaces;
-  std::vector<int8_t> flip;  // per face: 1 turned, 0 kept, -1 not reached yet
-  std::vector<uint32_t> queue, members;
-
-  // Spreads from `seed` over its component; fails where two faces cannot agree. The
-  // component then takes whichever orientation most of its faces had.
-  Status spreadFrom(uint32_t seed) {
-    flip[seed] = 0;
-    queue.assign(1, seed);
-    members.clear();
-    for (size_t qi = 0; qi < queue.size(); ++qi) {
-      const uint32_t f = queue[qi];
-      members.push_back(f);
-      const Triangle& t = mesh.triangles[f];
-      for (int k = 0; k < 3; ++k) PW_RETURN_IF_ERROR(agree(f, t[k], t[(k + 1) % 3]));
-    }
-    size_t flipped = 0;
-    for (uint32_t f : members) flipped += flip[f];
-    if (2 * flipped > members.size())
-      for (uint32_t f : members) flip[f] ^= 1;
-    return Status::Ok();
+void noteConnectivityRepairs(CleanReport* rep) {
+  if (rep->nonManifoldEdges) {
+    std::vector<std::string> more;
+    if (rep->separatedFaces) more.push_back(plural(rep->separatedFaces, "face") + " left without a partner there");
+    if (rep->sheetCuts) more.push_back(plural(rep->sheetCuts, "more edge") + " cut to part the sheets");
+    std::string note = "cut " + plural(rep->nonManifoldEdges, "non-manifold edge") + " into manifold sheets";
+    for (size_t i = 0; i < more.size(); ++i) note += (i == 0 ? " (" : ", ") + more[i];
+    rep->notes.push_back(more.empty() ? note : note + ")");
   }
-
-  // Face f's neighbour across its edge a -> b must run b -> a once both are turned.
-  Status agree(uint32_t f, uint32_t a, uint32_t b) {
-    const auto& e = edgeFaces.at(edgeKey(a, b));
-    if (e[2] != 2) return Status::Ok();
-    const uint32_t g = e[0] == f ? e[1] : e[0];
-    // Does g run a -> b too (then they disagree as stored)?
-    const Triangle& u = mesh.triangles[g];
-    bool same = false;
-    for (int i = 0; i < 3; ++i) same |= u[i] == a && u[(i + 1) % 3] == b;
-    const int8_t want = int8_t(flip[f] ^ (same ? 1 : 0));
-    if (flip[g] < 0) {
-      flip[g] = want;
-      queue.push_back(g);
-    } else if (flip[g] != want) {
-      return TopologyError("not orientable: faces " + std::to_string(f) + " and " + std::to_string(g) +
-                           " cannot agree (a Moebius-like component); the remesher needs an orientable surface");
-    }
-    return Status::Ok();
-  }
-};
-
-// Turns faces so that each component agrees with the orientation most of its faces had.
-Status orient(TriMesh* mesh, const EdgeFaces& edgeFaces, CleanReport* rep) {
-  Orientation o{*mesh, edgeFaces, std::vector<int8_t>(mesh->triangles.size(), -1), {}, {}};
-  for (size_t seed = 0; seed < mesh->triangles.size(); ++seed)
-    if (o.flip[seed] < 0) PW_RETURN_IF_ERROR(o.spreadFrom(uint32_t(seed)));
-  for (size_t f = 0; f < mesh->triangles.size(); ++f)
-    if (o.flip[f] == 1) {
-      std::swap(mesh->triangles[f][1], mesh->triangles[f][2]);
-      ++rep->reorientedFaces;
-    }
-  return Status::Ok();
+  if (rep->orientationCuts)
+    rep->notes.push_back("cut " + plural(rep->orientationCuts, "edge") +
+                         " where faces could not agree on an orientation (a Moebius-like component)");
+  if (rep->splitVertices)
+    rep->notes.push_back("split " + plural(rep->splitVertices, "vertex") + " into one copy per fan of faces (" +
+                         plural(rep->addedVertices, "vertex") + " added)");
 }
 
 // One line per repair made, for the user.
@@ -253,6 +195,7 @@ void noteRepairs(const CleanOptions& options, CleanReport* rep) {
   if (rep->degenerateFaces)
     rep->notes.push_back("dropped " + plural(rep->degenerateFaces, "degenerate face") + " (a repeated vertex)");
   if (rep->duplicateFaces) rep->notes.push_back("dropped " + plural(rep->duplicateFaces, "duplicate face"));
+  noteConnectivityRepairs(rep);
   if (rep->droppedComponents)
     rep->notes.push_back("dropped " + plural(rep->droppedComponents, "tiny component") + " (" +
                          plural(rep->droppedComponentFaces, "face") + ", at most " +
@@ -273,10 +216,14 @@ StatusOr<TriMesh> cleanMesh(const TriMesh& input, const CleanOptions& options, C
   std::vector<Triangle> faces = distinctFaces(input.triangles, weldVertices(input.positions, &rep), &rep);
   if (faces.empty()) return InvalidArgument("every face is degenerate (a repeated vertex): nothing to remesh");
   dropTinyComponents(input.positions.size(), options, &faces, &rep);
-  TriMesh out = compact(input.positions, std::move(faces), &rep);
-  const EdgeFaces edgeFaces = edgeFacesOf(out);
-  PW_RETURN_IF_ERROR(checkManifold(out, edgeFaces));
-  PW_RETURN_IF_ERROR(orient(&out, edgeFaces, &rep));
+  TriMesh out = compact(input.positions, std::move(faces));
+  rep.unreferencedVertices = input.positions.size() - rep.weldedVertices - out.positions.size();
+  makeManifold(options, &out, &rep);
+  const TopologyStats s = analyzeTopology(out);
+  if (!s.manifold() || !s.consistentlyOriented())  // the repairs above guarantee both
+    return TopologyError("cleaning left " + plural(s.nonManifoldEdges, "non-manifold edge") + ", " +
+                         plural(s.nonManifoldVertices, "non-manifold vertex") + " and " +
+                         plural(s.misorientedEdges, "misoriented edge"));
   noteRepairs(options, &rep);
   return out;
 }

@@ -4,6 +4,7 @@
 
 #include <chrono>
 #include <cstdio>
+#include <iterator>
 #include <memory>
 
 #include <nlohmann/json.hpp>
@@ -126,7 +127,7 @@ void addRemeshSizeOptions(CLI::App* app, RemeshOptions* o, const std::string& le
 
 Command addRemeshCommand(CLI::App& app) {
   auto c = std::make_shared<RemeshCommand>();
-  CLI::App* remesh = app.add_subcommand("remesh", "Remesh any manifold triangle mesh to a semi-regular one");
+  CLI::App* remesh = app.add_subcommand("remesh", "Remesh any triangle mesh to a semi-regular one");
   remesh->add_option("IN", c->input, "Input mesh")->required();
   remesh
       ->add_option("-o,--output", c->output,
@@ -141,8 +142,9 @@ Command addRemeshCommand(CLI::App& app) {
 nlohmann::json remeshRecordJson(const BundleIndex& index) {
   const RemeshRecord& m = index.remesh;
   std::vector<std::string> repairs;
-  const char* names[] = {"welded", "degenerate", "duplicate_faces", "tiny_components", "unreferenced", "reoriented"};
-  for (int b = 0; b < 6; ++b)
+  const char* names[] = {"welded",     "degenerate",         "duplicate_faces", "tiny_components", "unreferenced",
+                         "reoriented", "non_manifold_edges", "split_vertices",  "orientation_cuts"};
+  for (int b = 0; b < int(std::size(names)); ++b)
     if (m.repairs & (1u << b)) repairs.push_back(names[b]);
   return {{"psnr", m.psnr},
           {"rms", index.remeshRms},
@@ -188,7 +190,9 @@ StatusOr<SemiRegularMesh> remeshForEncode(const TriMesh& mesh, const std::string
   const CleanReport& c = report.clean;
   m.repairs = (c.weldedVertices ? kRepairWelded : 0) | (c.degenerateFaces ? kRepairDegenerate : 0) |
               (c.duplicateFaces ? kRepairDuplicateFaces : 0) | (c.droppedComponents ? kRepairTinyComponents : 0) |
-              (c.unreferencedVertices ? kRepairUnreferenced : 0) | (c.reorientedFaces ? kRepairReoriented : 0);
+              (c.unreferencedVertices ? kRepairUnreferenced : 0) | (c.reorientedFaces ? kRepairReoriented : 0) |
+              (c.nonManifoldEdges ? kRepairNonManifoldEdges : 0) | (c.splitVertices ? kRepairSplitVertices : 0) |
+              (c.orientationCuts ? kRepairOrientationCuts : 0);
   m.targetVertices = uint32_t(sr->positions.size());
   return sr;
 }

@@ -54,5 +54,5 @@ TEST_CASE("OBJ error: malformed and non-finite numbers, short faces, no faces", 
   checkFileError("index.obj", "v 0 0 0\nv 1 0 0\nv 0 1 0\nf 1 2 x/1\n", "line 4: malformed face index 'x/1'");
   checkFileError("two.obj", "v 0 0 0\nv 1 0 0\nv 0 1 0\nf 1 2 # why\n",
                  "line 4: a face with 2 vertices (at least 3 needed)");
-  checkFileError("empty.obj", "# nothing\nv 0 0 0\n", "the file holds no faces");
+  checkFileError("empty.obj", "# nothing\nv 0 0 0\n", "the file holds no faces: a point cloud of 1 vertex");
 }

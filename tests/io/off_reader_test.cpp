@@ -61,7 +61,8 @@ TEST_CASE("OFF error: non-finite, malformed, short and missing data", "[io][off]
   checkFileError("listed.off", head + "0 0 0\n1 0 0\n0 1 0\n4 0 1 2\n",
                  "line 6: face 1 of 1 declares 4 vertices but its line lists 3");
   checkFileError("ends.off", head + "0 0 0\n1 0 0\n0 1 0\n", "line 5: the file ends before face 1 of 1");
-  checkFileError("no_faces.off", "OFF\n3 0 0\n0 0 0\n1 0 0\n0 1 0\n", "the file holds no faces");
+  checkFileError("no_faces.off", "OFF\n3 0 0\n0 0 0\n1 0 0\n0 1 0\n",
+                 "the file holds no faces: a point cloud of 3 vertices, which Patchwave does not code");
   checkFileError("keyword.off", "OFFICE\n3 1 0\n", "line 1: not an OFF file");
   checkFileError("binary.off", "OFF BINARY\n", "binary OFF is not supported", StatusCode::kUnsupported);
   checkFileError("four.off", "4OFF\n", "not 3-dimensional", StatusCode::kUnsupported);

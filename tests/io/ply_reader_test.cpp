@@ -283,11 +283,13 @@ TEST_CASE("PLY error: headers", "[io][ply][errors]") {
       "line 7: face indices must have an integer type");
 }
 
-TEST_CASE("PLY error: a mesh without faces", "[io][ply][errors]") {
+TEST_CASE("PLY error: a mesh without faces (a point cloud)", "[io][ply][errors]") {
   const std::string v =
       "ply\nformat ascii 1.0\nelement vertex 3\nproperty float x\nproperty float y\nproperty float z\n";
-  checkFileError("points.ply", v + "end_header\n0 0 0\n1 0 0\n0 1 0\n", "the file holds no faces");
+  checkFileError(
+      "points.ply", v + "end_header\n0 0 0\n1 0 0\n0 1 0\n",
+      "the file holds no faces (no 'face' element): a point cloud of 3 vertices, which Patchwave does not code");
   checkFileError("zero_faces.ply",
                  v + "element face 0\nproperty list uchar int vertex_indices\nend_header\n0 0 0\n1 0 0\n0 1 0\n",
-                 "the file holds no faces");
+                 "the file holds no faces: a point cloud of 3 vertices, which Patchwave does not code");
 }

@@ -2,6 +2,8 @@
 
 #include <cmath>
 #include <limits>
+#include <random>
+#include <string>
 
 #include "patchwave/remesh.h"
 #include "patchwave/topology.h"
@@ -36,6 +38,21 @@ TriMesh joined(const TriMesh& a, const TriMesh& b) {
   out.positions.insert(out.positions.end(), b.positions.begin(), b.positions.end());
   for (Triangle t : b.triangles) out.triangles.push_back({t[0] + n, t[1] + n, t[2] + n});
   return out;
+}
+
+// Cleaning's promise, whatever was repaired.
+void checkClean(const TriMesh& out) {
+  const TopologyStats s = analyzeTopology(out);
+  CHECK(s.manifold());
+  CHECK(s.consistentlyOriented());
+  CHECK(s.degenerateFaces == 0);
+  CHECK(s.unreferencedVertices == 0);
+}
+
+bool hasNote(const CleanReport& report, const std::string& text) {
+  for (const std::string& note : report.notes)
+    if (note.find(text) != std::string::npos) return true;
+  return false;
 }
 
 }  // namespace
@@ -114,29 +131,135 @@ TEST_CASE("clean: inconsistent orientation is repaired") {
   CHECK(analyzeTopology(*out).consistentlyOriented());
 }
 
-TEST_CASE("clean: non-manifold meshes are refused with a clear message") {
-  // Three triangles on one edge.
-  TriMesh fin;
-  fin.positions = {{0, 0, 0}, {1, 0, 0}, {0, 1, 0}, {0, -1, 0}, {0, 0, 1}};
-  fin.triangles = {{0, 1, 2}, {1, 0, 3}, {0, 1, 4}};
-  auto out = cleanMesh(fin);
-  REQUIRE_FALSE(out.ok());
-  CHECK(out.status().code() == StatusCode::kTopologyError);
-  CHECK_THAT(out.status().message(), Catch::Contains("not a manifold") && Catch::Contains("1 non-manifold edge") &&
-                                         Catch::Contains("has 3 faces"));
-  // Two cones touching at their apex: a non-manifold vertex.
+TEST_CASE("clean: a non-manifold vertex is split into its fans") {
+  // Two triangles touching at vertex 0: a bowtie.
   TriMesh bowtie;
   bowtie.positions = {{0, 0, 0}, {1, 0, 0}, {1, 1, 0}, {-1, 0, 0}, {-1, -1, 0}};
   bowtie.triangles = {{0, 1, 2}, {0, 3, 4}};
-  auto out2 = cleanMesh(bowtie);
-  REQUIRE_FALSE(out2.ok());
-  CHECK_THAT(out2.status().message(), Catch::Contains("1 non-manifold vertex"));
+  CleanReport report;
+  auto out = cleanMesh(bowtie, {}, &report);
+  REQUIRE(out.ok());
+  checkClean(*out);
+  CHECK(report.splitVertices == 1);
+  CHECK(report.addedVertices == 1);
+  CHECK(report.nonManifoldEdges == 0);
+  REQUIRE(out->positions.size() == 6);
+  CHECK(out->positions[5] == bowtie.positions[0]);  // the copy, at the same place
+  CHECK(out->triangles[0] == bowtie.triangles[0]);  // the first fan keeps the vertex
+  CHECK(out->triangles[1] == Triangle{5, 3, 4});
+  CHECK(analyzeTopology(*out).components == 2);
+  CHECK(hasNote(report, "split 1 vertex into one copy per fan of faces (1 vertex added)"));
+}
+
+TEST_CASE("clean: three faces on one edge are cut into manifold sheets") {
+  TriMesh fin;
+  fin.positions = {{0, 0, 0}, {1, 0, 0}, {0, 1, 0}, {0, -1, 0}, {0, 0, 1}};
+  fin.triangles = {{0, 1, 2}, {1, 0, 3}, {0, 1, 4}};
+  CleanReport report;
+  auto out = cleanMesh(fin, {}, &report);
+  REQUIRE(out.ok());
+  checkClean(*out);
+  CHECK(report.nonManifoldEdges == 1);
+  CHECK(report.separatedFaces == 1);
+  // The two faces that run opposite ways stay one sheet; the third gets its own copies
+  // of the edge's vertices.
+  CHECK(out->triangles[0] == fin.triangles[0]);
+  CHECK(out->triangles[1] == fin.triangles[1]);
+  CHECK(out->triangles[2] == Triangle{5, 6, 4});
+  CHECK(report.addedVertices == 2);
+  CHECK(hasNote(report, "cut 1 non-manifold edge into manifold sheets (1 face left without a partner there)"));
+}
+
+TEST_CASE("clean: two solids sharing an edge are parted, each closed") {
+  // Two tetrahedra on either side of the edge 0-1 (four faces on it).
+  TriMesh two;
+  two.positions = {{0, 0, 0}, {0, 0, 1}, {1, 0.2, 0.5}, {1, -0.2, 0.5}, {-1, 0.2, 0.5}, {-1, -0.2, 0.5}};
+  auto tetra = [&](uint32_t a, uint32_t b, uint32_t c, uint32_t d) {
+    // Outward faces of abcd, whatever its handedness.
+    const Vec3 n = (two.positions[b] - two.positions[a]).cross(two.positions[c] - two.positions[a]);
+    const bool flip = n.dot(two.positions[d] - two.positions[a]) > 0;
+    for (Triangle t : {Triangle{a, b, c}, Triangle{a, d, b}, Triangle{b, d, c}, Triangle{a, c, d}}) {
+      if (flip) std::swap(t[1], t[2]);
+      two.triangles.push_back(t);
+    }
+  };
+  tetra(0, 1, 2, 3);
+  tetra(0, 1, 4, 5);
+  CleanReport report;
+  auto out = cleanMesh(two, {}, &report);
+  REQUIRE(out.ok());
+  checkClean(*out);
+  CHECK(report.nonManifoldEdges == 1);
+  CHECK(report.separatedFaces == 0);
+  CHECK(report.reorientedFaces == 0);
+  const TopologyStats s = analyzeTopology(*out);
+  CHECK(s.components == 2);  // each tetrahedron's faces paired with each other
+  CHECK(s.boundaryLoops == 0);
+  CHECK(s.genus == 0);
+}
+
+TEST_CASE("clean: a Moebius strip is cut where its faces cannot agree") {
+  TriMesh strip;
+  const int n = 24;
+  for (int i = 0; i < n; ++i) {
+    const double t = 2 * M_PI * i / n;
+    for (double w : {-0.2, 0.2}) {
+      const double r = 1 + w * std::cos(t / 2);
+      strip.positions.push_back({r * std::cos(t), r * std::sin(t), w * std::sin(t / 2)});
+    }
+  }
+  for (uint32_t i = 0; i < uint32_t(n); ++i) {
+    const uint32_t a = 2 * i, b = 2 * i + 1;
+    // The last quad joins the strip to its own start, turned over.
+    const uint32_t c = i + 1 < uint32_t(n) ? a + 2 : 1, d = i + 1 < uint32_t(n) ? b + 2 : 0;
+    strip.triangles.push_back({a, c, b});
+    strip.triangles.push_back({b, c, d});
+  }
+  const TopologyStats before = analyzeTopology(strip);
+  REQUIRE(before.manifold());
+  REQUIRE_FALSE(before.consistentlyOriented());
+  CleanReport report;
+  auto out = cleanMesh(strip, {}, &report);
+  REQUIRE(out.ok());
+  checkClean(*out);
+  CHECK(report.orientationCuts >= 1);
+  CHECK(out->triangles.size() == strip.triangles.size());
+  CHECK(analyzeTopology(*out).components == 1);
+  CHECK(hasNote(report, "could not agree on an orientation"));
+}
+
+TEST_CASE("clean: random triangle soups come out manifold and oriented") {
+  std::mt19937 rng(7);
+  for (int round = 0; round < 300; ++round) {
+    TriMesh soupMesh;
+    const uint32_t vertices = 4 + rng() % 12;
+    for (uint32_t v = 0; v < vertices; ++v)
+      soupMesh.positions.push_back({double(rng() % 5), double(rng() % 5), double(rng() % 5)});
+    const size_t faces = 1 + rng() % 40;
+    for (size_t f = 0; f < faces; ++f)
+      soupMesh.triangles.push_back(
+          {uint32_t(rng() % vertices), uint32_t(rng() % vertices), uint32_t(rng() % vertices)});
+    CleanReport report;
+    auto out = cleanMesh(soupMesh, {}, &report);
+    if (!out.ok()) {  // only when every face repeats a vertex
+      CHECK_THAT(out.status().message(), Catch::Contains("every face is degenerate"));
+      continue;
+    }
+    INFO("round " << round);
+    checkClean(*out);
+  }
 }
 
 TEST_CASE("clean: empty, out-of-range and non-finite input is refused") {
   auto empty = cleanMesh(TriMesh{});
   REQUIRE_FALSE(empty.ok());
   CHECK_THAT(empty.status().message(), Catch::Contains("empty mesh"));
+
+  TriMesh cloud;
+  cloud.positions = {{0, 0, 0}, {1, 0, 0}, {0, 1, 0}};
+  auto points = cleanMesh(cloud);
+  REQUIRE_FALSE(points.ok());
+  CHECK(points.status().message() == "no faces: a point cloud of 3 vertices, which Patchwave does not code");
 
   TriMesh range = test::icosahedron();
   range.triangles[4][1] = 99;

@@ -134,13 +134,14 @@ TEST_CASE("remesh: bad input is repaired or refused, never a crash") {
   CHECK(report.outputTopology.components == 2);
   CHECK(report.topologyPreserved);
 
-  // Non-manifold and empty: refused with the reason.
+  // Non-manifold: cut into manifold sheets. Empty: refused with the reason.
   TriMesh fin;
   fin.positions = {{0, 0, 0}, {1, 0, 0}, {0, 1, 0}, {0, -1, 0}, {0, 0, 1}};
   fin.triangles = {{0, 1, 2}, {1, 0, 3}, {0, 1, 4}};
-  auto bad = remesh(fin, o);
-  REQUIRE_FALSE(bad.ok());
-  CHECK_THAT(bad.status().message(), Catch::Contains("non-manifold"));
+  auto cut = remesh(fin, o, &report);
+  REQUIRE(cut.ok());
+  CHECK(report.clean.nonManifoldEdges == 1);
+  CHECK(report.outputTopology.manifold());
   auto empty = remesh(TriMesh{}, o);
   REQUIRE_FALSE(empty.ok());
   CHECK_THAT(empty.status().message(), Catch::Contains("empty"));

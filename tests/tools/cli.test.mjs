@@ -120,7 +120,7 @@ test('segment: patch colours and a Table-1 row for both rules; refuses meshes wi
   }
 });
 
-test('remesh and encode take an irregular mesh (npm bunny); non-manifold input is refused in one line', async () => {
+test('remesh and encode take an irregular mesh (npm bunny); non-manifold input is repaired', async () => {
   const { default: bunny } = await import('bunny');
   const dir = mkdtempSync(join(tmpdir(), 'patchwave-remesh-'));
   try {
@@ -153,12 +153,57 @@ test('remesh and encode take an irregular mesh (npm bunny); non-manifold input i
     assert.ok(b.remesh.rms > 0);
     assert.ok(Math.abs(b.bits_per_input_vertex - 8 * b.file_size / bunny.positions.length) < 1e-9);
 
+    // Three faces on one edge: cut into manifold sheets, and said so. Nothing but the
+    // report goes out when stderr is not a terminal (no progress bar).
     const fin = join(dir, 'fin.obj');
     writeFileSync(fin, 'v 0 0 0\nv 1 0 0\nv 0 1 0\nv 0 -1 0\nv 0 0 1\nf 1 2 3\nf 2 1 4\nf 1 2 5\n');
-    const bad = run('remesh', fin, '-o', join(dir, 'fin_sr.ply'));
-    assert.notEqual(bad.status, 0);
-    assert.ok(oneLine(bad.stderr), bad.stderr);
-    assert.match(bad.stderr, /^patchwave: error: .*fin\.obj: not a manifold surface/);
+    const cut = run('remesh', fin, '-o', join(dir, 'fin_sr.ply'));
+    assert.equal(cut.status, 0, cut.stderr);
+    assert.equal(cut.stderr, '');
+    assert.match(cut.stdout, /repaired: cut 1 non-manifold edge into manifold sheets \(1 face left without a partner/);
+  } finally {
+    rmSync(dir, { recursive: true, force: true });
+  }
+});
+
+test('encode repairs a bowtie vertex and records it; point clouds and empty files are refused in one line', () => {
+  const dir = mkdtempSync(join(tmpdir(), 'patchwave-repair-'));
+  try {
+    // Two octahedra touching at a vertex (the first's 5, the second's 6).
+    const lines = [];
+    for (const dz of [0, 2]) {
+      lines.push(...octahedron.split('\n').filter((l) => l.startsWith('v ')).map((l) => {
+        const [x, y, z] = l.slice(2).split(' ').map(Number);
+        return `v ${x} ${y} ${z + dz}`;
+      }));
+    }
+    lines.push(...octahedron.split('\n').filter((l) => l.startsWith('f ')));
+    lines.push(...octahedron.split('\n').filter((l) => l.startsWith('f ')).map((l) =>
+      'f ' + l.slice(2).split(' ').map((i) => Number(i) + 6).join(' ')));
+    const bowtie = join(dir, 'bowtie.obj');
+    writeFileSync(bowtie, lines.join('\n') + '\n');
+    const pwb = join(dir, 'bowtie.pwb');
+    const e = run('encode', bowtie, '-o', pwb, '--levels', '2');
+    assert.equal(e.status, 0, e.stderr);
+    assert.equal(e.stderr, '');
+    assert.match(e.stdout, /repaired: welded 1 duplicate vertex/);
+    assert.match(e.stdout, /repaired: split 1 vertex into one copy per fan of faces \(1 vertex added\)/);
+    const info = JSON.parse(run('info', '--json', pwb).stdout);
+    assert.deepEqual(info.remesh.repairs, ['welded', 'split_vertices']);
+    assert.equal(run('decode', pwb, '-o', join(dir, 'bowtie_dec.ply')).status, 0);
+
+    const cloud = join(dir, 'cloud.obj');
+    writeFileSync(cloud, 'v 0 0 0\nv 1 0 0\nv 0 1 0\n');
+    const empty = join(dir, 'empty.obj');
+    writeFileSync(empty, '');
+    for (const [file, message] of [[cloud, /cloud\.obj: the file holds no faces: a point cloud of 3 vertices, which Patchwave does not code$/],
+      [empty, /empty\.obj: the file is empty$/]]) {
+      const r = run('encode', file, '-o', join(dir, 'x.pwb'));
+      assert.notEqual(r.status, 0);
+      assert.ok(oneLine(r.stderr), r.stderr);
+      assert.match(r.stderr.trim(), message);
+      assert.ok(!existsSync(join(dir, 'x.pwb')));
+    }
   } finally {
     rmSync(dir, { recursive: true, force: true });
   }

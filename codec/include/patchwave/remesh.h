@@ -1,8 +1,8 @@
-// Remeshing: any manifold triangle mesh to a semi-regular mesh (hierarchy.h numbering)
+// Remeshing: any triangle mesh to a semi-regular mesh (hierarchy.h numbering)
 // whose wavelet details lie almost along the decoder's normal.
 //
 // Pipeline (codec/remesh/): clean (weld, drop degenerate/duplicate faces and tiny
-// components, refuse what cannot be repaired safely) -> base mesh by half-edge QEM
+// components, make manifold, orient) -> base mesh by half-edge QEM
 // collapses that keep genus, boundary loops and orientation and refuse fold-overs, so
 // base vertices are input vertices -> L quadrisections, each odd vertex pierced from its
 // Butterfly prediction along the frame normal the decoder computes (wavelet.h), with a
@@ -40,7 +40,14 @@ struct CleanReport {
   size_t droppedComponentFaces = 0;
   size_t unreferencedVertices = 0;  // dropped
   size_t reorientedFaces = 0;       // flipped to agree with their component
-  std::vector<std::string> notes;   // one line per repair, for the user
+  // Connectivity made manifold (after welding, which can make it non-manifold):
+  size_t nonManifoldEdges = 0;     // edges of more than two faces, cut into manifold sheets
+  size_t separatedFaces = 0;       // faces of those edges left alone there (a sheet's border)
+  size_t sheetCuts = 0;            // further edges cut where two sheets still met
+  size_t orientationCuts = 0;      // edges cut where two faces could not agree (Moebius-like)
+  size_t splitVertices = 0;        // vertices split into one copy per fan of faces
+  size_t addedVertices = 0;        // the copies (at the same positions)
+  std::vector<std::string> notes;  // one line per repair, for the user
 };
 
 struct CleanOptions {
@@ -49,9 +56,11 @@ struct CleanOptions {
 };
 
 // A mesh the remesher can take: manifold, consistently oriented, no degenerate,
-// duplicate or unreferenced elements. Fails on an empty mesh, an index out of range,
-// a position that is not finite, non-manifold edges or vertices, or a component that
-// cannot be oriented (Moebius-like), naming the first offender.
+// duplicate or unreferenced elements. Non-manifold edges are cut into manifold sheets
+// (faces on either side of a solid's inside paired first), non-manifold vertices split
+// into their fans, and components that cannot be oriented (Moebius-like) cut where their
+// faces disagree. Fails only on an empty mesh, one without faces (a point cloud), an
+// index out of range or a position that is not finite, naming the first offender.
 StatusOr<TriMesh> cleanMesh(const TriMesh& input, const CleanOptions& options = {}, CleanReport* report = nullptr);
 
 // ---- sizing and remeshing -------------------------------------------------------------
