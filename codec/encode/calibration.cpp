@@ -85,7 +85,7 @@ std::vector<uint64_t> RateModel::grants(uint64_t budget) const {
   return fetchGrants(fetchOrderOf(tables), streams, budget);
 }
 
-Status RateModel::calibrate(unsigned threads) {
+Status RateModel::calibrate(unsigned threads, const FractionSink& progress) {
   const Hierarchy& h = base_->hierarchy;
   TriMesh coded;
   coded.positions = base_->positions;
@@ -96,6 +96,7 @@ Status RateModel::calibrate(unsigned threads) {
   const uint64_t fullBytes = coding_->fullBytes();
   std::vector<double> bytes, ratio;
   for (int i = 1; i <= kCalibrationPoints; ++i) {
+    quick.progress = partOf(progress, double(i - 1) / kCalibrationPoints, double(i) / kCalibrationPoints);
     const uint64_t budget =
         uint64_t(std::exp(std::log(64.0) + (std::log(double(std::max<uint64_t>(fullBytes, 65))) - std::log(64.0)) * i /
                                                double(kCalibrationPoints)));

@@ -12,6 +12,9 @@
 namespace patchwave::encode {
 namespace {
 
+// Measured decodings of a PSNR target after the first, at most.
+constexpr int kMaxAttempts = 8;
+
 double psnrOf(double diagonal, double rms) {
   return rms > 0 ? 20.0 * std::log10(diagonal / rms) : std::numeric_limits<double>::infinity();
 }
@@ -58,7 +61,7 @@ StatusOr<RateCut> cutToBytes(uint64_t targetBytes, const StreamCoding& coding, c
 
 StatusOr<RateCut> cutToPsnr(double target, unsigned threads, const TriMesh& reference, double diagonal,
                             double remeshRms, const CodedBase& base, const StreamCoding& coding, const RateModel& model,
-                            std::vector<std::string>* notes) {
+                            std::vector<std::string>* notes, const FractionSink& progress) {
   const uint64_t fullBytes = coding.fullBytes();
   uint64_t budget = 64;
   while (budget < fullBytes && estimatedPsnr(model, diagonal, remeshRms, double(budget), model.grants(budget)) < target)
@@ -70,10 +73,11 @@ StatusOr<RateCut> cutToPsnr(double target, unsigned threads, const TriMesh& refe
     if (!decoded.ok()) return decoded.status();
     MetricOptions metric;
     metric.threads = threads;
+    metric.progress = partOf(progress, double(attempt) / (kMaxAttempts + 1), double(attempt + 1) / (kMaxAttempts + 1));
     auto d = surfaceDistance(reference, *decoded, metric);
     if (!d.ok()) return d.status();
     r.measuredPsnr = d->psnr;
-    if (d->psnr >= target || budget >= fullBytes || attempt == 8) break;
+    if (d->psnr >= target || budget >= fullBytes || attempt == kMaxAttempts) break;
     budget = std::min(fullBytes, budget + budget / 8 + 1);
   }
   if (r.measuredPsnr < target)
@@ -88,7 +92,7 @@ StatusOr<RateCut> cutToPsnr(double target, unsigned threads, const TriMesh& refe
 
 StatusOr<RateCut> controlRate(const EncodeOptions& o, const EncodeSource& source, const CodedBase& base,
                               const StreamCoding& coding, const RateModel& model, BundleDraft* draft,
-                              std::vector<std::string>* notes) {
+                              std::vector<std::string>* notes, const FractionSink& progress) {
   const TriMesh coded = codedMesh(base);
   const TriMesh& reference = source.reference ? *source.reference : coded;
   const double diagonal = boundingBox(reference.positions).diagonal();
@@ -98,7 +102,7 @@ StatusOr<RateCut> controlRate(const EncodeOptions& o, const EncodeSource& source
   if (targetBytes > 0) {
     r = cutToBytes(targetBytes, coding, model, draft);
   } else if (o.targetPsnr > 0) {
-    r = cutToPsnr(o.targetPsnr, o.threads, reference, diagonal, source.remeshRms, base, coding, model, notes);
+    r = cutToPsnr(o.targetPsnr, o.threads, reference, diagonal, source.remeshRms, base, coding, model, notes, progress);
   } else {
     for (const CodedStream& c : coding.streams) r->cut.push_back(c.stream.bytes.size());
     r->budget = coding.fullBytes();

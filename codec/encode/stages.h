@@ -15,6 +15,7 @@
 #include <vector>
 
 #include "coding/coding.h"
+#include "core/progress.h"
 #include "hierarchy/hierarchy.h"
 #include "patch/patches.h"
 #include "patchwave/bundle.h"
@@ -74,9 +75,11 @@ struct StreamCoding {
 // Codes stream s of `layout` from `details`; keeps out->tree when it is set already.
 Status codeStream(const Hierarchy& hierarchy, const PatchLayout& layout, uint32_t s, const std::vector<Vec3>& details,
                   const QuantizerParams& params, CodedStream* out);
-// Every stream of `partition`, patch p analysed with filters[p].
+// Every stream of `partition`, patch p analysed with filters[p]; `progress`: the share of
+// the streams coded.
 StatusOr<StreamCoding> codeStreams(const CodedBase& base, const PatchPartition& partition,
-                                   std::vector<WaveletFilter> filters, const QuantizerParams& params);
+                                   std::vector<WaveletFilter> filters, const QuantizerParams& params,
+                                   const FractionSink& progress = {});
 // The adaptive chain (EncodeOptions::adaptive): per patch the filter whose stream is
 // smaller, alike neighbours merged, and one patch of either filter when that is smaller
 // still. Updates `partition` to the coding it returns.
@@ -92,8 +95,9 @@ class RateModel {
   RateModel(const CodedBase& base, const StreamCoding& coding) : base_(&base), coding_(&coding) {}
 
   // Measures the surface distance of decodings at a few budgets of the fetch order
-  // against the coded mesh, and scales the estimates by them from then on.
-  Status calibrate(unsigned threads);
+  // against the coded mesh, and scales the estimates by them from then on. `progress`:
+  // the share of the budgets measured.
+  Status calibrate(unsigned threads, const FractionSink& progress = {});
 
   // Estimated squared error with the first grant[s] bytes of every stream s.
   double totalError(const std::vector<uint64_t>& grant) const;
@@ -124,9 +128,10 @@ struct RateCut {
   double estimatedPsnr = 0;   // of the kept bytes, calibrated
 };
 class BundleDraft;
+// `progress`: the share of a PSNR target's measurements made (of the most it takes).
 StatusOr<RateCut> controlRate(const EncodeOptions& options, const EncodeSource& source, const CodedBase& base,
                               const StreamCoding& coding, const RateModel& model, BundleDraft* draft,
-                              std::vector<std::string>* notes);
+                              std::vector<std::string>* notes, const FractionSink& progress = {});
 
 // ---- 6. Assembly (assembly.cpp) ---------------------------------------------------------
 

@@ -37,7 +37,8 @@ Status codeStream(const Hierarchy& h, const PatchLayout& layout, uint32_t s, con
 }
 
 StatusOr<StreamCoding> codeStreams(const CodedBase& base, const PatchPartition& partition,
-                                   std::vector<WaveletFilter> filters, const QuantizerParams& params) {
+                                   std::vector<WaveletFilter> filters, const QuantizerParams& params,
+                                   const FractionSink& progress) {
   const Hierarchy& h = base.hierarchy;
   auto layout = PatchLayout::build(h, partition.patchOfBaseFace, partition.patchCount());
   if (!layout.ok()) return layout.status();
@@ -46,8 +47,10 @@ StatusOr<StreamCoding> codeStreams(const CodedBase& base, const PatchPartition& 
   c.filters = std::move(filters);
   c.details = analyzePatches(h, *c.layout, base.positions, c.filters);
   c.streams.resize(c.layout->streamCount());
-  for (uint32_t s = 0; s < c.streams.size(); ++s)
+  for (uint32_t s = 0; s < c.streams.size(); ++s) {
+    if (progress) progress(double(s) / double(c.streams.size()));
     PW_RETURN_IF_ERROR(codeStream(h, *c.layout, s, c.details, params, &c.streams[s]));
+  }
   return c;
 }
 

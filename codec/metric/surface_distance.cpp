@@ -8,6 +8,7 @@
 #include <atomic>
 #include <chrono>
 #include <cmath>
+#include <functional>
 #include <optional>
 #include <string>
 #include <system_error>
@@ -38,25 +39,28 @@ unsigned resolveThreads(unsigned requested) {
 }
 
 // Runs fn(chunk) for chunk in [0, chunkCount) on up to `threads` threads, the caller's
-// included. Threads the system refuses to start are simply not used.
+// included. Threads the system refuses to start are simply not used. `done` (may be
+// empty) hears on the caller's thread how many chunks are done after each it ran.
 template <class Fn>
-void forEachChunk(size_t chunkCount, unsigned threads, const Fn& fn) {
-  std::atomic<size_t> next{0};
-  auto work = [&] {
+void forEachChunk(size_t chunkCount, unsigned threads, const Fn& fn, const std::function<void(size_t)>& done = {}) {
+  std::atomic<size_t> next{0}, finished{0};
+  auto work = [&](bool caller) {
     for (size_t chunk; (chunk = next.fetch_add(1, std::memory_order_relaxed)) < chunkCount;) {
       fn(chunk);
+      const size_t count = finished.fetch_add(1, std::memory_order_relaxed) + 1;
+      if (caller && done) done(count);
     }
   };
   std::vector<std::thread> helpers;
   const size_t helperCount = std::min<size_t>(threads, chunkCount) - (chunkCount > 0 ? 1 : 0);
   for (size_t i = 0; i < helperCount; ++i) {
     try {
-      helpers.emplace_back(work);
+      helpers.emplace_back(work, false);
     } catch (const std::system_error&) {
       break;
     }
   }
-  work();
+  work(true);
   for (std::thread& t : helpers) t.join();
 }
 
@@ -177,13 +181,14 @@ bool inside(const Box3* region, const Vec3& p) {
 }
 
 // One direction: samples of `from` measured against the BVH of the other surface; with a
-// region, only the samples and vertices inside it.
+// region, only the samples and vertices inside it. `progress` (may be empty): the share
+// of the samples measured.
 OneSidedDistance measure(const TriMesh& from, const SampleLayout& layout, const TriangleBvh& to, unsigned threads,
-                         const Box3* region) {
+                         const Box3* region, const std::function<void(double)>& progress) {
   const auto start = std::chrono::steady_clock::now();
   const size_t total = layout.total();
   std::vector<ChunkSums> sums((total + kChunkSize - 1) / kChunkSize);
-  forEachChunk(sums.size(), threads, [&](size_t chunk) {
+  auto sampleChunk = [&](size_t chunk) {
     const size_t begin = chunk * kChunkSize, end = std::min(total, begin + kChunkSize);
     // The last face whose first sample is <= begin: it holds `begin`.
     size_t face = size_t(std::upper_bound(layout.firstSample.begin(), layout.firstSample.end(), begin) -
@@ -211,7 +216,10 @@ OneSidedDistance measure(const TriMesh& from, const SampleLayout& layout, const 
       s.max = std::max(s.max, d);
     }
     sums[chunk] = s;
-  });
+  };
+  std::function<void(size_t)> done;
+  if (progress) done = [&](size_t count) { progress(double(count) / double(sums.size())); };
+  forEachChunk(sums.size(), threads, sampleChunk, done);
 
   // Vertices count for the maximum only: they are where the distance between two
   // triangulations of nearby surfaces usually peaks.
@@ -318,8 +326,15 @@ StatusOr<SurfaceDistance> surfaceDistance(const TriMesh& reference, const TriMes
   if (region && (region->empty() || !region->min.allFinite() || !region->max.allFinite())) {
     return InvalidArgument("surface distance: the region is empty or not finite");
   }
-  result.forward = measure(reference, layoutA, *bvhB, threads, region);
-  result.backward = measure(other, layoutB, *bvhA, threads, region);
+  // Progress: the share of both directions' samples measured.
+  const double shareA = double(layoutA.total()) / double(std::max<size_t>(1, layoutA.total() + layoutB.total()));
+  std::function<void(double)> forward, backward;
+  if (options.progress) {
+    forward = [&](double f) { options.progress(shareA * f); };
+    backward = [&](double f) { options.progress(shareA + (1 - shareA) * f); };
+  }
+  result.forward = measure(reference, layoutA, *bvhB, threads, region, forward);
+  result.backward = measure(other, layoutB, *bvhA, threads, region, backward);
   if (region && (result.forward.samples == 0 || result.backward.samples == 0)) {
     return InvalidArgument(std::string("surface distance: the region holds no sample of the ") +
                            (result.forward.samples == 0 ? "reference" : "other") + " mesh");

@@ -101,14 +101,17 @@ class Decimator {
     }
   }
 
-  void run(size_t targetFaces) {
+  void run(size_t targetFaces, const FractionSink& progress) {
     using Entry = std::pair<double, std::pair<uint32_t, uint32_t>>;  // cost, (vertex, stamp)
     std::priority_queue<Entry, std::vector<Entry>, std::greater<Entry>> heap;
     for (uint32_t u = 0; u < pos_.size(); ++u) {
       const Candidate c = best(u);
       if (c.target != kNone) heap.push({c.cost, {u, stamp_[u]}});
     }
+    const double collapses = double(aliveFaces_ > targetFaces ? aliveFaces_ - targetFaces : 1);
+    const size_t startFaces = aliveFaces_;
     while (aliveFaces_ > targetFaces && !heap.empty()) {
+      if (progress) progress(double(startFaces - aliveFaces_) / collapses);
       const Entry top = heap.top();
       heap.pop();
       const uint32_t u = top.second.first;
@@ -341,9 +344,9 @@ class Decimator {
 
 }  // namespace
 
-BaseMesh decimate(const TriMesh& mesh, size_t targetFaces) {
+BaseMesh decimate(const TriMesh& mesh, size_t targetFaces, const FractionSink& progress) {
   Decimator d(mesh);
-  d.run(targetFaces);
+  d.run(targetFaces, progress);
   return d.result();
 }
 

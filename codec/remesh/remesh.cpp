@@ -22,6 +22,10 @@ constexpr int kMaxDefaultLevels = 4;
 // Finest-level vertices of L quadrisections of F0 faces: about F0 4^L / 2 (closed).
 double srVertices(size_t baseFaces, int levels) { return 0.5 * double(baseFaces) * std::pow(4.0, levels); }
 
+// measureRemesh, with the share of it done (the surface distance the first 80 %).
+Status measure(const TriMesh& input, const SemiRegularMesh& sr, unsigned threads, RemeshReport* rep,
+               const FractionSink& progress);
+
 }  // namespace
 
 RemeshSize chooseRemeshSize(size_t vertices, size_t faces, const RemeshOptions& o) {
@@ -58,6 +62,8 @@ StatusOr<SemiRegularMesh> remesh(const TriMesh& input, const RemeshOptions& opti
   RemeshReport local;
   RemeshReport& rep = report ? *report : local;
   rep = RemeshReport();
+  StageProgress progress(options.progress);
+  progress.start(Stage::kClean);
   auto t0 = std::chrono::steady_clock::now();
   auto cleaned = cleanMesh(input, {}, &rep.clean);
   if (!cleaned.ok()) return cleaned.status();
@@ -68,8 +74,9 @@ StatusOr<SemiRegularMesh> remesh(const TriMesh& input, const RemeshOptions& opti
 
   const RemeshSize size = chooseRemeshSize(mesh.positions.size(), mesh.triangles.size(), options);
   rep.targetBaseFaces = size.baseFaces;
+  progress.start(Stage::kBaseMesh);
   t0 = std::chrono::steady_clock::now();
-  const remeshing::BaseMesh base = remeshing::decimate(mesh, size.baseFaces);
+  const remeshing::BaseMesh base = remeshing::decimate(mesh, size.baseFaces, progress.fractions());
   rep.decimateSeconds = secondsSince(t0);
   rep.baseVertices = base.inputVertex.size();
   rep.baseFaces = base.faces.size();
@@ -80,8 +87,9 @@ StatusOr<SemiRegularMesh> remesh(const TriMesh& input, const RemeshOptions& opti
     while (levels > 1 && srVertices(base.faces.size(), levels) > double(options.maxVertices)) --levels;
   rep.levels = levels;
 
+  progress.start(Stage::kLevels);
   t0 = std::chrono::steady_clock::now();
-  auto sr = remeshing::resample(mesh, base, levels, &rep);
+  auto sr = remeshing::resample(mesh, base, levels, &rep, progress.fractions());
   if (!sr.ok()) return sr.status();
   rep.resampleSeconds = secondsSince(t0);
   if (options.maxVertices > 0 && sr->positions.size() > options.maxVertices)
@@ -89,8 +97,9 @@ StatusOr<SemiRegularMesh> remesh(const TriMesh& input, const RemeshOptions& opti
                            " is below what one level over the smallest base this mesh allows gives (" +
                            std::to_string(sr->positions.size()) + " vertices)");
   if (options.measure) {
+    progress.start(Stage::kMeasure);
     t0 = std::chrono::steady_clock::now();
-    PW_RETURN_IF_ERROR(measureRemesh(input, *sr, options.threads, &rep));
+    PW_RETURN_IF_ERROR(measure(input, *sr, options.threads, &rep, progress.fractions()));
     rep.measureSeconds = secondsSince(t0);
     // Topology is judged against the cleaned input (what was meant to be kept).
     rep.inputTopology = analyzeTopology(mesh);
@@ -99,14 +108,23 @@ StatusOr<SemiRegularMesh> remesh(const TriMesh& input, const RemeshOptions& opti
     rep.topologyPreserved = b.manifold() && b.consistentlyOriented() && a.genus == b.genus &&
                             a.boundaryLoops == b.boundaryLoops && a.components == b.components;
   }
+  progress.finish();
   return sr;
 }
 
 Status measureRemesh(const TriMesh& input, const SemiRegularMesh& sr, unsigned threads, RemeshReport* rep) {
+  return measure(input, sr, threads, rep, {});
+}
+
+namespace {
+
+Status measure(const TriMesh& input, const SemiRegularMesh& sr, unsigned threads, RemeshReport* rep,
+               const FractionSink& progress) {
   auto tri = toTriMesh(sr);
   if (!tri.ok()) return tri.status();
   MetricOptions mo;
   mo.threads = threads;
+  mo.progress = partOf(progress, 0.0, 0.8);
   auto distance = surfaceDistance(input, *tri, mo);
   if (!distance.ok()) return distance.status();
   rep->distance = *distance;
@@ -150,11 +168,16 @@ Status measureRemesh(const TriMesh& input, const SemiRegularMesh& sr, unsigned t
     const metric::TriangleBvh bvh(input);
     const std::vector<Vec3> inputNormals = remeshing::smoothVertexNormals(input);
     uint32_t hint = kNone;
-    for (const Triangle& t : tri->triangles)
+    for (size_t f = 0; f < tri->triangles.size(); ++f) {
+      if (progress) progress(0.8 + 0.2 * double(f) / double(tri->triangles.size()));
+      const Triangle& t = tri->triangles[f];
       rep->flippedVsInput += remeshing::facingInput(bvh, input, inputNormals, p[t[0]], p[t[1]], p[t[2]], &hint) < 0;
+    }
   }
   rep->outputTopology = analyzeTopology(*tri);
   return Status::Ok();
 }
+
+}  // namespace
 
 }  // namespace patchwave

@@ -5,6 +5,7 @@
 #include <functional>
 #include <vector>
 
+#include "core/progress.h"
 #include "hierarchy/hierarchy.h"
 #include "metric/bvh.h"
 #include "patchwave/mesh.h"
@@ -38,8 +39,9 @@ struct BaseMesh {
 
 // Half-edge QEM collapses of a clean mesh (cleanMesh) down to about `targetFaces` faces,
 // or as far as topology and the fold-over tests allow. Keeps genus, boundary loops
-// (each at least 3 vertices), components and orientation.
-BaseMesh decimate(const TriMesh& mesh, size_t targetFaces);
+// (each at least 3 vertices), components and orientation. `progress`: the share of the
+// collapses down to the target made.
+BaseMesh decimate(const TriMesh& mesh, size_t targetFaces, const FractionSink& progress = {});
 
 // Vertex normals (vertexNormals()) averaged `iterations` times over each vertex's faces:
 // the orientation the remesher keeps. A few folded triangles of a scan then no longer
@@ -86,9 +88,10 @@ struct InputSurface {
 // nearest point, then a wider search inside the ring), left off it only when no point on
 // it unfolds more. `surfaceNormal` follows each move; `moved(v, onInput)` hears of it.
 // Returns whether no face of that level is left flipped (false: some may be).
+// `progress`: the share of its rounds done.
 bool unfoldLevel(const InputSurface& input, const Hierarchy& h, int fine, uint32_t firstMovable,
                  const std::vector<int>& loopOf, std::vector<Vec3>* positions, std::vector<Vec3>* surfaceNormal,
-                 const std::function<void(uint32_t, bool)>& moved);
+                 const std::function<void(uint32_t, bool)>& moved, const FractionSink& progress = {});
 
 // The last resort on the finest level, after unfoldLevel: a face still flipped moves its
 // movable corners together (a face bridging a crease, whose corners each keep the
@@ -103,6 +106,8 @@ void unfoldCorners(const InputSurface& input, const Hierarchy& h, uint32_t first
 
 // Quadrisects the base `levels` times, placing every odd vertex on the surface of
 // `mesh` (see remesh.h). Counts placements in `report` (pierced, closestPoint, ...).
-StatusOr<SemiRegularMesh> resample(const TriMesh& mesh, const BaseMesh& base, int levels, RemeshReport* report);
+// `progress`: the share of the work done, each level weighed by its edges.
+StatusOr<SemiRegularMesh> resample(const TriMesh& mesh, const BaseMesh& base, int levels, RemeshReport* report,
+                                   const FractionSink& progress = {});
 
 }  // namespace patchwave::remeshing

@@ -200,22 +200,27 @@ struct Resampler {
   }
 
   // Splits level `level` into the next; returns whether no face of the new level is left
-  // flipped.
-  bool quadrisect(int level) {
+  // flipped. `progress`: placing takes the first 60 %, the repairs the rest.
+  bool quadrisect(int level, const FractionSink& progress) {
     j = level;
     vj = h.vertexCount(j);
     edges = h.edgeCount(j);
     placement.assign(edges, kSurface);
     relaxed.assign(edges, 0);
     nearestPlaced.assign(edges, 0);
-    for (uint32_t e = 0; e < edges; ++e) placeOdd(e);
+    for (uint32_t e = 0; e < edges; ++e) {
+      if (progress) progress(0.6 * double(e) / double(edges));
+      placeOdd(e);
+    }
     for (uint32_t e = 0; e < edges; ++e)  // the fallbacks, computed where needed
       if (placement[e] != kSurface) placeFallback(e);
     repairFolds();
     relaxShapes();
+    if (progress) progress(0.7);
     // Repaired level by level, as a coarse flip is inherited by the children.
-    const bool clean = unfoldLevel(input, h, j + 1, vj, loopOf, &positions, &surfaceNormal,
-                                   [this](uint32_t v, bool onInput) { unfolded(v - vj, onInput); });
+    const bool clean = unfoldLevel(
+        input, h, j + 1, vj, loopOf, &positions, &surfaceNormal,
+        [this](uint32_t v, bool onInput) { unfolded(v - vj, onInput); }, partOf(progress, 0.7, 1.0));
     recordKinds();
     return clean;
   }
@@ -517,7 +522,8 @@ struct Resampler {
 
 }  // namespace
 
-StatusOr<SemiRegularMesh> resample(const TriMesh& mesh, const BaseMesh& base, int levels, RemeshReport* report) {
+StatusOr<SemiRegularMesh> resample(const TriMesh& mesh, const BaseMesh& base, int levels, RemeshReport* report,
+                                   const FractionSink& progress) {
   auto built = Hierarchy::build(uint32_t(base.inputVertex.size()), base.faces, levels);
   if (!built.ok()) return Status(built.status().code(), "base mesh: " + built.status().message());
   const metric::TriangleBvh bvh(mesh);
@@ -527,7 +533,13 @@ StatusOr<SemiRegularMesh> resample(const TriMesh& mesh, const BaseMesh& base, in
   const InputSurface input{mesh, bvh, faceNormal, vertexNormal};
   Resampler r(input, curves, *built, base);
   bool finestClean = false;  // no face of the finest level is flipped
-  for (int j = 0; j < levels; ++j) finestClean = r.quadrisect(j);
+  // Each level's share of the progress as its edges' (about 4^j), the finest unfolding
+  // the last 5 %.
+  const double total = (std::pow(4.0, levels) - 1) / 3;
+  for (int j = 0; j < levels; ++j) {
+    const double done = (std::pow(4.0, j) - 1) / 3;
+    finestClean = r.quadrisect(j, partOf(progress, 0.95 * done / total, 0.95 * (done + std::pow(4.0, j)) / total));
+  }
   if (!finestClean) r.unfoldFinest();
   if (report) r.countPlacements(report);
   SemiRegularMesh sr;

@@ -365,13 +365,16 @@ struct CornerUnfolding : Unfolding {
 
 bool unfoldLevel(const InputSurface& input, const Hierarchy& h, int fine, uint32_t firstMovable,
                  const std::vector<int>& loopOf, std::vector<Vec3>* positions, std::vector<Vec3>* surfaceNormal,
-                 const std::function<void(uint32_t, bool)>& moved) {
+                 const std::function<void(uint32_t, bool)>& moved, const FractionSink& progress) {
   LevelUnfolding level(input, h, fine, firstMovable, loopOf, positions, surfaceNormal, moved);
   std::vector<uint32_t> suspects = level.suspects();
   for (int round = 0; round < kUnfoldRounds && !suspects.empty(); ++round) {
     sortUnique(&suspects);
     std::vector<uint32_t> next;
-    for (uint32_t v : suspects) level.unfoldVertex(v, &next);
+    for (size_t i = 0; i < suspects.size(); ++i) {
+      if (progress) progress((round + double(i) / double(suspects.size())) / kUnfoldRounds);
+      level.unfoldVertex(suspects[i], &next);
+    }
     suspects = std::move(next);
   }
   return suspects.empty() && !level.skipped;

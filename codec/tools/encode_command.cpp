@@ -10,6 +10,7 @@
 #include "hierarchy/hierarchy.h"
 #include "patchwave/encode.h"
 #include "patchwave/io.h"
+#include "progress_bar.h"
 #include "remesh_command.h"
 
 namespace patchwave::tools {
@@ -32,7 +33,8 @@ Segmentation segmentationOf(const std::string& name) {
 
 // The input's semi-regular structure, or its remesh when it has none (or is unclean).
 // Describes the input in `source` either way.
-SemiRegularMesh semiRegularInput(const EncodeCommand& c, const TriMesh& mesh, EncodeSource* source) {
+SemiRegularMesh semiRegularInput(const EncodeCommand& c, const TriMesh& mesh, const ProgressSink& progress,
+                                 EncodeSource* source) {
   auto sr = detectSubdivision(mesh, c.maxLevels);
   source->inputVertices = uint32_t(mesh.positions.size());
   source->inputFaces = uint32_t(mesh.triangles.size());
@@ -40,6 +42,7 @@ SemiRegularMesh semiRegularInput(const EncodeCommand& c, const TriMesh& mesh, En
   if (sr.ok() && sr->levels > 0) return std::move(sr).value();
   RemeshOptions remesh = c.remesh;
   if (c.app->count("--levels")) remesh.levels = c.maxLevels;  // then --levels sizes the remesh
+  remesh.progress = progress;
   return orFail(remeshForEncode(mesh, c.input, remesh, source));
 }
 
@@ -59,11 +62,13 @@ void printReport(const EncodeCommand& c, const SemiRegularMesh& sr, const Encode
 
 void runEncode(const EncodeCommand& c) {
   const TriMesh mesh = orFail(readMesh(c.input));
+  ProgressBar bar;
   EncodeSource source;
-  const SemiRegularMesh sr = semiRegularInput(c, mesh, &source);
+  const SemiRegularMesh sr = semiRegularInput(c, mesh, bar.sink(), &source);
   EncodeOptions options = c.options;
   options.filter = filterOf(c.filterName);
   options.segmentation = segmentationOf(c.segmentName);
+  options.progress = bar.sink();
   EncodeReport report;
   const std::vector<uint8_t> bundle = orFail(encodeBundle(sr, options, source, &report), c.input);
   orFail(writeFile(c.output, bundle));

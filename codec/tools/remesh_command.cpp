@@ -12,6 +12,7 @@
 #include "command_util.h"
 #include "commands.h"
 #include "patchwave/io.h"
+#include "progress_bar.h"
 
 namespace patchwave::tools {
 
@@ -94,7 +95,10 @@ Status runRemesh(const RemeshCommand& c) {
   auto mesh = readMesh(c.input);
   if (!mesh.ok()) return mesh.status();
   RemeshReport report;
-  auto sr = remesh(*mesh, c.options, &report);
+  ProgressBar bar;
+  RemeshOptions options = c.options;
+  options.progress = bar.sink();
+  auto sr = remesh(*mesh, options, &report);
   if (!sr.ok()) return Status(sr.status().code(), c.input + ": " + sr.status().message());
   auto tri = toTriMesh(*sr);
   if (!tri.ok()) return tri.status();

@@ -4,6 +4,8 @@
 #include <algorithm>
 #include <cmath>
 #include <random>
+#include <utility>
+#include <vector>
 
 #include "encode_test_util.h"
 #include "patchwave/decode.h"
@@ -332,4 +334,25 @@ TEST_CASE("base vertices at one place (a split vertex's copies) code at the aske
   auto whole = decodeBundleFile(*file);
   REQUIRE(whole.ok());
   CHECK(psnr(two, *whole) > 80);
+}
+
+TEST_CASE("progress names the encoder's stages in order; the bundle is the same without it", "[bundle][codec]") {
+  const SemiRegularMesh sr = detected(bumpySphere(3));
+  std::vector<Stage> stages;
+  std::vector<std::pair<Stage, double>> calls;
+  EncodeOptions o;
+  o.progress = [&](Stage stage, double fraction) {
+    if (calls.empty() || calls.back().first != stage) stages.push_back(stage);
+    calls.push_back({stage, fraction});
+  };
+  auto with = encodeBundle(sr, o);
+  REQUIRE(with.ok());
+  CHECK(stages == std::vector<Stage>{Stage::kBaseCoding, Stage::kPartition, Stage::kStreamCoding, Stage::kCalibration,
+                                     Stage::kRateControl, Stage::kAssembly});
+  for (size_t i = 1; i < calls.size(); ++i)
+    if (calls[i].first == calls[i - 1].first) CHECK(calls[i].second > calls[i - 1].second);
+  CHECK(calls.back() == std::pair<Stage, double>{Stage::kAssembly, 1.0});
+  auto without = encodeBundle(sr, {});
+  REQUIRE(without.ok());
+  CHECK(*with == *without);
 }

@@ -1,4 +1,6 @@
 #include <cmath>
+#include <thread>
+#include <vector>
 
 #include <catch2/catch.hpp>
 
@@ -253,6 +255,27 @@ TEST_CASE("surface distance: the thread count does not change a single bit") {
     CHECK(many.backward.hausdorff == one.backward.hausdorff);
     CHECK(many.psnr == one.psnr);
   }
+}
+
+TEST_CASE("surface distance: progress rises on the caller's thread; the result is the same") {
+  const TriMesh a = patchwave::test::torus(60, 30);
+  const TriMesh b = bumpySphere(30, 60);
+  const SurfaceDistance quiet = measure(a, b, withSamples(60000, 3));
+  std::vector<double> fractions;
+  const std::thread::id caller = std::this_thread::get_id();
+  bool elsewhere = false;
+  MetricOptions o = withSamples(60000, 3);
+  o.progress = [&](double f) {
+    fractions.push_back(f);
+    elsewhere |= std::this_thread::get_id() != caller;
+  };
+  const SurfaceDistance heard = measure(a, b, o);
+  CHECK_FALSE(elsewhere);
+  REQUIRE(fractions.size() > 2);
+  for (size_t i = 1; i < fractions.size(); ++i) CHECK(fractions[i] >= fractions[i - 1]);
+  CHECK(fractions.back() <= 1.0);
+  CHECK(heard.rms == quiet.rms);
+  CHECK(heard.hausdorff == quiet.hausdorff);
 }
 
 TEST_CASE("surface distance: invalid input is refused") {

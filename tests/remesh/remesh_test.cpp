@@ -2,6 +2,9 @@
 
 #include <cmath>
 #include <filesystem>
+#include <string>
+#include <utility>
+#include <vector>
 
 #include "patchwave/io.h"
 #include "patchwave/remesh.h"
@@ -201,4 +204,31 @@ TEST_CASE("remesh: a wavy boundary is kept in the base, so its details stay alon
   CHECK(r.outputTopology.boundaryLoops == 1);
   CHECK(r.details.overall.normalShare() > 0.88);
   CHECK(r.distance.psnr > 70);
+}
+
+TEST_CASE("remesh: progress names each stage in order, from 0 to 1, fractions rising") {
+  std::vector<std::pair<Stage, double>> calls;
+  RemeshOptions o;
+  o.levels = 2;
+  o.baseFaces = 100;
+  o.progress = [&](Stage stage, double fraction) { calls.push_back({stage, fraction}); };
+  auto sr = remesh(test::uvSphere(24, 48), o);
+  REQUIRE(sr.ok());
+  std::vector<Stage> stages;
+  for (size_t i = 0; i < calls.size(); ++i) {
+    const auto [stage, fraction] = calls[i];
+    CHECK(fraction >= 0);
+    CHECK(fraction <= 1);
+    if (i == 0 || calls[i - 1].first != stage) {
+      CHECK(fraction == 0);                        // a stage starts at 0 ...
+      if (i > 0) CHECK(calls[i - 1].second == 1);  // ... after the one before ended at 1
+      stages.push_back(stage);
+    } else {
+      CHECK(fraction > calls[i - 1].second);
+    }
+  }
+  CHECK(calls.back().second == 1);
+  CHECK(stages == std::vector<Stage>{Stage::kClean, Stage::kBaseMesh, Stage::kLevels, Stage::kMeasure});
+  CHECK(calls.size() > 2 * stages.size());  // the long loops report between
+  CHECK(std::string(stageName(Stage::kBaseMesh)) == "base mesh");
 }

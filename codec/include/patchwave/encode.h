@@ -10,6 +10,7 @@
 
 #include "patchwave/bundle.h"
 #include "patchwave/mesh.h"
+#include "patchwave/progress.h"
 #include "patchwave/segment.h"
 #include "patchwave/semi_regular.h"
 #include "patchwave/status.h"
@@ -53,6 +54,8 @@ struct EncodeOptions {
   double targetBpv = 0;      // bits per input vertex, whole bundle
   double targetPsnr = 0;     // dB against the reference
   unsigned threads = 0;      // for the surface metric
+  // The stages of codec/encode/stages.h as they run (progress.h); none by default.
+  ProgressSink progress;
 };
 
 // What the semi-regular mesh was made from, for rates (bits per input vertex), PSNR and

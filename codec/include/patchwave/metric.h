@@ -9,6 +9,7 @@
 #pragma once
 
 #include <cstddef>
+#include <functional>
 #include <vector>
 
 #include "patchwave/mesh.h"
@@ -31,6 +32,9 @@ struct MetricOptions {
   // area inside. The sampling density stays that of the whole surface.
   bool hasRegion = false;
   Box3 region;
+  // Called on the caller's thread with the share of the samples measured (both ways);
+  // none by default.
+  std::function<void(double)> progress;
 };
 
 struct OneSidedDistance {

@@ -23,6 +23,7 @@
 
 #include "patchwave/mesh.h"
 #include "patchwave/metric.h"
+#include "patchwave/progress.h"
 #include "patchwave/semi_regular.h"
 #include "patchwave/status.h"
 #include "patchwave/topology.h"
@@ -73,6 +74,8 @@ struct RemeshOptions {
   double vertexRatio = 2.5;
   unsigned threads = 0;  // for measuring (surface metric)
   bool measure = true;   // fill RemeshReport's error, share, flips
+  // Stages clean, base mesh, levels, measure as they run (progress.h); none by default.
+  ProgressSink progress;
 };
 
 struct RemeshReport {
