@@ -39,18 +39,6 @@ TEST_CASE("Draco base: bad input and bad bytes", "[coding][draco]") {
 
 namespace {
 
-// Two icosahedra side by side, the second's vertex 0 moved to `gap` from the first's
-// vertex 3 (0: a copy of it at the very place).
-TriMesh touchingPair(double gap) {
-  const TriMesh one = test::icosahedron();
-  TriMesh two = one;
-  const Vec3 offset = one.positions[3] - one.positions[0] + Vec3(gap, 0, 0);
-  const uint32_t n = uint32_t(one.positions.size());
-  for (const Vec3& p : one.positions) two.positions.push_back(p + offset);
-  for (const Triangle& t : one.triangles) two.triangles.push_back({t[0] + n, t[1] + n, t[2] + n});
-  return two;
-}
-
 void checkPermutation(const EncodedBaseMesh& encoded, const TriMesh& base) {
   std::vector<uint32_t> sorted = encoded.originalVertex;
   std::sort(sorted.begin(), sorted.end());
@@ -61,7 +49,7 @@ void checkPermutation(const EncodedBaseMesh& encoded, const TriMesh& base) {
 }  // namespace
 
 TEST_CASE("Draco base: copies of a place are told apart by their faces", "[coding][draco]") {
-  const TriMesh base = touchingPair(0.0);
+  const TriMesh base = test::touchingIcosahedra(0.0);
   REQUIRE(base.positions[12] == base.positions[3]);
   auto encoded = encodeBaseMesh(base, {12, 0});
   REQUIRE(encoded.ok());
@@ -70,7 +58,7 @@ TEST_CASE("Draco base: copies of a place are told apart by their faces", "[codin
 }
 
 TEST_CASE("Draco base: vertices closer than a step are matched, and counted as merged", "[coding][draco]") {
-  const TriMesh base = touchingPair(1e-5);
+  const TriMesh base = test::touchingIcosahedra(1e-5);
   auto coarse = encodeBaseMesh(base, {12, 0});
   REQUIRE(coarse.ok());
   checkPermutation(*coarse, base);

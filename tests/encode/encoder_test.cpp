@@ -292,13 +292,8 @@ TEST_CASE("a bundle declaring a huge hierarchy is refused before allocating", "[
 }
 
 TEST_CASE("base vertices closer than the Draco step: more bits, a note, a faithful decode", "[bundle][codec]") {
-  // Two bumpy spheres, the second's vertex 0 a hundred-thousandth from the first's vertex 3.
-  const TriMesh one = test::midpointSubdivide(test::icosahedron(), 2);
-  TriMesh two = one;
-  const Vec3 offset = one.positions[3] - one.positions[0] + Vec3(1e-5, 0, 0);
-  const uint32_t n = uint32_t(one.positions.size());
-  for (const Vec3& p : one.positions) two.positions.push_back(p + offset);
-  for (const Triangle& t : one.triangles) two.triangles.push_back({t[0] + n, t[1] + n, t[2] + n});
+  // Two spheres, the second's vertex 0 a hundred-thousandth from the first's vertex 3.
+  const TriMesh two = test::midpointSubdivide(test::touchingIcosahedra(1e-5), 2);
   const SemiRegularMesh sr = detected(two);
   REQUIRE(sr.baseVertexCount == 24);
   EncodeReport report;
@@ -321,12 +316,7 @@ TEST_CASE("base vertices closer than the Draco step: more bits, a note, a faithf
 }
 
 TEST_CASE("base vertices at one place (a split vertex's copies) code at the asked bits", "[bundle][codec]") {
-  const TriMesh one = test::midpointSubdivide(test::icosahedron(), 2);
-  TriMesh two = one;
-  const Vec3 offset = one.positions[3] - one.positions[0];
-  const uint32_t n = uint32_t(one.positions.size());
-  for (const Vec3& p : one.positions) two.positions.push_back(p + offset);
-  for (const Triangle& t : one.triangles) two.triangles.push_back({t[0] + n, t[1] + n, t[2] + n});
+  const TriMesh two = test::midpointSubdivide(test::touchingIcosahedra(0.0), 2);
   EncodeReport report;
   auto file = encodeBundle(detected(two), {}, {}, &report);
   REQUIRE(file.ok());

@@ -5,11 +5,15 @@
 #include <random>
 #include <string>
 
+#include "clean_checks.h"
 #include "patchwave/remesh.h"
 #include "patchwave/topology.h"
 #include "support/test_meshes.h"
 
 using namespace patchwave;
+using test::checkClean;
+using test::cleaned;
+using test::hasNote;
 
 namespace {
 
@@ -38,21 +42,6 @@ TriMesh joined(const TriMesh& a, const TriMesh& b) {
   out.positions.insert(out.positions.end(), b.positions.begin(), b.positions.end());
   for (Triangle t : b.triangles) out.triangles.push_back({t[0] + n, t[1] + n, t[2] + n});
   return out;
-}
-
-// Cleaning's promise, whatever was repaired.
-void checkClean(const TriMesh& out) {
-  const TopologyStats s = analyzeTopology(out);
-  CHECK(s.manifold());
-  CHECK(s.consistentlyOriented());
-  CHECK(s.degenerateFaces == 0);
-  CHECK(s.unreferencedVertices == 0);
-}
-
-bool hasNote(const CleanReport& report, const std::string& text) {
-  for (const std::string& note : report.notes)
-    if (note.find(text) != std::string::npos) return true;
-  return false;
 }
 
 }  // namespace
@@ -137,17 +126,15 @@ TEST_CASE("clean: a non-manifold vertex is split into its fans") {
   bowtie.positions = {{0, 0, 0}, {1, 0, 0}, {1, 1, 0}, {-1, 0, 0}, {-1, -1, 0}};
   bowtie.triangles = {{0, 1, 2}, {0, 3, 4}};
   CleanReport report;
-  auto out = cleanMesh(bowtie, {}, &report);
-  REQUIRE(out.ok());
-  checkClean(*out);
+  const TriMesh out = cleaned(bowtie, &report);
   CHECK(report.splitVertices == 1);
   CHECK(report.addedVertices == 1);
   CHECK(report.nonManifoldEdges == 0);
-  REQUIRE(out->positions.size() == 6);
-  CHECK(out->positions[5] == bowtie.positions[0]);  // the copy, at the same place
-  CHECK(out->triangles[0] == bowtie.triangles[0]);  // the first fan keeps the vertex
-  CHECK(out->triangles[1] == Triangle{5, 3, 4});
-  CHECK(analyzeTopology(*out).components == 2);
+  REQUIRE(out.positions.size() == 6);
+  CHECK(out.positions[5] == bowtie.positions[0]);  // the copy, at the same place
+  CHECK(out.triangles[0] == bowtie.triangles[0]);  // the first fan keeps the vertex
+  CHECK(out.triangles[1] == Triangle{5, 3, 4});
+  CHECK(analyzeTopology(out).components == 2);
   CHECK(hasNote(report, "split 1 vertex into one copy per fan of faces (1 vertex added)"));
 }
 
@@ -156,16 +143,14 @@ TEST_CASE("clean: three faces on one edge are cut into manifold sheets") {
   fin.positions = {{0, 0, 0}, {1, 0, 0}, {0, 1, 0}, {0, -1, 0}, {0, 0, 1}};
   fin.triangles = {{0, 1, 2}, {1, 0, 3}, {0, 1, 4}};
   CleanReport report;
-  auto out = cleanMesh(fin, {}, &report);
-  REQUIRE(out.ok());
-  checkClean(*out);
+  const TriMesh out = cleaned(fin, &report);
   CHECK(report.nonManifoldEdges == 1);
   CHECK(report.separatedFaces == 1);
   // The two faces that run opposite ways stay one sheet; the third gets its own copies
   // of the edge's vertices.
-  CHECK(out->triangles[0] == fin.triangles[0]);
-  CHECK(out->triangles[1] == fin.triangles[1]);
-  CHECK(out->triangles[2] == Triangle{5, 6, 4});
+  CHECK(out.triangles[0] == fin.triangles[0]);
+  CHECK(out.triangles[1] == fin.triangles[1]);
+  CHECK(out.triangles[2] == Triangle{5, 6, 4});
   CHECK(report.addedVertices == 2);
   CHECK(hasNote(report, "cut 1 non-manifold edge into manifold sheets (1 face left without a partner there)"));
 }
@@ -186,13 +171,11 @@ TEST_CASE("clean: two solids sharing an edge are parted, each closed") {
   tetra(0, 1, 2, 3);
   tetra(0, 1, 4, 5);
   CleanReport report;
-  auto out = cleanMesh(two, {}, &report);
-  REQUIRE(out.ok());
-  checkClean(*out);
+  const TriMesh out = cleaned(two, &report);
   CHECK(report.nonManifoldEdges == 1);
   CHECK(report.separatedFaces == 0);
   CHECK(report.reorientedFaces == 0);
-  const TopologyStats s = analyzeTopology(*out);
+  const TopologyStats s = analyzeTopology(out);
   CHECK(s.components == 2);  // each tetrahedron's faces paired with each other
   CHECK(s.boundaryLoops == 0);
   CHECK(s.genus == 0);
@@ -219,17 +202,16 @@ TEST_CASE("clean: a Moebius strip is cut where its faces cannot agree") {
   REQUIRE(before.manifold());
   REQUIRE_FALSE(before.consistentlyOriented());
   CleanReport report;
-  auto out = cleanMesh(strip, {}, &report);
-  REQUIRE(out.ok());
-  checkClean(*out);
+  const TriMesh out = cleaned(strip, &report);
   CHECK(report.orientationCuts >= 1);
-  CHECK(out->triangles.size() == strip.triangles.size());
-  CHECK(analyzeTopology(*out).components == 1);
+  CHECK(out.triangles.size() == strip.triangles.size());
+  CHECK(analyzeTopology(out).components == 1);
   CHECK(hasNote(report, "could not agree on an orientation"));
 }
 
 TEST_CASE("clean: random triangle soups come out manifold and oriented") {
   std::mt19937 rng(7);
+  CleanReport total;  // every repair must have been needed somewhere
   for (int round = 0; round < 300; ++round) {
     TriMesh soupMesh;
     const uint32_t vertices = 4 + rng() % 12;
@@ -247,7 +229,15 @@ TEST_CASE("clean: random triangle soups come out manifold and oriented") {
     }
     INFO("round " << round);
     checkClean(*out);
+    total.nonManifoldEdges += report.nonManifoldEdges;
+    total.sheetCuts += report.sheetCuts;
+    total.orientationCuts += report.orientationCuts;
+    total.splitVertices += report.splitVertices;
   }
+  CHECK(total.nonManifoldEdges > 0);
+  CHECK(total.sheetCuts > 0);
+  CHECK(total.orientationCuts > 0);
+  CHECK(total.splitVertices > 0);
 }
 
 TEST_CASE("clean: empty, out-of-range and non-finite input is refused") {

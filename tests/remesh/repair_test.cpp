@@ -4,6 +4,7 @@
 
 #include <string>
 
+#include "clean_checks.h"
 #include "patchwave/decode.h"
 #include "patchwave/encode.h"
 #include "patchwave/metric.h"
@@ -12,6 +13,7 @@
 #include "support/test_meshes.h"
 
 using namespace patchwave;
+using test::hasNote;
 
 namespace {
 
@@ -21,12 +23,6 @@ TriMesh joined(const TriMesh& a, const TriMesh& b, const Vec3& offset) {
   for (const Vec3& p : b.positions) out.positions.push_back(p + offset);
   for (Triangle t : b.triangles) out.triangles.push_back({t[0] + n, t[1] + n, t[2] + n});
   return out;
-}
-
-bool hasNote(const CleanReport& report, const std::string& text) {
-  for (const std::string& note : report.notes)
-    if (note.find(text) != std::string::npos) return true;
-  return false;
 }
 
 // Remeshes, encodes and decodes `input`; returns the remesh report.

@@ -25,6 +25,17 @@ TriMesh icosahedron() {
   return m;
 }
 
+TriMesh touchingIcosahedra(double gap) {
+  TriMesh two = icosahedron();
+  const Vec3 offset = two.positions[3] - two.positions[0] + Vec3(gap, 0, 0);
+  for (uint32_t v = 0; v < 12; ++v) two.positions.push_back(two.positions[v] + offset);
+  for (uint32_t f = 0; f < 20; ++f) {
+    const Triangle t = two.triangles[f];
+    two.triangles.push_back({t[0] + 12, t[1] + 12, t[2] + 12});
+  }
+  return two;
+}
+
 TriMesh cube(double s) {
   TriMesh m;
   for (int i = 0; i < 8; ++i) m.positions.push_back(Vec3(i & 1, (i >> 1) & 1, (i >> 2) & 1) * s);

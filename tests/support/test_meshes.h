@@ -8,7 +8,10 @@
 
 namespace patchwave::test {
 
-TriMesh icosahedron();                      // 12 V, 20 F, closed, genus 0, unit circumradius
+TriMesh icosahedron();  // 12 V, 20 F, closed, genus 0, unit circumradius
+// Two icosahedra, the second moved so that its vertex 0 lies `gap` (along x) from the
+// first's vertex 3 (0: at the very place, a copy of it). 24 V, 40 F.
+TriMesh touchingIcosahedra(double gap);
 TriMesh cube(double size = 1.0);            // 8 V, 12 F, [0,size]^3, outward faces
 TriMesh uvSphere(int rings, int segments);  // closed, genus 0, unit radius
 // Torus (genus 1) with `nu` x `nv` quads split in two; every vertex has valence 6.
