@@ -53,7 +53,8 @@ inline const char* stageName(Stage stage) {
 
 // Called on the caller's thread, stages in order: (stage, 0) as it starts, then
 // fractions of it done as its long loops advance (rising, steps of at least a
-// thousandth), and (stage, 1) as it ends. A call that fails ends without the last.
+// thousandth), and (stage, 1) as it ends. A call that fails ends without the last. A
+// stage may come again: remesh() runs levels and measure once for each size it tries.
 using ProgressSink = std::function<void(Stage stage, double fraction)>;
 
 }  // namespace patchwave
