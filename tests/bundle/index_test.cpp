@@ -748,7 +748,7 @@ TEST_CASE("the remesh extension section round-trips; unknown sections are skippe
   index.remesh.normalShare = 0.93f;
   index.remesh.minAngleDegrees = 3.5f;
   index.remesh.flippedFaces = 7;
-  index.remesh.repairs = kRepairWelded | kRepairReoriented;
+  index.remesh.repairs = kRepairWelded | kRepairReoriented | kRepairSplitVertices | kRepairOrientationCuts;
   index.remesh.targetVertices = 4321;
   std::vector<uint8_t> bytes = writeBundleHeaderAndIndex(index);
   auto back = readBundleIndex(bytes.data(), bytes.size());
@@ -759,7 +759,7 @@ TEST_CASE("the remesh extension section round-trips; unknown sections are skippe
   CHECK(back->remesh.normalShare == 0.93f);
   CHECK(back->remesh.minAngleDegrees == 3.5f);
   CHECK(back->remesh.flippedFaces == 7);
-  CHECK(back->remesh.repairs == (kRepairWelded | kRepairReoriented));
+  CHECK(back->remesh.repairs == (kRepairWelded | kRepairReoriented | kRepairSplitVertices | kRepairOrientationCuts));
   CHECK(back->remesh.targetVertices == 4321);
   CHECK(back->patches.size() == 2);
 

@@ -101,10 +101,11 @@ struct RemeshRecord {
   uint32_t reserved = 0;
 };
 inline constexpr uint32_t kRepairWelded = 1, kRepairDegenerate = 2, kRepairDuplicateFaces = 4,
-                          kRepairTinyComponents = 8, kRepairUnreferenced = 16, kRepairReoriented = 32,
-                          kRepairNonManifoldEdges = 64,  // cut into manifold sheets
-    kRepairSplitVertices = 128,                          // split into their fans
-    kRepairOrientationCuts = 256;                        // edges cut where faces could not agree
+                          kRepairTinyComponents = 8, kRepairUnreferenced = 16, kRepairReoriented = 32;
+// The connectivity made manifold (cleanMesh, remesh.h):
+inline constexpr uint32_t kRepairNonManifoldEdges = 64;  // cut into manifold sheets
+inline constexpr uint32_t kRepairSplitVertices = 128;    // split into their fans
+inline constexpr uint32_t kRepairOrientationCuts = 256;  // edges cut where faces could not agree
 
 struct BundleIndex {
   uint16_t versionMajor = kBundleVersionMajor, versionMinor = kBundleVersionMinor;
