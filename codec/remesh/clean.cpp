@@ -180,6 +180,8 @@ void noteConnectivityRepairs(CleanReport* rep) {
     std::string note = "cut " + plural(rep->nonManifoldEdges, "non-manifold edge") + " into manifold sheets";
     for (size_t i = 0; i < more.size(); ++i) note += (i == 0 ? " (" : ", ") + more[i];
     rep->notes.push_back(more.empty() ? note : note + ")");
+  } else if (rep->sheetCuts) {  // after orientation cuts alone
+    rep->notes.push_back("cut " + plural(rep->sheetCuts, "more edge") + " to part sheets that still met");
   }
   if (rep->orientationCuts)
     rep->notes.push_back("cut " + plural(rep->orientationCuts, "edge") +

@@ -37,6 +37,8 @@ void ProgressBar::update(Stage stage, double fraction) {
   if (!open_) {
     open_ = true;
     stage_ = stage;
+    const int count = ++seen_[stage];
+    label_ = std::string(stageName(stage)) + (count > 1 ? " (" + std::to_string(count) + ")" : "");
     start_ = now;
     drawn_ = now - kRedraw;
   }
@@ -50,7 +52,7 @@ void ProgressBar::draw(double fraction, bool last) {
   drawn_ = now;
   const int filled = int(fraction * kBarWidth + 0.5);
   const std::string bar = std::string(size_t(filled), '#') + std::string(size_t(kBarWidth - filled), '.');
-  std::fprintf(stderr, "\r  %-13s [%s] %3d%% %6.1f s", stageName(stage_), bar.c_str(), int(fraction * 100 + 0.5),
+  std::fprintf(stderr, "\r  %-13s [%s] %3d%% %6.1f s", label_.c_str(), bar.c_str(), int(fraction * 100 + 0.5),
                secondsBetween(start_, now));
   if (last) {
     std::fputc('\n', stderr);
