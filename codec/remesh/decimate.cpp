@@ -105,8 +105,9 @@ class Decimator {
 
   // Collapses down to each of `targets` (decreasing) in turn, `atTarget(i)` hearing when
   // target i is reached or nothing more collapses.
+  // `progress`: the share of the collapses down to the last target made.
   template <class AtTarget>
-  void run(const std::vector<size_t>& targets, AtTarget atTarget) {
+  void run(const std::vector<size_t>& targets, AtTarget atTarget, const FractionSink& progress) {
     size_t next = 0;
     auto reached = [&] {
       while (next < targets.size() && aliveFaces_ <= targets[next]) atTarget(next++);
@@ -118,7 +119,10 @@ class Decimator {
       const Candidate c = best(u);
       if (c.target != kNone) heap.push({c.cost, {u, stamp_[u]}});
     }
+    const size_t startFaces = aliveFaces_, last = targets.empty() ? aliveFaces_ : targets.back();
+    const double collapses = double(startFaces > last ? startFaces - last : 1);
     while (!reached() && !heap.empty()) {
+      if (progress) progress(double(startFaces - aliveFaces_) / collapses);
       const Entry top = heap.top();
       heap.pop();
       const uint32_t u = top.second.first;
@@ -466,12 +470,13 @@ class Decimator {
 
 }  // namespace
 
-BaseMesh decimate(const TriMesh& mesh, size_t targetFaces, const CreaseChains& creases, bool parametrize) {
-  return decimate(mesh, std::vector<size_t>{targetFaces}, creases, parametrize)[0];
+BaseMesh decimate(const TriMesh& mesh, size_t targetFaces, const CreaseChains& creases, bool parametrize,
+                  const FractionSink& progress) {
+  return decimate(mesh, std::vector<size_t>{targetFaces}, creases, parametrize, progress)[0];
 }
 
 std::vector<BaseMesh> decimate(const TriMesh& mesh, const std::vector<size_t>& targetFaces, const CreaseChains& creases,
-                               bool parametrize) {
+                               bool parametrize, const FractionSink& progress) {
   std::vector<size_t> order(targetFaces.size());
   for (size_t i = 0; i < order.size(); ++i) order[i] = i;
   std::stable_sort(order.begin(), order.end(), [&](size_t a, size_t b) { return targetFaces[a] > targetFaces[b]; });
@@ -479,7 +484,8 @@ std::vector<BaseMesh> decimate(const TriMesh& mesh, const std::vector<size_t>& t
   for (const size_t i : order) decreasing.push_back(targetFaces[i]);
   std::vector<BaseMesh> bases(targetFaces.size());
   Decimator d(mesh, creases, parametrize);
-  d.run(decreasing, [&](size_t i) { bases[order[i]] = d.result(); });
+  d.run(
+      decreasing, [&](size_t i) { bases[order[i]] = d.result(); }, progress);
   return bases;
 }
 

@@ -26,6 +26,10 @@ constexpr int kMaxDefaultLevels = 4;
 // Finest-level vertices of L quadrisections of F0 faces: about F0 4^L / 2 (closed).
 double srVertices(size_t baseFaces, int levels) { return 0.5 * double(baseFaces) * std::pow(4.0, levels); }
 
+// measureRemesh, with the share of it done (the surface distance the first 80 %).
+Status measure(const TriMesh& input, const SemiRegularMesh& sr, unsigned threads, RemeshReport* rep,
+               double creaseAngleDegrees, const FractionSink& progress);
+
 }  // namespace
 
 RemeshSize chooseRemeshSize(size_t vertices, size_t faces, const RemeshOptions& o) {
@@ -100,10 +104,11 @@ std::vector<RemeshSize> sizesToTry(const TriMesh& mesh, const RemeshOptions& opt
   return sizes;
 }
 
-// One try: resamples `base` `levels` times and measures the result.
+// One try: resamples `base` `levels` times and measures the result (the stages levels
+// and measure of `progress`).
 StatusOr<SemiRegularMesh> remeshOnce(const TriMesh& input, const TriMesh& mesh, const remeshing::BaseMesh& base,
                                      const remeshing::CreaseChains& creases, int levels, const RemeshOptions& options,
-                                     RemeshReport* rep) {
+                                     StageProgress* progress, RemeshReport* rep) {
   rep->baseVertices = base.inputVertex.size();
   rep->baseFaces = base.faces.size();
   rep->baseCreaseEdges = base.creases.size();
@@ -111,8 +116,9 @@ StatusOr<SemiRegularMesh> remeshOnce(const TriMesh& input, const TriMesh& mesh, 
   if (options.maxVertices > 0)
     while (levels > 1 && srVertices(base.faces.size(), levels) > double(options.maxVertices)) --levels;
   rep->levels = levels;
+  progress->start(Stage::kLevels);
   auto t0 = std::chrono::steady_clock::now();
-  auto sr = remeshing::resample(mesh, base, levels, creases, rep);
+  auto sr = remeshing::resample(mesh, base, levels, creases, rep, progress->fractions());
   if (!sr.ok()) return sr.status();
   for (const remeshing::CreaseSpan& c : base.creases) sr->creaseEdges.push_back({c.a, c.b});
   rep->resampleSeconds = secondsSince(t0);
@@ -121,8 +127,9 @@ StatusOr<SemiRegularMesh> remeshOnce(const TriMesh& input, const TriMesh& mesh, 
                            " is below what one level over the smallest base this mesh allows gives (" +
                            std::to_string(sr->positions.size()) + " vertices)");
   if (options.measure) {
+    progress->start(Stage::kMeasure);
     t0 = std::chrono::steady_clock::now();
-    PW_RETURN_IF_ERROR(measureRemesh(input, *sr, options.threads, rep, options.creaseAngleDegrees));
+    PW_RETURN_IF_ERROR(measure(input, *sr, options.threads, rep, options.creaseAngleDegrees, progress->fractions()));
     rep->measureSeconds = secondsSince(t0);
     // Topology is judged against the cleaned input (what was meant to be kept).
     rep->inputTopology = analyzeTopology(mesh);
@@ -163,6 +170,8 @@ StatusOr<SemiRegularMesh> remesh(const TriMesh& input, const RemeshOptions& opti
   RemeshReport local;
   RemeshReport& rep = report ? *report : local;
   rep = RemeshReport();
+  StageProgress progress(options.progress);
+  progress.start(Stage::kClean);
   auto t0 = std::chrono::steady_clock::now();
   auto cleaned = cleanMesh(input, {}, &rep.clean);
   if (!cleaned.ok()) return cleaned.status();
@@ -175,11 +184,13 @@ StatusOr<SemiRegularMesh> remesh(const TriMesh& input, const RemeshOptions& opti
   const std::vector<RemeshSize> sizes = sizesToTry(mesh, options, &ratios);
   std::vector<size_t> targets;
   for (const RemeshSize& size : sizes) targets.push_back(size.baseFaces);
+  progress.start(Stage::kBaseMesh);
   t0 = std::chrono::steady_clock::now();
   const remeshing::CreaseChains creases = remeshing::findCreases(mesh, options.creaseAngleDegrees);
   rep.creaseChains = creases.chains.size();
   rep.creaseVertices = creases.creaseVertices;
-  const std::vector<remeshing::BaseMesh> bases = remeshing::decimate(mesh, targets, creases, options.parametrize);
+  const std::vector<remeshing::BaseMesh> bases =
+      remeshing::decimate(mesh, targets, creases, options.parametrize, progress.fractions());
   const double decimateSeconds = secondsSince(t0);
 
   std::optional<SemiRegularMesh> best;
@@ -193,7 +204,7 @@ StatusOr<SemiRegularMesh> remesh(const TriMesh& input, const RemeshOptions& opti
     attempt.decimateSeconds = decimateSeconds;
     attempt.resampleSeconds = 0;
     attempt.measureSeconds = 0;
-    auto sr = remeshOnce(input, mesh, bases[i], creases, sizes[i].levels, options, &attempt);
+    auto sr = remeshOnce(input, mesh, bases[i], creases, sizes[i].levels, options, &progress, &attempt);
     if (!sr.ok()) return sr.status();
     rep.tries.push_back({attempt.levels, attempt.baseFaces, sr->positions.size(), ratios[i], attempt.distance.psnr});
     rep.resampleSeconds += attempt.resampleSeconds;  // every try's time counts
@@ -212,15 +223,24 @@ StatusOr<SemiRegularMesh> remesh(const TriMesh& input, const RemeshOptions& opti
   bestReport.measureSeconds = rep.measureSeconds;
   rep = bestReport;
   rep.sizing = sizingNote(rep, chosen, options, capped);
+  progress.finish();
   return std::move(*best);
 }
 
 Status measureRemesh(const TriMesh& input, const SemiRegularMesh& sr, unsigned threads, RemeshReport* rep,
                      double creaseAngleDegrees) {
+  return measure(input, sr, threads, rep, creaseAngleDegrees, {});
+}
+
+namespace {
+
+Status measure(const TriMesh& input, const SemiRegularMesh& sr, unsigned threads, RemeshReport* rep,
+               double creaseAngleDegrees, const FractionSink& progress) {
   auto tri = toTriMesh(sr);
   if (!tri.ok()) return tri.status();
   MetricOptions mo;
   mo.threads = threads;
+  mo.progress = partOf(progress, 0.0, 0.8);
   auto distance = surfaceDistance(input, *tri, mo);
   if (!distance.ok()) return distance.status();
   rep->distance = *distance;
@@ -267,11 +287,16 @@ Status measureRemesh(const TriMesh& input, const SemiRegularMesh& sr, unsigned t
     const std::vector<Vec3> inputNormals =
         remeshing::smoothCornerNormals(input, remeshing::findCreases(input, creaseAngleDegrees));
     uint32_t hint = kNone;
-    for (const Triangle& t : tri->triangles)
+    for (size_t f = 0; f < tri->triangles.size(); ++f) {
+      if (progress) progress(0.8 + 0.2 * double(f) / double(tri->triangles.size()));
+      const Triangle& t = tri->triangles[f];
       rep->flippedVsInput += remeshing::facingInput(bvh, input, inputNormals, p[t[0]], p[t[1]], p[t[2]], &hint) < 0;
+    }
   }
   rep->outputTopology = analyzeTopology(*tri);
   return Status::Ok();
 }
+
+}  // namespace
 
 }  // namespace patchwave

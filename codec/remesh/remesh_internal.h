@@ -5,6 +5,7 @@
 #include <functional>
 #include <vector>
 
+#include "core/progress.h"
 #include "hierarchy/hierarchy.h"
 #include "metric/bvh.h"
 #include "patchwave/mesh.h"
@@ -77,12 +78,15 @@ struct BaseMesh {
 // (each at least 3 vertices), components and orientation, and the creases: corners stay,
 // a crease vertex only moves along its chain, so every chain stays a path of base edges.
 // With `parametrize`, collapses keep the parametrization unfolded and the base records
-// every input vertex's place (BaseMesh::param).
-BaseMesh decimate(const TriMesh& mesh, size_t targetFaces, const CreaseChains& creases = {}, bool parametrize = true);
+// every input vertex's place (BaseMesh::param). `progress`: the share of the collapses
+// down to the (smallest) target made.
+BaseMesh decimate(const TriMesh& mesh, size_t targetFaces, const CreaseChains& creases = {}, bool parametrize = true,
+                  const FractionSink& progress = {});
 // One decimation passing several targets (any order): the base at each, as decimate()
 // to that target alone gives it, in the order of `targetFaces`.
 std::vector<BaseMesh> decimate(const TriMesh& mesh, const std::vector<size_t>& targetFaces,
-                               const CreaseChains& creases = {}, bool parametrize = true);
+                               const CreaseChains& creases = {}, bool parametrize = true,
+                               const FractionSink& progress = {});
 
 // Vertex normals (vertexNormals()) averaged `iterations` times over each vertex's faces:
 // the orientation the remesher keeps. A few folded triangles of a scan then no longer
@@ -134,9 +138,10 @@ struct InputSurface {
 // nearest point, then a wider search inside the ring), left off it only when no point on
 // it unfolds more. `surfaceNormal` follows each move; `moved(v, onInput)` hears of it.
 // Returns whether no face of that level is left flipped (false: some may be).
+// `progress`: the share of its rounds done.
 bool unfoldLevel(const InputSurface& input, const Hierarchy& h, int fine, uint32_t firstMovable,
                  const std::vector<int>& loopOf, std::vector<Vec3>* positions, std::vector<Vec3>* surfaceNormal,
-                 const std::function<void(uint32_t, bool)>& moved);
+                 const std::function<void(uint32_t, bool)>& moved, const FractionSink& progress = {});
 
 // The last resort on the finest level, after unfoldLevel: a face still flipped moves its
 // movable corners together (a face bridging a crease, whose corners each keep the
@@ -157,7 +162,8 @@ std::vector<uint8_t> baseCreaseFlags(const Hierarchy& h, const BaseMesh& base);
 // Odd vertices of crease edges go to the arc-length midpoint of their chain; the others
 // are pierced from their prediction (along the creases) and, with the base's
 // parametrization, kept on the right sheet by it or put at their parametric point.
+// `progress`: the share of the work done, each level weighed by its edges.
 StatusOr<SemiRegularMesh> resample(const TriMesh& mesh, const BaseMesh& base, int levels, const CreaseChains& creases,
-                                   RemeshReport* report);
+                                   RemeshReport* report, const FractionSink& progress = {});
 
 }  // namespace patchwave::remeshing

@@ -4,6 +4,7 @@
 
 #include <chrono>
 #include <cstdio>
+#include <iterator>
 #include <memory>
 
 #include <nlohmann/json.hpp>
@@ -11,6 +12,7 @@
 #include "command_util.h"
 #include "commands.h"
 #include "patchwave/io.h"
+#include "progress_bar.h"
 
 namespace patchwave::tools {
 
@@ -119,7 +121,10 @@ Status runRemesh(const RemeshCommand& c) {
   auto mesh = readMesh(c.input);
   if (!mesh.ok()) return mesh.status();
   RemeshReport report;
-  auto sr = remesh(*mesh, c.options, &report);
+  ProgressBar bar;
+  RemeshOptions options = c.options;
+  options.progress = bar.sink();
+  auto sr = remesh(*mesh, options, &report);
   if (!sr.ok()) return Status(sr.status().code(), c.input + ": " + sr.status().message());
   auto tri = toTriMesh(*sr);
   if (!tri.ok()) return tri.status();
@@ -164,7 +169,7 @@ void addRemeshSizeOptions(CLI::App* app, RemeshOptions* o, const std::string& le
 
 Command addRemeshCommand(CLI::App& app) {
   auto c = std::make_shared<RemeshCommand>();
-  CLI::App* remesh = app.add_subcommand("remesh", "Remesh any manifold triangle mesh to a semi-regular one");
+  CLI::App* remesh = app.add_subcommand("remesh", "Remesh any triangle mesh to a semi-regular one");
   remesh->add_option("IN", c->input, "Input mesh")->required();
   remesh
       ->add_option("-o,--output", c->output,
@@ -179,8 +184,9 @@ Command addRemeshCommand(CLI::App& app) {
 nlohmann::json remeshRecordJson(const BundleIndex& index) {
   const RemeshRecord& m = index.remesh;
   std::vector<std::string> repairs;
-  const char* names[] = {"welded", "degenerate", "duplicate_faces", "tiny_components", "unreferenced", "reoriented"};
-  for (int b = 0; b < 6; ++b)
+  const char* names[] = {"welded",     "degenerate",         "duplicate_faces", "tiny_components", "unreferenced",
+                         "reoriented", "non_manifold_edges", "split_vertices",  "orientation_cuts"};
+  for (int b = 0; b < int(std::size(names)); ++b)
     if (m.repairs & (1u << b)) repairs.push_back(names[b]);
   return {{"psnr", m.psnr},
           {"rms", index.remeshRms},
@@ -226,7 +232,9 @@ StatusOr<SemiRegularMesh> remeshForEncode(const TriMesh& mesh, const std::string
   const CleanReport& c = report.clean;
   m.repairs = (c.weldedVertices ? kRepairWelded : 0) | (c.degenerateFaces ? kRepairDegenerate : 0) |
               (c.duplicateFaces ? kRepairDuplicateFaces : 0) | (c.droppedComponents ? kRepairTinyComponents : 0) |
-              (c.unreferencedVertices ? kRepairUnreferenced : 0) | (c.reorientedFaces ? kRepairReoriented : 0);
+              (c.unreferencedVertices ? kRepairUnreferenced : 0) | (c.reorientedFaces ? kRepairReoriented : 0) |
+              (c.nonManifoldEdges ? kRepairNonManifoldEdges : 0) | (c.splitVertices ? kRepairSplitVertices : 0) |
+              (c.orientationCuts ? kRepairOrientationCuts : 0);
   m.targetVertices = uint32_t(sr->positions.size());
   return sr;
 }

@@ -4,6 +4,8 @@
 #include <algorithm>
 #include <cmath>
 #include <random>
+#include <utility>
+#include <vector>
 
 #include "encode_test_util.h"
 #include "patchwave/decode.h"
@@ -287,4 +289,60 @@ TEST_CASE("a bundle declaring a huge hierarchy is refused before allocating", "[
   auto opened = BundleDecoder::open(bytes.data(), bytes.size());
   REQUIRE_FALSE(opened.ok());
   CHECK_THAT(opened.status().message(), Catch::Contains("more than this decoder holds"));
+}
+
+TEST_CASE("base vertices closer than the Draco step: more bits, a note, a faithful decode", "[bundle][codec]") {
+  // Two spheres, the second's vertex 0 a hundred-thousandth from the first's vertex 3.
+  const TriMesh two = test::midpointSubdivide(test::touchingIcosahedra(1e-5), 2);
+  const SemiRegularMesh sr = detected(two);
+  REQUIRE(sr.baseVertexCount == 24);
+  EncodeReport report;
+  auto file = encodeBundle(sr, {}, {}, &report);
+  REQUIRE(file.ok());
+  REQUIRE(report.notes.size() == 1);
+  CHECK_THAT(report.notes[0], Catch::StartsWith("base mesh: at 12 Draco position bits, 1 of its vertices would land on "
+                                                "others closer than a step; coded with"));
+  auto base = decodeBundleFile(*file, UINT64_MAX, 0);
+  REQUIRE(base.ok());
+  REQUIRE(base->positions.size() == 24);
+  double closest = 1e9;
+  for (size_t i = 0; i < 24; ++i)
+    for (size_t j = i + 1; j < 24; ++j) closest = std::min(closest, (base->positions[i] - base->positions[j]).norm());
+  CHECK(closest > 0);     // apart, by about a step of the bits taken
+  CHECK(closest < 1e-3);  // a step of 12 bits
+  auto whole = decodeBundleFile(*file);
+  REQUIRE(whole.ok());
+  CHECK(psnr(two, *whole) > 80);
+}
+
+TEST_CASE("base vertices at one place (a split vertex's copies) code at the asked bits", "[bundle][codec]") {
+  const TriMesh two = test::midpointSubdivide(test::touchingIcosahedra(0.0), 2);
+  EncodeReport report;
+  auto file = encodeBundle(detected(two), {}, {}, &report);
+  REQUIRE(file.ok());
+  CHECK(report.notes.empty());
+  auto whole = decodeBundleFile(*file);
+  REQUIRE(whole.ok());
+  CHECK(psnr(two, *whole) > 80);
+}
+
+TEST_CASE("progress names the encoder's stages in order; the bundle is the same without it", "[bundle][codec]") {
+  const SemiRegularMesh sr = detected(bumpySphere(3));
+  std::vector<Stage> stages;
+  std::vector<std::pair<Stage, double>> calls;
+  EncodeOptions o;
+  o.progress = [&](Stage stage, double fraction) {
+    if (calls.empty() || calls.back().first != stage) stages.push_back(stage);
+    calls.push_back({stage, fraction});
+  };
+  auto with = encodeBundle(sr, o);
+  REQUIRE(with.ok());
+  CHECK(stages == std::vector<Stage>{Stage::kBaseCoding, Stage::kPartition, Stage::kStreamCoding, Stage::kCalibration,
+                                     Stage::kRateControl, Stage::kAssembly});
+  for (size_t i = 1; i < calls.size(); ++i)
+    if (calls[i].first == calls[i - 1].first) CHECK(calls[i].second > calls[i - 1].second);
+  CHECK(calls.back() == std::pair<Stage, double>{Stage::kAssembly, 1.0});
+  auto without = encodeBundle(sr, {});
+  REQUIRE(without.ok());
+  CHECK(*with == *without);
 }

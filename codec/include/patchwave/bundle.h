@@ -102,6 +102,10 @@ struct RemeshRecord {
 };
 inline constexpr uint32_t kRepairWelded = 1, kRepairDegenerate = 2, kRepairDuplicateFaces = 4,
                           kRepairTinyComponents = 8, kRepairUnreferenced = 16, kRepairReoriented = 32;
+// The connectivity made manifold (cleanMesh, remesh.h):
+inline constexpr uint32_t kRepairNonManifoldEdges = 64;  // cut into manifold sheets
+inline constexpr uint32_t kRepairSplitVertices = 128;    // split into their fans
+inline constexpr uint32_t kRepairOrientationCuts = 256;  // edges cut where faces could not agree
 
 struct BundleIndex {
   uint16_t versionMajor = kBundleVersionMajor, versionMinor = kBundleVersionMinor;
