@@ -11,5 +11,8 @@ tmp="$(mktemp -d)"
 trap 'rm -rf "$tmp"' EXIT
 node "$here/sample.mjs" "$tmp/bunny.obj" >/dev/null
 # Segmented into patches (encode's default, rule 1): patch and seam streams to stream.
-"$bin" encode "$tmp/bunny.obj" -o "$out" --base-faces 200 --levels 4 >/dev/null
+# Without the exact tail: the remesh of this small bunny reaches 75 dB, below the 80 dB
+# target, and on its own the encoder would make the bundle exact-only (Draco alone is
+# smaller than the streams there), which is not what the sample shows.
+"$bin" encode "$tmp/bunny.obj" -o "$out" --base-faces 200 --levels 4 --no-exact >/dev/null
 echo "$out: $(stat -c %s "$out") bytes"

@@ -1,4 +1,4 @@
-// The reader of a bundle's header and index, version 5 (FORMAT.md). It trusts no
+// The reader of a bundle's header and index, version 6 (FORMAT.md). It trusts no
 // length: every varint is bounded, every count checked against the bytes left before
 // anything is allocated.
 #include <algorithm>
@@ -202,7 +202,8 @@ Status getMeshDescription(ByteReader& r, BundleIndex* index, MeshDescription* d)
   d->baseCrc = r.get<uint32_t>();
   index->levels = r.get<uint8_t>();
   d->normalShift = r.get<uint8_t>();
-  const uint16_t reserved = r.get<uint16_t>();
+  const uint8_t exact = r.get<uint8_t>();
+  const uint8_t reserved = r.get<uint8_t>();
   d->step = r.get<double>();
   for (double& x : index->boxMin) x = r.get<double>();
   for (double& x : index->boxMax) x = r.get<double>();
@@ -211,7 +212,9 @@ Status getMeshDescription(ByteReader& r, BundleIndex* index, MeshDescription* d)
   if (index->levels > kMaxLevels)
     return indexError(24, std::to_string(index->levels) + " levels (at most " + std::to_string(kMaxLevels) + ")");
   if (d->normalShift > kMaxNormalShift) return indexError(25, "normal shift " + std::to_string(d->normalShift));
-  if (reserved != 0) return indexError(26, "reserved bytes are not 0");
+  if (exact > uint8_t(ExactKind::kBase)) return indexError(26, "unknown exact mesh kind " + std::to_string(exact));
+  index->exact.kind = ExactKind(exact);
+  if (reserved != 0) return indexError(27, "reserved byte is not 0");
   if (!(d->step > 0) || !std::isfinite(d->step)) return indexError(28, "quantisation step is not positive");
   if (index->baseFaces == 0 || index->baseVertices < 3) return indexError(8, "empty base mesh");
   if (index->baseFaces > kMaxBaseFaces)
@@ -221,6 +224,45 @@ Status getMeshDescription(ByteReader& r, BundleIndex* index, MeshDescription* d)
     if (!std::isfinite(index->boxMin[a]) || !std::isfinite(index->boxMax[a]) ||
         !(index->boxMin[a] <= index->boxMax[a]) || !std::isfinite(index->boxMax[a] - index->boxMin[a]))
       return indexError(36, "the mesh bounding box is not a box");
+  return Status::Ok();
+}
+
+// The exact mesh's record (the mesh description says whether there is one): an exact
+// tail's chunk follows the streams'; an exact-only bundle's base is the exact mesh.
+Status getExactRecord(ByteReader& r, BundleIndex* index, uint64_t* chunkEnd) {
+  ExactRecord& x = index->exact;
+  if (x.kind == ExactKind::kAbsent) return Status::Ok();
+  const size_t at = r.offset();
+  x.positionBits = r.get<uint8_t>();
+  x.rms = r.get<float>();
+  if (r.failed()) return indexError(at, "truncated exact mesh record");
+  if (x.positionBits < kMinExactBits || x.positionBits > kMaxExactBits)
+    return indexError(at, "exact mesh of " + std::to_string(x.positionBits) + "-bit positions");
+  if (!(x.rms >= 0) || !std::isfinite(x.rms)) return indexError(at + 1, "exact mesh error is not a distance");
+  if (x.kind == ExactKind::kBase) {
+    // The base is the exact mesh: nothing refines it.
+    if (index->levels != 0 || index->patches.size() != 1 || index->chunks[1].length != 0)
+      return indexError(at, "an exact base with " + std::to_string(index->levels) + " levels, " +
+                                std::to_string(index->patches.size()) + " patches and stream bytes");
+    x.vertices = index->baseVertices;
+    x.faces = index->baseFaces;
+    return Status::Ok();
+  }
+  const uint32_t crc = r.get<uint32_t>();
+  if (r.failed()) return indexError(at, "truncated exact mesh record");
+  uint64_t length = 0, vertices = 0, faces = 0;
+  PW_RETURN_IF_ERROR(getVarint(r, std::min<uint64_t>(index->fileSize - *chunkEnd, UINT32_MAX),
+                               "exact tail length past the file", &length));
+  if (length == 0) return indexError(r.offset() - 1, "empty exact tail");
+  // Draco spends more than a bit on 64 faces or vertices: the counts are bounded by the bytes.
+  const uint64_t most = 64 * length + 64;
+  PW_RETURN_IF_ERROR(getVarint(r, most, "exact mesh vertices", &vertices));
+  PW_RETURN_IF_ERROR(getVarint(r, most, "exact mesh faces", &faces));
+  if (vertices < 3 || faces == 0) return indexError(r.offset() - 1, "empty exact mesh");
+  x.vertices = uint32_t(vertices);
+  x.faces = uint32_t(faces);
+  index->chunks.push_back({ChunkKind::kExactMesh, crc, *chunkEnd, length});
+  *chunkEnd += length;
   return Status::Ok();
 }
 
@@ -435,6 +477,7 @@ StatusOr<BundleIndex> readBundleIndex(const uint8_t* data, size_t size) {
   for (uint32_t s = 0; s < index.streamCount(); ++s)
     PW_RETURN_IF_ERROR(getStream(r, &index, s, mesh.step, mesh.normalShift, &chunkEnd));
   PW_RETURN_IF_ERROR(getStreamFields(r, &index));
+  PW_RETURN_IF_ERROR(getExactRecord(r, &index, &chunkEnd));
   if (chunkEnd != index.fileSize)
     return indexError(r.offset(), "the chunks end at byte " + std::to_string(chunkEnd) + ", the file at " +
                                       std::to_string(index.fileSize));

@@ -1,4 +1,4 @@
-// The writer of a bundle's header and index, version 5 (FORMAT.md). The index is a
+// The writer of a bundle's header and index, version 6 (FORMAT.md). The index is a
 // client's first fetch, so it is packed: varints, chunk ranges implied by their order,
 // boxes and cones in a byte or two, seams' boxes and cones implied by their patches',
 // truncation errors range-coded. Native only (the encoder's).
@@ -243,6 +243,21 @@ std::vector<uint8_t> encodeStreamFields(const BundleIndex& index) {
   return rc.takeBytes();
 }
 
+// The exact mesh's record, when there is one: its precision and error, and for a tail
+// its chunk's CRC and length and the decoded mesh's size.
+void putExactRecord(ByteWriter& w, const BundleIndex& index) {
+  const ExactRecord& x = index.exact;
+  if (x.kind == ExactKind::kAbsent) return;
+  w.put(x.positionBits);
+  w.put(x.rms);
+  if (x.kind != ExactKind::kTail) return;
+  const ChunkRecord* tail = index.exactTail();
+  w.put(tail ? tail->crc32 : 0u);
+  putVarint(w, tail ? tail->length : 0);
+  putVarint(w, x.vertices);
+  putVarint(w, x.faces);
+}
+
 // The stored form of a table (what a reader will see), for comparing fetch orders.
 BundleIndex storedTables(const BundleIndex& index) {
   BundleIndex out = index;
@@ -283,7 +298,8 @@ std::vector<uint8_t> writeBundleHeaderAndIndex(const BundleIndex& index) {
   w.put(base.crc32);
   w.put(index.levels);
   w.put(normalShift);
-  w.putZeros(2);
+  w.put(uint8_t(index.exact.kind));
+  w.putZeros(1);
   w.put(step);
   for (const double x : index.boxMin) w.put(x);
   for (const double x : index.boxMax) w.put(x);
@@ -304,6 +320,7 @@ std::vector<uint8_t> writeBundleHeaderAndIndex(const BundleIndex& index) {
   const std::vector<uint8_t> fields = encodeStreamFields(index);
   putVarint(w, fields.size());
   w.putBytes(fields.data(), fields.size());
+  putExactRecord(w, index);
   // Steps only when they are not the order a reader derives from the tables anyway.
   const bool derived = index.fetchOrder.empty() || index.fetchOrder == derivedFetchOrder(storedTables(index));
   putVarint(w, derived ? 0 : index.fetchOrder.size());
@@ -338,6 +355,7 @@ std::vector<uint8_t> writeBundleHeaderAndIndex(const BundleIndex& index) {
   std::vector<uint8_t>& body = w.bytes();
   uint64_t fileSize = kBundleHeaderSize + body.size() + base.length;
   for (uint32_t s = 0; s < index.streamCount(); ++s) fileSize += chunkOf(index, s).length;
+  if (const ChunkRecord* tail = index.exactTail()) fileSize += tail->length;
   ByteWriter h;
   h.putBytes(kBundleMagic, 4);
   h.put(index.versionMajor);

@@ -13,21 +13,21 @@
 
 namespace patchwave {
 
-StatusOr<TriMesh> decodeBaseMesh(const uint8_t* data, size_t size) {
+StatusOr<TriMesh> decodeDracoMesh(const uint8_t* data, size_t size, const std::string& what) {
   draco::DecoderBuffer buffer;
   buffer.Init(reinterpret_cast<const char*>(data), size);
   draco::Decoder decoder;
   auto decoded = decoder.DecodeMeshFromBuffer(&buffer);
-  if (!decoded.ok()) return FormatError("base mesh: Draco: " + decoded.status().error_msg_string());
+  if (!decoded.ok()) return FormatError(what + ": Draco: " + decoded.status().error_msg_string());
   const draco::Mesh& mesh = *decoded.value();
   const draco::PointAttribute* position = mesh.GetNamedAttribute(draco::GeometryAttribute::POSITION);
-  if (!position || position->num_components() != 3) return FormatError("base mesh: no 3-component positions");
+  if (!position || position->num_components() != 3) return FormatError(what + ": no 3-component positions");
   TriMesh out;
   out.positions.resize(mesh.num_points());
   for (draco::PointIndex p(0); p < mesh.num_points(); ++p) {
     float xyz[3];
     if (!position->ConvertValue<float, 3>(position->mapped_index(p), xyz))
-      return FormatError("base mesh: unreadable position");
+      return FormatError(what + ": unreadable position");
     out.positions[p.value()] = Vec3(xyz[0], xyz[1], xyz[2]);
   }
   out.triangles.resize(mesh.num_faces());
@@ -38,35 +38,44 @@ StatusOr<TriMesh> decodeBaseMesh(const uint8_t* data, size_t size) {
   return out;
 }
 
-StatusOr<EncodedBaseMesh> encodeBaseMesh(const TriMesh& base, const BaseMeshOptions& options) {
+StatusOr<TriMesh> decodeBaseMesh(const uint8_t* data, size_t size) { return decodeDracoMesh(data, size, "base mesh"); }
+
+StatusOr<std::vector<uint8_t>> encodeDracoMesh(const TriMesh& input, const BaseMeshOptions& options,
+                                               const std::string& what) {
   if (options.positionBits < 8 || options.positionBits > 30)
-    return InvalidArgument("base position bits must be in 8..30");
-  const uint32_t V = uint32_t(base.positions.size());
+    return InvalidArgument(what + ": position bits must be in 8..30");
+  const uint32_t V = uint32_t(input.positions.size());
   draco::Mesh mesh;
   mesh.set_num_points(V);
   draco::GeometryAttribute attribute;
   attribute.Init(draco::GeometryAttribute::POSITION, nullptr, 3, draco::DT_FLOAT32, false, sizeof(float) * 3, 0);
   const int id = mesh.AddAttribute(attribute, true, V);
   for (uint32_t v = 0; v < V; ++v) {
-    const float xyz[3] = {float(base.positions[v].x()), float(base.positions[v].y()), float(base.positions[v].z())};
+    const Vec3& p = input.positions[v];
+    const float xyz[3] = {float(p.x()), float(p.y()), float(p.z())};
     mesh.attribute(id)->SetAttributeValue(draco::AttributeValueIndex(v), xyz);
   }
-  for (const Triangle& t : base.triangles) {
+  for (const Triangle& t : input.triangles) {
     draco::Mesh::Face face;
     for (int k = 0; k < 3; ++k) face[k] = draco::PointIndex(t[k]);
     mesh.AddFace(face);
   }
-
   draco::Encoder encoder;
   encoder.SetAttributeQuantization(draco::GeometryAttribute::POSITION, options.positionBits);
   encoder.SetSpeedOptions(options.speed, options.speed);
-  encoder.SetEncodingMethod(draco::MESH_EDGEBREAKER_ENCODING);
+  encoder.SetEncodingMethod(options.sequential ? draco::MESH_SEQUENTIAL_ENCODING : draco::MESH_EDGEBREAKER_ENCODING);
   draco::EncoderBuffer buffer;
   const draco::Status status = encoder.EncodeMeshToBuffer(mesh, &buffer);
-  if (!status.ok()) return InvalidArgument("base mesh: Draco: " + status.error_msg_string());
+  if (!status.ok()) return InvalidArgument(what + ": Draco: " + status.error_msg_string());
+  return std::vector<uint8_t>(buffer.data(), buffer.data() + buffer.size());
+}
 
+StatusOr<EncodedBaseMesh> encodeBaseMesh(const TriMesh& base, const BaseMeshOptions& options) {
+  const uint32_t V = uint32_t(base.positions.size());
+  auto bytes = encodeDracoMesh(base, options, "base mesh");
+  if (!bytes.ok()) return bytes.status();
   EncodedBaseMesh out;
-  out.bytes.assign(buffer.data(), buffer.data() + buffer.size());
+  out.bytes = std::move(bytes).value();
   auto decoded = decodeBaseMesh(out.bytes.data(), out.bytes.size());
   if (!decoded.ok()) return decoded.status();
   out.decoded = std::move(decoded).value();

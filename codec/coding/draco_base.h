@@ -1,4 +1,5 @@
-// The base mesh through Draco: Edgebreaker connectivity and quantised positions.
+// Meshes through Draco: the base mesh (Edgebreaker connectivity, quantised positions) and
+// the exact tail, the input mesh itself (FORMAT.md).
 //
 // Edgebreaker reorders vertices and faces, and the hierarchy's numbering follows the
 // base's order, so the encoder adopts the decoded base (order and quantised positions)
@@ -6,6 +7,7 @@
 #pragma once
 
 #include <cstdint>
+#include <string>
 #include <vector>
 
 #include "patchwave/mesh.h"
@@ -14,9 +16,16 @@
 namespace patchwave {
 
 struct BaseMeshOptions {
-  int positionBits = 16;  // Draco position quantisation
-  int speed = 0;          // Draco encoding/decoding speed, 0 = smallest
+  int positionBits = 16;    // Draco position quantisation, over the mesh's largest extent
+  int speed = 0;            // Draco encoding/decoding speed, 0 = smallest
+  bool sequential = false;  // Draco's sequential connectivity instead of Edgebreaker
 };
+
+// A mesh's Draco bitstream (positions only). `what` names it in messages.
+StatusOr<std::vector<uint8_t>> encodeDracoMesh(const TriMesh& mesh, const BaseMeshOptions& options,
+                                               const std::string& what);
+// A Draco bitstream's mesh, in Draco's vertex and face order, as the decoders read it.
+StatusOr<TriMesh> decodeDracoMesh(const uint8_t* data, size_t size, const std::string& what);
 
 struct EncodedBaseMesh {
   std::vector<uint8_t> bytes;            // the Draco bitstream

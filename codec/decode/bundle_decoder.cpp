@@ -53,6 +53,16 @@ StatusOr<BytesView> baseChunkDraco(const uint8_t* chunk, size_t size) {
   return BytesView{draco, length};
 }
 
+StatusOr<BytesView> exactTailDraco(const BundleIndex& index, const uint8_t* chunk, size_t size) {
+  const ChunkRecord* tail = index.exactTail();
+  if (!tail) return InvalidArgument("the bundle has no exact tail");
+  if (size != tail->length)
+    return FormatError("exact tail: " + std::to_string(size) + " bytes, the index says " +
+                       std::to_string(tail->length));
+  if (crc32(chunk, size) != tail->crc32) return FormatError("exact tail: CRC mismatch");
+  return BytesView{chunk, size};
+}
+
 std::string tooManyDecodedFaces(uint64_t faces, int level) {
   return std::to_string(faces) + " faces at level " + std::to_string(level) + ", more than this decoder holds (" +
          std::to_string(kMaxDecodedFaces) + ")";

@@ -1,4 +1,4 @@
-// Stage 3, adaptive: a filter per patch (the paper's adaptive chain), where it pays.
+// Stage 4, adaptive: a filter per patch (the paper's adaptive chain), where it pays.
 #include <string>
 
 #include "core/disjoint_sets.h"

@@ -1,5 +1,5 @@
-// Stage 6: the index (what the streams and the base make it, then the tables at the
-// cuts) and the file: header and index, base chunk, streams in index order.
+// Stage 7: the index (what the streams and the base make it, then the tables at the
+// cuts) and the file: header and index, base chunk, streams in index order, exact tail.
 #include <algorithm>
 #include <cmath>
 #include <limits>
@@ -79,8 +79,9 @@ std::vector<std::vector<uint32_t>> streamFaces(const Hierarchy& h, const PatchLa
 }  // namespace
 
 BundleDraft::BundleDraft(const SemiRegularMesh& sr, const EncodeOptions& o, const EncodeSource& source,
-                         const CodedBase& base, const PatchPartition& partition, const StreamCoding& coding)
-    : coding_(&coding), baseChunk_(baseChunkOf(base.draco)) {
+                         const CodedBase& base, const PatchPartition& partition, const StreamCoding& coding,
+                         const ExactRecord& exact, const std::vector<uint8_t>* tail)
+    : coding_(&coding), tail_(tail), baseChunk_(baseChunkOf(base.draco)) {
   const Hierarchy& h = base.hierarchy;
   const PatchLayout& layout = *coding.layout;
   const uint32_t P = layout.patchCount(), streams = layout.streamCount();
@@ -100,7 +101,10 @@ BundleDraft::BundleDraft(const SemiRegularMesh& sr, const EncodeOptions& o, cons
   index.hasRemesh = source.hasRemesh;
   index.remesh = source.remesh;
   index.patchOfBaseFace = partition.patchOfBaseFace;
+  index.exact = exact;
   index.chunks.resize(1 + streams);
+  // The tail's length now: the index's size depends on it.
+  if (tail) index.chunks.push_back({ChunkKind::kExactMesh, 0, 0, tail->size()});
   for (uint32_t s = 0; s < streams; ++s) {
     StreamRecord& r = index.stream(s);
     index.chunks[1 + s].kind = s < P ? ChunkKind::kPatchStream : ChunkKind::kSeamStream;
@@ -157,6 +161,10 @@ StatusOr<std::vector<uint8_t>> BundleDraft::assemble(const RateCut& rate, const 
     at += cut[s];
     kept += cut[s];
   }
+  if (tail_) {
+    index_.chunks.back() = {ChunkKind::kExactMesh, crc32(tail_->data(), tail_->size()), at, tail_->size()};
+    at += tail_->size();
+  }
   index_.fileSize = at;
   std::vector<uint8_t> file = writeBundleHeaderAndIndex(index_);
   file.insert(file.end(), baseChunk_.begin(), baseChunk_.end());
@@ -164,6 +172,7 @@ StatusOr<std::vector<uint8_t>> BundleDraft::assemble(const RateCut& rate, const 
     const std::vector<uint8_t>& bytes = coding_->streams[s].stream.bytes;
     file.insert(file.end(), bytes.begin(), bytes.begin() + cut[s]);
   }
+  if (tail_) file.insert(file.end(), tail_->begin(), tail_->end());
   // What the writer rounded (boxes, cones, errors) must still make an index its reader takes.
   if (auto check = readBundleIndex(file.data(), file.size()); !check.ok())
     return FormatError("encoder wrote an index it cannot read: " + check.status().message());

@@ -1,4 +1,4 @@
-// Stage 4: the streams' error estimates (per truncation point, from the coder) scaled by
+// Stage 5: the streams' error estimates (per truncation point, from the coder) scaled by
 // surface distances measured at a few budgets, and the tables and fetch order that
 // follow from them, as readers derive them.
 #include <algorithm>

@@ -1,21 +1,68 @@
 // encodeBundle: the stages of stages.h, in order.
+#include <optional>
+
 #include "encode/stages.h"
 #include "wavelet/transform.h"
 
 namespace patchwave {
+namespace {
+
+Status checkOptions(const SemiRegularMesh& sr, const EncodeOptions& o) {
+  const int targets = (o.targetBytes > 0) + (o.targetBpv > 0) + (o.targetPsnr > 0);
+  if (targets > 1) return InvalidArgument("give at most one of bytes, bits per vertex and PSNR");
+  if (!(o.relativeStep > 0) || o.relativeStep > 1) return InvalidArgument("relative step must be in (0, 1]");
+  if (sr.levels < 1) return InvalidArgument("the mesh has no subdivision levels to code");
+  if (o.exactBits < kMinExactBits || o.exactBits > kMaxExactBits)
+    return InvalidArgument("exact tail bits must be in " + std::to_string(kMinExactBits) + ".." +
+                           std::to_string(kMaxExactBits));
+  if (!(o.exactPrefixShare >= 0)) return InvalidArgument("the share before the exact tail must be at least 0");
+  return Status::Ok();
+}
+
+// True when the header, index and base alone (streams cut to nothing) cost more than an
+// exact tail of `exactBytes` leaves them: the bundle is then better exact-only.
+bool prefixExceedsShare(const EncodeOptions& o, uint64_t exactBytes, uint64_t prefixBytes) {
+  return double(prefixBytes) > o.exactPrefixShare * double(exactBytes);
+}
+
+// The least header, index and base bytes of a bundle over `base`, before its streams are
+// coded: the header, the index's fixed mesh description and the base chunk.
+uint64_t leastPrefixBytes(const encode::CodedBase& base) {
+  constexpr uint64_t kMeshDescription = 100, kBaseChunkWrapper = 8;
+  return kBundleHeaderSize + kMeshDescription + kBaseChunkWrapper + base.draco.size();
+}
+
+// What the exact mesh is made of: the user's mesh, or the semi-regular one if it is that.
+StatusOr<encode::ExactMesh> exactMeshOf(const SemiRegularMesh& sr, const EncodeOptions& o, const EncodeSource& source) {
+  if (source.reference) return encode::codeExactMesh(*source.reference, o.exactBits, o.threads);
+  auto mesh = toTriMesh(sr);
+  if (!mesh.ok()) return mesh.status();
+  return encode::codeExactMesh(*mesh, o.exactBits, o.threads);
+}
+
+}  // namespace
 
 StatusOr<std::vector<uint8_t>> encodeBundle(const SemiRegularMesh& sr, const EncodeOptions& o,
                                             const EncodeSource& source, EncodeReport* report) {
   EncodeReport local;
   EncodeReport& rep = report ? *report : local;
   rep = EncodeReport{};
-  const int targets = (o.targetBytes > 0) + (o.targetBpv > 0) + (o.targetPsnr > 0);
-  if (targets > 1) return InvalidArgument("give at most one of bytes, bits per vertex and PSNR");
-  if (!(o.relativeStep > 0) || o.relativeStep > 1) return InvalidArgument("relative step must be in (0, 1]");
-  if (sr.levels < 1) return InvalidArgument("the mesh has no subdivision levels to code");
+  PW_RETURN_IF_ERROR(checkOptions(sr, o));
 
   auto base = encode::codeBase(sr, o.basePositionBits);
   if (!base.ok()) return base.status();
+  const encode::ExactDecision decision = encode::decideExactTail(o, source);
+  const bool userTarget = o.targetBytes > 0 || o.targetBpv > 0 || o.targetPsnr > 0;
+  std::optional<encode::ExactMesh> exact;
+  if (decision.tail) {
+    auto coded = exactMeshOf(sr, o, source);
+    if (!coded.ok()) return coded.status();
+    exact = std::move(coded).value();
+    // Exact-only at once when even the base does not fit in front of the tail.
+    if (!userTarget && prefixExceedsShare(o, exact->draco.size(), leastPrefixBytes(*base)))
+      return encode::exactOnlyBundle(
+          *exact, o, source, decision.why + ", and the " + encode::prefixTooLarge(leastPrefixBytes(*base), o), &rep);
+  }
   auto partition = encode::choosePartition(sr, *base, o);
   if (!partition.ok()) return partition.status();
 
@@ -32,11 +79,27 @@ StatusOr<std::vector<uint8_t>> encodeBundle(const SemiRegularMesh& sr, const Enc
 
   encode::RateModel model(*base, *coding);
   PW_RETURN_IF_ERROR(model.calibrate(o.threads));
-  encode::BundleDraft draft(sr, o, source, *base, *partition, *coding);
-  auto rate = encode::controlRate(o, source, *base, *coding, model, &draft, &rep.notes);
+  const ExactRecord record =
+      exact ? ExactRecord{ExactKind::kTail, uint8_t(exact->bits), uint32_t(exact->decoded.positions.size()),
+                          uint32_t(exact->decoded.triangles.size()), float(exact->rms)}
+            : ExactRecord{};
+  encode::BundleDraft draft(sr, o, source, *base, *partition, *coding, record, exact ? &exact->draco : nullptr);
+  const uint64_t prefixBytes = draft.fixedBytes(std::vector<uint64_t>(coding->streams.size(), 0), 0, model);
+  if (exact && !userTarget && prefixExceedsShare(o, exact->draco.size(), prefixBytes))
+    return encode::exactOnlyBundle(*exact, o, source,
+                                   decision.why + ", and the " + encode::prefixTooLarge(prefixBytes, o), &rep);
+  auto rate =
+      encode::controlRate(o, source, *base, *coding, model, exact ? exact->draco.size() : 0, &draft, &rep.notes);
   if (!rate.ok()) return rate.status();
   rep.measuredPsnr = rate->measuredPsnr;
   rep.estimatedPsnr = rate->estimatedPsnr;
+  if (exact) {
+    rep.exactBytes = exact->draco.size();
+    rep.exactPsnr = exact->psnr;
+    rep.exact = encode::exactSentence(*exact, false, decision.why);
+  } else {
+    rep.exact = "exact tail: none: " + decision.why;
+  }
   return draft.assemble(*rate, model, &rep);
 }
 

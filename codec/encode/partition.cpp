@@ -1,4 +1,4 @@
-// Stage 2: the patches, as base faces of the coded base: the caller's partition (matched
+// Stage 3: the patches, as base faces of the coded base: the caller's partition (matched
 // through Draco's reordering), a segmentation by roughness, or one patch.
 #include <algorithm>
 #include <map>

@@ -1,6 +1,8 @@
-// Stage 5: how much of each stream goes in. A byte or bit-rate target spends what the
+// Stage 6: how much of each stream goes in. A byte or bit-rate target spends what the
 // header, index and base leave, in the fetch order; a PSNR target takes the first budget
 // whose estimate meets it, then checks by measurement and moves on while it falls short.
+// In front of an exact tail (and without a target), the part before the tail costs a
+// share of the tail, and no more than reaches the remesh's own error.
 #include <algorithm>
 #include <cmath>
 #include <limits>
@@ -33,14 +35,20 @@ StatusOr<RateCut> cutToBytes(uint64_t targetBytes, const StreamCoding& coding, c
                              BundleDraft* draft) {
   std::vector<uint64_t> full(coding.streams.size());
   for (size_t s = 0; s < full.size(); ++s) full[s] = coding.streams[s].stream.bytes.size();
-  // The largest the index gets (every stream whole): what a byte budget must hold first.
+  // The largest the index gets (every stream whole): what a byte budget holds first. A
+  // budget below it starts from no stream bytes (the smallest index) if that fits.
   const size_t fixedBytes = draft->fixedBytes(full, coding.fullBytes(), model);
-  if (targetBytes < fixedBytes)
-    return InvalidArgument("a budget of " + std::to_string(targetBytes) + " bytes does not hold the " +
-                           std::to_string(fixedBytes) + "-byte header, index and base mesh");
   RateCut r;
-  r.budget = targetBytes - fixedBytes;
-  r.cut = model.grants(r.budget);
+  if (targetBytes >= fixedBytes) {
+    r.budget = targetBytes - fixedBytes;
+    r.cut = model.grants(r.budget);
+  } else {
+    r.cut.assign(full.size(), 0);
+    const size_t least = draft->fixedBytes(r.cut, 0, model);
+    if (targetBytes < least)
+      return InvalidArgument("a budget of " + std::to_string(targetBytes) + " bytes does not hold the " +
+                             std::to_string(least) + "-byte header, index and base mesh");
+  }
   // Cut streams keep fewer points: spend what the smaller index leaves, while it fits.
   for (int round = 0; round < 3; ++round) {
     const uint64_t used = draft->fixedBytes(r.cut, r.budget, model);
@@ -84,16 +92,38 @@ StatusOr<RateCut> cutToPsnr(double target, unsigned threads, const TriMesh& refe
   return r;
 }
 
+// Bytes before an exact tail of `exactBytes`: its share (EncodeOptions::exactPrefixShare),
+// or less when fewer stream bytes reach the remesh's own error against the input (within
+// kRemeshKneeDb: more would refine the remesh, not the input).
+constexpr double kRemeshKneeDb = 0.25;
+uint64_t bytesBeforeTail(const EncodeOptions& o, uint64_t exactBytes, double diagonal, double remeshRms,
+                         const StreamCoding& coding, const RateModel& model, BundleDraft* draft) {
+  const uint64_t share = uint64_t(std::floor(o.exactPrefixShare * double(exactBytes)));
+  if (!(remeshRms > 0)) return share;
+  const double knee = psnrOf(diagonal, remeshRms) - kRemeshKneeDb;
+  const uint64_t fullBytes = coding.fullBytes();
+  uint64_t budget = 64;
+  while (budget < fullBytes && estimatedPsnr(model, diagonal, remeshRms, double(budget), model.grants(budget)) < knee)
+    budget += budget / 16 + 1;
+  budget = std::min(budget, fullBytes);
+  const std::vector<uint64_t> grant = model.grants(budget);
+  uint64_t kneeBytes = draft->fixedBytes(grant, budget, model);
+  for (const uint64_t g : grant) kneeBytes += g;
+  return std::min(share, kneeBytes);
+}
+
 }  // namespace
 
 StatusOr<RateCut> controlRate(const EncodeOptions& o, const EncodeSource& source, const CodedBase& base,
-                              const StreamCoding& coding, const RateModel& model, BundleDraft* draft,
-                              std::vector<std::string>* notes) {
+                              const StreamCoding& coding, const RateModel& model, uint64_t exactBytes,
+                              BundleDraft* draft, std::vector<std::string>* notes) {
   const TriMesh coded = codedMesh(base);
   const TriMesh& reference = source.reference ? *source.reference : coded;
   const double diagonal = boundingBox(reference.positions).diagonal();
   uint64_t targetBytes = o.targetBytes;
   if (o.targetBpv > 0) targetBytes = uint64_t(std::floor(o.targetBpv * draft->index().inputVertices / 8.0));
+  if (exactBytes > 0 && targetBytes == 0 && !(o.targetPsnr > 0))
+    targetBytes = bytesBeforeTail(o, exactBytes, diagonal, source.remeshRms, coding, model, draft);
   StatusOr<RateCut> r = RateCut{};
   if (targetBytes > 0) {
     r = cutToBytes(targetBytes, coding, model, draft);

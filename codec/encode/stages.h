@@ -1,11 +1,13 @@
 // The encoder's stages, in the order encodeBundle (encoder.cpp) runs them:
 //   1. base coding      the base through Draco; its decoded form is the base of the rest
-//   2. partition        patches of base faces: given, segmented, or one
-//   3. stream coding    wavelets per patch filter, one embedded stream per patch and seam,
+//   2. exact mesh       whether the bundle ends with the input itself through Draco (the
+//                       exact tail), and that mesh; or an exact-only bundle
+//   3. partition        patches of base faces: given, segmented, or one
+//   4. stream coding    wavelets per patch filter, one embedded stream per patch and seam,
 //                       and the adaptive filter choice
-//   4. calibration      the streams' error estimates against the measured surface distance
-//   5. rate control     how much of each stream a rate target keeps
-//   6. assembly         header and index, base chunk, streams
+//   5. calibration      the streams' error estimates against the measured surface distance
+//   6. rate control     how much of each stream a rate target (or the exact tail) keeps
+//   7. assembly         header and index, base chunk, streams, exact tail
 #pragma once
 
 #include <array>
@@ -35,7 +37,36 @@ struct CodedBase {
 };
 StatusOr<CodedBase> codeBase(const SemiRegularMesh& mesh, int positionBits);
 
-// ---- 2. Partition (partition.cpp) -------------------------------------------------------
+// ---- 2. Exact mesh (exact_mesh.cpp) -----------------------------------------------------
+
+// Whether the bundle gets an exact tail, and why (or why not), for the report.
+struct ExactDecision {
+  bool tail = false;
+  std::string why;
+};
+ExactDecision decideExactTail(const EncodeOptions& options, const EncodeSource& source);
+
+// The input mesh itself through Draco: the exact tail, or an exact-only bundle's base.
+struct ExactMesh {
+  std::vector<uint8_t> draco;  // the bitstream
+  TriMesh decoded;             // what a decoder of `draco` gets
+  int bits = 0;                // position quantisation
+  double rms = 0, psnr = 0;    // against the input
+};
+StatusOr<ExactMesh> codeExactMesh(const TriMesh& input, int bits, unsigned threads);
+
+// The report's sentence: which exact mesh the bundle holds, its size and PSNR, and why.
+std::string exactSentence(const ExactMesh& exact, bool only, const std::string& why);
+// Why a bundle is exact-only: what would come before the tail is too large.
+std::string prefixTooLarge(uint64_t prefixBytes, const EncodeOptions& options);
+// "41,230 bytes".
+std::string groupedBytes(uint64_t bytes);
+// The bundle whose base is `exact`'s mesh (0 levels, one empty stream).
+StatusOr<std::vector<uint8_t>> exactOnlyBundle(const ExactMesh& exact, const EncodeOptions& options,
+                                               const EncodeSource& source, const std::string& why,
+                                               EncodeReport* report);
+
+// ---- 3. Partition (partition.cpp) -------------------------------------------------------
 
 struct PatchPartition {
   std::vector<uint32_t> patchOfBaseFace;  // coded base faces' order
@@ -45,7 +76,7 @@ struct PatchPartition {
 StatusOr<PatchPartition> choosePartition(const SemiRegularMesh& mesh, const CodedBase& base,
                                          const EncodeOptions& options);
 
-// ---- 3. Stream coding (stream_coding.cpp, adaptive_filters.cpp) -------------------------
+// ---- 4. Stream coding (stream_coding.cpp, adaptive_filters.cpp) -------------------------
 
 // A stream as the bundle holds it: its zerotree header goes to the index record, the
 // chunk (stream.bytes, points in chunk bytes) is what follows it.
@@ -79,7 +110,7 @@ StatusOr<StreamCoding> codeStreams(const CodedBase& base, const PatchPartition& 
 StatusOr<StreamCoding> chooseFilters(const CodedBase& base, const QuantizerParams& params, WaveletFilter preferred,
                                      StreamCoding coding, PatchPartition* partition, std::vector<std::string>* notes);
 
-// ---- 4. Calibration (calibration.cpp) ---------------------------------------------------
+// ---- 5. Calibration (calibration.cpp) ---------------------------------------------------
 
 // The streams' estimated errors, calibrated on measured surface distances, and what
 // follows from them: truncation tables, the fetch order and the bytes a budget grants.
@@ -111,7 +142,7 @@ class RateModel {
 // The surface a decoder gets from the first grant[s] bytes of every stream s.
 StatusOr<TriMesh> decodeGrants(const CodedBase& base, const StreamCoding& coding, const std::vector<uint64_t>& grant);
 
-// ---- 5. Rate control (rate_control.cpp) -------------------------------------------------
+// ---- 6. Rate control (rate_control.cpp) -------------------------------------------------
 
 struct RateCut {
   std::vector<uint64_t> cut;  // bytes kept of each stream
@@ -120,17 +151,21 @@ struct RateCut {
   double estimatedPsnr = 0;   // of the kept bytes, calibrated
 };
 class BundleDraft;
+// With an exact tail of `exactBytes` (0: none) and no rate target, the part before the
+// tail is cut to EncodeOptions::exactPrefixShare of it.
 StatusOr<RateCut> controlRate(const EncodeOptions& options, const EncodeSource& source, const CodedBase& base,
-                              const StreamCoding& coding, const RateModel& model, BundleDraft* draft,
-                              std::vector<std::string>* notes);
+                              const StreamCoding& coding, const RateModel& model, uint64_t exactBytes,
+                              BundleDraft* draft, std::vector<std::string>* notes);
 
-// ---- 6. Assembly (assembly.cpp) ---------------------------------------------------------
+// ---- 7. Assembly (assembly.cpp) ---------------------------------------------------------
 
-// The index as the streams and the base make it, before the cuts are known.
+// The index as the streams and the base make it, before the cuts are known. `exact`
+// describes the exact mesh; `tail` holds the exact tail's bytes when it is one.
 class BundleDraft {
  public:
   BundleDraft(const SemiRegularMesh& mesh, const EncodeOptions& options, const EncodeSource& source,
-              const CodedBase& base, const PatchPartition& partition, const StreamCoding& coding);
+              const CodedBase& base, const PatchPartition& partition, const StreamCoding& coding,
+              const ExactRecord& exact = {}, const std::vector<uint8_t>* tail = nullptr);
 
   const BundleIndex& index() const { return index_; }
   // Header, index and base chunk bytes with streams cut at `cut`, tables calibrated at
@@ -143,6 +178,7 @@ class BundleDraft {
   void setTables(const std::vector<uint64_t>& cut, uint64_t budget, const RateModel& model);
 
   const StreamCoding* coding_;
+  const std::vector<uint8_t>* tail_;
   std::vector<uint8_t> baseChunk_;
   BundleIndex index_;
 };

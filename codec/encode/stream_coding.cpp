@@ -1,4 +1,4 @@
-// Stage 3: the details of every patch by its filter, and one embedded zerotree stream
+// Stage 4: the details of every patch by its filter, and one embedded zerotree stream
 // per patch and per seam.
 #include <algorithm>
 

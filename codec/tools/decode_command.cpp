@@ -1,5 +1,6 @@
-// `patchwave decode IN.pwb -o OUT`: a bundle, or a prefix of it, to a mesh: whole, cut
-// to a byte budget, or selectively (a region of interest of patches).
+// `patchwave decode IN.pwb -o OUT`: a bundle, or a prefix of it, to a mesh: whole (the
+// exact mesh when the bundle ends with its tail), cut to a byte budget, or selectively
+// (a region of interest of patches).
 #include <cstdint>
 #include <cstdio>
 #include <memory>
@@ -20,6 +21,7 @@ struct DecodeCommand {
   uint64_t bytes = 0, prefixBytes = 0;
   std::string roi, others = "base";
   int depth = -1;
+  bool progressive = false;
 };
 
 bool isDigits(const std::string& s) { return !s.empty() && s.find_first_not_of("0123456789") == std::string::npos; }
@@ -44,6 +46,7 @@ SelectiveDecode selectiveRequest(const DecodeCommand& c) {
   SelectiveDecode r;
   if (c.bytes) r.bytes = c.bytes;
   r.depth = c.depth;
+  r.exact = c.progressive ? ExactUse::kNever : ExactUse::kWhenWhole;
   r.roi = roiPatches(c.roi);
   if (c.others == "base") {
     r.others = OthersMode::kBase;
@@ -63,15 +66,18 @@ void runDecode(const DecodeCommand& c) {
   DecodeReport report;
   TriMesh m;
   if (c.prefixBytes || (c.roi.empty() && !c.bytes)) {
-    m = orFail(decodeBundleFile(file, c.prefixBytes ? c.prefixBytes : UINT64_MAX, c.depth, &report), c.input);
+    m = orFail(decodeBundleFile(file, c.prefixBytes ? c.prefixBytes : UINT64_MAX, c.depth, &report,
+                                c.progressive ? ExactUse::kNever : ExactUse::kWhenWhole),
+               c.input);
   } else {
     m = orFail(decodeBundleSelective(file, selectiveRequest(c), &report), c.input).mesh;
   }
   for (const std::string& note : report.notes)
     std::fprintf(stderr, "patchwave: warning: %s: %s\n", c.input.c_str(), note.c_str());
   orFail(writeMesh(c.output, m));
-  std::printf("%s: %zu vertices, %zu faces from %llu of %zu bytes\n", c.output.c_str(), m.positions.size(),
-              m.triangles.size(), (unsigned long long)report.bytesUsed, file.size());
+  std::printf("%s: %zu vertices, %zu faces from %llu of %zu bytes%s\n", c.output.c_str(), m.positions.size(),
+              m.triangles.size(), (unsigned long long)report.bytesUsed, file.size(),
+              report.exact ? " (the exact mesh)" : "");
 }
 
 }  // namespace
@@ -89,6 +95,8 @@ Command addDecodeCommand(CLI::App& app) {
   decode->add_option("--others", c->others,
                      "Patches outside the ROI: base, subdiv (no details) or BYTES of their streams");
   decode->add_option("--depth", c->depth, "Subdivision depth to synthesise (default: all levels)");
+  decode->add_flag("--progressive", c->progressive,
+                   "The surface of the streams (the remesh) even when the bundle's exact tail is there");
   return {decode, [c] { runDecode(*c); }};
 }
 

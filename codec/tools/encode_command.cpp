@@ -1,5 +1,6 @@
 // `patchwave encode IN -o OUT.pwb`: a semi-regular mesh (an irregular one is remeshed
-// first) into a bundle of patch and seam streams.
+// first) into a bundle of patch and seam streams, ending with the exact tail (the input
+// through Draco) when asked or when the remesh falls short of its target.
 #include <cstdio>
 #include <memory>
 #include <string>
@@ -23,6 +24,7 @@ struct EncodeCommand {
   std::string filterName = "butterfly", segmentName = "rule1";
   int maxLevels = kMaxLevels;
   RemeshOptions remesh;  // for irregular input
+  bool noExact = false;
 };
 
 // --segment none|rule1|rule2
@@ -32,50 +34,73 @@ Segmentation segmentationOf(const std::string& name) {
 
 // The input's semi-regular structure, or its remesh when it has none (or is unclean).
 // Describes the input in `source` either way.
-SemiRegularMesh semiRegularInput(const EncodeCommand& c, const TriMesh& mesh, EncodeSource* source) {
+StatusOr<SemiRegularMesh> semiRegularInput(const EncodeCommand& c, const TriMesh& mesh, EncodeSource* source) {
   auto sr = detectSubdivision(mesh, c.maxLevels);
   source->inputVertices = uint32_t(mesh.positions.size());
   source->inputFaces = uint32_t(mesh.triangles.size());
   source->reference = &mesh;
-  if (sr.ok() && sr->levels > 0) return std::move(sr).value();
+  if (sr.ok() && sr->levels > 0) return sr;
   RemeshOptions remesh = c.remesh;
   if (c.app->count("--levels")) remesh.levels = c.maxLevels;  // then --levels sizes the remesh
-  return orFail(remeshForEncode(mesh, c.input, remesh, source));
+  return remeshForEncode(mesh, c.input, remesh, source);
 }
 
 void printReport(const EncodeCommand& c, const SemiRegularMesh& sr, const EncodeReport& report) {
-  std::printf("%s: %llu bytes (%.3f bits per input vertex): header+index %llu, base %llu, stream %llu of %llu\n",
+  if (report.exactOnly) {
+    std::printf("%s: %llu bytes (%.3f bits per input vertex): header+index %llu, base %llu\n  %s\n", c.output.c_str(),
+                (unsigned long long)report.bundleBytes, report.bitsPerInputVertex,
+                (unsigned long long)report.headerBytes, (unsigned long long)report.baseBytes, report.exact.c_str());
+    return;
+  }
+  std::printf("%s: %llu bytes (%.3f bits per input vertex): header+index %llu, base %llu, stream %llu of %llu",
               c.output.c_str(), (unsigned long long)report.bundleBytes, report.bitsPerInputVertex,
               (unsigned long long)report.headerBytes, (unsigned long long)report.baseBytes,
               (unsigned long long)report.streamBytes, (unsigned long long)report.fullStreamBytes);
+  if (report.exactBytes) std::printf(", exact tail %llu", (unsigned long long)report.exactBytes);
+  std::printf("\n");
   std::printf("  %d levels over %u base vertices, %zu base faces; normal share of detail energy %.3f\n", sr.levels,
               sr.baseVertexCount, sr.baseFaces.size(), report.normalShare);
   std::printf("  %u patches (segment %s), %u seams\n", report.patches, c.segmentName.c_str(), report.seams);
   std::printf("  estimated PSNR %.2f dB", report.estimatedPsnr);
   if (report.measuredPsnr > 0) std::printf(", measured %.2f dB", report.measuredPsnr);
   std::printf("\n");
+  std::printf("  %s\n", report.exact.c_str());
   for (const std::string& note : report.notes) std::printf("  note: %s\n", note.c_str());
+}
+
+// An input the remesher cannot follow (it fails): an exact-only bundle unless the tail
+// is turned off.
+std::vector<uint8_t> exactOnly(const TriMesh& mesh, const EncodeOptions& options, const EncodeSource& source,
+                               const Status& remeshed, EncodeReport* report) {
+  if (options.exact == ExactTail::kNever) orFail(remeshed);
+  auto bundle = encodeExactBundle(mesh, options, source, "the remesh failed: " + remeshed.message(), report);
+  if (!bundle.ok()) orFail(Status(remeshed.code(), remeshed.message() + "; " + bundle.status().message()));
+  return std::move(bundle).value();
 }
 
 void runEncode(const EncodeCommand& c) {
   const TriMesh mesh = orFail(readMesh(c.input));
   EncodeSource source;
-  const SemiRegularMesh sr = semiRegularInput(c, mesh, &source);
   EncodeOptions options = c.options;
   options.filter = filterOf(c.filterName);
   options.segmentation = segmentationOf(c.segmentName);
+  if (c.app->count("--exact")) options.exact = ExactTail::kAlways;
+  if (c.noExact) options.exact = ExactTail::kNever;
   EncodeReport report;
-  const std::vector<uint8_t> bundle = orFail(encodeBundle(sr, options, source, &report), c.input);
+  auto sr = semiRegularInput(c, mesh, &source);
+  const std::vector<uint8_t> bundle = sr.ok() ? orFail(encodeBundle(*sr, options, source, &report), c.input)
+                                              : exactOnly(mesh, options, source, sr.status(), &report);
   orFail(writeFile(c.output, bundle));
-  printReport(c, sr, report);
+  printReport(c, sr.ok() ? *sr : SemiRegularMesh{}, report);
 }
 
 // --bytes, --bpv or --psnr: at most one.
 void addRateOptions(CLI::App* encode, EncodeOptions* o) {
-  auto* rate = encode->add_option_group("rate", "Rate target (default: the whole stream)");
-  rate->add_option("--bytes", o->targetBytes, "Bundle size in bytes, at most");
-  rate->add_option("--bpv", o->targetBpv, "Bits per input vertex, whole bundle");
-  rate->add_option("--psnr", o->targetPsnr, "PSNR in dB against the input (measured)");
+  auto* rate = encode->add_option_group(
+      "rate", "Rate target (default: the whole stream; before an exact tail, 5% of the tail), of all before the tail");
+  rate->add_option("--bytes", o->targetBytes, "Bundle size in bytes, at most (before an exact tail)");
+  rate->add_option("--bpv", o->targetBpv, "Bits per input vertex, whole bundle (before an exact tail)");
+  rate->add_option("--psnr", o->targetPsnr, "PSNR in dB against the input (measured, before an exact tail)");
   rate->require_option(0, 1);
 }
 
@@ -101,6 +126,15 @@ Command addEncodeCommand(CLI::App& app) {
   encode->add_option("--base-bits", c->options.basePositionBits, "Draco position bits of the base mesh")
       ->check(CLI::Range(8, 30));
   addRemeshSizeOptions(encode, &c->remesh, "");  // irregular input: --levels sizes the remesh
+  auto* exact = encode
+                    ->add_option("--exact", c->options.exactBits,
+                                 "End with the input itself through Draco at BITS-bit positions (default 14), "
+                                 "after every stream; without it, only when the remesh falls short of its target")
+                    ->expected(0, 1)
+                    ->default_str(std::to_string(EncodeOptions{}.exactBits))
+                    ->check(CLI::Range(kMinExactBits, kMaxExactBits));
+  encode->add_flag("--no-exact", c->noExact, "No exact tail, even when the remesh falls short of its target")
+      ->excludes(exact);
   return {encode, [c] { runEncode(*c); }};
 }
 

@@ -1,6 +1,7 @@
 // `patchwave info FILE [--json]`: a mesh's size, topology and subdivision levels, or a
 // bundle's header, index and truncation tables.
 #include <algorithm>
+#include <cmath>
 #include <cstdio>
 #include <memory>
 #include <string>
@@ -111,10 +112,28 @@ json streamJson(const BundleIndex& index, uint32_t s) {
           {"truncation", points}};
 }
 
+// The exact mesh's record: where it is (the tail, or the base of an exact-only bundle),
+// its precision and size, its error against the input.
+json exactRecordJson(const BundleIndex& index) {
+  const ExactRecord& x = index.exact;
+  const double diagonal = index.hasRemesh
+                              ? index.remesh.inputDiagonal
+                              : std::hypot(index.boxMax[0] - index.boxMin[0], index.boxMax[1] - index.boxMin[1],
+                                           index.boxMax[2] - index.boxMin[2]);
+  json j = {{"kind", x.kind == ExactKind::kTail ? "tail" : "base"},
+            {"position_bits", x.positionBits},
+            {"vertices", x.vertices},
+            {"faces", x.faces},
+            {"rms", x.rms}};
+  if (x.rms > 0) j["psnr"] = 20 * std::log10(diagonal / x.rms);
+  if (index.exactTail()) j["chunk"] = index.chunks.size() - 1;
+  return j;
+}
+
 json bundleJson(const std::string& path, const std::vector<uint8_t>& file) {
   const BundleIndex index = orFail(readBundleIndex(file.data(), file.size()), path);
   json chunks = json::array(), patches = json::array();
-  const char* kinds[] = {"base", "patch", "seam"};
+  const char* kinds[] = {"base", "patch", "seam", "exact"};
   for (const ChunkRecord& c : index.chunks)
     chunks.push_back({{"kind", kinds[int(c.kind)]}, {"offset", c.offset}, {"length", c.length}, {"crc32", c.crc32}});
   // Patch streams first, then seam streams with the two patches each joins.
@@ -147,6 +166,7 @@ json bundleJson(const std::string& path, const std::vector<uint8_t>& file) {
             {"fetch_order", order},
             {"extensions", index.extensions.size() + (index.hasRemesh ? 1 : 0)}};
   if (index.hasRemesh) j["remesh"] = remeshRecordJson(index);
+  if (index.exact.kind != ExactKind::kAbsent) j["exact"] = exactRecordJson(index);
   return j;
 }
 
@@ -158,6 +178,13 @@ void printBundle(const json& j) {
               j["input_vertices"].get<unsigned>(), j["input_faces"].get<unsigned>(), j["base_vertices"].get<unsigned>(),
               j["base_faces"].get<unsigned>(), j["levels"].get<int>());
   if (j.contains("remesh")) printRemeshRecord(j["remesh"]);
+  if (j.contains("exact")) {
+    const json& x = j["exact"];
+    std::printf("  exact mesh (%s): %d-bit Draco of the input, %u vertices, %u faces, RMS %.4g (PSNR %.2f dB)\n",
+                x["kind"] == "tail" ? "the tail, after every stream" : "the base: exact only",
+                x["position_bits"].get<int>(), x["vertices"].get<unsigned>(), x["faces"].get<unsigned>(),
+                x["rms"].get<double>(), x.value("psnr", INFINITY));
+  }
   for (const json& c : j["chunks"])
     std::printf("  chunk %-5s offset %10llu length %10llu crc32 %08x\n", c["kind"].get<std::string>().c_str(),
                 c["offset"].get<unsigned long long>(), c["length"].get<unsigned long long>(),

@@ -72,6 +72,40 @@ BundleIndex sampleIndex() {
   return index;
 }
 
+// Offsets and the file size from the chunks' lengths, as a reader computes them.
+void placeChunks(BundleIndex* index) {
+  uint64_t at = writeBundleHeaderAndIndex(*index).size();
+  for (ChunkRecord& c : index->chunks) {
+    c.offset = at;
+    at += c.length;
+  }
+  index->fileSize = at;
+}
+
+// The sample with an exact tail of `length` bytes after its streams.
+BundleIndex sampleWithTail(uint64_t length = 7000) {
+  BundleIndex index = sampleIndex();
+  index.exact = {ExactKind::kTail, 14, 2500, 4990, 1.5e-5f};
+  index.chunks.push_back({ChunkKind::kExactMesh, 0x55555555u, 0, length});
+  placeChunks(&index);
+  return index;
+}
+
+// An exact-only index: its base is the exact mesh, 0 levels, one empty stream.
+BundleIndex exactOnlyIndex() {
+  BundleIndex index = sampleIndex();
+  index.levels = 0;
+  index.patches.resize(1);
+  index.seams.clear();
+  index.fetchOrder.clear();
+  index.patchOfBaseFace.assign(index.baseFaces, 0);
+  index.patches[0].truncation = {{0, 0}};
+  index.chunks = {{ChunkKind::kBase, 0x11111111u, 0, 100}, {ChunkKind::kPatchStream, 0, 0, 0}};
+  index.exact = {ExactKind::kBase, 12, 0, 0, 2e-4f};
+  placeChunks(&index);
+  return index;
+}
+
 // Rewrites the header's index size, file size and CRCs after a test edits the index bytes
 // (`grown`: bytes the index gained, the file grows as much).
 void reseal(std::vector<uint8_t>* bytes, int64_t grown = 0) {
@@ -176,6 +210,97 @@ TEST_CASE("index round trip", "[bundle]") {
   std::memcpy(&baseCrc, bytes.data() + kBundleHeaderSize + 20, 4);
   CHECK(baseLength == 100);
   CHECK(baseCrc == 0x11111111u);
+}
+
+TEST_CASE("the exact tail's record round-trips; its chunk follows the streams", "[bundle][exact]") {
+  const BundleIndex index = sampleWithTail();
+  const std::vector<uint8_t> bytes = writeBundleHeaderAndIndex(index);
+  auto back = readBundleIndex(bytes.data(), bytes.size());
+  REQUIRE(back.ok());
+  CHECK(back->exact.kind == ExactKind::kTail);
+  CHECK(back->exact.positionBits == 14);
+  CHECK(back->exact.vertices == 2500);
+  CHECK(back->exact.faces == 4990);
+  CHECK(back->exact.rms == 1.5e-5f);
+  REQUIRE(back->exactTail() != nullptr);
+  const ChunkRecord& tail = *back->exactTail();
+  CHECK(tail.kind == ChunkKind::kExactMesh);
+  CHECK(tail.crc32 == 0x55555555u);
+  CHECK(tail.length == 7000);
+  CHECK(tail.offset == back->chunks[3].offset + back->chunks[3].length);  // after the last seam
+  CHECK(back->fileSize == tail.offset + tail.length);
+  CHECK(back->fetchOrder == sampleIndex().fetchOrder);  // streams only: the tail comes after all
+  CHECK(writeBundleHeaderAndIndex(*back) == bytes);
+
+  // An index without an exact mesh spends no byte on it; a tail's record takes a few.
+  const size_t without = writeBundleHeaderAndIndex(sampleIndex()).size();
+  CHECK(bytes.size() > without);
+  CHECK(bytes.size() <= without + 20);
+  BundleIndex none = index;
+  none.exact = {};
+  none.chunks.pop_back();
+  CHECK(writeBundleHeaderAndIndex(none).size() == without);
+}
+
+TEST_CASE("an exact-only index: the base is the exact mesh, with 0 levels and one empty stream", "[bundle][exact]") {
+  const BundleIndex index = exactOnlyIndex();
+  const std::vector<uint8_t> bytes = writeBundleHeaderAndIndex(index);
+  auto back = readBundleIndex(bytes.data(), bytes.size());
+  REQUIRE(back.ok());
+  CHECK(back->exact.kind == ExactKind::kBase);
+  CHECK(back->exact.positionBits == 12);
+  CHECK(back->exact.vertices == index.baseVertices);  // the base's counts
+  CHECK(back->exact.faces == index.baseFaces);
+  CHECK(back->exactTail() == nullptr);
+  CHECK(back->levels == 0);
+  CHECK(back->chunks.size() == 2);
+  CHECK(back->fileSize == fixedBundleBytes(*back));
+  CHECK(writeBundleHeaderAndIndex(*back) == bytes);
+
+  // Anything that refines the base is refused with it.
+  BundleIndex bad = exactOnlyIndex();
+  bad.levels = 1;
+  CHECK_THAT(refusal(bad), Catch::Contains("an exact base with 1 levels"));
+  bad = exactOnlyIndex();
+  bad.chunks[1].length = 10;
+  bad.patches[0].truncation = {{0, 0}, {10, 0}};
+  placeChunks(&bad);
+  CHECK_THAT(refusal(bad), Catch::Contains("an exact base"));
+  bad = sampleIndex();
+  bad.exact = {ExactKind::kBase, 12, 0, 0, 0};
+  CHECK_THAT(refusal(bad), Catch::Contains("an exact base with 4 levels, 2 patches"));
+}
+
+TEST_CASE("exact mesh record fields out of range are refused", "[bundle][exact]") {
+  BundleIndex bad = sampleWithTail();
+  bad.exact.positionBits = 7;
+  CHECK_THAT(refusal(bad), Catch::Contains("exact mesh of 7-bit positions"));
+  bad.exact.positionBits = 31;
+  CHECK_THAT(refusal(bad), Catch::Contains("exact mesh of 31-bit positions"));
+  bad = sampleWithTail();
+  bad.exact.rms = std::nanf("");
+  CHECK_THAT(refusal(bad), Catch::Contains("exact mesh error is not a distance"));
+  bad.exact.rms = -1;
+  CHECK_THAT(refusal(bad), Catch::Contains("exact mesh error is not a distance"));
+  bad = sampleWithTail(1);
+  bad.chunks.back().length = 0;
+  placeChunks(&bad);
+  CHECK_THAT(refusal(bad), Catch::Contains("empty exact tail"));
+  bad = sampleWithTail(10);
+  bad.exact.vertices = 100;
+  bad.exact.faces = 64 * 10 + 65;  // more than its bytes can hold
+  CHECK_THAT(refusal(bad), Catch::Contains("exact mesh faces 705 above 704"));
+  bad.exact.faces = 100;
+  bad.exact.vertices = 2;
+  CHECK_THAT(refusal(bad), Catch::Contains("empty exact mesh"));
+
+  // A tail past the file, or a file longer than its chunks, is refused.
+  std::vector<uint8_t> b = writeBundleHeaderAndIndex(sampleWithTail());
+  reseal(&b, -1);  // the file one byte shorter than the tail needs
+  CHECK_THAT(refusal(b), Catch::Contains("exact tail length past the file"));
+  b = writeBundleHeaderAndIndex(sampleWithTail());
+  reseal(&b, 1);
+  CHECK_THAT(refusal(b), Catch::Contains("the chunks end at byte"));
 }
 
 TEST_CASE("the sample index costs few bytes a stream", "[bundle]") {
@@ -301,17 +426,20 @@ TEST_CASE("damaged headers and indexes are refused with a reason", "[bundle]") {
   b[9] ^= 1;  // flags, covered by the header CRC
   CHECK_THAT(refusal(b), Catch::Contains("header: CRC"));
 
-  // Versions 2 to 4 are older layouts: refused, with what to do.
-  for (const uint8_t older : {2, 3, 4}) {
+  // Versions 2 to 5 are older layouts: refused, with what to do.
+  for (const uint8_t older : {2, 3, 4, 5}) {
     b = good;
     b[4] = older;
     reseal(&b);
     CHECK_THAT(refusal(b),
                Catch::Contains("bundle version " + std::to_string(older) + ".x") && Catch::Contains("re-encode"));
   }
-  b[4] = 6;
+  b[4] = 5;
   reseal(&b);
-  CHECK_THAT(refusal(b), Catch::Contains("bundle version 6.x"));
+  CHECK(refusal(b) == "bundle version 5.x: this decoder reads version 6 only (re-encode the mesh with this Patchwave)");
+  b[4] = 7;
+  reseal(&b);
+  CHECK(refusal(b) == "bundle version 7.x: this decoder reads version 6 only");
 
   b.assign(good.begin(), good.begin() + 20);
   CHECK_THAT(refusal(b), Catch::Contains("needs 32"));
@@ -357,9 +485,13 @@ TEST_CASE("mesh description fields are checked", "[bundle]") {
   CHECK_THAT(refusal(bad), Catch::Contains("bounding box is not a box"));
 
   std::vector<uint8_t> b = writeBundleHeaderAndIndex(sampleIndex());
-  b[kBundleHeaderSize + 26] = 1;  // reserved
+  b[kBundleHeaderSize + 27] = 1;  // reserved
   reseal(&b);
   CHECK_THAT(refusal(b), Catch::Contains("reserved"));
+  b = writeBundleHeaderAndIndex(sampleIndex());
+  b[kBundleHeaderSize + 26] = 3;  // exact mesh kind
+  reseal(&b);
+  CHECK_THAT(refusal(b), Catch::Contains("unknown exact mesh kind 3"));
 }
 
 TEST_CASE("varints: truncated, overlong and out of range ones are refused", "[bundle]") {
@@ -722,7 +854,7 @@ TEST_CASE("the partition: ids and seam pairs are checked", "[bundle]") {
 }
 
 TEST_CASE("every truncation of a header and index fails cleanly", "[bundle]") {
-  const std::vector<uint8_t> good = writeBundleHeaderAndIndex(sampleIndex());
+  const std::vector<uint8_t> good = writeBundleHeaderAndIndex(GENERATE(sampleIndex(), sampleWithTail()));
   for (size_t n = 0; n < good.size(); ++n) {
     auto r = readBundleIndex(good.data(), n);
     CHECK_FALSE(r.ok());

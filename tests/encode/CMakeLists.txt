@@ -1,2 +1,3 @@
 # The encoder end to end: its stages through encodeBundle, checked by decoding.
-patchwave_test(test_encode SOURCES encoder_test.cpp patch_coding_test.cpp LIBS patchwave_codec patchwave_metric)
+patchwave_test(test_encode SOURCES encoder_test.cpp exact_tail_test.cpp patch_coding_test.cpp
+  LIBS patchwave_codec patchwave_metric draco::draco)

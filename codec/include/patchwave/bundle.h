@@ -1,6 +1,7 @@
 // The Patchwave bundle: one file holding a whole coded mesh, laid out for static hosts
 // (see codec/bundle/FORMAT.md). A client reads the fixed header and the index with one
-// range request, the base chunk with a second, then any prefix of any stream.
+// range request, the base chunk with a second, then any prefix of any stream, and last,
+// if it wants it, the exact tail: the input mesh itself through Draco.
 #pragma once
 
 #include <array>
@@ -14,7 +15,7 @@
 namespace patchwave {
 
 inline constexpr uint8_t kBundleMagic[4] = {'P', 'W', 'A', 'V'};
-inline constexpr uint16_t kBundleVersionMajor = 5;
+inline constexpr uint16_t kBundleVersionMajor = 6;
 inline constexpr uint16_t kBundleVersionMinor = 0;
 inline constexpr size_t kBundleHeaderSize = 32;
 // Refused before allocating: an index larger than this is not a Patchwave index.
@@ -33,10 +34,11 @@ inline constexpr uint8_t kStreamComplete = 1;
 inline constexpr size_t kBaseChunkHeaderSize = 8;
 inline constexpr uint8_t kBaseEncodingDraco = 0;
 
-enum class ChunkKind : uint8_t { kBase = 0, kPatchStream = 1, kSeamStream = 2 };
+enum class ChunkKind : uint8_t { kBase = 0, kPatchStream = 1, kSeamStream = 2, kExactMesh = 3 };
 
-// Chunks are stored in a fixed order (base, patch streams, seam streams) and back to back
-// after the index: a reader computes kind and offset; the writer takes lengths and CRCs.
+// Chunks are stored in a fixed order (base, patch streams, seam streams, the exact tail)
+// and back to back after the index: a reader computes kind and offset; the writer takes
+// lengths and CRCs.
 struct ChunkRecord {
   ChunkKind kind = ChunkKind::kBase;
   uint32_t crc32 = 0;
@@ -103,6 +105,19 @@ struct RemeshRecord {
 inline constexpr uint32_t kRepairWelded = 1, kRepairDegenerate = 2, kRepairDuplicateFaces = 4,
                           kRepairTinyComponents = 8, kRepairUnreferenced = 16, kRepairReoriented = 32;
 
+// The exact mesh (FORMAT.md): the input mesh itself through Draco, for what the remesh
+// cannot reach. It is either the exact tail, a chunk of its own after every stream, or
+// the base chunk itself of an exact-only bundle (0 levels, one patch, an empty stream).
+enum class ExactKind : uint8_t { kAbsent = 0, kTail = 1, kBase = 2 };
+struct ExactRecord {
+  ExactKind kind = ExactKind::kAbsent;
+  uint8_t positionBits = 0;          // Draco quantisation of its positions
+  uint32_t vertices = 0, faces = 0;  // of the mesh Draco decodes
+  float rms = 0;                     // RMS surface distance to the input, world units
+};
+// Draco position quantisations an exact mesh may have (the base's range too).
+inline constexpr int kMinExactBits = 8, kMaxExactBits = 30;
+
 struct BundleIndex {
   uint16_t versionMajor = kBundleVersionMajor, versionMinor = kBundleVersionMinor;
   uint32_t flags = 0;
@@ -119,9 +134,14 @@ struct BundleIndex {
   std::vector<FetchStep> fetchOrder;
   bool hasRemesh = false;  // extension section 'RMSH' present
   RemeshRecord remesh;
+  ExactRecord exact;
   std::vector<ExtensionSection> extensions;  // other sections, kept as read
 
   uint32_t streamCount() const { return uint32_t(patches.size() + seams.size()); }
+  // The exact tail's chunk (chunks[1 + streamCount()]), or null when there is none.
+  const ChunkRecord* exactTail() const {
+    return exact.kind == ExactKind::kTail && chunks.size() == 2 + size_t(streamCount()) ? &chunks.back() : nullptr;
+  }
   const StreamRecord& stream(uint32_t s) const { return s < patches.size() ? patches[s] : seams[s - patches.size()]; }
   StreamRecord& stream(uint32_t s) { return s < patches.size() ? patches[s] : seams[s - patches.size()]; }
   // "patch 3" or "seam 0", for messages.
@@ -166,8 +186,9 @@ void setUnionCone(const StreamRecord& a, const StreamRecord& b, StreamRecord* se
 // Bytes of header, index and base chunk: what every decoding spends first.
 uint64_t fixedBundleBytes(const BundleIndex& index);
 
-// Header + index bytes for `index`: chunks[0] the base, chunks[1 + s] stream s (their
-// lengths and CRCs; offsets and the file size follow from them and are not read).
+// Header + index bytes for `index`: chunks[0] the base, chunks[1 + s] stream s and, with
+// an exact tail, chunks[1 + streamCount()] the tail (their lengths and CRCs; offsets and
+// the file size follow from them and are not read).
 std::vector<uint8_t> writeBundleHeaderAndIndex(const BundleIndex& index);
 // Size of header + index once the first kBundleHeaderSize bytes are known.
 StatusOr<size_t> bundleHeaderAndIndexSize(const uint8_t* data, size_t size);

@@ -7,6 +7,10 @@
 //     feedBundleFile or feedSelective (a byte budget, a region of interest);
 //   - natively, decodeBundleFile and decodeBundleSelective do all of it in one call.
 //
+// A bundle may end with an exact tail, the input mesh itself through Draco (FORMAT.md):
+// the whole-file entry points give that mesh once its bytes are all there (ExactUse), and
+// the surface of the streams otherwise; a damaged tail costs only the tail.
+//
 // Everything but the base chunk's Draco bitstream is portable (native and WebAssembly,
 // patchwave_core). Natively decodeBaseChunk decodes it (patchwave_codec, libdraco); in the
 // browser, Draco's JavaScript decoder does, and its mesh goes to setBaseMesh.
@@ -40,6 +44,9 @@ struct BytesView {
   size_t size = 0;
 };
 StatusOr<BytesView> baseChunkDraco(const uint8_t* chunk, size_t size);
+// The Draco bitstream of the exact tail's chunk (its length and CRC checked against the
+// index; the chunk is the bitstream).
+StatusOr<BytesView> exactTailDraco(const BundleIndex& index, const uint8_t* chunk, size_t size);
 
 // How the decoder builds a surface from what has arrived (BundleDecoder::mesh).
 struct MeshRequest {
@@ -116,8 +123,15 @@ class BundleDecoder {
 struct DecodeReport {
   uint64_t bytesUsed = 0;
   std::vector<uint32_t> damagedStreams;
-  std::vector<std::string> notes;  // one line per damaged stream
+  std::vector<std::string> notes;  // one line per damaged stream (or exact tail)
+  // The surface is the exact mesh: the exact tail, or an exact-only bundle's base.
+  bool exact = false;
 };
+
+// Whether whole-file decoding gives the exact mesh of a bundle with an exact tail: once
+// the tail's bytes are all there (and only at the finest depth), or never (the surface
+// of the streams, the remesh).
+enum class ExactUse : uint8_t { kWhenWhole, kNever };
 
 // A bundle file in memory, or its first `size` bytes: the decoder over its header and
 // index, and the base chunk's Draco bytes (within `size`, their CRC checked) for the
@@ -138,12 +152,15 @@ Status feedBundleFile(BundleDecoder* decoder, const uint8_t* data, size_t size, 
 // (depth 0), the subdivision surface without details, or get `othersBytes` of their
 // streams in the same order.
 enum class OthersMode : uint8_t { kBase, kSubdivision, kBytes };
+// The exact tail comes last: a budget of the whole file, without a region of interest,
+// gets it (`exact`), and the streams' surface is not synthesised then.
 struct SelectiveDecode {
   uint64_t bytes = UINT64_MAX;
   int depth = -1;             // depth of the decoded patches (-1: finest)
   std::vector<uint32_t> roi;  // empty: every patch
   OthersMode others = OthersMode::kBase;
   uint64_t othersBytes = 0;
+  ExactUse exact = ExactUse::kWhenWhole;
 };
 // After setBaseMesh: feeds what `request` grants from the whole file at `data`, and
 // returns the depths to synthesise with (BundleDecoder::mesh).
@@ -154,9 +171,13 @@ StatusOr<MeshRequest> feedSelective(BundleDecoder* decoder, const uint8_t* data,
 
 // The base chunk's mesh.
 StatusOr<TriMesh> decodeBaseChunk(const uint8_t* chunk, size_t size);
-// A whole bundle file, or its first `maxBytes` bytes, at `depth` (-1: finest).
+// The exact tail's mesh, in Draco's vertex and face order.
+StatusOr<TriMesh> decodeExactTail(const BundleIndex& index, const uint8_t* chunk, size_t size);
+// A whole bundle file, or its first `maxBytes` bytes, at `depth` (-1: finest; the exact
+// mesh when `exact` allows and the bytes hold its tail).
 StatusOr<TriMesh> decodeBundleFile(const std::vector<uint8_t>& file, uint64_t maxBytes = UINT64_MAX, int depth = -1,
-                                   DecodeReport* report = nullptr);
+                                   DecodeReport* report = nullptr, ExactUse exact = ExactUse::kWhenWhole);
+// The exact mesh comes with no face patches (facePatch empty).
 StatusOr<PatchMesh> decodeBundleSelective(const std::vector<uint8_t>& file, const SelectiveDecode& request,
                                           DecodeReport* report = nullptr);
 

@@ -1,7 +1,9 @@
 // Encoding a semi-regular mesh into a bundle (patchwave/bundle.h): the base through
 // Draco, the details through the wavelet transform and one embedded zerotree stream per
-// patch and per seam, cut to a rate target. The stages are codec/encode/stages.h.
-// Native only (patchwave_codec: Draco, the surface metric for calibration).
+// patch and per seam, cut to a rate target; and, where the remesh cannot reach the
+// input's fidelity, the exact tail: the input mesh itself through Draco, after every
+// stream. The stages are codec/encode/stages.h. Native only (patchwave_codec: Draco,
+// the surface metric for calibration).
 #pragma once
 
 #include <cstdint>
@@ -22,6 +24,14 @@ enum class Segmentation : uint8_t {
   kOnePatch = 0,  // one patch: the global chain
   kRule1 = 1,     // aggregation rule 1
   kRule2 = 2,     // aggregation rule 2
+};
+
+// Whether a bundle ends with the exact tail (FORMAT.md).
+enum class ExactTail : uint8_t {
+  kAuto,    // when the remesh's PSNR against the input is below exactBelowPsnr (a
+            // semi-regular input that was not remeshed needs none)
+  kAlways,  // always
+  kNever,   // never
 };
 
 // The coding parameters.
@@ -51,6 +61,18 @@ struct EncodeOptions {
   double targetBpv = 0;      // bits per input vertex, whole bundle
   double targetPsnr = 0;     // dB against the reference
   unsigned threads = 0;      // for the surface metric
+  // The exact tail: when, at what Draco quantisation of its positions (Edgebreaker at
+  // speed 0, the smallest: bench_exact_tail), and below what remesh fidelity (the
+  // remesher's target, dB against the input).
+  ExactTail exact = ExactTail::kAuto;
+  int exactBits = 14;
+  double exactBelowPsnr = 80;
+  // With a tail and no rate target, everything before it (header, index, base, streams)
+  // is cut to at most this share of the tail's bytes, so that the bundle costs at most
+  // that much more than the input through Draco alone at the tail's precision; when the
+  // header, index and base alone exceed it, the bundle is exact-only (its base is the
+  // exact mesh, with 0 levels). A rate target cuts the part before the tail instead.
+  double exactPrefixShare = 0.05;
 };
 
 // What the semi-regular mesh was made from, for rates (bits per input vertex), PSNR and
@@ -71,10 +93,26 @@ struct EncodeReport {
   double measuredPsnr = 0;   // measured on the decoded result (when a PSNR target is set)
   double normalShare = 0;    // detail energy along the normal
   uint32_t patches = 0, seams = 0;
+  // The exact mesh: its bytes (the tail's, or an exact-only bundle's base) and PSNR
+  // against the input, and which the bundle holds and why, as a sentence ("exact tail:
+  // 14-bit Draco of the input, 41,230 bytes: the remesh reaches 72.3 dB, below the
+  // 80 dB target"; also when there is none).
+  uint64_t exactBytes = 0;
+  double exactPsnr = 0;
+  std::string exact;
+  bool exactOnly = false;  // the bundle's base is the exact mesh: no streams refine it
   std::vector<std::string> notes;
 };
 
 StatusOr<std::vector<uint8_t>> encodeBundle(const SemiRegularMesh& mesh, const EncodeOptions& options,
                                             const EncodeSource& source = {}, EncodeReport* report = nullptr);
+
+// An exact-only bundle: `mesh` through Draco at options.exactBits as the base, 0 levels,
+// one empty stream. For meshes the remesh cannot help (too small, or that it cannot
+// follow); `why` ends the report's sentence. Fails when Draco's decoded mesh is not one
+// the decoders take (an edge- and vertex-manifold, consistently oriented mesh).
+StatusOr<std::vector<uint8_t>> encodeExactBundle(const TriMesh& mesh, const EncodeOptions& options,
+                                                 const EncodeSource& source, const std::string& why,
+                                                 EncodeReport* report = nullptr);
 
 }  // namespace patchwave
