@@ -89,6 +89,8 @@ const char* chunkKindName(pw::ChunkKind kind) {
       return "patch";
     case pw::ChunkKind::kSeamStream:
       return "seam";
+    case pw::ChunkKind::kExactMesh:
+      return "exact";
   }
   return "unknown";
 }
@@ -134,6 +136,25 @@ val streamObject(const pw::BundleIndex& x, uint32_t s) {
   return out;
 }
 
+// The exact mesh's record (null when there is none): where it is, its precision, size and
+// error against the input; a tail's chunk range and CRC.
+val exactObject(const pw::BundleIndex& x) {
+  if (x.exact.kind == pw::ExactKind::kAbsent) return val::null();
+  val out = val::object();
+  out.set("kind", std::string(x.exact.kind == pw::ExactKind::kTail ? "tail" : "base"));
+  out.set("positionBits", x.exact.positionBits);
+  out.set("vertices", x.exact.vertices);
+  out.set("faces", x.exact.faces);
+  out.set("rms", x.exact.rms);
+  if (const pw::ChunkRecord* tail = x.exactTail()) {
+    out.set("chunk", uint32_t(x.chunks.size() - 1));
+    out.set("offset", double(tail->offset));
+    out.set("length", double(tail->length));
+    out.set("crc32", tail->crc32);
+  }
+  return out;
+}
+
 // The index as a plain object (u64 fields as numbers: exact below 2^53).
 val indexObject(const pw::BundleIndex& x) {
   val out = val::object();
@@ -149,6 +170,7 @@ val indexObject(const pw::BundleIndex& x) {
   out.set("box", box(x.boxMin, x.boxMax));
   out.set("remeshRms", x.remeshRms);
   out.set("remeshHausdorff", x.remeshHausdorff);
+  out.set("exact", exactObject(x));
   out.set("chunks", arrayOf(x.chunks, chunkObject));
   val patches = val::array(), seams = val::array();
   for (uint32_t s = 0; s < x.streamCount(); ++s)
@@ -293,6 +315,22 @@ class BundleDecoderHandle {
                std::to_string(chunk.length);
       if (pw::crc32(scratch_.data(), scratch_.size()) != chunk.crc32) return "base chunk: CRC mismatch";
       auto draco = pw::baseChunkDraco(scratch_.data(), scratch_.size());
+      if (!draco.ok()) return draco.status().message();
+      out.set("offset", double(draco->data - scratch_.data()));
+      out.set("length", double(draco->size));
+      return "";
+    });
+    return error.empty() ? out : errorObject(error);
+  }
+
+  // {offset, length} of the Draco bitstream in the exact tail's chunk, or {error}: the
+  // chunk's length and CRC checked against the index.
+  val checkExactChunk(const val& bytes) {
+    val out = val::object();
+    std::string error = guarded([&]() -> std::string {
+      if (!decoder_) return "no bundle is open";
+      fromTypedArray(bytes, &scratch_);
+      auto draco = pw::exactTailDraco(decoder_->index(), scratch_.data(), scratch_.size());
       if (!draco.ok()) return draco.status().message();
       out.set("offset", double(draco->data - scratch_.data()));
       out.set("length", double(draco->size));
@@ -518,6 +556,7 @@ EMSCRIPTEN_BINDINGS(patchwave) {
       .function("index", &BundleDecoderHandle::index)
       .function("baseRange", &BundleDecoderHandle::baseRange)
       .function("checkBaseChunk", &BundleDecoderHandle::checkBaseChunk)
+      .function("checkExactChunk", &BundleDecoderHandle::checkExactChunk)
       .function("setBaseMesh", &BundleDecoderHandle::setBaseMesh)
       .function("hasBase", &BundleDecoderHandle::hasBase)
       .function("streamsOfPatch", &BundleDecoderHandle::streamsOfPatch)

@@ -9,7 +9,7 @@ export interface Box {
 }
 
 export interface ChunkRecord {
-  kind: 'base' | 'patch' | 'seam';
+  kind: 'base' | 'patch' | 'seam' | 'exact';
   crc32: number;
   /** From the start of the file. */
   offset: number;
@@ -65,6 +65,33 @@ export interface FetchStep {
   bytes: number;
 }
 
+/** The exact mesh (FORMAT.md): the input itself through Draco. */
+export interface ExactRecord {
+  /** 'tail': a chunk after every stream; 'base': an exact-only bundle, whose base is it. */
+  kind: 'tail' | 'base';
+  /** Draco's quantisation of its positions. */
+  positionBits: number;
+  /** Of the mesh Draco decodes. */
+  vertices: number;
+  faces: number;
+  /** RMS surface distance to the input, world units. */
+  rms: number;
+  /** Tail only: its chunk (the last), byte range and CRC. */
+  chunk?: number;
+  offset?: number;
+  length?: number;
+  crc32?: number;
+}
+
+/** The exact mesh decoded: the input's own connectivity, no patches. Plain arrays. */
+export interface ExactGeometry {
+  vertexCount: number;
+  faceCount: number;
+  positions: Float32Array;
+  normals: Float32Array;
+  indices: Uint32Array;
+}
+
 export interface BundleIndex {
   versionMajor: number;
   versionMinor: number;
@@ -78,6 +105,8 @@ export interface BundleIndex {
   box: Box;
   remeshRms: number;
   remeshHausdorff: number;
+  /** The exact mesh, or null. */
+  exact: ExactRecord | null;
   chunks: ChunkRecord[];
   patches: StreamRecord[];
   seams: StreamRecord[];
@@ -170,6 +199,16 @@ export class Bundle {
   damaged?: DamagedStream[];
   /** Set by decodeBundle: the bytes of the file it used. */
   bytesUsed?: number;
+  /** Set by decodeBundle: the exact mesh, when the exact tail was there whole. */
+  exactGeometry?: ExactGeometry | null;
+  /** Set by decodeBundle: why a damaged exact tail was dropped ("patchwave: exact tail (chunk 4) dropped: ..."). */
+  exactError?: string | null;
+  /** The exact mesh's record, or null. */
+  readonly exact: ExactRecord | null;
+  /** Byte range and CRC of the exact tail in the file, or null: what a client fetches last. */
+  readonly exactRange: { offset: number; length: number; crc32: number } | null;
+  /** The exact tail's bytes: checked (length, CRC), Draco-decoded in JavaScript. */
+  decodeExact(chunkBytes: Bytes): Promise<ExactGeometry>;
   /** Counts of a level (0 before the base is set). */
   vertexCount(level: number): number;
   faceCount(level: number): number;
@@ -214,7 +253,7 @@ export interface Patchwave {
   /** A bundle from its header and index bytes. */
   openBundle(headerAndIndex: Bytes): Bundle;
   /** A whole file, or its first maxBytes bytes, fed as the native `patchwave decode` does. */
-  decodeBundle(file: Bytes, options?: { maxBytes?: number }): Promise<Bundle>;
+  decodeBundle(file: Bytes, options?: { maxBytes?: number; exact?: boolean }): Promise<Bundle>;
   buildHierarchy(baseVertexCount: number, faces: ArrayLike<number>, levels: number): Hierarchy;
   /** Bytes the module's allocator has handed out. */
   heapInUse(): number;
@@ -246,7 +285,10 @@ export function loadPatchwave(options?: LoadOptions): Promise<Patchwave>;
 export function fetchGrants(index: BundleIndex, budget: number, allowed?: (stream: number) => boolean): number[];
 
 /** Positions and faces of a Draco mesh, in Draco's order. Throws on bytes Draco refuses. */
-export function decodeDracoMesh(draco: DracoDecoderModule, bytes: Uint8Array): {
+export function decodeDracoMesh(draco: DracoDecoderModule, bytes: Uint8Array, what?: string): {
   positions: Float32Array;
   faces: Uint32Array;
 };
+
+/** Unit area-weighted vertex normals of a float mesh ((0, 0, 1) where they vanish). */
+export function vertexNormals(positions: Float32Array, faces: Uint32Array): Float32Array;

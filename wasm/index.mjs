@@ -13,6 +13,8 @@
 //   bundle.geometryPatches([3, 0, -1]);                // a depth per patch, stitched
 //   const g = bundle.geometry();                       // views on module memory
 //   g.positions; g.normals; g.indices; g.patchIds;
+//   const tail = bundle.exactRange;                    // the exact tail, if any: last
+//   const exact = await bundle.decodeExact(tailBytes); // the input mesh, Draco in JS
 //   bundle.dispose();
 //
 // The bundle format is read by the module alone (codec/bundle/, codec/decode/): sizes,
@@ -99,25 +101,26 @@ async function dracoModule(given) {
 }
 
 // Positions (float32, 3 a vertex) and faces (uint32, 3 a face) of a Draco mesh, in Draco's
-// vertex and face order, exactly as the native decoder reads them.
-export function decodeDracoMesh(draco, bytes) {
+// vertex and face order, exactly as the native decoder reads them. `what` names the mesh
+// in messages.
+export function decodeDracoMesh(draco, bytes, what = 'base mesh') {
   const decoder = new draco.Decoder();
   const mesh = new draco.Mesh();
   let pointer = 0;
   try {
     const status = decoder.DecodeArrayToMesh(bytes, bytes.length, mesh);
-    if (!status.ok() || mesh.ptr === 0) fail(`base mesh: Draco: ${status.error_msg()}`);
+    if (!status.ok() || mesh.ptr === 0) fail(`${what}: Draco: ${status.error_msg()}`);
     const id = decoder.GetAttributeId(mesh, draco.POSITION);
-    if (id < 0) fail('base mesh: no 3-component positions');
+    if (id < 0) fail(`${what}: no 3-component positions`);
     const attribute = decoder.GetAttribute(mesh, id);
-    if (attribute.num_components() !== 3) fail('base mesh: no 3-component positions');
+    if (attribute.num_components() !== 3) fail(`${what}: no 3-component positions`);
     const values = mesh.num_points() * 3;
     const indices = mesh.num_faces() * 3;
     pointer = draco._malloc(Math.max(values, indices) * 4);
     if (!decoder.GetAttributeDataArrayForAllPoints(mesh, attribute, draco.DT_FLOAT32, values * 4, pointer))
-      fail('base mesh: unreadable positions');
+      fail(`${what}: unreadable positions`);
     const positions = new Float32Array(draco.HEAPF32.buffer, pointer, values).slice();
-    if (!decoder.GetTrianglesUInt32Array(mesh, indices * 4, pointer)) fail('base mesh: unreadable faces');
+    if (!decoder.GetTrianglesUInt32Array(mesh, indices * 4, pointer)) fail(`${what}: unreadable faces`);
     const faces = new Uint32Array(draco.HEAPU32.buffer, pointer, indices).slice();
     return { positions, faces };
   } finally {
@@ -125,6 +128,37 @@ export function decodeDracoMesh(draco, bytes) {
     draco.destroy(mesh);
     draco.destroy(decoder);
   }
+}
+
+// Unit area-weighted vertex normals of a float mesh (3 a vertex; (0, 0, 1) where the sum
+// of a vertex's face normals vanishes), as the module computes them for its surfaces.
+export function vertexNormals(positions, faces) {
+  const normals = new Float32Array(positions.length);
+  for (let f = 0; f < faces.length; f += 3) {
+    const a = faces[f] * 3, b = faces[f + 1] * 3, c = faces[f + 2] * 3;
+    const ux = positions[b] - positions[a], uy = positions[b + 1] - positions[a + 1], uz = positions[b + 2] - positions[a + 2];
+    const vx = positions[c] - positions[a], vy = positions[c + 1] - positions[a + 1], vz = positions[c + 2] - positions[a + 2];
+    const n = [uy * vz - uz * vy, uz * vx - ux * vz, ux * vy - uy * vx];
+    for (const v of [a, b, c]) for (let k = 0; k < 3; k++) normals[v + k] += n[k];
+  }
+  for (let i = 0; i < normals.length; i += 3) {
+    const l = Math.hypot(normals[i], normals[i + 1], normals[i + 2]);
+    if (l > 0) {
+      normals[i] /= l; normals[i + 1] /= l; normals[i + 2] /= l;
+    } else {
+      normals[i] = 0; normals[i + 1] = 0; normals[i + 2] = 1;
+    }
+  }
+  return normals;
+}
+
+// The exact mesh as a surface: Draco's positions and faces, vertex normals. Plain arrays
+// (not views on module memory).
+function exactSurface({ positions, faces }) {
+  return {
+    vertexCount: positions.length / 3, faceCount: faces.length / 3,
+    positions, normals: vertexNormals(positions, faces), indices: faces,
+  };
 }
 
 // One bundle being decoded. Made by Patchwave.openBundle().
@@ -175,6 +209,26 @@ export class Bundle {
     const range = result(this.#live().checkBaseChunk(bytes));
     const mesh = decodeDracoMesh(draco, bytes.subarray(range.offset, range.offset + range.length));
     this.setBaseMesh(mesh.positions, mesh.faces);
+  }
+
+  // The exact mesh (FORMAT.md): null, or {kind, positionBits, vertices, faces, rms}: kind
+  // 'tail', the exact tail after every stream (with its chunk, offset, length, crc32), or
+  // 'base', an exact-only bundle whose base (geometry(0)) is the exact mesh.
+  get exact() { return this.#index.exact; }
+  // The exact tail's byte range in the file, [offset, offset + length), or null.
+  get exactRange() {
+    const x = this.#index.exact;
+    return x?.kind === 'tail' ? { offset: x.offset, length: x.length, crc32: x.crc32 } : null;
+  }
+
+  // The exact tail's bytes (as in the file): checked against the index by the module,
+  // decoded by Draco in JavaScript. Returns {vertexCount, faceCount, positions (Float32Array),
+  // normals, indices (Uint32Array)}: the input's own connectivity, no patches.
+  async decodeExact(chunkBytes) {
+    const bytes = asBytes(chunkBytes, 'exact tail');
+    const draco = await this.#pw.draco();
+    const range = result(this.#live().checkExactChunk(bytes));
+    return exactSurface(decodeDracoMesh(draco, bytes.subarray(range.offset, range.offset + range.length), 'exact tail'));
   }
 
   // The base mesh already decoded: float32 x, y, z a vertex and 3 indices a face, in
@@ -299,10 +353,22 @@ export async function loadPatchwave({ wasmBinary, draco } = {}) {
   const module = await createPatchwaveModule({ wasmBinary: wasmBinary ?? (await wasmBytes()) });
   lastModule = module;
   let dracoPromise = null;
+  // The exact tail of a file decoded whole, when its bytes are all there: the surface, or
+  // the message of its damage (it costs only the tail), as native decoding reports it.
+  async function exactOfFile(bundle, bytes) {
+    const tail = bundle.exactRange;
+    if (!tail || tail.offset + tail.length > bytes.length) return {};
+    try {
+      return { geometry: await bundle.decodeExact(bytes.subarray(tail.offset, tail.offset + tail.length)) };
+    } catch (error) {
+      return { error: `patchwave: exact tail (chunk ${bundle.exact.chunk}) dropped: ${error.message.replace(/^patchwave: /, '')}` };
+    }
+  }
   // A whole file in memory, or its first bytes: opened in C++ (header, index, the base
   // chunk's CRC and wrapper), its base decoded by Draco in JavaScript and set, then every
-  // stream fed as far as the bytes go (C++ again: openBundleFile, feedBundleFile).
-  async function decodeFile(file, maxBytes) {
+  // stream fed as far as the bytes go (C++ again: openBundleFile, feedBundleFile), and the
+  // exact tail decoded when it is all there (Draco in JavaScript).
+  async function decodeFile(file, maxBytes, exact) {
     const all = asBytes(file, 'bundle');
     const bytes = all.subarray(0, Math.min(all.length, maxBytes));
     const handle = new module.BundleDecoder();
@@ -316,6 +382,10 @@ export async function loadPatchwave({ wasmBinary, draco } = {}) {
       const report = result(handle.feedFile());
       bundle.damaged = report.damaged.map((s, k) => damagedStream(s, report.notes[k]));
       bundle.bytesUsed = report.bytesUsed;
+      const tail = exact ? await exactOfFile(bundle, bytes) : {};
+      bundle.exactGeometry = tail.geometry ?? null;
+      bundle.exactError = tail.error ?? null;
+      if (tail.geometry) bundle.bytesUsed = bundle.exactRange.offset + bundle.exactRange.length;
       return bundle;
     } catch (error) {
       if (bundle) bundle.dispose();
@@ -361,9 +431,12 @@ export async function loadPatchwave({ wasmBinary, draco } = {}) {
     },
     // A whole bundle file, or its first `maxBytes` bytes, as the native `patchwave decode`
     // reads it: header and index, base, then whatever of each stream is there. A damaged
-    // stream costs only its own details: it is dropped and listed in `bundle.damaged`.
-    async decodeBundle(file, { maxBytes = Infinity } = {}) {
-      return decodeFile(file, maxBytes);
+    // stream costs only its own details: it is dropped and listed in `bundle.damaged`. With
+    // its exact tail whole, `bundle.exactGeometry` is the exact mesh (as decodeExact()
+    // gives it; `exact: false` skips it, as `decode --progressive` does); a damaged tail is
+    // dropped, `bundle.exactError` saying why.
+    async decodeBundle(file, { maxBytes = Infinity, exact = true } = {}) {
+      return decodeFile(file, maxBytes, exact);
     },
     buildHierarchy(baseVertexCount, faces, levels) {
       const handle = new module.Hierarchy(baseVertexCount, Uint32Array.from(faces), levels);

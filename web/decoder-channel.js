@@ -13,6 +13,9 @@
 //   base {bytes}                            based {ms, counts}, then geometry
 //   feed {stream, bytes, end}               geometry (later), or streamError {stream, message}
 //   suppress {streams}                      streams shown without details (kept, re-fed later)
+//   exact {bytes}                           geometry {exact: true} (the exact tail's mesh),
+//                                             or exactError {message}
+//   progressive                             the streams' surface again, after the exact mesh
 //   target {depth}                          finest depth to show
 //   ack                                     the last geometry is shown: send the next
 //   close
@@ -21,7 +24,7 @@
 // level deeper at a time and only once the page acknowledged the one before.
 export class DecoderChannel {
   // slot: the loader's worker {worker, users, listeners, readyMs}; handlers: {opened,
-  // based, geometry, streamError, error}, each called with the worker's message.
+  // based, geometry, streamError, exactError, error}, each called with the worker's message.
   constructor(slot, id, handlers) {
     this.slot = slot;
     this.id = id;
@@ -55,6 +58,8 @@ export class DecoderChannel {
   setBase(bytes) { this.post({ type: 'base', bytes }, [bytes.buffer]); }
   feed(stream, bytes, end) { this.post({ type: 'feed', stream, bytes, end }, [bytes.buffer]); }
   suppress(streams) { this.post({ type: 'suppress', streams }); }
+  exact(bytes) { this.post({ type: 'exact', bytes }, [bytes.buffer]); }
+  progressive() { this.post({ type: 'progressive' }); }
   target(depth) { this.post({ type: 'target', depth }); }
   ack() { this.post({ type: 'ack' }); }
 

@@ -12,15 +12,22 @@
 // progressively and fed to the decoder as it arrives. If the server ignores Range (200),
 // that one response is the whole file and is read progressively instead.
 //
+// The exact tail (the input mesh through Draco, last in the file) is fetched when the
+// model is asked for it (setExact, the `exact` setting) or, by default, once every stream
+// the view wants is in and the remesh's error, projected, is still above pixelThreshold;
+// then it replaces the streams' surface (no patches: patch colours and the region of
+// interest are off while it is shown).
+//
 // Events: 'bounds' {box}, 'index', 'base' (first render), 'geometry' (each new surface),
 // 'change' (the surface moved: render again), 'progress' (bytes), 'streamerror' {stream,
-// patches, message}, 'error' {error, fatal}, 'complete' (nothing more to fetch for the
-// current view).
+// patches, message}, 'exact' (the exact mesh is shown), 'exacterror' {message}, 'error'
+// {error, fatal}, 'complete' (nothing more to fetch for the current view).
 import {
   BufferAttribute, BufferGeometry, Color, DoubleSide, Frustum, Matrix4, Mesh,
   MeshLambertMaterial, Sphere, Box3, Vector2, Vector3,
 } from 'three';
-import { streamsOf, plan, culled } from './scheduler.js';
+import { streamsOf, plan, culled, errorAt } from './scheduler.js';
+import { choiceOf } from './settings.js';
 import { RangeFetcher } from './range-fetcher.js';
 import { DecoderChannel } from './decoder-channel.js';
 import { StreamAssembler } from './stream-assembler.js';
@@ -36,6 +43,11 @@ export class PatchwaveModel extends Mesh {
     this.maxDepth = this.settings.maxDepth;              // the finest level to show
     this.morphMs = this.settings.morphMs;                // geomorph duration between two surfaces
     this.pixelThreshold = this.settings.pixelThreshold;  // stop refining below this error on screen
+    this.exactMode = this.settings.exact;                // 'auto' | 'always' | 'never'
+    this.exactRequested = false;  // the exact tail is wanted: fetched, or on its way to the worker
+    this.exactChunk = null;       // its bytes once whole (kept: shown again after 'never')
+    this.exactShown = false;      // the exact mesh is the surface on screen
+    this.exactFailed = false;     // it was damaged, or the network would not bring it
     this.index = null;
     this.streams = [];          // the scheduler's records (scheduler.js streamsOf)
     this.roi = new Set();
@@ -46,7 +58,7 @@ export class PatchwaveModel extends Mesh {
     this.stats = {
       bytesLoaded: 0, fileSize: 0, requests: 0, depth: -1, levels: 0, faces: 0, vertices: 0,
       decodeMs: 0, decodeMsTotal: 0, longestScriptMs: 0, bitsPerVertex: 0, firstRenderMs: 0, firstRenderBytes: 0,
-      fullDetailMs: 0, started: 0, inFlight: 0, rangeMode: 'unknown',
+      fullDetailMs: 0, started: 0, inFlight: 0, rangeMode: 'unknown', exact: false,
     };
     this.fetcher = new RangeFetcher(url, this.settings, {
       stats: this.stats,
@@ -73,8 +85,30 @@ export class PatchwaveModel extends Mesh {
   }
 
   // ---- public controls -------------------------------------------------------------
+  // The exact mesh: 'always' (or true), 'never' (or false), 'auto' (the `exact` setting's
+  // default: when the view needs more than the remesh holds). See the top of this file.
+  setExact(mode) {
+    this.exactMode = choiceOf('exact', mode);
+    if (this.exactMode === 'never' && (this.exactShown || this.exactRequested)) {
+      // Back to the streams' surface: the worker sends it again, at the depth shown.
+      this.exactRequested = false;
+      this.fetcher.abort('exact', false);
+      if (this.exactShown) this.channel?.progressive();
+      this.exactShown = false;
+      this.stats.exact = this.index?.exact?.kind === 'base';
+      this.stats.fullDetailMs = 0;
+    }
+    this.pump();
+    this.checkComplete();
+    return this;
+  }
+  // The bundle ends with an exact tail.
+  get hasExactTail() { return this.index?.exact?.kind === 'tail'; }
+
   // The patches to refine first (a patch number, an array of them, or null for none).
+  // Off while the exact mesh is shown (it has no patches).
   setROI(patches) {
+    if (this.exactShown) return this;
     this.roi = new Set(patches == null ? [] : [].concat(patches));
     this.stats.roiRequestIndex = this.requestLog.length;  // requests made from here on
     this.abortUnwanted(true);
@@ -116,10 +150,11 @@ export class PatchwaveModel extends Mesh {
     return s ? this.assembler.received[s.stream] : 0;
   }
 
-  // The patch under a raycast hit (an Intersection with this mesh), or -1.
+  // The patch under a raycast hit (an Intersection with this mesh), or -1 (also while the
+  // exact mesh is shown).
   patchAt(hit) {
     const ids = this.geometry.getAttribute('patch');
-    if (!hit || !hit.face || !ids) return -1;
+    if (!hit || !hit.face || !ids || this.exactShown) return -1;
     return ids.getX(hit.face.a);
   }
 
@@ -131,6 +166,7 @@ export class PatchwaveModel extends Mesh {
       based: (m) => { this.stats.baseMs = m.ms; this.counts = m.counts; },
       geometry: (m) => this.timed(() => this.applyGeometry(m)),
       streamError: (m) => this.timed(() => this.onStreamError(m)),
+      exactError: (m) => this.timed(() => this.failExact(m.message)),
       error: (m) => this.fail(new Error(`${this.url}: ${m.stage ? `${m.stage}: ` : ''}${m.message}`), !this.stats.firstRenderMs),
     });
     this.fetchFirst();
@@ -206,7 +242,7 @@ export class PatchwaveModel extends Mesh {
   deliver(offset, bytes) {
     if (this.disposed) return;
     this.dispatchEvent({ type: 'progress' });
-    const { base, feeds } = this.assembler.take(offset, bytes);
+    const { base, feeds, exact } = this.assembler.take(offset, bytes);
     if (!this.assembler.known) {
       // Before the index is open (the response that brings it may be the whole file).
       if (this.prefix?.headerAndIndexSize) this.tryOpen();
@@ -215,6 +251,11 @@ export class PatchwaveModel extends Mesh {
     }
     if (base) this.channel.setBase(base);
     for (const f of feeds) this.channel.feed(f.stream, f.bytes, f.end);
+    if (exact) {
+      this.exactChunk = exact;
+      if (this.exactRequested) this.sendExact();
+      else this.checkComplete();  // the whole file came: the tail is there if wanted
+    }
   }
 
   // The index is open: the streams are known, the bytes kept meanwhile are handed on, and
@@ -225,8 +266,10 @@ export class PatchwaveModel extends Mesh {
     this.stats.levels = index.levels;
     this.stats.fileSize = index.fileSize;
     if (!this.boundsSent) this.sendBounds(index.box);
+    this.stats.exact = index.exact?.kind === 'base';  // an exact-only bundle: its base is the exact mesh
     this.dispatchEvent({ type: 'index', index });
-    for (const [offset, bytes] of this.assembler.setTable(baseRange, this.streams)) this.deliver(offset, bytes);
+    const tail = this.hasExactTail ? { offset: index.exact.offset, length: index.exact.length } : null;
+    for (const [offset, bytes] of this.assembler.setTable(baseRange, this.streams, tail)) this.deliver(offset, bytes);
     const have = this.assembler.baseHave;
     if (!this.fetcher.wholeFile && have < baseRange.length) {
       this.fetcher.fetch(baseRange.offset + have, baseRange.offset + baseRange.length)
@@ -249,6 +292,82 @@ export class PatchwaveModel extends Mesh {
   onStreamError(m) {
     const s = this.streams.find((x) => x.stream === m.stream);
     if (s) this.failStream(s, m.message);
+  }
+
+  // ---- the exact tail ----------------------------------------------------------------
+  // Whether the exact mesh is wanted now: always, or (auto) once every stream is in and
+  // the view still needs more than the streams' surface holds.
+  exactWanted() {
+    if (!this.hasExactTail || this.exactMode === 'never' || this.exactFailed) return false;
+    return this.exactMode === 'always' || (this.streamsIn() && this.residualErrorPx() > this.pixelThreshold);
+  }
+
+  // The error of the streams' surface against the input, projected at the model's nearest
+  // distance: the remesh's error and what the visible streams still lack (squares add).
+  residualErrorPx() {
+    if (!this.view) return Infinity;
+    const hidden = new Set(this.culledStreams());
+    let squared = (this.index.remeshRms ?? 0) ** 2;
+    for (const s of this.streams) if (!hidden.has(s.id)) squared += errorAt(s, this.assembler.received[s.stream]) ** 2;
+    const { min, max } = this.index.box;
+    const c = [0, 1, 2].map((i) => (min[i] + max[i]) / 2);
+    const r = Math.hypot(...[0, 1, 2].map((i) => (max[i] - min[i]) / 2));
+    const dist = Math.max(1e-9, Math.hypot(...[0, 1, 2].map((i) => c[i] - this.view.eye[i])) - r);
+    return (Math.sqrt(squared) * this.view.focalPx) / dist;
+  }
+
+  // Fetches the exact tail when it is wanted (once); it goes to the worker once whole.
+  maybeFetchExact() {
+    if (this.exactShown || this.exactRequested || !this.exactWanted()) return;
+    this.exactRequested = true;
+    if (this.exactChunk) return this.sendExact();
+    if (this.fetcher.wholeFile) return;  // it comes with the rest (deliver sends it)
+    const { offset, length } = this.index.exact;
+    this.fetcher.fetch(offset + this.assembler.exactHave, offset + length, { key: 'exact', retry: true }).catch((error) => {
+      if (error.name !== 'AbortError') this.failExact(`network: ${error.message}`);
+    });
+  }
+
+  sendExact() {
+    if (this.exactMode !== 'never') this.channel.exact(this.exactChunk.slice());
+  }
+
+  // A damaged exact tail costs only the tail: the streams' surface stays.
+  failExact(message) {
+    this.exactFailed = true;
+    this.exactRequested = false;
+    this.errors.push({ stream: 'exact', patches: [], message });
+    this.dispatchEvent({ type: 'exacterror', message });
+    this.pump();
+  }
+
+  // The exact mesh from the worker: its own faces in the buffers, no morph (the
+  // connectivity is the input's), one colour.
+  applyExact(m) {
+    this.channel.ack();
+    if (this.exactMode === 'never') {  // set aside meanwhile
+      this.channel.progressive();
+      return;
+    }
+    const g = this.geometry;
+    this.ensureCapacity(m.vertexCount, m.faceCount);
+    g.index.array.set(m.indices);
+    markRange(g.index, m.indices.length);
+    g.attributes.patch.array.set(m.patchIds);
+    g.setDrawRange(0, m.indices.length);
+    this.shownVertices = m.vertexCount;
+    this.morph = null;
+    g.attributes.position.array.set(m.positions);
+    g.attributes.normal.array.set(m.normals);
+    markRange(g.attributes.position, m.positions.length);
+    markRange(g.attributes.normal, m.normals.length);
+    this.exactShown = true;
+    this.stats.exact = true;
+    this.updateColors();
+    this.noteSurface(m);
+    this.dispatchEvent({ type: 'exact' });
+    this.dispatchEvent({ type: 'change' });
+    this.checkComplete();
   }
 
   // The model's own main-thread work is timed: stats.longestScriptMs (its longest handler).
@@ -294,6 +413,8 @@ export class PatchwaveModel extends Mesh {
   // A surface from the worker: a new depth (faces, patch ids, the morph from the coarser
   // surface), or better positions at the same depth (a morph from what is shown now).
   applyGeometry(m) {
+    if (m.exact) return this.applyExact(m);
+    if (this.exactShown) return this.channel.ack();  // sent before the exact mesh: stale
     const g = this.geometry;
     const n = m.vertexCount * 3;
     if (m.indices) {
@@ -349,14 +470,15 @@ export class PatchwaveModel extends Mesh {
     const color = g.getAttribute('color');
     const ids = g.getAttribute('patch');
     if (!color || !ids) return;
-    const bad = new Set(this.errors.flatMap((e) => e.patches));
+    const bad = new Set(this.exactShown ? [] : this.errors.flatMap((e) => e.patches));
     // One colour a patch, computed once; then a plain copy per vertex.
     const palette = new Map();
     const c = new Color();
     const colourOf = (p) => {
       let rgb = palette.get(p);
       if (!rgb) {
-        if (bad.has(p)) c.setRGB(0.9, 0.25, 0.2);
+        if (this.exactShown) c.setRGB(0.85, 0.85, 0.85);  // no patches: one colour
+        else if (bad.has(p)) c.setRGB(0.9, 0.25, 0.2);
         else if (this.patchColors) c.setHSL(((p * 0.618034) % 1), 0.55, this.roi.has(p) ? 0.7 : 0.55);
         else if (this.roi.has(p)) c.setRGB(1, 0.93, 0.75);
         else c.setRGB(0.85, 0.85, 0.85);
@@ -462,7 +584,12 @@ export class PatchwaveModel extends Mesh {
   // Starts requests while fewer than maxInFlight are open.
   pump() {
     if (this.disposed || this.fetcher.wholeFile || !this.assembler.baseDone || !this.stats.firstRenderMs || !this.view) return;
-    if (this.maxDepth <= 0) return;  // the base alone is shown: details would not be used
+    this.maybeFetchExact();
+    // The base alone is shown, or the exact mesh will be: details would not be used.
+    if (this.maxDepth <= 0 || this.exactShown || (this.exactRequested && this.exactMode === 'always')) {
+      this.checkComplete();
+      return;
+    }
     const ranked = this.ranked();
     // While a region of interest is still loading, fetch nothing else.
     const roiPending = this.roi.size && ranked.some((w) => w.roi);
@@ -477,13 +604,24 @@ export class PatchwaveModel extends Mesh {
     this.checkComplete();
   }
 
-  // Nothing in flight, nothing wanted, no morph running, at the finest depth.
+  // Every stream the view wants is in: nothing in flight, nothing wanted, at the finest depth.
+  streamsIn() {
+    if (this.stats.depth < this.stats.levels) return false;
+    if (this.fetcher.wholeFile) return this.stats.bytesLoaded >= this.stats.fileSize && !this.stats.inFlight;
+    return !(this.fetcher.inflight.size || this.stats.inFlight || !this.view || this.ranked().length);
+  }
+
+  // Nothing in flight, nothing wanted, no morph running, at the finest depth; and the
+  // exact mesh shown if it is wanted (the view may want it only now).
   checkComplete() {
     if (this.stats.fullDetailMs || !this.stats.firstRenderMs || this.morph) return;
-    if (this.stats.depth < this.stats.levels) return;
-    if (this.fetcher.wholeFile) {
-      if (this.stats.bytesLoaded < this.stats.fileSize || this.stats.inFlight) return;
-    } else if (this.fetcher.inflight.size || this.stats.inFlight || !this.view || this.ranked().length) return;
+    if (this.exactShown) {
+      if (this.fetcher.inflight.size || this.stats.inFlight) return;
+    } else {
+      if (!this.streamsIn() && !(this.exactRequested && this.exactMode === 'always')) return;
+      this.maybeFetchExact();
+      if (this.exactRequested) return;  // complete once it is shown
+    }
     this.stats.fullDetailMs = performance.now() - this.stats.started;
     this.stats.fullDetailBytes = this.stats.bytesLoaded;
     this.dispatchEvent({ type: 'complete' });

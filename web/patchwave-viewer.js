@@ -5,7 +5,9 @@
 // bar and error messages. Attributes: src, wasm-path, decoder-path (Draco's decoder),
 // worker-limit, max-in-flight, index-guess (bytes of the first request), pixel-threshold
 // (stop refining a stream once its error projects below this many pixels; default 0.5,
-// 0 fetches everything), max-depth (the finest level shown), background.
+// 0 fetches everything), max-depth (the finest level shown), exact (auto|always|never:
+// the bundle's exact tail, the input through Draco; auto when the view needs more than
+// the remesh holds), background.
 // Properties: model (the PatchwaveModel), loader, renderer, camera, controls.
 import {
   AmbientLight, Box3, Color, DirectionalLight, PerspectiveCamera, Raycaster, Scene, Vector2, Vector3,
@@ -17,7 +19,7 @@ import { PatchwaveLoader, DEFAULT_SETTINGS } from './patchwave-loader.js';
 // Attributes that are the loader's settings (settings.js): kept for later models once set.
 const LOADER_ATTRIBUTES = { 'worker-limit': 'workerLimit', 'max-in-flight': 'maxInFlight', 'index-guess': 'indexGuess' };
 // Attributes of one model: their default when the attribute is gone.
-const MODEL_ATTRIBUTES = { 'pixel-threshold': 'pixelThreshold', 'max-depth': 'maxDepth' };
+const MODEL_ATTRIBUTES = { 'pixel-threshold': 'pixelThreshold', 'max-depth': 'maxDepth', exact: 'exact' };
 
 const STYLE = `
 :host { display: block; position: relative; width: 100%; height: 480px; overflow: hidden;
@@ -36,7 +38,7 @@ canvas { display: block; width: 100%; height: 100%; outline: none; }
 `;
 
 export class PatchwaveViewerElement extends HTMLElement {
-  static get observedAttributes() { return ['src']; }
+  static get observedAttributes() { return ['src', 'exact']; }
 
   constructor() {
     super();
@@ -47,6 +49,7 @@ export class PatchwaveViewerElement extends HTMLElement {
         <label><input type="checkbox" name="colors"> patch colours</label>
         <label><input type="checkbox" name="wireframe"> wireframe</label>
         <label><input type="checkbox" name="smooth"> smooth patches: subdivision only</label>
+        <label hidden><input type="checkbox" name="exact"> exact mesh</label>
       </div>
       <div class="messages" part="messages"></div>
       <div class="bar" part="progress"><div></div></div>`;
@@ -88,6 +91,7 @@ export class PatchwaveViewerElement extends HTMLElement {
       this.invalidate();
     });
     this.toggles.smooth.addEventListener('change', () => this.model?.setSmoothSubdivisionOnly(this.toggles.smooth.checked));
+    this.toggles.exact.addEventListener('change', () => this.model?.setExact(this.toggles.exact.checked ? 'always' : 'never'));
     this.setupPicking();
     this.resizeObserver = new ResizeObserver(() => this.resize());
     this.resizeObserver.observe(this);
@@ -109,6 +113,7 @@ export class PatchwaveViewerElement extends HTMLElement {
 
   attributeChangedCallback(name, old, value) {
     if (name === 'src' && this.renderer && value && value !== old) this.open(value);
+    if (name === 'exact' && this.model && value !== old) this.model.setExact(value ?? DEFAULT_SETTINGS.exact);
   }
 
   open(src) {
@@ -142,6 +147,18 @@ export class PatchwaveViewerElement extends HTMLElement {
     model.addEventListener('bounds', ({ box }) => this.frameModel({ box }));
     model.addEventListener('index', () => {
       if (this.toggles.smooth.checked) model.setSmoothSubdivisionOnly(true);
+      // The exact mesh's toggle, for a bundle with an exact tail: checked while it is shown.
+      const label = this.toggles.exact.parentElement;
+      label.hidden = !model.hasExactTail;
+      if (model.hasExactTail) label.lastChild.textContent = ` exact mesh (${(model.index.exact.length / 1024).toFixed(1)} KiB)`;
+    });
+    model.addEventListener('exact', () => {
+      this.toggles.exact.checked = true;
+      this.dispatchEvent(new CustomEvent('exact', { detail: model }));
+    });
+    model.addEventListener('exacterror', (e) => {
+      this.errorLines.set('exact', `exact tail: ${e.message} — the streams' surface stays`);
+      this.renderMessages();
     });
     model.addEventListener('streamerror', (e) => {
       const which = e.patches.length ? `patch${e.patches.length > 1 ? 'es' : ''} ${e.patches.join(', ')}` : e.stream;
@@ -232,11 +249,14 @@ export class PatchwaveViewerElement extends HTMLElement {
     const kb = (b) => (b / 1024).toFixed(1);
     // Frames drawn in the last second (drawing is on demand: 0 while nothing changes).
     const fps = this.frames.length;
-    const roi = this.model.roi.size ? [...this.model.roi].join(', ') : 'none';
+    const roi = s.exact ? 'off (exact mesh)' : this.model.roi.size ? [...this.model.roi].join(', ') : 'none';
+    const x = this.model.index?.exact;
+    const surface = s.exact ? `exact (${x?.positionBits}-bit Draco of the input)` : `streams${x?.kind === 'tail' ? ' (exact tail not shown)' : ''}`;
     this.hud.textContent =
       `bytes      ${kb(s.bytesLoaded)} / ${kb(s.fileSize)} KiB\n` +
       `bits/vert  ${s.bitsPerVertex.toFixed(2)}\n` +
       `triangles  ${s.faces.toLocaleString('en')}  (depth ${Math.max(0, s.depth)}/${s.levels})\n` +
+      `surface    ${surface}\n` +
       `decode     ${s.decodeMs.toFixed(1)} ms (total ${s.decodeMsTotal.toFixed(0)} ms)\n` +
       `fps        ${fps.toFixed(0)}${fps ? '' : ' (idle)'}\n` +
       `requests   ${s.requests} (${s.inFlight} open)  ${s.rangeMode}\n` +

@@ -71,6 +71,8 @@ class Decoding {
     this.suppressed = new Set();
     this.failed = new Set();
     this.vertexCount = 0;       // of the last geometry sent
+    this.exactShown = false;    // the exact mesh was sent last: the streams' surfaces wait
+    this.exactLeft = false;     // ... and the page wants them again
   }
 
   feed(stream, pieces, end) {
@@ -100,9 +102,11 @@ function parentEdges(indices, coarseVertices, vertices) {
 }
 
 function sendGeometry(b) {
-  if (!b.dirty || b.waiting || !b.bundle.hasBase) return;
+  if (!b.dirty || b.waiting || !b.bundle.hasBase || b.exactShown) return;
   const started = performance.now();
-  const depth = b.depth < 0 ? 0 : Math.min(b.target, b.depth + 1);
+  // One level deeper at a time, from the base; straight to the target after the exact mesh.
+  const depth = b.depth < 0 ? (b.exactLeft ? b.target : 0) : Math.min(b.target, b.depth + 1);
+  b.exactLeft = false;
   const g = b.bundle.geometry(depth);
   const positions = g.positions.slice();
   const normals = g.normals.slice();
@@ -145,24 +149,6 @@ function schedule(b) {
   }, 0);
 }
 
-// Unit area-weighted vertex normals of a float mesh (the preview's; the decoder's own
-// surfaces come with theirs).
-function vertexNormals(positions, faces) {
-  const normals = new Float32Array(positions.length);
-  for (let f = 0; f < faces.length; f += 3) {
-    const a = faces[f] * 3, b = faces[f + 1] * 3, c = faces[f + 2] * 3;
-    const ux = positions[b] - positions[a], uy = positions[b + 1] - positions[a + 1], uz = positions[b + 2] - positions[a + 2];
-    const vx = positions[c] - positions[a], vy = positions[c + 1] - positions[a + 1], vz = positions[c + 2] - positions[a + 2];
-    const n = [uy * vz - uz * vy, uz * vx - ux * vz, ux * vy - uy * vx];
-    for (const v of [a, b, c]) for (let k = 0; k < 3; k++) normals[v + k] += n[k];
-  }
-  for (let i = 0; i < normals.length; i += 3) {
-    const l = Math.hypot(normals[i], normals[i + 1], normals[i + 2]) || 1;
-    normals[i] /= l; normals[i + 1] /= l; normals[i + 2] /= l;
-  }
-  return normals;
-}
-
 // The base chunk before the index is open: Draco's mesh is the depth-0 surface (the same
 // vertices and faces the decoder builds from it), drawn at once. Unchecked data is not
 // shown: the chunk's CRC (the index's, read early) and Draco's own checks must pass.
@@ -176,7 +162,7 @@ async function preview(id, bytes, crc) {
     return;  // not a base chunk after all: the index will say what is wrong
   }
   const { positions, faces } = api.decodeDracoMesh(await pw.draco(), bytes.subarray(inner.offset, inner.offset + inner.length));
-  const normals = vertexNormals(positions, faces);
+  const normals = api.vertexNormals(positions, faces);
   const patchIds = new Uint16Array(positions.length / 3);
   post({
     type: 'geometry', bundle: id, preview: true, depth: 0, vertexCount: positions.length / 3, faceCount: faces.length / 3,
@@ -225,11 +211,46 @@ async function setBase(b, { bytes }) {
   schedule(b);
 }
 
+// The exact tail's chunk (FORMAT.md): checked by the module, decoded by Draco, sent as a
+// surface of its own (the input's connectivity: no patches). The streams' surfaces wait
+// until the page asks for them again ('progressive'). A damaged tail costs only the tail.
+async function exact(b, { bytes }) {
+  const started = performance.now();
+  let g;
+  try {
+    g = await b.bundle.decodeExact(bytes);
+  } catch (error) {
+    post({ type: 'exactError', bundle: b.id, message: error.message });
+    return;
+  }
+  b.exactShown = true;
+  clearTimeout(b.timer);
+  b.timer = 0;
+  const patchIds = new Uint16Array(g.vertexCount);
+  post({
+    type: 'geometry', bundle: b.id, exact: true, depth: b.bundle.levels, vertexCount: g.vertexCount,
+    faceCount: g.faceCount, positions: g.positions, normals: g.normals, indices: g.indices, patchIds,
+    decodeMs: performance.now() - started,
+  }, [g.positions.buffer, g.normals.buffer, g.indices.buffer, patchIds.buffer]);
+}
+
+// Back to the streams' surface after the exact mesh: sent anew from the base up.
+function progressive(b) {
+  if (!b.exactShown) return;
+  b.exactShown = false;
+  b.exactLeft = true;
+  b.waiting = false;
+  b.depth = -1;
+  schedule(b);
+}
+
 // Messages about one open bundle.
 const onBundle = {
   base: setBase,
   feed,
   suppress,
+  exact,
+  progressive,
   target(b, { depth }) {
     b.target = Math.max(0, Math.min(b.bundle.levels, depth));
     schedule(b);

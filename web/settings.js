@@ -26,7 +26,14 @@ export const DEFAULT_SETTINGS = Object.freeze({
   maxDepth: Infinity,
   // Decoding workers; each serves several models.
   workerLimit: 2,
+  // The exact tail (the input through Draco, when the bundle has one): 'auto' fetches it
+  // once every wanted stream is in and the remesh's error still projects above
+  // pixelThreshold; 'always' right after the base; 'never' keeps the streams' surface.
+  exact: 'auto',
 });
+
+// Settings that are one of a few words, and those words.
+const CHOICES = { exact: ['auto', 'always', 'never'] };
 
 // Settings counted in whole units, and the least each may be (as the loader's setters
 // always clamped them).
@@ -37,7 +44,15 @@ export function withSettings(settings, changes) {
   const out = { ...settings };
   for (const [name, value] of Object.entries(changes ?? {})) {
     if (!(name in DEFAULT_SETTINGS)) throw new Error(`patchwave: unknown setting ${name}`);
-    out[name] = name in WHOLE ? Math.max(WHOLE[name], Number(value) | 0) : Number(value);
+    if (name in CHOICES) out[name] = choiceOf(name, value);
+    else out[name] = name in WHOLE ? Math.max(WHOLE[name], Number(value) | 0) : Number(value);
   }
   return out;
+}
+
+// `value` as one of the words of setting `name` (true and false: 'always' and 'never').
+export function choiceOf(name, value) {
+  const word = value === true ? 'always' : value === false ? 'never' : String(value);
+  if (!CHOICES[name].includes(word)) throw new Error(`patchwave: ${name} must be ${CHOICES[name].join(', ')}, not ${value}`);
+  return word;
 }

@@ -2,20 +2,24 @@
 // order they arrive, into what the decoder takes. Before the chunk table is known it
 // keeps every piece. Then it gives the base chunk whole, once, and each stream's bytes
 // in order from where that stream stands (a stream's pieces before the base is out
-// wait for it: the decoder needs the base first). Offsets and lengths are the module's
-// (the index's chunk table); nothing here reads the format. No three.js: Node tests it.
+// wait for it: the decoder needs the base first), and the exact tail whole, once.
+// Offsets and lengths are the module's (the index's chunk table); nothing here reads
+// the format. No three.js: Node tests it.
 export class StreamAssembler {
   constructor() {
     this.pending = [];     // [offset, bytes] of the file, kept until the chunk table is known
-    this.base = null;      // {offset, length} of the base chunk
-    this.basePieces = [];  // the base chunk's bytes so far, in order
-    this.baseHave = 0;
-    this.baseDone = false;
+    this.base = null;      // the base chunk {offset, length, pieces (its bytes so far), have, done}
     this.streams = [];     // {stream, offset, length} by stream number
     this.received = [];    // bytes of each stream given out (or waiting for the base)
     this.failed = [];      // streams given up: their bytes are no longer taken
     this.held = [];        // {stream, bytes, end} taken before the base was out
+    this.exact = null;     // the exact tail's chunk, as the base's, if there is one
   }
+
+  get baseHave() { return this.base?.have ?? 0; }
+  get baseDone() { return this.base?.done ?? false; }
+  // Bytes of the exact tail received (0 without one).
+  get exactHave() { return this.exact?.have ?? 0; }
 
   get known() { return this.base !== null; }
 
@@ -36,10 +40,12 @@ export class StreamAssembler {
     return out;
   }
 
-  // The chunk table: the base's range, and each stream's ({stream, offset, length}).
-  // Returns what was kept meanwhile, for take() in the order it came.
-  setTable(base, streams) {
-    this.base = { offset: base.offset, length: base.length };
+  // The chunk table: the base's range, each stream's ({stream, offset, length}) and the
+  // exact tail's ({offset, length}, or null). Returns what was kept meanwhile, for take()
+  // in the order it came.
+  setTable(base, streams, exact = null) {
+    this.base = wholeChunk(base);
+    this.exact = exact ? wholeChunk(exact) : null;
     this.streams = [];
     for (const s of streams) this.streams[s.stream] = { stream: s.stream, offset: s.offset, length: s.length };
     this.received = this.streams.map(() => 0);
@@ -51,13 +57,15 @@ export class StreamAssembler {
 
   // Bytes [offset, offset + bytes.length) of the file. Before the chunk table: kept.
   // After: {base (the whole base chunk, the first time it is complete, else null),
-  // feeds: [{stream, bytes, end (the stream's last byte is in)}]}, in the order to give them.
+  // feeds: [{stream, bytes, end (the stream's last byte is in)}], in the order to give
+  // them, exact (the whole exact tail, the first time it is complete, else null)}.
   take(offset, bytes) {
     if (!this.known) {
       this.pending.push([offset, bytes.slice()]);
-      return { base: null, feeds: [] };
+      return { base: null, feeds: [], exact: null };
     }
-    const base = this.takeBase(offset, bytes);
+    const exact = this.exact ? takeWhole(this.exact, offset, bytes) : null;
+    const base = takeWhole(this.base, offset, bytes);
     const feeds = [];
     const end = offset + bytes.length;
     for (const s of this.streams) {
@@ -70,32 +78,11 @@ export class StreamAssembler {
     }
     if (!this.baseDone) {
       this.held.push(...feeds);
-      return { base, feeds: [] };
+      return { base, feeds: [], exact };
     }
     const out = this.held.concat(feeds);
     this.held = [];
-    return { base, feeds: out };
-  }
-
-  // The next bytes of the base chunk, if these hold them; the chunk once it is whole.
-  takeBase(offset, bytes) {
-    if (this.baseDone) return null;
-    const { offset: at, length } = this.base;
-    const from = at + this.baseHave;
-    if (offset > from || offset + bytes.length <= from) return null;
-    const piece = bytes.slice(from - offset, Math.min(bytes.length, at + length - offset));
-    this.basePieces.push(piece);
-    this.baseHave += piece.length;
-    if (this.baseHave < length) return null;
-    this.baseDone = true;
-    const whole = new Uint8Array(length);
-    let k = 0;
-    for (const p of this.basePieces) {
-      whole.set(p, k);
-      k += p.length;
-    }
-    this.basePieces = [];
-    return whole;
+    return { base, feeds: out, exact };
   }
 
   // Stream `stream` is given up: its bytes are not taken any more (nor those held).
@@ -103,4 +90,30 @@ export class StreamAssembler {
     this.failed[stream] = true;
     this.held = this.held.filter((f) => f.stream !== stream);
   }
+}
+
+// A chunk the decoder takes whole (the base, the exact tail): its range, its bytes so far.
+function wholeChunk({ offset, length }) {
+  return { offset, length, pieces: [], have: 0, done: false };
+}
+
+// The next bytes of a whole-taken chunk, if [offset, offset + bytes.length) holds them;
+// its bytes in one array once it is complete, the first time.
+function takeWhole(chunk, offset, bytes) {
+  if (chunk.done) return null;
+  const from = chunk.offset + chunk.have;
+  if (offset > from || offset + bytes.length <= from) return null;
+  const piece = bytes.slice(from - offset, Math.min(bytes.length, chunk.offset + chunk.length - offset));
+  chunk.pieces.push(piece);
+  chunk.have += piece.length;
+  if (chunk.have < chunk.length) return null;
+  chunk.done = true;
+  const whole = new Uint8Array(chunk.length);
+  let k = 0;
+  for (const p of chunk.pieces) {
+    whole.set(p, k);
+    k += p.length;
+  }
+  chunk.pieces = [];
+  return whole;
 }

@@ -18,10 +18,15 @@ test('requests carry the bundle number and transfer their bytes', () => {
   channel.feed(3, bytes, true);
   channel.suppress([1, 2]);
   channel.ack();
-  assert.deepEqual(s.sent.map(({ m }) => [m.type, m.bundle]), [['feed', 7], ['suppress', 7], ['ack', 7]]);
+  const tail = new Uint8Array(8);
+  channel.exact(tail);
+  channel.progressive();
+  assert.deepEqual(s.sent.map(({ m }) => [m.type, m.bundle]),
+    [['feed', 7], ['suppress', 7], ['ack', 7], ['exact', 7], ['progressive', 7]]);
   assert.deepEqual(s.sent[0].m.stream, 3);
   assert.equal(s.sent[0].transfer[0], bytes.buffer);
   assert.deepEqual(s.sent[1].transfer, []);
+  assert.equal(s.sent[3].transfer[0], tail.buffer);
 });
 
 test('answers go to the request waiting for them; other messages to the handlers', async () => {

@@ -97,4 +97,9 @@ test('settings: one set of named defaults, the scheduler\'s among them; changes 
   assert.deepEqual([changed.indexGuess, changed.maxInFlight, changed.pixelThreshold, changed.maxDepth], [1, 4, 2, Infinity]);
   assert.equal(DEFAULT_SETTINGS.indexGuess, 2048, 'the defaults stay as they are');
   assert.throws(() => withSettings(DEFAULT_SETTINGS, { indexGues: 10 }), /unknown setting indexGues/);
+  // The exact tail's setting is one of three words (true and false: always and never).
+  assert.equal(DEFAULT_SETTINGS.exact, 'auto');
+  assert.equal(withSettings(DEFAULT_SETTINGS, { exact: 'always' }).exact, 'always');
+  assert.equal(withSettings(DEFAULT_SETTINGS, { exact: false }).exact, 'never');
+  assert.throws(() => withSettings(DEFAULT_SETTINGS, { exact: 'sometimes' }), /exact must be auto, always, never, not sometimes/);
 });

@@ -95,3 +95,31 @@ test('a stream given up takes no more bytes', () => {
   assert.equal(a.received[0], 100);
   assert.equal(a.failed[0], true);
 });
+
+test('the exact tail is given whole, once, from pieces of any request', () => {
+  const exact = { offset: 2500 - 300, length: 300 };
+  const short = streams.map((st) => (st.stream === 2 ? { ...st, length: 400 } : st));  // the tail follows it
+  for (let trial = 0; trial < 10; trial++) {
+    const a = new StreamAssembler();
+    a.setTable(base, short, exact);
+    const tails = [];
+    for (let at = base.offset; at < file.length;) {
+      const n = 1 + Math.floor(rng() * 120);
+      const { exact: whole } = a.take(at, file.subarray(at, Math.min(file.length, at + n)));
+      if (whole) tails.push({ whole, at });
+      at += n;
+    }
+    assert.equal(tails.length, 1);
+    assert.deepEqual(tails[0].whole, file.subarray(exact.offset, exact.offset + exact.length));
+    assert.equal(a.exactHave, exact.length);
+    // Its bytes again are not taken again, nor given to any stream.
+    const again = a.take(exact.offset, file.subarray(exact.offset));
+    assert.equal(again.exact, null);
+    assert.deepEqual(again.feeds, []);
+  }
+  // Without a tail there is nothing to give.
+  const plain = new StreamAssembler();
+  plain.setTable(base, streams);
+  assert.equal(plain.take(0, file).exact, null);
+  assert.equal(plain.exactHave, 0);
+});

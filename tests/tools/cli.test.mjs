@@ -141,11 +141,13 @@ test('remesh and encode take an irregular mesh (npm bunny); non-manifold input i
     assert.equal(info.subdivision_levels, 2);
     assert.equal(info.base_faces, report.base_faces);
 
-    // encode remeshes first; the bundle records it and rates are per input vertex.
+    // encode remeshes first; the bundle records it and rates are per input vertex (no
+    // exact tail: this remesh misses the 80 dB target, see below).
     const pwb = join(dir, 'bunny.pwb');
-    const e = run('encode', input, '-o', pwb, '--levels', '2');
+    const e = run('encode', input, '-o', pwb, '--levels', '2', '--no-exact');
     assert.equal(e.status, 0, e.stderr);
     assert.match(e.stdout, /remeshed first/);
+    assert.match(e.stdout, /exact tail: none: turned off/);
     const b = JSON.parse(run('info', '--json', pwb).stdout);
     assert.equal(b.input_vertices, bunny.positions.length);
     assert.equal(b.levels, 2);
@@ -159,6 +161,74 @@ test('remesh and encode take an irregular mesh (npm bunny); non-manifold input i
     assert.notEqual(bad.status, 0);
     assert.ok(oneLine(bad.stderr), bad.stderr);
     assert.match(bad.stderr, /^patchwave: error: .*fin\.obj: not a manifold surface/);
+    // encode without the exact tail refuses it the same way ...
+    const refused = run('encode', fin, '-o', join(dir, 'fin.pwb'), '--no-exact');
+    assert.notEqual(refused.status, 0);
+    assert.ok(oneLine(refused.stderr), refused.stderr);
+    assert.match(refused.stderr, /^patchwave: error: .*fin\.obj: not a manifold surface/);
+    // ... and with it makes the exact mesh alone (Draco splits the non-manifold edge).
+    const finBundle = join(dir, 'fin-exact.pwb');
+    const exactOnly = run('encode', fin, '-o', finBundle);
+    assert.equal(exactOnly.status, 0, exactOnly.stderr);
+    assert.match(exactOnly.stdout, /exact only: 14-bit Draco of the input as the base, \d+ bytes \(.* dB\): the remesh failed: .*not a manifold surface/);
+    assert.match(run('decode', finBundle, '-o', join(dir, 'fin.ply')).stdout, /\(the exact mesh\)/);
+  } finally {
+    rmSync(dir, { recursive: true, force: true });
+  }
+});
+
+test('encode: the exact tail when the remesh misses its target, when asked, and never when told', async () => {
+  const { default: bunny } = await import('bunny');
+  const dir = mkdtempSync(join(tmpdir(), 'patchwave-exact-'));
+  try {
+    const input = join(dir, 'bunny.obj');
+    writeFileSync(input, bunny.positions.map((p) => `v ${p.join(' ')}`).join('\n') + '\n' +
+      bunny.cells.map((c) => `f ${c.map((i) => i + 1).join(' ')}`).join('\n') + '\n');
+    // The small bunny's remesh misses the 80 dB target, and Draco of it is smaller than
+    // the streams would be: the bundle is the exact mesh alone.
+    const only = join(dir, 'only.pwb');
+    const e = run('encode', input, '-o', only, '--levels', '2');
+    assert.equal(e.status, 0, e.stderr);
+    assert.match(e.stdout, /exact only: 14-bit Draco of the input as the base, [\d,]+ bytes \(1\d\d\.\d dB\): the remesh reaches \d+\.\d dB, below the 80\.0 dB target, and the header, index and base \([\d,]+ bytes\) would take more than 5% of it/);
+    const info = JSON.parse(run('info', '--json', only).stdout);
+    assert.equal(info.version, '6.0');
+    assert.equal(info.levels, 0);
+    assert.equal(info.exact.kind, 'base');
+    assert.equal(info.exact.position_bits, 14);
+
+    // A rate target keeps a progressive part in front of the tail; --exact 12 names the precision.
+    const tail = join(dir, 'tail.pwb');
+    const t = run('encode', input, '-o', tail, '--levels', '2', '--exact', '12', '--bytes', '2000');
+    assert.equal(t.status, 0, t.stderr);
+    assert.match(t.stdout, /exact tail: 12-bit Draco of the input, [\d,]+ bytes \(\d+\.\d dB\): asked for/);
+    const tailInfo = JSON.parse(run('info', '--json', tail).stdout);
+    assert.equal(tailInfo.exact.kind, 'tail');
+    assert.equal(tailInfo.exact.position_bits, 12);
+    assert.equal(tailInfo.chunks.at(-1).kind, 'exact');
+    assert.ok(tailInfo.chunks.at(-1).offset <= 2000);
+    const exactOut = run('decode', tail, '-o', join(dir, 'exact.ply'));
+    assert.match(exactOut.stdout, new RegExp(`^\\S+: ${bunny.positions.length} vertices, ${bunny.cells.length} faces from ${tailInfo.file_size} of ${tailInfo.file_size} bytes \\(the exact mesh\\)`));
+    const remeshOut = run('decode', tail, '-o', join(dir, 'remesh.ply'), '--progressive');
+    assert.doesNotMatch(remeshOut.stdout, /exact mesh/);
+    const budget = run('decode', tail, '-o', join(dir, 'budget.ply'), '--bytes', String(tailInfo.file_size - 1));
+    assert.doesNotMatch(budget.stdout, /exact mesh/);
+    const m = JSON.parse(run('metric', '--json', input, join(dir, 'exact.ply')).stdout);
+    assert.ok(Math.abs(m.psnr - tailInfo.exact.psnr) < 1, `${m.psnr} vs ${tailInfo.exact.psnr}`);
+
+    // A semi-regular input that was not remeshed needs no tail.
+    const octa = join(dir, 'octa.obj');
+    writeFileSync(octa, octahedron);
+    const fine = join(dir, 'octa4.ply');
+    assert.equal(run('subdivide', octa, '--levels', '4', '-o', fine).status, 0);
+    const sr = run('encode', fine, '-o', join(dir, 'octa.pwb'));
+    assert.equal(sr.status, 0, sr.stderr);
+    assert.match(sr.stdout, /exact tail: none: the input is semi-regular, not remeshed/);
+    assert.equal(JSON.parse(run('info', '--json', join(dir, 'octa.pwb')).stdout).exact, undefined);
+
+    // --exact and --no-exact exclude each other.
+    const both = run('encode', input, '-o', join(dir, 'x.pwb'), '--exact', '--no-exact');
+    assert.notEqual(both.status, 0);
+    assert.ok(oneLine(both.stderr), both.stderr);
   } finally {
     rmSync(dir, { recursive: true, force: true });
   }
