@@ -21,7 +21,19 @@ void check(const uint8_t* data, size_t size) {
       if (c.offset != at || c.length > index->fileSize - at) __builtin_trap();
       at += c.length;
     }
-    if (at != index->fileSize || index->chunks.size() != 1 + index->streamCount()) __builtin_trap();
+    // ... the exact tail, if there is one, last; an exact base refines nothing.
+    const bool tail = index->exact.kind == patchwave::ExactKind::kTail;
+    if (at != index->fileSize || index->chunks.size() != 1 + index->streamCount() + tail) __builtin_trap();
+    if (tail != (index->exactTail() != nullptr)) __builtin_trap();
+    if (tail && (index->exactTail()->kind != patchwave::ChunkKind::kExactMesh || index->exactTail()->length == 0))
+      __builtin_trap();
+    if (index->exact.kind == patchwave::ExactKind::kBase &&
+        (index->levels != 0 || index->patches.size() != 1 || index->chunks[1].length != 0))
+      __builtin_trap();
+    if (index->exact.kind != patchwave::ExactKind::kAbsent &&
+        (index->exact.positionBits < patchwave::kMinExactBits || index->exact.positionBits > patchwave::kMaxExactBits ||
+         !(index->exact.rms >= 0)))
+      __builtin_trap();
     for (uint32_t s = 0; s < index->streamCount(); ++s) {
       const auto& p = index->stream(s);
       if (p.chunk != s + 1) __builtin_trap();
@@ -49,9 +61,14 @@ void check(const uint8_t* data, size_t size) {
     if (!back.ok() || back->streamCount() != index->streamCount() || back->patchOfBaseFace != index->patchOfBaseFace ||
         !(back->fetchOrder == index->fetchOrder))
       __builtin_trap();
+    if (back->chunks.size() != index->chunks.size()) __builtin_trap();
     for (size_t c = 0; c < index->chunks.size(); ++c)
       if (back->chunks[c].length != index->chunks[c].length || back->chunks[c].crc32 != index->chunks[c].crc32)
         __builtin_trap();
+    const auto &x = index->exact, &y = back->exact;
+    if (x.kind != y.kind || x.positionBits != y.positionBits || x.vertices != y.vertices || x.faces != y.faces ||
+        x.rms != y.rms)
+      __builtin_trap();
     for (uint32_t s = 0; s < index->streamCount(); ++s) {
       const auto &p = index->stream(s), &q = back->stream(s);
       if (p.truncation.size() != q.truncation.size() || p.step != q.step || p.normalShift != q.normalShift ||

@@ -1,8 +1,9 @@
 #!/usr/bin/env bash
 # Writes the bundle-index fuzzer's seeds (tests/fuzz/corpus/fuzz_bundle_index): a bundle
 # of a level-3 icosahedron with noise, segmented by rule 1 (2 patches, 1 seam: patch
-# ids, a seam pair and both record kinds), and its header + index alone. Run after a
-# change to the bundle format, so that the fuzzer starts past the first checks:
+# ids, a seam pair and both record kinds), and its header + index alone; the same with
+# an exact tail after the streams, and exact-only (its base is the exact mesh). Run
+# after a change to the bundle format, so that the fuzzer starts past the first checks:
 #   bash tests/fuzz/make_bundle_seeds.sh [build/bin/patchwave]
 set -euo pipefail
 cd "$(dirname "$0")/../.."
@@ -49,7 +50,11 @@ OBJ
 "$tool" subdivide "$tmp/ico.obj" --levels 3 -o "$tmp/ico3.ply"
 "$tool" noise "$tmp/ico3.ply" --amplitude "${AMPLITUDE:-0.01}" --seed "${SEED:-1}" -o "$tmp/noisy.ply"
 "$tool" encode "$tmp/noisy.ply" --segment rule1 -o "$out/ico3.pwb"
+"$tool" encode "$tmp/noisy.ply" --segment rule1 --exact --bytes 1500 -o "$out/ico3_tail.pwb"
+"$tool" encode "$tmp/noisy.ply" --exact -o "$out/ico3_exact_only.pwb"
 # Header + index only: the first fetch of a client.
-size=$(node -e "const b=require('fs').readFileSync(process.argv[1]); console.log(32 + b.readUInt32LE(12))" "$out/ico3.pwb")
-head -c "$size" "$out/ico3.pwb" > "$out/ico3_index.bin"
+for name in ico3 ico3_tail; do
+  size=$(node -e "const b=require('fs').readFileSync(process.argv[1]); console.log(32 + b.readUInt32LE(12))" "$out/$name.pwb")
+  head -c "$size" "$out/$name.pwb" > "$out/${name}_index.bin"
+done
 "$tool" info "$out/ico3.pwb" | head -4
