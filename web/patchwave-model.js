@@ -350,12 +350,7 @@ export class PatchwaveModel extends Mesh {
       return;
     }
     const g = this.geometry;
-    this.ensureCapacity(m.vertexCount, m.faceCount);
-    g.index.array.set(m.indices);
-    markRange(g.index, m.indices.length);
-    g.attributes.patch.array.set(m.patchIds);
-    g.setDrawRange(0, m.indices.length);
-    this.shownVertices = m.vertexCount;
+    this.setFaces(m);
     this.morph = null;
     g.attributes.position.array.set(m.positions);
     g.attributes.normal.array.set(m.normals);
@@ -410,6 +405,18 @@ export class PatchwaveModel extends Mesh {
     this.dispatchEvent({ type: 'bounds', box: { min: [...min], max: [...max] } });
   }
 
+  // A surface with faces of its own (a new depth, the exact mesh): buffers that hold it,
+  // its faces, patch ids and draw range.
+  setFaces(m) {
+    const g = this.geometry;
+    this.ensureCapacity(m.vertexCount, m.faceCount);
+    g.index.array.set(m.indices);
+    markRange(g.index, m.indices.length);
+    g.attributes.patch.array.set(m.patchIds);
+    g.setDrawRange(0, m.indices.length);
+    this.shownVertices = m.vertexCount;
+  }
+
   // A surface from the worker: a new depth (faces, patch ids, the morph from the coarser
   // surface), or better positions at the same depth (a morph from what is shown now).
   applyGeometry(m) {
@@ -422,12 +429,7 @@ export class PatchwaveModel extends Mesh {
         p: subdivide(g.attributes.position.array, this.shownVertices, m.parentEdges, m.vertexCount, false),
         n: subdivide(g.attributes.normal.array, this.shownVertices, m.parentEdges, m.vertexCount, true),
       } : null;
-      this.ensureCapacity(m.vertexCount, m.faceCount);
-      g.index.array.set(m.indices);
-      markRange(g.index, m.indices.length);
-      g.attributes.patch.array.set(m.patchIds);
-      g.setDrawRange(0, m.indices.length);
-      this.shownVertices = m.vertexCount;
+      this.setFaces(m);
       this.morph = from ? { fromP: from.p, fromN: from.n, toP: m.positions, toN: m.normals, t: 0 } : null;
       g.attributes.position.array.set(from?.p ?? m.positions);
       g.attributes.normal.array.set(from?.n ?? m.normals);

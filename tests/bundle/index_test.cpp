@@ -138,6 +138,13 @@ size_t fieldAt(const BundleIndex& a, const BundleIndex& b) {
   return i;
 }
 
+// The index that `b` holds (it must read).
+BundleIndex readBack(const std::vector<uint8_t>& b) {
+  auto r = readBundleIndex(b.data(), b.size());
+  REQUIRE(r.ok());
+  return std::move(r).value();
+}
+
 std::string refusal(const std::vector<uint8_t>& b) {
   auto r = readBundleIndex(b.data(), b.size());
   REQUIRE_FALSE(r.ok());
@@ -215,22 +222,21 @@ TEST_CASE("index round trip", "[bundle]") {
 TEST_CASE("the exact tail's record round-trips; its chunk follows the streams", "[bundle][exact]") {
   const BundleIndex index = sampleWithTail();
   const std::vector<uint8_t> bytes = writeBundleHeaderAndIndex(index);
-  auto back = readBundleIndex(bytes.data(), bytes.size());
-  REQUIRE(back.ok());
-  CHECK(back->exact.kind == ExactKind::kTail);
-  CHECK(back->exact.positionBits == 14);
-  CHECK(back->exact.vertices == 2500);
-  CHECK(back->exact.faces == 4990);
-  CHECK(back->exact.rms == 1.5e-5f);
-  REQUIRE(back->exactTail() != nullptr);
-  const ChunkRecord& tail = *back->exactTail();
+  const auto back = readBack(bytes);
+  CHECK(back.exact.kind == ExactKind::kTail);
+  CHECK(back.exact.positionBits == 14);
+  CHECK(back.exact.vertices == 2500);
+  CHECK(back.exact.faces == 4990);
+  CHECK(back.exact.rms == 1.5e-5f);
+  REQUIRE(back.exactTail() != nullptr);
+  const ChunkRecord& tail = *back.exactTail();
   CHECK(tail.kind == ChunkKind::kExactMesh);
   CHECK(tail.crc32 == 0x55555555u);
   CHECK(tail.length == 7000);
-  CHECK(tail.offset == back->chunks[3].offset + back->chunks[3].length);  // after the last seam
-  CHECK(back->fileSize == tail.offset + tail.length);
-  CHECK(back->fetchOrder == sampleIndex().fetchOrder);  // streams only: the tail comes after all
-  CHECK(writeBundleHeaderAndIndex(*back) == bytes);
+  CHECK(tail.offset == back.chunks[3].offset + back.chunks[3].length);  // after the last seam
+  CHECK(back.fileSize == tail.offset + tail.length);
+  CHECK(back.fetchOrder == sampleIndex().fetchOrder);  // streams only: the tail comes after all
+  CHECK(writeBundleHeaderAndIndex(back) == bytes);
 
   // An index without an exact mesh spends no byte on it; a tail's record takes a few.
   const size_t without = writeBundleHeaderAndIndex(sampleIndex()).size();
@@ -245,17 +251,16 @@ TEST_CASE("the exact tail's record round-trips; its chunk follows the streams", 
 TEST_CASE("an exact-only index: the base is the exact mesh, with 0 levels and one empty stream", "[bundle][exact]") {
   const BundleIndex index = exactOnlyIndex();
   const std::vector<uint8_t> bytes = writeBundleHeaderAndIndex(index);
-  auto back = readBundleIndex(bytes.data(), bytes.size());
-  REQUIRE(back.ok());
-  CHECK(back->exact.kind == ExactKind::kBase);
-  CHECK(back->exact.positionBits == 12);
-  CHECK(back->exact.vertices == index.baseVertices);  // the base's counts
-  CHECK(back->exact.faces == index.baseFaces);
-  CHECK(back->exactTail() == nullptr);
-  CHECK(back->levels == 0);
-  CHECK(back->chunks.size() == 2);
-  CHECK(back->fileSize == fixedBundleBytes(*back));
-  CHECK(writeBundleHeaderAndIndex(*back) == bytes);
+  const auto back = readBack(bytes);
+  CHECK(back.exact.kind == ExactKind::kBase);
+  CHECK(back.exact.positionBits == 12);
+  CHECK(back.exact.vertices == index.baseVertices);  // the base's counts
+  CHECK(back.exact.faces == index.baseFaces);
+  CHECK(back.exactTail() == nullptr);
+  CHECK(back.levels == 0);
+  CHECK(back.chunks.size() == 2);
+  CHECK(back.fileSize == fixedBundleBytes(back));
+  CHECK(writeBundleHeaderAndIndex(back) == bytes);
 
   // Anything that refines the base is refused with it.
   BundleIndex bad = exactOnlyIndex();

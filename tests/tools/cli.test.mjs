@@ -10,6 +10,14 @@ import { nativeTool } from '../node/support.mjs';
 const run = (...args) => spawnSync(nativeTool(), args, { encoding: 'utf8' });
 const oneLine = (text) => text.trim().split('\n').length === 1;
 
+// npm's bunny as an OBJ file in `dir`.
+function writeBunny(bunny, dir) {
+  const path = join(dir, 'bunny.obj');
+  writeFileSync(path, bunny.positions.map((p) => `v ${p.join(' ')}`).join('\n') + '\n' +
+    bunny.cells.map((c) => `f ${c.map((i) => i + 1).join(' ')}`).join('\n') + '\n');
+  return path;
+}
+
 const octahedron = ['v 1 0 0', 'v -1 0 0', 'v 0 1 0', 'v 0 -1 0', 'v 0 0 1', 'v 0 0 -1',
   'f 1 3 5', 'f 3 2 5', 'f 2 4 5', 'f 4 1 5', 'f 3 1 6', 'f 2 3 6', 'f 4 2 6', 'f 1 4 6'].join('\n') + '\n';
 
@@ -124,9 +132,7 @@ test('remesh and encode take an irregular mesh (npm bunny); non-manifold input i
   const { default: bunny } = await import('bunny');
   const dir = mkdtempSync(join(tmpdir(), 'patchwave-remesh-'));
   try {
-    const input = join(dir, 'bunny.obj');
-    writeFileSync(input, bunny.positions.map((p) => `v ${p.join(' ')}`).join('\n') + '\n' +
-      bunny.cells.map((c) => `f ${c.map((i) => i + 1).join(' ')}`).join('\n') + '\n');
+    const input = writeBunny(bunny, dir);
     const out = join(dir, 'bunny_sr.ply');
     const r = run('remesh', input, '-o', out, '--levels', '2', '--json');
     assert.equal(r.status, 0, r.stderr);
@@ -181,9 +187,7 @@ test('encode: the exact tail when the remesh misses its target, when asked, and 
   const { default: bunny } = await import('bunny');
   const dir = mkdtempSync(join(tmpdir(), 'patchwave-exact-'));
   try {
-    const input = join(dir, 'bunny.obj');
-    writeFileSync(input, bunny.positions.map((p) => `v ${p.join(' ')}`).join('\n') + '\n' +
-      bunny.cells.map((c) => `f ${c.map((i) => i + 1).join(' ')}`).join('\n') + '\n');
+    const input = writeBunny(bunny, dir);
     // The small bunny's remesh misses the 80 dB target, and Draco of it is smaller than
     // the streams would be: the bundle is the exact mesh alone.
     const only = join(dir, 'only.pwb');
