@@ -61,7 +61,8 @@ StatusOr<std::vector<uint8_t>> encodeBundle(const SemiRegularMesh& sr, const Enc
     // Exact-only at once when even the base does not fit in front of the tail.
     if (!userTarget && prefixExceedsShare(o, exact->draco.size(), leastPrefixBytes(*base)))
       return encode::exactOnlyBundle(
-          *exact, o, source, decision.why + ", and the " + encode::prefixTooLarge(leastPrefixBytes(*base), o), &rep);
+          *exact, o, source, decision.why + ", and the " + encode::prefixTooLarge(leastPrefixBytes(*base), true, o),
+          &rep);
   }
   auto partition = encode::choosePartition(sr, *base, o);
   if (!partition.ok()) return partition.status();
@@ -84,10 +85,13 @@ StatusOr<std::vector<uint8_t>> encodeBundle(const SemiRegularMesh& sr, const Enc
                           uint32_t(exact->decoded.triangles.size()), float(exact->rms)}
             : ExactRecord{};
   encode::BundleDraft draft(sr, o, source, *base, *partition, *coding, record, exact ? &exact->draco : nullptr);
-  const uint64_t prefixBytes = draft.fixedBytes(std::vector<uint64_t>(coding->streams.size(), 0), 0, model);
-  if (exact && !userTarget && prefixExceedsShare(o, exact->draco.size(), prefixBytes))
-    return encode::exactOnlyBundle(*exact, o, source,
-                                   decision.why + ", and the " + encode::prefixTooLarge(prefixBytes, o), &rep);
+  if (exact && !userTarget) {
+    // The header, index and base with no stream bytes: the least a preview costs.
+    const uint64_t prefixBytes = draft.fixedBytes(std::vector<uint64_t>(coding->streams.size(), 0), 0, model);
+    if (prefixExceedsShare(o, exact->draco.size(), prefixBytes))
+      return encode::exactOnlyBundle(*exact, o, source,
+                                     decision.why + ", and the " + encode::prefixTooLarge(prefixBytes, false, o), &rep);
+  }
   auto rate =
       encode::controlRate(o, source, *base, *coding, model, exact ? exact->draco.size() : 0, &draft, &rep.notes);
   if (!rate.ok()) return rate.status();

@@ -65,9 +65,9 @@ std::string exactSentence(const ExactMesh& exact, bool only, const std::string& 
          "): " + why;
 }
 
-std::string prefixTooLarge(uint64_t prefixBytes, const EncodeOptions& o) {
-  return "header, index and base (" + groupedBytes(prefixBytes) + ") would take more than " +
-         percent(o.exactPrefixShare) + " of it";
+std::string prefixTooLarge(uint64_t prefixBytes, bool least, const EncodeOptions& o) {
+  return "header, index and base (" + std::string(least ? "at least " : "") + groupedBytes(prefixBytes) +
+         ") would take more than " + percent(o.exactPrefixShare) + " of it";
 }
 
 StatusOr<std::vector<uint8_t>> exactOnlyBundle(const ExactMesh& exact, const EncodeOptions& o,

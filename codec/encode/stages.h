@@ -57,8 +57,9 @@ StatusOr<ExactMesh> codeExactMesh(const TriMesh& input, int bits, unsigned threa
 
 // The report's sentence: which exact mesh the bundle holds, its size and PSNR, and why.
 std::string exactSentence(const ExactMesh& exact, bool only, const std::string& why);
-// Why a bundle is exact-only: what would come before the tail is too large.
-std::string prefixTooLarge(uint64_t prefixBytes, const EncodeOptions& options);
+// Why a bundle is exact-only: what would come before the tail (`least`: at least that) is
+// too large.
+std::string prefixTooLarge(uint64_t prefixBytes, bool least, const EncodeOptions& options);
 // "41,230 bytes".
 std::string groupedBytes(uint64_t bytes);
 // The bundle whose base is `exact`'s mesh (0 levels, one empty stream).

@@ -193,7 +193,7 @@ test('encode: the exact tail when the remesh misses its target, when asked, and 
     const only = join(dir, 'only.pwb');
     const e = run('encode', input, '-o', only, '--levels', '2');
     assert.equal(e.status, 0, e.stderr);
-    assert.match(e.stdout, /exact only: 14-bit Draco of the input as the base, [\d,]+ bytes \(1\d\d\.\d dB\): the remesh reaches \d+\.\d dB, below the 80\.0 dB target, and the header, index and base \([\d,]+ bytes\) would take more than 5% of it/);
+    assert.match(e.stdout, /exact only: 14-bit Draco of the input as the base, [\d,]+ bytes \(1\d\d\.\d dB\): the remesh reaches \d+\.\d dB, below the 80\.0 dB target, and the header, index and base \(at least [\d,]+ bytes\) would take more than 5% of it/);
     const info = JSON.parse(run('info', '--json', only).stdout);
     assert.equal(info.version, '6.0');
     assert.equal(info.levels, 0);
