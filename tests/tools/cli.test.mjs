@@ -141,7 +141,8 @@ test('remesh and encode take an irregular mesh (npm bunny); non-manifold input i
     assert.equal(report.topology_preserved, true);
     assert.equal(report.flipped_vs_input, 0);
     assert.ok(report.psnr > 55, `psnr ${report.psnr}`);
-    assert.ok(report.vertices >= bunny.positions.length && report.vertices <= 4 * bunny.positions.length);
+    // Sized by quality: up to --max-vertex-ratio (8) times the input's vertices.
+    assert.ok(report.vertices >= bunny.positions.length && report.vertices <= 8 * bunny.positions.length);
     // What was written is detected as 2 levels over the reported base.
     const info = JSON.parse(run('info', '--json', out).stdout);
     assert.equal(info.subdivision_levels, 2);
@@ -202,14 +203,14 @@ test('encode: the exact tail when the remesh misses its target, when asked, and 
 
     // A rate target keeps a progressive part in front of the tail; --exact 12 names the precision.
     const tail = join(dir, 'tail.pwb');
-    const t = run('encode', input, '-o', tail, '--levels', '2', '--exact', '12', '--bytes', '2000');
+    const t = run('encode', input, '-o', tail, '--base-faces', '200', '--levels', '4', '--exact', '12', '--bytes', '3000');
     assert.equal(t.status, 0, t.stderr);
     assert.match(t.stdout, /exact tail: 12-bit Draco of the input, [\d,]+ bytes \(\d+\.\d dB\): asked for/);
     const tailInfo = JSON.parse(run('info', '--json', tail).stdout);
     assert.equal(tailInfo.exact.kind, 'tail');
     assert.equal(tailInfo.exact.position_bits, 12);
     assert.equal(tailInfo.chunks.at(-1).kind, 'exact');
-    assert.ok(tailInfo.chunks.at(-1).offset <= 2000);
+    assert.ok(tailInfo.chunks.at(-1).offset <= 3000);
     const exactOut = run('decode', tail, '-o', join(dir, 'exact.ply'));
     assert.match(exactOut.stdout, new RegExp(`^\\S+: ${bunny.positions.length} vertices, ${bunny.cells.length} faces from ${tailInfo.file_size} of ${tailInfo.file_size} bytes \\(the exact mesh\\)`));
     const remeshOut = run('decode', tail, '-o', join(dir, 'remesh.ply'), '--progressive');
