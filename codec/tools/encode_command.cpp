@@ -86,6 +86,8 @@ void runEncode(const EncodeCommand& c) {
   options.segmentation = segmentationOf(c.segmentName);
   if (c.app->count("--exact")) options.exact = ExactTail::kAlways;
   if (c.noExact) options.exact = ExactTail::kNever;
+  // The tail comes by itself below the remesher's own fidelity target (--remesh-psnr).
+  options.exactBelowPsnr = c.remesh.targetPsnr;
   EncodeReport report;
   auto sr = semiRegularInput(c, mesh, &source);
   const std::vector<uint8_t> bundle = sr.ok() ? orFail(encodeBundle(*sr, options, source, &report), c.input)

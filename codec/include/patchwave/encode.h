@@ -62,8 +62,9 @@ struct EncodeOptions {
   double targetPsnr = 0;     // dB against the reference
   unsigned threads = 0;      // for the surface metric
   // The exact tail: when, at what Draco quantisation of its positions (Edgebreaker at
-  // speed 0, the smallest: bench_exact_tail), and below what remesh fidelity (the
-  // remesher's target, dB against the input).
+  // speed 0, the smallest: bench_exact_tail), and below what remesh fidelity (dB against
+  // the input; `patchwave encode` gives the remesher's target, RemeshOptions::targetPsnr,
+  // so that a remesh that misses it gets a tail; 0: never by itself).
   ExactTail exact = ExactTail::kAuto;
   int exactBits = 14;
   double exactBelowPsnr = 80;
