@@ -201,6 +201,11 @@ test('encode: the exact tail when the remesh misses its target, when asked, and 
     assert.equal(info.exact.kind, 'base');
     assert.equal(info.exact.position_bits, 14);
 
+    // The threshold is the remesher's own target: met, no tail.
+    const met = run('encode', input, '-o', join(dir, 'met.pwb'), '--levels', '2', '--remesh-psnr', '60');
+    assert.equal(met.status, 0, met.stderr);
+    assert.match(met.stdout, /exact tail: none: the remesh reaches \d+\.\d dB, the target is 60\.0 dB/);
+
     // A rate target keeps a progressive part in front of the tail; --exact 12 names the precision.
     const tail = join(dir, 'tail.pwb');
     const t = run('encode', input, '-o', tail, '--base-faces', '200', '--levels', '4', '--exact', '12', '--bytes', '3000');
