@@ -67,8 +67,13 @@ for (const name of meshes) {
   }
   results[name] = { vertices, rows, draco, remesh: info.remesh, base, size, encodeSeconds };
 
-  console.log(`\n${name}: ${vertices} input vertices; remesh ${info.remesh.vertices} vertices, ` +
-    `${info.levels} levels over ${info.base_faces} base faces, remesh PSNR ${info.remesh.psnr.toFixed(2)} dB; ` +
+  // An exact-only bundle (the remesh fell short and Draco alone was smaller) records no remesh.
+  const coded = info.remesh
+    ? `remesh ${info.remesh.vertices} vertices, ${info.levels} levels over ${info.base_faces} base faces, ` +
+      `remesh PSNR ${info.remesh.psnr.toFixed(2)} dB`
+    : `exact only (${info.exact.position_bits}-bit Draco of the input)`;
+  const tail = info.exact?.kind === 'tail' ? `, exact tail ${info.chunks.at(-1).length} B (${info.exact.psnr.toFixed(2)} dB)` : '';
+  console.log(`\n${name}: ${vertices} input vertices; ${coded}${tail}; ` +
     `header+index+base ${base} B (${(8 * base / vertices).toFixed(3)} bpv); encode ${encodeSeconds.toFixed(1)} s`);
   console.log('  Patchwave (prefix of the bundle)        Draco -cl 7');
   console.log('      bytes     bpv    PSNR          qp     bytes     bpv    PSNR');
