@@ -10,6 +10,14 @@ import { nativeTool } from '../node/support.mjs';
 const run = (...args) => spawnSync(nativeTool(), args, { encoding: 'utf8' });
 const oneLine = (text) => text.trim().split('\n').length === 1;
 
+// npm's bunny as an OBJ file in `dir`.
+function writeBunny(bunny, dir) {
+  const path = join(dir, 'bunny.obj');
+  writeFileSync(path, bunny.positions.map((p) => `v ${p.join(' ')}`).join('\n') + '\n' +
+    bunny.cells.map((c) => `f ${c.map((i) => i + 1).join(' ')}`).join('\n') + '\n');
+  return path;
+}
+
 const octahedron = ['v 1 0 0', 'v -1 0 0', 'v 0 1 0', 'v 0 -1 0', 'v 0 0 1', 'v 0 0 -1',
   'f 1 3 5', 'f 3 2 5', 'f 2 4 5', 'f 4 1 5', 'f 3 1 6', 'f 2 3 6', 'f 4 2 6', 'f 1 4 6'].join('\n') + '\n';
 
@@ -124,9 +132,7 @@ test('remesh and encode take an irregular mesh (npm bunny); non-manifold input i
   const { default: bunny } = await import('bunny');
   const dir = mkdtempSync(join(tmpdir(), 'patchwave-remesh-'));
   try {
-    const input = join(dir, 'bunny.obj');
-    writeFileSync(input, bunny.positions.map((p) => `v ${p.join(' ')}`).join('\n') + '\n' +
-      bunny.cells.map((c) => `f ${c.map((i) => i + 1).join(' ')}`).join('\n') + '\n');
+    const input = writeBunny(bunny, dir);
     const out = join(dir, 'bunny_sr.ply');
     const r = run('remesh', input, '-o', out, '--levels', '2', '--json');
     assert.equal(r.status, 0, r.stderr);
@@ -142,11 +148,13 @@ test('remesh and encode take an irregular mesh (npm bunny); non-manifold input i
     assert.equal(info.subdivision_levels, 2);
     assert.equal(info.base_faces, report.base_faces);
 
-    // encode remeshes first; the bundle records it and rates are per input vertex.
+    // encode remeshes first; the bundle records it and rates are per input vertex (no
+    // exact tail: this remesh misses the 80 dB target, see below).
     const pwb = join(dir, 'bunny.pwb');
-    const e = run('encode', input, '-o', pwb, '--levels', '2');
+    const e = run('encode', input, '-o', pwb, '--levels', '2', '--no-exact');
     assert.equal(e.status, 0, e.stderr);
     assert.match(e.stdout, /remeshed first/);
+    assert.match(e.stdout, /exact tail: none: turned off/);
     const b = JSON.parse(run('info', '--json', pwb).stdout);
     assert.equal(b.input_vertices, bunny.positions.length);
     assert.equal(b.levels, 2);
@@ -205,6 +213,66 @@ test('encode repairs a bowtie vertex and records it; point clouds and empty file
       assert.match(r.stderr.trim(), message);
       assert.ok(!existsSync(join(dir, 'x.pwb')));
     }
+  } finally {
+    rmSync(dir, { recursive: true, force: true });
+  }
+});
+
+test('encode: the exact tail when the remesh misses its target, when asked, and never when told', async () => {
+  const { default: bunny } = await import('bunny');
+  const dir = mkdtempSync(join(tmpdir(), 'patchwave-exact-'));
+  try {
+    const input = writeBunny(bunny, dir);
+    // The small bunny's remesh misses the 80 dB target, and Draco of it is smaller than
+    // the streams would be: the bundle is the exact mesh alone.
+    const only = join(dir, 'only.pwb');
+    const e = run('encode', input, '-o', only, '--levels', '2');
+    assert.equal(e.status, 0, e.stderr);
+    assert.match(e.stdout, /exact only: 14-bit Draco of the input as the base, [\d,]+ bytes \(1\d\d\.\d dB\): the remesh reaches \d+\.\d dB, below the 80\.0 dB target, and the header, index and base \(at least [\d,]+ bytes\) would take more than 5% of it/);
+    const info = JSON.parse(run('info', '--json', only).stdout);
+    assert.equal(info.version, '6.0');
+    assert.equal(info.levels, 0);
+    assert.equal(info.exact.kind, 'base');
+    assert.equal(info.exact.position_bits, 14);
+
+    // The threshold is the remesher's own target: met, no tail.
+    const met = run('encode', input, '-o', join(dir, 'met.pwb'), '--levels', '2', '--remesh-psnr', '60');
+    assert.equal(met.status, 0, met.stderr);
+    assert.match(met.stdout, /exact tail: none: the remesh reaches \d+\.\d dB, the target is 60\.0 dB/);
+
+    // A rate target keeps a progressive part in front of the tail; --exact 12 names the precision.
+    const tail = join(dir, 'tail.pwb');
+    const t = run('encode', input, '-o', tail, '--base-faces', '200', '--levels', '4', '--exact', '12', '--bytes', '3000');
+    assert.equal(t.status, 0, t.stderr);
+    assert.match(t.stdout, /exact tail: 12-bit Draco of the input, [\d,]+ bytes \(\d+\.\d dB\): asked for/);
+    const tailInfo = JSON.parse(run('info', '--json', tail).stdout);
+    assert.equal(tailInfo.exact.kind, 'tail');
+    assert.equal(tailInfo.exact.position_bits, 12);
+    assert.equal(tailInfo.chunks.at(-1).kind, 'exact');
+    assert.ok(tailInfo.chunks.at(-1).offset <= 3000);
+    const exactOut = run('decode', tail, '-o', join(dir, 'exact.ply'));
+    assert.match(exactOut.stdout, new RegExp(`^\\S+: ${bunny.positions.length} vertices, ${bunny.cells.length} faces from ${tailInfo.file_size} of ${tailInfo.file_size} bytes \\(the exact mesh\\)`));
+    const remeshOut = run('decode', tail, '-o', join(dir, 'remesh.ply'), '--progressive');
+    assert.doesNotMatch(remeshOut.stdout, /exact mesh/);
+    const budget = run('decode', tail, '-o', join(dir, 'budget.ply'), '--bytes', String(tailInfo.file_size - 1));
+    assert.doesNotMatch(budget.stdout, /exact mesh/);
+    const m = JSON.parse(run('metric', '--json', input, join(dir, 'exact.ply')).stdout);
+    assert.ok(Math.abs(m.psnr - tailInfo.exact.psnr) < 1, `${m.psnr} vs ${tailInfo.exact.psnr}`);
+
+    // A semi-regular input that was not remeshed needs no tail.
+    const octa = join(dir, 'octa.obj');
+    writeFileSync(octa, octahedron);
+    const fine = join(dir, 'octa4.ply');
+    assert.equal(run('subdivide', octa, '--levels', '4', '-o', fine).status, 0);
+    const sr = run('encode', fine, '-o', join(dir, 'octa.pwb'));
+    assert.equal(sr.status, 0, sr.stderr);
+    assert.match(sr.stdout, /exact tail: none: the input is semi-regular, not remeshed/);
+    assert.equal(JSON.parse(run('info', '--json', join(dir, 'octa.pwb')).stdout).exact, undefined);
+
+    // --exact and --no-exact exclude each other.
+    const both = run('encode', input, '-o', join(dir, 'x.pwb'), '--exact', '--no-exact');
+    assert.notEqual(both.status, 0);
+    assert.ok(oneLine(both.stderr), both.stderr);
   } finally {
     rmSync(dir, { recursive: true, force: true });
   }
