@@ -12,8 +12,8 @@ export default [
     rules: { 'max-lines-per-function': ['error', { max: 120 }] },
   },
   { files: ['web/**/*.js'], languageOptions: { globals: globals.browser } },
-  // A classic worker script (Draco's decoder is a classic script).
-  { files: ['web/patchwave-worker.js'], languageOptions: { sourceType: 'script', globals: globals.worker } },
+  // The worker's functions, run as a classic worker script (Draco's decoder is one).
+  { files: ['web/patchwave-worker.js'], languageOptions: { globals: globals.worker } },
   // The module's wrapper runs in browsers, workers and Node.
   { files: ['wasm/*.mjs'], languageOptions: { globals: { ...globals.browser, ...globals.node } } },
   { files: ['server/**', 'tests/**', 'web/docs/**', 'eslint.config.js'], languageOptions: { globals: globals.node } },

@@ -4,6 +4,8 @@
 #include <emscripten/val.h>
 #include <malloc.h>
 
+#include <algorithm>
+#include <array>
 #include <new>
 #include <optional>
 #include <string>
@@ -12,6 +14,7 @@
 #include "core/crc32.h"
 #include "geometry.h"
 #include "hierarchy/hierarchy.h"
+#include "patch/patches.h"
 #include "patchwave/decode.h"
 
 namespace pw = patchwave;
@@ -378,6 +381,47 @@ class BundleDecoderHandle {
       return "";
     });
   }
+  // Per patch, the depth its decoded details reach: 1 + the deepest level with a nonzero
+  // detail among the coefficients of its streams (its own and its seams'), 0 with none.
+  val patchDetailDepths() const {
+    if (!hasBase()) return val::global("Int32Array").new_(0);
+    std::vector<int32_t> depth(decoder_->index().patches.size(), 0);
+    const pw::Hierarchy& h = decoder_->hierarchy();
+    const pw::PatchLayout& layout = decoder_->layout();
+    const std::vector<pw::Vec3> details = decoder_->details();
+    const uint32_t base = h.vertexCount(0);
+    for (int j = 0; j < h.levels(); ++j)
+      for (uint32_t v = h.vertexCount(j); v < h.vertexCount(j + 1); ++v) {
+        if (details[v - base].isZero()) continue;
+        const uint32_t s = layout.owner(v - base);
+        for (const uint32_t p : layout.isSeamStream(s) ? layout.seam(s - layout.patchCount()).patch
+                                                       : std::array<uint32_t, 2>{s, s})
+          depth[p] = std::max(depth[p], j + 1);
+      }
+    val out = val::global("Int32Array").new_(depth.size());
+    out.call<void>("set", val(emscripten::typed_memory_view(depth.size(), depth.data())));
+    return out;
+  }
+
+  // The ends of each non-base vertex's parent edge (2 a vertex, vertices V0 .. of the
+  // finest level in order): a vertex of level j + 1 lies at the middle of edge e of level j.
+  val vertexParents() const {
+    if (!hasBase()) return val::null();
+    const pw::Hierarchy& h = decoder_->hierarchy();
+    val out = val::global("Uint32Array").new_(2 * (h.vertexCount(h.levels()) - h.vertexCount(0)));
+    std::vector<uint32_t> ends;
+    for (int j = 0; j < h.levels(); ++j) {
+      ends.resize(2 * size_t(h.edgeCount(j)));
+      for (uint32_t e = 0; e < h.edgeCount(j); ++e) {
+        ends[2 * e] = h.edge(j, e).vertex[0];
+        ends[2 * e + 1] = h.edge(j, e).vertex[1];
+      }
+      out.call<void>("set", val(emscripten::typed_memory_view(ends.size(), ends.data())),
+                     2 * (h.vertexCount(j) - h.vertexCount(0)));
+    }
+    return out;
+  }
+
   uint32_t meshVertexCount() const { return uint32_t(mesh_.positions.size()); }
   uint32_t meshFaceCount() const { return uint32_t(mesh_.triangles.size()); }
 
@@ -522,6 +566,8 @@ EMSCRIPTEN_BINDINGS(patchwave) {
       .function("hasBase", &BundleDecoderHandle::hasBase)
       .function("streamsOfPatch", &BundleDecoderHandle::streamsOfPatch)
       .function("decodePatches", &BundleDecoderHandle::decodePatches)
+      .function("patchDetailDepths", &BundleDecoderHandle::patchDetailDepths)
+      .function("vertexParents", &BundleDecoderHandle::vertexParents)
       .function("meshVertexCount", &BundleDecoderHandle::meshVertexCount)
       .function("meshFaceCount", &BundleDecoderHandle::meshFaceCount)
       .function("feedStream", &BundleDecoderHandle::feedStream)

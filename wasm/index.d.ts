@@ -149,6 +149,10 @@ export class Bundle {
    * without cracks where neighbours differ. Unfed patches are the subdivision surface.
    */
   geometryPatches(patchDepth?: ArrayLike<number>, depth?: number): Geometry;
+  /** Per patch, 1 + the deepest level with a nonzero decoded detail in its streams (0: none yet). */
+  patchDetailDepths(): Int32Array;
+  /** The two ends of the parent edge of each vertex above the base, in vertex order. */
+  vertexParents(): Uint32Array;
   /** Byte range of the base chunk in the file. */
   readonly baseRange: { offset: number; length: number };
   readonly hasBase: boolean;

@@ -246,6 +246,16 @@ export class Bundle {
     return surfaceOf(handle, -1, handle.meshVertexCount(), handle.meshFaceCount());
   }
 
+  // Per patch (Int32Array), the depth its decoded details reach so far: 1 + the deepest
+  // level with a nonzero detail in its streams (its own and its seams'); 0 with none.
+  // A renderer draws a patch no deeper than this until its data says more.
+  patchDetailDepths() { return this.#live().patchDetailDepths(); }
+
+  // The parent edge of every vertex above the base (Uint32Array, its two ends a vertex,
+  // for vertices baseVertices .. vertexCount(levels) - 1 in order): a new vertex of
+  // level j + 1 starts at the middle of that edge of level j, as a geomorph needs.
+  vertexParents() { return this.#live().vertexParents(); }
+
   // Frees the decoder's memory. The bundle cannot be used afterwards.
   dispose() {
     if (this.#handle) this.#handle.delete();

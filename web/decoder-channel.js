@@ -14,11 +14,18 @@
 //   feed {stream, bytes, end}               geometry (later), or streamError {stream, message}
 //   suppress {streams}                      streams shown without details (kept, re-fed later)
 //   target {depth}                          finest depth to show
-//   ack                                     the last geometry is shown: send the next
+//   pending {patches}                       patches still waiting for data the view wants:
+//                                             drawn as deep as their data reaches, the
+//                                             others at the finest depth
+//   ack                                     the last geometry is shown (its morph ended):
+//                                             send the next
 //   close
 //   (any)                                   error {stage, message}
-// Streams are the decoder's numbers (patches first, then seams). Geometry goes out one
-// level deeper at a time and only once the page acknowledged the one before.
+// Streams are the decoder's numbers (patches first, then seams). A geometry message
+// holds a whole surface: positions, normals, faces (a depth per patch, stitched), patch
+// ids, the geomorph's start positions and normals, and `seq`: how many of the messages
+// that may change the surface (all above from base on but ack and close, each numbered
+// by the channel) it includes. The next goes out once the page acknowledged this one.
 export class DecoderChannel {
   // slot: the loader's worker {worker, users, listeners, readyMs}; handlers: {opened,
   // based, geometry, streamError, error}, each called with the worker's message.
@@ -28,6 +35,7 @@ export class DecoderChannel {
     this.handlers = handlers;
     this.answers = new Map();  // 'probed' | 'previewed' -> {resolve, reject} of the request waiting
     this.closed = false;
+    this.seq = 0;              // messages sent that may change the surface
     slot.listeners.set(id, (message) => this.receive(message));
   }
 
@@ -52,10 +60,15 @@ export class DecoderChannel {
   // The base chunk's bytes before the index is open: shown if its CRC holds.
   preview(bytes, crc32) { return this.ask('previewed', { type: 'preview', bytes, crc32 }, [bytes.buffer]); }
   open(bytes, target) { this.post({ type: 'open', bytes, target }, [bytes.buffer]); }
-  setBase(bytes) { this.post({ type: 'base', bytes }, [bytes.buffer]); }
-  feed(stream, bytes, end) { this.post({ type: 'feed', stream, bytes, end }, [bytes.buffer]); }
-  suppress(streams) { this.post({ type: 'suppress', streams }); }
-  target(depth) { this.post({ type: 'target', depth }); }
+  setBase(bytes) { this.change({ type: 'base', bytes }, [bytes.buffer]); }
+  feed(stream, bytes, end) { this.change({ type: 'feed', stream, bytes, end }, [bytes.buffer]); }
+  suppress(streams) { this.change({ type: 'suppress', streams }); }
+  target(depth) { this.change({ type: 'target', depth }); }
+  pending(patches) { this.change({ type: 'pending', patches }); }
+  // A message that may change the surface, numbered (geometry says up to which it holds).
+  change(message, transfer) { this.post({ ...message, seq: ++this.seq }, transfer); }
+  // The last geometry received holds every change sent.
+  upToDate(geometry) { return !!geometry && geometry.seq === this.seq; }
   ack() { this.post({ type: 'ack' }); }
 
   close() {

@@ -20,6 +20,7 @@
 import { Loader } from 'three';
 import { PatchwaveModel } from './patchwave-model.js';
 import { DEFAULT_SETTINGS, withSettings } from './settings.js';
+import { workerSource } from './patchwave-worker.js';
 
 export { PatchwaveModel };
 export { DEFAULT_SETTINGS };
@@ -32,6 +33,7 @@ export class PatchwaveLoader extends Loader {
     this.settings = { ...DEFAULT_SETTINGS };
     this.workers = [];
     this.nextBundle = 1;
+    this.workerURL = '';  // the worker's script, a Blob URL made once
   }
 
   setWasmPath(path) { this.wasmPath = path; return this; }
@@ -73,7 +75,8 @@ export class PatchwaveLoader extends Loader {
   acquireWorker() {
     let pick = this.workers.reduce((a, w) => (!a || w.users < a.users ? w : a), null);
     if (!pick || (pick.users > 0 && this.workers.length < this.settings.workerLimit)) {
-      const worker = new Worker(new URL('./patchwave-worker.js', import.meta.url));
+      this.workerURL ||= URL.createObjectURL(new Blob([workerSource()], { type: 'text/javascript' }));
+      const worker = new Worker(this.workerURL);
       pick = { worker, users: 0, listeners: new Map(), readyMs: 0 };
       const slot = pick;
       const started = performance.now();
@@ -101,6 +104,8 @@ export class PatchwaveLoader extends Loader {
   dispose() {
     for (const w of this.workers) w.worker.terminate();
     this.workers = [];
+    if (this.workerURL) URL.revokeObjectURL(this.workerURL);
+    this.workerURL = '';
     return this;
   }
 }

@@ -14,12 +14,12 @@
 //
 // Events: 'bounds' {box}, 'index', 'base' (first render), 'geometry' (each new surface),
 // 'change' (the surface moved: render again), 'progress' (bytes), 'streamerror' {stream,
-// patches, message}, 'error' {error, fatal}, 'complete' (nothing more to fetch for the
-// current view).
-import {
-  BufferAttribute, BufferGeometry, Color, DoubleSide, Frustum, Matrix4, Mesh,
-  MeshLambertMaterial, Sphere, Box3, Vector2, Vector3,
-} from 'three';
+// patches, message}, 'error' {error, fatal}, 'complete' (the first time it is idle:
+// nothing more to fetch for the current view, and all of it shown; `idle` says so later).
+// The main thread copies each surface into the buffers and moves one uniform: no loop
+// over vertices runs here.
+import { BufferAttribute, BufferGeometry, Color, Frustum, Matrix4, Mesh, Sphere, Box3, Vector2, Vector3 } from 'three';
+import { MorphMaterial } from './morph-material.js';
 import { streamsOf, plan, culled } from './scheduler.js';
 import { RangeFetcher } from './range-fetcher.js';
 import { DecoderChannel } from './decoder-channel.js';
@@ -27,7 +27,7 @@ import { StreamAssembler } from './stream-assembler.js';
 
 export class PatchwaveModel extends Mesh {
   constructor(loader, url) {
-    super(new BufferGeometry(), new MeshLambertMaterial({ vertexColors: true, side: DoubleSide }));
+    super(new BufferGeometry(), new MorphMaterial());
     this.name = 'patchwave';
     this.loader = loader;
     this.url = url;
@@ -63,6 +63,9 @@ export class PatchwaveModel extends Mesh {
     this.counts = null;         // [vertices, faces] of each level, once the base is set
     this.capacity = null;       // {vertices, faces} the buffers hold
     this.shownVertices = 0;
+    this.surface = null;        // the last geometry message shown
+    this.patchDepths = null;    // its depth of each patch
+    this.pendingKey = null;     // the patches waiting for data, as last told to the worker
     this.boundsSent = false;
     this.view = null;
     this.viewKey = '';
@@ -118,7 +121,7 @@ export class PatchwaveModel extends Mesh {
 
   // The patch under a raycast hit (an Intersection with this mesh), or -1.
   patchAt(hit) {
-    const ids = this.geometry.getAttribute('patch');
+    const ids = this.geometry.getAttribute('patchId');
     if (!hit || !hit.face || !ids) return -1;
     return ids.getX(hit.face.a);
   }
@@ -126,6 +129,7 @@ export class PatchwaveModel extends Mesh {
   // ---- streaming -------------------------------------------------------------------
   start() {
     this.stats.started = performance.now();
+    mark('patchwave:start');
     this.channel = new DecoderChannel(this.loader.acquireWorker(), this.bundleId, {
       opened: (m) => this.timed(() => this.onOpened(m)),
       based: (m) => { this.stats.baseMs = m.ms; this.counts = m.counts; },
@@ -225,6 +229,7 @@ export class PatchwaveModel extends Mesh {
     this.stats.levels = index.levels;
     this.stats.fileSize = index.fileSize;
     if (!this.boundsSent) this.sendBounds(index.box);
+    this.updateColors();  // a palette entry a patch
     this.dispatchEvent({ type: 'index', index });
     for (const [offset, bytes] of this.assembler.setTable(baseRange, this.streams)) this.deliver(offset, bytes);
     const have = this.assembler.baseHave;
@@ -264,20 +269,24 @@ export class PatchwaveModel extends Mesh {
   }
 
   // ---- the surface -----------------------------------------------------------------
-  // The buffers are sized once for the finest level that will be shown; every surface
-  // is written into them in place (levels are nested: a coarser level's vertices are a
-  // prefix of the finer one's), and the draw range selects the level's faces.
+  // The buffers hold every attribute for a surface of up to `capacity` vertices and
+  // faces; each surface is copied in (TypedArray.set, no per-vertex loop), only the part
+  // in use uploaded, and the draw range selects its faces. A larger surface gets a new
+  // geometry (a quarter more than it needs: stitching fans add a few vertices).
   ensureCapacity(vertices, faces) {
-    const g = this.geometry;
     if (this.capacity && this.capacity.vertices >= vertices && this.capacity.faces >= faces) return;
-    const top = this.counts?.[Math.min(this.counts.length - 1, this.maxDepth)] ?? [vertices, faces];
-    const v = Math.max(vertices, top[0]), f = Math.max(faces, top[1]);
-    this.capacity = { vertices: v, faces: f };
+    const top = this.counts?.[Math.min(this.counts.length - 1, this.maxDepth)] ?? [0, 0];
+    const v = Math.ceil(Math.max(vertices, top[0]) * 1.25), f = Math.ceil(Math.max(faces, top[1]) * 1.25);
+    const old = this.geometry;
+    const g = new BufferGeometry();
     g.setIndex(new BufferAttribute(new Uint32Array(f * 3), 1));
-    g.setAttribute('position', new BufferAttribute(new Float32Array(v * 3), 3));
-    g.setAttribute('normal', new BufferAttribute(new Float32Array(v * 3), 3));
-    g.setAttribute('color', new BufferAttribute(new Float32Array(v * 3), 3));
-    g.setAttribute('patch', new BufferAttribute(new Uint16Array(v), 1));
+    for (const name of ['position', 'normal', 'position0', 'normal0']) g.setAttribute(name, new BufferAttribute(new Float32Array(v * 3), 3));
+    g.setAttribute('patchId', new BufferAttribute(new Uint16Array(v), 1));
+    g.boundingBox = old.boundingBox;
+    g.boundingSphere = old.boundingSphere;
+    this.geometry = g;
+    old.dispose();
+    this.capacity = { vertices: v, faces: f };
   }
 
   // The model's box, known from the index or from the base shown before it: bounding
@@ -291,38 +300,27 @@ export class PatchwaveModel extends Mesh {
     this.dispatchEvent({ type: 'bounds', box: { min: [...min], max: [...max] } });
   }
 
-  // A surface from the worker: a new depth (faces, patch ids, the morph from the coarser
-  // surface), or better positions at the same depth (a morph from what is shown now).
+  // A surface from the worker: copied into the buffers, then morphed on the GPU from its
+  // start positions to its end positions; the worker hears of it once the morph is over.
   applyGeometry(m) {
-    const g = this.geometry;
-    const n = m.vertexCount * 3;
-    if (m.indices) {
-      const from = m.parentEdges && this.shownVertices ? {
-        p: subdivide(g.attributes.position.array, this.shownVertices, m.parentEdges, m.vertexCount, false),
-        n: subdivide(g.attributes.normal.array, this.shownVertices, m.parentEdges, m.vertexCount, true),
-      } : null;
-      this.ensureCapacity(m.vertexCount, m.faceCount);
-      g.index.array.set(m.indices);
-      markRange(g.index, m.indices.length);
-      g.attributes.patch.array.set(m.patchIds);
-      g.setDrawRange(0, m.indices.length);
-      this.shownVertices = m.vertexCount;
-      this.morph = from ? { fromP: from.p, fromN: from.n, toP: m.positions, toN: m.normals, t: 0 } : null;
-      g.attributes.position.array.set(from?.p ?? m.positions);
-      g.attributes.normal.array.set(from?.n ?? m.normals);
-      this.updateColors();
-    } else {
-      const p = g.attributes.position.array, nn = g.attributes.normal.array;
-      this.morph = { fromP: p.slice(0, n), fromN: nn.slice(0, n), toP: m.positions, toN: m.normals, t: 0 };
+    this.ensureCapacity(m.vertexCount, m.faceCount);
+    const g = this.geometry, a = g.attributes;
+    g.index.array.set(m.indices);
+    markRange(g.index, m.indices.length);
+    for (const [name, values] of [['position', m.positions], ['normal', m.normals], ['position0', m.positions0],
+      ['normal0', m.normals0], ['patchId', m.patchIds]]) {
+      a[name].array.set(values);
+      markRange(a[name], values.length);
     }
-    markRange(g.attributes.position, n);
-    markRange(g.attributes.normal, n);
+    g.setDrawRange(0, m.indices.length);
+    this.shownVertices = m.vertexCount;
+    this.surface = m;
     this.noteSurface(m);
+    if (!this.boundsSent) this.sendBounds(this.index ? this.index.box : m.box);
+    this.morph = { began: 0, preview: !!m.preview };
+    this.material.morph.value = 0;
     this.animate();
-    // The worker sends the next surface only once this one is shown.
-    if (!m.preview) this.channel.ack();
     this.pump();
-    this.checkComplete();
   }
 
   // Stats and events of a surface shown; the first one is the first render.
@@ -331,47 +329,33 @@ export class PatchwaveModel extends Mesh {
       depth: m.depth, faces: m.faceCount, vertices: m.vertexCount, decodeMs: m.decodeMs,
       decodeMsTotal: this.stats.decodeMsTotal + m.decodeMs,
     });
+    this.patchDepths = m.depths ?? null;
     this.stats.bitsPerVertex = this.index?.inputVertices ? (8 * this.stats.bytesLoaded) / this.index.inputVertices : 0;
-    if (!this.boundsSent) this.sendBounds(this.index ? this.index.box : boxOf(m.positions));
     if (!this.stats.firstRenderMs) {
       this.stats.firstRenderMs = performance.now() - this.stats.started;
       this.stats.firstRenderBytes = this.stats.bytesLoaded;
       this.stats.workerReadyMs = this.channel.readyMs;  // worker start: modules loaded
+      mark('patchwave:first-render');
       this.dispatchEvent({ type: 'base' });
-      this.pump();
     }
     this.history.push({ ms: performance.now() - this.stats.started, bytes: this.stats.bytesLoaded, faces: m.faceCount, depth: m.depth });
     this.dispatchEvent({ type: 'geometry' });
   }
 
+  // One colour a patch, in the material's palette (damaged patches red, the selected
+  // ones lighter): a value a patch, whatever the vertex count.
   updateColors() {
-    const g = this.geometry;
-    const color = g.getAttribute('color');
-    const ids = g.getAttribute('patch');
-    if (!color || !ids) return;
+    const patches = this.index?.patches.length ?? 1;
     const bad = new Set(this.errors.flatMap((e) => e.patches));
-    // One colour a patch, computed once; then a plain copy per vertex.
-    const palette = new Map();
     const c = new Color();
-    const colourOf = (p) => {
-      let rgb = palette.get(p);
-      if (!rgb) {
-        if (bad.has(p)) c.setRGB(0.9, 0.25, 0.2);
-        else if (this.patchColors) c.setHSL(((p * 0.618034) % 1), 0.55, this.roi.has(p) ? 0.7 : 0.55);
-        else if (this.roi.has(p)) c.setRGB(1, 0.93, 0.75);
-        else c.setRGB(0.85, 0.85, 0.85);
-        palette.set(p, (rgb = [c.r, c.g, c.b]));
-      }
-      return rgb;
-    };
-    const a = color.array, id = ids.array;
-    const shown = this.shownVertices;
-    for (let v = 0, last = -1, rgb = null; v < shown; v++) {
-      if (id[v] !== last) rgb = colourOf((last = id[v]));
-      a[v * 3] = rgb[0]; a[v * 3 + 1] = rgb[1]; a[v * 3 + 2] = rgb[2];
-    }
-    markRange(color, shown * 3);
-    markRange(ids, shown);
+    this.material.setPatchColors(patches, (p) => {
+      if (bad.has(p)) c.setRGB(0.9, 0.25, 0.2);
+      else if (this.patchColors) c.setHSL(((p * 0.618034) % 1), 0.55, this.roi.has(p) ? 0.7 : 0.55);
+      else if (this.roi.has(p)) c.setRGB(1, 0.93, 0.75);
+      else c.setRGB(0.85, 0.85, 0.85);
+      return [c.r, c.g, c.b];
+    });
+    this.dispatchEvent({ type: 'change' });
   }
 
   // Geomorph and scheduling run on their own animation frames, between renders.
@@ -383,26 +367,22 @@ export class PatchwaveModel extends Mesh {
     });
   }
 
+  // One frame of the morph: the uniform moves (smoothstep over morphMs); at its end the
+  // worker may send the next surface.
   step() {
     const m = this.morph;
-    if (m) {
-      const now = performance.now();
-      m.began ??= now;
-      m.t = this.morphMs > 0 ? Math.min(1, (now - m.began) / this.morphMs) : 1;
-      const s = m.t * m.t * (3 - 2 * m.t);
-      const g = this.geometry;
-      const p = g.attributes.position.array, n = g.attributes.normal.array;
-      const count = m.toP.length;
-      for (let i = 0; i < count; i++) {
-        p[i] = m.fromP[i] + (m.toP[i] - m.fromP[i]) * s;
-        n[i] = m.fromN[i] + (m.toN[i] - m.fromN[i]) * s;
-      }
-      markRange(g.attributes.position, count);
-      markRange(g.attributes.normal, count);
-      if (m.t >= 1) this.morph = null;
-      this.dispatchEvent({ type: 'change' });
+    if (!m) return;
+    const now = performance.now();
+    m.began ||= now;
+    const t = this.morphMs > 0 ? Math.min(1, (now - m.began) / this.morphMs) : 1;
+    this.material.morph.value = t * t * (3 - 2 * t);
+    this.dispatchEvent({ type: 'change' });
+    if (t < 1) {
+      this.animate();
+      return;
     }
-    if (this.morph) this.animate();
+    this.morph = null;
+    if (!m.preview) this.channel.ack();
     this.checkComplete();
   }
 
@@ -459,11 +439,16 @@ export class PatchwaveModel extends Mesh {
     }
   }
 
-  // Starts requests while fewer than maxInFlight are open.
+  // Starts requests while fewer than maxInFlight are open, and tells the worker which
+  // patches still wait for data.
   pump() {
-    if (this.disposed || this.fetcher.wholeFile || !this.assembler.baseDone || !this.stats.firstRenderMs || !this.view) return;
-    if (this.maxDepth <= 0) return;  // the base alone is shown: details would not be used
-    const ranked = this.ranked();
+    if (this.disposed || !this.index) return;
+    const ranked = this.fetcher.wholeFile ? [] : this.ranked();
+    this.sendPending(ranked);
+    if (this.fetcher.wholeFile || !this.assembler.baseDone || !this.stats.firstRenderMs || !this.view || this.maxDepth <= 0) {
+      this.checkComplete();  // (depth 0: the base alone is shown, details would not be used)
+      return;
+    }
     // While a region of interest is still loading, fetch nothing else.
     const roiPending = this.roi.size && ranked.some((w) => w.roi);
     for (const w of ranked.filter((x) => !x.busy)) {
@@ -477,15 +462,42 @@ export class PatchwaveModel extends Mesh {
     this.checkComplete();
   }
 
-  // Nothing in flight, nothing wanted, no morph running, at the finest depth.
-  checkComplete() {
-    if (this.stats.fullDetailMs || !this.stats.firstRenderMs || this.morph) return;
-    if (this.stats.depth < this.stats.levels) return;
+  // The patches that wait for data (a stream of theirs wanted or on its way) are drawn
+  // as deep as their data reaches; the others at the finest depth: what they have is
+  // what this view needs. Told to the worker when the set changes; not before the first
+  // view (until then every patch waits: the first surface is the base's faces).
+  sendPending(ranked) {
+    if (!this.view && !this.fetcher.wholeFile) return;
+    const pending = new Set();
+    const add = (s) => { for (const p of s.patches) pending.add(p); };
     if (this.fetcher.wholeFile) {
-      if (this.stats.bytesLoaded < this.stats.fileSize || this.stats.inFlight) return;
-    } else if (this.fetcher.inflight.size || this.stats.inFlight || !this.view || this.ranked().length) return;
+      for (const s of this.streams) if (this.assembler.received[s.stream] < s.length && !this.assembler.failed[s.stream]) add(s);
+    } else {
+      for (const w of ranked) add(w.stream);
+      for (const id of this.fetcher.inflight.keys()) add(this.streams.find((s) => s.id === id));
+    }
+    if (this.maxDepth <= 0) pending.clear();
+    const key = [...pending].sort((a, b) => a - b).join();
+    if (key === this.pendingKey) return;
+    this.pendingKey = key;
+    this.channel.pending([...pending]);
+  }
+
+  // Idle: what the current view wants has arrived, the worker's last surface holds all
+  // of it, and its morph is over.
+  get idle() {
+    if (this.disposed || !this.stats.firstRenderMs || this.morph || !this.channel?.upToDate(this.surface)) return false;
+    if (this.fetcher.wholeFile) return this.stats.bytesLoaded >= this.stats.fileSize && !this.stats.inFlight;
+    if (this.maxDepth <= 0) return true;
+    return !!this.view && !this.fetcher.inflight.size && !this.stats.inFlight && this.ranked().length === 0;
+  }
+
+  // The first time the model is idle: 'complete' (stats.fullDetailMs, fullDetailBytes).
+  checkComplete() {
+    if (this.stats.fullDetailMs || !this.idle) return;
     this.stats.fullDetailMs = performance.now() - this.stats.started;
     this.stats.fullDetailBytes = this.stats.bytesLoaded;
+    mark('patchwave:idle');
     this.dispatchEvent({ type: 'complete' });
   }
 
@@ -502,37 +514,16 @@ export class PatchwaveModel extends Mesh {
   }
 }
 
-// The shown surface (its first `count` vertices) one level finer: each new vertex at the
-// midpoint of its parent edge (the odd vertex of edge e is vertex count + e).
-function subdivide(values, count, edges, vertices, normalise) {
-  const out = new Float32Array(vertices * 3);
-  out.set(values.subarray(0, count * 3));
-  for (let e = 0, o = count * 3; e < edges.length && o < out.length; e += 2, o += 3) {
-    const a = edges[e] * 3, b = edges[e + 1] * 3;
-    let x = (values[a] + values[b]) * 0.5, y = (values[a + 1] + values[b + 1]) * 0.5, z = (values[a + 2] + values[b + 2]) * 0.5;
-    if (normalise) {
-      const l = Math.hypot(x, y, z) || 1;
-      x /= l; y /= l; z /= l;
-    }
-    out[o] = x; out[o + 1] = y; out[o + 2] = z;
-  }
-  return out;
-}
-
-function boxOf(positions) {
-  const min = [Infinity, Infinity, Infinity], max = [-Infinity, -Infinity, -Infinity];
-  for (let i = 0; i < positions.length; i += 3) for (let k = 0; k < 3; k++) {
-    min[k] = Math.min(min[k], positions[i + k]);
-    max[k] = Math.max(max[k], positions[i + k]);
-  }
-  return { min, max };
-}
-
 // Upload only the part of a buffer in use.
 function markRange(attribute, count) {
   attribute.clearUpdateRanges();
   attribute.addUpdateRange(0, count);
   attribute.needsUpdate = true;
+}
+
+// A point on the page's performance timeline (the browser's profiler shows it).
+function mark(name) {
+  if (typeof performance.mark === 'function') performance.mark(name);
 }
 
 const _size = new Vector2();

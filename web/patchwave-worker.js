@@ -1,18 +1,15 @@
-// Patchwave decoding worker (a classic worker: Draco's decoder is a classic script; the
-// Patchwave module is an ES module, loaded with import()). It holds the WebAssembly
-// module, the only reader of the bundle format: the page asks it what the first bytes
-// of a file tell, and hands it the bytes of the header and index, the base chunk and
-// the streams. One worker serves several bundles; each lives in its own decoder. The
-// messages are listed in decoder-channel.js, the page's side.
-'use strict';
-
-let pw = null;
-let api = null;
-let moduleReady = null;  // the Patchwave module (the probe needs no more)
-const bundles = new Map();
-
-// The parent edge of a vertex no level has yet (a new vertex's second end, until found).
-const NO_VERTEX = -1;
+// The Patchwave decoding worker. It holds the WebAssembly module, the only reader of the
+// bundle format: the page asks it what the first bytes of a file tell, and hands it the
+// bytes of the header and index, the base chunk and the streams. It sends surfaces ready
+// to draw: positions and normals (computed in C++), faces with a depth per patch
+// (stitched without cracks by the decoder), the patch of each vertex, and where each
+// vertex starts its geomorph on the surface shown before. One worker serves several
+// bundles; each lives in its own decoder. The messages are listed in decoder-channel.js.
+//
+// The worker is made from this module's functions (as three.js's DRACOLoader makes its
+// own): workerSource() is their text, run as a classic worker from a Blob, so that no
+// bundler or host has to find a worker file, and Draco's classic decoder script loads
+// with importScripts. Its state lives on `self` (names a minifier keeps).
 
 function post(message, transfer = []) {
   self.postMessage(message, transfer);
@@ -43,8 +40,8 @@ async function init({ wasmPath, dracoPath }) {
       import(new URL('index.mjs', wasmPath).href),
       fetchBytes(new URL('dist/patchwave.wasm', wasmPath).href),
     ]);
-    api = module;
-    pw = await api.loadPatchwave({ wasmBinary, draco });
+    self.api = module;
+    self.pw = await module.loadPatchwave({ wasmBinary, draco });
   })();
   // A failure is reported where it matters: here for the module, at the base for Draco.
   Promise.all([draco, patchwave]).then(() => post({ type: 'ready' }), () => {});
@@ -62,73 +59,115 @@ class Decoding {
   constructor(id, bundle, target) {
     this.id = id;
     this.bundle = bundle;
-    this.depth = -1;            // the depth of the last geometry sent
-    this.target = Math.max(0, Math.min(bundle.levels, target ?? Infinity));
+    this.target = Math.max(0, Math.min(bundle.levels, target ?? Infinity));  // the finest depth shown
+    this.pending = null;        // patches still waiting for wanted data (null: all of them)
+    this.seq = 0;               // messages that may change the surface, taken so far
     this.dirty = false;         // the surface changed since the last geometry sent
     this.waiting = false;       // the page has not acknowledged the last geometry yet
     this.timer = 0;
     this.received = new Map();  // stream -> {pieces, end}: what came, to feed again after suppress
     this.suppressed = new Set();
     this.failed = new Set();
-    this.vertexCount = 0;       // of the last geometry sent
+    this.parents = null;        // vertexParents(), once the base is set
+    this.shown = null;          // the last surface sent: {positions, normals, used, nested}
   }
 
   feed(stream, pieces, end) {
     for (const piece of pieces) if (piece.length) this.bundle.feedStream(stream, piece);
     if (end) this.bundle.finishStream(stream);
   }
+
+  // The depth of each patch: the finest for patches that wait for nothing the view wants
+  // (what they have is all they will get); for the others, as deep as their decoded
+  // details reach. Before the page has said which wait (the first frame), all do.
+  depths() {
+    const data = this.bundle.patchDetailDepths();
+    const finest = this.bundle.levels;
+    return Array.from(data, (d, p) => Math.min(this.target, !this.pending || this.pending.has(p) ? d : finest));
+  }
 }
 
-// The parent edge of each vertex new at `depth`, from that level's faces: an odd vertex
-// (index >= V of the coarser level) has exactly two even neighbours, its edge's ends; the
-// odd vertex of edge e of the coarser level is vertex V + e (nested numbering).
-function parentEdges(indices, coarseVertices, vertices) {
-  const parents = new Int32Array((vertices - coarseVertices) * 2).fill(NO_VERTEX);
-  const note = (odd, even) => {
-    const k = (odd - coarseVertices) * 2;
-    if (parents[k] === NO_VERTEX) parents[k] = even;
-    else if (parents[k] !== even) parents[k + 1] = even;
-  };
-  for (let f = 0; f < indices.length; f += 3) {
-    for (let k = 0; k < 3; k++) {
-      const x = indices[f + k], y = indices[f + ((k + 1) % 3)];
-      if (x < coarseVertices && y >= coarseVertices) note(y, x);
-      else if (y < coarseVertices && x >= coarseVertices) note(x, y);
+// Where each vertex of a new surface starts its geomorph: a vertex shown before where it
+// was; a new one at the middle of its parent edge on that surface (parents come first in
+// the nested numbering); a centre vertex of a stitching fan at the mean of its fan.
+function morphStart(shown, parents, base, nested, g) {
+  const p = g.positions, n = g.normals;
+  const p0 = new Float32Array(p.length), n0 = new Float32Array(n.length);
+  if (!shown) {
+    p0.set(p);
+    n0.set(n);
+    return { p0, n0 };
+  }
+  for (let v = 0; v < nested; v++) {
+    const k = 3 * v;
+    if (v < shown.nested && shown.used[v]) {
+      for (let c = 0; c < 3; c++) { p0[k + c] = shown.positions[k + c]; n0[k + c] = shown.normals[k + c]; }
+    } else if (v < base) {
+      for (let c = 0; c < 3; c++) { p0[k + c] = p[k + c]; n0[k + c] = n[k + c]; }
+    } else {
+      const a = 3 * parents[2 * (v - base)], b = 3 * parents[2 * (v - base) + 1];
+      for (let c = 0; c < 3; c++) { p0[k + c] = (p0[a + c] + p0[b + c]) / 2; n0[k + c] = n0[a + c] + n0[b + c]; }
+      const l = Math.hypot(n0[k], n0[k + 1], n0[k + 2]) || 1;
+      for (let c = 0; c < 3; c++) n0[k + c] /= l;
     }
   }
-  return parents;
+  fanCentres(g.indices, nested, p0, n0);
+  return { p0, n0 };
+}
+
+// Centre vertices (numbered from `nested` on) start at the mean of the vertices they fan to.
+function fanCentres(indices, nested, p0, n0) {
+  const count = p0.length / 3 - nested;
+  if (count <= 0) return;
+  const sums = new Float64Array(count * 7);
+  for (let f = 0; f < indices.length; f += 3) {
+    for (let k = 0; k < 3; k++) {
+      const c = indices[f + k] - nested;
+      if (c < 0) continue;
+      for (const o of [indices[f + ((k + 1) % 3)], indices[f + ((k + 2) % 3)]]) {
+        if (o >= nested) continue;
+        for (let i = 0; i < 3; i++) { sums[7 * c + i] += p0[3 * o + i]; sums[7 * c + 3 + i] += n0[3 * o + i]; }
+        sums[7 * c + 6]++;
+      }
+    }
+  }
+  for (let c = 0; c < count; c++) {
+    const w = sums[7 * c + 6] || 1, k = 3 * (nested + c);
+    const l = Math.hypot(sums[7 * c + 3], sums[7 * c + 4], sums[7 * c + 5]) || 1;
+    for (let i = 0; i < 3; i++) { p0[k + i] = sums[7 * c + i] / w; n0[k + i] = sums[7 * c + 3 + i] / l; }
+  }
+}
+
+// The vertices a surface's faces use (of the nested ones).
+function usedVertices(indices, nested) {
+  const used = new Uint8Array(nested);
+  for (let i = 0; i < indices.length; i++) if (indices[i] < nested) used[indices[i]] = 1;
+  return used;
 }
 
 function sendGeometry(b) {
   if (!b.dirty || b.waiting || !b.bundle.hasBase) return;
   const started = performance.now();
-  const depth = b.depth < 0 ? 0 : Math.min(b.target, b.depth + 1);
-  const g = b.bundle.geometry(depth);
-  const positions = g.positions.slice();
-  const normals = g.normals.slice();
-  const message = {
-    type: 'geometry', bundle: b.id, depth, vertexCount: g.vertexCount, faceCount: g.faceCount,
-    positions, normals,
+  const seq = b.seq;
+  const depths = b.depths();
+  const g = b.bundle.geometryPatches(depths);
+  const surface = {
+    positions: g.positions.slice(), normals: g.normals.slice(), indices: g.indices.slice(), patchIds: g.patchIds.slice(),
   };
-  const transfer = [positions.buffer, normals.buffer];
-  if (depth !== b.depth) {
-    message.indices = g.indices.slice();
-    message.patchIds = g.patchIds.slice();
-    transfer.push(message.indices.buffer, message.patchIds.buffer);
-    if (b.depth >= 0 && depth === b.depth + 1) {
-      // One level deeper: the page starts each new vertex at the midpoint of its parent
-      // edge on the surface it shows at that moment (even mid-morph), so nothing jumps.
-      message.parentEdges = parentEdges(message.indices, b.vertexCount, g.vertexCount);
-      transfer.push(message.parentEdges.buffer);
-    }
-  }
-  b.vertexCount = g.vertexCount;
-  b.depth = depth;
-  // One more level to go: stay dirty so the next acknowledgement brings it.
-  b.dirty = depth < b.target;
+  const deepest = Math.max(0, ...depths);
+  const base = b.bundle.vertexCount(0), nested = b.bundle.vertexCount(deepest);
+  b.parents ??= b.bundle.vertexParents();
+  const { p0, n0 } = morphStart(b.shown, b.parents, base, nested, surface);
+  b.shown = { positions: surface.positions, normals: surface.normals, used: usedVertices(surface.indices, nested), nested };
+  const message = {
+    type: 'geometry', bundle: b.id, seq, depth: deepest, depths, vertexCount: g.vertexCount, faceCount: g.faceCount,
+    ...surface, positions0: p0, normals0: n0, decodeMs: performance.now() - started,
+  };
+  b.dirty = false;
   b.waiting = true;
-  message.decodeMs = performance.now() - started;
-  post(message, transfer);
+  // The page keeps its copy (transferred): the worker's stays for the next morph's start.
+  post(message, [message.positions0.buffer, message.normals0.buffer, message.indices.buffer, message.patchIds.buffer,
+    (message.positions = surface.positions.slice()).buffer, (message.normals = surface.normals.slice()).buffer]);
 }
 
 function schedule(b) {
@@ -163,25 +202,37 @@ function vertexNormals(positions, faces) {
   return normals;
 }
 
+function boxOf(positions) {
+  const min = [Infinity, Infinity, Infinity], max = [-Infinity, -Infinity, -Infinity];
+  for (let i = 0; i < positions.length; i += 3) for (let k = 0; k < 3; k++) {
+    min[k] = Math.min(min[k], positions[i + k]);
+    max[k] = Math.max(max[k], positions[i + k]);
+  }
+  return { min, max };
+}
+
 // The base chunk before the index is open: Draco's mesh is the depth-0 surface (the same
 // vertices and faces the decoder builds from it), drawn at once. Unchecked data is not
 // shown: the chunk's CRC (the index's, read early) and Draco's own checks must pass.
 async function preview(id, bytes, crc) {
   const started = performance.now();
-  if (pw.crc32(bytes) !== crc) return;
+  if (self.pw.crc32(bytes) !== crc) return null;
   let inner;
   try {
-    inner = pw.baseChunkDraco(bytes);
+    inner = self.pw.baseChunkDraco(bytes);
   } catch {
-    return;  // not a base chunk after all: the index will say what is wrong
+    return null;  // not a base chunk after all: the index will say what is wrong
   }
-  const { positions, faces } = api.decodeDracoMesh(await pw.draco(), bytes.subarray(inner.offset, inner.offset + inner.length));
+  const { positions, faces } = self.api.decodeDracoMesh(await self.pw.draco(), bytes.subarray(inner.offset, inner.offset + inner.length));
   const normals = vertexNormals(positions, faces);
-  const patchIds = new Uint16Array(positions.length / 3);
+  const vertexCount = positions.length / 3;
+  const shown = { positions, normals, used: new Uint8Array(vertexCount).fill(1), nested: vertexCount };
   post({
-    type: 'geometry', bundle: id, preview: true, depth: 0, vertexCount: positions.length / 3, faceCount: faces.length / 3,
-    positions, normals, indices: faces, patchIds, decodeMs: performance.now() - started,
-  }, [positions.buffer, normals.buffer, faces.buffer, patchIds.buffer]);
+    type: 'geometry', bundle: id, preview: true, depth: 0, vertexCount, faceCount: faces.length / 3,
+    positions: positions.slice(), normals: normals.slice(), positions0: positions.slice(), normals0: normals.slice(),
+    indices: faces, patchIds: new Uint16Array(vertexCount), box: boxOf(positions), decodeMs: performance.now() - started,
+  });
+  return shown;
 }
 
 // A stream's next bytes. A damaged stream costs only its own region: it is dropped and
@@ -201,7 +252,6 @@ function feed(b, { stream, bytes, end }) {
     try { b.bundle.dropStream(stream); } catch { /* already unusable */ }
     post({ type: 'streamError', bundle: b.id, stream, message: error.message });
   }
-  schedule(b);
 }
 
 // The streams now set aside are dropped; those set aside before and no longer are fed
@@ -214,26 +264,26 @@ function suppress(b, { streams }) {
     if (!next.has(s) && !b.failed.has(s) && kept) b.feed(s, kept.pieces, kept.end);
   }
   b.suppressed = next;
-  schedule(b);
 }
 
 async function setBase(b, { bytes }) {
   const started = performance.now();
   await b.bundle.setBase(bytes);
   const counts = Array.from({ length: b.bundle.levels + 1 }, (_, j) => [b.bundle.vertexCount(j), b.bundle.faceCount(j)]);
+  // The preview, if one was drawn, is what the first surface morphs from.
+  b.shown = self.previews?.get(b.id) ?? null;
+  self.previews?.delete(b.id);
   post({ type: 'based', bundle: b.id, ms: performance.now() - started, counts });
-  schedule(b);
 }
 
-// Messages about one open bundle.
+// Messages about one open bundle; all but ack and close may change the surface.
 const onBundle = {
   base: setBase,
   feed,
   suppress,
-  target(b, { depth }) {
-    b.target = Math.max(0, Math.min(b.bundle.levels, depth));
-    schedule(b);
-  },
+  target(b, { depth }) { b.target = Math.max(0, Math.min(b.bundle.levels, depth)); },
+  // The patches still waiting for data the view wants (the others are drawn at the finest depth).
+  pending(b, { patches }) { b.pending = new Set(patches); },
   ack(b) {
     b.waiting = false;
     if (b.dirty) schedule(b);
@@ -241,43 +291,77 @@ const onBundle = {
   close(b) {
     clearTimeout(b.timer);
     b.bundle.dispose();
-    bundles.delete(b.id);
+    self.bundles.delete(b.id);
   },
 };
+
+// The first surface goes out as soon as the base is set, before any stream's bytes: the
+// first frame is the base's faces.
+async function handleBundle(b, message) {
+  const change = message.type !== 'ack' && message.type !== 'close';
+  await onBundle[message.type]?.(b, message);
+  if (!change || !self.bundles.has(b.id)) return;
+  b.seq = message.seq ?? b.seq;
+  if (message.type === 'base' && !b.waiting) {
+    b.dirty = true;
+    sendGeometry(b);
+  } else {
+    schedule(b);
+  }
+}
 
 async function handle(message) {
   const { type, bundle: id } = message;
   if (type === 'init') {
-    moduleReady ??= init(message);
-    return moduleReady;
+    self.moduleReady ??= init(message);
+    return self.moduleReady;
   }
-  await moduleReady;
+  await self.moduleReady;
   if (type === 'probe') {
     try {
-      post({ type: 'probed', bundle: id, prefix: pw.bundlePrefix(message.bytes) });
+      post({ type: 'probed', bundle: id, prefix: self.pw.bundlePrefix(message.bytes) });
     } catch (error) {
       post({ type: 'probed', bundle: id, error: error.message });
     }
   } else if (type === 'preview') {
     try {
-      await preview(id, message.bytes, message.crc32);
+      const shown = await preview(id, message.bytes, message.crc32);
+      if (shown) (self.previews ??= new Map()).set(id, shown);
     } finally {
       post({ type: 'previewed', bundle: id });
     }
   } else if (type === 'open') {
-    const bundle = pw.openBundle(message.bytes);
-    bundles.set(id, new Decoding(id, bundle, message.target));
+    const bundle = self.pw.openBundle(message.bytes);
+    self.bundles.set(id, new Decoding(id, bundle, message.target));
     post({ type: 'opened', bundle: id, index: bundle.index, baseRange: bundle.baseRange });
-  } else if (bundles.has(id)) {
-    await onBundle[type]?.(bundles.get(id), message);  // (a bundle closed meanwhile: nothing)
+  } else if (self.bundles.has(id)) {
+    await handleBundle(self.bundles.get(id), message);  // (a bundle closed meanwhile: nothing)
   }
 }
 
 // Messages are handled one after another, in order (the base before the first feed).
-let queue = Promise.resolve();
-self.onmessage = (event) => {
-  const message = event.data;
-  queue = queue.then(() => handle(message)).catch((error) => {
-    post({ type: 'error', bundle: message.bundle, stage: message.type, message: error.message });
-  });
-};
+function main() {
+  self.bundles = new Map();
+  let queue = Promise.resolve();
+  self.onmessage = (event) => {
+    const message = event.data;
+    queue = queue.then(() => handle(message)).catch((error) => {
+      post({ type: 'error', bundle: message.bundle, stage: message.type, message: error.message });
+    });
+  };
+}
+
+const PARTS = [post, loadDraco, init, fetchBytes, Decoding, morphStart, fanCentres, usedVertices, sendGeometry, schedule,
+  vertexNormals, boxOf, preview, feed, suppress, setBase, handleBundle, handle, main];
+
+// The worker's script: its functions, the message table, and a call of main().
+export function workerSource() {
+  const table = `const onBundle = {\n${Object.entries(onBundle).map(([k, f]) => `  ${k}: ${methodSource(k, f)},`).join('\n')}\n};`;
+  return `'use strict';\n${PARTS.map(String).join('\n\n')}\n\n${table}\n\n(${main.name})();\n`;
+}
+
+// A method's text as a property value ("target(b) {...}" becomes "function (b) {...}").
+function methodSource(key, f) {
+  const s = String(f);
+  return s.startsWith(`${key}(`) ? `function ${s.slice(key.length)}` : s;
+}

@@ -1,0 +1,40 @@
+// Measures what the viewer shows of each model at the page's default view, once idle,
+// against full detail (?threshold=0): bytes at idle of the total, the share of the
+// model's pixels that differ by more than 24/255, bytes and triangles at first render,
+// the viewer's longest handler and the page's longest task. Prints one line a model.
+//   node web/docs/measure.mjs [--size 800x600] [--models DIR] [NAME ...]
+// NAME: sample (server/make-sample.sh) or a mesh of ../shared/data (encoded with the
+// encoder's defaults into DIR, default build/models, and kept there). Default: sample,
+// horse, venus, bunny. Needs the native tool, the wasm module and Debian's chromium.
+import { parseArgs } from 'node:util';
+import { join } from 'node:path';
+import { repo, startServer, launchBrowser, sampleBundle } from '../../tests/e2e/support.mjs';
+import { compareWithFullDetail, sharedBundle, haveSharedData } from '../../tests/e2e/views.mjs';
+
+const { values, positionals } = parseArgs({
+  allowPositionals: true,
+  options: { size: { type: 'string', default: '800x600' }, models: { type: 'string', default: join(repo, 'build/models') } },
+});
+const [width, height] = values.size.split('x').map(Number);
+const names = positionals.length ? positionals : ['sample', ...(haveSharedData ? ['horse', 'venus', 'bunny'] : [])];
+const files = names.map((n) => (n === 'sample' ? sampleBundle(values.models) : sharedBundle(n, values.models)));
+const { server, url } = await startServer({ models: values.models });
+const browser = await launchBrowser();
+const kb = (b) => (b / 1024).toFixed(1);
+try {
+  console.log(`${width}x${height}, page defaults vs ?threshold=0; pixels differing by more than 24/255 of the model's`);
+  for (const [k, name] of names.entries()) {
+    const src = `models/${files[k].split('/').pop()}`;
+    const { idle, full, difference, pages } = await compareWithFullDetail(browser, url, src, { width, height });
+    const f = idle.figures;
+    console.log(`${name.padEnd(10)} idle ${f.bytes} of ${f.fileSize} B (${((100 * f.bytes) / f.fileSize).toFixed(1)} %), ` +
+      `${(100 * difference.share).toFixed(2)} % of ${difference.model} pixels differ; first render after ${f.firstRenderBytes} B ` +
+      `(${kb(f.firstRenderBytes)} KiB), ${f.firstFaces} triangles; ${f.faces} at idle, ${full.figures.faces} at full detail; ` +
+      `longest handler ${f.longestHandlerMs.toFixed(1)} ms, longest task ${f.longestTaskMs.toFixed(0)} ms ` +
+      `(full detail: ${full.figures.longestHandlerMs.toFixed(1)} / ${full.figures.longestTaskMs.toFixed(0)} ms)`);
+    for (const p of pages) await p.close();
+  }
+} finally {
+  await browser.close();
+  server.close();
+}
