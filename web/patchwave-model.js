@@ -465,9 +465,10 @@ export class PatchwaveModel extends Mesh {
   // The patches that wait for data (a stream of theirs wanted or on its way) are drawn
   // as deep as their data reaches; the others at the finest depth: what they have is
   // what this view needs. Told to the worker when the set changes; not before the first
-  // view (until then every patch waits: the first surface is the base's faces).
+  // view and the first surface (until then every patch waits: the first surface is the
+  // base's faces).
   sendPending(ranked) {
-    if (!this.view && !this.fetcher.wholeFile) return;
+    if (!this.stats.firstRenderMs || (!this.view && !this.fetcher.wholeFile)) return;
     const pending = new Set();
     const add = (s) => { for (const p of s.patches) pending.add(p); };
     if (this.fetcher.wholeFile) {

@@ -1,28 +1,49 @@
-// <patchwave-viewer src="model.pwb"></patchwave-viewer>: a Patchwave bundle in one tag.
-// Orbit controls; click a patch to make it the region of interest (click the background to
-// clear it); toggles for patch colours, wireframe and "smooth patches: subdivision only";
-// a HUD (bytes loaded / total, bits per vertex, triangles, decode time, fps), a progress
-// bar and error messages. Attributes: src, wasm-path, decoder-path (Draco's decoder),
-// worker-limit, max-in-flight, index-guess (bytes of the first request), pixel-threshold
-// (stop refining a stream once its error projects below this many pixels; default 0.5,
-// 0 fetches everything), max-depth (the finest level shown), background.
+// <patchwave-viewer src="model.pwb" alt="A horse" camera-controls></patchwave-viewer>: a
+// Patchwave bundle in one tag, embedded as <model-viewer> embeds a glTF (web/README.md
+// has the table of attributes against <model-viewer>'s names).
+//   src, alt (the canvas's ARIA label), poster (an image shown until the model is),
+//   loading ("auto" | "lazy": fetch nothing until the element nears the viewport;
+//   "eager": at once), reveal ("auto": show the model at its first render;
+//   "interaction": keep the poster until the user interacts), camera-controls (orbit
+//   with one finger or the mouse, pinch and pan with two, wheel, keyboard), camera-orbit,
+//   camera-target, field-of-view, min-camera-orbit, max-camera-orbit (camera-framing.js),
+//   up ("y" or "z"), auto-rotate, rotation-per-second, background;
+//   the streaming settings wasm-path, decoder-path (Draco's decoder), worker-limit,
+//   max-in-flight, index-guess, pixel-threshold, max-depth.
+// Click a patch to refine it first (click the background to clear); toggles for patch
+// colours, wireframe and "smooth patches: subdivision only"; a HUD, a progress bar and
+// error messages; a fullscreen button. Methods: toBlob(), dismissPoster(),
+// getCameraOrbit(), getCameraTarget(), getFieldOfView(). Events: load (first render),
+// complete, roi, patcherror, error, poster-dismissed.
 // Properties: model (the PatchwaveModel), loader, renderer, camera, controls.
 import {
-  AmbientLight, Box3, Color, DirectionalLight, PerspectiveCamera, Raycaster, Scene, Vector2, Vector3,
-  WebGLRenderer,
+  AmbientLight, Color, DirectionalLight, PerspectiveCamera, Raycaster, Scene, Spherical, Vector2, Vector3, WebGLRenderer,
 } from 'three';
 import { OrbitControls } from 'three/addons/controls/OrbitControls.js';
 import { PatchwaveLoader, DEFAULT_SETTINGS } from './patchwave-loader.js';
+import {
+  boundingSphere, defaultOrbit, framingDistance, orbitLimits, orbitOffset, parseFov, parseOrbit, parseTarget, radiusLimits,
+  radiusOf, upFrame,
+} from './camera-framing.js';
 
 // Attributes that are the loader's settings (settings.js): kept for later models once set.
 const LOADER_ATTRIBUTES = { 'worker-limit': 'workerLimit', 'max-in-flight': 'maxInFlight', 'index-guess': 'indexGuess' };
 // Attributes of one model: their default when the attribute is gone.
 const MODEL_ATTRIBUTES = { 'pixel-threshold': 'pixelThreshold', 'max-depth': 'maxDepth' };
+const CAMERA_ATTRIBUTES = ['camera-orbit', 'camera-target', 'field-of-view', 'min-camera-orbit', 'max-camera-orbit'];
+// "Near the viewport": this far outside it, the element starts loading.
+const LAZY_MARGIN = '200px';
+// Keyboard steps: an orbit step, a zoom factor.
+const KEY_ANGLE = Math.PI / 16, KEY_ZOOM = 1.15;
 
 const STYLE = `
 :host { display: block; position: relative; width: 100%; height: 480px; overflow: hidden;
   font: 12px/1.35 system-ui, sans-serif; color: #e8e8e8; background: #1d2026; }
 canvas { display: block; width: 100%; height: 100%; outline: none; }
+canvas:focus-visible { box-shadow: inset 0 0 0 2px #5fb3ff; }
+.poster { position: absolute; inset: 0; background: center / contain no-repeat; pointer-events: none;
+  transition: opacity .3s; }
+.poster.hidden { opacity: 0; }
 .hud { position: absolute; left: 8px; top: 8px; padding: 6px 8px; background: rgba(0,0,0,.55);
   border-radius: 4px; white-space: pre; font-family: ui-monospace, monospace; pointer-events: none; }
 .bar { position: absolute; left: 0; right: 0; bottom: 0; height: 4px; background: rgba(255,255,255,.12); }
@@ -30,75 +51,73 @@ canvas { display: block; width: 100%; height: 100%; outline: none; }
 .tools { position: absolute; right: 8px; top: 8px; display: flex; flex-direction: column; gap: 3px;
   padding: 6px 8px; background: rgba(0,0,0,.55); border-radius: 4px; }
 .tools label { cursor: pointer; user-select: none; }
+.tools button { font: inherit; color: inherit; background: rgba(255,255,255,.1); border: 0; border-radius: 3px; cursor: pointer; }
 .messages { position: absolute; left: 8px; right: 8px; bottom: 10px; display: flex; flex-direction: column; gap: 3px; }
 .messages div { padding: 4px 8px; border-radius: 4px; background: rgba(150,30,30,.85); }
 .messages div.note { background: rgba(40,40,40,.8); }
 `;
 
 export class PatchwaveViewerElement extends HTMLElement {
-  static get observedAttributes() { return ['src']; }
+  static get observedAttributes() {
+    return ['src', 'alt', 'poster', 'loading', 'up', 'auto-rotate', 'rotation-per-second', 'camera-controls', ...CAMERA_ATTRIBUTES];
+  }
 
   constructor() {
     super();
     const root = this.attachShadow({ mode: 'open' });
-    root.innerHTML = `<style>${STYLE}</style><canvas part="canvas"></canvas>
+    root.innerHTML = `<style>${STYLE}</style><canvas part="canvas" tabindex="0" role="img"></canvas>
+      <div class="poster" part="default-poster"></div>
       <div class="hud" part="hud"></div>
       <div class="tools" part="tools">
         <label><input type="checkbox" name="colors"> patch colours</label>
         <label><input type="checkbox" name="wireframe"> wireframe</label>
         <label><input type="checkbox" name="smooth"> smooth patches: subdivision only</label>
+        <button type="button" name="fullscreen" part="fullscreen-button" aria-label="fullscreen">fullscreen</button>
       </div>
-      <div class="messages" part="messages"></div>
+      <div class="messages" part="messages" role="status"></div>
       <div class="bar" part="progress"><div></div></div>`;
     this.canvas = root.querySelector('canvas');
+    this.poster = root.querySelector('.poster');
     this.hud = root.querySelector('.hud');
     this.bar = root.querySelector('.bar > div');
     this.messages = root.querySelector('.messages');
     this.toggles = Object.fromEntries([...root.querySelectorAll('input')].map((i) => [i.name, i]));
     this.frames = [];
     this.errorLines = new Map();
+    this.revealed = false;     // the poster was dismissed (reveal="interaction")
+    this.nearViewport = false;
+    this.sphere = null;        // the model's bounding sphere, once known
+    this.longestHandlerMs = 0; // the element's own longest handler (render calls excluded)
+    this.updateLabel();
   }
 
   connectedCallback() {
     if (this.renderer) return;
-    // A software rasteriser (no GPU) gets no multisampling and one pixel per CSS pixel.
-    const software = isSoftwareGL();
-    this.renderer = new WebGLRenderer({ canvas: this.canvas, antialias: !software, preserveDrawingBuffer: true });
-    this.renderer.setPixelRatio(software ? 1 : Math.min(2, window.devicePixelRatio || 1));
-    this.scene = new Scene();
-    this.scene.background = new Color(this.getAttribute('background') || '#1d2026');
-    this.camera = new PerspectiveCamera(40, 1, 0.01, 100);
-    this.scene.add(new AmbientLight('white', 0.55));
-    const sun = new DirectionalLight('white', 2.2);
-    sun.position.set(1, 2, 3);
-    this.camera.add(sun);
-    this.scene.add(this.camera);
-    this.controls = new OrbitControls(this.camera, this.canvas);
-    this.controls.enableDamping = true;
-    // Frames are drawn on demand: when the view, the surface or the options change.
-    this.controls.addEventListener('change', () => this.invalidate());
-    this.loader = new PatchwaveLoader();
-
-    this.toggles.colors.addEventListener('change', () => {
-      this.model?.setPatchColors(this.toggles.colors.checked);
-      this.invalidate();
-    });
-    this.toggles.wireframe.addEventListener('change', () => {
-      if (this.model) this.model.material.wireframe = this.toggles.wireframe.checked;
-      this.invalidate();
-    });
-    this.toggles.smooth.addEventListener('change', () => this.model?.setSmoothSubdivisionOnly(this.toggles.smooth.checked));
+    this.setupScene();
+    this.setupToggles();
     this.setupPicking();
+    this.setupInteraction();
     this.resizeObserver = new ResizeObserver(() => this.resize());
     this.resizeObserver.observe(this);
     this.resize();
     this.renderer.setAnimationLoop((t) => this.frame(t));
-    if (this.getAttribute('src')) this.open(this.getAttribute('src'));
+    this.updatePoster();
+    // Lazy (the default, as <model-viewer>'s "auto"): nothing is fetched before the
+    // element nears the viewport.
+    this.lazyObserver = new IntersectionObserver((entries) => {
+      if (!entries.some((e) => e.isIntersecting)) return;
+      this.nearViewport = true;
+      this.lazyObserver.disconnect();
+      this.openIfDue();
+    }, { rootMargin: LAZY_MARGIN });
+    this.lazyObserver.observe(this);
+    this.openIfDue();
   }
 
   disconnectedCallback() {
     this.renderer?.setAnimationLoop(null);
     this.resizeObserver?.disconnect();
+    this.lazyObserver?.disconnect();
     this.model?.dispose();
     this.loader?.dispose();
     this.controls?.dispose();
@@ -108,7 +127,111 @@ export class PatchwaveViewerElement extends HTMLElement {
   }
 
   attributeChangedCallback(name, old, value) {
-    if (name === 'src' && this.renderer && value && value !== old) this.open(value);
+    if (name === 'alt') this.updateLabel();
+    if (!this.renderer) return;
+    if (name === 'src' || name === 'loading') this.openIfDue();
+    else if (name === 'poster') this.updatePoster();
+    else if (name === 'up') this.setupControls();
+    else if (name === 'auto-rotate' || name === 'rotation-per-second' || name === 'camera-controls') this.updateControls();
+    else if (CAMERA_ATTRIBUTES.includes(name) && value !== old) this.frameModel();
+  }
+
+  setupScene() {
+    // A software rasteriser (no GPU) gets no multisampling and one pixel per CSS pixel.
+    const software = isSoftwareGL();
+    this.renderer = new WebGLRenderer({ canvas: this.canvas, antialias: !software, preserveDrawingBuffer: true });
+    this.renderer.setPixelRatio(software ? 1 : Math.min(2, window.devicePixelRatio || 1));
+    this.scene = new Scene();
+    this.scene.background = new Color(this.getAttribute('background') || '#1d2026');
+    this.camera = new PerspectiveCamera(parseFov(this.getAttribute('field-of-view')) * (180 / Math.PI), 1, 0.01, 100);
+    this.scene.add(new AmbientLight('white', 0.55));
+    const sun = new DirectionalLight('white', 2.2);
+    sun.position.set(1, 2, 3);
+    this.camera.add(sun);
+    this.scene.add(this.camera);
+    this.loader = new PatchwaveLoader();
+    this.setupControls();
+  }
+
+  // Orbit controls about the model's up axis (made again when `up` changes).
+  setupControls() {
+    const target = this.controls?.target.clone();
+    this.controls?.dispose();
+    this.camera.up.set(...upFrame(this.up)([0, 1, 0]));
+    this.controls = new OrbitControls(this.camera, this.canvas);
+    this.controls.enableDamping = true;
+    if (target) this.controls.target.copy(target);
+    // Frames are drawn on demand: when the view, the surface or the options change.
+    this.controls.addEventListener('change', () => this.invalidate());
+    this.controls.addEventListener('start', () => this.dismissPoster());
+    this.updateControls();
+    if (this.sphere) this.frameModel();
+  }
+
+  updateControls() {
+    this.controls.enabled = this.hasAttribute('camera-controls');
+    this.controls.autoRotate = this.hasAttribute('auto-rotate');
+    // <model-viewer>'s rotation-per-second (default 32deg); three's speed 1 is 6deg/s.
+    const perSecond = parseOrbit(this.getAttribute('rotation-per-second') ?? '32deg', { theta: (32 * Math.PI) / 180 }).theta;
+    this.controls.autoRotateSpeed = (perSecond * (180 / Math.PI)) / 6;
+  }
+
+  get up() { return this.getAttribute('up') === 'z' ? 'z' : 'y'; }
+
+  updateLabel() {
+    this.shadowRoot.querySelector('canvas').setAttribute('aria-label', this.getAttribute('alt') || 'A 3D model');
+  }
+
+  setupToggles() {
+    this.toggles.colors.addEventListener('change', () => {
+      this.model?.setPatchColors(this.toggles.colors.checked);
+      this.invalidate();
+    });
+    this.toggles.wireframe.addEventListener('change', () => {
+      if (this.model) this.model.material.wireframe = this.toggles.wireframe.checked;
+      this.invalidate();
+    });
+    this.toggles.smooth.addEventListener('change', () => this.model?.setSmoothSubdivisionOnly(this.toggles.smooth.checked));
+    this.shadowRoot.querySelector('button[name=fullscreen]').addEventListener('click', () => this.toggleFullscreen());
+  }
+
+  // Keyboard (with camera-controls): arrows orbit, + and - (or PageUp, PageDown) zoom;
+  // any input dismisses a poster kept for reveal="interaction".
+  setupInteraction() {
+    for (const type of ['pointerdown', 'keydown', 'wheel']) this.canvas.addEventListener(type, () => this.dismissPoster(), { passive: true });
+    this.canvas.addEventListener('keydown', (e) => {
+      if (!this.controls.enabled) return;
+      const turn = { ArrowLeft: [-KEY_ANGLE, 0], ArrowRight: [KEY_ANGLE, 0], ArrowUp: [0, -KEY_ANGLE], ArrowDown: [0, KEY_ANGLE] }[e.key];
+      const zoom = { '+': 1 / KEY_ZOOM, '=': 1 / KEY_ZOOM, PageUp: 1 / KEY_ZOOM, '-': KEY_ZOOM, PageDown: KEY_ZOOM }[e.key];
+      if (!turn && !zoom) return;
+      e.preventDefault();
+      this.orbitBy(turn?.[0] ?? 0, turn?.[1] ?? 0, zoom ?? 1);
+    });
+  }
+
+  // Turns the camera about the target (theta, phi in radians) and scales its distance,
+  // within the controls' limits.
+  orbitBy(dTheta, dPhi, scale) {
+    const c = this.controls;
+    const offset = new Vector3().subVectors(this.camera.position, c.target);
+    const local = this.up === 'z' ? new Vector3(offset.x, offset.z, -offset.y) : offset.clone();
+    const s = new Spherical().setFromVector3(local);
+    s.theta = Math.min(c.maxAzimuthAngle, Math.max(c.minAzimuthAngle, s.theta + dTheta));
+    s.phi = Math.min(c.maxPolarAngle, Math.max(c.minPolarAngle, s.phi + dPhi));
+    s.radius = Math.min(c.maxDistance, Math.max(c.minDistance, s.radius * scale));
+    this.camera.position.set(...orbitOffset(s.theta, s.phi, s.radius, this.up)).add(c.target);
+    c.update();
+    this.invalidate();
+  }
+
+  // Opens the model when `src` is set and the element may load (eager, or near the viewport).
+  openIfDue() {
+    const src = this.getAttribute('src');
+    if (!src || !this.renderer) return;
+    if (this.getAttribute('loading') !== 'eager' && !this.nearViewport) return;
+    const url = new URL(src, document.baseURI).href;
+    if (this.model?.url === url) return;
+    this.open(src);
   }
 
   open(src) {
@@ -118,7 +241,32 @@ export class PatchwaveViewerElement extends HTMLElement {
     }
     this.errorLines.clear();
     this.renderMessages();
-    // The loader's options as the attributes say when the model is opened.
+    this.applyLoaderAttributes();
+    const url = new URL(src, document.baseURI).href;
+    const model = this.loader.load(url, () => {
+      this.updatePoster();
+      this.dispatchEvent(new CustomEvent('load', { detail: model }));
+    });
+    this.model = model;
+    for (const type of ['change', 'geometry', 'progress', 'streamerror']) model.addEventListener(type, () => this.invalidate());
+    // Compile the shader while the first bytes load, not at the first frame that draws it.
+    this.renderer.compileAsync?.(model, this.camera, this.scene).catch(() => {});
+    model.setPatchColors(this.toggles.colors.checked);
+    model.material.wireframe = this.toggles.wireframe.checked;
+    model.addEventListener('bounds', ({ box }) => {
+      this.sphere = boundingSphere(box);
+      this.frameModel();
+    });
+    model.addEventListener('index', () => {
+      if (this.toggles.smooth.checked) model.setSmoothSubdivisionOnly(true);
+    });
+    this.listenForErrors(model);
+    model.addEventListener('complete', () => this.dispatchEvent(new CustomEvent('complete', { detail: model })));
+    this.scene.add(model);
+  }
+
+  // The loader's options as the attributes say when the model is opened.
+  applyLoaderAttributes() {
     const wasm = this.getAttribute('wasm-path');
     const decoder = this.getAttribute('decoder-path');
     if (wasm) this.loader.setWasmPath(new URL(wasm, document.baseURI).href);
@@ -131,18 +279,9 @@ export class PatchwaveViewerElement extends HTMLElement {
       changes[name] = this.hasAttribute(attribute) ? this.getAttribute(attribute) : DEFAULT_SETTINGS[name];
     }
     this.loader.setSettings(changes);
-    const url = new URL(src, document.baseURI).href;
-    const model = this.loader.load(url, () => this.dispatchEvent(new CustomEvent('load', { detail: model })));
-    this.model = model;
-    for (const type of ['change', 'geometry', 'progress', 'streamerror']) model.addEventListener(type, () => this.invalidate());
-    // Compile the shader while the first bytes load, not at the first frame that draws it.
-    this.renderer.compileAsync?.(model, this.camera, this.scene).catch(() => {});
-    model.setPatchColors(this.toggles.colors.checked);
-    model.material.wireframe = this.toggles.wireframe.checked;
-    model.addEventListener('bounds', ({ box }) => this.frameModel({ box }));
-    model.addEventListener('index', () => {
-      if (this.toggles.smooth.checked) model.setSmoothSubdivisionOnly(true);
-    });
+  }
+
+  listenForErrors(model) {
     model.addEventListener('streamerror', (e) => {
       const which = e.patches.length ? `patch${e.patches.length > 1 ? 'es' : ''} ${e.patches.join(', ')}` : e.stream;
       this.errorLines.set(e.stream, `${which}: ${e.message} — shown without its details; the rest still refines`);
@@ -154,8 +293,6 @@ export class PatchwaveViewerElement extends HTMLElement {
       this.renderMessages();
       this.dispatchEvent(new CustomEvent('error', { detail: e }));
     });
-    model.addEventListener('complete', () => this.dispatchEvent(new CustomEvent('complete', { detail: model })));
-    this.scene.add(model);
   }
 
   renderMessages() {
@@ -168,18 +305,81 @@ export class PatchwaveViewerElement extends HTMLElement {
     }));
   }
 
-  // Camera on the index's box: the whole model in view, from the front.
-  frameModel(index) {
-    const box = new Box3(new Vector3(...index.box.min), new Vector3(...index.box.max));
-    const centre = box.getCenter(new Vector3());
-    const radius = box.getSize(new Vector3()).length() / 2;
-    const distance = radius / Math.sin((this.camera.fov * Math.PI) / 360);
-    this.camera.near = distance / 100;
-    this.camera.far = distance * 10;
-    this.camera.position.copy(centre).add(new Vector3(0, 0, distance * 1.05));
+  // The camera as camera-orbit, camera-target and field-of-view say, the orbit's radius
+  // in % of the distance at which the bounding sphere fills the view; the limits
+  // (min-/max-camera-orbit) on the controls.
+  frameModel() {
+    if (!this.sphere) return;
+    const { centre, radius } = this.sphere;
+    const fov = parseFov(this.getAttribute('field-of-view'));
+    const framing = framingDistance(radius, fov, this.camera.aspect);
+    const orbit = parseOrbit(this.getAttribute('camera-orbit'), defaultOrbit());
+    const target = parseTarget(this.getAttribute('camera-target'), centre);
+    const limits = orbitLimits(this.getAttribute('min-camera-orbit'), this.getAttribute('max-camera-orbit'));
+    const zoom = radiusLimits(limits, framing);
+    const c = this.controls;
+    Object.assign(c, {
+      minAzimuthAngle: limits.min.theta, maxAzimuthAngle: limits.max.theta, minPolarAngle: limits.min.phi,
+      maxPolarAngle: limits.max.phi, minDistance: zoom.min, maxDistance: zoom.max,
+    });
+    const d = Math.min(zoom.max, Math.max(zoom.min, radiusOf(orbit.radius, framing, framing)));
+    const phi = Math.min(limits.max.phi, Math.max(limits.min.phi, orbit.phi));
+    this.camera.fov = fov * (180 / Math.PI);
+    this.camera.position.set(...orbitOffset(orbit.theta, phi, d, this.up)).add(new Vector3(...target));
+    c.target.set(...target);
+    this.updateClipping();
+    c.update();
+    this.invalidate();
+  }
+
+  // Near and far planes around the bounding sphere from where the camera is.
+  updateClipping() {
+    if (!this.sphere) return;
+    const d = this.camera.position.distanceTo(new Vector3(...this.sphere.centre));
+    const r = this.sphere.radius;
+    this.camera.near = Math.max(r * 1e-3, (d - r) * 0.9);
+    this.camera.far = (d + r) * 1.1;
     this.camera.updateProjectionMatrix();
-    this.controls.target.copy(centre);
-    this.controls.update();
+  }
+
+  // {theta, phi, radius} of the camera now, as <model-viewer>'s getCameraOrbit().
+  getCameraOrbit() {
+    const o = new Vector3().subVectors(this.camera.position, this.controls.target);
+    const local = this.up === 'z' ? new Vector3(o.x, o.z, -o.y) : o;
+    const s = new Spherical().setFromVector3(local);
+    return { theta: s.theta, phi: s.phi, radius: s.radius, toString: () => `${s.theta}rad ${s.phi}rad ${s.radius}m` };
+  }
+  getCameraTarget() { return this.controls.target.clone(); }
+  getFieldOfView() { return this.camera.fov; }
+
+  // The poster stays until the model's first render (reveal="auto") or, with
+  // reveal="interaction", until the user interacts (or dismissPoster() is called).
+  updatePoster() {
+    const poster = this.getAttribute('poster');
+    this.poster.style.backgroundImage = poster ? `url("${new URL(poster, document.baseURI).href}")` : '';
+    const interaction = this.getAttribute('reveal') === 'interaction';
+    const shown = !!this.model?.stats.firstRenderMs && (!interaction || this.revealed);
+    this.poster.classList.toggle('hidden', shown || !poster);
+  }
+
+  dismissPoster() {
+    if (this.revealed) return;
+    this.revealed = true;
+    this.updatePoster();
+    this.dispatchEvent(new CustomEvent('poster-dismissed'));
+  }
+
+  toggleFullscreen() {
+    if (document.fullscreenElement === this) return document.exitFullscreen();
+    return this.requestFullscreen?.();
+  }
+
+  // A screenshot of the canvas (as <model-viewer>'s toBlob): {mimeType, qualityArgument}.
+  toBlob({ mimeType = 'image/png', qualityArgument } = {}) {
+    this.renderer.render(this.scene, this.camera);
+    return new Promise((resolve, reject) => {
+      this.canvas.toBlob((blob) => (blob ? resolve(blob) : reject(new Error('no image'))), mimeType, qualityArgument);
+    });
   }
 
   setupPicking() {
@@ -209,22 +409,31 @@ export class PatchwaveViewerElement extends HTMLElement {
 
   invalidate() { this.dirty = true; }
 
+  // One animation frame: the element's own work is timed (longestHandlerMs), apart from
+  // three.js's render call (longestRenderMs: drawing and uploading buffers).
   frame(t) {
-    // Damped orbiting keeps moving for a while after the pointer stops (it fires 'change').
-    this.controls.update();
+    const began = performance.now();
+    // Damped orbiting and auto-rotation keep moving after the pointer stops (they fire 'change').
+    const dt = this.lastFrame ? (t - this.lastFrame) / 1000 : 0;
+    this.lastFrame = t;
+    this.controls.update(dt);
     while (this.frames.length && t - this.frames[0] > 1000) this.frames.shift();
+    let renderMs = 0;
     if (this.dirty) {
       this.dirty = false;
       this.frames.push(t);
+      this.updateClipping();
       const started = performance.now();
       this.renderer.render(this.scene, this.camera);
       // The script side of a frame (the GPU's share is not in it).
-      this.longestRenderMs = Math.max(this.longestRenderMs ?? 0, performance.now() - started);
+      renderMs = performance.now() - started;
+      this.longestRenderMs = Math.max(this.longestRenderMs ?? 0, renderMs);
     }
     if (this.model && t - (this.hudAt ?? 0) > 100) {
       this.hudAt = t;
       this.updateHud();
     }
+    this.longestHandlerMs = Math.max(this.longestHandlerMs, performance.now() - began - renderMs);
   }
 
   updateHud() {
