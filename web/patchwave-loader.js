@@ -25,10 +25,22 @@ import { workerSource } from './patchwave-worker.js';
 export { PatchwaveModel };
 export { DEFAULT_SETTINGS };
 
+// Draco's decoder where three.js has it: beside the three.js the page's import map
+// names (import.meta.resolve), else ./three/ beside this file. A bundled page, which
+// has neither, says where it put the decoder (setDecoderPath).
+function defaultDecoderPath() {
+  try {
+    return new URL('../examples/jsm/libs/draco/', import.meta.resolve('three')).href;
+  } catch {
+    return new URL('./three/examples/jsm/libs/draco/', import.meta.url).href;
+  }
+}
+
 export class PatchwaveLoader extends Loader {
   constructor(manager) {
     super(manager);
-    this.wasmPath = new URL('./wasm/', import.meta.url).href;
+    // The package's layout (web/ beside wasm/); at a host's root, /wasm/ too.
+    this.wasmPath = new URL('../wasm/', import.meta.url).href;
     this.decoderPath = '';
     this.settings = { ...DEFAULT_SETTINGS };
     this.workers = [];
@@ -87,7 +99,7 @@ export class PatchwaveLoader extends Loader {
       worker.onerror = (event) => {
         for (const l of slot.listeners.values()) l({ type: 'error', message: `worker: ${event.message ?? 'failed to start'}` });
       };
-      const decoderPath = this.decoderPath || new URL('./three/examples/jsm/libs/draco/', import.meta.url).href;
+      const decoderPath = this.decoderPath || defaultDecoderPath();
       worker.postMessage({
         type: 'init',
         wasmPath: new URL(this.wasmPath, location.href).href,

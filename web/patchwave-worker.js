@@ -357,7 +357,9 @@ const PARTS = [post, loadDraco, init, fetchBytes, Decoding, morphStart, fanCentr
 // The worker's script: its functions, the message table, and a call of main().
 export function workerSource() {
   const table = `const onBundle = {\n${Object.entries(onBundle).map(([k, f]) => `  ${k}: ${methodSource(k, f)},`).join('\n')}\n};`;
-  return `'use strict';\n${PARTS.map(String).join('\n\n')}\n\n${table}\n\n(${main.name})();\n`;
+  // Each as a constant of its own name (a bundler may have made a class an expression).
+  const parts = PARTS.map((f) => `const ${f.name} = ${String(f)};`);
+  return `'use strict';\n${parts.join('\n\n')}\n\n${table}\n\n${main.name}();\n`;
 }
 
 // A method's text as a property value ("target(b) {...}" becomes "function (b) {...}").

@@ -1,0 +1,23 @@
+/** The viewer's tunables (settings.js), every one with its default. */
+export interface Settings {
+  /** Bytes of the first request (header, index, the start of the base). */
+  indexGuess: number;
+  /** Range requests open at once. */
+  maxInFlight: number;
+  /** Times a failed stream request is made again, and the delay before the k-th (x 2^k). */
+  retries: number;
+  retryDelayMs: number;
+  /** A stream request ends at a truncation point at least minRequest, at most maxRequest bytes ahead. */
+  minRequest: number;
+  maxRequest: number;
+  /** Stop refining a stream once the displacement it still lacks projects below this many pixels (0: everything). */
+  pixelThreshold: number;
+  /** Geomorph duration between two surfaces (0: none). */
+  morphMs: number;
+  /** The finest depth shown (0: the base mesh only). */
+  maxDepth: number;
+  /** Decoding workers; each serves several models. */
+  workerLimit: number;
+}
+export const DEFAULT_SETTINGS: Readonly<Settings>;
+export function withSettings(settings: Settings, changes: Partial<Settings>): Settings;
