@@ -52,7 +52,7 @@ async function rendered(page, url) {
     await waitFor(page, () => document.querySelector('patchwave-viewer')?.model?.idle, null, 60_000);
   } catch (error) {
     const state = await page.evaluate(() => JSON.stringify(document.querySelector('patchwave-viewer')?.model?.stats ?? null));
-    throw new Error(`${error.message}: ${page.problems.join('; ')}; model ${state}`);
+    throw new Error(`${error.message}: ${page.problems.join("; ")}; model ${state}`, { cause: error });
   }
   return page.evaluate(() => {
     const { model } = document.querySelector('patchwave-viewer');
