@@ -131,6 +131,7 @@ val streamObject(const pw::BundleIndex& x, uint32_t s) {
             val point = val::object();
             point.set("bytes", t.bytes);
             point.set("rmsError", t.rmsError);
+            point.set("maxError", t.maxError);
             return point;
           }));
   if (s >= x.patches.size()) out.set("patches", arrayOf(p.patches, [](uint32_t q) { return q; }));
@@ -394,8 +395,8 @@ class BundleDecoderHandle {
       for (uint32_t v = h.vertexCount(j); v < h.vertexCount(j + 1); ++v) {
         if (details[v - base].isZero()) continue;
         const uint32_t s = layout.owner(v - base);
-        for (const uint32_t p : layout.isSeamStream(s) ? layout.seam(s - layout.patchCount()).patch
-                                                       : std::array<uint32_t, 2>{s, s})
+        for (const uint32_t p :
+             layout.isSeamStream(s) ? layout.seam(s - layout.patchCount()).patch : std::array<uint32_t, 2>{s, s})
           depth[p] = std::max(depth[p], j + 1);
       }
     val out = val::global("Int32Array").new_(depth.size());

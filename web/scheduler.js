@@ -1,14 +1,15 @@
 // Which stream bytes to fetch next. Pure JavaScript (no three.js), so it runs in Node tests.
 //
-// A bundle's refinement data is a list of streams: one per patch, and (format 2) one per
-// seam between two patches. Each has a byte range in the file and a truncation table
-// (prefix length -> estimated RMS error, world units). The scheduler ranks the prefixes
-// still missing:
+// A bundle's refinement data is a list of streams: one per patch and one per seam between
+// two patches. Each has a byte range in the file and a truncation table (prefix length ->
+// estimated RMS error and a bound on the displacement still missing, world units). The
+// scheduler ranks the prefixes still missing:
 //   1. streams of the region of interest (the selected patches and their seams) first;
-//   2. then by estimated screen-space error: the error left after what has arrived,
-//      projected to pixels at the stream's distance, weighted by its box's projected size;
+//   2. then by screen-space error: the bound left after what has arrived, projected to
+//      pixels at the stream's distance, weighted by its box's projected size;
 // and skips streams whose box is outside the view frustum or whose patch faces away from
-// the eye (normal cone), and streams whose error already projects below a pixel threshold.
+// the eye (normal cone), and streams whose bound already projects below a pixel
+// threshold: what they lack cannot be seen.
 import { DEFAULT_SETTINGS } from './settings.js';
 
 // Streams of an index (the wasm module's plain objects). Patch k is 'p<k>', seam k 's<k>';
@@ -40,16 +41,20 @@ function unionBox(boxes) {
   return { min, max };
 }
 
-// The estimated error after `bytes` of a stream: the error of the longest truncation
-// point at or below it (before the first point: a bit more than the first point's).
+// The displacement a stream still lacks after `bytes` of it: the bound (maxError, the
+// largest distance a vertex of its region still moves) of the longest truncation point
+// at or below it (before the first point: a bit more than the first point's); the last
+// point's (0) once the stream is whole. Tables without bounds give their RMS estimate.
 export function errorAt(stream, bytes) {
   const t = stream.truncation;
-  let error = t[0].rmsError * 2 + 1e-12;
+  const bound = (point) => point.maxError ?? point.rmsError;
+  if (bytes >= stream.length) return bound(t[t.length - 1]);
+  let error = bound(t[0]) * 2 + 1e-12;
   for (const point of t) {
-    if (point.bytes <= bytes) error = point.rmsError;
+    if (point.bytes <= bytes) error = bound(point);
     else break;
   }
-  return bytes >= stream.length ? Math.min(error, t[t.length - 1].rmsError) : error;
+  return error;
 }
 
 // The end (exclusive, stream-relative) of the next request from `received`: the next

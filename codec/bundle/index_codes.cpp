@@ -62,6 +62,10 @@ float rmsOfCode(uint32_t c) {
   return std::ldexp(float(kRmsMantissa + m), int(e) - 69);
 }
 
+float boundOfSteps(uint32_t rmsCode, uint32_t steps) {
+  return rmsOfCode(uint32_t(std::min<uint64_t>(kMaxRmsCode, uint64_t(rmsCode) + uint64_t(steps) * kBoundStep)));
+}
+
 const ChunkRecord& chunkOf(const BundleIndex& index, uint32_t s) {
   static const ChunkRecord none{};
   return 1 + s < index.chunks.size() ? index.chunks[1 + s] : none;

@@ -71,6 +71,10 @@ double halfAngle(float cosine);
 
 // ---- truncation errors ----
 float rmsOfCode(uint32_t c);
+// A point's bound (maxError) is stored as steps of kBoundStep codes (a quarter octave)
+// above its rmsError's code, rounded up: the stored bound is never below the one given.
+inline constexpr uint32_t kBoundStep = 8;
+float boundOfSteps(uint32_t rmsCode, uint32_t steps);
 
 // ---- stream records ----
 const ChunkRecord& chunkOf(const BundleIndex& index, uint32_t s);
@@ -83,6 +87,9 @@ const ChunkRecord& chunkOf(const BundleIndex& index, uint32_t s);
 // further point's decrement, all in adaptive Exp-Golomb codes, errors with one set of
 // models per kind (patch, seam). Horse, rule 1 (13 patches, 17 seams): 30 headers and 217
 // error codes in 218 bytes; they took 120 bytes in the chunks and 247 in the records before.
+// Then the bounds of every point but the last (whose bound is 0), in steps above the
+// point's error code: the first as its change from the stream before's first, each
+// further one as its change from the point before (both zigzag mapped).
 struct ExpGolombModels {
   BitModel unary[24];
 };
@@ -90,6 +97,7 @@ struct StreamFieldModels {
   BitModel sameFormat;
   ExpGolombModels planes[3];
   ExpGolombModels first[2], drop[2];
+  ExpGolombModels boundFirst, boundStep;
 };
 inline uint32_t zigzag(int64_t d) { return uint32_t(d >= 0 ? 2 * d : -2 * d - 1); }
 inline int64_t unzigzag(uint32_t z) { return (z & 1) ? -int64_t(z >> 1) - 1 : int64_t(z >> 1); }

@@ -1,4 +1,4 @@
-// The reader of a bundle's header and index, version 5 (FORMAT.md). It trusts no
+// The reader of a bundle's header and index, version 6 (FORMAT.md). It trusts no
 // length: every varint is bounded, every count checked against the bytes left before
 // anything is allocated.
 #include <algorithm>
@@ -145,6 +145,7 @@ Status getStreamFields(ByteReader& r, BundleIndex* index) {
   rd.finish();  // past its bytes it reads zeros
   StreamFieldModels m;
   int64_t first[2] = {0, 0};
+  int64_t boundFirst = 0, bound = 0;  // the stream before's first bound, the point before's
   std::array<uint8_t, 4> header{};
   for (uint32_t s = 0; s < index->streamCount(); ++s) {
     const bool seam = s >= index->patches.size();
@@ -171,6 +172,7 @@ Status getStreamFields(ByteReader& r, BundleIndex* index) {
     first[seam] = code0;
     uint32_t code = uint32_t(code0);
     p.truncation[0].rmsError = rmsOfCode(code);
+    std::vector<uint32_t> codes{code};
     for (size_t i = 1; i < p.truncation.size(); ++i) {
       uint32_t drop = 0;
       if (!getExpGolomb(rd, m.drop[seam], &drop)) return bad("corrupt code");
@@ -178,7 +180,20 @@ Status getStreamFields(ByteReader& r, BundleIndex* index) {
         return bad("error decrement " + std::to_string(drop) + " above the code " + std::to_string(code));
       code -= drop;
       p.truncation[i].rmsError = rmsOfCode(code);
+      codes.push_back(code);
     }
+    for (size_t i = 0; i + 1 < p.truncation.size(); ++i) {
+      uint32_t stepChange = 0;
+      if (!getExpGolomb(rd, i == 0 ? m.boundFirst : m.boundStep, &stepChange)) return bad("corrupt code");
+      const int64_t steps = (i == 0 ? boundFirst : bound) + unzigzag(stepChange);
+      if (steps < 0 || uint64_t(codes[i]) + uint64_t(steps) * kBoundStep > kMaxRmsCode)
+        return bad("bound of " + std::to_string(steps) + " steps above code " + std::to_string(codes[i]) + " past " +
+                   std::to_string(kMaxRmsCode));
+      p.truncation[i].maxError = boundOfSteps(codes[i], uint32_t(steps));
+      bound = steps;
+      if (i == 0) boundFirst = steps;
+    }
+    p.truncation.back().maxError = 0;
   }
   if (rd.corrupt()) return indexError(at, "stream fields: corrupt range code");
   return Status::Ok();

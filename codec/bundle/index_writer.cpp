@@ -1,4 +1,4 @@
-// The writer of a bundle's header and index, version 5 (FORMAT.md). The index is a
+// The writer of a bundle's header and index, version 6 (FORMAT.md). The index is a
 // client's first fetch, so it is packed: varints, chunk ranges implied by their order,
 // boxes and cones in a byte or two, seams' boxes and cones implied by their patches',
 // truncation errors range-coded. Native only (the encoder's).
@@ -137,6 +137,13 @@ uint32_t rmsCodeOf(double v) {
   return std::min<uint32_t>(kMaxRmsCode, uint32_t(e) * kRmsMantissa + uint32_t(m) + 1);
 }
 
+// Steps of kBoundStep codes above `rmsCode` that hold `bound` (rounded up; 0 below it).
+uint32_t boundSteps(uint32_t rmsCode, double bound) {
+  uint32_t steps = 0;
+  while (steps * kBoundStep + rmsCode < kMaxRmsCode && double(boundOfSteps(rmsCode, steps)) < bound) ++steps;
+  return steps;
+}
+
 // A stream's box as codes: low x, y, z, then high x, y, z.
 std::array<uint8_t, 6> boxCodesOf(const BundleIndex& index, const StreamRecord& p) {
   std::array<uint8_t, 6> c{};
@@ -219,7 +226,8 @@ std::vector<uint8_t> encodeStreamFields(const BundleIndex& index) {
   RangeEncoder rc;
   StreamFieldModels m;
   int64_t first[2] = {0, 0};
-  std::array<uint8_t, 4> header{};  // the stream before's
+  int64_t boundFirst = 0, bound = 0;  // the stream before's first bound, the point before's
+  std::array<uint8_t, 4> header{};    // the stream before's
   for (uint32_t s = 0; s < index.streamCount(); ++s) {
     const StreamRecord& p = index.stream(s);
     const int kind = s >= index.patches.size();
@@ -233,10 +241,17 @@ std::vector<uint8_t> encodeStreamFields(const BundleIndex& index) {
     uint32_t code = p.truncation.empty() ? 0 : rmsCodeOf(p.truncation[0].rmsError);
     putExpGolomb(rc, m.first[kind], zigzag(int64_t(code) - first[kind]));
     first[kind] = code;
+    std::vector<uint32_t> codes{code};
     for (size_t i = 1; i < n; ++i) {
       const uint32_t next = std::min(code, rmsCodeOf(p.truncation[i].rmsError));
       putExpGolomb(rc, m.drop[kind], code - next);
-      code = next;
+      codes.push_back(code = next);
+    }
+    for (size_t i = 0; i + 1 < n; ++i) {
+      const uint32_t steps = boundSteps(codes[i], p.truncation[i].maxError);
+      putExpGolomb(rc, i == 0 ? m.boundFirst : m.boundStep, zigzag(int64_t(steps) - (i == 0 ? boundFirst : bound)));
+      bound = steps;
+      if (i == 0) boundFirst = steps;
     }
   }
   rc.finish();

@@ -1,6 +1,7 @@
 // Stage 4: the streams' error estimates (per truncation point, from the coder) scaled by
-// surface distances measured at a few budgets, and the tables and fetch order that
-// follow from them, as readers derive them.
+// surface distances measured at a few budgets, the tables and fetch order that follow
+// from them, as readers derive them, and each point's bound on the displacement still
+// missing, measured on decodes cut at every doubling point.
 #include <algorithm>
 #include <cmath>
 
@@ -69,9 +70,48 @@ std::vector<TruncationRecord> RateModel::table(uint32_t s, uint64_t cut, uint64_
   std::vector<TruncationRecord> t;
   for (const uint32_t bytes : doublingTruncationBytes(cut)) {
     const float stored = storedRmsError(rms(double(budget), errorAt(points, bytes)));
-    t.push_back({bytes, t.empty() ? stored : std::min(stored, t.back().rmsError)});
+    t.push_back({bytes, t.empty() ? stored : std::min(stored, t.back().rmsError), 0});
   }
+  // The bounds measured at the whole stream's points (a cut stream's points before its
+  // cut are the whole stream's); the cut itself lacks nothing.
+  for (size_t i = 0; i + 1 < t.size(); ++i)
+    t[i].maxError = s < bounds_.size() && i < bounds_[s].size() ? bounds_[s][i] : 0;
   return t;
+}
+
+Status RateModel::measureBounds() {
+  const Hierarchy& h = base_->hierarchy;
+  const PatchLayout& layout = *coding_->layout;
+  const uint32_t streams = uint32_t(coding_->streams.size()), base = h.vertexCount(0);
+  std::vector<uint64_t> grant(streams);
+  for (uint32_t s = 0; s < streams; ++s) grant[s] = coding_->streams[s].stream.bytes.size();
+  auto full = decodeGrants(*base_, *coding_, grant);
+  if (!full.ok()) return full.status();
+  bounds_.assign(streams, {});
+  // Cut i: every stream at its i-th doubling point (0 bytes, then 16, 32, ...), until
+  // every stream is whole; each vertex above the base counts for the stream that owns it.
+  for (int i = 0;; ++i) {
+    bool cutAny = false;
+    for (uint32_t s = 0; s < streams; ++s) {
+      const uint64_t whole = coding_->streams[s].stream.bytes.size();
+      grant[s] = std::min<uint64_t>(whole, i == 0 ? 0 : uint64_t(8) << i);
+      cutAny |= grant[s] < whole;
+    }
+    if (!cutAny) break;
+    auto cut = decodeGrants(*base_, *coding_, grant);
+    if (!cut.ok()) return cut.status();
+    std::vector<float> largest(streams, 0);
+    for (uint32_t v = base; v < h.vertexCount(h.levels()); ++v) {
+      const uint32_t s = layout.owner(v - base);
+      largest[s] = std::max(largest[s], float((cut->positions[v] - full->positions[v]).norm()));
+    }
+    for (uint32_t s = 0; s < streams; ++s)
+      if (grant[s] < coding_->streams[s].stream.bytes.size()) bounds_[s].push_back(largest[s]);
+  }
+  // Non-increasing along a table: each point's bound is the largest measured from it on.
+  for (std::vector<float>& b : bounds_)
+    for (size_t i = b.size(); i-- > 1;) b[i - 1] = std::max(b[i - 1], b[i]);
+  return Status::Ok();
 }
 
 std::vector<uint64_t> RateModel::grants(uint64_t budget) const {
@@ -111,7 +151,7 @@ Status RateModel::calibrate(unsigned threads) {
   }
   bytes_ = std::move(bytes);
   ratio_ = std::move(ratio);
-  return Status::Ok();
+  return measureBounds();
 }
 
 }  // namespace patchwave::encode

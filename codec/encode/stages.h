@@ -88,8 +88,13 @@ class RateModel {
   RateModel(const CodedBase& base, const StreamCoding& coding) : base_(&base), coding_(&coding) {}
 
   // Measures the surface distance of decodings at a few budgets of the fetch order
-  // against the coded mesh, and scales the estimates by them from then on.
+  // against the coded mesh, and scales the estimates by them from then on; then the
+  // bounds (measureBounds).
   Status calibrate(unsigned threads);
+  // Each stream's bound at each doubling point of the whole stream: the largest distance
+  // a vertex it owns moves from a decode with every stream cut at that point (point 0:
+  // nothing) to the decode of every stream whole, the largest from that point on.
+  Status measureBounds();
 
   // Estimated squared error with the first grant[s] bytes of every stream s.
   double totalError(const std::vector<uint64_t>& grant) const;
@@ -105,7 +110,8 @@ class RateModel {
  private:
   const CodedBase* base_;
   const StreamCoding* coding_;
-  std::vector<double> bytes_, ratio_;  // measured RMS^2 / estimate at increasing budgets
+  std::vector<double> bytes_, ratio_;       // measured RMS^2 / estimate at increasing budgets
+  std::vector<std::vector<float>> bounds_;  // per stream, per doubling point before the whole
 };
 
 // The surface a decoder gets from the first grant[s] bytes of every stream s.

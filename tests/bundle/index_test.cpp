@@ -263,6 +263,27 @@ TEST_CASE("errors are stored to 6 significant bits, non-increasing along a table
   CHECK(t[2].rmsError == t[0].rmsError);
 }
 
+TEST_CASE("bounds are stored rounded up in quarter octaves above the error, 0 at the last point", "[bundle]") {
+  BundleIndex index = sampleIndex();
+  index.fetchOrder.clear();
+  auto& t = index.patches[0].truncation;
+  t = {{0, 0.01f, 0.3f}, {100, 0.005f, 0.31f}, {1000, 0.001f, 0.0002f}, {5000, 0.0005f, 0.7f}};
+  const std::vector<uint8_t> bytes = writeBundleHeaderAndIndex(index);
+  auto back = readBundleIndex(bytes.data(), bytes.size());
+  REQUIRE(back.ok());
+  const auto& r = back->patches[0].truncation;
+  REQUIRE(r.size() == t.size());
+  for (size_t i = 0; i + 1 < r.size(); ++i) {
+    CHECK(r[i].maxError >= t[i].maxError);                                  // never below the bound given
+    CHECK(r[i].maxError >= r[i].rmsError);                                  // nor below the point's error
+    CHECK(r[i].maxError <= std::max(t[i].maxError, r[i].rmsError) * 1.2f);  // within a quarter octave
+  }
+  CHECK(r[2].maxError == r[2].rmsError);  // a bound below the error is stored as the error
+  CHECK(r.back().maxError == 0);          // the whole stream lacks nothing
+  // What a reader got is written back unchanged.
+  CHECK(writeBundleHeaderAndIndex(*back) == bytes);
+}
+
 TEST_CASE("fetch grants follow the index's order within a budget", "[bundle]") {
   const BundleIndex index = sampleIndex();
   CHECK(fetchGrants(index, 0) == std::vector<uint64_t>{0, 0, 0});
@@ -301,17 +322,18 @@ TEST_CASE("damaged headers and indexes are refused with a reason", "[bundle]") {
   b[9] ^= 1;  // flags, covered by the header CRC
   CHECK_THAT(refusal(b), Catch::Contains("header: CRC"));
 
-  // Versions 2 to 4 are older layouts: refused, with what to do.
-  for (const uint8_t older : {2, 3, 4}) {
+  // Versions 2 to 5 are older layouts (5: truncation points without their bounds):
+  // refused, with what to do.
+  for (const uint8_t older : {2, 3, 4, 5}) {
     b = good;
     b[4] = older;
     reseal(&b);
     CHECK_THAT(refusal(b),
                Catch::Contains("bundle version " + std::to_string(older) + ".x") && Catch::Contains("re-encode"));
   }
-  b[4] = 6;
+  b[4] = 7;
   reseal(&b);
-  CHECK_THAT(refusal(b), Catch::Contains("bundle version 6.x"));
+  CHECK_THAT(refusal(b), Catch::Contains("bundle version 7.x"));
 
   b.assign(good.begin(), good.begin() + 20);
   CHECK_THAT(refusal(b), Catch::Contains("needs 32"));
@@ -478,10 +500,12 @@ struct StreamValues {
   bool seam;
   std::vector<int64_t> errors;             // point 0's change, then decrements
   std::array<int64_t, 3> planes{0, 0, 0};  // changes from the stream before's
+  std::vector<int64_t> bounds;             // steps: point 0's change, then changes (all points but the last)
 };
 std::vector<uint8_t> codedFields(const std::vector<StreamValues>& streams) {
   RangeEncoder rc;
   BitModel sameFormat, planes[3][24], models[2][2][24];  // [first, drop][patch, seam][position]
+  BitModel bounds[2][24];                                // [first, change][position]
   auto put = [&](BitModel* m, uint64_t v) {
     const uint64_t x = v + 1;
     int n = 0;
@@ -500,6 +524,7 @@ std::vector<uint8_t> codedFields(const std::vector<StreamValues>& streams) {
     const auto& values = streams[s].errors;
     put(models[0][streams[s].seam], zigzag(values[0]));
     for (size_t i = 1; i < values.size(); ++i) put(models[1][streams[s].seam], uint64_t(values[i]));
+    for (size_t i = 0; i < streams[s].bounds.size(); ++i) put(bounds[i > 0], zigzag(streams[s].bounds[i]));
   }
   rc.finish();
   std::vector<uint8_t> out = rc.takeBytes();
@@ -537,7 +562,8 @@ std::vector<StreamValues> sampleValues(const BundleIndex& index) {
       v.push_back(c - next);
       c = next;
     }
-    StreamValues values{seam, v};
+    StreamValues values{seam, v, {0, 0, 0}, {}};
+    values.bounds.assign(t.size() - 1, 0);  // the sample's bounds are its errors
     for (int k = 0; k < 3; ++k)
       values.planes[k] =
           int64_t(index.stream(s).streamHeader[1 + k]) - (s ? index.stream(s - 1).streamHeader[1 + k] : 0);
@@ -581,6 +607,13 @@ TEST_CASE("stream fields: headers round-trip; codes out of range and corrupt cod
   v = values;
   v[2].planes[0] = 300;
   CHECK_THAT(refusal(with(v)), Catch::Contains("seam 0: bit-planes 313 outside 0..255"));
+  // A bound below its error's code, and one past the top code.
+  v = values;
+  v[0].bounds[0] = -1;
+  CHECK_THAT(refusal(with(v)), Catch::Contains("patch 0: bound of -1 steps"));
+  v = values;
+  v[1].bounds[1] = 600;
+  CHECK_THAT(refusal(with(v)), Catch::Contains("patch 1: bound of 600 steps") && Catch::Contains("past 4096"));
   // A block longer than what is left of the index.
   std::vector<uint8_t> b = good;
   b[at] = 0x7f;

@@ -83,6 +83,35 @@ TEST_CASE("prefixes of a bundle decode, and more bytes give less error", "[bundl
   CHECK(quality.back() > quality.front() + 30.0);
 }
 
+TEST_CASE("each truncation point's bound holds the displacement a decode stopped there still lacks",
+          "[bundle][codec]") {
+  const TriMesh input = bumpySphere(4);
+  auto file = encodeBundle(detected(input), {});  // one patch: one stream
+  REQUIRE(file.ok());
+  auto index = readBundleIndex(file->data(), file->size());
+  REQUIRE(index.ok());
+  REQUIRE(index->streamCount() == 1);
+  const auto& table = index->patches[0].truncation;
+  const uint64_t streamStart = index->chunks[1].offset;
+  auto full = decodeBundleFile(*file);
+  REQUIRE(full.ok());
+  const double diagonal = (boundingBox(full->positions).max - boundingBox(full->positions).min).norm();
+  CHECK(table.front().maxError > 1e-3 * diagonal);  // nothing decoded: the details are missing
+  CHECK(table.back().maxError == 0);
+  for (size_t i = 0; i < table.size(); ++i) {
+    if (i > 0) CHECK(table[i].maxError <= table[i - 1].maxError);
+    CHECK(table[i].maxError >= (i + 1 < table.size() ? table[i].rmsError : 0));
+    auto cut = decodeBundleFile(*file, streamStart + table[i].bytes);
+    REQUIRE(cut.ok());
+    double largest = 0;
+    for (size_t v = 0; v < cut->positions.size(); ++v)
+      largest = std::max(largest, (cut->positions[v] - full->positions[v]).norm());
+    CHECK(largest <= double(table[i].maxError) * 1.0001 + 1e-12);
+    // A bound, not far above: within a quarter octave, or the point's RMS.
+    CHECK(double(table[i].maxError) <= std::max(largest * 1.2, double(table[i].rmsError)) + 1e-12);
+  }
+}
+
 TEST_CASE("a stream fed in random pieces decodes bit-identically", "[bundle][codec]") {
   const TriMesh input = bumpySphere(3);
   auto file = encodeBundle(detected(input), {});

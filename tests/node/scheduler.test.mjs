@@ -38,6 +38,19 @@ test('errorAt and nextEnd follow the truncation table', () => {
   assert.equal(nextEnd(st, 4900, { minRequest: 500, maxRequest: 2000 }), 5000);
 });
 
+test('errorAt projects the bound on what is still missing, not the RMS, when the table has one', () => {
+  const bounded = [{ bytes: 0, rmsError: 0.01, maxError: 0.5 }, { bytes: 1000, rmsError: 0.001, maxError: 0.2 }, { bytes: 5000, rmsError: 0, maxError: 0 }];
+  const [st] = streamsOf({ patches: [patch({ truncation: bounded })] });
+  assert.equal(errorAt(st, 0), 0.5);
+  assert.equal(errorAt(st, 999), 0.5);
+  assert.equal(errorAt(st, 1000), 0.2);
+  assert.equal(errorAt(st, 5000), 0);
+  // A stream whose RMS share is far below a pixel still refines while its bound is not.
+  const wanted = plan([st], new Map([[st.id, { received: 1000 }]]), { ...view, pixelThreshold: 0.5 });
+  assert.equal(wanted.length, 1);
+  assert.ok(wanted[0].errorPx > 0.5 && (0.001 * view.focalPx) / 9.5 < 0.5, JSON.stringify(wanted[0]));
+});
+
 test('frustum: boxes in front are in, boxes behind or far aside are out', () => {
   assert.ok(boxInFrustum(box(0, 0, 0), view.planes));
   assert.ok(!boxInFrustum(box(0, 0, 20), view.planes));

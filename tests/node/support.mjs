@@ -129,7 +129,7 @@ export function crc32(bytes) {
 
 // Rewrites the chunk and index CRCs of a bundle after its bytes were changed, so that
 // only the decoder's own checks stand between the damage and the output. Walks the
-// version 5 index (codec/bundle/FORMAT.md): chunks lie back to back after it, the base's
+// version 6 index (codec/bundle/FORMAT.md): chunks lie back to back after it, the base's
 // CRC is at index byte 20, each stream's in its record after the flags byte.
 export function fixChecksums(bundle) {
   const view = new DataView(bundle.buffer, bundle.byteOffset, bundle.byteLength);

@@ -14,7 +14,7 @@
 namespace patchwave {
 
 inline constexpr uint8_t kBundleMagic[4] = {'P', 'W', 'A', 'V'};
-inline constexpr uint16_t kBundleVersionMajor = 5;
+inline constexpr uint16_t kBundleVersionMajor = 6;
 inline constexpr uint16_t kBundleVersionMinor = 0;
 inline constexpr size_t kBundleHeaderSize = 32;
 // Refused before allocating: an index larger than this is not a Patchwave index.
@@ -48,6 +48,10 @@ struct ChunkRecord {
 struct TruncationRecord {
   uint32_t bytes = 0;
   float rmsError = 0;  // estimated RMS surface distance to the coded mesh, world units
+  // A bound on the displacement still missing: how far a vertex of the stream's region
+  // still moves from this point to the whole stream (measured by the encoder, rounded
+  // up as stored; 0 at the last point). A viewer projects it to decide what is visible.
+  float maxError = 0;
 };
 
 // A patch stream or a seam stream. The index stores some fields rounded (FORMAT.md):
