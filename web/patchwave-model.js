@@ -46,11 +46,11 @@ export class PatchwaveModel extends Mesh {
     this.stats = {
       bytesLoaded: 0, fileSize: 0, requests: 0, depth: -1, levels: 0, faces: 0, vertices: 0,
       decodeMs: 0, decodeMsTotal: 0, longestScriptMs: 0, bitsPerVertex: 0, firstRenderMs: 0, firstRenderBytes: 0,
-      fullDetailMs: 0, started: 0, inFlight: 0, rangeMode: 'unknown',
+      fullDetailMs: 0, started: 0, inFlight: 0, rangeMode: 'unknown', handlerMs: {},
     };
     this.fetcher = new RangeFetcher(url, this.settings, {
       stats: this.stats,
-      onBytes: (offset, bytes) => this.timed(() => this.deliver(offset, bytes)),
+      onBytes: (offset, bytes) => this.timed('bytes', () => this.deliver(offset, bytes)),
       onRetry: (error, key) => this.dispatchEvent({ type: 'error', error: new Error(`${url}: ${key}: ${error.message} (retrying)`), fatal: false }),
     });
     this.assembler = new StreamAssembler();
@@ -131,10 +131,10 @@ export class PatchwaveModel extends Mesh {
     this.stats.started = performance.now();
     mark('patchwave:start');
     this.channel = new DecoderChannel(this.loader.acquireWorker(), this.bundleId, {
-      opened: (m) => this.timed(() => this.onOpened(m)),
+      opened: (m) => this.timed('opened', () => this.onOpened(m)),
       based: (m) => { this.stats.baseMs = m.ms; this.counts = m.counts; },
-      geometry: (m) => this.timed(() => this.applyGeometry(m)),
-      streamError: (m) => this.timed(() => this.onStreamError(m)),
+      geometry: (m) => this.timed('geometry', () => this.applyGeometry(m)),
+      streamError: (m) => this.timed('streamError', () => this.onStreamError(m)),
       error: (m) => this.fail(new Error(`${this.url}: ${m.stage ? `${m.stage}: ` : ''}${m.message}`), !this.stats.firstRenderMs),
     });
     this.fetchFirst();
@@ -256,8 +256,9 @@ export class PatchwaveModel extends Mesh {
     if (s) this.failStream(s, m.message);
   }
 
-  // The model's own main-thread work is timed: stats.longestScriptMs (its longest handler).
-  timed(f) {
+  // The model's own main-thread work is timed: stats.longestScriptMs (its longest
+  // handler) and stats.handlerMs (the longest of each kind).
+  timed(kind, f) {
     if (this.disposed) return undefined;
     const t = performance.now();
     try {
@@ -265,6 +266,7 @@ export class PatchwaveModel extends Mesh {
     } finally {
       const ms = performance.now() - t;
       if (ms > this.stats.longestScriptMs) this.stats.longestScriptMs = ms;
+      if (!(ms <= this.stats.handlerMs[kind])) this.stats.handlerMs[kind] = ms;
     }
   }
 
@@ -363,7 +365,7 @@ export class PatchwaveModel extends Mesh {
     if (this.frame || this.disposed || typeof requestAnimationFrame === 'undefined') return;
     this.frame = requestAnimationFrame(() => {
       this.frame = 0;
-      this.timed(() => this.step());
+      this.timed('morph', () => this.step());
     });
   }
 

@@ -160,7 +160,7 @@ function sendGeometry(b) {
   const { p0, n0 } = morphStart(b.shown, b.parents, base, nested, surface);
   b.shown = { positions: surface.positions, normals: surface.normals, used: usedVertices(surface.indices, nested), nested };
   const message = {
-    type: 'geometry', bundle: b.id, seq, depth: deepest, depths, vertexCount: g.vertexCount, faceCount: g.faceCount,
+    type: 'geometry', bundle: b.id, seq, depth: deepest, depths, nested, vertexCount: g.vertexCount, faceCount: g.faceCount,
     ...surface, positions0: p0, normals0: n0, decodeMs: performance.now() - started,
   };
   b.dirty = false;
@@ -228,7 +228,7 @@ async function preview(id, bytes, crc) {
   const vertexCount = positions.length / 3;
   const shown = { positions, normals, used: new Uint8Array(vertexCount).fill(1), nested: vertexCount };
   post({
-    type: 'geometry', bundle: id, preview: true, depth: 0, vertexCount, faceCount: faces.length / 3,
+    type: 'geometry', bundle: id, preview: true, depth: 0, nested: vertexCount, vertexCount, faceCount: faces.length / 3,
     positions: positions.slice(), normals: normals.slice(), positions0: positions.slice(), normals0: normals.slice(),
     indices: faces, patchIds: new Uint16Array(vertexCount), box: boxOf(positions), decodeMs: performance.now() - started,
   });

@@ -13,6 +13,7 @@ import {
   repo, sampleBundle, bundleInfo, corruptCopy, startServer, launchBrowser, newPage, waitFor, modelPixels, stats,
   checkWantedWhole, wantedLoaded,
 } from './support.mjs';
+import { canvasPixels, backgroundOf, pixelDifference } from './views.mjs';
 
 let dir, info, browser;
 const servers = [];
@@ -63,8 +64,9 @@ test('renders the sample, refines as chunks arrive, over 206 range responses', a
     assert.ok(s.history[i].faces >= s.history[i - 1].faces, `faces ${faces.join(' ')}`);
     assert.ok(s.history[i].bytes >= s.history[i - 1].bytes);
   }
-  assert.ok(new Set(faces).size === info.levels + 1, `every depth shown once on the way: ${faces.join(' ')}`);
   assert.ok(s.history[0].bytes < s.history.at(-1).bytes, 'refinement came with more bytes');
+  assert.ok(s.history.length > 2 && faces.some((f) => f > faces[0] && f < faces.at(-1)),
+    `patch by patch: surfaces between the base and the finest (${faces.join(' ')})`);
   // Everything in view came whole; streams facing away (normal cones) were not fetched.
   const culledBytes = checkWantedWhole(s, assert);
 
@@ -224,11 +226,16 @@ test('toggles: patch colours recolour the surface, wireframe draws edges', async
   const page = await newPage(browser);
   await page.goto(`${url}?threshold=0&src=models/sample.pwb`);
   await waitFor(page, () => document.querySelector('patchwave-viewer')?.model?.stats.fullDetailMs > 0);
-  const colours = () => page.evaluate(() => Array.from(document.querySelector('patchwave-viewer').model.geometry.getAttribute('color').array.slice(0, 3)));
+  // Colours are a palette entry a patch (no per-vertex colour on the main thread).
+  const colours = () => page.evaluate(() => Array.from(document.querySelector('patchwave-viewer').model.material.palette.value.image.data.slice(0, 3)));
   const grey = await colours();
+  const before = await canvasPixels(page);
   await page.locator('patchwave-viewer input[name=colors]').check();
   const coloured = await colours();
   assert.notDeepEqual(coloured, grey);
+  await page.waitForTimeout(200);
+  const recoloured = pixelDifference(before, await canvasPixels(page), await backgroundOf(page));
+  assert.ok(recoloured.share > 0.5, `the surface took its patches' colours (${JSON.stringify(recoloured)})`);
   await page.locator('patchwave-viewer input[name=wireframe]').check();
   assert.equal(await page.evaluate(() => document.querySelector('patchwave-viewer').model.material.wireframe), true);
   await page.waitForTimeout(200);
@@ -294,7 +301,8 @@ test('PatchwaveLoader in a page of its own: two models, a worker each, disposed 
   await page.close();
 });
 
-// The largest per-frame move of any shown vertex while the sample streams in.
+// The largest per-frame move of any vertex drawn in two frames running while the sample
+// streams in: the position drawn is mix(position0, position, morph), as the shader has it.
 async function largestFrameJump(url, morphMs) {
   const page = await newPage(browser);
   await page.goto(`${url}?threshold=0&src=models/sample.pwb`);
@@ -303,15 +311,26 @@ async function largestFrameJump(url, morphMs) {
     const model = document.querySelector('patchwave-viewer').model;
     if (morphMs !== null) model.morphMs = morphMs;
     let prev = null, jump = 0;
+    const drawn = () => {
+      const g = model.geometry, m = model.surface;
+      if (!m || !g.attributes.position0) return null;
+      const p = g.attributes.position.array, p0 = g.attributes.position0.array, u = model.material.morph.value;
+      const used = new Uint8Array(m.nested);
+      for (let i = 0; i < m.indices.length; i++) if (m.indices[i] < m.nested) used[m.indices[i]] = 1;
+      const at = new Float32Array(m.nested * 3);
+      for (let i = 0; i < at.length; i++) at[i] = p0[i] + (p[i] - p0[i]) * u;
+      return { at, used };
+    };
     const tick = () => {
-      const a = model.geometry.attributes.position?.array;
-      const n = (model.shownVertices ?? 0) * 3;
-      if (prev && a) {
-        for (let i = 0; i < Math.min(prev.length, n); i += 3) {
-          jump = Math.max(jump, Math.hypot(a[i] - prev[i], a[i + 1] - prev[i + 1], a[i + 2] - prev[i + 2]));
+      const now = drawn();
+      if (prev && now) {
+        for (let v = 0; v < Math.min(prev.used.length, now.used.length); v++) {
+          if (!prev.used[v] || !now.used[v]) continue;
+          const i = 3 * v;
+          jump = Math.max(jump, Math.hypot(now.at[i] - prev.at[i], now.at[i + 1] - prev.at[i + 1], now.at[i + 2] - prev.at[i + 2]));
         }
       }
-      prev = a ? a.slice(0, n) : null;
+      prev = now;
       if (model.stats.fullDetailMs) resolve({ jump, frames: model.history.length });
       else requestAnimationFrame(tick);
     };
@@ -341,7 +360,7 @@ test('subdivision only: a stream set aside reverts its region to subdivision; ba
     return { p: Array.from(m.geometry.attributes.position.array.slice(0, m.shownVertices * 3)), n: m.history.length };
   });
   const settled = async (n) => {
-    await page.waitForFunction((n) => { const m = document.querySelector('patchwave-viewer').model; return m.history.length > n && !m.morph; }, n);
+    await page.waitForFunction((n) => { const m = document.querySelector('patchwave-viewer').model; return m.history.length > n && m.idle; }, n);
     return snapshot();
   };
   const full = await snapshot();

@@ -98,13 +98,14 @@ export async function modelFigures(page) {
       bytes: s.bytesLoaded, fileSize: s.fileSize, firstRenderBytes: s.firstRenderBytes, firstRenderMs: s.firstRenderMs,
       firstFaces: m.history[0]?.faces ?? 0, faces: s.faces, history: m.history,
       longestHandlerMs: Math.max(s.longestScriptMs ?? 0, el.longestHandlerMs ?? 0),
+      handlers: { ...s.handlerMs, frame: el.longestHandlerMs ?? 0, render: el.longestRenderMs ?? 0 },
       longestTaskMs: Math.max(0, ...tasks.map((t) => t.duration)), longTasks: tasks.length,
     };
   });
 }
 
 // Default view at idle against full detail (?threshold=0) for one model.
-export async function compareWithFullDetail(browser, url, src, { width = 800, height = 600, query = '' } = {}) {
+export async function compareWithFullDetail(browser, url, src, { width = 800, height = 600, query = '', idleQuery = '' } = {}) {
   const open = async (q) => {
     const page = await browser.newPage({ viewport: { width, height } });
     await page.addInitScript(() => {
@@ -118,7 +119,7 @@ export async function compareWithFullDetail(browser, url, src, { width = 800, he
     await openIdle(page, url, src, q);
     return page;
   };
-  const idlePage = await open(query);
+  const idlePage = await open([query, idleQuery].filter(Boolean).join('&'));
   const idle = { figures: await modelFigures(idlePage), pixels: await canvasPixels(idlePage) };
   const background = await backgroundOf(idlePage);
   const fullPage = await open(`threshold=0${query ? `&${query}` : ''}`);
