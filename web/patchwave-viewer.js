@@ -27,7 +27,9 @@ import {
 } from './camera-framing.js';
 
 // Attributes that are the loader's settings (settings.js): kept for later models once set.
-const LOADER_ATTRIBUTES = { 'worker-limit': 'workerLimit', 'max-in-flight': 'maxInFlight', 'index-guess': 'indexGuess' };
+const LOADER_ATTRIBUTES = {
+  'worker-limit': 'workerLimit', 'max-in-flight': 'maxInFlight', 'index-guess': 'indexGuess', 'min-request': 'minRequest',
+};
 // Attributes of one model: their default when the attribute is gone.
 const MODEL_ATTRIBUTES = { 'pixel-threshold': 'pixelThreshold', 'max-depth': 'maxDepth' };
 const CAMERA_ATTRIBUTES = ['camera-orbit', 'camera-target', 'field-of-view', 'min-camera-orbit', 'max-camera-orbit'];
