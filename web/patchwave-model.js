@@ -271,24 +271,34 @@ export class PatchwaveModel extends Mesh {
   }
 
   // ---- the surface -----------------------------------------------------------------
-  // The buffers hold every attribute for a surface of up to `capacity` vertices and
-  // faces; each surface is copied in (TypedArray.set, no per-vertex loop), only the part
-  // in use uploaded, and the draw range selects its faces. A larger surface gets a new
-  // geometry (a quarter more than it needs: stitching fans add a few vertices).
-  ensureCapacity(vertices, faces) {
-    if (this.capacity && this.capacity.vertices >= vertices && this.capacity.faces >= faces) return;
-    const top = this.counts?.[Math.min(this.counts.length - 1, this.maxDepth)] ?? [0, 0];
-    const v = Math.ceil(Math.max(vertices, top[0]) * 1.25), f = Math.ceil(Math.max(faces, top[1]) * 1.25);
+  // The buffers are the arrays the worker sends (transferred, at the size it chose:
+  // `capacity` vertices and faces, the finest level shown and some): each surface's
+  // arrays replace the last one's in the same buffer attributes, only the part in use is
+  // uploaded, and the draw range selects its faces. No copy and no loop here; a surface
+  // of another capacity gets a new geometry.
+  setBuffers(m) {
+    const c = m.capacity;
+    const same = this.capacity && this.capacity.vertices === c.vertices && this.capacity.faces === c.faces;
+    const arrays = { position: [m.positions, 3], normal: [m.normals, 3], position0: [m.positions0, 3], normal0: [m.normals0, 3], patchId: [m.patchIds, 1] };
+    if (same) {
+      const g = this.geometry;
+      g.index.array = m.indices;
+      markRange(g.index, 3 * m.faceCount);
+      for (const [name, [array, size]] of Object.entries(arrays)) {
+        g.attributes[name].array = array;
+        markRange(g.attributes[name], size * m.vertexCount);
+      }
+      return;
+    }
     const old = this.geometry;
     const g = new BufferGeometry();
-    g.setIndex(new BufferAttribute(new Uint32Array(f * 3), 1));
-    for (const name of ['position', 'normal', 'position0', 'normal0']) g.setAttribute(name, new BufferAttribute(new Float32Array(v * 3), 3));
-    g.setAttribute('patchId', new BufferAttribute(new Uint16Array(v), 1));
+    g.setIndex(new BufferAttribute(m.indices, 1));
+    for (const [name, [array, size]] of Object.entries(arrays)) g.setAttribute(name, new BufferAttribute(array, size));
     g.boundingBox = old.boundingBox;
     g.boundingSphere = old.boundingSphere;
     this.geometry = g;
     old.dispose();
-    this.capacity = { vertices: v, faces: f };
+    this.capacity = { ...c };
   }
 
   // The model's box, known from the index or from the base shown before it: bounding
@@ -305,16 +315,9 @@ export class PatchwaveModel extends Mesh {
   // A surface from the worker: copied into the buffers, then morphed on the GPU from its
   // start positions to its end positions; the worker hears of it once the morph is over.
   applyGeometry(m) {
-    this.ensureCapacity(m.vertexCount, m.faceCount);
-    const g = this.geometry, a = g.attributes;
-    g.index.array.set(m.indices);
-    markRange(g.index, m.indices.length);
-    for (const [name, values] of [['position', m.positions], ['normal', m.normals], ['position0', m.positions0],
-      ['normal0', m.normals0], ['patchId', m.patchIds]]) {
-      a[name].array.set(values);
-      markRange(a[name], values.length);
-    }
-    g.setDrawRange(0, m.indices.length);
+    this.setBuffers(m);
+    const g = this.geometry;
+    g.setDrawRange(0, 3 * m.faceCount);
     this.shownVertices = m.vertexCount;
     this.surface = m;
     this.noteSurface(m);

@@ -70,6 +70,7 @@ class Decoding {
     this.failed = new Set();
     this.parents = null;        // vertexParents(), once the base is set
     this.shown = null;          // the last surface sent: {positions, normals, used, nested}
+    this.capacity = null;       // {vertices, faces} of the page's buffers (surfaceCapacity)
   }
 
   feed(stream, pieces, end) {
@@ -159,15 +160,48 @@ function sendGeometry(b) {
   b.parents ??= b.bundle.vertexParents();
   const { p0, n0 } = morphStart(b.shown, b.parents, base, nested, surface);
   b.shown = { positions: surface.positions, normals: surface.normals, used: usedVertices(surface.indices, nested), nested };
+  const capacity = surfaceCapacity(b, g.vertexCount, g.faceCount);
   const message = {
     type: 'geometry', bundle: b.id, seq, depth: deepest, depths, nested, vertexCount: g.vertexCount, faceCount: g.faceCount,
-    ...surface, positions0: p0, normals0: n0, decodeMs: performance.now() - started,
+    capacity, decodeMs: 0, ...padded(surface, p0, n0, capacity),
   };
   b.dirty = false;
   b.waiting = true;
-  // The page keeps its copy (transferred): the worker's stays for the next morph's start.
-  post(message, [message.positions0.buffer, message.normals0.buffer, message.indices.buffer, message.patchIds.buffer,
-    (message.positions = surface.positions.slice()).buffer, (message.normals = surface.normals.slice()).buffer]);
+  message.decodeMs = performance.now() - started;
+  post(message, transfers(message));
+}
+
+// The buffers' size, vertices and faces: the finest level shown and a quarter more
+// (stitching fans add vertices), larger when a surface needs it. The page's buffers are
+// the arrays sent, this long: it draws them without copying.
+function surfaceCapacity(b, vertices, faces) {
+  const top = Math.min(b.target, b.bundle.levels);
+  const c = b.capacity ?? { vertices: Math.ceil(b.bundle.vertexCount(top) * 1.25), faces: Math.ceil(b.bundle.faceCount(top) * 1.25) };
+  if (vertices > c.vertices || faces > c.faces) {
+    b.capacity = { vertices: Math.ceil(Math.max(vertices, c.vertices) * 1.25), faces: Math.ceil(Math.max(faces, c.faces) * 1.25) };
+  } else {
+    b.capacity = c;
+  }
+  return b.capacity;
+}
+
+// A surface's arrays at the buffers' size (the worker keeps its own for the next morph).
+function padded(surface, p0, n0, capacity) {
+  const at = (Type, values, length) => {
+    const out = new Type(length);
+    out.set(values);
+    return out;
+  };
+  const v = capacity.vertices;
+  return {
+    positions: at(Float32Array, surface.positions, 3 * v), normals: at(Float32Array, surface.normals, 3 * v),
+    positions0: at(Float32Array, p0, 3 * v), normals0: at(Float32Array, n0, 3 * v),
+    indices: at(Uint32Array, surface.indices, 3 * capacity.faces), patchIds: at(Uint16Array, surface.patchIds, v),
+  };
+}
+
+function transfers(m) {
+  return [m.positions.buffer, m.normals.buffer, m.positions0.buffer, m.normals0.buffer, m.indices.buffer, m.patchIds.buffer];
 }
 
 function schedule(b) {
@@ -227,11 +261,13 @@ async function preview(id, bytes, crc) {
   const normals = vertexNormals(positions, faces);
   const vertexCount = positions.length / 3;
   const shown = { positions, normals, used: new Uint8Array(vertexCount).fill(1), nested: vertexCount };
-  post({
+  const capacity = { vertices: vertexCount, faces: faces.length / 3 };
+  const message = {
     type: 'geometry', bundle: id, preview: true, depth: 0, nested: vertexCount, vertexCount, faceCount: faces.length / 3,
-    positions: positions.slice(), normals: normals.slice(), positions0: positions.slice(), normals0: normals.slice(),
-    indices: faces, patchIds: new Uint16Array(vertexCount), box: boxOf(positions), decodeMs: performance.now() - started,
-  });
+    capacity, box: boxOf(positions), decodeMs: performance.now() - started,
+    ...padded({ positions, normals, indices: faces, patchIds: new Uint16Array(vertexCount) }, positions, normals, capacity),
+  };
+  post(message, transfers(message));
   return shown;
 }
 
@@ -351,7 +387,8 @@ function main() {
   };
 }
 
-const PARTS = [post, loadDraco, init, fetchBytes, Decoding, morphStart, fanCentres, usedVertices, sendGeometry, schedule,
+const PARTS = [post, loadDraco, init, fetchBytes, Decoding, morphStart, fanCentres, usedVertices, sendGeometry, surfaceCapacity,
+  padded, transfers, schedule,
   vertexNormals, boxOf, preview, feed, suppress, setBase, handleBundle, handle, main];
 
 // The worker's script: its functions, the message table, and a call of main().

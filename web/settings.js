@@ -14,12 +14,15 @@ export const DEFAULT_SETTINGS = Object.freeze({
   // ... the k-th time after retryDelayMs x 2^k milliseconds.
   retryDelayMs: 250,
   // A stream request ends at the first truncation point at least minRequest bytes ahead
-  // of what has arrived, and at most maxRequest bytes ahead.
-  minRequest: 4096,
+  // of what has arrived, and at most maxRequest bytes ahead (smaller requests stop
+  // closer to what the view needs; larger ones cost fewer round trips).
+  minRequest: 1024,
   maxRequest: 65536,
-  // A stream is not refined further once its estimated error projects below this many
-  // pixels (0: fetch everything).
-  pixelThreshold: 0.5,
+  // A stream is not refined further once the bound on the displacement it still lacks
+  // projects below this many pixels (0: fetch everything). At 1.5, the default view of
+  // the horse, venus, bunny and the sample at 800x600 ends with under 1 % of the model's
+  // pixels differing from full detail by more than 24/255 (web/docs/measure.mjs).
+  pixelThreshold: 1.5,
   // Geomorph between two surfaces, milliseconds (0: none).
   morphMs: 250,
   // The finest depth shown (0: the base mesh only).

@@ -95,7 +95,8 @@ json streamJson(const BundleIndex& index, uint32_t s) {
   const StreamRecord& stream = index.stream(s);
   const ChunkRecord& chunk = index.chunks[stream.chunk];
   json points = json::array();
-  for (const TruncationRecord& t : stream.truncation) points.push_back({{"bytes", t.bytes}, {"rms", t.rmsError}});
+  for (const TruncationRecord& t : stream.truncation)
+    points.push_back({{"bytes", t.bytes}, {"rms", t.rmsError}, {"max", t.maxError}});
   return {{"chunk", stream.chunk},
           {"cluster", stream.cluster},
           {"filter", stream.filter == 0 ? "butterfly" : "linear"},

@@ -201,7 +201,7 @@ test('turning away cancels the request in flight and fetches nothing; turning ba
   await page.close();
 });
 
-test('view-dependent detail: at the default view refinement stops below half a pixel; closer, it goes on', async () => {
+test('view-dependent detail: at the default view refinement stops below the pixel threshold; closer, it goes on', async () => {
   const { url } = await serve({});
   const page = await newPage(browser);
   await page.goto(`${url}?src=models/sample.pwb`);
@@ -215,7 +215,7 @@ test('view-dependent detail: at the default view refinement stops below half a p
   });
   await page.waitForFunction((n) => document.querySelector('patchwave-viewer').model.stats.bytesLoaded > n, far.bytesLoaded, { timeout: 20_000 });
   const near = await stats(page);
-  console.log(`default view: ${far.bytesLoaded} of ${info.file_size} bytes needed; 5x closer: ${near.bytesLoaded} (pixel threshold 0.5)`);
+  console.log(`default view: ${far.bytesLoaded} of ${info.file_size} bytes needed; 5x closer: ${near.bytesLoaded} (pixel threshold 1.5)`);
   assert.ok(far.bytesLoaded < info.file_size);
   assert.ok(near.bytesLoaded > far.bytesLoaded);
   await page.close();
@@ -316,7 +316,7 @@ async function largestFrameJump(url, morphMs) {
       if (!m || !g.attributes.position0) return null;
       const p = g.attributes.position.array, p0 = g.attributes.position0.array, u = model.material.morph.value;
       const used = new Uint8Array(m.nested);
-      for (let i = 0; i < m.indices.length; i++) if (m.indices[i] < m.nested) used[m.indices[i]] = 1;
+      for (let i = 0; i < 3 * m.faceCount; i++) if (m.indices[i] < m.nested) used[m.indices[i]] = 1;
       const at = new Float32Array(m.nested * 3);
       for (let i = 0; i < at.length; i++) at[i] = p0[i] + (p[i] - p0[i]) * u;
       return { at, used };

@@ -104,9 +104,32 @@ export async function modelFigures(page) {
   });
 }
 
+// The page's main-thread tasks while `run()` loads a model, from Chromium's trace: each
+// RunTask of the renderer's main thread between the model's start and its first idle
+// (performance marks 'patchwave:start' and 'patchwave:idle'), its wall time and its CPU
+// time (the CPU time does not count the time the thread waited for a core: on a busy
+// machine the wall time of any task grows). {longestMs, longestCpuMs, tasks}.
+export async function tracedTasks(browser, page, run) {
+  await browser.startTracing(page, { categories: ['devtools.timeline', 'blink.user_timing'] });
+  await run();
+  const events = JSON.parse((await browser.stopTracing()).toString()).traceEvents;
+  const main = events.find((e) => e.name === 'thread_name' && e.args?.name === 'CrRendererMain' &&
+    events.some((m) => m.pid === e.pid && m.name === 'patchwave:start'));
+  if (!main) return { longestMs: 0, longestCpuMs: 0, tasks: 0 };
+  const at = (name) => events.find((e) => e.pid === main.pid && e.name === name)?.ts;
+  const start = at('patchwave:start'), end = at('patchwave:idle') ?? Infinity;
+  const tasks = events.filter((e) => e.pid === main.pid && e.tid === main.tid && e.name === 'RunTask' && e.ph === 'X' &&
+    e.ts + e.dur >= start && e.ts <= end);
+  return {
+    longestMs: Math.max(0, ...tasks.map((e) => e.dur / 1000)),
+    longestCpuMs: Math.max(0, ...tasks.map((e) => (e.tdur ?? e.dur) / 1000)),
+    tasks: tasks.length,
+  };
+}
+
 // Default view at idle against full detail (?threshold=0) for one model.
 export async function compareWithFullDetail(browser, url, src, { width = 800, height = 600, query = '', idleQuery = '' } = {}) {
-  const open = async (q) => {
+  const open = async (q, trace = false) => {
     const page = await browser.newPage({ viewport: { width, height } });
     await page.addInitScript(() => {
       window.__longTasks = [];
@@ -116,11 +139,12 @@ export async function compareWithFullDetail(browser, url, src, { width = 800, he
         }).observe({ type: 'longtask', buffered: true });
       } catch { /* no longtask entries */ }
     });
-    await openIdle(page, url, src, q);
+    page.traced = trace ? await tracedTasks(browser, page, () => openIdle(page, url, src, q)) : null;
+    if (!trace) await openIdle(page, url, src, q);
     return page;
   };
-  const idlePage = await open([query, idleQuery].filter(Boolean).join('&'));
-  const idle = { figures: await modelFigures(idlePage), pixels: await canvasPixels(idlePage) };
+  const idlePage = await open([query, idleQuery].filter(Boolean).join('&'), true);
+  const idle = { figures: await modelFigures(idlePage), pixels: await canvasPixels(idlePage), tasks: idlePage.traced };
   const background = await backgroundOf(idlePage);
   const fullPage = await open(`threshold=0${query ? `&${query}` : ''}`);
   const full = { figures: await modelFigures(fullPage), pixels: await canvasPixels(fullPage) };

@@ -90,7 +90,7 @@ test('the index reads as the native tool prints it', () => {
   assert.equal(patch.normalShift, nativePatch.normal_shift);
   assert.equal(patch.filter, 0);
   assert.deepEqual(patch.box, { min: nativePatch.bbox_min, max: nativePatch.bbox_max });
-  assert.deepEqual(patch.truncation, nativePatch.truncation.map((t) => ({ bytes: t.bytes, rmsError: t.rms })));
+  assert.deepEqual(patch.truncation, nativePatch.truncation.map((t) => ({ bytes: t.bytes, rmsError: t.rms, maxError: t.max })));
   assert.equal(patch.offset, info.chunks[patch.chunk].offset);
   assert.equal(patch.length, info.chunks[patch.chunk].length);
   assert.equal(patch.truncation.at(-1).bytes, patch.length);

@@ -75,22 +75,23 @@ test('plan: the ROI first, then by projected error; hidden and back-facing strea
   ] };
   const streams = streamsOf(index);
   const state = new Map();
-  let ranked = plan(streams, state, view);
+  const at = { ...view, pixelThreshold: 0.5 };  // the threshold this table was made for
+  let ranked = plan(streams, state, at);
   assert.deepEqual(ranked.map((w) => w.stream.id), ['p1', 'p0']);
-  ranked = plan(streams, state, { ...view, roi: new Set([0]) });
+  ranked = plan(streams, state, { ...at, roi: new Set([0]) });
   assert.deepEqual(ranked.map((w) => w.stream.id), ['p0', 'p1']);
   assert.equal(ranked[0].roi, true);
   // A ROI is fetched even when out of view.
-  ranked = plan(streams, state, { ...view, roi: new Set([2]) });
+  ranked = plan(streams, state, { ...at, roi: new Set([2]) });
   assert.equal(ranked[0].stream.id, 'p2');
   // Received, failed and suppressed streams drop out; the next range starts where data ends.
   state.set('p1', { received: 5000 });
   state.set('p0', { received: 1000 });
-  ranked = plan(streams, state, view, { minRequest: 10 });
+  ranked = plan(streams, state, at, { minRequest: 10 });
   assert.deepEqual(ranked.map((w) => [w.stream.id, w.start, w.end]), [['p0', 1000, 5000]]);
-  assert.deepEqual(plan(streams, state, { ...view, suppressed: new Set(['p0']) }), []);
+  assert.deepEqual(plan(streams, state, { ...at, suppressed: new Set(['p0']) }), []);
   state.set('p0', { received: 1000, failed: true });
-  assert.deepEqual(plan(streams, state, view), []);
+  assert.deepEqual(plan(streams, state, at), []);
 });
 
 test('plan: a stream whose error projects below the threshold is not fetched; closer, it is', () => {

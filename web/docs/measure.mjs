@@ -9,6 +9,7 @@
 // encoder's defaults into DIR, default build/models, and kept there). Default: sample,
 // horse, venus, bunny. Needs the native tool, the wasm module and Debian's chromium.
 import { parseArgs } from 'node:util';
+import { cpus, loadavg } from 'node:os';
 import { join } from 'node:path';
 import { repo, startServer, launchBrowser, sampleBundle } from '../../tests/e2e/support.mjs';
 import { compareWithFullDetail, sharedBundle, haveSharedData } from '../../tests/e2e/views.mjs';
@@ -26,7 +27,9 @@ const files = names.map((n) => (n === 'sample' ? sampleBundle(values.models) : s
 const { server, url } = await startServer({ models: values.models });
 const browser = await launchBrowser();
 const kb = (b) => (b / 1024).toFixed(1);
+const handlers = (h) => Object.entries(h).map(([k, v]) => `${k} ${v.toFixed(1)}`).join(', ');
 try {
+  console.log(`load average ${loadavg().map((x) => x.toFixed(1)).join(' ')} on ${cpus().length} cores`);
   console.log(`${width}x${height}, page defaults vs ?threshold=0; pixels differing by more than 24/255 of the model's`);
   for (const [k, name] of names.entries()) {
     const src = `models/${files[k].split('/').pop()}`;
@@ -35,8 +38,8 @@ try {
     console.log(`${name.padEnd(10)} idle ${f.bytes} of ${f.fileSize} B (${((100 * f.bytes) / f.fileSize).toFixed(1)} %), ` +
       `${(100 * difference.share).toFixed(2)} % of ${difference.model} pixels differ; first render after ${f.firstRenderBytes} B ` +
       `(${kb(f.firstRenderBytes)} KiB), ${f.firstFaces} triangles; ${f.faces} at idle, ${full.figures.faces} at full detail; ` +
-      `longest handler ${f.longestHandlerMs.toFixed(1)} ms, longest task ${f.longestTaskMs.toFixed(0)} ms ` +
-      `(full detail: ${full.figures.longestHandlerMs.toFixed(1)} / ${full.figures.longestTaskMs.toFixed(0)} ms)`);
+      `longest handler ${f.longestHandlerMs.toFixed(1)} ms (${handlers(f.handlers)}); longest task while streaming ` +
+      `${idle.tasks.longestMs.toFixed(1)} ms, ${idle.tasks.longestCpuMs.toFixed(1)} ms of CPU (of ${idle.tasks.tasks} tasks)`);
     for (const p of pages) await p.close();
   }
 } finally {
