@@ -17,6 +17,9 @@
 //   pending {patches}                       patches still waiting for data the view wants:
 //                                             drawn as deep as their data reaches, the
 //                                             others at the finest depth
+//   visibility {matrix, width, height, key} visible {hidden, key}: the patches a view
+//                                             (model-to-clip matrix, buffer size) sees no
+//                                             pixel of, on the surface last sent
 //   ack                                     the last geometry is shown (its morph ended):
 //                                             send the next
 //   close
@@ -25,7 +28,8 @@
 // holds a whole surface: positions, normals, faces (a depth per patch, stitched), patch
 // ids, the geomorph's start positions and normals, and `seq`: how many of the messages
 // that may change the surface (all above from base on but ack and close, each numbered
-// by the channel) it includes. The next goes out once the page acknowledged this one.
+// by the channel) it includes, ack, close and visibility apart. The next goes out once
+// the page acknowledged this one.
 export class DecoderChannel {
   // slot: the loader's worker {worker, users, listeners, readyMs}; handlers: {opened,
   // based, geometry, streamError, error}, each called with the worker's message.
@@ -65,6 +69,7 @@ export class DecoderChannel {
   suppress(streams) { this.change({ type: 'suppress', streams }); }
   target(depth) { this.change({ type: 'target', depth }); }
   pending(patches) { this.change({ type: 'pending', patches }); }
+  visibility(matrix, width, height, key) { this.post({ type: 'visibility', matrix, width, height, key }); }
   // A message that may change the surface, numbered (geometry says up to which it holds).
   change(message, transfer) { this.post({ ...message, seq: ++this.seq }, transfer); }
   // The last geometry received holds every change sent.

@@ -66,6 +66,8 @@ export class PatchwaveModel extends Mesh {
     this.surface = null;        // the last geometry message shown
     this.patchDepths = null;    // its depth of each patch
     this.pendingKey = null;     // the patches waiting for data, as last told to the worker
+    this.hidden = new Set();    // patches the worker's visibility pass saw no pixel of
+    this.visibilityTimer = 0;
     this.boundsSent = false;
     this.view = null;
     this.viewKey = '';
@@ -109,8 +111,8 @@ export class PatchwaveModel extends Mesh {
     if (this.opening) this.channel?.target(depth);
     return this;
   }
-  // Ids of the streams the last view culls (outside the frustum or facing away).
-  culledStreams() { return culled(this.streams, this.view); }
+  // Ids of the streams the last view culls (outside the frustum, facing away, or hidden).
+  culledStreams() { return this.view ? culled(this.streams, { ...this.view, hidden: this.hidden }) : []; }
   // Per request: {start, end, stream, status, ms}.
   get requestLog() { return this.fetcher.log; }
   // Bytes of a stream (its id) that have arrived.
@@ -135,6 +137,7 @@ export class PatchwaveModel extends Mesh {
       based: (m) => { this.stats.baseMs = m.ms; this.counts = m.counts; },
       geometry: (m) => this.timed('geometry', () => this.applyGeometry(m)),
       streamError: (m) => this.timed('streamError', () => this.onStreamError(m)),
+      visible: (m) => this.timed('visible', () => this.onVisible(m)),
       error: (m) => this.fail(new Error(`${this.url}: ${m.stage ? `${m.stage}: ` : ''}${m.message}`), !this.stats.firstRenderMs),
     });
     this.fetchFirst();
@@ -326,6 +329,7 @@ export class PatchwaveModel extends Mesh {
     this.material.morph.value = 0;
     this.animate();
     this.pump();
+    this.scheduleVisibility();
   }
 
   // Stats and events of a surface shown; the first one is the first render.
@@ -409,9 +413,32 @@ export class PatchwaveModel extends Mesh {
     if (key === this.viewKey) return;
     this.viewKey = key;
     this.view = {
-      eye: _eye.toArray(), focalPx,
+      eye: _eye.toArray(), focalPx, matrix: _matrix.elements.slice(), size: [size.x, size.y], key,
       planes: _frustum.planes.map((p) => [p.normal.x, p.normal.y, p.normal.z, p.constant]),
     };
+    this.abortUnwanted(false);
+    this.pump();
+    this.scheduleVisibility();
+  }
+
+  // Which patches the view hides, measured by the worker on the surface it sent last,
+  // once the view and the surface have held still for a moment; hidden patches are not
+  // refined. The view's clip matrix and a buffer of a third of the canvas go.
+  scheduleVisibility() {
+    if (this.disposed || !this.stats.firstRenderMs || !this.view) return;
+    clearTimeout(this.visibilityTimer);
+    this.visibilityTimer = setTimeout(() => {
+      const { matrix, size, key } = this.view;
+      this.channel.visibility(matrix, Math.max(1, Math.ceil(size[0] / 3)), Math.max(1, Math.ceil(size[1] / 3)), key);
+    }, VISIBILITY_DELAY_MS);
+  }
+
+  // The worker's answer, if the view is still the one it was asked about.
+  onVisible({ hidden, key }) {
+    if (key !== this.viewKey) return;
+    const next = new Set(hidden);
+    if (next.size === this.hidden.size && hidden.every((p) => this.hidden.has(p))) return;
+    this.hidden = next;
     this.abortUnwanted(false);
     this.pump();
   }
@@ -420,7 +447,7 @@ export class PatchwaveModel extends Mesh {
     if (!this.view) return [];
     const { minRequest, maxRequest } = this.settings;
     return plan(this.streams, this.planState(), {
-      ...this.view, roi: this.roi, suppressed: this.suppressed, pixelThreshold: this.pixelThreshold,
+      ...this.view, roi: this.roi, suppressed: this.suppressed, hidden: this.hidden, pixelThreshold: this.pixelThreshold,
     }, { minRequest, maxRequest });
   }
 
@@ -509,6 +536,7 @@ export class PatchwaveModel extends Mesh {
 
   dispose() {
     this.disposed = true;
+    clearTimeout(this.visibilityTimer);
     this.fetcher.close();
     if (this.frame) cancelAnimationFrame(this.frame);
     if (this.channel && !this.channel.closed) {
@@ -531,6 +559,9 @@ function markRange(attribute, count) {
 function mark(name) {
   if (typeof performance.mark === 'function') performance.mark(name);
 }
+
+// The view and the surface hold still this long before the visibility pass runs.
+const VISIBILITY_DELAY_MS = 120;
 
 const _size = new Vector2();
 const _matrix = new Matrix4();

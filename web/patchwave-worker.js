@@ -159,7 +159,10 @@ function sendGeometry(b) {
   const base = b.bundle.vertexCount(0), nested = b.bundle.vertexCount(deepest);
   b.parents ??= b.bundle.vertexParents();
   const { p0, n0 } = morphStart(b.shown, b.parents, base, nested, surface);
-  b.shown = { positions: surface.positions, normals: surface.normals, used: usedVertices(surface.indices, nested), nested };
+  b.shown = {
+    positions: surface.positions, normals: surface.normals, used: usedVertices(surface.indices, nested), nested,
+    indices: surface.indices, patchIds: surface.patchIds,
+  };
   const capacity = surfaceCapacity(b, g.vertexCount, g.faceCount);
   const message = {
     type: 'geometry', bundle: b.id, seq, depth: deepest, depths, nested, vertexCount: g.vertexCount, faceCount: g.faceCount,
@@ -202,6 +205,56 @@ function padded(surface, p0, n0, capacity) {
 
 function transfers(m) {
   return [m.positions.buffer, m.normals.buffer, m.positions0.buffer, m.normals0.buffer, m.indices.buffer, m.patchIds.buffer];
+}
+
+// The patches of the surface shown of which a view sees no pixel: the surface drawn with
+// a depth test into a small buffer (width x height, the clip matrix `m` of the view,
+// column-major, model to clip), each pixel keeping the patch of the nearest face.
+// Faces reaching behind the eye count as seen. Both sides are drawn, as on screen.
+function hiddenPatches(shown, m, width, height, patchCount) {
+  const { positions: p, indices, patchIds } = shown;
+  const n = p.length / 3;
+  const sx = new Float32Array(n), sy = new Float32Array(n), sz = new Float32Array(n), behind = new Uint8Array(n);
+  for (let v = 0; v < n; v++) {
+    const x = p[3 * v], y = p[3 * v + 1], z = p[3 * v + 2];
+    const w = m[3] * x + m[7] * y + m[11] * z + m[15];
+    if (!(w > 1e-9)) { behind[v] = 1; continue; }
+    sx[v] = ((m[0] * x + m[4] * y + m[8] * z + m[12]) / w + 1) * 0.5 * width;
+    sy[v] = ((m[1] * x + m[5] * y + m[9] * z + m[13]) / w + 1) * 0.5 * height;
+    sz[v] = (m[2] * x + m[6] * y + m[10] * z + m[14]) / w;
+  }
+  const depth = new Float32Array(width * height).fill(Infinity), owner = new Int32Array(width * height).fill(-1);
+  const seen = new Uint8Array(patchCount);
+  for (let f = 0; f < indices.length; f += 3) {
+    const a = indices[f], b = indices[f + 1], c = indices[f + 2];
+    if (behind[a] || behind[b] || behind[c]) { seen[patchIds[a]] = 1; continue; }
+    rasterise(sx, sy, sz, a, b, c, width, height, depth, owner, patchIds[a]);
+  }
+  for (let i = 0; i < owner.length; i++) if (owner[i] >= 0) seen[owner[i]] = 1;
+  const hidden = [];
+  for (let k = 0; k < patchCount; k++) if (!seen[k]) hidden.push(k);
+  return hidden;
+}
+
+// One triangle into the depth buffer: the pixel centres it covers, nearer than held.
+function rasterise(sx, sy, sz, a, b, c, width, height, depth, owner, patch) {
+  const x0 = Math.max(0, Math.floor(Math.min(sx[a], sx[b], sx[c]))), x1 = Math.min(width - 1, Math.ceil(Math.max(sx[a], sx[b], sx[c])));
+  const y0 = Math.max(0, Math.floor(Math.min(sy[a], sy[b], sy[c]))), y1 = Math.min(height - 1, Math.ceil(Math.max(sy[a], sy[b], sy[c])));
+  const area = (sx[b] - sx[a]) * (sy[c] - sy[a]) - (sx[c] - sx[a]) * (sy[b] - sy[a]);
+  if (x0 > x1 || y0 > y1 || area === 0) return;
+  for (let y = y0; y <= y1; y++) {
+    const py = y + 0.5;
+    for (let x = x0; x <= x1; x++) {
+      const px = x + 0.5;
+      const wa = ((sx[b] - px) * (sy[c] - py) - (sx[c] - px) * (sy[b] - py)) / area;
+      const wb = ((sx[c] - px) * (sy[a] - py) - (sx[a] - px) * (sy[c] - py)) / area;
+      const wc = 1 - wa - wb;
+      if (wa < 0 || wb < 0 || wc < 0) continue;
+      const z = wa * sz[a] + wb * sz[b] + wc * sz[c];
+      const i = y * width + x;
+      if (z < depth[i]) { depth[i] = z; owner[i] = patch; }
+    }
+  }
 }
 
 function schedule(b) {
@@ -320,6 +373,11 @@ const onBundle = {
   target(b, { depth }) { b.target = Math.max(0, Math.min(b.bundle.levels, depth)); },
   // The patches still waiting for data the view wants (the others are drawn at the finest depth).
   pending(b, { patches }) { b.pending = new Set(patches); },
+  // Which patches a view hides, on the surface last sent.
+  visibility(b, { matrix, width, height, key }) {
+    if (!b.shown?.indices) return;
+    post({ type: 'visible', bundle: b.id, key, hidden: hiddenPatches(b.shown, matrix, width, height, b.bundle.patchCount) });
+  },
   ack(b) {
     b.waiting = false;
     if (b.dirty) schedule(b);
@@ -334,7 +392,7 @@ const onBundle = {
 // The first surface goes out as soon as the base is set, before any stream's bytes: the
 // first frame is the base's faces.
 async function handleBundle(b, message) {
-  const change = message.type !== 'ack' && message.type !== 'close';
+  const change = !['ack', 'close', 'visibility'].includes(message.type);
   await onBundle[message.type]?.(b, message);
   if (!change || !self.bundles.has(b.id)) return;
   b.seq = message.seq ?? b.seq;
@@ -388,7 +446,7 @@ function main() {
 }
 
 const PARTS = [post, loadDraco, init, fetchBytes, Decoding, morphStart, fanCentres, usedVertices, sendGeometry, surfaceCapacity,
-  padded, transfers, schedule,
+  padded, transfers, hiddenPatches, rasterise, schedule,
   vertexNormals, boxOf, preview, feed, suppress, setBase, handleBundle, handle, main];
 
 // The worker's script: its functions, the message table, and a call of main().

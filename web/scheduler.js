@@ -7,9 +7,10 @@
 //   1. streams of the region of interest (the selected patches and their seams) first;
 //   2. then by screen-space error: the bound left after what has arrived, projected to
 //      pixels at the stream's distance, weighted by its box's projected size;
-// and skips streams whose box is outside the view frustum or whose patch faces away from
-// the eye (normal cone), and streams whose bound already projects below a pixel
-// threshold: what they lack cannot be seen.
+// and skips streams whose box is outside the view frustum, whose patch faces away from
+// the eye (normal cone) or is hidden behind others (no pixel of it in a render), and
+// streams whose bound already projects below a pixel threshold: what they lack cannot
+// be seen.
 import { DEFAULT_SETTINGS } from './settings.js';
 
 // Streams of an index (the wasm module's plain objects). Patch k is 'p<k>', seam k 's<k>';
@@ -103,7 +104,7 @@ export function facesAway(box, cone, eye) {
 
 // The ranked list of requests to make. `state`: Map id -> {received, busy, failed}.
 // view: {eye, planes, focalPx (pixels per world unit at distance 1), roi: Set of patch
-// numbers, suppressed: Set of stream ids, pixelThreshold}.
+// numbers, suppressed: Set of stream ids, hidden: Set of patch numbers, pixelThreshold}.
 export function plan(streams, state, view, options = {}) {
   const threshold = view.pixelThreshold ?? DEFAULT_SETTINGS.pixelThreshold;
   const wanted = [];
@@ -111,7 +112,7 @@ export function plan(streams, state, view, options = {}) {
     const st = state.get(s.id) ?? { received: 0 };
     if (st.failed || st.received >= s.length || view.suppressed?.has(s.id)) continue;
     const roi = s.patches.some((p) => view.roi?.has(p));
-    const visible = !view.planes || (boxInFrustum(s.box, view.planes) && !facesAway(s.box, s.cone, view.eye));
+    const visible = isVisible(s, view);
     const { c, r } = boxCentreRadius(s.box);
     const dist = Math.max(1e-9, Math.hypot(c[0] - view.eye[0], c[1] - view.eye[1], c[2] - view.eye[2]) - r);
     const pixels = (2 * r * view.focalPx) / dist;
@@ -127,8 +128,16 @@ export function plan(streams, state, view, options = {}) {
   return wanted;
 }
 
-// The streams a view culls: box outside the frustum, or every normal facing away.
+// Whether a view may see a stream: its box in the frustum, not every normal facing away,
+// and not every patch it refines hidden (view.hidden: patches a render of the surface
+// showed no pixel of, behind others).
+function isVisible(s, view) {
+  if (view.hidden?.size && s.patches.every((p) => view.hidden.has(p))) return false;
+  return !view.planes || (boxInFrustum(s.box, view.planes) && !facesAway(s.box, s.cone, view.eye));
+}
+
+// The streams a view culls: outside the frustum, facing away, or hidden.
 export function culled(streams, view) {
   if (!view?.planes) return [];
-  return streams.filter((s) => !boxInFrustum(s.box, view.planes) || facesAway(s.box, s.cone, view.eye)).map((s) => s.id);
+  return streams.filter((s) => !isVisible(s, view)).map((s) => s.id);
 }

@@ -128,7 +128,7 @@ test('lazy loading: nothing is fetched until the element is scrolled into view; 
   await lazy.waitForFunction(() => customElements.get('patchwave-viewer') && document.querySelector('patchwave-viewer').renderer);
   await lazy.waitForTimeout(1500);
   assert.deepEqual(fetched(from), [], 'nothing fetched below the fold');
-  assert.equal(await lazy.evaluate(() => document.querySelector('patchwave-viewer').model), null);
+  assert.equal(await lazy.evaluate(() => !!document.querySelector('patchwave-viewer').model), false, 'no model opened');
   await lazy.locator('patchwave-viewer').scrollIntoViewIfNeeded();
   await waitFor(lazy, idleInPage, null, 60_000);
   assert.ok(fetched(from).some((l) => l.url.startsWith('/models/sample')), 'fetched once in view');
