@@ -110,7 +110,7 @@ export async function modelFigures(page) {
 // time (the CPU time does not count the time the thread waited for a core: on a busy
 // machine the wall time of any task grows). {longestMs, longestCpuMs, tasks}.
 export async function tracedTasks(browser, page, run) {
-  await browser.startTracing(page, { categories: ['devtools.timeline', 'blink.user_timing'] });
+  await browser.startTracing(page, { categories: ['devtools.timeline', 'blink.user_timing', 'toplevel'] });
   await run();
   const events = JSON.parse((await browser.stopTracing()).toString()).traceEvents;
   const main = events.find((e) => e.name === 'thread_name' && e.args?.name === 'CrRendererMain' &&
@@ -118,7 +118,7 @@ export async function tracedTasks(browser, page, run) {
   if (!main) return { longestMs: 0, longestCpuMs: 0, tasks: 0 };
   const at = (name) => events.find((e) => e.pid === main.pid && e.name === name)?.ts;
   const start = at('patchwave:start'), end = at('patchwave:idle') ?? Infinity;
-  const tasks = events.filter((e) => e.pid === main.pid && e.tid === main.tid && e.name === 'RunTask' && e.ph === 'X' &&
+  const tasks = events.filter((e) => e.pid === main.pid && e.tid === main.tid && (e.name === 'RunTask' || e.name === 'ThreadControllerImpl::RunTask') && e.ph === 'X' &&
     e.ts + e.dur >= start && e.ts <= end);
   return {
     longestMs: Math.max(0, ...tasks.map((e) => e.dur / 1000)),
