@@ -22,6 +22,9 @@ export interface TruncationRecord {
   /** Estimated RMS surface distance to the coded mesh after that prefix, world units
    *  (stored to 6 significant bits; non-increasing along a table). */
   rmsError: number;
+  /** A bound on the displacement still missing: how far a vertex of the stream's region
+   *  still moves before the stream is whole (rounded up; 0 at the last point). */
+  maxError: number;
 }
 
 /** A patch stream or a seam stream. */

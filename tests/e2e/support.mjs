@@ -62,8 +62,8 @@ export async function launchBrowser() {
 }
 
 // A page that records long main-thread tasks from its start.
-export async function newPage(browser) {
-  const page = await browser.newPage({ viewport: { width: 640, height: 480 } });
+export async function newPage(browser, viewport = { width: 640, height: 480 }) {
+  const page = await browser.newPage({ viewport });
   await page.addInitScript(() => {
     window.__longTasks = [];
     try {

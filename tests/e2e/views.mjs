@@ -4,7 +4,7 @@
 import { execFileSync } from 'node:child_process';
 import { existsSync, mkdirSync, statSync } from 'node:fs';
 import { join } from 'node:path';
-import { repo, nativeTool, sampleBundle } from './support.mjs';
+import { repo, nativeTool, sampleBundle, newPage } from './support.mjs';
 
 // ../shared/data beside the repository (meshes the project may test on, never commit).
 export const sharedData = join(repo, '../shared/data');
@@ -130,15 +130,7 @@ export async function tracedTasks(browser, page, run) {
 // Default view at idle against full detail (?threshold=0) for one model.
 export async function compareWithFullDetail(browser, url, src, { width = 800, height = 600, query = '', idleQuery = '' } = {}) {
   const open = async (q, trace = false) => {
-    const page = await browser.newPage({ viewport: { width, height } });
-    await page.addInitScript(() => {
-      window.__longTasks = [];
-      try {
-        new PerformanceObserver((list) => {
-          for (const e of list.getEntries()) window.__longTasks.push({ start: e.startTime, duration: e.duration });
-        }).observe({ type: 'longtask', buffered: true });
-      } catch { /* no longtask entries */ }
-    });
+    const page = await newPage(browser, { width, height });
     page.traced = trace ? await tracedTasks(browser, page, () => openIdle(page, url, src, q)) : null;
     if (!trace) await openIdle(page, url, src, q);
     return page;

@@ -46,7 +46,9 @@ try {
     for (const query of ['depth=0', '', 'threshold=0']) {
       const page = await browser.newPage({ viewport: { width: 400, height: 300 } });
       await openIdle(page, url, src, [query, extra].filter(Boolean).join('&'));
-      await page.evaluate(() => { document.querySelector('patchwave-viewer').shadowRoot.querySelector('.tools').style.display = 'none'; });
+      await page.evaluate(() => {
+        for (const part of ['.tools', '.hud']) document.querySelector('patchwave-viewer').shadowRoot.querySelector(part).style.display = 'none';
+      });
       await page.waitForTimeout(200);
       images.push(await shot(page));
       await page.close();
