@@ -112,7 +112,10 @@ export class PatchwaveModel extends Mesh {
     return this;
   }
   // Ids of the streams the last view culls (outside the frustum, facing away, or hidden).
-  culledStreams() { return this.view ? culled(this.streams, { ...this.view, hidden: this.hidden }) : []; }
+  culledStreams() { return this.view ? culled(this.streams, { ...this.view, hidden: this.hiddenPatches }) : []; }
+  // The patches hidden behind others, as the scheduler takes them: none at threshold 0
+  // (everything in view is fetched, seen or not).
+  get hiddenPatches() { return this.pixelThreshold > 0 ? this.hidden : null; }
   // Per request: {start, end, stream, status, ms}.
   get requestLog() { return this.fetcher.log; }
   // Bytes of a stream (its id) that have arrived.
@@ -447,7 +450,7 @@ export class PatchwaveModel extends Mesh {
     if (!this.view) return [];
     const { minRequest, maxRequest } = this.settings;
     return plan(this.streams, this.planState(), {
-      ...this.view, roi: this.roi, suppressed: this.suppressed, hidden: this.hidden, pixelThreshold: this.pixelThreshold,
+      ...this.view, roi: this.roi, suppressed: this.suppressed, hidden: this.hiddenPatches, pixelThreshold: this.pixelThreshold,
     }, { minRequest, maxRequest });
   }
 
