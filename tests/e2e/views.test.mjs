@@ -141,3 +141,37 @@ test('lazy loading: nothing is fetched until the element is scrolled into view; 
   assert.ok(fetched(from).some((l) => l.url.startsWith('/models/sample')), 'eager: fetched below the fold');
   await eager.close();
 });
+
+test('embedding as <model-viewer>: camera-orbit, alt, keyboard orbit and zoom, reveal by interaction, toBlob', async () => {
+  const page = await newPage(browser);
+  const m = MODELS[0];
+  await openIdle(page, server.url, src(m), 'camera-orbit=90deg+60deg+200%25&alt=A+bunny&poster=data:image/gif;base64,R0lGODlhAQABAAAAACw=&reveal=interaction');
+  const read = () => page.evaluate(() => {
+    const el = document.querySelector('patchwave-viewer');
+    const o = el.getCameraOrbit();
+    const { radius } = el.sphere;
+    const half = Math.min(el.camera.fov * Math.PI / 360, Math.atan(Math.tan(el.camera.fov * Math.PI / 360) * el.camera.aspect));
+    return { theta: o.theta, phi: o.phi, radius: o.radius, framing: radius / Math.sin(half),
+      label: el.canvas.getAttribute('aria-label'), poster: !el.poster.classList.contains('hidden') };
+  });
+  const a = await read();
+  assert.ok(Math.abs(a.theta - Math.PI / 2) < 1e-6 && Math.abs(a.phi - Math.PI / 3) < 1e-6, JSON.stringify(a));
+  assert.ok(Math.abs(a.radius / a.framing - 2) < 1e-6, 'the radius in % of the distance that frames the bounding sphere');
+  assert.equal(a.label, 'A bunny');
+  assert.equal(a.poster, true, 'reveal="interaction": the poster stays after the first render');
+  await page.locator('patchwave-viewer canvas').focus();
+  await page.keyboard.press('ArrowLeft');
+  await page.keyboard.press('+');
+  const b = await read();
+  assert.ok(b.theta < a.theta - 0.1, 'an arrow orbits');
+  assert.ok(b.radius < a.radius * 0.95, '+ zooms in');
+  assert.equal(b.poster, false, 'the poster went at the first interaction');
+  const blob = await page.evaluate(async () => {
+    const x = await document.querySelector('patchwave-viewer').toBlob();
+    return { type: x.type, size: x.size };
+  });
+  assert.equal(blob.type, 'image/png');
+  assert.ok(blob.size > 1000);
+  assert.deepEqual(page.problems, []);
+  await page.close();
+});
