@@ -22,6 +22,9 @@ export interface TruncationRecord {
   /** Estimated RMS surface distance to the coded mesh after that prefix, world units
    *  (stored to 6 significant bits; non-increasing along a table). */
   rmsError: number;
+  /** A bound on the displacement still missing: how far a vertex of the stream's region
+   *  still moves before the stream is whole (rounded up; 0 at the last point). */
+  maxError: number;
 }
 
 /** A patch stream or a seam stream. */
@@ -178,6 +181,10 @@ export class Bundle {
    * without cracks where neighbours differ. Unfed patches are the subdivision surface.
    */
   geometryPatches(patchDepth?: ArrayLike<number>, depth?: number): Geometry;
+  /** Per patch, 1 + the deepest level with a nonzero decoded detail in its streams (0: none yet). */
+  patchDetailDepths(): Int32Array;
+  /** The two ends of the parent edge of each vertex above the base, in vertex order. */
+  vertexParents(): Uint32Array;
   /** Byte range of the base chunk in the file. */
   readonly baseRange: { offset: number; length: number };
   readonly hasBase: boolean;

@@ -20,18 +20,32 @@
 import { Loader } from 'three';
 import { PatchwaveModel } from './patchwave-model.js';
 import { DEFAULT_SETTINGS, withSettings } from './settings.js';
+import { workerSource } from './patchwave-worker.js';
 
 export { PatchwaveModel };
 export { DEFAULT_SETTINGS };
 
+// Draco's decoder where three.js has it: beside the three.js the page's import map
+// names (import.meta.resolve), else ./three/ beside this file. A bundled page, which
+// has neither, says where it put the decoder (setDecoderPath).
+function defaultDecoderPath() {
+  try {
+    return new URL('../examples/jsm/libs/draco/', import.meta.resolve('three')).href;
+  } catch {
+    return new URL('./three/examples/jsm/libs/draco/', import.meta.url).href;
+  }
+}
+
 export class PatchwaveLoader extends Loader {
   constructor(manager) {
     super(manager);
-    this.wasmPath = new URL('./wasm/', import.meta.url).href;
+    // The package's layout (web/ beside wasm/); at a host's root, /wasm/ too.
+    this.wasmPath = new URL('../wasm/', import.meta.url).href;
     this.decoderPath = '';
     this.settings = { ...DEFAULT_SETTINGS };
     this.workers = [];
     this.nextBundle = 1;
+    this.workerURL = '';  // the worker's script, a Blob URL made once
   }
 
   setWasmPath(path) { this.wasmPath = path; return this; }
@@ -73,7 +87,8 @@ export class PatchwaveLoader extends Loader {
   acquireWorker() {
     let pick = this.workers.reduce((a, w) => (!a || w.users < a.users ? w : a), null);
     if (!pick || (pick.users > 0 && this.workers.length < this.settings.workerLimit)) {
-      const worker = new Worker(new URL('./patchwave-worker.js', import.meta.url));
+      this.workerURL ||= URL.createObjectURL(new Blob([workerSource()], { type: 'text/javascript' }));
+      const worker = new Worker(this.workerURL);
       pick = { worker, users: 0, listeners: new Map(), readyMs: 0 };
       const slot = pick;
       const started = performance.now();
@@ -84,7 +99,7 @@ export class PatchwaveLoader extends Loader {
       worker.onerror = (event) => {
         for (const l of slot.listeners.values()) l({ type: 'error', message: `worker: ${event.message ?? 'failed to start'}` });
       };
-      const decoderPath = this.decoderPath || new URL('./three/examples/jsm/libs/draco/', import.meta.url).href;
+      const decoderPath = this.decoderPath || defaultDecoderPath();
       worker.postMessage({
         type: 'init',
         wasmPath: new URL(this.wasmPath, location.href).href,
@@ -101,6 +116,8 @@ export class PatchwaveLoader extends Loader {
   dispose() {
     for (const w of this.workers) w.worker.terminate();
     this.workers = [];
+    if (this.workerURL) URL.revokeObjectURL(this.workerURL);
+    this.workerURL = '';
     return this;
   }
 }

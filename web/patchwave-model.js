@@ -20,21 +20,20 @@
 //
 // Events: 'bounds' {box}, 'index', 'base' (first render), 'geometry' (each new surface),
 // 'change' (the surface moved: render again), 'progress' (bytes), 'streamerror' {stream,
-// patches, message}, 'exact' (the exact mesh is shown), 'exacterror' {message}, 'error'
-// {error, fatal}, 'complete' (nothing more to fetch for the current view).
-import {
-  BufferAttribute, BufferGeometry, Color, DoubleSide, Frustum, Matrix4, Mesh,
-  MeshLambertMaterial, Sphere, Box3, Vector2, Vector3,
-} from 'three';
-import { streamsOf, plan, culled, errorAt } from './scheduler.js';
-import { choiceOf } from './settings.js';
+// patches, message}, 'error' {error, fatal}, 'complete' (the first time it is idle:
+// nothing more to fetch for the current view, and all of it shown; `idle` says so later).
+// The main thread copies each surface into the buffers and moves one uniform: no loop
+// over vertices runs here.
+import { BufferAttribute, BufferGeometry, Color, Frustum, Matrix4, Mesh, Sphere, Box3, Vector2, Vector3 } from 'three';
+import { MorphMaterial } from './morph-material.js';
+import { streamsOf, plan, culled } from './scheduler.js';
 import { RangeFetcher } from './range-fetcher.js';
 import { DecoderChannel } from './decoder-channel.js';
 import { StreamAssembler } from './stream-assembler.js';
 
 export class PatchwaveModel extends Mesh {
   constructor(loader, url) {
-    super(new BufferGeometry(), new MeshLambertMaterial({ vertexColors: true, side: DoubleSide }));
+    super(new BufferGeometry(), new MorphMaterial());
     this.name = 'patchwave';
     this.loader = loader;
     this.url = url;
@@ -58,11 +57,11 @@ export class PatchwaveModel extends Mesh {
     this.stats = {
       bytesLoaded: 0, fileSize: 0, requests: 0, depth: -1, levels: 0, faces: 0, vertices: 0,
       decodeMs: 0, decodeMsTotal: 0, longestScriptMs: 0, bitsPerVertex: 0, firstRenderMs: 0, firstRenderBytes: 0,
-      fullDetailMs: 0, started: 0, inFlight: 0, rangeMode: 'unknown', exact: false,
+      fullDetailMs: 0, started: 0, inFlight: 0, rangeMode: 'unknown', handlerMs: {},
     };
     this.fetcher = new RangeFetcher(url, this.settings, {
       stats: this.stats,
-      onBytes: (offset, bytes) => this.timed(() => this.deliver(offset, bytes)),
+      onBytes: (offset, bytes) => this.timed('bytes', () => this.deliver(offset, bytes)),
       onRetry: (error, key) => this.dispatchEvent({ type: 'error', error: new Error(`${url}: ${key}: ${error.message} (retrying)`), fatal: false }),
     });
     this.assembler = new StreamAssembler();
@@ -75,6 +74,11 @@ export class PatchwaveModel extends Mesh {
     this.counts = null;         // [vertices, faces] of each level, once the base is set
     this.capacity = null;       // {vertices, faces} the buffers hold
     this.shownVertices = 0;
+    this.surface = null;        // the last geometry message shown
+    this.patchDepths = null;    // its depth of each patch
+    this.pendingKey = null;     // the patches waiting for data, as last told to the worker
+    this.hidden = new Set();    // patches the worker's visibility pass saw no pixel of
+    this.visibilityTimer = 0;
     this.boundsSent = false;
     this.view = null;
     this.viewKey = '';
@@ -140,8 +144,11 @@ export class PatchwaveModel extends Mesh {
     if (this.opening) this.channel?.target(depth);
     return this;
   }
-  // Ids of the streams the last view culls (outside the frustum or facing away).
-  culledStreams() { return culled(this.streams, this.view); }
+  // Ids of the streams the last view culls (outside the frustum, facing away, or hidden).
+  culledStreams() { return this.view ? culled(this.streams, { ...this.view, hidden: this.hiddenPatches }) : []; }
+  // The patches hidden behind others, as the scheduler takes them: none at threshold 0
+  // (everything in view is fetched, seen or not).
+  get hiddenPatches() { return this.pixelThreshold > 0 ? this.hidden : null; }
   // Per request: {start, end, stream, status, ms}.
   get requestLog() { return this.fetcher.log; }
   // Bytes of a stream (its id) that have arrived.
@@ -153,20 +160,21 @@ export class PatchwaveModel extends Mesh {
   // The patch under a raycast hit (an Intersection with this mesh), or -1 (also while the
   // exact mesh is shown).
   patchAt(hit) {
-    const ids = this.geometry.getAttribute('patch');
-    if (!hit || !hit.face || !ids || this.exactShown) return -1;
+    const ids = this.geometry.getAttribute('patchId');
+    if (!hit || !hit.face || !ids) return -1;
     return ids.getX(hit.face.a);
   }
 
   // ---- streaming -------------------------------------------------------------------
   start() {
     this.stats.started = performance.now();
+    mark('patchwave:start');
     this.channel = new DecoderChannel(this.loader.acquireWorker(), this.bundleId, {
-      opened: (m) => this.timed(() => this.onOpened(m)),
+      opened: (m) => this.timed('opened', () => this.onOpened(m)),
       based: (m) => { this.stats.baseMs = m.ms; this.counts = m.counts; },
-      geometry: (m) => this.timed(() => this.applyGeometry(m)),
-      streamError: (m) => this.timed(() => this.onStreamError(m)),
-      exactError: (m) => this.timed(() => this.failExact(m.message)),
+      geometry: (m) => this.timed('geometry', () => this.applyGeometry(m)),
+      streamError: (m) => this.timed('streamError', () => this.onStreamError(m)),
+      visible: (m) => this.timed('visible', () => this.onVisible(m)),
       error: (m) => this.fail(new Error(`${this.url}: ${m.stage ? `${m.stage}: ` : ''}${m.message}`), !this.stats.firstRenderMs),
     });
     this.fetchFirst();
@@ -266,7 +274,7 @@ export class PatchwaveModel extends Mesh {
     this.stats.levels = index.levels;
     this.stats.fileSize = index.fileSize;
     if (!this.boundsSent) this.sendBounds(index.box);
-    this.stats.exact = index.exact?.kind === 'base';  // an exact-only bundle: its base is the exact mesh
+    this.updateColors();  // a palette entry a patch
     this.dispatchEvent({ type: 'index', index });
     const tail = this.hasExactTail ? { offset: index.exact.offset, length: index.exact.length } : null;
     for (const [offset, bytes] of this.assembler.setTable(baseRange, this.streams, tail)) this.deliver(offset, bytes);
@@ -294,79 +302,9 @@ export class PatchwaveModel extends Mesh {
     if (s) this.failStream(s, m.message);
   }
 
-  // ---- the exact tail ----------------------------------------------------------------
-  // Whether the exact mesh is wanted now: always, or (auto) once every stream is in and
-  // the view still needs more than the streams' surface holds.
-  exactWanted() {
-    if (!this.hasExactTail || this.exactMode === 'never' || this.exactFailed) return false;
-    return this.exactMode === 'always' || (this.streamsIn() && this.residualErrorPx() > this.pixelThreshold);
-  }
-
-  // The error of the streams' surface against the input, projected at the model's nearest
-  // distance: the remesh's error and what the visible streams still lack (squares add).
-  residualErrorPx() {
-    if (!this.view) return Infinity;
-    const hidden = new Set(this.culledStreams());
-    let squared = (this.index.remeshRms ?? 0) ** 2;
-    for (const s of this.streams) if (!hidden.has(s.id)) squared += errorAt(s, this.assembler.received[s.stream]) ** 2;
-    const { min, max } = this.index.box;
-    const c = [0, 1, 2].map((i) => (min[i] + max[i]) / 2);
-    const r = Math.hypot(...[0, 1, 2].map((i) => (max[i] - min[i]) / 2));
-    const dist = Math.max(1e-9, Math.hypot(...[0, 1, 2].map((i) => c[i] - this.view.eye[i])) - r);
-    return (Math.sqrt(squared) * this.view.focalPx) / dist;
-  }
-
-  // Fetches the exact tail when it is wanted (once); it goes to the worker once whole.
-  maybeFetchExact() {
-    if (this.exactShown || this.exactRequested || !this.exactWanted()) return;
-    this.exactRequested = true;
-    if (this.exactChunk) return this.sendExact();
-    if (this.fetcher.wholeFile) return;  // it comes with the rest (deliver sends it)
-    const { offset, length } = this.index.exact;
-    this.fetcher.fetch(offset + this.assembler.exactHave, offset + length, { key: 'exact', retry: true }).catch((error) => {
-      if (error.name !== 'AbortError') this.failExact(`network: ${error.message}`);
-    });
-  }
-
-  sendExact() {
-    if (this.exactMode !== 'never') this.channel.exact(this.exactChunk.slice());
-  }
-
-  // A damaged exact tail costs only the tail: the streams' surface stays.
-  failExact(message) {
-    this.exactFailed = true;
-    this.exactRequested = false;
-    this.errors.push({ stream: 'exact', patches: [], message });
-    this.dispatchEvent({ type: 'exacterror', message });
-    this.pump();
-  }
-
-  // The exact mesh from the worker: its own faces in the buffers, no morph (the
-  // connectivity is the input's), one colour.
-  applyExact(m) {
-    this.channel.ack();
-    if (this.exactMode === 'never') {  // set aside meanwhile
-      this.channel.progressive();
-      return;
-    }
-    const g = this.geometry;
-    this.setFaces(m);
-    this.morph = null;
-    g.attributes.position.array.set(m.positions);
-    g.attributes.normal.array.set(m.normals);
-    markRange(g.attributes.position, m.positions.length);
-    markRange(g.attributes.normal, m.normals.length);
-    this.exactShown = true;
-    this.stats.exact = true;
-    this.updateColors();
-    this.noteSurface(m);
-    this.dispatchEvent({ type: 'exact' });
-    this.dispatchEvent({ type: 'change' });
-    this.checkComplete();
-  }
-
-  // The model's own main-thread work is timed: stats.longestScriptMs (its longest handler).
-  timed(f) {
+  // The model's own main-thread work is timed: stats.longestScriptMs (its longest
+  // handler) and stats.handlerMs (the longest of each kind).
+  timed(kind, f) {
     if (this.disposed) return undefined;
     const t = performance.now();
     try {
@@ -374,24 +312,39 @@ export class PatchwaveModel extends Mesh {
     } finally {
       const ms = performance.now() - t;
       if (ms > this.stats.longestScriptMs) this.stats.longestScriptMs = ms;
+      if (!(ms <= this.stats.handlerMs[kind])) this.stats.handlerMs[kind] = ms;
     }
   }
 
   // ---- the surface -----------------------------------------------------------------
-  // The buffers are sized once for the finest level that will be shown; every surface
-  // is written into them in place (levels are nested: a coarser level's vertices are a
-  // prefix of the finer one's), and the draw range selects the level's faces.
-  ensureCapacity(vertices, faces) {
-    const g = this.geometry;
-    if (this.capacity && this.capacity.vertices >= vertices && this.capacity.faces >= faces) return;
-    const top = this.counts?.[Math.min(this.counts.length - 1, this.maxDepth)] ?? [vertices, faces];
-    const v = Math.max(vertices, top[0]), f = Math.max(faces, top[1]);
-    this.capacity = { vertices: v, faces: f };
-    g.setIndex(new BufferAttribute(new Uint32Array(f * 3), 1));
-    g.setAttribute('position', new BufferAttribute(new Float32Array(v * 3), 3));
-    g.setAttribute('normal', new BufferAttribute(new Float32Array(v * 3), 3));
-    g.setAttribute('color', new BufferAttribute(new Float32Array(v * 3), 3));
-    g.setAttribute('patch', new BufferAttribute(new Uint16Array(v), 1));
+  // The buffers are the arrays the worker sends (transferred, at the size it chose:
+  // `capacity` vertices and faces, the finest level shown and some): each surface's
+  // arrays replace the last one's in the same buffer attributes, only the part in use is
+  // uploaded, and the draw range selects its faces. No copy and no loop here; a surface
+  // of another capacity gets a new geometry.
+  setBuffers(m) {
+    const c = m.capacity;
+    const same = this.capacity && this.capacity.vertices === c.vertices && this.capacity.faces === c.faces;
+    const arrays = { position: [m.positions, 3], normal: [m.normals, 3], position0: [m.positions0, 3], normal0: [m.normals0, 3], patchId: [m.patchIds, 1] };
+    if (same) {
+      const g = this.geometry;
+      g.index.array = m.indices;
+      markRange(g.index, 3 * m.faceCount);
+      for (const [name, [array, size]] of Object.entries(arrays)) {
+        g.attributes[name].array = array;
+        markRange(g.attributes[name], size * m.vertexCount);
+      }
+      return;
+    }
+    const old = this.geometry;
+    const g = new BufferGeometry();
+    g.setIndex(new BufferAttribute(m.indices, 1));
+    for (const [name, [array, size]] of Object.entries(arrays)) g.setAttribute(name, new BufferAttribute(array, size));
+    g.boundingBox = old.boundingBox;
+    g.boundingSphere = old.boundingSphere;
+    this.geometry = g;
+    old.dispose();
+    this.capacity = { ...c };
   }
 
   // The model's box, known from the index or from the base shown before it: bounding
@@ -405,47 +358,21 @@ export class PatchwaveModel extends Mesh {
     this.dispatchEvent({ type: 'bounds', box: { min: [...min], max: [...max] } });
   }
 
-  // A surface with faces of its own (a new depth, the exact mesh): buffers that hold it,
-  // its faces, patch ids and draw range.
-  setFaces(m) {
-    const g = this.geometry;
-    this.ensureCapacity(m.vertexCount, m.faceCount);
-    g.index.array.set(m.indices);
-    markRange(g.index, m.indices.length);
-    g.attributes.patch.array.set(m.patchIds);
-    g.setDrawRange(0, m.indices.length);
-    this.shownVertices = m.vertexCount;
-  }
-
-  // A surface from the worker: a new depth (faces, patch ids, the morph from the coarser
-  // surface), or better positions at the same depth (a morph from what is shown now).
+  // A surface from the worker: copied into the buffers, then morphed on the GPU from its
+  // start positions to its end positions; the worker hears of it once the morph is over.
   applyGeometry(m) {
-    if (m.exact) return this.applyExact(m);
-    if (this.exactShown) return this.channel.ack();  // sent before the exact mesh: stale
+    this.setBuffers(m);
     const g = this.geometry;
-    const n = m.vertexCount * 3;
-    if (m.indices) {
-      const from = m.parentEdges && this.shownVertices ? {
-        p: subdivide(g.attributes.position.array, this.shownVertices, m.parentEdges, m.vertexCount, false),
-        n: subdivide(g.attributes.normal.array, this.shownVertices, m.parentEdges, m.vertexCount, true),
-      } : null;
-      this.setFaces(m);
-      this.morph = from ? { fromP: from.p, fromN: from.n, toP: m.positions, toN: m.normals, t: 0 } : null;
-      g.attributes.position.array.set(from?.p ?? m.positions);
-      g.attributes.normal.array.set(from?.n ?? m.normals);
-      this.updateColors();
-    } else {
-      const p = g.attributes.position.array, nn = g.attributes.normal.array;
-      this.morph = { fromP: p.slice(0, n), fromN: nn.slice(0, n), toP: m.positions, toN: m.normals, t: 0 };
-    }
-    markRange(g.attributes.position, n);
-    markRange(g.attributes.normal, n);
+    g.setDrawRange(0, 3 * m.faceCount);
+    this.shownVertices = m.vertexCount;
+    this.surface = m;
     this.noteSurface(m);
+    if (!this.boundsSent) this.sendBounds(this.index ? this.index.box : m.box);
+    this.morph = { began: 0, preview: !!m.preview };
+    this.material.morph.value = 0;
     this.animate();
-    // The worker sends the next surface only once this one is shown.
-    if (!m.preview) this.channel.ack();
     this.pump();
-    this.checkComplete();
+    this.scheduleVisibility();
   }
 
   // Stats and events of a surface shown; the first one is the first render.
@@ -454,48 +381,33 @@ export class PatchwaveModel extends Mesh {
       depth: m.depth, faces: m.faceCount, vertices: m.vertexCount, decodeMs: m.decodeMs,
       decodeMsTotal: this.stats.decodeMsTotal + m.decodeMs,
     });
+    this.patchDepths = m.depths ?? null;
     this.stats.bitsPerVertex = this.index?.inputVertices ? (8 * this.stats.bytesLoaded) / this.index.inputVertices : 0;
-    if (!this.boundsSent) this.sendBounds(this.index ? this.index.box : boxOf(m.positions));
     if (!this.stats.firstRenderMs) {
       this.stats.firstRenderMs = performance.now() - this.stats.started;
       this.stats.firstRenderBytes = this.stats.bytesLoaded;
       this.stats.workerReadyMs = this.channel.readyMs;  // worker start: modules loaded
+      mark('patchwave:first-render');
       this.dispatchEvent({ type: 'base' });
-      this.pump();
     }
     this.history.push({ ms: performance.now() - this.stats.started, bytes: this.stats.bytesLoaded, faces: m.faceCount, depth: m.depth });
     this.dispatchEvent({ type: 'geometry' });
   }
 
+  // One colour a patch, in the material's palette (damaged patches red, the selected
+  // ones lighter): a value a patch, whatever the vertex count.
   updateColors() {
-    const g = this.geometry;
-    const color = g.getAttribute('color');
-    const ids = g.getAttribute('patch');
-    if (!color || !ids) return;
-    const bad = new Set(this.exactShown ? [] : this.errors.flatMap((e) => e.patches));
-    // One colour a patch, computed once; then a plain copy per vertex.
-    const palette = new Map();
+    const patches = this.index?.patches.length ?? 1;
+    const bad = new Set(this.errors.flatMap((e) => e.patches));
     const c = new Color();
-    const colourOf = (p) => {
-      let rgb = palette.get(p);
-      if (!rgb) {
-        if (this.exactShown) c.setRGB(0.85, 0.85, 0.85);  // no patches: one colour
-        else if (bad.has(p)) c.setRGB(0.9, 0.25, 0.2);
-        else if (this.patchColors) c.setHSL(((p * 0.618034) % 1), 0.55, this.roi.has(p) ? 0.7 : 0.55);
-        else if (this.roi.has(p)) c.setRGB(1, 0.93, 0.75);
-        else c.setRGB(0.85, 0.85, 0.85);
-        palette.set(p, (rgb = [c.r, c.g, c.b]));
-      }
-      return rgb;
-    };
-    const a = color.array, id = ids.array;
-    const shown = this.shownVertices;
-    for (let v = 0, last = -1, rgb = null; v < shown; v++) {
-      if (id[v] !== last) rgb = colourOf((last = id[v]));
-      a[v * 3] = rgb[0]; a[v * 3 + 1] = rgb[1]; a[v * 3 + 2] = rgb[2];
-    }
-    markRange(color, shown * 3);
-    markRange(ids, shown);
+    this.material.setPatchColors(patches, (p) => {
+      if (bad.has(p)) c.setRGB(0.9, 0.25, 0.2);
+      else if (this.patchColors) c.setHSL(((p * 0.618034) % 1), 0.55, this.roi.has(p) ? 0.7 : 0.55);
+      else if (this.roi.has(p)) c.setRGB(1, 0.93, 0.75);
+      else c.setRGB(0.85, 0.85, 0.85);
+      return [c.r, c.g, c.b];
+    });
+    this.dispatchEvent({ type: 'change' });
   }
 
   // Geomorph and scheduling run on their own animation frames, between renders.
@@ -503,30 +415,26 @@ export class PatchwaveModel extends Mesh {
     if (this.frame || this.disposed || typeof requestAnimationFrame === 'undefined') return;
     this.frame = requestAnimationFrame(() => {
       this.frame = 0;
-      this.timed(() => this.step());
+      this.timed('morph', () => this.step());
     });
   }
 
+  // One frame of the morph: the uniform moves (smoothstep over morphMs); at its end the
+  // worker may send the next surface.
   step() {
     const m = this.morph;
-    if (m) {
-      const now = performance.now();
-      m.began ??= now;
-      m.t = this.morphMs > 0 ? Math.min(1, (now - m.began) / this.morphMs) : 1;
-      const s = m.t * m.t * (3 - 2 * m.t);
-      const g = this.geometry;
-      const p = g.attributes.position.array, n = g.attributes.normal.array;
-      const count = m.toP.length;
-      for (let i = 0; i < count; i++) {
-        p[i] = m.fromP[i] + (m.toP[i] - m.fromP[i]) * s;
-        n[i] = m.fromN[i] + (m.toN[i] - m.fromN[i]) * s;
-      }
-      markRange(g.attributes.position, count);
-      markRange(g.attributes.normal, count);
-      if (m.t >= 1) this.morph = null;
-      this.dispatchEvent({ type: 'change' });
+    if (!m) return;
+    const now = performance.now();
+    m.began ||= now;
+    const t = this.morphMs > 0 ? Math.min(1, (now - m.began) / this.morphMs) : 1;
+    this.material.morph.value = t * t * (3 - 2 * t);
+    this.dispatchEvent({ type: 'change' });
+    if (t < 1) {
+      this.animate();
+      return;
     }
-    if (this.morph) this.animate();
+    this.morph = null;
+    if (!m.preview) this.channel.ack();
     this.checkComplete();
   }
 
@@ -548,9 +456,32 @@ export class PatchwaveModel extends Mesh {
     if (key === this.viewKey) return;
     this.viewKey = key;
     this.view = {
-      eye: _eye.toArray(), focalPx,
+      eye: _eye.toArray(), focalPx, matrix: _matrix.elements.slice(), size: [size.x, size.y], key,
       planes: _frustum.planes.map((p) => [p.normal.x, p.normal.y, p.normal.z, p.constant]),
     };
+    this.abortUnwanted(false);
+    this.pump();
+    this.scheduleVisibility();
+  }
+
+  // Which patches the view hides, measured by the worker on the surface it sent last,
+  // once the view and the surface have held still for a moment; hidden patches are not
+  // refined. The view's clip matrix and a buffer of a third of the canvas go.
+  scheduleVisibility() {
+    if (this.disposed || !this.stats.firstRenderMs || !this.view) return;
+    clearTimeout(this.visibilityTimer);
+    this.visibilityTimer = setTimeout(() => {
+      const { matrix, size, key } = this.view;
+      this.channel.visibility(matrix, Math.max(1, Math.ceil(size[0] / 3)), Math.max(1, Math.ceil(size[1] / 3)), key);
+    }, VISIBILITY_DELAY_MS);
+  }
+
+  // The worker's answer, if the view is still the one it was asked about.
+  onVisible({ hidden, key }) {
+    if (key !== this.viewKey) return;
+    const next = new Set(hidden);
+    if (next.size === this.hidden.size && hidden.every((p) => this.hidden.has(p))) return;
+    this.hidden = next;
     this.abortUnwanted(false);
     this.pump();
   }
@@ -559,7 +490,7 @@ export class PatchwaveModel extends Mesh {
     if (!this.view) return [];
     const { minRequest, maxRequest } = this.settings;
     return plan(this.streams, this.planState(), {
-      ...this.view, roi: this.roi, suppressed: this.suppressed, pixelThreshold: this.pixelThreshold,
+      ...this.view, roi: this.roi, suppressed: this.suppressed, hidden: this.hiddenPatches, pixelThreshold: this.pixelThreshold,
     }, { minRequest, maxRequest });
   }
 
@@ -583,16 +514,16 @@ export class PatchwaveModel extends Mesh {
     }
   }
 
-  // Starts requests while fewer than maxInFlight are open.
+  // Starts requests while fewer than maxInFlight are open, and tells the worker which
+  // patches still wait for data.
   pump() {
-    if (this.disposed || this.fetcher.wholeFile || !this.assembler.baseDone || !this.stats.firstRenderMs || !this.view) return;
-    this.maybeFetchExact();
-    // The base alone is shown, or the exact mesh will be: details would not be used.
-    if (this.maxDepth <= 0 || this.exactShown || (this.exactRequested && this.exactMode === 'always')) {
-      this.checkComplete();
+    if (this.disposed || !this.index) return;
+    const ranked = this.fetcher.wholeFile ? [] : this.ranked();
+    this.sendPending(ranked);
+    if (this.fetcher.wholeFile || !this.assembler.baseDone || !this.stats.firstRenderMs || !this.view || this.maxDepth <= 0) {
+      this.checkComplete();  // (depth 0: the base alone is shown, details would not be used)
       return;
     }
-    const ranked = this.ranked();
     // While a region of interest is still loading, fetch nothing else.
     const roiPending = this.roi.size && ranked.some((w) => w.roi);
     for (const w of ranked.filter((x) => !x.busy)) {
@@ -606,31 +537,49 @@ export class PatchwaveModel extends Mesh {
     this.checkComplete();
   }
 
-  // Every stream the view wants is in: nothing in flight, nothing wanted, at the finest depth.
-  streamsIn() {
-    if (this.stats.depth < this.stats.levels) return false;
-    if (this.fetcher.wholeFile) return this.stats.bytesLoaded >= this.stats.fileSize && !this.stats.inFlight;
-    return !(this.fetcher.inflight.size || this.stats.inFlight || !this.view || this.ranked().length);
+  // The patches that wait for data (a stream of theirs wanted or on its way) are drawn
+  // as deep as their data reaches; the others at the finest depth: what they have is
+  // what this view needs. Told to the worker when the set changes; not before the first
+  // view and the first surface (until then every patch waits: the first surface is the
+  // base's faces).
+  sendPending(ranked) {
+    if (!this.stats.firstRenderMs || (!this.view && !this.fetcher.wholeFile)) return;
+    const pending = new Set();
+    const add = (s) => { for (const p of s.patches) pending.add(p); };
+    if (this.fetcher.wholeFile) {
+      for (const s of this.streams) if (this.assembler.received[s.stream] < s.length && !this.assembler.failed[s.stream]) add(s);
+    } else {
+      for (const w of ranked) add(w.stream);
+      for (const id of this.fetcher.inflight.keys()) add(this.streams.find((s) => s.id === id));
+    }
+    if (this.maxDepth <= 0) pending.clear();
+    const key = [...pending].sort((a, b) => a - b).join();
+    if (key === this.pendingKey) return;
+    this.pendingKey = key;
+    this.channel.pending([...pending]);
   }
 
-  // Nothing in flight, nothing wanted, no morph running, at the finest depth; and the
-  // exact mesh shown if it is wanted (the view may want it only now).
+  // Idle: what the current view wants has arrived, the worker's last surface holds all
+  // of it, and its morph is over.
+  get idle() {
+    if (this.disposed || !this.stats.firstRenderMs || this.morph || !this.channel?.upToDate(this.surface)) return false;
+    if (this.fetcher.wholeFile) return this.stats.bytesLoaded >= this.stats.fileSize && !this.stats.inFlight;
+    if (this.maxDepth <= 0) return true;
+    return !!this.view && !this.fetcher.inflight.size && !this.stats.inFlight && this.ranked().length === 0;
+  }
+
+  // The first time the model is idle: 'complete' (stats.fullDetailMs, fullDetailBytes).
   checkComplete() {
-    if (this.stats.fullDetailMs || !this.stats.firstRenderMs || this.morph) return;
-    if (this.exactShown) {
-      if (this.fetcher.inflight.size || this.stats.inFlight) return;
-    } else {
-      if (!this.streamsIn() && !(this.exactRequested && this.exactMode === 'always')) return;
-      this.maybeFetchExact();
-      if (this.exactRequested) return;  // complete once it is shown
-    }
+    if (this.stats.fullDetailMs || !this.idle) return;
     this.stats.fullDetailMs = performance.now() - this.stats.started;
     this.stats.fullDetailBytes = this.stats.bytesLoaded;
+    mark('patchwave:idle');
     this.dispatchEvent({ type: 'complete' });
   }
 
   dispose() {
     this.disposed = true;
+    clearTimeout(this.visibilityTimer);
     this.fetcher.close();
     if (this.frame) cancelAnimationFrame(this.frame);
     if (this.channel && !this.channel.closed) {
@@ -642,38 +591,20 @@ export class PatchwaveModel extends Mesh {
   }
 }
 
-// The shown surface (its first `count` vertices) one level finer: each new vertex at the
-// midpoint of its parent edge (the odd vertex of edge e is vertex count + e).
-function subdivide(values, count, edges, vertices, normalise) {
-  const out = new Float32Array(vertices * 3);
-  out.set(values.subarray(0, count * 3));
-  for (let e = 0, o = count * 3; e < edges.length && o < out.length; e += 2, o += 3) {
-    const a = edges[e] * 3, b = edges[e + 1] * 3;
-    let x = (values[a] + values[b]) * 0.5, y = (values[a + 1] + values[b + 1]) * 0.5, z = (values[a + 2] + values[b + 2]) * 0.5;
-    if (normalise) {
-      const l = Math.hypot(x, y, z) || 1;
-      x /= l; y /= l; z /= l;
-    }
-    out[o] = x; out[o + 1] = y; out[o + 2] = z;
-  }
-  return out;
-}
-
-function boxOf(positions) {
-  const min = [Infinity, Infinity, Infinity], max = [-Infinity, -Infinity, -Infinity];
-  for (let i = 0; i < positions.length; i += 3) for (let k = 0; k < 3; k++) {
-    min[k] = Math.min(min[k], positions[i + k]);
-    max[k] = Math.max(max[k], positions[i + k]);
-  }
-  return { min, max };
-}
-
 // Upload only the part of a buffer in use.
 function markRange(attribute, count) {
   attribute.clearUpdateRanges();
   attribute.addUpdateRange(0, count);
   attribute.needsUpdate = true;
 }
+
+// A point on the page's performance timeline (the browser's profiler shows it).
+function mark(name) {
+  if (typeof performance.mark === 'function') performance.mark(name);
+}
+
+// The view and the surface hold still this long before the visibility pass runs.
+const VISIBILITY_DELAY_MS = 120;
 
 const _size = new Vector2();
 const _matrix = new Matrix4();

@@ -128,9 +128,13 @@ class RateModel {
   RateModel(const CodedBase& base, const StreamCoding& coding) : base_(&base), coding_(&coding) {}
 
   // Measures the surface distance of decodings at a few budgets of the fetch order
-  // against the coded mesh, and scales the estimates by them from then on. `progress`:
-  // the share of the budgets measured.
+  // against the coded mesh, and scales the estimates by them from then on; then the
+  // bounds (measureBounds). `progress`: the share of the budgets measured.
   Status calibrate(unsigned threads, const FractionSink& progress = {});
+  // Each stream's bound at each doubling point of the whole stream: the largest distance
+  // a vertex it owns moves from a decode with every stream cut at that point (point 0:
+  // nothing) to the decode of every stream whole, the largest from that point on.
+  Status measureBounds();
 
   // Estimated squared error with the first grant[s] bytes of every stream s.
   double totalError(const std::vector<uint64_t>& grant) const;
@@ -146,7 +150,8 @@ class RateModel {
  private:
   const CodedBase* base_;
   const StreamCoding* coding_;
-  std::vector<double> bytes_, ratio_;  // measured RMS^2 / estimate at increasing budgets
+  std::vector<double> bytes_, ratio_;       // measured RMS^2 / estimate at increasing budgets
+  std::vector<std::vector<float>> bounds_;  // per stream, per doubling point before the whole
 };
 
 // The surface a decoder gets from the first grant[s] bytes of every stream s.

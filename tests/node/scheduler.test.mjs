@@ -38,6 +38,19 @@ test('errorAt and nextEnd follow the truncation table', () => {
   assert.equal(nextEnd(st, 4900, { minRequest: 500, maxRequest: 2000 }), 5000);
 });
 
+test('errorAt projects the bound on what is still missing, not the RMS, when the table has one', () => {
+  const bounded = [{ bytes: 0, rmsError: 0.01, maxError: 0.5 }, { bytes: 1000, rmsError: 0.001, maxError: 0.2 }, { bytes: 5000, rmsError: 0, maxError: 0 }];
+  const [st] = streamsOf({ patches: [patch({ truncation: bounded })] });
+  assert.equal(errorAt(st, 0), 0.5);
+  assert.equal(errorAt(st, 999), 0.5);
+  assert.equal(errorAt(st, 1000), 0.2);
+  assert.equal(errorAt(st, 5000), 0);
+  // A stream whose RMS share is far below a pixel still refines while its bound is not.
+  const wanted = plan([st], new Map([[st.id, { received: 1000 }]]), { ...view, pixelThreshold: 0.5 });
+  assert.equal(wanted.length, 1);
+  assert.ok(wanted[0].errorPx > 0.5 && (0.001 * view.focalPx) / 9.5 < 0.5, JSON.stringify(wanted[0]));
+});
+
 test('frustum: boxes in front are in, boxes behind or far aside are out', () => {
   assert.ok(boxInFrustum(box(0, 0, 0), view.planes));
   assert.ok(!boxInFrustum(box(0, 0, 20), view.planes));
@@ -62,22 +75,23 @@ test('plan: the ROI first, then by projected error; hidden and back-facing strea
   ] };
   const streams = streamsOf(index);
   const state = new Map();
-  let ranked = plan(streams, state, view);
+  const at = { ...view, pixelThreshold: 0.5 };  // the threshold this table was made for
+  let ranked = plan(streams, state, at);
   assert.deepEqual(ranked.map((w) => w.stream.id), ['p1', 'p0']);
-  ranked = plan(streams, state, { ...view, roi: new Set([0]) });
+  ranked = plan(streams, state, { ...at, roi: new Set([0]) });
   assert.deepEqual(ranked.map((w) => w.stream.id), ['p0', 'p1']);
   assert.equal(ranked[0].roi, true);
   // A ROI is fetched even when out of view.
-  ranked = plan(streams, state, { ...view, roi: new Set([2]) });
+  ranked = plan(streams, state, { ...at, roi: new Set([2]) });
   assert.equal(ranked[0].stream.id, 'p2');
   // Received, failed and suppressed streams drop out; the next range starts where data ends.
   state.set('p1', { received: 5000 });
   state.set('p0', { received: 1000 });
-  ranked = plan(streams, state, view, { minRequest: 10 });
+  ranked = plan(streams, state, at, { minRequest: 10 });
   assert.deepEqual(ranked.map((w) => [w.stream.id, w.start, w.end]), [['p0', 1000, 5000]]);
-  assert.deepEqual(plan(streams, state, { ...view, suppressed: new Set(['p0']) }), []);
+  assert.deepEqual(plan(streams, state, { ...at, suppressed: new Set(['p0']) }), []);
   state.set('p0', { received: 1000, failed: true });
-  assert.deepEqual(plan(streams, state, view), []);
+  assert.deepEqual(plan(streams, state, at), []);
 });
 
 test('plan: a stream whose error projects below the threshold is not fetched; closer, it is', () => {
