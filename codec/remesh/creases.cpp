@@ -21,6 +21,11 @@ constexpr double kPi = 3.14159265358979323846;
 constexpr double kCornerTurnDegrees = 120.0;
 // Chains of fewer edges are noise, not features, unless they join two junctions.
 constexpr size_t kMinChainEdges = 3;
+// A chain that ends in nothing at both ends (no junction, no boundary) is a feature only
+// if its faces part by this many times the threshold on average: a CAD part's fading
+// crease does (fandisk: 76 degrees), a scan's folds mostly do not (the bunny's part by
+// 44 to 59 degrees at the 40-degree default, and tagging them cost 1.3 dB of its remesh).
+constexpr double kFreeChainAngleFactor = 1.5;
 
 struct EdgeFaces {
   uint32_t a, b;
@@ -49,8 +54,10 @@ Vec3 faceNormal(const TriMesh& mesh, uint32_t f) {
   return len > 0 ? Vec3(n / len) : Vec3::Zero();
 }
 
-// The crease edges as an adjacency: per vertex its crease neighbours.
-std::vector<std::vector<uint32_t>> creaseGraph(const TriMesh& mesh, double angleDegrees) {
+// The crease edges as an adjacency: per vertex its crease neighbours; with the dihedral
+// angle of each crease edge (degrees) in `angles`.
+std::vector<std::vector<uint32_t>> creaseGraph(const TriMesh& mesh, double angleDegrees,
+                                               std::unordered_map<uint64_t, double>* angles) {
   const double cosLimit = std::cos(angleDegrees * kPi / 180.0);
   std::vector<std::vector<uint32_t>> next(mesh.positions.size());
   for (const EdgeFaces& e : edgeFaces(mesh)) {
@@ -59,8 +66,24 @@ std::vector<std::vector<uint32_t>> creaseGraph(const TriMesh& mesh, double angle
     if (n0.squaredNorm() == 0 || n1.squaredNorm() == 0 || n0.dot(n1) > cosLimit) continue;
     next[e.a].push_back(e.b);
     next[e.b].push_back(e.a);
+    (*angles)[edgeKey(e.a, e.b)] = std::acos(std::clamp(n0.dot(n1), -1.0, 1.0)) * 180.0 / kPi;
   }
   return next;
+}
+
+// Whether an open chain is noise: too short (but between two junctions), or between two
+// free ends (no junction, no boundary) with faces that part by less than
+// kFreeChainAngleFactor times the threshold.
+bool noiseChain(const std::vector<uint32_t>& chain, const std::vector<std::vector<uint32_t>>& next,
+                const std::vector<uint8_t>& boundary, const std::unordered_map<uint64_t, double>& angles,
+                double angleDegrees) {
+  double sum = 0;
+  for (size_t i = 0; i + 1 < chain.size(); ++i) sum += angles.at(edgeKey(chain[i], chain[i + 1]));
+  const bool weak = sum / double(chain.size() - 1) < kFreeChainAngleFactor * angleDegrees;
+  const bool junctions = next[chain.front()].size() >= 3 && next[chain.back()].size() >= 3;
+  if (chain.size() - 1 < kMinChainEdges) return !junctions;
+  auto free = [&](uint32_t v) { return next[v].size() == 1 && !boundary[v]; };
+  return free(chain.front()) && free(chain.back()) && weak;
 }
 
 std::vector<uint8_t> boundaryVertices(const TriMesh& mesh) {
@@ -115,10 +138,12 @@ CreaseChains findCreases(const TriMesh& mesh, double angleDegrees) {
   c.paramOf.assign(mesh.positions.size(), 0);
   c.corner.assign(mesh.positions.size(), 0);
   if (!(angleDegrees > 0)) return c;
-  std::vector<std::vector<uint32_t>> next = creaseGraph(mesh, angleDegrees);
-  // A scan's noise makes short crease fragments, a CAD part's edges long chains: chains of
-  // fewer than kMinChainEdges edges go, but for those between two junctions (a coarse
-  // part's short edge), until none is left to drop.
+  std::unordered_map<uint64_t, double> angles;
+  std::vector<std::vector<uint32_t>> next = creaseGraph(mesh, angleDegrees, &angles);
+  const std::vector<uint8_t> boundary = boundaryVertices(mesh);
+  // A scan's noise makes short crease fragments and folds that fade at both ends, a CAD
+  // part's edges long chains between junctions: noise chains go (noiseChain), until none
+  // is left to drop.
   for (int pass = 0; pass < 4; ++pass) {
     const std::vector<uint8_t> corner = cornersOf(mesh, next);
     std::unordered_map<uint64_t, uint8_t> used;
@@ -127,8 +152,7 @@ CreaseChains findCreases(const TriMesh& mesh, double angleDegrees) {
       for (const uint32_t w : (corner[v] ? next[v] : std::vector<uint32_t>{}))
         if (!used[edgeKey(v, w)]) {
           std::vector<uint32_t> chain = walkChain(next, corner, v, w, &used);
-          const bool junctions = next[chain.front()].size() >= 3 && next[chain.back()].size() >= 3;
-          if (chain.size() - 1 < kMinChainEdges && !junctions) drop.push_back(std::move(chain));
+          if (noiseChain(chain, next, boundary, angles, angleDegrees)) drop.push_back(std::move(chain));
         }
     for (uint32_t v = 0; v < next.size(); ++v)  // short closed loops without corners
       if (!corner[v] && !next[v].empty() && !used[edgeKey(v, next[v][0])]) {
