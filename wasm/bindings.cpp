@@ -189,6 +189,9 @@ val indexObject(const pw::BundleIndex& x) {
   val partition = val::global("Uint32Array").new_(x.patchOfBaseFace.size());
   partition.call<void>("set", val(emscripten::typed_memory_view(x.patchOfBaseFace.size(), x.patchOfBaseFace.data())));
   out.set("patchOfBaseFace", partition);
+  val creases = val::global("Uint32Array").new_(x.creaseEdges.size());
+  creases.call<void>("set", val(emscripten::typed_memory_view(x.creaseEdges.size(), x.creaseEdges.data())));
+  out.set("creaseEdges", creases);  // base edge numbers (Hierarchy's), increasing
   out.set("extensionTags", arrayOf(x.extensions, [](const pw::ExtensionSection& e) { return e.tag; }));
   out.set("patches", patches);
   return out;

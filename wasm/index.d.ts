@@ -116,6 +116,8 @@ export interface BundleIndex {
   fetchOrder: FetchStep[];
   /** The patch of each base face. */
   patchOfBaseFace: Uint32Array;
+  /** Base edges along sharp creases (the hierarchy's edge numbers, increasing): predicted by the curve rule. */
+  creaseEdges: Uint32Array;
   /** Tags of the index's extension sections. */
   extensionTags: number[];
 }

@@ -157,6 +157,7 @@ json bundleJson(const std::string& path, const std::vector<uint8_t>& file) {
             {"base_vertices", index.baseVertices},
             {"base_faces", index.baseFaces},
             {"levels", index.levels},
+            {"crease_edges", index.creaseEdges},
             {"bbox_min", index.boxMin},
             {"bbox_max", index.boxMax},
             {"remesh_rms", index.remeshRms},
@@ -178,6 +179,8 @@ void printBundle(const json& j) {
   std::printf("  input %u vertices, %u faces; base %u vertices, %u faces; %d levels\n",
               j["input_vertices"].get<unsigned>(), j["input_faces"].get<unsigned>(), j["base_vertices"].get<unsigned>(),
               j["base_faces"].get<unsigned>(), j["levels"].get<int>());
+  if (!j["crease_edges"].empty())
+    std::printf("  %zu base edges along creases (predicted by the curve rule)\n", j["crease_edges"].size());
   if (j.contains("remesh")) printRemeshRecord(j["remesh"]);
   if (j.contains("exact")) {
     const json& x = j["exact"];

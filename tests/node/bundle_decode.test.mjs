@@ -6,7 +6,7 @@ import assert from 'node:assert/strict';
 import { readFileSync } from 'node:fs';
 import { join } from 'node:path';
 import { loadPatchwave, decodeDracoMesh } from '../../wasm/index.mjs';
-import { makeSemiRegular, random, readObj, runTool, tempDir } from './support.mjs';
+import { makeIrregularBox, makeSemiRegular, random, readObj, runTool, tempDir } from './support.mjs';
 
 const dir = tempDir();
 let pw;
@@ -48,6 +48,13 @@ before(async () => {
   encode('sphere-1200', 'sphere', '--bytes', '1200');
   encode('sphere-linear', 'sphere', '--filter', 'linear', '--bytes', '4000');
   encode('hexagon', 'hexagon');
+  // Remeshed with the defaults: creases tagged, predicted by the curve rule.
+  meshes.box = makeIrregularBox(dir, 'box');
+  for (const [name, args] of [['box', []], ['box-cut', ['--bytes', '1150']]]) {
+    const path = join(dir, `${name}.pwb`);
+    runTool('encode', meshes.box, '-o', path, '--no-exact', ...args);
+    bundles[name] = { path, bytes: new Uint8Array(readFileSync(path)) };
+  }
   pw = await loadPatchwave();
 });
 
@@ -112,6 +119,29 @@ test('whole bundles, encoder cuts and every depth: positions bit-identical to na
     assertSameSurface(g, nativeDecode('sphere-3000', '--depth', String(depth)), `depth ${depth}`);
   }
   bundle.dispose();
+});
+
+test('creases: a remeshed box decodes bit-identical to native, whole, cut and at every depth', async () => {
+  for (const name of ['box', 'box-cut']) {
+    const bundle = await pw.decodeBundle(bundles[name].bytes);
+    const info = JSON.parse(runTool('info', '--json', bundles[name].path));
+    assert.ok(bundle.index.creaseEdges.length >= 12, `${name}: ${bundle.index.creaseEdges.length} crease edges`);
+    assert.deepEqual([...bundle.index.creaseEdges], info.crease_edges);
+    for (let depth = 0; depth <= bundle.levels; depth++) {
+      assertSameSurface(bundle.geometry(depth), nativeDecode(name, '--depth', String(depth)), `${name} depth ${depth}`);
+    }
+    bundle.dispose();
+  }
+  // Prefixes: the base alone (every level predicted along the creases) and on.
+  const { bytes } = bundles.box;
+  const bundle = pw.openBundle(bytes);
+  const start = bundle.index.chunks[1].offset;
+  bundle.dispose();
+  for (const end of [start, start + 200, Math.floor((start + bytes.length) / 2)]) {
+    const prefix = await pw.decodeBundle(bytes, { maxBytes: end });
+    assertSameSurface(prefix.geometry(), nativeDecode('box', '--bytes', String(end)), `box prefix ${end}`);
+    prefix.dispose();
+  }
 });
 
 // Prefix lengths of the file worth checking: just the base, the stream's header bytes,

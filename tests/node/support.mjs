@@ -115,6 +115,38 @@ export function makeSemiRegular(dir, name, { shape = 'sphere', levels = 4 } = {}
   return path;
 }
 
+// An irregular box (an OBJ file): the unit cube with each side an n x n grid whose
+// vertices are moved within their side or along their edge, diagonals at random; its
+// 12 edges are 90-degree creases, which the remesher keeps and the bundle tags.
+export function makeIrregularBox(dir, name, { n = 6, seed = 5 } = {}) {
+  const rand = random(seed);
+  const positions = [], faces = [], index = new Map();
+  const vertex = (c) => {
+    const key = c.join(',');
+    if (!index.has(key)) {
+      index.set(key, positions.length / 3);
+      for (const k of c) positions.push((k + (k > 0 && k < n ? (rand() - 0.5) * 0.6 : 0)) / n);
+    }
+    return index.get(key);
+  };
+  for (let axis = 0; axis < 3; axis++) {
+    for (const side of [0, 1]) {
+      const u = (axis + 1) % 3, v = (axis + 2) % 3;
+      for (let i = 0; i < n; i++) {
+        for (let j = 0; j < n; j++) {
+          const at = (di, dj) => { const c = [0, 0, 0]; c[axis] = side * n; c[u] = i + di; c[v] = j + dj; return vertex(c); };
+          const [a, b, c, d] = [at(0, 0), at(1, 0), at(1, 1), at(0, 1)];
+          const pair = rand() < 0.5 ? [[a, b, c], [a, c, d]] : [[a, b, d], [b, c, d]];
+          for (const f of pair) faces.push(...(side ? f : [f[0], f[2], f[1]]));
+        }
+      }
+    }
+  }
+  const path = join(dir, `${name}.obj`);
+  writeObj(path, positions, faces);
+  return path;
+}
+
 // CRC-32 (IEEE), to forge bundles whose checksums still hold.
 const crcTable = Array.from({ length: 256 }, (_, n) => {
   let c = n;

@@ -13,6 +13,8 @@
 
 namespace patchwave::test {
 
+using Vec2 = Eigen::Vector2d;
+
 TriMesh icosahedron() {
   const double t = (1.0 + std::sqrt(5.0)) / 2.0;
   TriMesh m;
@@ -42,6 +44,104 @@ TriMesh cube(double s) {
   // Two triangles per side, wound counter-clockwise seen from outside.
   m.triangles = {{0, 2, 3}, {0, 3, 1}, {4, 5, 7}, {4, 7, 6}, {0, 1, 5}, {0, 5, 4},
                  {2, 6, 7}, {2, 7, 3}, {0, 4, 6}, {0, 6, 2}, {1, 3, 7}, {1, 7, 5}};
+  return m;
+}
+
+TriMesh irregularBox(int n, uint32_t seed) {
+  std::mt19937 rng(seed);
+  std::uniform_real_distribution<double> jitter(-1.0 / 3, 1.0 / 3);
+  TriMesh m;
+  std::map<std::array<int, 3>, uint32_t> vertexAt;  // lattice point -> vertex
+  auto vertex = [&](std::array<int, 3> c) {
+    auto [it, added] = vertexAt.emplace(c, uint32_t(m.positions.size()));
+    if (added) {
+      Vec3 p;
+      for (int k = 0; k < 3; ++k) p[k] = (c[k] + ((c[k] > 0 && c[k] < n) ? jitter(rng) : 0.0)) / n;
+      m.positions.push_back(p);
+    }
+    return it->second;
+  };
+  // Each side: the axis it faces, at 0 or n, and its two in-plane axes ordered so that
+  // the faces wind counter-clockwise seen from outside.
+  for (int axis = 0; axis < 3; ++axis)
+    for (int side = 0; side < 2; ++side) {
+      const int u = (axis + 1) % 3, v = (axis + 2) % 3;
+      for (int i = 0; i < n; ++i)
+        for (int j = 0; j < n; ++j) {
+          auto at = [&](int di, int dj) {
+            std::array<int, 3> c{};
+            c[axis] = side * n, c[u] = i + di, c[v] = j + dj;
+            return vertex(c);
+          };
+          const uint32_t a = at(0, 0), b = at(1, 0), c = at(1, 1), d = at(0, 1);
+          std::array<Triangle, 2> t = (rng() & 1) ? std::array<Triangle, 2>{{{a, b, c}, {a, c, d}}}
+                                                  : std::array<Triangle, 2>{{{a, b, d}, {b, c, d}}};
+          for (Triangle& f : t) {
+            if (side == 0) std::swap(f[1], f[2]);
+            m.triangles.push_back(f);
+          }
+        }
+    }
+  return m;
+}
+
+TriMesh filletedBlock(double spacing) {
+  constexpr double W = 2, H = 1, D = 0.8, r = 0.4;
+  // The cross-section, counter-clockwise from (0, 0): straight sides sampled at about
+  // `spacing`, the quarter arc at about the same.
+  std::vector<Vec2> section;
+  auto line = [&](Vec2 a, Vec2 b) {
+    const int steps = std::max(1, int(std::lround((b - a).norm() / spacing)));
+    for (int i = 0; i < steps; ++i) section.push_back(a + (b - a) * (double(i) / steps));
+  };
+  line({0, 0}, {W, 0});
+  line({W, 0}, {W, H - r});
+  const int arcSteps = std::max(2, int(std::lround(M_PI / 2 * r / spacing)));
+  for (int i = 0; i < arcSteps; ++i) {
+    const double a = M_PI / 2 * i / arcSteps;
+    section.push_back(Vec2(W - r + r * std::cos(a), H - r + r * std::sin(a)));
+  }
+  line({W - r, H}, {0, H});
+  line({0, H}, {0, 0});
+  const uint32_t m0 = uint32_t(section.size());
+  const int layers = std::max(1, int(std::lround(D / spacing)));
+  // Caps: rings of the section shrunk towards its centre (convex), then the centre.
+  Vec2 centre = Vec2::Zero();
+  for (const Vec2& p : section) centre += p;
+  centre /= double(m0);
+  const int rings = std::max(2, int(std::lround(0.5 * H / spacing)));
+  TriMesh m;
+  for (int z = 0; z <= layers; ++z)
+    for (const Vec2& p : section) m.positions.push_back(Vec3(p.x(), p.y(), D * z / layers));
+  auto side = [&](int z, uint32_t i) { return uint32_t(z * m0 + i % m0); };
+  for (int z = 0; z < layers; ++z)
+    for (uint32_t i = 0; i < m0; ++i) {
+      const uint32_t a = side(z, i), b = side(z, i + 1), c = side(z + 1, i + 1), d = side(z + 1, i);
+      m.triangles.push_back({a, b, c});
+      m.triangles.push_back({a, c, d});
+    }
+  for (int cap = 0; cap < 2; ++cap) {
+    const double z = cap ? D : 0;
+    const uint32_t first = uint32_t(m.positions.size());
+    for (int k = 1; k < rings; ++k)
+      for (const Vec2& p : section) {
+        const Vec2 q = centre + (p - centre) * (1.0 - double(k) / rings);
+        m.positions.push_back(Vec3(q.x(), q.y(), z));
+      }
+    const uint32_t middle = uint32_t(m.positions.size());
+    m.positions.push_back(Vec3(centre.x(), centre.y(), z));
+    auto ring = [&](int k, uint32_t i) { return k == 0 ? side(cap ? layers : 0, i) : first + (k - 1) * m0 + i % m0; };
+    auto add = [&](Triangle t) {
+      if (!cap) std::swap(t[1], t[2]);  // the bottom faces down
+      m.triangles.push_back(t);
+    };
+    for (int k = 0; k + 1 < rings; ++k)
+      for (uint32_t i = 0; i < m0; ++i) {
+        add({ring(k, i), ring(k, i + 1), ring(k + 1, i + 1)});
+        add({ring(k, i), ring(k + 1, i + 1), ring(k + 1, i)});
+      }
+    for (uint32_t i = 0; i < m0; ++i) add({ring(rings - 1, i), ring(rings - 1, i + 1), middle});
+  }
   return m;
 }
 

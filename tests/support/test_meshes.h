@@ -14,6 +14,14 @@ TriMesh icosahedron();  // 12 V, 20 F, closed, genus 0, unit circumradius
 TriMesh touchingIcosahedra(double gap);
 TriMesh cube(double size = 1.0);            // 8 V, 12 F, [0,size]^3, outward faces
 TriMesh uvSphere(int rings, int segments);  // closed, genus 0, unit radius
+// The unit cube [0,1]^3 with each side an n x n grid, irregular: vertices moved within
+// their side (or along their edge) by up to a third of a cell, diagonals at random. Its
+// 12 edges are 90-degree creases between 8 corners.
+TriMesh irregularBox(int n, uint32_t seed);
+// A CAD-like part (fandisk-like): a block 2 x 1 x 0.8 whose edge at x = 2, y = 1 is
+// rounded by a quarter cylinder of radius 0.4, tangent to both sides. Its other edges are
+// 90-degree creases; the caps' creases curve along the fillet, which itself is smooth.
+TriMesh filletedBlock(double spacing = 0.1);
 // Torus (genus 1) with `nu` x `nv` quads split in two; every vertex has valence 6.
 TriMesh torus(int nu, int nv, double major = 1.0, double minor = 0.35);
 // Open cylinder (two boundary loops), `nu` around, `nv` along.
