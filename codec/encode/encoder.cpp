@@ -1,6 +1,7 @@
 // encodeBundle: the stages of stages.h, in order.
 #include <optional>
 
+#include "coding/draco_base.h"
 #include "core/progress.h"
 #include "encode/stages.h"
 #include "wavelet/transform.h"
@@ -41,6 +42,27 @@ StatusOr<encode::ExactMesh> exactMeshOf(const SemiRegularMesh& sr, const EncodeO
   return encode::codeExactMesh(*mesh, o.exactBits, o.threads);
 }
 
+// The tail's second automatic reason, once the streams are coded: a remesh that meets its
+// target may still take more bytes, streams whole and base together, than Draco of the
+// input alone (at its higher fidelity): small models and CAD parts do. A Draco encode at
+// the tail's precision decides (milliseconds); only then is the tail measured.
+Status tailWhenSmaller(const SemiRegularMesh& sr, const EncodeOptions& o, const EncodeSource& source,
+                       uint64_t streamsAndBase, encode::ExactDecision* decision,
+                       std::optional<encode::ExactMesh>* exact) {
+  if (*exact || o.exact != ExactTail::kAuto || !source.hasRemesh || !source.reference) return Status::Ok();
+  if (o.targetBytes > 0 || o.targetBpv > 0 || o.targetPsnr > 0) return Status::Ok();
+  auto draco = encodeDracoMesh(*source.reference, {o.exactBits, 0, false}, "exact mesh");
+  if (!draco.ok()) return draco.status();
+  if (draco->size() >= streamsAndBase) return Status::Ok();
+  auto coded = exactMeshOf(sr, o, source);
+  if (!coded.ok()) return coded.status();
+  *exact = std::move(coded).value();
+  decision->tail = true;
+  decision->why += ", but Draco of the input takes " + encode::groupedBytes(draco->size()) + ", fewer than the " +
+                   encode::groupedBytes(streamsAndBase) + " of the base and the streams whole";
+  return Status::Ok();
+}
+
 }  // namespace
 
 StatusOr<std::vector<uint8_t>> encodeBundle(const SemiRegularMesh& sr, const EncodeOptions& o,
@@ -54,7 +76,7 @@ StatusOr<std::vector<uint8_t>> encodeBundle(const SemiRegularMesh& sr, const Enc
   progress.start(Stage::kBaseCoding);
   auto base = encode::codeBase(sr, o.basePositionBits, &rep.notes);
   if (!base.ok()) return base.status();
-  const encode::ExactDecision decision = encode::decideExactTail(o, source);
+  encode::ExactDecision decision = encode::decideExactTail(o, source);
   const bool userTarget = o.targetBytes > 0 || o.targetBpv > 0 || o.targetPsnr > 0;
   std::optional<encode::ExactMesh> exact;
   if (decision.tail) {
@@ -83,6 +105,7 @@ StatusOr<std::vector<uint8_t>> encodeBundle(const SemiRegularMesh& sr, const Enc
   rep.seams = coding->layout->seamCount();
   rep.normalShare = detailStatistics(base->hierarchy, coding->details).overall.normalShare();
   rep.fullStreamBytes = coding->fullBytes();
+  PW_RETURN_IF_ERROR(tailWhenSmaller(sr, o, source, rep.fullStreamBytes + base->draco.size(), &decision, &exact));
 
   progress.start(Stage::kCalibration);
   encode::RateModel model(*base, *coding);

@@ -18,6 +18,26 @@ function writeBunny(bunny, dir) {
   return path;
 }
 
+// A smooth bumpy ball, an irregular UV sphere of 14,282 vertices (OBJ).
+function writeBall(dir) {
+  const rings = 120, segments = 120, v = [[0, 0, 1]], f = [];
+  for (let r = 1; r < rings; r++) {
+    for (let s = 0; s < segments; s++) {
+      const th = Math.PI * r / rings, ph = 2 * Math.PI * s / segments, k = 1 + 0.05 * Math.sin(5 * th) * Math.cos(3 * ph);
+      v.push([k * Math.sin(th) * Math.cos(ph), k * Math.sin(th) * Math.sin(ph), k * Math.cos(th)]);
+    }
+  }
+  v.push([0, 0, -1]);
+  const at = (r, s) => 1 + (r - 1) * segments + (s % segments), south = v.length - 1;
+  for (let s = 0; s < segments; s++) f.push([0, at(1, s), at(1, s + 1)], [south, at(rings - 1, s + 1), at(rings - 1, s)]);
+  for (let r = 1; r + 1 < rings; r++) {
+    for (let s = 0; s < segments; s++) f.push([at(r, s), at(r + 1, s), at(r + 1, s + 1)], [at(r, s), at(r + 1, s + 1), at(r, s + 1)]);
+  }
+  const path = join(dir, 'ball.obj');
+  writeFileSync(path, v.map((p) => `v ${p.join(' ')}`).join('\n') + '\n' + f.map((t) => `f ${t.map((i) => i + 1).join(' ')}`).join('\n') + '\n');
+  return path;
+}
+
 const octahedron = ['v 1 0 0', 'v -1 0 0', 'v 0 1 0', 'v 0 -1 0', 'v 0 0 1', 'v 0 0 -1',
   'f 1 3 5', 'f 3 2 5', 'f 2 4 5', 'f 4 1 5', 'f 3 1 6', 'f 2 3 6', 'f 4 2 6', 'f 1 4 6'].join('\n') + '\n';
 
@@ -192,7 +212,7 @@ test('encode repairs a bowtie vertex and records it; point clouds and empty file
     const bowtie = join(dir, 'bowtie.obj');
     writeFileSync(bowtie, lines.join('\n') + '\n');
     const pwb = join(dir, 'bowtie.pwb');
-    const e = run('encode', bowtie, '-o', pwb, '--levels', '2');
+    const e = run('encode', bowtie, '-o', pwb, '--levels', '2', '--no-exact');  // the repaired remesh, not Draco of it
     assert.equal(e.status, 0, e.stderr);
     assert.equal(e.stderr, '');
     assert.match(e.stdout, /repaired: welded 1 duplicate vertex/);
@@ -235,10 +255,17 @@ test('encode: the exact tail when the remesh misses its target, when asked, and 
     assert.equal(info.exact.kind, 'base');
     assert.equal(info.exact.position_bits, 14);
 
-    // The threshold is the remesher's own target: met, no tail.
+    // The threshold is the remesher's own target: met. But the small bunny's streams
+    // whole take more than Draco of the input alone: the tail's second reason.
     const met = run('encode', input, '-o', join(dir, 'met.pwb'), '--levels', '2', '--remesh-psnr', '60');
     assert.equal(met.status, 0, met.stderr);
-    assert.match(met.stdout, /exact tail: none: the remesh reaches \d+\.\d dB, the target is 60\.0 dB/);
+    assert.match(met.stdout, /exact only: .*: the remesh reaches \d+\.\d dB, the target is 60\.0 dB, but Draco of the input takes [\d,]+ bytes, fewer than the [\d,]+ bytes of the base and the streams whole/);
+    // A smooth ball's remesh meets the target and its streams are the smaller: no tail.
+    const ball = writeBall(dir);
+    const none = run('encode', ball, '-o', join(dir, 'ball.pwb'));
+    assert.equal(none.status, 0, none.stderr);
+    assert.match(none.stdout, /exact tail: none: the remesh reaches \d+\.\d dB, the target is 80\.0 dB$/m);
+    assert.equal(JSON.parse(run('info', '--json', join(dir, 'ball.pwb')).stdout).exact, undefined);
 
     // A rate target keeps a progressive part in front of the tail; --exact 12 names the precision.
     const tail = join(dir, 'tail.pwb');
