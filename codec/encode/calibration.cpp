@@ -4,6 +4,7 @@
 // missing, measured on decodes cut at every doubling point.
 #include <algorithm>
 #include <cmath>
+#include <optional>
 
 #include "encode/stages.h"
 #include "patchwave/metric.h"
@@ -12,6 +13,40 @@ namespace patchwave::encode {
 namespace {
 
 constexpr int kCalibrationPoints = 6;
+// Finest faces a calibration measure takes, at most: a larger surface is measured on a
+// spread subset of its base faces (every k-th, with all their descendants), which holds
+// a share of every stream's error as the whole does.
+constexpr size_t kCalibrationFaces = size_t(1) << 18;
+
+// The faces of the finest level that descend from every `stride`-th base face (faces of
+// level j descend from base face f >> 2j), over only the vertices they use.
+class FaceSubset {
+ public:
+  FaceSubset(const std::vector<Triangle>& faces, int levels, size_t stride) {
+    std::vector<uint32_t> map;
+    for (size_t f = 0; f < faces.size(); ++f) {
+      if ((f >> (2 * levels)) % stride != 0) continue;
+      Triangle t = faces[f];
+      for (uint32_t& v : t) {
+        if (v >= map.size()) map.resize(size_t(v) + 1, kNone);
+        if (map[v] == kNone) map[v] = uint32_t(vertices_.size()), vertices_.push_back(v);
+        v = map[v];
+      }
+      triangles_.push_back(t);
+    }
+  }
+  TriMesh of(const std::vector<Vec3>& positions) const {
+    TriMesh m;
+    m.triangles = triangles_;
+    m.positions.reserve(vertices_.size());
+    for (const uint32_t v : vertices_) m.positions.push_back(positions[v]);
+    return m;
+  }
+
+ private:
+  std::vector<uint32_t> vertices_;  // subset vertex -> vertex
+  std::vector<Triangle> triangles_;
+};
 
 // Estimated error of a stream given its first `bytes` bytes: between two of its points,
 // interpolated in bytes (a pass decoded in part has lowered the error in part).
@@ -127,9 +162,17 @@ std::vector<uint64_t> RateModel::grants(uint64_t budget) const {
 
 Status RateModel::calibrate(unsigned threads, const FractionSink& progress) {
   const Hierarchy& h = base_->hierarchy;
+  const std::vector<Triangle>& finest = h.faces(h.levels());
+  const size_t stride = (finest.size() + kCalibrationFaces - 1) / kCalibrationFaces;
+  std::optional<FaceSubset> subset;
+  if (stride > 1) subset.emplace(finest, h.levels(), stride);
   TriMesh coded;
-  coded.positions = base_->positions;
-  coded.triangles = h.faces(h.levels());
+  if (subset) {
+    coded = subset->of(base_->positions);
+  } else {
+    coded.positions = base_->positions;
+    coded.triangles = finest;
+  }
   MetricOptions quick;
   quick.samples = 2 * coded.triangles.size();
   quick.threads = threads;
@@ -145,7 +188,8 @@ Status RateModel::calibrate(unsigned threads, const FractionSink& progress) {
     if (error <= 0) continue;
     auto decoded = decodeGrants(*base_, *coding_, grant);
     if (!decoded.ok()) return decoded.status();
-    auto d = surfaceDistance(coded, *decoded, quick);
+    auto d = subset ? surfaceDistance(coded, subset->of(decoded->positions), quick)
+                    : surfaceDistance(coded, *decoded, quick);
     if (!d.ok()) return d.status();
     bytes.push_back(double(budget));
     ratio.push_back(std::max(d->rms * d->rms, 1e-300) / error);

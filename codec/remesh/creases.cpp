@@ -94,8 +94,8 @@ std::vector<uint8_t> boundaryVertices(const TriMesh& mesh) {
 }
 
 // Corners: where chains end, meet, touch the boundary or turn sharply.
-std::vector<uint8_t> cornersOf(const TriMesh& mesh, const std::vector<std::vector<uint32_t>>& next) {
-  const std::vector<uint8_t> boundary = boundaryVertices(mesh);
+std::vector<uint8_t> cornersOf(const TriMesh& mesh, const std::vector<std::vector<uint32_t>>& next,
+                               const std::vector<uint8_t>& boundary) {
   const double cosTurn = std::cos(kCornerTurnDegrees * kPi / 180.0);
   std::vector<uint8_t> corner(next.size(), 0);
   for (uint32_t v = 0; v < next.size(); ++v) {
@@ -145,7 +145,7 @@ CreaseChains findCreases(const TriMesh& mesh, double angleDegrees) {
   // part's edges long chains between junctions: noise chains go (noiseChain), until none
   // is left to drop.
   for (int pass = 0; pass < 4; ++pass) {
-    const std::vector<uint8_t> corner = cornersOf(mesh, next);
+    const std::vector<uint8_t> corner = cornersOf(mesh, next, boundary);
     std::unordered_map<uint64_t, uint8_t> used;
     std::vector<std::vector<uint32_t>> drop;
     for (uint32_t v = 0; v < next.size(); ++v)
@@ -168,7 +168,7 @@ CreaseChains findCreases(const TriMesh& mesh, double angleDegrees) {
         b.erase(std::remove(b.begin(), b.end(), chain[i]), b.end());
       }
   }
-  c.corner = cornersOf(mesh, next);
+  c.corner = cornersOf(mesh, next, boundary);
   std::unordered_map<uint64_t, uint8_t> used;
   auto add = [&](const std::vector<uint32_t>& chain) {
     const uint32_t id = uint32_t(c.chains.size());

@@ -240,6 +240,10 @@ Status measure(const TriMesh& input, const SemiRegularMesh& sr, unsigned threads
   if (!tri.ok()) return tri.status();
   MetricOptions mo;
   mo.threads = threads;
+  // The metric's default (10 per face of the finer surface) up to kMaxRemeshSamples: a
+  // million-face input would otherwise take 25 million queries a direction, for a PSNR
+  // that three million pin down to a few hundredths of a dB.
+  mo.samples = std::min<size_t>(10 * std::max(input.triangles.size(), tri->triangles.size()), kMaxRemeshSamples);
   mo.progress = partOf(progress, 0.0, 0.8);
   auto distance = surfaceDistance(input, *tri, mo);
   if (!distance.ok()) return distance.status();

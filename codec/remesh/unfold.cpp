@@ -13,6 +13,9 @@ namespace patchwave::remeshing {
 namespace {
 // Rounds of unfolding per level: each moves only vertices whose ring gets fewer flips.
 constexpr int kUnfoldRounds = 8;
+// Facing tests a level's unfolding may make, per face of the level, beyond finding the
+// suspects (the horse's levels take 1 to 2).
+constexpr size_t kUnfoldTestsPerFace = 8;
 
 // A one-ring's centroid, the unit normal the ring faces (zero if it faces no way) and its
 // reach (the farthest ring vertex from the centroid): where and how far to pierce.
@@ -69,12 +72,14 @@ struct Unfolding {
   std::vector<Vec3>& positions;
   std::vector<Vec3>& surfaceNormal;
   uint32_t hint = kNone;
+  size_t queries = 0;  // facing tests made
 
   Unfolding(const InputSurface& surface, std::vector<Vec3>* remeshed, std::vector<Vec3>* normals)
       : input(surface), positions(*remeshed), surfaceNormal(*normals) {}
 
   // facingInput, the test the report counts flips with.
   double facing(const Vec3& a, const Vec3& b, const Vec3& c) {
+    ++queries;
     return facingInput(input.bvh, input.mesh, input.cornerNormal, a, b, c, &hint);
   }
   bool flipped(uint32_t a, uint32_t b, uint32_t c) { return facing(positions[a], positions[b], positions[c]) < 0; }
@@ -368,10 +373,18 @@ bool unfoldLevel(const InputSurface& input, const Hierarchy& h, int fine, uint32
                  const std::function<void(uint32_t, bool)>& moved, const FractionSink& progress) {
   LevelUnfolding level(input, h, fine, firstMovable, loopOf, positions, surfaceNormal, moved);
   std::vector<uint32_t> suspects = level.suspects();
-  for (int round = 0; round < kUnfoldRounds && !suspects.empty(); ++round) {
+  // A noisy input's normals make flips of half its faces, each suspect searched again and
+  // again: the work stops at a budget linear in the level's faces (a 0.05 % noisy
+  // million-face sphere otherwise sat here for over 7 minutes).
+  const size_t budget = kUnfoldTestsPerFace * size_t(h.faceCount(fine)) + level.queries;
+  for (int round = 0; round < kUnfoldRounds && !suspects.empty() && level.queries < budget; ++round) {
     sortUnique(&suspects);
     std::vector<uint32_t> next;
     for (size_t i = 0; i < suspects.size(); ++i) {
+      if (level.queries >= budget) {
+        next.insert(next.end(), suspects.begin() + ptrdiff_t(i), suspects.end());
+        break;
+      }
       if (progress) progress((round + double(i) / double(suspects.size())) / kUnfoldRounds);
       level.unfoldVertex(suspects[i], &next);
     }

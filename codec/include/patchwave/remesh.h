@@ -96,6 +96,8 @@ struct RemeshOptions {
 
 // Sizing stops growing when a try gains less than this over the one before (dB).
 inline constexpr double kMinSizingGain = 0.5;
+// Area samples a surface, at most, of the remesh's measure (every face keeps one).
+inline constexpr size_t kMaxRemeshSamples = size_t(3) << 20;
 
 // A try of the sizing loop, for the report.
 struct RemeshTry {
