@@ -86,7 +86,7 @@ StatusOr<std::vector<uint8_t>> exactOnlyBundle(const ExactMesh& exact, const Enc
                            hierarchy.status().message());
   std::vector<uint32_t> identity(sr.baseVertexCount);
   std::iota(identity.begin(), identity.end(), 0u);
-  const CodedBase base{exact.draco, std::move(identity), std::move(hierarchy).value(), m.positions};
+  const CodedBase base{exact.draco, std::move(identity), std::move(hierarchy).value(), m.positions, {}};
   const PatchPartition partition{std::vector<uint32_t>(sr.baseFaces.size(), 0), {255}};
   const QuantizerParams params{o.relativeStep * boundingBox(m.positions).diagonal(), o.normalShift};
   auto coding = codeStreams(base, partition, {o.filter}, params);
