@@ -13,9 +13,14 @@
 //   base {bytes}                            based {ms, counts}, then geometry
 //   feed {stream, bytes, end}               geometry (later), or streamError {stream, message}
 //   suppress {streams}                      streams shown without details (kept, re-fed later)
-//   exact {bytes}                           geometry {exact: true} (the exact tail's mesh),
-//                                             or exactError {message}
-//   progressive                             the streams' surface again, after the exact mesh
+//   exact {bytes}                           geometry {exact: true} (the exact tail's mesh:
+//                                             the input's connectivity, no patches, no
+//                                             morph; later changes are taken but not
+//                                             shown until progressive), or exactError
+//                                             {message} (a damaged tail: the streams'
+//                                             surface stays)
+//   progressive                             the streams' surface again, after the exact
+//                                             mesh (no morph from it)
 //   target {depth}                          finest depth to show
 //   pending {patches}                       patches still waiting for data the view wants:
 //                                             drawn as deep as their data reaches, the
@@ -32,7 +37,10 @@
 // ids, the geomorph's start positions and normals, and `seq`: how many of the messages
 // that may change the surface (all above from base on but ack and close, each numbered
 // by the channel) it includes, ack, close and visibility apart. The next goes out once
-// the page acknowledged this one.
+// the page acknowledged this one. The exact mesh's geometry ({exact: true}) has buffers
+// of its own size, its start equal to its end and every patch id 0; while it is shown
+// the worker sends no other surface (the changes it takes meanwhile are in the one that
+// follows progressive).
 export class DecoderChannel {
   // slot: the loader's worker {worker, users, listeners, readyMs}; handlers: {opened,
   // based, geometry, streamError, exactError, error}, each called with the worker's message.
@@ -70,6 +78,10 @@ export class DecoderChannel {
   setBase(bytes) { this.change({ type: 'base', bytes }, [bytes.buffer]); }
   feed(stream, bytes, end) { this.change({ type: 'feed', stream, bytes, end }, [bytes.buffer]); }
   suppress(streams) { this.change({ type: 'suppress', streams }); }
+  // The exact tail's chunk, whole: its mesh becomes the surface (until progressive()).
+  exact(bytes) { this.change({ type: 'exact', bytes }, [bytes.buffer]); }
+  // The streams' surface again, after the exact mesh.
+  progressive() { this.change({ type: 'progressive' }); }
   target(depth) { this.change({ type: 'target', depth }); }
   pending(patches) { this.change({ type: 'pending', patches }); }
   visibility(matrix, width, height, key) { this.post({ type: 'visibility', matrix, width, height, key }); }
