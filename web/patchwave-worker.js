@@ -3,8 +3,10 @@
 // bytes of the header and index, the base chunk and the streams. It sends surfaces ready
 // to draw: positions and normals (computed in C++), faces with a depth per patch
 // (stitched without cracks by the decoder), the patch of each vertex, and where each
-// vertex starts its geomorph on the surface shown before. One worker serves several
-// bundles; each lives in its own decoder. The messages are listed in decoder-channel.js.
+// vertex starts its geomorph on the surface shown before; and, when the page asks, the
+// exact tail's mesh (the input through Draco, decoded by the Draco that decodes the
+// base) in place of them. One worker serves several bundles; each lives in its own
+// decoder. The messages are listed in decoder-channel.js.
 //
 // The worker is made from this module's functions (as three.js's DRACOLoader makes its
 // own): workerSource() is their text, run as a classic worker from a Blob, so that no
@@ -71,6 +73,9 @@ class Decoding {
     this.parents = null;        // vertexParents(), once the base is set
     this.shown = null;          // the last surface sent: {positions, normals, used, nested}
     this.capacity = null;       // {vertices, faces} of the page's buffers (surfaceCapacity)
+    this.exact = null;          // the exact mesh (decodeExact), the surface while it is set
+    this.exactSent = false;     // ... and it was sent: the changes taken since wait for progressive
+    this.exactMs = 0;           // its decoding time
   }
 
   feed(stream, pieces, end) {
@@ -147,7 +152,11 @@ function usedVertices(indices, nested) {
 }
 
 function sendGeometry(b) {
-  if (!b.dirty || b.waiting || !b.bundle.hasBase || b.exactShown) return;
+  if (!b.dirty || b.waiting || !b.bundle.hasBase) return;
+  if (b.exact) {
+    if (!b.exactSent) sendExact(b);
+    return;
+  }
   const started = performance.now();
   const seq = b.seq;
   const depths = b.depths();
@@ -171,6 +180,24 @@ function sendGeometry(b) {
   b.dirty = false;
   b.waiting = true;
   message.decodeMs = performance.now() - started;
+  post(message, transfers(message));
+}
+
+// The exact mesh as a surface: the input's connectivity, buffers of its own size, no
+// patches (every id 0), no morph (its start is its end: nothing on screen shares its
+// vertices). The next streams' surface starts from nothing either (b.shown).
+function sendExact(b) {
+  const g = b.exact;
+  const capacity = { vertices: g.vertexCount, faces: g.faceCount };
+  const surface = { positions: g.positions, normals: g.normals, indices: g.indices, patchIds: new Uint16Array(g.vertexCount) };
+  const message = {
+    type: 'geometry', bundle: b.id, seq: b.seq, exact: true, depth: b.bundle.levels, vertexCount: g.vertexCount,
+    faceCount: g.faceCount, capacity, decodeMs: b.exactMs, ...padded(surface, g.positions, g.normals, capacity),
+  };
+  b.exactSent = true;
+  b.shown = null;
+  b.dirty = false;
+  b.waiting = true;
   post(message, transfers(message));
 }
 
@@ -271,24 +298,6 @@ function schedule(b) {
   }, 0);
 }
 
-// Unit area-weighted vertex normals of a float mesh (the preview's; the decoder's own
-// surfaces come with theirs).
-function vertexNormals(positions, faces) {
-  const normals = new Float32Array(positions.length);
-  for (let f = 0; f < faces.length; f += 3) {
-    const a = faces[f] * 3, b = faces[f + 1] * 3, c = faces[f + 2] * 3;
-    const ux = positions[b] - positions[a], uy = positions[b + 1] - positions[a + 1], uz = positions[b + 2] - positions[a + 2];
-    const vx = positions[c] - positions[a], vy = positions[c + 1] - positions[a + 1], vz = positions[c + 2] - positions[a + 2];
-    const n = [uy * vz - uz * vy, uz * vx - ux * vz, ux * vy - uy * vx];
-    for (const v of [a, b, c]) for (let k = 0; k < 3; k++) normals[v + k] += n[k];
-  }
-  for (let i = 0; i < normals.length; i += 3) {
-    const l = Math.hypot(normals[i], normals[i + 1], normals[i + 2]) || 1;
-    normals[i] /= l; normals[i + 1] /= l; normals[i + 2] /= l;
-  }
-  return normals;
-}
-
 function boxOf(positions) {
   const min = [Infinity, Infinity, Infinity], max = [-Infinity, -Infinity, -Infinity];
   for (let i = 0; i < positions.length; i += 3) for (let k = 0; k < 3; k++) {
@@ -311,7 +320,7 @@ async function preview(id, bytes, crc) {
     return null;  // not a base chunk after all: the index will say what is wrong
   }
   const { positions, faces } = self.api.decodeDracoMesh(await self.pw.draco(), bytes.subarray(inner.offset, inner.offset + inner.length));
-  const normals = vertexNormals(positions, faces);
+  const normals = self.api.vertexNormals(positions, faces);
   const vertexCount = positions.length / 3;
   const shown = { positions, normals, used: new Uint8Array(vertexCount).fill(1), nested: vertexCount };
   const capacity = { vertices: vertexCount, faces: faces.length / 3 };
@@ -355,6 +364,20 @@ function suppress(b, { streams }) {
   b.suppressed = next;
 }
 
+// The exact tail's chunk (FORMAT.md): checked by the module (length, CRC) and decoded by
+// Draco; its mesh is the surface from now on (sendGeometry), until 'progressive'. A
+// damaged tail costs only the tail: the page is told, and the streams' surface stays.
+async function exact(b, { bytes }) {
+  const started = performance.now();
+  try {
+    b.exact = await b.bundle.decodeExact(bytes);
+    b.exactSent = false;
+    b.exactMs = performance.now() - started;
+  } catch (error) {
+    post({ type: 'exactError', bundle: b.id, message: error.message });
+  }
+}
+
 async function setBase(b, { bytes }) {
   const started = performance.now();
   await b.bundle.setBase(bytes);
@@ -370,6 +393,12 @@ const onBundle = {
   base: setBase,
   feed,
   suppress,
+  exact,
+  // Back to the streams' surface after the exact mesh.
+  progressive(b) {
+    b.exact = null;
+    b.exactSent = false;
+  },
   target(b, { depth }) { b.target = Math.max(0, Math.min(b.bundle.levels, depth)); },
   // The patches still waiting for data the view wants (the others are drawn at the finest depth).
   pending(b, { patches }) { b.pending = new Set(patches); },
@@ -445,9 +474,9 @@ function main() {
   };
 }
 
-const PARTS = [post, loadDraco, init, fetchBytes, Decoding, morphStart, fanCentres, usedVertices, sendGeometry, surfaceCapacity,
-  padded, transfers, hiddenPatches, rasterise, schedule,
-  vertexNormals, boxOf, preview, feed, suppress, setBase, handleBundle, handle, main];
+const PARTS = [post, loadDraco, init, fetchBytes, Decoding, morphStart, fanCentres, usedVertices, sendGeometry, sendExact,
+  surfaceCapacity, padded, transfers, hiddenPatches, rasterise, schedule,
+  boxOf, preview, feed, suppress, exact, setBase, handleBundle, handle, main];
 
 // The worker's script: its functions, the message table, and a call of main().
 export function workerSource() {
