@@ -10,6 +10,8 @@ export interface StreamInfo {
   box: { min: number[]; max: number[] };
   cone: { axis: number[]; cos: number };
   cluster: number;
+  /** The encoder's whole stream (false: cut by rate control). */
+  complete: boolean;
 }
 export interface View {
   eye: number[];
@@ -33,6 +35,10 @@ export interface Wanted {
 }
 export function streamsOf(index: object): StreamInfo[];
 export function errorAt(stream: StreamInfo, bytes: number): number;
+/** What a stream lacks of the remesh's surface after `bytes` (errorAt, and a cut stream's cut once whole). */
+export function remeshErrorAt(stream: StreamInfo, bytes: number): number;
+/** A distance in pixels where the view sees it largest in the box (at its bounding sphere's nearest point). */
+export function projectedError(error: number, box: StreamInfo['box'], view: Pick<View, 'eye' | 'focalPx'>): number;
 export function nextEnd(stream: StreamInfo, received: number, options?: { minRequest?: number; maxRequest?: number }): number;
 export function boxInFrustum(box: StreamInfo['box'], planes: number[][]): boolean;
 export function facesAway(box: StreamInfo['box'], cone: StreamInfo['cone'], eye: number[]): boolean;

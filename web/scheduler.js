@@ -19,7 +19,7 @@ export function streamsOf(index) {
   const streams = index.patches.map((p, k) => ({
     id: `p${k}`, stream: p.stream ?? k, kind: 'patch', patches: [k], offset: p.offset, length: p.length,
     truncation: p.truncation?.length ? p.truncation : [{ bytes: p.length, rmsError: 0 }],
-    box: p.box, cone: p.cone, cluster: p.cluster,
+    box: p.box, cone: p.cone, cluster: p.cluster, complete: p.complete ?? true,
   }));
   for (const [k, s] of (index.seams ?? []).entries()) {
     const patches = s.patches ?? [s.a, s.b].filter((x) => x !== undefined);
@@ -28,6 +28,7 @@ export function streamsOf(index) {
       truncation: s.truncation?.length ? s.truncation : [{ bytes: s.length, rmsError: 0 }],
       box: s.box ?? unionBox(patches.map((p) => index.patches[p].box)),
       cone: s.cone ?? { axis: [0, 0, 1], cos: -1 }, cluster: Math.max(...patches.map((p) => index.patches[p].cluster)),
+      complete: s.complete ?? true,
     });
   }
   return streams;
@@ -58,6 +59,16 @@ export function errorAt(stream, bytes) {
   return error;
 }
 
+// The displacement a stream lacks of the remesh's surface after `bytes` of it (what the
+// exact tail may still add): errorAt, but a stream the encoder cut short (rate control;
+// `complete` false), once whole, still lacks what the cut left out: at most the bound of
+// the point before the cut (a cut stream's points before it are the uncut stream's).
+export function remeshErrorAt(stream, bytes) {
+  const t = stream.truncation;
+  if (bytes < stream.length || stream.complete !== false || t.length < 2) return errorAt(stream, bytes);
+  return t[t.length - 2].maxError ?? t[t.length - 2].rmsError;
+}
+
 // The end (exclusive, stream-relative) of the next request from `received`: the next
 // truncation point at least `minRequest` ahead, at most `maxRequest` ahead.
 export function nextEnd(stream, received, { minRequest = DEFAULT_SETTINGS.minRequest, maxRequest = DEFAULT_SETTINGS.maxRequest } = {}) {
@@ -72,6 +83,14 @@ function boxCentreRadius(box) {
   const c = [0, 1, 2].map((i) => (box.min[i] + box.max[i]) / 2);
   const r = Math.hypot(...[0, 1, 2].map((i) => (box.max[i] - box.min[i]) / 2));
   return { c, r };
+}
+
+// A distance (world units) in pixels where a view sees it largest in `box`: at the
+// nearest point of the box's bounding sphere (view: {eye, focalPx}).
+export function projectedError(error, box, view) {
+  const { c, r } = boxCentreRadius(box);
+  const dist = Math.max(1e-9, Math.hypot(c[0] - view.eye[0], c[1] - view.eye[1], c[2] - view.eye[2]) - r);
+  return (error * view.focalPx) / dist;
 }
 
 // Planes as [nx, ny, nz, d] with the inside where n·x + d >= 0 (three.js's Frustum).
@@ -113,10 +132,8 @@ export function plan(streams, state, view, options = {}) {
     if (st.failed || st.received >= s.length || view.suppressed?.has(s.id)) continue;
     const roi = s.patches.some((p) => view.roi?.has(p));
     const visible = isVisible(s, view);
-    const { c, r } = boxCentreRadius(s.box);
-    const dist = Math.max(1e-9, Math.hypot(c[0] - view.eye[0], c[1] - view.eye[1], c[2] - view.eye[2]) - r);
-    const pixels = (2 * r * view.focalPx) / dist;
-    const errorPx = (errorAt(s, st.received) * view.focalPx) / dist;
+    const pixels = projectedError(2 * boxCentreRadius(s.box).r, s.box, view);
+    const errorPx = projectedError(errorAt(s, st.received), s.box, view);
     const score = errorPx * pixels;
     if (!roi && (!visible || errorPx < threshold)) continue;
     wanted.push({

@@ -1,7 +1,7 @@
 // The viewer's stream scheduler (web/scheduler.js): what it fetches first and what it skips.
 import { test } from 'node:test';
 import assert from 'node:assert/strict';
-import { streamsOf, errorAt, nextEnd, boxInFrustum, facesAway, plan } from '../../web/scheduler.js';
+import { streamsOf, errorAt, remeshErrorAt, projectedError, nextEnd, boxInFrustum, facesAway, plan } from '../../web/scheduler.js';
 import { DEFAULT_SETTINGS, withSettings } from '../../web/settings.js';
 
 const box = (cx, cy, cz, h = 0.5) => ({ min: [cx - h, cy - h, cz - h], max: [cx + h, cy + h, cz + h] });
@@ -49,6 +49,23 @@ test('errorAt projects the bound on what is still missing, not the RMS, when the
   const wanted = plan([st], new Map([[st.id, { received: 1000 }]]), { ...view, pixelThreshold: 0.5 });
   assert.equal(wanted.length, 1);
   assert.ok(wanted[0].errorPx > 0.5 && (0.001 * view.focalPx) / 9.5 < 0.5, JSON.stringify(wanted[0]));
+});
+
+test('remeshErrorAt: a stream cut by rate control still lacks, once whole, what the cut left out', () => {
+  const bounded = [{ bytes: 0, rmsError: 0.01, maxError: 0.5 }, { bytes: 1000, rmsError: 0.001, maxError: 0.2 }, { bytes: 5000, rmsError: 0.0005, maxError: 0 }];
+  const [whole] = streamsOf({ patches: [patch({ truncation: bounded, complete: true })] });
+  const [cut] = streamsOf({ patches: [patch({ truncation: bounded, complete: false })] });
+  assert.equal(whole.complete, true);
+  assert.equal(streamsOf({ patches: [patch({})] })[0].complete, true, 'an index without the flag: whole');
+  assert.equal(remeshErrorAt(whole, 5000), 0);
+  assert.equal(remeshErrorAt(whole, 1000), 0.2);
+  // The scheduler has nothing more to fetch of either; the cut one still lacks its cut.
+  assert.equal(errorAt(cut, 5000), 0);
+  assert.equal(remeshErrorAt(cut, 5000), 0.2);
+  assert.equal(remeshErrorAt(cut, 999), 0.5);
+  // Projected at the nearest point of the box's bounding sphere.
+  const r = Math.sqrt(0.75);
+  assert.ok(Math.abs(projectedError(0.2, box(0, 0, 0), view) - (0.2 * view.focalPx) / (10 - r)) < 1e-12);
 });
 
 test('frustum: boxes in front are in, boxes behind or far aside are out', () => {
