@@ -1,5 +1,5 @@
 import { Loader, LoadingManager, Mesh, BufferGeometry } from 'three';
-import { Settings } from './settings.js';
+import { Settings, ExactMode } from './settings.js';
 import { StreamInfo } from './scheduler.js';
 
 export { DEFAULT_SETTINGS } from './settings.js';
@@ -25,6 +25,10 @@ export interface ModelStats {
   fullDetailMs: number;
   fullDetailBytes?: number;
   rangeMode: string;
+  /** The exact mesh is shown (the exact tail's, or an exact-only bundle's base). */
+  exact: boolean;
+  /** The longest handler of each kind, ms. */
+  handlerMs: Record<string, number>;
 }
 
 /** A Mesh that streams and refines itself (made by PatchwaveLoader.load). */
@@ -47,6 +51,15 @@ export class PatchwaveModel extends Mesh<BufferGeometry> {
   setSubdivisionOnly(streamIds: string[]): this;
   setPatchColors(on: boolean): this;
   setMaxDepth(depth: number): this;
+  /** The exact tail: 'always' (true), 'never' (false) or 'auto'; at any time. */
+  setExact(mode: ExactMode | boolean): this;
+  readonly exactMode: ExactMode;
+  /** The bundle ends with an exact tail. */
+  readonly hasExactTail: boolean;
+  /** The surface on screen is the exact tail's mesh (no patches: no colours, no region of interest). */
+  readonly exactShown: boolean;
+  /** The exact tail was damaged or would not come: the streams' surface stays. */
+  readonly exactFailed: boolean;
   culledStreams(): string[];
   received(id: string): number;
   patchAt(hit: { face?: { a: number } | null } | undefined): number;

@@ -14,19 +14,24 @@
 //
 // The exact tail (the input mesh through Draco, last in the file) is fetched when the
 // model is asked for it (setExact, the `exact` setting) or, by default, once every stream
-// the view wants is in and the remesh's error, projected, is still above pixelThreshold;
-// then it replaces the streams' surface (no patches: patch colours and the region of
-// interest are off while it is shown).
+// the view wants is in and the bound on how far the streams' surface lies from the input
+// (the remesh's Hausdorff distance and what the visible streams still lack), projected,
+// is still above pixelThreshold; then it replaces the streams' surface at once (no
+// morph: another connectivity; no patches: patch colours and the region of interest are
+// off while it is shown). An exact-only bundle's base is the exact mesh.
 //
 // Events: 'bounds' {box}, 'index', 'base' (first render), 'geometry' (each new surface),
 // 'change' (the surface moved: render again), 'progress' (bytes), 'streamerror' {stream,
-// patches, message}, 'error' {error, fatal}, 'complete' (the first time it is idle:
-// nothing more to fetch for the current view, and all of it shown; `idle` says so later).
+// patches, message}, 'exact' (the exact mesh is shown), 'exacterror' {message} (a damaged
+// or missing tail: the streams' surface stays), 'error' {error, fatal}, 'complete' (the
+// first time it is idle: nothing more to fetch for the current view, and all of it shown,
+// the exact mesh too if it is wanted; `idle` says so later).
 // The main thread copies each surface into the buffers and moves one uniform: no loop
 // over vertices runs here.
 import { BufferAttribute, BufferGeometry, Color, Frustum, Matrix4, Mesh, Sphere, Box3, Vector2, Vector3 } from 'three';
 import { MorphMaterial } from './morph-material.js';
-import { streamsOf, plan, culled } from './scheduler.js';
+import { streamsOf, plan, culled, remeshErrorAt, projectedError } from './scheduler.js';
+import { choiceOf } from './settings.js';
 import { RangeFetcher } from './range-fetcher.js';
 import { DecoderChannel } from './decoder-channel.js';
 import { StreamAssembler } from './stream-assembler.js';
@@ -45,7 +50,7 @@ export class PatchwaveModel extends Mesh {
     this.exactMode = this.settings.exact;                // 'auto' | 'always' | 'never'
     this.exactRequested = false;  // the exact tail is wanted: fetched, or on its way to the worker
     this.exactChunk = null;       // its bytes once whole (kept: shown again after 'never')
-    this.exactShown = false;      // the exact mesh is the surface on screen
+    this.exactSent = false;       // they went to the worker, and no 'progressive' since
     this.exactFailed = false;     // it was damaged, or the network would not bring it
     this.index = null;
     this.streams = [];          // the scheduler's records (scheduler.js streamsOf)
@@ -57,7 +62,7 @@ export class PatchwaveModel extends Mesh {
     this.stats = {
       bytesLoaded: 0, fileSize: 0, requests: 0, depth: -1, levels: 0, faces: 0, vertices: 0,
       decodeMs: 0, decodeMsTotal: 0, longestScriptMs: 0, bitsPerVertex: 0, firstRenderMs: 0, firstRenderBytes: 0,
-      fullDetailMs: 0, started: 0, inFlight: 0, rangeMode: 'unknown', handlerMs: {},
+      fullDetailMs: 0, started: 0, inFlight: 0, rangeMode: 'unknown', handlerMs: {}, exact: false,
     };
     this.fetcher = new RangeFetcher(url, this.settings, {
       stats: this.stats,
@@ -93,26 +98,27 @@ export class PatchwaveModel extends Mesh {
   // default: when the view needs more than the remesh holds). See the top of this file.
   setExact(mode) {
     this.exactMode = choiceOf('exact', mode);
-    if (this.exactMode === 'never' && (this.exactShown || this.exactRequested)) {
-      // Back to the streams' surface: the worker sends it again, at the depth shown.
+    if (this.exactMode === 'never') {
+      // Back to the streams' surface: the worker sends it again, at the depths it had.
       this.exactRequested = false;
       this.fetcher.abort('exact', false);
-      if (this.exactShown) this.channel?.progressive();
-      this.exactShown = false;
-      this.stats.exact = this.index?.exact?.kind === 'base';
-      this.stats.fullDetailMs = 0;
+      if (this.exactSent) this.channel.progressive();
+      this.exactSent = false;
     }
     this.pump();
-    this.checkComplete();
     return this;
   }
   // The bundle ends with an exact tail.
   get hasExactTail() { return this.index?.exact?.kind === 'tail'; }
+  // The surface on screen is the exact tail's mesh.
+  get exactShown() { return !!this.surface?.exact; }
+  // ... or the exact mesh anyway: an exact-only bundle's base. It has no patches.
+  get onExactMesh() { return this.exactShown || this.index?.exact?.kind === 'base'; }
 
   // The patches to refine first (a patch number, an array of them, or null for none).
   // Off while the exact mesh is shown (it has no patches).
   setROI(patches) {
-    if (this.exactShown) return this;
+    if (this.onExactMesh) return this;
     this.roi = new Set(patches == null ? [] : [].concat(patches));
     this.stats.roiRequestIndex = this.requestLog.length;  // requests made from here on
     this.abortUnwanted(true);
@@ -161,7 +167,7 @@ export class PatchwaveModel extends Mesh {
   // exact mesh is shown).
   patchAt(hit) {
     const ids = this.geometry.getAttribute('patchId');
-    if (!hit || !hit.face || !ids) return -1;
+    if (!hit || !hit.face || !ids || this.onExactMesh) return -1;
     return ids.getX(hit.face.a);
   }
 
@@ -174,6 +180,7 @@ export class PatchwaveModel extends Mesh {
       based: (m) => { this.stats.baseMs = m.ms; this.counts = m.counts; },
       geometry: (m) => this.timed('geometry', () => this.applyGeometry(m)),
       streamError: (m) => this.timed('streamError', () => this.onStreamError(m)),
+      exactError: (m) => this.timed('exactError', () => this.failExact(m.message)),
       visible: (m) => this.timed('visible', () => this.onVisible(m)),
       error: (m) => this.fail(new Error(`${this.url}: ${m.stage ? `${m.stage}: ` : ''}${m.message}`), !this.stats.firstRenderMs),
     });
@@ -273,6 +280,7 @@ export class PatchwaveModel extends Mesh {
     this.streams = streamsOf(index);
     this.stats.levels = index.levels;
     this.stats.fileSize = index.fileSize;
+    this.stats.exact = this.onExactMesh;
     if (!this.boundsSent) this.sendBounds(index.box);
     this.updateColors();  // a palette entry a patch
     this.dispatchEvent({ type: 'index', index });
@@ -300,6 +308,63 @@ export class PatchwaveModel extends Mesh {
   onStreamError(m) {
     const s = this.streams.find((x) => x.stream === m.stream);
     if (s) this.failStream(s, m.message);
+  }
+
+  // ---- the exact tail ----------------------------------------------------------------
+  // Whether the exact mesh is wanted now: always, or (auto) once every stream the view
+  // wants is in, at the finest depth, and the view still needs more than the streams'
+  // surface holds.
+  exactWanted() {
+    if (!this.hasExactTail || this.exactMode === 'never' || this.exactFailed) return false;
+    if (this.exactMode === 'always') return true;
+    return this.maxDepth >= this.index.levels && this.streamsIn() && this.residualErrorPx() > this.pixelThreshold;
+  }
+
+  // A bound, in pixels, on how far the streams' surface lies from the input where the view
+  // sees it: the remesh's Hausdorff distance (the index's), at the model's nearest point,
+  // plus the most a visible stream still lacks of the remesh (the bound the scheduler
+  // refines by, and what a cut stream's cut left out; at that stream's box). Streams set
+  // aside (subdivision only) are drawn so on purpose.
+  residualErrorPx() {
+    if (!this.view) return Infinity;
+    const culledNow = new Set(this.culledStreams());
+    let lacking = 0;
+    for (const s of this.streams) {
+      if (culledNow.has(s.id) || this.suppressed.has(s.id)) continue;
+      lacking = Math.max(lacking, projectedError(remeshErrorAt(s, this.assembler.received[s.stream]), s.box, this.view));
+    }
+    return projectedError(this.index.remeshHausdorff ?? 0, this.index.box, this.view) + lacking;
+  }
+
+  // Fetches the exact tail when it is wanted (once, after the base); it goes to the
+  // worker once whole. The request is not the view's to cancel.
+  maybeFetchExact() {
+    if (this.exactRequested || !this.assembler.baseDone || !this.stats.firstRenderMs || !this.exactWanted()) return;
+    this.exactRequested = true;
+    if (this.exactChunk) return this.sendExact();
+    if (this.fetcher.wholeFile) return;  // it comes with the one response (deliver sends it)
+    const { offset, length } = this.index.exact;
+    this.fetcher.fetch(offset + this.assembler.exactHave, offset + length, { key: 'exact', retry: true }).then(() => {
+      if (this.exactRequested && !this.exactChunk) this.failExact(`network: ${this.assembler.exactHave} of its ${length} bytes came`);
+    }, (error) => {
+      if (error.name !== 'AbortError') this.failExact(`network: ${error.message}`);
+    });
+  }
+
+  sendExact() {
+    this.exactSent = true;
+    this.channel.exact(this.exactChunk.slice());
+  }
+
+  // A damaged exact tail costs only the tail: the streams' surface stays (the worker
+  // sends it again, holding every change).
+  failExact(message) {
+    this.exactFailed = true;
+    this.exactRequested = false;
+    this.exactSent = false;
+    this.errors.push({ stream: 'exact', patches: [], message });
+    this.dispatchEvent({ type: 'exacterror', message });
+    this.pump();
   }
 
   // The model's own main-thread work is timed: stats.longestScriptMs (its longest
@@ -360,17 +425,32 @@ export class PatchwaveModel extends Mesh {
 
   // A surface from the worker: copied into the buffers, then morphed on the GPU from its
   // start positions to its end positions; the worker hears of it once the morph is over.
+  // The exact mesh is shown at once (no morph: another connectivity).
   applyGeometry(m) {
+    if (m.exact && !this.exactSent) {
+      this.channel.ack();  // set aside meanwhile (exact 'never'): the streams' surface follows
+      return;
+    }
+    const wasExact = this.onExactMesh;
     this.setBuffers(m);
     const g = this.geometry;
     g.setDrawRange(0, 3 * m.faceCount);
     this.shownVertices = m.vertexCount;
     this.surface = m;
     this.noteSurface(m);
+    if (wasExact !== this.onExactMesh) this.updateColors();
     if (!this.boundsSent) this.sendBounds(this.index ? this.index.box : m.box);
-    this.morph = { began: 0, preview: !!m.preview };
-    this.material.morph.value = 0;
-    this.animate();
+    if (m.exact) {
+      this.morph = null;
+      this.material.morph.value = 1;
+      this.channel.ack();
+      this.dispatchEvent({ type: 'exact' });
+      this.dispatchEvent({ type: 'change' });
+    } else {
+      this.morph = { began: 0, preview: !!m.preview };
+      this.material.morph.value = 0;
+      this.animate();
+    }
     this.pump();
     this.scheduleVisibility();
   }
@@ -382,6 +462,7 @@ export class PatchwaveModel extends Mesh {
       decodeMsTotal: this.stats.decodeMsTotal + m.decodeMs,
     });
     this.patchDepths = m.depths ?? null;
+    this.stats.exact = this.onExactMesh;
     this.stats.bitsPerVertex = this.index?.inputVertices ? (8 * this.stats.bytesLoaded) / this.index.inputVertices : 0;
     if (!this.stats.firstRenderMs) {
       this.stats.firstRenderMs = performance.now() - this.stats.started;
@@ -395,13 +476,15 @@ export class PatchwaveModel extends Mesh {
   }
 
   // One colour a patch, in the material's palette (damaged patches red, the selected
-  // ones lighter): a value a patch, whatever the vertex count.
+  // ones lighter): a value a patch, whatever the vertex count. The exact mesh has no
+  // patches: one colour.
   updateColors() {
     const patches = this.index?.patches.length ?? 1;
     const bad = new Set(this.errors.flatMap((e) => e.patches));
     const c = new Color();
     this.material.setPatchColors(patches, (p) => {
-      if (bad.has(p)) c.setRGB(0.9, 0.25, 0.2);
+      if (this.onExactMesh) c.setRGB(0.85, 0.85, 0.85);
+      else if (bad.has(p)) c.setRGB(0.9, 0.25, 0.2);
       else if (this.patchColors) c.setHSL(((p * 0.618034) % 1), 0.55, this.roi.has(p) ? 0.7 : 0.55);
       else if (this.roi.has(p)) c.setRGB(1, 0.93, 0.75);
       else c.setRGB(0.85, 0.85, 0.85);
@@ -468,7 +551,7 @@ export class PatchwaveModel extends Mesh {
   // once the view and the surface have held still for a moment; hidden patches are not
   // refined. The view's clip matrix and a buffer of a third of the canvas go.
   scheduleVisibility() {
-    if (this.disposed || !this.stats.firstRenderMs || !this.view) return;
+    if (this.disposed || !this.stats.firstRenderMs || !this.view || this.exactShown) return;
     clearTimeout(this.visibilityTimer);
     this.visibilityTimer = setTimeout(() => {
       const { matrix, size, key } = this.view;
@@ -509,19 +592,25 @@ export class PatchwaveModel extends Mesh {
     if (this.fetcher.wholeFile || !this.fetcher.inflight.size) return;
     const top = new Set(this.ranked().slice(0, this.settings.maxInFlight).map((w) => w.stream.id));
     for (const id of [...this.fetcher.inflight.keys()]) {
-      const outsideRoi = roiChanged && this.roi.size && !this.streams.find((s) => s.id === id).patches.some((p) => this.roi.has(p));
+      const s = this.streams.find((x) => x.id === id);
+      if (!s) continue;  // the exact tail's: wanted whatever the view
+      const outsideRoi = roiChanged && this.roi.size && !s.patches.some((p) => this.roi.has(p));
       if (!top.has(id) || outsideRoi) this.fetcher.abort(id);
     }
   }
 
   // Starts requests while fewer than maxInFlight are open, and tells the worker which
-  // patches still wait for data.
+  // patches still wait for data; the exact tail's when it is wanted.
   pump() {
     if (this.disposed || !this.index) return;
     const ranked = this.fetcher.wholeFile ? [] : this.ranked();
     this.sendPending(ranked);
-    if (this.fetcher.wholeFile || !this.assembler.baseDone || !this.stats.firstRenderMs || !this.view || this.maxDepth <= 0) {
-      this.checkComplete();  // (depth 0: the base alone is shown, details would not be used)
+    this.maybeFetchExact();
+    // Depth 0: the base alone is shown; or the exact mesh is, or will be ('always'):
+    // details would not be used.
+    const exactInstead = this.exactShown || (this.exactRequested && this.exactMode === 'always');
+    if (this.fetcher.wholeFile || !this.assembler.baseDone || !this.stats.firstRenderMs || !this.view || this.maxDepth <= 0 || exactInstead) {
+      this.checkComplete();
       return;
     }
     // While a region of interest is still loading, fetch nothing else.
@@ -550,7 +639,7 @@ export class PatchwaveModel extends Mesh {
       for (const s of this.streams) if (this.assembler.received[s.stream] < s.length && !this.assembler.failed[s.stream]) add(s);
     } else {
       for (const w of ranked) add(w.stream);
-      for (const id of this.fetcher.inflight.keys()) add(this.streams.find((s) => s.id === id));
+      for (const id of this.fetcher.inflight.keys()) if (id !== 'exact') add(this.streams.find((s) => s.id === id));
     }
     if (this.maxDepth <= 0) pending.clear();
     const key = [...pending].sort((a, b) => a - b).join();
@@ -560,9 +649,18 @@ export class PatchwaveModel extends Mesh {
   }
 
   // Idle: what the current view wants has arrived, the worker's last surface holds all
-  // of it, and its morph is over.
+  // of it, and its morph is over; or the exact mesh is shown (no other surface follows it)
+  // and nothing is on its way.
   get idle() {
-    if (this.disposed || !this.stats.firstRenderMs || this.morph || !this.channel?.upToDate(this.surface)) return false;
+    if (this.disposed || !this.stats.firstRenderMs || this.morph) return false;
+    if (this.exactShown) return !this.fetcher.inflight.size && !this.stats.inFlight;
+    if (this.exactRequested || !this.channel?.upToDate(this.surface)) return false;
+    return this.streamsIn() && !this.exactWanted();
+  }
+
+  // Every stream the view wants has arrived (without Range: the whole file), nothing is
+  // in flight; at depth 0, nothing more is wanted.
+  streamsIn() {
     if (this.fetcher.wholeFile) return this.stats.bytesLoaded >= this.stats.fileSize && !this.stats.inFlight;
     if (this.maxDepth <= 0) return true;
     return !!this.view && !this.fetcher.inflight.size && !this.stats.inFlight && this.ranked().length === 0;

@@ -18,6 +18,16 @@ export interface Settings {
   maxDepth: number;
   /** Decoding workers; each serves several models. */
   workerLimit: number;
+  /**
+   * The exact tail (the input through Draco, when the bundle has one): 'auto' fetches it once
+   * every wanted stream is in and the view still needs more than the streams' surface holds;
+   * 'always' right after the base; 'never' keeps the streams' surface.
+   */
+  exact: ExactMode;
 }
+export type ExactMode = 'auto' | 'always' | 'never';
 export const DEFAULT_SETTINGS: Readonly<Settings>;
-export function withSettings(settings: Settings, changes: Partial<Settings>): Settings;
+/** `changes` may give `exact` as true ('always') or false ('never'). */
+export function withSettings(settings: Settings, changes: Partial<Omit<Settings, 'exact'>> & { exact?: ExactMode | boolean }): Settings;
+/** `value` as one of the words of setting `name` (true and false: 'always' and 'never'); throws otherwise. */
+export function choiceOf(name: 'exact', value: unknown): ExactMode;
