@@ -7,7 +7,8 @@ import { PatchwaveLoader, PatchwaveModel } from './patchwave-loader.js';
  * (auto | interaction), camera-controls, camera-orbit, camera-target, field-of-view,
  * min-camera-orbit, max-camera-orbit, up (y | z), auto-rotate, rotation-per-second,
  * background, wasm-path, decoder-path, worker-limit, max-in-flight, index-guess,
- * pixel-threshold, max-depth. Events: load, complete, roi, patcherror, error, poster-dismissed.
+ * pixel-threshold, max-depth, exact (auto | always | never). Events: load, complete, roi,
+ * patcherror, exact (the exact mesh is shown), error, poster-dismissed.
  */
 export class PatchwaveViewerElement extends HTMLElement {
   readonly model: PatchwaveModel | null;

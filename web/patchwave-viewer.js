@@ -9,12 +9,15 @@
 //   camera-target, field-of-view, min-camera-orbit, max-camera-orbit (camera-framing.js),
 //   up ("y" or "z"), auto-rotate, rotation-per-second, background;
 //   the streaming settings wasm-path, decoder-path (Draco's decoder), worker-limit,
-//   max-in-flight, index-guess, pixel-threshold, max-depth.
+//   max-in-flight, index-guess, pixel-threshold, max-depth, exact ("auto" | "always" |
+//   "never": the bundle's exact tail, the input through Draco; auto when the view needs
+//   more than the remesh holds; it may change at any time).
 // Click a patch to refine it first (click the background to clear); toggles for patch
-// colours, wireframe and "smooth patches: subdivision only"; a HUD, a progress bar and
-// error messages; a fullscreen button. Methods: toBlob(), dismissPoster(),
-// getCameraOrbit(), getCameraTarget(), getFieldOfView(). Events: load (first render),
-// complete, roi, patcherror, error, poster-dismissed.
+// colours, wireframe, "smooth patches: subdivision only" and, for a bundle with an exact
+// tail, "exact mesh"; a HUD, a progress bar and error messages; a fullscreen button.
+// Methods: toBlob(), dismissPoster(), getCameraOrbit(), getCameraTarget(),
+// getFieldOfView(). Events: load (first render), complete, roi, patcherror, exact (the
+// exact mesh is shown), error, poster-dismissed.
 // Properties: model (the PatchwaveModel), loader, renderer, camera, controls.
 import {
   AmbientLight, Color, DirectionalLight, PerspectiveCamera, Raycaster, Scene, Spherical, Vector2, Vector3, WebGLRenderer,
@@ -31,7 +34,7 @@ const LOADER_ATTRIBUTES = {
   'worker-limit': 'workerLimit', 'max-in-flight': 'maxInFlight', 'index-guess': 'indexGuess', 'min-request': 'minRequest',
 };
 // Attributes of one model: their default when the attribute is gone.
-const MODEL_ATTRIBUTES = { 'pixel-threshold': 'pixelThreshold', 'max-depth': 'maxDepth' };
+const MODEL_ATTRIBUTES = { 'pixel-threshold': 'pixelThreshold', 'max-depth': 'maxDepth', exact: 'exact' };
 const CAMERA_ATTRIBUTES = ['camera-orbit', 'camera-target', 'field-of-view', 'min-camera-orbit', 'max-camera-orbit'];
 // "Near the viewport": this far outside it, the element starts loading.
 const LAZY_MARGIN = '200px';
@@ -61,7 +64,7 @@ canvas:focus-visible { box-shadow: inset 0 0 0 2px #5fb3ff; }
 
 export class PatchwaveViewerElement extends HTMLElement {
   static get observedAttributes() {
-    return ['src', 'alt', 'poster', 'loading', 'up', 'auto-rotate', 'rotation-per-second', 'camera-controls', ...CAMERA_ATTRIBUTES];
+    return ['src', 'alt', 'poster', 'loading', 'up', 'auto-rotate', 'rotation-per-second', 'camera-controls', 'exact', ...CAMERA_ATTRIBUTES];
   }
 
   constructor() {
@@ -74,6 +77,7 @@ export class PatchwaveViewerElement extends HTMLElement {
         <label><input type="checkbox" name="colors"> patch colours</label>
         <label><input type="checkbox" name="wireframe"> wireframe</label>
         <label><input type="checkbox" name="smooth"> smooth patches: subdivision only</label>
+        <label hidden><input type="checkbox" name="exact"> exact mesh</label>
         <button type="button" name="fullscreen" part="fullscreen-button" aria-label="fullscreen">fullscreen</button>
       </div>
       <div class="messages" part="messages" role="status"></div>
@@ -136,6 +140,10 @@ export class PatchwaveViewerElement extends HTMLElement {
     else if (name === 'up') this.setupControls();
     else if (name === 'auto-rotate' || name === 'rotation-per-second' || name === 'camera-controls') this.updateControls();
     else if (CAMERA_ATTRIBUTES.includes(name) && value !== old) this.frameModel();
+    else if (name === 'exact' && this.model && value !== old) {
+      this.model.setExact(value ?? DEFAULT_SETTINGS.exact);
+      this.syncExactToggle();
+    }
   }
 
   setupScene() {
@@ -194,6 +202,7 @@ export class PatchwaveViewerElement extends HTMLElement {
       this.invalidate();
     });
     this.toggles.smooth.addEventListener('change', () => this.model?.setSmoothSubdivisionOnly(this.toggles.smooth.checked));
+    this.toggles.exact.addEventListener('change', () => this.model?.setExact(this.toggles.exact.checked ? 'always' : 'never'));
     this.shadowRoot.querySelector('button[name=fullscreen]').addEventListener('click', () => this.toggleFullscreen());
   }
 
@@ -261,7 +270,17 @@ export class PatchwaveViewerElement extends HTMLElement {
     });
     model.addEventListener('index', () => {
       if (this.toggles.smooth.checked) model.setSmoothSubdivisionOnly(true);
+      // The exact mesh's toggle, for a bundle with an exact tail: checked while it is shown or asked for.
+      const label = this.toggles.exact.parentElement;
+      label.hidden = !model.hasExactTail;
+      if (model.hasExactTail) label.lastChild.textContent = ` exact mesh (${(model.index.exact.length / 1024).toFixed(1)} KiB)`;
+      this.syncExactToggle();
     });
+    model.addEventListener('exact', () => {
+      this.syncExactToggle();
+      this.dispatchEvent(new CustomEvent('exact', { detail: model }));
+    });
+    model.addEventListener('geometry', () => this.syncExactToggle());
     this.listenForErrors(model);
     model.addEventListener('complete', () => this.dispatchEvent(new CustomEvent('complete', { detail: model })));
     this.scene.add(model);
@@ -283,7 +302,18 @@ export class PatchwaveViewerElement extends HTMLElement {
     this.loader.setSettings(changes);
   }
 
+  // The exact mesh's toggle: checked while the exact mesh is shown, or asked for and coming.
+  syncExactToggle() {
+    const m = this.model;
+    if (m) this.toggles.exact.checked = m.exactShown || (m.exactMode === 'always' && !m.exactFailed);
+  }
+
   listenForErrors(model) {
+    model.addEventListener('exacterror', (e) => {
+      this.errorLines.set('exact', `exact tail: ${e.message} — the streams' surface stays`);
+      this.renderMessages();
+      this.syncExactToggle();
+    });
     model.addEventListener('streamerror', (e) => {
       const which = e.patches.length ? `patch${e.patches.length > 1 ? 'es' : ''} ${e.patches.join(', ')}` : e.stream;
       this.errorLines.set(e.stream, `${which}: ${e.message} — shown without its details; the rest still refines`);
