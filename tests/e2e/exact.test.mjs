@@ -8,7 +8,7 @@ import { execFileSync } from 'node:child_process';
 import { mkdtempSync, rmSync } from 'node:fs';
 import { tmpdir } from 'node:os';
 import { join } from 'node:path';
-import { repo, nativeTool, bundleInfo, startServer, launchBrowser, newPage, waitFor, modelPixels, stats } from './support.mjs';
+import { repo, nativeTool, bundleInfo, corruptCopy, startServer, launchBrowser, newPage, waitFor, modelPixels, stats } from './support.mjs';
 
 let dir, tail, only, browser;
 const servers = [];
@@ -43,15 +43,17 @@ async function open(query, options = {}) {
 
 const exactShown = () => document.querySelector('patchwave-viewer')?.model?.exactShown === true;
 
-// What the page shows: faces drawn, one colour or several, the HUD's surface line.
+// What the page shows: faces drawn, one colour or several (each vertex's patch's entry
+// in the material's palette), the HUD's surface line.
 function shown(page) {
   return page.evaluate(() => {
     const el = document.querySelector('patchwave-viewer');
     const m = el.model;
     const g = m.geometry;
     const colours = new Set();
-    const c = g.getAttribute('color').array;
-    for (let v = 0; v < m.shownVertices; v++) colours.add(`${c[3 * v]},${c[3 * v + 1]},${c[3 * v + 2]}`);
+    const ids = g.getAttribute('patchId').array;
+    const c = m.material.palette.value.image.data;
+    for (let v = 0; v < m.shownVertices; v++) colours.add(`${c[4 * ids[v]]},${c[4 * ids[v] + 1]},${c[4 * ids[v] + 2]}`);
     const hud = el.shadowRoot.querySelector('.hud').textContent;
     const toggle = el.shadowRoot.querySelector('input[name=exact]');
     return {
@@ -150,6 +152,27 @@ test('auto: the tail comes once every stream is in and the view still needs more
   assert.equal(f.requestLog.filter((r) => r.stream === 'exact').length, 0);
   assert.equal(await far.page.evaluate(() => document.querySelector('patchwave-viewer').model.exactShown), false);
   await far.page.close();
+});
+
+test('a damaged exact tail costs only the tail: a message, and the streams come instead', async () => {
+  corruptCopy(join(dir, 'tail.pwb'), join(dir, 'damaged.pwb'), [tail.exact.chunk]);
+  const { page } = await open('exact=always&src=models/damaged.pwb');
+  await waitFor(page, () => document.querySelector('patchwave-viewer').model.exactFailed);
+  await waitFor(page, () => document.querySelector('patchwave-viewer').model.idle);
+  const s = await stats(page);
+  const view = await shown(page);
+  assert.deepEqual(s.errors.map((e) => e.stream), ['exact']);
+  assert.match(s.errors[0].message, /CRC/);
+  assert.equal(s.exact, false);
+  assert.match(view.surface, /^streams \(exact tail not shown\)/);
+  assert.equal(view.toggleChecked, false);
+  // The streams the view wants came after all, and are drawn at the finest depth.
+  for (const st of s.streams) if (!s.culled.includes(st.id)) assert.ok(st.received > 0, `${st.id} fetched`);
+  assert.equal(view.faces, tail.base_faces * 4 ** tail.levels);
+  const messages = await page.evaluate(() => document.querySelector('patchwave-viewer').shadowRoot.querySelector('.messages').textContent);
+  assert.match(messages, /exact tail: .*CRC.*the streams' surface stays/);
+  assert.deepEqual(page.problems, []);
+  await page.close();
 });
 
 test('an exact-only bundle is the exact mesh at its first render', async () => {
