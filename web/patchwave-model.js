@@ -201,6 +201,9 @@ export class PatchwaveModel extends Mesh {
     try {
       let asked = this.settings.indexGuess;
       await this.fetcher.fetch(0, asked);
+      // Without Range that one response was the whole file, read to its end: the model may
+      // be idle now, or want the exact tail it brought (no surface may follow to say so).
+      if (this.fetcher.wholeFile) this.pump();
       let prefix = await this.readPrefix();
       while (!this.opening && !prefix.headerAndIndexSize) {
         const have = this.assembler.contiguous();
@@ -269,7 +272,7 @@ export class PatchwaveModel extends Mesh {
     if (exact) {
       this.exactChunk = exact;
       if (this.exactRequested) this.sendExact();
-      else this.checkComplete();  // the whole file came: the tail is there if wanted
+      else this.pump();  // the whole file came: the tail is there, shown if wanted
     }
   }
 

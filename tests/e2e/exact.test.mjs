@@ -5,9 +5,11 @@
 import { test, before, after } from 'node:test';
 import assert from 'node:assert/strict';
 import { execFileSync } from 'node:child_process';
-import { mkdtempSync, rmSync } from 'node:fs';
+import { createServer } from 'node:http';
+import { mkdtempSync, readFileSync, rmSync } from 'node:fs';
 import { tmpdir } from 'node:os';
 import { join } from 'node:path';
+import { createViewerServer } from '../../server/viewer.mjs';
 import { repo, nativeTool, bundleInfo, corruptCopy, startServer, launchBrowser, newPage, waitFor, modelPixels, stats } from './support.mjs';
 
 let dir, tail, only, browser;
@@ -202,4 +204,44 @@ test('a server that ignores Range: the tail comes with the one response, and is 
   assert.equal((await shown(page)).faces, tail.exact.faces);
   assert.deepEqual(page.problems, []);
   await page.close();
+});
+
+// A server that ignores Range and holds the last bytes of the bundle (the exact tail)
+// back until `release()`: the one response ends after every surface is shown.
+async function tailHeldBack(file, tailOffset) {
+  const viewer = createViewerServer({ models: dir, ranges: true, log: () => {} });
+  const serveFile = viewer.listeners('request')[0];
+  const bytes = readFileSync(file);
+  let release;
+  const released = new Promise((resolve) => { release = resolve; });
+  const server = createServer((req, res) => {
+    if (!req.url.startsWith('/models/held.pwb')) return serveFile(req, res);
+    res.writeHead(200, { 'Content-Type': 'application/octet-stream', 'Content-Length': bytes.length });
+    res.write(bytes.subarray(0, tailOffset));
+    released.then(() => res.end(bytes.subarray(tailOffset)));
+  });
+  await new Promise((resolve) => server.listen(0, '127.0.0.1', resolve));
+  servers.push({ server });
+  return { url: `http://127.0.0.1:${server.address().port}/`, release };
+}
+
+test('without Range, a response that ends after the last surface still ends in complete, with the tail if wanted', async () => {
+  for (const [threshold, wanted] of [[1000, false], [0, true]]) {
+    const { url, release } = await tailHeldBack(join(dir, 'tail.pwb'), tail.chunks[tail.exact.chunk].offset);
+    const page = await newPage(browser);
+    await page.goto(`${url}?threshold=${threshold}&src=models/held.pwb`);
+    // Every byte before the tail fed, decoded and shown: then the rest of the response.
+    await waitFor(page, () => {
+      const m = document.querySelector('patchwave-viewer')?.model;
+      return !!m?.surface && !m.morph && m.channel.upToDate(m.surface) && m.stats.depth === m.stats.levels;
+    });
+    release();
+    await waitFor(page, () => document.querySelector('patchwave-viewer').model.stats.fullDetailMs > 0, undefined, 10_000);
+    const s = await stats(page);
+    assert.equal(s.bytesLoaded, tail.file_size);
+    assert.equal(s.exact, wanted, `threshold ${threshold}`);
+    assert.equal(s.faces, wanted ? tail.exact.faces : tail.base_faces * 4 ** tail.levels);
+    assert.deepEqual(page.problems, []);
+    await page.close();
+  }
 });
