@@ -652,11 +652,11 @@ export class PatchwaveModel extends Mesh {
   }
 
   // Idle: what the current view wants has arrived, the worker's last surface holds all
-  // of it, and its morph is over; or the exact mesh is shown (no other surface follows it)
-  // and nothing is on its way.
+  // of it, and its morph is over; or the exact mesh is shown and still wanted (no other
+  // surface follows it) and nothing is on its way.
   get idle() {
     if (this.disposed || !this.stats.firstRenderMs || this.morph) return false;
-    if (this.exactShown) return !this.fetcher.inflight.size && !this.stats.inFlight;
+    if (this.exactShown) return this.exactSent && !this.fetcher.inflight.size && !this.stats.inFlight;
     if (this.exactRequested || !this.channel?.upToDate(this.surface)) return false;
     return this.streamsIn() && !this.exactWanted();
   }

@@ -99,7 +99,12 @@ test('asked for, the viewer fetches the exact tail last and renders the exact me
   assert.deepEqual((await shown(page)).roi, []);
 
   // Back to the streams: the remesh at its finest level, colours per patch again possible.
-  await page.evaluate(() => document.querySelector('patchwave-viewer').setAttribute('exact', 'never'));
+  const idleAtOnce = await page.evaluate(() => {
+    const el = document.querySelector('patchwave-viewer');
+    el.setAttribute('exact', 'never');
+    return el.model.idle;
+  });
+  assert.equal(idleAtOnce, false, 'not idle while the streams\' surface is on its way');
   await waitFor(page, () => {
     const m = document.querySelector('patchwave-viewer').model;
     return !m.exactShown && m.stats.faces === m.index.baseFaces * 4 ** m.index.levels && !m.morph;
