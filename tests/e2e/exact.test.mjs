@@ -5,10 +5,12 @@
 import { test, before, after } from 'node:test';
 import assert from 'node:assert/strict';
 import { execFileSync } from 'node:child_process';
-import { mkdtempSync, rmSync } from 'node:fs';
+import { createServer } from 'node:http';
+import { mkdtempSync, readFileSync, rmSync } from 'node:fs';
 import { tmpdir } from 'node:os';
 import { join } from 'node:path';
-import { repo, nativeTool, bundleInfo, startServer, launchBrowser, newPage, waitFor, modelPixels, stats } from './support.mjs';
+import { createViewerServer } from '../../server/viewer.mjs';
+import { repo, nativeTool, bundleInfo, corruptCopy, startServer, launchBrowser, newPage, waitFor, modelPixels, stats } from './support.mjs';
 
 let dir, tail, only, browser;
 const servers = [];
@@ -43,15 +45,17 @@ async function open(query, options = {}) {
 
 const exactShown = () => document.querySelector('patchwave-viewer')?.model?.exactShown === true;
 
-// What the page shows: faces drawn, one colour or several, the HUD's surface line.
+// What the page shows: faces drawn, one colour or several (each vertex's patch's entry
+// in the material's palette), the HUD's surface line.
 function shown(page) {
   return page.evaluate(() => {
     const el = document.querySelector('patchwave-viewer');
     const m = el.model;
     const g = m.geometry;
     const colours = new Set();
-    const c = g.getAttribute('color').array;
-    for (let v = 0; v < m.shownVertices; v++) colours.add(`${c[3 * v]},${c[3 * v + 1]},${c[3 * v + 2]}`);
+    const ids = g.getAttribute('patchId').array;
+    const c = m.material.palette.value.image.data;
+    for (let v = 0; v < m.shownVertices; v++) colours.add(`${c[4 * ids[v]]},${c[4 * ids[v] + 1]},${c[4 * ids[v] + 2]}`);
     const hud = el.shadowRoot.querySelector('.hud').textContent;
     const toggle = el.shadowRoot.querySelector('input[name=exact]');
     return {
@@ -95,7 +99,12 @@ test('asked for, the viewer fetches the exact tail last and renders the exact me
   assert.deepEqual((await shown(page)).roi, []);
 
   // Back to the streams: the remesh at its finest level, colours per patch again possible.
-  await page.evaluate(() => document.querySelector('patchwave-viewer').setAttribute('exact', 'never'));
+  const idleAtOnce = await page.evaluate(() => {
+    const el = document.querySelector('patchwave-viewer');
+    el.setAttribute('exact', 'never');
+    return el.model.idle;
+  });
+  assert.equal(idleAtOnce, false, 'not idle while the streams\' surface is on its way');
   await waitFor(page, () => {
     const m = document.querySelector('patchwave-viewer').model;
     return !m.exactShown && m.stats.faces === m.index.baseFaces * 4 ** m.index.levels && !m.morph;
@@ -152,6 +161,27 @@ test('auto: the tail comes once every stream is in and the view still needs more
   await far.page.close();
 });
 
+test('a damaged exact tail costs only the tail: a message, and the streams come instead', async () => {
+  corruptCopy(join(dir, 'tail.pwb'), join(dir, 'damaged.pwb'), [tail.exact.chunk]);
+  const { page } = await open('exact=always&src=models/damaged.pwb');
+  await waitFor(page, () => document.querySelector('patchwave-viewer').model.exactFailed);
+  await waitFor(page, () => document.querySelector('patchwave-viewer').model.idle);
+  const s = await stats(page);
+  const view = await shown(page);
+  assert.deepEqual(s.errors.map((e) => e.stream), ['exact']);
+  assert.match(s.errors[0].message, /CRC/);
+  assert.equal(s.exact, false);
+  assert.match(view.surface, /^streams \(exact tail not shown\)/);
+  assert.equal(view.toggleChecked, false);
+  // The streams the view wants came after all, and are drawn at the finest depth.
+  for (const st of s.streams) if (!s.culled.includes(st.id)) assert.ok(st.received > 0, `${st.id} fetched`);
+  assert.equal(view.faces, tail.base_faces * 4 ** tail.levels);
+  const messages = await page.evaluate(() => document.querySelector('patchwave-viewer').shadowRoot.querySelector('.messages').textContent);
+  assert.match(messages, /exact tail: .*CRC.*the streams' surface stays/);
+  assert.deepEqual(page.problems, []);
+  await page.close();
+});
+
 test('an exact-only bundle is the exact mesh at its first render', async () => {
   assert.equal(only.exact.kind, 'base');
   const { page } = await open('src=models/only.pwb');
@@ -179,4 +209,44 @@ test('a server that ignores Range: the tail comes with the one response, and is 
   assert.equal((await shown(page)).faces, tail.exact.faces);
   assert.deepEqual(page.problems, []);
   await page.close();
+});
+
+// A server that ignores Range and holds the last bytes of the bundle (the exact tail)
+// back until `release()`: the one response ends after every surface is shown.
+async function tailHeldBack(file, tailOffset) {
+  const viewer = createViewerServer({ models: dir, ranges: true, log: () => {} });
+  const serveFile = viewer.listeners('request')[0];
+  const bytes = readFileSync(file);
+  let release;
+  const released = new Promise((resolve) => { release = resolve; });
+  const server = createServer((req, res) => {
+    if (!req.url.startsWith('/models/held.pwb')) return serveFile(req, res);
+    res.writeHead(200, { 'Content-Type': 'application/octet-stream', 'Content-Length': bytes.length });
+    res.write(bytes.subarray(0, tailOffset));
+    released.then(() => res.end(bytes.subarray(tailOffset)));
+  });
+  await new Promise((resolve) => server.listen(0, '127.0.0.1', resolve));
+  servers.push({ server });
+  return { url: `http://127.0.0.1:${server.address().port}/`, release };
+}
+
+test('without Range, a response that ends after the last surface still ends in complete, with the tail if wanted', async () => {
+  for (const [threshold, wanted] of [[1000, false], [0, true]]) {
+    const { url, release } = await tailHeldBack(join(dir, 'tail.pwb'), tail.chunks[tail.exact.chunk].offset);
+    const page = await newPage(browser);
+    await page.goto(`${url}?threshold=${threshold}&src=models/held.pwb`);
+    // Every byte before the tail fed, decoded and shown: then the rest of the response.
+    await waitFor(page, () => {
+      const m = document.querySelector('patchwave-viewer')?.model;
+      return !!m?.surface && !m.morph && m.channel.upToDate(m.surface) && m.stats.depth === m.stats.levels;
+    });
+    release();
+    await waitFor(page, () => document.querySelector('patchwave-viewer').model.stats.fullDetailMs > 0, undefined, 10_000);
+    const s = await stats(page);
+    assert.equal(s.bytesLoaded, tail.file_size);
+    assert.equal(s.exact, wanted, `threshold ${threshold}`);
+    assert.equal(s.faces, wanted ? tail.exact.faces : tail.base_faces * 4 ** tail.levels);
+    assert.deepEqual(page.problems, []);
+    await page.close();
+  }
 });
