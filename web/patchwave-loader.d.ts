@@ -61,6 +61,8 @@ export class PatchwaveModel extends Mesh<BufferGeometry> {
   /** The exact tail was damaged or would not come: the streams' surface stays. */
   readonly exactFailed: boolean;
   culledStreams(): string[];
+  /** The streams the view alone culls: outside the frustum or facing away (not the hidden ones). */
+  culledByView(): string[];
   received(id: string): number;
   patchAt(hit: { face?: { a: number } | null } | undefined): number;
   dispose(): void;

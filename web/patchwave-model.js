@@ -152,6 +152,9 @@ export class PatchwaveModel extends Mesh {
   }
   // Ids of the streams the last view culls (outside the frustum, facing away, or hidden).
   culledStreams() { return this.view ? culled(this.streams, { ...this.view, hidden: this.hiddenPatches }) : []; }
+  // Of those, the ones the view alone culls (outside the frustum or facing away), known
+  // before any surface: hidden patches are found only on a surface drawn.
+  culledByView() { return this.view ? culled(this.streams, { ...this.view, hidden: null }) : []; }
   // The patches hidden behind others, as the scheduler takes them: none at threshold 0
   // (everything in view is fetched, seen or not).
   get hiddenPatches() { return this.pixelThreshold > 0 ? this.hidden : null; }

@@ -131,6 +131,7 @@ export function stats(page) {
       ...m.stats, history: m.history, requestLog: m.requestLog, errors: m.errors,
       streams: m.streams.map((s) => ({ id: s.id, patches: s.patches, offset: s.offset, length: s.length, received: m.received(s.id) })),
       culled: m.culledStreams(),
+      culledByView: m.culledByView(),
       longTasks: window.__longTasks,
     };
   });

@@ -48,8 +48,9 @@ for (const m of MODELS) {
     assert.ok(f.bytes < f.fileSize, `${f.bytes} of ${f.fileSize} bytes`);
     assert.equal(full.figures.bytes, full.figures.fileSize, 'full detail fetched everything');
     assert.equal(f.firstFaces, info.base_faces, 'the first render draws the base faces');
-    // Streams the view culls (outside it, or facing away) were not asked for.
-    for (const id of s.culled) assert.ok(!s.requestLog.some((r) => r.stream === id), `${id} culled, not requested`);
+    // Streams the view culls (outside it, or facing away) were not asked for. (Hidden ones
+    // are found on a surface drawn: one may have had a request before.)
+    for (const id of s.culledByView) assert.ok(!s.requestLog.some((r) => r.stream === id), `${id} culled, not requested`);
     for (const p of pages) await p.close();
   });
 }
