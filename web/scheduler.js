@@ -131,7 +131,8 @@ export function plan(streams, state, view, options = {}) {
     const st = state.get(s.id) ?? { received: 0 };
     if (st.failed || st.received >= s.length || view.suppressed?.has(s.id)) continue;
     const roi = s.patches.some((p) => view.roi?.has(p));
-    const visible = isVisible(s, view);
+    // Threshold 0 is full detail: everything, in view or not (the reference renders).
+    const visible = threshold <= 0 || isVisible(s, view);
     const pixels = projectedError(2 * boxCentreRadius(s.box).r, s.box, view);
     const errorPx = projectedError(errorAt(s, st.received), s.box, view);
     const score = errorPx * pixels;
