@@ -168,7 +168,9 @@ test('a corrupted patch shows an error for that patch; the rest still refines', 
 test('turning away cancels the request in flight and fetches nothing; turning back resumes', async () => {
   const { url } = await serve({ delayMs: 400 });
   const page = await newPage(browser);
-  await page.goto(`${url}?threshold=0&src=models/sample.pwb`);
+  // A threshold just above 0: every stream in view refines, and the view still culls
+  // (threshold 0 is full detail, fetched in view or not).
+  await page.goto(`${url}?threshold=0.01&src=models/sample.pwb`);
   await waitFor(page, () => document.querySelector('patchwave-viewer')?.model?.fetcher.inflight.size > 0);
   const turn = (away) => page.evaluate((away) => {
     const el = document.querySelector('patchwave-viewer');
