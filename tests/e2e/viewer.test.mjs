@@ -342,12 +342,13 @@ async function largestFrameJump(url, morphMs) {
 
 test('geomorph: surfaces change over several frames, not at once', async () => {
   const { url } = await serve({ delayMs: 20 });
-  // A long morph (1 s), so that the comparison does not hang on this machine's frame rate.
-  const morphed = await largestFrameJump(url, 1000);
+  // A long morph (2 s), so that the comparison does not hang on this machine's frame rate
+  // (at 1 s a loaded machine's dropped frames brought it to 0.52 of the pop).
+  const morphed = await largestFrameJump(url, 2000);
   const popped = await largestFrameJump(url, 0);
   const diagonal = Math.hypot(...info.bbox_max.map((x, i) => x - info.bbox_min[i]));
   console.log(`largest per-frame vertex move: ${(100 * morphed.jump / diagonal).toFixed(2)} % of the diagonal with ` +
-    `1 s geomorph, ${(100 * popped.jump / diagonal).toFixed(2)} % without`);
+    `2 s geomorph, ${(100 * popped.jump / diagonal).toFixed(2)} % without`);
   assert.ok(popped.jump > 0);
   assert.ok(morphed.jump < 0.5 * popped.jump, JSON.stringify({ morphed, popped }));
 });
