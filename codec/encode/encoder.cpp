@@ -1,7 +1,6 @@
 // encodeBundle: the stages of stages.h, in order.
 #include <optional>
 
-#include "coding/draco_base.h"
 #include "core/progress.h"
 #include "encode/stages.h"
 #include "wavelet/transform.h"
@@ -46,19 +45,19 @@ StatusOr<encode::ExactMesh> exactMeshOf(const SemiRegularMesh& sr, const EncodeO
 // target may still take more bytes, streams whole and base together, than Draco of the
 // input alone (at its higher fidelity): small models and CAD parts do. A Draco encode at
 // the tail's precision decides (milliseconds); only then is the tail measured.
-Status tailWhenSmaller(const SemiRegularMesh& sr, const EncodeOptions& o, const EncodeSource& source,
-                       uint64_t streamsAndBase, encode::ExactDecision* decision,
-                       std::optional<encode::ExactMesh>* exact) {
+Status tailWhenSmaller(const EncodeOptions& o, const EncodeSource& source, uint64_t streamsAndBase,
+                       encode::ExactDecision* decision, std::optional<encode::ExactMesh>* exact) {
   if (*exact || o.exact != ExactTail::kAuto || !source.hasRemesh || !source.reference) return Status::Ok();
   if (o.targetBytes > 0 || o.targetBpv > 0 || o.targetPsnr > 0) return Status::Ok();
-  auto draco = encodeDracoMesh(*source.reference, {o.exactBits, 0, false}, "exact mesh");
+  auto draco = encode::encodeExactDraco(*source.reference, o.exactBits);
   if (!draco.ok()) return draco.status();
-  if (draco->size() >= streamsAndBase) return Status::Ok();
-  auto coded = exactMeshOf(sr, o, source);
+  const uint64_t dracoBytes = draco->size();
+  if (dracoBytes >= streamsAndBase) return Status::Ok();
+  auto coded = encode::measureExactMesh(*source.reference, std::move(draco).value(), o.exactBits, o.threads);
   if (!coded.ok()) return coded.status();
   *exact = std::move(coded).value();
   decision->tail = true;
-  decision->why += ", but Draco of the input takes " + encode::groupedBytes(draco->size()) + ", fewer than the " +
+  decision->why += ", but Draco of the input takes " + encode::groupedBytes(dracoBytes) + ", fewer than the " +
                    encode::groupedBytes(streamsAndBase) + " of the base and the streams whole";
   return Status::Ok();
 }
@@ -105,7 +104,7 @@ StatusOr<std::vector<uint8_t>> encodeBundle(const SemiRegularMesh& sr, const Enc
   rep.seams = coding->layout->seamCount();
   rep.normalShare = detailStatistics(base->hierarchy, coding->details).overall.normalShare();
   rep.fullStreamBytes = coding->fullBytes();
-  PW_RETURN_IF_ERROR(tailWhenSmaller(sr, o, source, rep.fullStreamBytes + base->draco.size(), &decision, &exact));
+  PW_RETURN_IF_ERROR(tailWhenSmaller(o, source, rep.fullStreamBytes + base->draco.size(), &decision, &exact));
 
   progress.start(Stage::kCalibration);
   encode::RateModel model(*base, *coding);

@@ -45,18 +45,26 @@ ExactDecision decideExactTail(const EncodeOptions& o, const EncodeSource& source
   return {false, reaches + ", the target is " + decibels(o.exactBelowPsnr)};
 }
 
-StatusOr<ExactMesh> codeExactMesh(const TriMesh& input, int bits, unsigned threads) {
+StatusOr<std::vector<uint8_t>> encodeExactDraco(const TriMesh& input, int bits) {
   // Edgebreaker at speed 0 is Draco's smallest at every quantisation measured
   // (bench_exact_tail); decoding it costs about twice speed 5's, a few ms a 10k faces.
-  auto draco = encodeDracoMesh(input, {bits, 0, false}, "exact mesh");
-  if (!draco.ok()) return draco.status();
-  auto decoded = decodeDracoMesh(draco->data(), draco->size(), "exact mesh");
+  return encodeDracoMesh(input, {bits, 0, false}, "exact mesh");
+}
+
+StatusOr<ExactMesh> measureExactMesh(const TriMesh& input, std::vector<uint8_t> draco, int bits, unsigned threads) {
+  auto decoded = decodeDracoMesh(draco.data(), draco.size(), "exact mesh");
   if (!decoded.ok()) return decoded.status();
   MetricOptions metric;
   metric.threads = threads;
   auto d = surfaceDistance(input, *decoded, metric);
   if (!d.ok()) return d.status();
-  return ExactMesh{std::move(draco).value(), std::move(decoded).value(), bits, d->rms, d->psnr};
+  return ExactMesh{std::move(draco), std::move(decoded).value(), bits, d->rms, d->psnr};
+}
+
+StatusOr<ExactMesh> codeExactMesh(const TriMesh& input, int bits, unsigned threads) {
+  auto draco = encodeExactDraco(input, bits);
+  if (!draco.ok()) return draco.status();
+  return measureExactMesh(input, std::move(draco).value(), bits, threads);
 }
 
 std::string exactSentence(const ExactMesh& exact, bool only, const std::string& why) {

@@ -60,6 +60,9 @@ struct ExactMesh {
   double rms = 0, psnr = 0;    // against the input
 };
 StatusOr<ExactMesh> codeExactMesh(const TriMesh& input, int bits, unsigned threads);
+// Its two steps: the Draco bitstream at `bits`, then its decode and error against `input`.
+StatusOr<std::vector<uint8_t>> encodeExactDraco(const TriMesh& input, int bits);
+StatusOr<ExactMesh> measureExactMesh(const TriMesh& input, std::vector<uint8_t> draco, int bits, unsigned threads);
 
 // The report's sentence: which exact mesh the bundle holds, its size and PSNR, and why.
 std::string exactSentence(const ExactMesh& exact, bool only, const std::string& why);

@@ -26,9 +26,16 @@ constexpr int kMaxDefaultLevels = 4;
 // Finest-level vertices of L quadrisections of F0 faces: about F0 4^L / 2 (closed).
 double srVertices(size_t baseFaces, int levels) { return 0.5 * double(baseFaces) * std::pow(4.0, levels); }
 
-// measureRemesh, with the share of it done (the surface distance the first 80 %).
-Status measure(const TriMesh& input, const SemiRegularMesh& sr, unsigned threads, RemeshReport* rep,
-               double creaseAngleDegrees, const FractionSink& progress);
+// The input's normals the flip count judges by: each side of a crease its own, as the
+// resampler judges them.
+std::vector<Vec3> inputCornerNormals(const TriMesh& input, double creaseAngleDegrees) {
+  return remeshing::smoothCornerNormals(input, remeshing::findCreases(input, creaseAngleDegrees));
+}
+
+// measureRemesh, with the share of it done (the surface distance the first 80 %) and the
+// input's corner normals (inputCornerNormals) given.
+Status measure(const TriMesh& input, const std::vector<Vec3>& inputNormals, const SemiRegularMesh& sr, unsigned threads,
+               RemeshReport* rep, const FractionSink& progress);
 
 }  // namespace
 
@@ -105,10 +112,11 @@ std::vector<RemeshSize> sizesToTry(const TriMesh& mesh, const RemeshOptions& opt
 }
 
 // One try: resamples `base` `levels` times and measures the result (the stages levels
-// and measure of `progress`).
+// and measure of `progress`). `inputNormals`: the input's corner normals, found by the
+// first try that measures and kept for the others.
 StatusOr<SemiRegularMesh> remeshOnce(const TriMesh& input, const TriMesh& mesh, const remeshing::BaseMesh& base,
                                      const remeshing::CreaseChains& creases, int levels, const RemeshOptions& options,
-                                     StageProgress* progress, RemeshReport* rep) {
+                                     StageProgress* progress, RemeshReport* rep, std::vector<Vec3>* inputNormals) {
   rep->baseVertices = base.inputVertex.size();
   rep->baseFaces = base.faces.size();
   rep->baseCreaseEdges = base.creases.size();
@@ -129,7 +137,8 @@ StatusOr<SemiRegularMesh> remeshOnce(const TriMesh& input, const TriMesh& mesh, 
   if (options.measure) {
     progress->start(Stage::kMeasure);
     t0 = std::chrono::steady_clock::now();
-    PW_RETURN_IF_ERROR(measure(input, *sr, options.threads, rep, options.creaseAngleDegrees, progress->fractions()));
+    if (inputNormals->empty()) *inputNormals = inputCornerNormals(input, options.creaseAngleDegrees);
+    PW_RETURN_IF_ERROR(measure(input, *inputNormals, *sr, options.threads, rep, progress->fractions()));
     rep->measureSeconds = secondsSince(t0);
     // Topology is judged against the cleaned input (what was meant to be kept).
     rep->inputTopology = analyzeTopology(mesh);
@@ -195,6 +204,7 @@ StatusOr<SemiRegularMesh> remesh(const TriMesh& input, const RemeshOptions& opti
 
   std::optional<SemiRegularMesh> best;
   RemeshReport bestReport;
+  std::vector<Vec3> inputNormals;
   size_t chosen = 0;
   for (size_t i = 0; i < sizes.size(); ++i) {
     // A decimator stopped by its constraints gives a later try the same base again.
@@ -204,7 +214,7 @@ StatusOr<SemiRegularMesh> remesh(const TriMesh& input, const RemeshOptions& opti
     attempt.decimateSeconds = decimateSeconds;
     attempt.resampleSeconds = 0;
     attempt.measureSeconds = 0;
-    auto sr = remeshOnce(input, mesh, bases[i], creases, sizes[i].levels, options, &progress, &attempt);
+    auto sr = remeshOnce(input, mesh, bases[i], creases, sizes[i].levels, options, &progress, &attempt, &inputNormals);
     if (!sr.ok()) return sr.status();
     rep.tries.push_back({attempt.levels, attempt.baseFaces, sr->positions.size(), ratios[i], attempt.distance.psnr});
     rep.resampleSeconds += attempt.resampleSeconds;  // every try's time counts
@@ -229,13 +239,13 @@ StatusOr<SemiRegularMesh> remesh(const TriMesh& input, const RemeshOptions& opti
 
 Status measureRemesh(const TriMesh& input, const SemiRegularMesh& sr, unsigned threads, RemeshReport* rep,
                      double creaseAngleDegrees) {
-  return measure(input, sr, threads, rep, creaseAngleDegrees, {});
+  return measure(input, inputCornerNormals(input, creaseAngleDegrees), sr, threads, rep, {});
 }
 
 namespace {
 
-Status measure(const TriMesh& input, const SemiRegularMesh& sr, unsigned threads, RemeshReport* rep,
-               double creaseAngleDegrees, const FractionSink& progress) {
+Status measure(const TriMesh& input, const std::vector<Vec3>& inputNormals, const SemiRegularMesh& sr, unsigned threads,
+               RemeshReport* rep, const FractionSink& progress) {
   auto tri = toTriMesh(sr);
   if (!tri.ok()) return tri.status();
   MetricOptions mo;
@@ -287,9 +297,6 @@ Status measure(const TriMesh& input, const SemiRegularMesh& sr, unsigned threads
   rep->flippedVsInput = 0;
   {
     const metric::TriangleBvh bvh(input);
-    // Each side of a crease judged by its own normals, as the resampler judges it.
-    const std::vector<Vec3> inputNormals =
-        remeshing::smoothCornerNormals(input, remeshing::findCreases(input, creaseAngleDegrees));
     uint32_t hint = kNone;
     for (size_t f = 0; f < tri->triangles.size(); ++f) {
       if (progress) progress(0.8 + 0.2 * double(f) / double(tri->triangles.size()));
