@@ -189,7 +189,10 @@ Status getStreamFields(ByteReader& r, BundleIndex* index) {
       if (steps < 0 || uint64_t(codes[i]) + uint64_t(steps) * kBoundStep > kMaxRmsCode)
         return bad("bound of " + std::to_string(steps) + " steps above code " + std::to_string(codes[i]) + " past " +
                    std::to_string(kMaxRmsCode));
+      // Each point's bound is rounded up on its own code's grid: one a little above the
+      // point's before is no tighter than that one, which holds from it on.
       p.truncation[i].maxError = boundOfSteps(codes[i], uint32_t(steps));
+      if (i > 0) p.truncation[i].maxError = std::min(p.truncation[i].maxError, p.truncation[i - 1].maxError);
       bound = steps;
       if (i == 0) boundFirst = steps;
     }

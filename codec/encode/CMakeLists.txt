@@ -2,6 +2,7 @@ target_sources(patchwave_codec PRIVATE
   encoder.cpp
   base_coding.cpp
   exact_mesh.cpp
+  precision.cpp
   partition.cpp
   stream_coding.cpp
   adaptive_filters.cpp

@@ -1,4 +1,5 @@
 // encodeBundle: the stages of stages.h, in order.
+#include <cmath>
 #include <optional>
 
 #include "core/progress.h"
@@ -11,8 +12,12 @@ namespace {
 Status checkOptions(const SemiRegularMesh& sr, const EncodeOptions& o) {
   const int targets = (o.targetBytes > 0) + (o.targetBpv > 0) + (o.targetPsnr > 0);
   if (targets > 1) return InvalidArgument("give at most one of bytes, bits per vertex and PSNR");
-  if (!(o.relativeStep > 0) || o.relativeStep > 1) return InvalidArgument("relative step must be in (0, 1]");
+  if (!(o.relativeStep >= 0) || o.relativeStep > 1) return InvalidArgument("relative step must be in [0, 1]");
+  if (!(o.fullPsnr >= 0)) return InvalidArgument("the full stream's PSNR must be at least 0");
   if (sr.levels < 1) return InvalidArgument("the mesh has no subdivision levels to code");
+  const double diagonal = boundingBox(sr.positions).diagonal();
+  if (!(diagonal > 0) || !std::isfinite(diagonal))
+    return InvalidArgument("the mesh has no extent (every vertex at one point) or a position that is not finite");
   if (o.exactBits < kMinExactBits || o.exactBits > kMaxExactBits)
     return InvalidArgument("exact tail bits must be in " + std::to_string(kMinExactBits) + ".." +
                            std::to_string(kMaxExactBits));
@@ -73,7 +78,9 @@ StatusOr<std::vector<uint8_t>> encodeBundle(const SemiRegularMesh& sr, const Enc
 
   StageProgress progress(o.progress);
   progress.start(Stage::kBaseCoding);
-  auto base = encode::codeBase(sr, o.basePositionBits, &rep.notes);
+  const encode::Precision precision = encode::choosePrecision(sr, o, source);
+  rep.precision = precision.why;
+  auto base = encode::codeBase(sr, precision.baseBits, &rep.notes);
   if (!base.ok()) return base.status();
   encode::ExactDecision decision = encode::decideExactTail(o, source);
   const bool userTarget = o.targetBytes > 0 || o.targetBpv > 0 || o.targetPsnr > 0;
@@ -93,13 +100,16 @@ StatusOr<std::vector<uint8_t>> encodeBundle(const SemiRegularMesh& sr, const Enc
   if (!partition.ok()) return partition.status();
 
   progress.start(Stage::kStreamCoding);
-  const QuantizerParams params{o.relativeStep * boundingBox(sr.positions).diagonal(), o.normalShift};
+  const QuantizerParams params{precision.step, o.normalShift};
   const FractionSink streams = progress.fractions();  // the adaptive chain codes them again
   auto coding = encode::codeStreams(*base, *partition, std::vector<WaveletFilter>(partition->patchCount(), o.filter),
                                     params, o.adaptive ? partOf(streams, 0, 0.3) : streams);
   if (o.adaptive && coding.ok())
     coding = encode::chooseFilters(*base, params, o.filter, std::move(coding).value(), &*partition, &rep.notes);
   if (!coding.ok()) return coding.status();
+  if (coding->streams[0].params.step > params.step)
+    rep.notes.push_back("step raised " + std::to_string(std::log2(coding->streams[0].params.step / params.step)) +
+                        " octaves, to the finest at which every detail stays within the coder's range");
   rep.patches = coding->layout->patchCount();
   rep.seams = coding->layout->seamCount();
   rep.normalShare = detailStatistics(base->hierarchy, coding->details).overall.normalShare();

@@ -96,7 +96,8 @@ StatusOr<std::vector<uint8_t>> exactOnlyBundle(const ExactMesh& exact, const Enc
   std::iota(identity.begin(), identity.end(), 0u);
   const CodedBase base{exact.draco, std::move(identity), std::move(hierarchy).value(), m.positions, {}};
   const PatchPartition partition{std::vector<uint32_t>(sr.baseFaces.size(), 0), {255}};
-  const QuantizerParams params{o.relativeStep * boundingBox(m.positions).diagonal(), o.normalShift};
+  // No coefficients to quantise: any step serves (the index records it).
+  const QuantizerParams params{std::ldexp(boundingBox(m.positions).diagonal(), -16), o.normalShift};
   auto coding = codeStreams(base, partition, {o.filter}, params);
   if (!coding.ok()) return coding.status();
   // The coded mesh is the input, up to Draco's quantisation: no remeshing to record.

@@ -1,5 +1,6 @@
 // The encoder's stages, in the order encodeBundle (encoder.cpp) runs them:
-//   1. base coding      the base through Draco; its decoded form is the base of the rest
+//   1. precision        the finest step and the base's bits, from the fidelity aimed at
+//      base coding      the base through Draco; its decoded form is the base of the rest
 //   2. exact mesh       whether the bundle ends with the input itself through Draco (the
 //                       exact tail), and that mesh; or an exact-only bundle
 //   3. partition        patches of base faces: given, segmented, or one
@@ -25,7 +26,23 @@
 
 namespace patchwave::encode {
 
-// ---- 1. Base coding (base_coding.cpp) ---------------------------------------------------
+// ---- 1. Precision (precision.cpp) ------------------------------------------------------
+
+// How fine the full stream goes: EncodeOptions' step and base bits where given, else from
+// the quantisation error the full stream may add (Precision::targetRms).
+struct Precision {
+  double step = 0;       // world units, level-0 tangent details
+  int baseBits = 12;     // Draco position bits of the base, at least
+  double targetRms = 0;  // the quantisation error aimed at; 0: a given step
+  std::string why;       // for the report
+};
+Precision choosePrecision(const SemiRegularMesh& mesh, const EncodeOptions& options, const EncodeSource& source);
+// RMS of rounding `positions` to float32 (uniform over an ulp).
+double floatRoundingRms(const std::vector<Vec3>& positions);
+// The finest step at which every detail stays within the zerotree coder's range.
+double leastStep(const Hierarchy& hierarchy, const std::vector<Vec3>& details, int normalShift);
+
+// ---- Base coding (base_coding.cpp) ------------------------------------------------------
 
 // Draco reorders the base and quantises its positions; everything after it is coded over
 // what a decoder of `draco` gets, so the details correct the quantisation error too.
@@ -112,7 +129,7 @@ struct StreamCoding {
 Status codeStream(const Hierarchy& hierarchy, const PatchLayout& layout, uint32_t s, const std::vector<Vec3>& details,
                   const QuantizerParams& params, CodedStream* out);
 // Every stream of `partition`, patch p analysed with filters[p]; `progress`: the share of
-// the streams coded.
+// the streams coded. A step below the details' leastStep is raised to it.
 StatusOr<StreamCoding> codeStreams(const CodedBase& base, const PatchPartition& partition,
                                    std::vector<WaveletFilter> filters, const QuantizerParams& params,
                                    const FractionSink& progress = {});

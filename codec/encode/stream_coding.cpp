@@ -46,10 +46,12 @@ StatusOr<StreamCoding> codeStreams(const CodedBase& base, const PatchPartition& 
   c.layout = std::make_unique<PatchLayout>(std::move(layout).value());
   c.filters = std::move(filters);
   c.details = analyzePatches(h, *c.layout, base.positions, c.filters);
+  QuantizerParams fitting = params;
+  fitting.step = std::max(params.step, leastStep(h, c.details, params.normalShift));
   c.streams.resize(c.layout->streamCount());
   for (uint32_t s = 0; s < c.streams.size(); ++s) {
     if (progress) progress(double(s) / double(c.streams.size()));
-    PW_RETURN_IF_ERROR(codeStream(h, *c.layout, s, c.details, params, &c.streams[s]));
+    PW_RETURN_IF_ERROR(codeStream(h, *c.layout, s, c.details, fitting, &c.streams[s]));
   }
   return c;
 }

@@ -67,6 +67,7 @@ void printReport(const EncodeCommand& c, const SemiRegularMesh& sr, const Encode
   std::printf("  estimated PSNR %.2f dB", report.estimatedPsnr);
   if (report.measuredPsnr > 0) std::printf(", measured %.2f dB", report.measuredPsnr);
   std::printf("\n");
+  std::printf("  precision: %s\n", report.precision.c_str());
   std::printf("  %s\n", report.exact.c_str());
   for (const std::string& note : report.notes) std::printf("  note: %s\n", note.c_str());
 }
@@ -126,11 +127,21 @@ Command addEncodeCommand(CLI::App& app) {
                    "Per patch, the filter that codes it in fewer bytes; neighbours that chose alike merge");
   addPatchSizeOptions(encode, &c->options.patchSizes);
   addRateOptions(encode, &c->options);
-  encode->add_option("--step", c->options.relativeStep, "Finest quantisation step, fraction of the bbox diagonal")
-      ->check(CLI::Range(1e-9, 1.0));
+  encode
+      ->add_option("--step", c->options.relativeStep,
+                   "Quantisation step of level-0 details, fraction of the bbox diagonal (default: follows "
+                   "--full-psnr)")
+      ->check(CLI::Range(1e-12, 1.0));
+  encode
+      ->add_option("--full-psnr", c->options.fullPsnr,
+                   "PSNR in dB the full stream reaches (default: within 0.5 dB of the remesh's, or the "
+                   "input's float32 precision when it is semi-regular already)")
+      ->check(CLI::Range(1.0, 400.0));
   encode->add_option("--normal-shift", c->options.normalShift, "Quantise normal details 2^K finer")
       ->check(CLI::Range(0, 16));
-  encode->add_option("--base-bits", c->options.basePositionBits, "Draco position bits of the base mesh")
+  encode
+      ->add_option("--base-bits", c->options.basePositionBits,
+                   "Draco position bits of the base mesh (default: 12, more where --full-psnr needs them)")
       ->check(CLI::Range(8, 30));
   addRemeshSizeOptions(encode, &c->remesh, "");  // irregular input: --levels sizes the remesh
   auto* exact = encode

@@ -100,17 +100,22 @@ TEST_CASE("each truncation point's bound holds the displacement a decode stopped
   const double diagonal = (boundingBox(full->positions).max - boundingBox(full->positions).min).norm();
   CHECK(table.front().maxError > 1e-3 * diagonal);  // nothing decoded: the details are missing
   CHECK(table.back().maxError == 0);
+  std::vector<double> largest(table.size(), 0);
   for (size_t i = 0; i < table.size(); ++i) {
     if (i > 0) CHECK(table[i].maxError <= table[i - 1].maxError);
     CHECK(table[i].maxError >= (i + 1 < table.size() ? table[i].rmsError : 0));
     auto cut = decodeBundleFile(*file, streamStart + table[i].bytes);
     REQUIRE(cut.ok());
-    double largest = 0;
     for (size_t v = 0; v < cut->positions.size(); ++v)
-      largest = std::max(largest, (cut->positions[v] - full->positions[v]).norm());
-    CHECK(largest <= double(table[i].maxError) * 1.0001 + 1e-12);
-    // A bound, not far above: within a quarter octave, or the point's RMS.
-    CHECK(double(table[i].maxError) <= std::max(largest * 1.2, double(table[i].rmsError)) + 1e-12);
+      largest[i] = std::max(largest[i], (cut->positions[v] - full->positions[v]).norm());
+    CHECK(largest[i] <= double(table[i].maxError) * 1.0001 + 1e-12);
+  }
+  // A bound, not far above what a decode stopped there or later lacks: within a step of
+  // its stored grid (8 codes of a linear 32-code mantissa: x1.25 at most), or the RMS.
+  for (size_t i = table.size(); i-- > 1;) largest[i - 1] = std::max(largest[i - 1], largest[i]);
+  for (size_t i = 0; i < table.size(); ++i) {
+    INFO("point " << i << " of " << table.size() << " at " << table[i].bytes << " B, largest " << largest[i]);
+    CHECK(double(table[i].maxError) <= std::max(largest[i] * 1.25, double(table[i].rmsError)) + 1e-12);
   }
 }
 
@@ -281,7 +286,7 @@ TEST_CASE("hostile meshes: a clear error, never a crash", "[bundle][codec][fault
   REQUIRE(sr.ok());
   auto r = encodeBundle(*sr, {});
   REQUIRE_FALSE(r.ok());
-  CHECK_FALSE(r.status().message().empty());
+  CHECK_THAT(r.status().message(), Catch::Contains("no extent"));
   // A million duplicate vertices, most of them unused: refused by name.
   TriMesh crowd = flat;
   crowd.positions.resize(1000000, Vec3(1, 2, 3));
@@ -326,7 +331,9 @@ TEST_CASE("base vertices closer than the Draco step: more bits, a note, a faithf
   const SemiRegularMesh sr = detected(two);
   REQUIRE(sr.baseVertexCount == 24);
   EncodeReport report;
-  auto file = encodeBundle(sr, {}, {}, &report);
+  EncodeOptions twelveBits;
+  twelveBits.basePositionBits = 12;  // by default the fidelity asks for more
+  auto file = encodeBundle(sr, twelveBits, {}, &report);
   REQUIRE(file.ok());
   REQUIRE(report.notes.size() == 1);
   CHECK_THAT(report.notes[0], Catch::StartsWith("base mesh: at 12 Draco position bits, 1 of its vertices would land on "

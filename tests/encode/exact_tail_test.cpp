@@ -162,8 +162,10 @@ TEST_CASE("in front of a tail, the rest of the bundle costs at most its share of
   CHECK(report.streamBytes > 0);  // a preview: base and some stream bytes
   CHECK(report.headerBytes + report.baseBytes + report.streamBytes + tail == file->size());
 
-  // A rate target cuts the part before the tail instead; the tail stays whole.
+  // A rate target cuts the part before the tail instead; the tail stays whole. (A finer
+  // step than the remesh's fidelity asks for, so that the streams hold more than that.)
   options.targetBytes = 2000;
+  options.relativeStep = 1.0 / (1 << 16);
   auto cut = encodeBundle(sr, options, remeshedSource(input, 90), &report);
   REQUIRE(cut.ok());
   const BundleIndex cutIndex = indexOf(*cut);

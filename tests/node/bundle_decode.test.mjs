@@ -50,11 +50,15 @@ before(async () => {
   encode('hexagon', 'hexagon');
   // Remeshed with the defaults: creases tagged, predicted by the curve rule.
   meshes.box = makeIrregularBox(dir, 'box');
-  for (const [name, args] of [['box', []], ['box-cut', ['--bytes', '1150']]]) {
+  // The cut keeps the header, index, base and half the stream of the whole bundle.
+  const encodeBox = (name, ...args) => {
     const path = join(dir, `${name}.pwb`);
-    runTool('encode', meshes.box, '-o', path, '--no-exact', ...args);
+    const printed = runTool('encode', meshes.box, '-o', path, '--no-exact', ...args);
     bundles[name] = { path, bytes: new Uint8Array(readFileSync(path)) };
-  }
+    return printed;
+  };
+  const [, fixed, base, stream] = encodeBox('box').match(/header\+index (\d+), base (\d+), stream (\d+)/).map(Number);
+  encodeBox('box-cut', '--bytes', String(fixed + base + Math.floor(stream / 2)));
   pw = await loadPatchwave();
 });
 

@@ -255,11 +255,17 @@ test('encode: the exact tail when the remesh misses its target, when asked, and 
     assert.equal(info.exact.kind, 'base');
     assert.equal(info.exact.position_bits, 14);
 
-    // The threshold is the remesher's own target: met. But the small bunny's streams
-    // whole take more than Draco of the input alone: the tail's second reason.
-    const met = run('encode', input, '-o', join(dir, 'met.pwb'), '--levels', '2', '--remesh-psnr', '60');
+    // The threshold is the remesher's own target: met. But at a step finer than that
+    // remesh needs, the small bunny's streams whole take more than Draco of the input
+    // alone: the tail's second reason. (At the step that follows the remesh's fidelity
+    // they take fewer, and there is no tail.)
+    const met = run('encode', input, '-o', join(dir, 'met.pwb'), '--levels', '2', '--remesh-psnr', '60', '--step', String(2 ** -16));
     assert.equal(met.status, 0, met.stderr);
     assert.match(met.stdout, /exact only: .*: the remesh reaches \d+\.\d dB, the target is 60\.0 dB, but Draco of the input takes [\d,]+ bytes, fewer than the [\d,]+ bytes of the base and the streams whole/);
+    const fitted = run('encode', input, '-o', join(dir, 'fitted.pwb'), '--levels', '2', '--remesh-psnr', '60');
+    assert.equal(fitted.status, 0, fitted.stderr);
+    assert.match(fitted.stdout, /precision: step 2\^-\d+\.\d of the diagonal, base 12 bits: the full stream within 0\.5 dB of the remesh's \d+\.\d dB/);
+    assert.match(fitted.stdout, /exact tail: none: the remesh reaches \d+\.\d dB, the target is 60\.0 dB$/m);
     // A smooth ball's remesh meets the target and its streams are the smaller: no tail.
     const ball = writeBall(dir);
     const none = run('encode', ball, '-o', join(dir, 'ball.pwb'));

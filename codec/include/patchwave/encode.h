@@ -51,14 +51,18 @@ struct EncodeOptions {
   // 20 B a stream of index).
   bool adaptive = false;
   // Quantisation step of level-0 tangent details as a fraction of the bounding-box
-  // diagonal; the full stream reaches about that precision.
-  double relativeStep = 1.0 / (1 << 16);
+  // diagonal; 0: it follows the fidelity the full stream is to reach (encode/precision.cpp):
+  // fullPsnr when given, else within 0.5 dB of the remesh's own PSNR, or for a mesh that
+  // was not remeshed the float32 precision of its positions.
+  double relativeStep = 0;
+  double fullPsnr = 0;  // dB against the reference; 0: automatic
   int normalShift = 2;  // 0 .. kMaxNormalShift
-  // 12 bits: the base costs ~35 bits a vertex and caps PSNR near 100 dB (elephant_sr2 and
-  // bunny_open_sr3), far above what streams reach at useful rates. Where these would put
+  // Draco position bits of the base; 0: at least 12 (the base costs ~35 bits a vertex
+  // there and caps PSNR near 100 dB, elephant_sr2 and bunny_open_sr3), more where the
+  // fidelity aimed at needs them (base vertices keep Draco's error). Where these would put
   // base vertices that lie apart on one place, the encoder takes the fewest more (up to
   // 30) that part them, and notes it.
-  int basePositionBits = 12;
+  int basePositionBits = 0;
   // Rate targets, at most one (0 = none: the whole stream).
   uint64_t targetBytes = 0;  // whole bundle
   double targetBpv = 0;      // bits per input vertex, whole bundle
@@ -99,6 +103,8 @@ struct EncodeReport {
   double measuredPsnr = 0;   // measured on the decoded result (when a PSNR target is set)
   double normalShare = 0;    // detail energy along the normal
   uint32_t patches = 0, seams = 0;
+  // The finest step and the base's bits, and what they follow, as a sentence.
+  std::string precision;
   // The exact mesh: its bytes (the tail's, or an exact-only bundle's base) and PSNR
   // against the input, and which the bundle holds and why, as a sentence ("exact tail:
   // 14-bit Draco of the input, 41,230 bytes: the remesh reaches 72.3 dB, below the
