@@ -14,6 +14,7 @@ import {
   checkWantedWhole, wantedLoaded,
 } from './support.mjs';
 import { canvasPixels, backgroundOf, pixelDifference } from './views.mjs';
+import { DEFAULT_SETTINGS as settings } from '../../web/settings.js';
 
 let dir, info, browser;
 const servers = [];
@@ -85,7 +86,11 @@ test('renders the sample, refines as chunks arrive, over 206 range responses', a
     `${s.culled.length} streams culled (${culledBytes} bytes not fetched); the viewer's own longest handler ` +
     `${s.longestScriptMs.toFixed(1)} ms, longest render call ${s.longestRenderMs.toFixed(1)} ms: the rest is Chromium ` +
     `waiting for its software GL at frame commits); server delay 20 ms a bundle response`);
-  assert.ok(s.firstRenderBytes <= 0.1 * info.file_size, `first render after ${s.firstRenderBytes} bytes`);
+  // The first render needs the header, index and base only: what the first request (the
+  // index guess) or one more of at least minRequest bytes brings.
+  const base = info.chunks.find((c) => c.kind === 'base');
+  const firstNeed = Math.max(settings.indexGuess, base.offset + base.length + settings.minRequest);
+  assert.ok(s.firstRenderBytes <= firstNeed, `first render after ${s.firstRenderBytes} bytes, base ends at ${base.offset + base.length}`);
   await page.close();
 });
 
