@@ -1,6 +1,6 @@
 # The decoder side of codec/ as an ES module for browsers, Web Workers and Node.
 # Output: wasm/dist/patchwave.mjs + patchwave.wasm (ignored by git), loaded by wasm/index.mjs.
-add_executable(patchwave_wasm bindings.cpp geometry.cpp)
+add_executable(patchwave_wasm bindings.cpp geometry.cpp values.h)
 target_link_libraries(patchwave_wasm PRIVATE patchwave_internal patchwave_core)
 set_target_properties(patchwave_wasm PROPERTIES
   OUTPUT_NAME patchwave
@@ -9,10 +9,19 @@ set_target_properties(patchwave_wasm PROPERTIES
 # Exceptions stay enabled so that a failed allocation becomes a message instead of an
 # abort; Status carries every other failure to JavaScript, where index.mjs turns it into
 # an Error.
-set(PATCHWAVE_WASM_EH -fwasm-exceptions)
+set(PATCHWAVE_WASM_EH -fwasm-exceptions CACHE STRING "exception handling of the module")
 target_compile_options(patchwave_core PRIVATE ${PATCHWAVE_WASM_EH})
+# Code that runs once a bundle (reading the index, the bindings) is compiled for size;
+# the decoding loops keep -O3 (at -Os Eigen is not inlined and decoding is 15x slower).
+set(PATCHWAVE_WASM_SIZE_SOURCES bundle/index_reader.cpp bundle/index_codes.cpp bundle/fetch_order.cpp
+    decode/bundle_decoder.cpp decode/file_decoder.cpp CACHE STRING "codec/ sources compiled with -Oz")
+set(PATCHWAVE_WASM_SIZE_OPT -Oz CACHE STRING "optimisation of the size sources")
+list(TRANSFORM PATCHWAVE_WASM_SIZE_SOURCES PREPEND ${PROJECT_SOURCE_DIR}/codec/)
+set_source_files_properties(${PATCHWAVE_WASM_SIZE_SOURCES} TARGET_DIRECTORY patchwave_core
+                            PROPERTIES COMPILE_OPTIONS ${PATCHWAVE_WASM_SIZE_OPT})
+set_source_files_properties(bindings.cpp PROPERTIES COMPILE_OPTIONS ${PATCHWAVE_WASM_SIZE_OPT})
 target_compile_options(patchwave_wasm PRIVATE ${PATCHWAVE_WASM_EH} ${PATCHWAVE_WARNINGS})
 target_link_options(patchwave_wasm PRIVATE
-  --bind ${PATCHWAVE_WASM_EH} -O3
+  ${PATCHWAVE_WASM_EH} -O3
   -sMODULARIZE=1 -sEXPORT_ES6=1 -sEXPORT_NAME=createPatchwaveModule
   -sENVIRONMENT=web,worker -sALLOW_MEMORY_GROWTH=1 -sFILESYSTEM=0)

@@ -1,7 +1,11 @@
-// JavaScript bindings of the decoder side (embind). Failures are returned as messages,
-// never thrown across the boundary: index.mjs turns them into JavaScript errors.
-#include <emscripten/bind.h>
-#include <emscripten/val.h>
+// JavaScript bindings of the decoder side: plain C exports, their results tagged values
+// (values.h) that index.mjs reads back. Failures are returned as messages, never thrown
+// across the boundary: index.mjs turns them into JavaScript errors.
+//
+// JavaScript hands bytes in through two input buffers (pw_input), then calls the export
+// that reads them; every export that answers more than a number writes the answer to one
+// result buffer and returns its address, valid until the next call.
+#include <emscripten/emscripten.h>
 #include <malloc.h>
 
 #include <algorithm>
@@ -16,27 +20,30 @@
 #include "hierarchy/hierarchy.h"
 #include "patch/patches.h"
 #include "patchwave/decode.h"
+#include "values.h"
 
 namespace pw = patchwave;
-using emscripten::val;
+using patchwave_wasm::Values;
 
 namespace {
 
 // The decoder's size limit (decode.h) keeps a hierarchy inside 32-bit WebAssembly memory.
 constexpr uint64_t kMaxFinestFaces = pw::kMaxDecodedFaces;
 
-// Copies a JavaScript typed array into a vector with one memcpy.
-template <class T>
-void fromTypedArray(const val& array, std::vector<T>* out) {
-  out->resize(array["length"].as<size_t>());
-  val view(emscripten::typed_memory_view(out->size(), out->data()));
-  view.call<void>("set", array);
+std::vector<uint8_t> input[2];                            // bytes from JavaScript (pw_input)
+std::vector<uint8_t> result = std::vector<uint8_t>(256);  // the last answer (values.h)
+
+// Input is consumed by the call that reads it: its memory goes back to the allocator, so
+// that heapInUse() counts what bundles hold.
+void releaseInput() {
+  for (std::vector<uint8_t>& bytes : input) std::vector<uint8_t>().swap(bytes);
 }
 
 template <class T>
-std::vector<T> fromTypedArray(const val& array) {
-  std::vector<T> out;
-  fromTypedArray(array, &out);
+std::vector<T> inputAs(int slot) {
+  const std::vector<uint8_t>& bytes = input[slot];
+  std::vector<T> out(bytes.size() / sizeof(T));
+  std::copy_n(bytes.data(), out.size() * sizeof(T), reinterpret_cast<uint8_t*>(out.data()));
   return out;
 }
 
@@ -50,25 +57,33 @@ std::string guarded(F&& body) {
   }
 }
 
-// A JavaScript array of f(x) for each x of `items`.
-template <class Items, class F>
-val arrayOf(const Items& items, F&& f) {
-  val out = val::array();
-  for (const auto& x : items) out.call<void>("push", f(x));
-  return out;
+// An answer written by `body` (a Values writer), or {error} when it returns a message.
+template <class F>
+const uint8_t* answer(F&& body) {
+  Values out(&result);
+  const std::string error = guarded([&]() -> std::string { return body(out); });
+  releaseInput();
+  if (!error.empty()) {
+    Values failed(&result);
+    failed.object();
+    failed.key("error").string(error);
+    failed.end();
+  }
+  return result.data();
 }
 
-template <class T>
-val numbers(const std::array<T, 3>& a) {
-  return arrayOf(a, [](T x) { return x; });
-}
-
-template <class T>
-val box(const std::array<T, 3>& min, const std::array<T, 3>& max) {
-  val out = val::object();
-  out.set("min", numbers(min));
-  out.set("max", numbers(max));
-  return out;
+// A message as the answer ("" when all went well). The result buffer keeps room for the
+// message that memory ran out.
+const uint8_t* message(const std::string& text) {
+  releaseInput();
+  try {
+    Values out(&result);
+    out.string(text);
+  } catch (const std::bad_alloc&) {
+    Values out(&result);
+    out.string("out of memory");
+  }
+  return result.data();
 }
 
 // A byte count from JavaScript: Infinity (or anything past 2^64) is every byte.
@@ -77,11 +92,12 @@ uint64_t byteCount(double n) {
   return n > 0 ? uint64_t(n) : 0;
 }
 
-// {error}: how every call that returns an object reports a failure.
-val errorObject(const std::string& message) {
-  val out = val::object();
-  out.set("error", message);
-  return out;
+template <class T>
+void box(Values& out, const std::array<T, 3>& min, const std::array<T, 3>& max) {
+  out.object();
+  out.key("min").numbers(min);
+  out.key("max").numbers(max);
+  out.end();
 }
 
 const char* chunkKindName(pw::ChunkKind kind) {
@@ -98,176 +114,135 @@ const char* chunkKindName(pw::ChunkKind kind) {
   return "unknown";
 }
 
-val chunkObject(const pw::ChunkRecord& c) {
-  val out = val::object();
-  out.set("kind", std::string(chunkKindName(c.kind)));
-  out.set("crc32", c.crc32);
-  out.set("offset", double(c.offset));
-  out.set("length", double(c.length));
-  return out;
+void chunkObject(Values& out, const pw::ChunkRecord& c) {
+  out.object();
+  out.key("kind").string(chunkKindName(c.kind));
+  out.key("crc32").number(c.crc32);
+  out.key("offset").number(double(c.offset));
+  out.key("length").number(double(c.length));
+  out.end();
+}
+
+// {offset, length} of a Draco bitstream inside `bytes`.
+void dracoRange(Values& out, const pw::BytesView& draco, const uint8_t* bytes) {
+  out.object();
+  out.key("offset").number(double(draco.data - bytes));
+  out.key("length").number(double(draco.size));
+  out.end();
 }
 
 // Stream s's record with its chunk's range and CRC (seams: the two patches they join).
-val streamObject(const pw::BundleIndex& x, uint32_t s) {
+void streamObject(Values& out, const pw::BundleIndex& x, uint32_t s) {
   const pw::StreamRecord& p = x.stream(s);
   const pw::ChunkRecord& chunk = x.chunks[p.chunk];
-  val out = val::object();
-  out.set("stream", s);
-  out.set("kind", std::string(s < x.patches.size() ? "patch" : "seam"));
-  out.set("chunk", p.chunk);
-  out.set("offset", double(chunk.offset));
-  out.set("length", double(chunk.length));
-  out.set("crc32", chunk.crc32);
-  out.set("cluster", p.cluster);
-  out.set("filter", p.filter);
-  out.set("normalShift", p.normalShift);
-  out.set("flags", p.flags);
-  out.set("complete", (p.flags & pw::kStreamComplete) != 0);
-  out.set("step", p.step);
-  out.set("box", box(p.boxMin, p.boxMax));
-  val cone = val::object();
-  cone.set("axis", numbers(p.coneAxis));
-  cone.set("cos", p.coneCos);
-  out.set("cone", cone);
-  out.set("truncation", arrayOf(p.truncation, [](const pw::TruncationRecord& t) {
-            val point = val::object();
-            point.set("bytes", t.bytes);
-            point.set("rmsError", t.rmsError);
-            point.set("maxError", t.maxError);
-            return point;
-          }));
-  if (s >= x.patches.size()) out.set("patches", arrayOf(p.patches, [](uint32_t q) { return q; }));
-  return out;
+  out.object();
+  out.key("stream").number(s);
+  out.key("kind").string(s < x.patches.size() ? "patch" : "seam");
+  out.key("chunk").number(p.chunk);
+  out.key("offset").number(double(chunk.offset));
+  out.key("length").number(double(chunk.length));
+  out.key("crc32").number(chunk.crc32);
+  out.key("cluster").number(p.cluster);
+  out.key("filter").number(p.filter);
+  out.key("normalShift").number(p.normalShift);
+  out.key("flags").number(p.flags);
+  out.key("complete").boolean((p.flags & pw::kStreamComplete) != 0);
+  out.key("step").number(p.step);
+  box(out.key("box"), p.boxMin, p.boxMax);
+  out.key("cone").object();
+  out.key("axis").numbers(p.coneAxis);
+  out.key("cos").number(p.coneCos);
+  out.end();
+  out.key("truncation").array();
+  for (const pw::TruncationRecord& t : p.truncation) {
+    out.object();
+    out.key("bytes").number(t.bytes);
+    out.key("rmsError").number(t.rmsError);
+    out.key("maxError").number(t.maxError);
+    out.end();
+  }
+  out.end();
+  if (s >= x.patches.size()) out.key("patches").numbers(p.patches);
+  out.end();
 }
 
 // The exact mesh's record (null when there is none): where it is, its precision, size and
 // error against the input; a tail's chunk range and CRC.
-val exactObject(const pw::BundleIndex& x) {
-  if (x.exact.kind == pw::ExactKind::kAbsent) return val::null();
-  val out = val::object();
-  out.set("kind", std::string(x.exact.kind == pw::ExactKind::kTail ? "tail" : "base"));
-  out.set("positionBits", x.exact.positionBits);
-  out.set("vertices", x.exact.vertices);
-  out.set("faces", x.exact.faces);
-  out.set("rms", x.exact.rms);
+void exactObject(Values& out, const pw::BundleIndex& x) {
+  if (x.exact.kind == pw::ExactKind::kAbsent) return out.null();
+  out.object();
+  out.key("kind").string(x.exact.kind == pw::ExactKind::kTail ? "tail" : "base");
+  out.key("positionBits").number(x.exact.positionBits);
+  out.key("vertices").number(x.exact.vertices);
+  out.key("faces").number(x.exact.faces);
+  out.key("rms").number(x.exact.rms);
   if (const pw::ChunkRecord* tail = x.exactTail()) {
-    out.set("chunk", uint32_t(x.chunks.size() - 1));
-    out.set("offset", double(tail->offset));
-    out.set("length", double(tail->length));
-    out.set("crc32", tail->crc32);
+    out.key("chunk").number(uint32_t(x.chunks.size() - 1));
+    out.key("offset").number(double(tail->offset));
+    out.key("length").number(double(tail->length));
+    out.key("crc32").number(tail->crc32);
   }
-  return out;
+  out.end();
 }
 
 // The index as a plain object (u64 fields as numbers: exact below 2^53).
-val indexObject(const pw::BundleIndex& x) {
-  val out = val::object();
-  out.set("versionMajor", x.versionMajor);
-  out.set("versionMinor", x.versionMinor);
-  out.set("flags", x.flags);
-  out.set("fileSize", double(x.fileSize));
-  out.set("inputVertices", x.inputVertices);
-  out.set("inputFaces", x.inputFaces);
-  out.set("baseVertices", x.baseVertices);
-  out.set("baseFaces", x.baseFaces);
-  out.set("levels", x.levels);
-  out.set("box", box(x.boxMin, x.boxMax));
-  out.set("remeshRms", x.remeshRms);
-  out.set("remeshHausdorff", x.remeshHausdorff);
-  out.set("exact", exactObject(x));
-  out.set("chunks", arrayOf(x.chunks, chunkObject));
-  val patches = val::array(), seams = val::array();
-  for (uint32_t s = 0; s < x.streamCount(); ++s)
-    (s < x.patches.size() ? patches : seams).call<void>("push", streamObject(x, s));
-  out.set("seams", seams);
-  out.set("fetchOrder", arrayOf(x.fetchOrder, [](const pw::FetchStep& f) {
-            val step = val::object();
-            step.set("stream", f.stream);
-            step.set("bytes", f.bytes);
-            return step;
-          }));
-  val partition = val::global("Uint32Array").new_(x.patchOfBaseFace.size());
-  partition.call<void>("set", val(emscripten::typed_memory_view(x.patchOfBaseFace.size(), x.patchOfBaseFace.data())));
-  out.set("patchOfBaseFace", partition);
-  val creases = val::global("Uint32Array").new_(x.creaseEdges.size());
-  creases.call<void>("set", val(emscripten::typed_memory_view(x.creaseEdges.size(), x.creaseEdges.data())));
-  out.set("creaseEdges", creases);  // base edge numbers (Hierarchy's), increasing
-  out.set("extensionTags", arrayOf(x.extensions, [](const pw::ExtensionSection& e) { return e.tag; }));
-  out.set("patches", patches);
-  return out;
+void indexObject(Values& out, const pw::BundleIndex& x) {
+  out.object();
+  out.key("versionMajor").number(x.versionMajor);
+  out.key("versionMinor").number(x.versionMinor);
+  out.key("flags").number(x.flags);
+  out.key("fileSize").number(double(x.fileSize));
+  out.key("inputVertices").number(x.inputVertices);
+  out.key("inputFaces").number(x.inputFaces);
+  out.key("baseVertices").number(x.baseVertices);
+  out.key("baseFaces").number(x.baseFaces);
+  out.key("levels").number(x.levels);
+  box(out.key("box"), x.boxMin, x.boxMax);
+  out.key("remeshRms").number(x.remeshRms);
+  out.key("remeshHausdorff").number(x.remeshHausdorff);
+  exactObject(out.key("exact"), x);
+  out.key("chunks").array();
+  for (const pw::ChunkRecord& c : x.chunks) chunkObject(out, c);
+  out.end();
+  out.key("seams").array();
+  for (uint32_t s = uint32_t(x.patches.size()); s < x.streamCount(); ++s) streamObject(out, x, s);
+  out.end();
+  out.key("fetchOrder").array();
+  for (const pw::FetchStep& f : x.fetchOrder) {
+    out.object();
+    out.key("stream").number(f.stream);
+    out.key("bytes").number(f.bytes);
+    out.end();
+  }
+  out.end();
+  out.key("patchOfBaseFace").copy(x.patchOfBaseFace);
+  out.key("creaseEdges").copy(x.creaseEdges);  // base edge numbers (Hierarchy's), increasing
+  out.key("extensionTags").array();
+  for (const pw::ExtensionSection& e : x.extensions) out.number(e.tag);
+  out.end();
+  out.key("patches").array();
+  for (uint32_t s = 0; s < x.patches.size(); ++s) streamObject(out, x, s);
+  out.end();
+  out.end();
 }
 
 // What whole-file feeding reports: the damaged streams, one note each, the bytes used.
-val reportObject(const pw::DecodeReport& report) {
-  val out = val::object();
-  out.set("damaged", arrayOf(report.damagedStreams, [](uint32_t s) { return s; }));
-  out.set("notes", arrayOf(report.notes, [](const std::string& note) { return note; }));
-  out.set("bytesUsed", double(report.bytesUsed));
-  return out;
+void reportObject(Values& out, const pw::DecodeReport& report) {
+  out.object();
+  out.key("damaged").numbers(report.damagedStreams);
+  out.key("notes").array();
+  for (const std::string& note : report.notes) out.string(note);
+  out.end();
+  out.key("bytesUsed").number(double(report.bytesUsed));
+  out.end();
 }
-
-// {size} or {error}: how many bytes header and index take, from the first bytes.
-val headerAndIndexSize(const val& bytes) {
-  const std::vector<uint8_t> data = fromTypedArray<uint8_t>(bytes);
-  auto size = pw::bundleHeaderAndIndexSize(data.data(), data.size());
-  if (!size.ok()) return errorObject(size.status().message());
-  val out = val::object();
-  out.set("size", double(*size));
-  return out;
-}
-
-// What a bundle's first bytes tell before its index is whole (pw::readBundlePrefix):
-// {needed, headerAndIndexSize, fileSize, base: {offset, length, crc32} or null} or {error}.
-val bundlePrefix(const val& bytes) {
-  const std::vector<uint8_t> data = fromTypedArray<uint8_t>(bytes);
-  auto prefix = pw::readBundlePrefix(data.data(), data.size());
-  if (!prefix.ok()) return errorObject(prefix.status().message());
-  val out = val::object();
-  out.set("needed", double(prefix->needed));
-  out.set("headerAndIndexSize", double(prefix->headerAndIndexSize));
-  out.set("fileSize", double(prefix->fileSize));
-  out.set("base", prefix->hasBase ? chunkObject(prefix->base) : val::null());
-  return out;
-}
-
-double crc32(const val& bytes) {
-  const std::vector<uint8_t> data = fromTypedArray<uint8_t>(bytes);
-  return pw::crc32(data.data(), data.size());
-}
-
-// {offset, length} of the Draco bitstream inside a base chunk's bytes, or {error}.
-val baseChunkDraco(const val& bytes) {
-  const std::vector<uint8_t> data = fromTypedArray<uint8_t>(bytes);
-  auto draco = pw::baseChunkDraco(data.data(), data.size());
-  if (!draco.ok()) return errorObject(draco.status().message());
-  val out = val::object();
-  out.set("offset", double(draco->data - data.data()));
-  out.set("length", double(draco->size));
-  return out;
-}
-
-// Bytes per stream that `budget` buys along a fetch order (Uint32Array of stream, bytes
-// pairs) over `streams` streams; `allowed` (Uint8Array, one flag a stream, or null).
-val fetchGrants(const val& order, uint32_t streams, double budget, const val& allowed) {
-  const std::vector<uint32_t> flat = fromTypedArray<uint32_t>(order);
-  std::vector<pw::FetchStep> steps(flat.size() / 2);
-  for (size_t k = 0; k < steps.size(); ++k) steps[k] = {flat[2 * k], flat[2 * k + 1]};
-  std::vector<uint8_t> flags;
-  if (!allowed.isNull() && !allowed.isUndefined()) fromTypedArray(allowed, &flags);
-  const std::vector<uint64_t> grant =
-      pw::fetchGrants(steps, streams, byteCount(budget), allowed.isNull() || allowed.isUndefined() ? nullptr : &flags);
-  return arrayOf(grant, [](uint64_t n) { return double(n); });
-}
-
-// Bytes the allocator hands out now (tests check that dispose() returns them).
-double heapInUse() { return double(mallinfo().uordblks); }
 
 class BundleDecoderHandle {
  public:
-  std::string open(const val& bytes) {
+  std::string open() {
     return guarded([&]() -> std::string {
-      fromTypedArray(bytes, &scratch_);
-      auto opened = pw::BundleDecoder::open(scratch_.data(), scratch_.size());
+      const std::vector<uint8_t>& bytes = input[0];
+      auto opened = pw::BundleDecoder::open(bytes.data(), bytes.size());
       if (!opened.ok()) return opened.status().message();
       adopt(std::move(opened).value());
       return "";
@@ -277,81 +252,73 @@ class BundleDecoderHandle {
   // A whole file in memory, or its first bytes (pw::openBundleFile): {offset, length} of
   // the base's Draco bitstream in it, or {error}. The file stays here for feedFile(),
   // once the caller has decoded the Draco bytes and set the base mesh.
-  val openFile(const val& bytes) {
-    val out = val::object();
-    const std::string error = guarded([&]() -> std::string {
-      fromTypedArray(bytes, &file_);
-      auto opened = pw::openBundleFile(file_.data(), file_.size());
-      if (!opened.ok()) return opened.status().message();
-      out.set("offset", double(opened->baseDraco.data - file_.data()));
-      out.set("length", double(opened->baseDraco.size));
-      adopt(std::move(opened->decoder));
-      return "";
-    });
-    return error.empty() ? out : errorObject(error);
+  std::string openFile(Values& out) {
+    file_.swap(input[0]);
+    auto opened = pw::openBundleFile(file_.data(), file_.size());
+    if (!opened.ok()) return opened.status().message();
+    dracoRange(out, opened->baseDraco, file_.data());
+    adopt(std::move(opened->decoder));
+    return "";
   }
 
   // Feeds every stream as far as the file opened by openFile() goes (pw::feedBundleFile):
   // {damaged, notes, bytesUsed} or {error}.
-  val feedFile() {
+  std::string feedFile(Values& out) {
+    if (!hasBase()) return "no base mesh yet";
     pw::DecodeReport report;
-    const std::string error = guarded([&]() -> std::string {
-      if (!hasBase()) return "no base mesh yet";
-      const pw::Status status = pw::feedBundleFile(&*decoder_, file_.data(), file_.size(), &report);
-      std::vector<uint8_t>().swap(file_);
-      return status.ok() ? "" : status.message();
-    });
-    return error.empty() ? reportObject(report) : errorObject(error);
+    const pw::Status status = pw::feedBundleFile(&*decoder_, file_.data(), file_.size(), &report);
+    std::vector<uint8_t>().swap(file_);
+    if (!status.ok()) return status.message();
+    reportObject(out, report);
+    return "";
   }
 
-  val index() const { return decoder_ ? indexObject(decoder_->index()) : val::null(); }
+  std::string index(Values& out) const {
+    if (!decoder_) return "no bundle is open";
+    indexObject(out, decoder_->index());
+    return "";
+  }
 
   // The base chunk's {offset, length, crc32} in the file.
-  val baseRange() const { return decoder_ ? chunkObject(decoder_->index().chunks[0]) : val::null(); }
+  std::string baseRange(Values& out) const {
+    if (!decoder_) return "no bundle is open";
+    chunkObject(out, decoder_->index().chunks[0]);
+    return "";
+  }
 
   // {offset, length} of the Draco bitstream inside the base chunk, or {error}. Checks
   // the chunk's length and CRC against the index first.
-  val checkBaseChunk(const val& bytes) {
-    val out = val::object();
-    std::string error = guarded([&]() -> std::string {
-      if (!decoder_) return "no bundle is open";
-      fromTypedArray(bytes, &scratch_);
-      const pw::ChunkRecord& chunk = decoder_->index().chunks[0];
-      if (scratch_.size() != chunk.length)
-        return "base chunk: " + std::to_string(scratch_.size()) + " bytes, the index says " +
-               std::to_string(chunk.length);
-      if (pw::crc32(scratch_.data(), scratch_.size()) != chunk.crc32) return "base chunk: CRC mismatch";
-      auto draco = pw::baseChunkDraco(scratch_.data(), scratch_.size());
-      if (!draco.ok()) return draco.status().message();
-      out.set("offset", double(draco->data - scratch_.data()));
-      out.set("length", double(draco->size));
-      return "";
-    });
-    return error.empty() ? out : errorObject(error);
+  std::string checkBaseChunk(Values& out) const {
+    if (!decoder_) return "no bundle is open";
+    const std::vector<uint8_t>& bytes = input[0];
+    const pw::ChunkRecord& chunk = decoder_->index().chunks[0];
+    if (bytes.size() != chunk.length)
+      return "base chunk: " + std::to_string(bytes.size()) + " bytes, the index says " + std::to_string(chunk.length);
+    if (pw::crc32(bytes.data(), bytes.size()) != chunk.crc32) return "base chunk: CRC mismatch";
+    auto draco = pw::baseChunkDraco(bytes.data(), bytes.size());
+    if (!draco.ok()) return draco.status().message();
+    dracoRange(out, *draco, bytes.data());
+    return "";
   }
 
   // {offset, length} of the Draco bitstream in the exact tail's chunk, or {error}: the
   // chunk's length and CRC checked against the index.
-  val checkExactChunk(const val& bytes) {
-    val out = val::object();
-    std::string error = guarded([&]() -> std::string {
-      if (!decoder_) return "no bundle is open";
-      fromTypedArray(bytes, &scratch_);
-      auto draco = pw::exactTailDraco(decoder_->index(), scratch_.data(), scratch_.size());
-      if (!draco.ok()) return draco.status().message();
-      out.set("offset", double(draco->data - scratch_.data()));
-      out.set("length", double(draco->size));
-      return "";
-    });
-    return error.empty() ? out : errorObject(error);
+  std::string checkExactChunk(Values& out) const {
+    if (!decoder_) return "no bundle is open";
+    const std::vector<uint8_t>& bytes = input[0];
+    auto draco = pw::exactTailDraco(decoder_->index(), bytes.data(), bytes.size());
+    if (!draco.ok()) return draco.status().message();
+    dracoRange(out, *draco, bytes.data());
+    return "";
   }
 
-  // The base mesh as Draco decoded it: float32 x, y, z per vertex, 3 indices per face.
-  std::string setBaseMesh(const val& positions, const val& faces) {
+  // The base mesh as Draco decoded it: float32 x, y, z per vertex (input 0), 3 indices
+  // per face (input 1).
+  std::string setBaseMesh() {
     return guarded([&]() -> std::string {
       if (!decoder_) return "no bundle is open";
-      const std::vector<float> p = fromTypedArray<float>(positions);
-      const std::vector<uint32_t> f = fromTypedArray<uint32_t>(faces);
+      const std::vector<float> p = inputAs<float>(0);
+      const std::vector<uint32_t> f = inputAs<uint32_t>(1);
       if (p.size() % 3 != 0 || f.size() % 3 != 0)
         return "base mesh: array lengths " + std::to_string(p.size()) + " and " + std::to_string(f.size()) +
                " are not multiples of 3";
@@ -371,16 +338,16 @@ class BundleDecoderHandle {
   bool hasBase() const { return decoder_ && decoder_->hasBase(); }
 
   // The streams patch `patch` needs (its own, then its seams'), as an array.
-  val streamsOfPatch(uint32_t patch) const {
-    if (!hasBase()) return val::array();
-    return arrayOf(decoder_->streamsOfPatch(patch), [](uint32_t s) { return s; });
+  std::string streamsOfPatch(Values& out, uint32_t patch) const {
+    if (!hasBase()) return out.array(), out.end(), "";
+    out.numbers(decoder_->streamsOfPatch(patch));
+    return "";
   }
 
-  std::string feedStream(uint32_t stream, const val& bytes) {
+  std::string feedStream(uint32_t stream) {
     return guarded([&]() -> std::string {
       if (!decoder_) return "no bundle is open";
-      fromTypedArray(bytes, &scratch_);
-      return decoder_->feedStream(stream, scratch_.data(), scratch_.size()).message();
+      return decoder_->feedStream(stream, input[0].data(), input[0].size()).message();
     });
   }
 
@@ -397,13 +364,13 @@ class BundleDecoderHandle {
   double streamBytesReceived(uint32_t stream) const { return decoder_ ? double(decoder_->bytesReceived(stream)) : 0; }
   bool streamFinished(uint32_t stream) const { return decoder_ && decoder_->finished(stream); }
 
-  // Synthesises the surface with a depth per patch (Int32Array; -1 or missing: the
-  // finest), stitched where neighbours differ, and fills the output arrays.
-  std::string decodePatches(const val& depths, int depth) {
+  // Synthesises the surface with a depth per patch (Int32Array in input 0; -1 or missing:
+  // the finest), stitched where neighbours differ, and fills the output arrays.
+  std::string decodePatches(int depth) {
     return guarded([&]() -> std::string {
       if (!hasBase()) return "no base mesh yet";
       pw::MeshRequest request;
-      request.patchDepth = fromTypedArray<int>(depths);
+      request.patchDepth = inputAs<int>(0);
       request.depth = depth;
       clearGeometry();
       auto decoded = decoder_->mesh(request);
@@ -423,10 +390,11 @@ class BundleDecoderHandle {
       return "";
     });
   }
+
   // Per patch, the depth its decoded details reach: 1 + the deepest level with a nonzero
   // detail among the coefficients of its streams (its own and its seams'), 0 with none.
-  val patchDetailDepths() const {
-    if (!hasBase()) return val::global("Int32Array").new_(0);
+  std::string patchDetailDepths(Values& out) const {
+    if (!hasBase()) return out.copy<int32_t>(nullptr, 0), "";
     std::vector<int32_t> depth(decoder_->index().patches.size(), 0);
     const pw::Hierarchy& h = decoder_->hierarchy();
     const pw::PatchLayout& layout = decoder_->layout();
@@ -440,28 +408,24 @@ class BundleDecoderHandle {
              layout.isSeamStream(s) ? layout.seam(s - layout.patchCount()).patch : std::array<uint32_t, 2>{s, s})
           depth[p] = std::max(depth[p], j + 1);
       }
-    val out = val::global("Int32Array").new_(depth.size());
-    out.call<void>("set", val(emscripten::typed_memory_view(depth.size(), depth.data())));
-    return out;
+    out.copy(depth);
+    return "";
   }
 
   // The ends of each non-base vertex's parent edge (2 a vertex, vertices V0 .. of the
   // finest level in order): a vertex of level j + 1 lies at the middle of edge e of level j.
-  val vertexParents() const {
-    if (!hasBase()) return val::null();
+  std::string vertexParents(Values& out) const {
+    if (!hasBase()) return out.null(), "";
     const pw::Hierarchy& h = decoder_->hierarchy();
-    val out = val::global("Uint32Array").new_(2 * (h.vertexCount(h.levels()) - h.vertexCount(0)));
     std::vector<uint32_t> ends;
-    for (int j = 0; j < h.levels(); ++j) {
-      ends.resize(2 * size_t(h.edgeCount(j)));
+    ends.reserve(2 * size_t(h.vertexCount(h.levels()) - h.vertexCount(0)));
+    for (int j = 0; j < h.levels(); ++j)
       for (uint32_t e = 0; e < h.edgeCount(j); ++e) {
-        ends[2 * e] = h.edge(j, e).vertex[0];
-        ends[2 * e + 1] = h.edge(j, e).vertex[1];
+        ends.push_back(h.edge(j, e).vertex[0]);
+        ends.push_back(h.edge(j, e).vertex[1]);
       }
-      out.call<void>("set", val(emscripten::typed_memory_view(ends.size(), ends.data())),
-                     2 * (h.vertexCount(j) - h.vertexCount(0)));
-    }
-    return out;
+    out.copy(ends);
+    return "";
   }
 
   uint32_t meshVertexCount() const { return uint32_t(mesh_.positions.size()); }
@@ -497,19 +461,18 @@ class BundleDecoderHandle {
     });
   }
 
-  // Views on module memory of the last decode(): valid until the next call that may grow it.
   int depth() const { return depth_; }
-  val positions() const { return val(emscripten::typed_memory_view(positions_.size(), positions_.data())); }
-  val positions64() const {
-    return val(emscripten::typed_memory_view(mesh_.positions.size() * 3,
-                                             reinterpret_cast<const double*>(mesh_.positions.data())));
+
+  // Views on module memory of the last decode(): valid until the next call that may grow it.
+  void surface(Values& out) const {
+    out.object();
+    out.key("positions").view(positions_.data(), positions_.size());
+    out.key("normals").view(normals_.data(), normals_.size());
+    out.key("indices").view(reinterpret_cast<const uint32_t*>(mesh_.triangles.data()), mesh_.triangles.size() * 3);
+    out.key("patchIds").view(patchIds_.data(), patchIds_.size());
+    out.key("positions64").view(reinterpret_cast<const double*>(mesh_.positions.data()), mesh_.positions.size() * 3);
+    out.end();
   }
-  val normals() const { return val(emscripten::typed_memory_view(normals_.size(), normals_.data())); }
-  val indices() const {
-    return val(emscripten::typed_memory_view(mesh_.triangles.size() * 3,
-                                             reinterpret_cast<const uint32_t*>(mesh_.triangles.data())));
-  }
-  val patchIds() const { return val(emscripten::typed_memory_view(patchIds_.size(), patchIds_.data())); }
 
  private:
   // The decoder of an opened bundle, and the patch of each base face for patchIds().
@@ -528,7 +491,6 @@ class BundleDecoderHandle {
   }
 
   std::optional<pw::BundleDecoder> decoder_;
-  std::vector<uint8_t> scratch_;         // input bytes, reused so that feeding does not churn the heap
   std::vector<uint8_t> file_;            // a whole file between openFile() and feedFile()
   std::vector<uint16_t> baseFacePatch_;  // patch ids beyond 65535 wrap in patchIds()
   pw::TriMesh mesh_;
@@ -539,9 +501,10 @@ class BundleDecoderHandle {
 
 class HierarchyHandle {
  public:
-  HierarchyHandle(uint32_t baseVertexCount, const val& faces, int levels) {
+  // Faces: uint32 indices, 3 a face, in input 0.
+  HierarchyHandle(uint32_t baseVertexCount, int levels) {
     error_ = guarded([&]() -> std::string {
-      const std::vector<uint32_t> flat = fromTypedArray<uint32_t>(faces);
+      const std::vector<uint32_t> flat = inputAs<uint32_t>(0);
       if (flat.size() % 3 != 0)
         return "face index array length " + std::to_string(flat.size()) + " is not a multiple of 3";
       if (levels >= 0 && levels <= pw::kMaxLevels && (uint64_t(flat.size() / 3) << (2 * levels)) > kMaxFinestFaces)
@@ -555,28 +518,28 @@ class HierarchyHandle {
     });
   }
 
-  std::string error() const { return error_; }
+  const std::string& error() const { return error_; }
   int levels() const { return hierarchy_.levels(); }
   uint32_t vertexCount(int j) const { return valid(j) ? hierarchy_.vertexCount(j) : 0; }
   uint32_t faceCount(int j) const { return valid(j) ? hierarchy_.faceCount(j) : 0; }
   uint32_t edgeCount(int j) const { return valid(j) ? hierarchy_.edgeCount(j) : 0; }
   // A view on module memory: valid until the next call that may grow memory.
-  val faces(int j) const {
-    if (!valid(j)) return val::null();
+  std::string faces(Values& out, int j) const {
+    if (!valid(j)) return out.null(), "";
     const auto& f = hierarchy_.faces(j);
-    return val(emscripten::typed_memory_view(f.size() * 3, reinterpret_cast<const uint32_t*>(f.data())));
+    out.view(reinterpret_cast<const uint32_t*>(f.data()), f.size() * 3);
+    return "";
   }
-  val edges(int j) const {
-    if (!valid(j)) return val::null();
+  std::string edges(Values& out, int j) const {
+    if (!valid(j)) return out.null(), "";
     std::vector<uint32_t> flat;
     flat.reserve(size_t(hierarchy_.edgeCount(j)) * 2);
     for (uint32_t e = 0; e < hierarchy_.edgeCount(j); ++e) {
       flat.push_back(hierarchy_.edge(j, e).vertex[0]);
       flat.push_back(hierarchy_.edge(j, e).vertex[1]);
     }
-    val out = val::global("Uint32Array").new_(flat.size());
-    out.call<void>("set", val(emscripten::typed_memory_view(flat.size(), flat.data())));
-    return out;
+    out.copy(flat);
+    return "";
   }
 
  private:
@@ -586,55 +549,149 @@ class HierarchyHandle {
   std::string error_;
 };
 
+using Bundle = BundleDecoderHandle;
+
 }  // namespace
 
-EMSCRIPTEN_BINDINGS(patchwave) {
-  emscripten::function("headerAndIndexSize", &headerAndIndexSize);
-  emscripten::function("bundlePrefix", &bundlePrefix);
-  emscripten::function("crc32", &crc32);
-  emscripten::function("baseChunkDraco", &baseChunkDraco);
-  emscripten::function("fetchGrants", &fetchGrants);
-  emscripten::function("heapInUse", &heapInUse);
+#define PW_EXPORT extern "C" EMSCRIPTEN_KEEPALIVE
 
-  emscripten::class_<BundleDecoderHandle>("BundleDecoder")
-      .constructor<>()
-      .function("open", &BundleDecoderHandle::open)
-      .function("openFile", &BundleDecoderHandle::openFile)
-      .function("feedFile", &BundleDecoderHandle::feedFile)
-      .function("index", &BundleDecoderHandle::index)
-      .function("baseRange", &BundleDecoderHandle::baseRange)
-      .function("checkBaseChunk", &BundleDecoderHandle::checkBaseChunk)
-      .function("checkExactChunk", &BundleDecoderHandle::checkExactChunk)
-      .function("setBaseMesh", &BundleDecoderHandle::setBaseMesh)
-      .function("hasBase", &BundleDecoderHandle::hasBase)
-      .function("streamsOfPatch", &BundleDecoderHandle::streamsOfPatch)
-      .function("decodePatches", &BundleDecoderHandle::decodePatches)
-      .function("patchDetailDepths", &BundleDecoderHandle::patchDetailDepths)
-      .function("vertexParents", &BundleDecoderHandle::vertexParents)
-      .function("meshVertexCount", &BundleDecoderHandle::meshVertexCount)
-      .function("meshFaceCount", &BundleDecoderHandle::meshFaceCount)
-      .function("feedStream", &BundleDecoderHandle::feedStream)
-      .function("finishStream", &BundleDecoderHandle::finishStream)
-      .function("dropStream", &BundleDecoderHandle::dropStream)
-      .function("streamBytesReceived", &BundleDecoderHandle::streamBytesReceived)
-      .function("streamFinished", &BundleDecoderHandle::streamFinished)
-      .function("vertexCount", &BundleDecoderHandle::vertexCount)
-      .function("faceCount", &BundleDecoderHandle::faceCount)
-      .function("decode", &BundleDecoderHandle::decode)
-      .function("depth", &BundleDecoderHandle::depth)
-      .function("positions", &BundleDecoderHandle::positions)
-      .function("positions64", &BundleDecoderHandle::positions64)
-      .function("normals", &BundleDecoderHandle::normals)
-      .function("indices", &BundleDecoderHandle::indices)
-      .function("patchIds", &BundleDecoderHandle::patchIds);
+// `size` bytes of input buffer `slot` (0 or 1) for JavaScript to fill, or null when
+// memory runs out.
+PW_EXPORT uint8_t* pw_input(int slot, uint32_t size) {
+  try {
+    input[slot].resize(size);
+    return input[slot].data();
+  } catch (const std::bad_alloc&) {
+    return nullptr;
+  }
+}
 
-  emscripten::class_<HierarchyHandle>("Hierarchy")
-      .constructor<uint32_t, const val&, int>()
-      .function("error", &HierarchyHandle::error)
-      .function("levels", &HierarchyHandle::levels)
-      .function("vertexCount", &HierarchyHandle::vertexCount)
-      .function("faceCount", &HierarchyHandle::faceCount)
-      .function("edgeCount", &HierarchyHandle::edgeCount)
-      .function("faces", &HierarchyHandle::faces)
-      .function("edges", &HierarchyHandle::edges);
+// {size} or {error}: how many bytes header and index take, from the first bytes (input 0).
+PW_EXPORT const uint8_t* pw_header_and_index_size() {
+  return answer([](Values& out) -> std::string {
+    auto size = pw::bundleHeaderAndIndexSize(input[0].data(), input[0].size());
+    if (!size.ok()) return size.status().message();
+    out.object();
+    out.key("size").number(double(*size));
+    out.end();
+    return "";
+  });
+}
+
+// What a bundle's first bytes (input 0) tell before its index is whole (pw::readBundlePrefix):
+// {needed, headerAndIndexSize, fileSize, base: {offset, length, crc32} or null} or {error}.
+PW_EXPORT const uint8_t* pw_bundle_prefix() {
+  return answer([](Values& out) -> std::string {
+    auto prefix = pw::readBundlePrefix(input[0].data(), input[0].size());
+    if (!prefix.ok()) return prefix.status().message();
+    out.object();
+    out.key("needed").number(double(prefix->needed));
+    out.key("headerAndIndexSize").number(double(prefix->headerAndIndexSize));
+    out.key("fileSize").number(double(prefix->fileSize));
+    if (prefix->hasBase)
+      chunkObject(out.key("base"), prefix->base);
+    else
+      out.key("base").null();
+    out.end();
+    return "";
+  });
+}
+
+PW_EXPORT double pw_crc32() {
+  const uint32_t crc = pw::crc32(input[0].data(), input[0].size());
+  releaseInput();
+  return crc;
+}
+
+// {offset, length} of the Draco bitstream inside a base chunk's bytes (input 0), or {error}.
+PW_EXPORT const uint8_t* pw_base_chunk_draco() {
+  return answer([](Values& out) -> std::string {
+    auto draco = pw::baseChunkDraco(input[0].data(), input[0].size());
+    if (!draco.ok()) return draco.status().message();
+    dracoRange(out, *draco, input[0].data());
+    return "";
+  });
+}
+
+// Bytes per stream that `budget` buys along a fetch order (input 0: uint32 stream, bytes
+// pairs) over `streams` streams; `allowed`: input 1 holds one flag a stream.
+PW_EXPORT const uint8_t* pw_fetch_grants(uint32_t streams, double budget, int allowed) {
+  return answer([&](Values& out) -> std::string {
+    const std::vector<uint32_t> flat = inputAs<uint32_t>(0);
+    std::vector<pw::FetchStep> steps(flat.size() / 2);
+    for (size_t k = 0; k < steps.size(); ++k) steps[k] = {flat[2 * k], flat[2 * k + 1]};
+    out.numbers(pw::fetchGrants(steps, streams, byteCount(budget), allowed ? &input[1] : nullptr));
+    return "";
+  });
+}
+
+// Bytes the allocator hands out now (tests check that dispose() returns them).
+PW_EXPORT double pw_heap_in_use() { return double(mallinfo().uordblks); }
+
+PW_EXPORT Bundle* pw_bundle_new() { return new (std::nothrow) Bundle(); }
+PW_EXPORT void pw_bundle_delete(Bundle* b) { delete b; }
+PW_EXPORT const uint8_t* pw_bundle_open(Bundle* b) { return message(b->open()); }
+PW_EXPORT const uint8_t* pw_bundle_open_file(Bundle* b) {
+  return answer([&](Values& out) { return b->openFile(out); });
+}
+PW_EXPORT const uint8_t* pw_bundle_feed_file(Bundle* b) {
+  return answer([&](Values& out) { return b->feedFile(out); });
+}
+PW_EXPORT const uint8_t* pw_bundle_index(Bundle* b) {
+  return answer([&](Values& out) { return b->index(out); });
+}
+PW_EXPORT const uint8_t* pw_bundle_base_range(Bundle* b) {
+  return answer([&](Values& out) { return b->baseRange(out); });
+}
+PW_EXPORT const uint8_t* pw_bundle_check_base_chunk(Bundle* b) {
+  return answer([&](Values& out) { return b->checkBaseChunk(out); });
+}
+PW_EXPORT const uint8_t* pw_bundle_check_exact_chunk(Bundle* b) {
+  return answer([&](Values& out) { return b->checkExactChunk(out); });
+}
+PW_EXPORT const uint8_t* pw_bundle_set_base_mesh(Bundle* b) { return message(b->setBaseMesh()); }
+PW_EXPORT int pw_bundle_has_base(Bundle* b) { return b->hasBase(); }
+PW_EXPORT const uint8_t* pw_bundle_streams_of_patch(Bundle* b, uint32_t patch) {
+  return answer([&](Values& out) { return b->streamsOfPatch(out, patch); });
+}
+PW_EXPORT const uint8_t* pw_bundle_feed_stream(Bundle* b, uint32_t s) { return message(b->feedStream(s)); }
+PW_EXPORT const uint8_t* pw_bundle_finish_stream(Bundle* b, uint32_t s) { return message(b->finishStream(s)); }
+PW_EXPORT const uint8_t* pw_bundle_drop_stream(Bundle* b, uint32_t s) { return message(b->dropStream(s)); }
+PW_EXPORT double pw_bundle_stream_bytes_received(Bundle* b, uint32_t s) { return b->streamBytesReceived(s); }
+PW_EXPORT int pw_bundle_stream_finished(Bundle* b, uint32_t s) { return b->streamFinished(s); }
+PW_EXPORT const uint8_t* pw_bundle_decode(Bundle* b, int depth) { return message(b->decode(depth)); }
+PW_EXPORT const uint8_t* pw_bundle_decode_patches(Bundle* b, int depth) { return message(b->decodePatches(depth)); }
+PW_EXPORT const uint8_t* pw_bundle_patch_detail_depths(Bundle* b) {
+  return answer([&](Values& out) { return b->patchDetailDepths(out); });
+}
+PW_EXPORT const uint8_t* pw_bundle_vertex_parents(Bundle* b) {
+  return answer([&](Values& out) { return b->vertexParents(out); });
+}
+PW_EXPORT int pw_bundle_depth(Bundle* b) { return b->depth(); }
+PW_EXPORT uint32_t pw_bundle_vertex_count(Bundle* b, int level) { return b->vertexCount(level); }
+PW_EXPORT uint32_t pw_bundle_face_count(Bundle* b, int level) { return b->faceCount(level); }
+PW_EXPORT uint32_t pw_bundle_mesh_vertex_count(Bundle* b) { return b->meshVertexCount(); }
+PW_EXPORT uint32_t pw_bundle_mesh_face_count(Bundle* b) { return b->meshFaceCount(); }
+PW_EXPORT const uint8_t* pw_bundle_surface(Bundle* b) {
+  return answer([&](Values& out) { return b->surface(out), std::string(); });
+}
+
+// A hierarchy over faces in input 0 (null when memory runs out; its error() says why
+// it failed otherwise).
+PW_EXPORT HierarchyHandle* pw_hierarchy_new(uint32_t baseVertexCount, int levels) {
+  HierarchyHandle* h = new (std::nothrow) HierarchyHandle(baseVertexCount, levels);
+  releaseInput();
+  return h;
+}
+PW_EXPORT void pw_hierarchy_delete(HierarchyHandle* h) { delete h; }
+PW_EXPORT const uint8_t* pw_hierarchy_error(HierarchyHandle* h) { return message(h->error()); }
+PW_EXPORT int pw_hierarchy_levels(HierarchyHandle* h) { return h->levels(); }
+PW_EXPORT uint32_t pw_hierarchy_vertex_count(HierarchyHandle* h, int j) { return h->vertexCount(j); }
+PW_EXPORT uint32_t pw_hierarchy_face_count(HierarchyHandle* h, int j) { return h->faceCount(j); }
+PW_EXPORT uint32_t pw_hierarchy_edge_count(HierarchyHandle* h, int j) { return h->edgeCount(j); }
+PW_EXPORT const uint8_t* pw_hierarchy_faces(HierarchyHandle* h, int j) {
+  return answer([&](Values& out) { return h->faces(out, j); });
+}
+PW_EXPORT const uint8_t* pw_hierarchy_edges(HierarchyHandle* h, int j) {
+  return answer([&](Values& out) { return h->edges(out, j); });
 }

@@ -63,9 +63,128 @@ function streamNumber(stream, count) {
   return stream;
 }
 
+// The module's C exports (wasm/bindings.cpp) behind the names index.mjs calls. Bytes go
+// in through its two input buffers; answers come back as tagged values (wasm/values.h)
+// that readValue() turns into plain objects, strings and typed arrays.
+const arrayTypes = [Uint8Array, Uint16Array, Int32Array, Uint32Array, Float32Array, Float64Array];
+const utf8 = new TextDecoder();
+
+function readValue(module, at) {
+  const { buffer } = module.HEAPU8;
+  const bytes = new Uint8Array(buffer);
+  const data = new DataView(buffer);
+  const word = () => { at += 4; return data.getUint32(at - 4, true); };
+  const text = () => { const n = word(); at += n; return utf8.decode(bytes.subarray(at - n, at)); };
+  const value = () => {
+    switch (bytes[at++]) {
+      case 0: return null;
+      case 1: return false;
+      case 2: return true;
+      case 3: at += 8; return data.getFloat64(at - 8, true);
+      case 4: return text();
+      case 5: {
+        const out = [];
+        while (bytes[at] !== 7) out.push(value());
+        at++;
+        return out;
+      }
+      case 6: {
+        const out = {};
+        while (bytes[at++] !== 7) out[text()] = value();
+        return out;
+      }
+      case 8: {
+        const Type = arrayTypes[bytes[at++]];
+        const pointer = word();
+        return new Type(buffer, pointer, word());
+      }
+      default: {  // 9: a copy
+        const Type = arrayTypes[bytes[at++]];
+        const n = word() * Type.BYTES_PER_ELEMENT;
+        at += n;
+        return new Type(bytes.slice(at - n, at).buffer);
+      }
+    }
+  };
+  return value();
+}
+
+function nativeModule(module) {
+  const put = (slot, array) => {
+    const bytes = new Uint8Array(array.buffer, array.byteOffset, array.byteLength);
+    const pointer = module._pw_input(slot, bytes.length);
+    if (!pointer && bytes.length) fail('out of memory');
+    module.HEAPU8.set(bytes, pointer);
+  };
+  const answer = (pointer) => readValue(module, pointer);
+  const made = (pointer) => pointer || fail('out of memory');
+  class BundleDecoder {
+    #p = made(module._pw_bundle_new());
+    #call(name, ...args) { return answer(module[`_pw_bundle_${name}`](this.#p, ...args)); }
+    #count(name, ...args) { return module[`_pw_bundle_${name}`](this.#p, ...args); }
+    delete() { module._pw_bundle_delete(this.#p); }
+    open(bytes) { put(0, bytes); return this.#call('open'); }
+    openFile(bytes) { put(0, bytes); return this.#call('open_file'); }
+    feedFile() { return this.#call('feed_file'); }
+    index() { return this.#call('index'); }
+    baseRange() { return this.#call('base_range'); }
+    checkBaseChunk(bytes) { put(0, bytes); return this.#call('check_base_chunk'); }
+    checkExactChunk(bytes) { put(0, bytes); return this.#call('check_exact_chunk'); }
+    setBaseMesh(positions, faces) { put(0, positions); put(1, faces); return this.#call('set_base_mesh'); }
+    hasBase() { return !!this.#count('has_base'); }
+    streamsOfPatch(patch) { return this.#call('streams_of_patch', patch); }
+    feedStream(s, bytes) { put(0, bytes); return this.#call('feed_stream', s); }
+    finishStream(s) { return this.#call('finish_stream', s); }
+    dropStream(s) { return this.#call('drop_stream', s); }
+    streamBytesReceived(s) { return this.#count('stream_bytes_received', s); }
+    streamFinished(s) { return !!this.#count('stream_finished', s); }
+    decode(depth) { return this.#call('decode', depth); }
+    decodePatches(depths, depth) { put(0, depths); return this.#call('decode_patches', depth); }
+    patchDetailDepths() { return this.#call('patch_detail_depths'); }
+    vertexParents() { return this.#call('vertex_parents'); }
+    depth() { return this.#count('depth'); }
+    vertexCount(level) { return this.#count('vertex_count', level); }
+    faceCount(level) { return this.#count('face_count', level); }
+    meshVertexCount() { return this.#count('mesh_vertex_count'); }
+    meshFaceCount() { return this.#count('mesh_face_count'); }
+    surface() { return this.#call('surface'); }
+  }
+  class Hierarchy {
+    #p;
+    constructor(baseVertexCount, faces, levels) {
+      put(0, faces);
+      this.#p = made(module._pw_hierarchy_new(baseVertexCount, levels));
+    }
+    #call(name, ...args) { return module[`_pw_hierarchy_${name}`](this.#p, ...args); }
+    delete() { this.#call('delete'); }
+    error() { return answer(this.#call('error')); }
+    levels() { return this.#call('levels'); }
+    vertexCount(level) { return this.#call('vertex_count', level); }
+    faceCount(level) { return this.#call('face_count', level); }
+    edgeCount(level) { return this.#call('edge_count', level); }
+    faces(level) { return answer(this.#call('faces', level)); }
+    edges(level) { return answer(this.#call('edges', level)); }
+  }
+  const withBytes = (name) => (bytes) => { put(0, bytes); return module[name](); };
+  return {
+    BundleDecoder, Hierarchy,
+    headerAndIndexSize: (bytes) => answer(withBytes('_pw_header_and_index_size')(bytes)),
+    bundlePrefix: (bytes) => answer(withBytes('_pw_bundle_prefix')(bytes)),
+    baseChunkDraco: (bytes) => answer(withBytes('_pw_base_chunk_draco')(bytes)),
+    crc32: withBytes('_pw_crc32'),
+    fetchGrants(order, streams, budget, flags) {
+      put(0, order);
+      if (flags) put(1, flags);
+      return result(answer(module._pw_fetch_grants(streams, budget, flags ? 1 : 0)));
+    },
+    heapInUse: () => module._pw_heap_in_use(),
+    get memoryBytes() { return module.HEAPU8.length; },
+  };
+}
+
 // The module's answer as a value: its {error} thrown as an Error.
 function result(r) {
-  check(r.error);
+  check(r?.error);
   return r;
 }
 
@@ -171,8 +290,8 @@ export class Bundle {
   constructor(pw, handle) {
     this.#pw = pw;
     this.#handle = handle;
-    this.#index = handle.index();
-    const { offset, length } = handle.baseRange();
+    this.#index = result(handle.index());
+    const { offset, length } = result(handle.baseRange());
     this.#base = { offset, length };
   }
 
@@ -196,7 +315,7 @@ export class Bundle {
     return s < this.patchCount ? this.#index.patches[s] : this.#index.seams[s - this.patchCount];
   }
   // The streams patch `patch` needs: its own, then its seams' (after setBase).
-  streamsOfPatch(patch) { return this.#live().streamsOfPatch(patchNumber(patch, this.patchCount)); }
+  streamsOfPatch(patch) { return result(this.#live().streamsOfPatch(patchNumber(patch, this.patchCount))); }
   // The byte range of the base chunk in the file: [offset, offset + length).
   get baseRange() { return { ...this.#base }; }
   get hasBase() { return this.#live().hasBase(); }
@@ -303,12 +422,12 @@ export class Bundle {
   // Per patch (Int32Array), the depth its decoded details reach so far: 1 + the deepest
   // level with a nonzero detail in its streams (its own and its seams'); 0 with none.
   // A renderer draws a patch no deeper than this until its data says more.
-  patchDetailDepths() { return this.#live().patchDetailDepths(); }
+  patchDetailDepths() { return result(this.#live().patchDetailDepths()); }
 
   // The parent edge of every vertex above the base (Uint32Array, its two ends a vertex,
   // for vertices baseVertices .. vertexCount(levels) - 1 in order): a new vertex of
   // level j + 1 starts at the middle of that edge of level j, as a geomorph needs.
-  vertexParents() { return this.#live().vertexParents(); }
+  vertexParents() { return result(this.#live().vertexParents()); }
 
   // Frees the decoder's memory. The bundle cannot be used afterwards.
   dispose() {
@@ -319,13 +438,10 @@ export class Bundle {
 
 // The arrays of the surface the module synthesised last (views on its memory).
 function surfaceOf(handle, depth, vertexCount, faceCount) {
+  const { positions, normals, indices, patchIds } = result(handle.surface());
   return {
-    depth, vertexCount, faceCount,
-    positions: handle.positions(),
-    normals: handle.normals(),
-    indices: handle.indices(),
-    patchIds: handle.patchIds(),
-    get positions64() { return handle.positions64(); },
+    depth, vertexCount, faceCount, positions, normals, indices, patchIds,
+    get positions64() { return result(handle.surface()).positions64; },
   };
 }
 
@@ -347,9 +463,9 @@ export class Hierarchy {
   faceCount(level) { return this.#handle.faceCount(level); }
   edgeCount(level) { return this.#handle.edgeCount(level); }
   // Uint32Array view on module memory (3 indices a face); copy it before the next call.
-  faces(level) { return this.#handle.faces(level); }
+  faces(level) { return result(this.#handle.faces(level)); }
   // Uint32Array of edge endpoints (2 a edge), in the implicit numbering.
-  edges(level) { return this.#handle.edges(level); }
+  edges(level) { return result(this.#handle.edges(level)); }
   dispose() {
     if (this.#handle) this.#handle.delete();
     this.#handle = null;
@@ -360,7 +476,7 @@ export class Hierarchy {
 // beside this file), draco (a Draco decoder module, or a promise of one, e.g. from
 // draco3d.createDecoderModule(); default: npm's draco3d, loaded when first needed).
 export async function loadPatchwave({ wasmBinary, draco } = {}) {
-  const module = await createPatchwaveModule({ wasmBinary: wasmBinary ?? (await wasmBytes()) });
+  const module = nativeModule(await createPatchwaveModule({ wasmBinary: wasmBinary ?? (await wasmBytes()) }));
   lastModule = module;
   let dracoPromise = null;
   // The exact tail of a file decoded whole, when its bytes are all there: the surface, or
@@ -459,7 +575,7 @@ export async function loadPatchwave({ wasmBinary, draco } = {}) {
     },
     // Bytes the module's allocator has handed out, and the size of its memory.
     heapInUse() { return module.heapInUse(); },
-    get memoryBytes() { return module.HEAP8.length; },
+    get memoryBytes() { return module.memoryBytes; },
   };
   return pw;
 }
