@@ -6,10 +6,10 @@ set_target_properties(patchwave_wasm PROPERTIES
   OUTPUT_NAME patchwave
   SUFFIX .mjs
   RUNTIME_OUTPUT_DIRECTORY ${CMAKE_CURRENT_SOURCE_DIR}/dist)
-# Exceptions stay enabled so that a failed allocation becomes a message instead of an
-# abort; Status carries every other failure to JavaScript, where index.mjs turns it into
-# an Error.
-set(PATCHWAVE_WASM_EH -fwasm-exceptions CACHE STRING "exception handling of the module")
+# Status carries every failure to JavaScript, where index.mjs turns it into an Error; a
+# failed allocation leaves by a JavaScript error from the new handler (bindings.cpp), so
+# C++ exceptions are off (they took a third of the code).
+set(PATCHWAVE_WASM_EH -fno-exceptions)
 target_compile_options(patchwave_core PRIVATE ${PATCHWAVE_WASM_EH})
 # Code that runs once a bundle (reading the index, the bindings) is compiled for size;
 # the decoding loops keep -O3 (at -Os Eigen is not inlined and decoding is 15x slower).
@@ -22,6 +22,6 @@ set_source_files_properties(${PATCHWAVE_WASM_SIZE_SOURCES} TARGET_DIRECTORY patc
 set_source_files_properties(bindings.cpp PROPERTIES COMPILE_OPTIONS ${PATCHWAVE_WASM_SIZE_OPT})
 target_compile_options(patchwave_wasm PRIVATE ${PATCHWAVE_WASM_EH} ${PATCHWAVE_WARNINGS})
 target_link_options(patchwave_wasm PRIVATE
-  ${PATCHWAVE_WASM_EH} -O3
+  ${PATCHWAVE_WASM_EH} -O3 -sMALLOC=emmalloc
   -sMODULARIZE=1 -sEXPORT_ES6=1 -sEXPORT_NAME=createPatchwaveModule
   -sENVIRONMENT=web,worker -sALLOW_MEMORY_GROWTH=1 -sFILESYSTEM=0)

@@ -30,8 +30,8 @@ namespace {
 // The decoder's size limit (decode.h) keeps a hierarchy inside 32-bit WebAssembly memory.
 constexpr uint64_t kMaxFinestFaces = pw::kMaxDecodedFaces;
 
-std::vector<uint8_t> input[2];                            // bytes from JavaScript (pw_input)
-std::vector<uint8_t> result = std::vector<uint8_t>(256);  // the last answer (values.h)
+std::vector<uint8_t> input[2];  // bytes from JavaScript (pw_input)
+std::vector<uint8_t> result;    // the last answer (values.h)
 
 // Input is consumed by the call that reads it: its memory goes back to the allocator, so
 // that heapInUse() counts what bundles hold.
@@ -47,21 +47,18 @@ std::vector<T> inputAs(int slot) {
   return out;
 }
 
-// Runs `body`, turning a failed allocation into a message (the module survives it).
-template <class F>
-std::string guarded(F&& body) {
-  try {
-    return body();
-  } catch (const std::bad_alloc&) {
-    return "out of memory";
-  }
-}
+// The module is built without C++ exceptions (a third less code). A failed allocation
+// cannot unwind C++ frames then: the new handler throws a JavaScript error instead, which
+// leaves the exported call at once, and index.mjs gives up the bundle or hierarchy it was
+// working on (its state is unknown) and reports `patchwave: out of memory`.
+EM_JS(void, pw_out_of_memory, (), { throw new Error('patchwave: out of memory'); });
+const bool kNewHandler = (std::set_new_handler(pw_out_of_memory), true);
 
 // An answer written by `body` (a Values writer), or {error} when it returns a message.
 template <class F>
 const uint8_t* answer(F&& body) {
   Values out(&result);
-  const std::string error = guarded([&]() -> std::string { return body(out); });
+  const std::string error = body(out);
   releaseInput();
   if (!error.empty()) {
     Values failed(&result);
@@ -72,17 +69,11 @@ const uint8_t* answer(F&& body) {
   return result.data();
 }
 
-// A message as the answer ("" when all went well). The result buffer keeps room for the
-// message that memory ran out.
+// A message as the answer ("" when all went well).
 const uint8_t* message(const std::string& text) {
   releaseInput();
-  try {
-    Values out(&result);
-    out.string(text);
-  } catch (const std::bad_alloc&) {
-    Values out(&result);
-    out.string("out of memory");
-  }
+  Values out(&result);
+  out.string(text);
   return result.data();
 }
 
@@ -240,13 +231,11 @@ void reportObject(Values& out, const pw::DecodeReport& report) {
 class BundleDecoderHandle {
  public:
   std::string open() {
-    return guarded([&]() -> std::string {
-      const std::vector<uint8_t>& bytes = input[0];
-      auto opened = pw::BundleDecoder::open(bytes.data(), bytes.size());
-      if (!opened.ok()) return opened.status().message();
-      adopt(std::move(opened).value());
-      return "";
-    });
+    const std::vector<uint8_t>& bytes = input[0];
+    auto opened = pw::BundleDecoder::open(bytes.data(), bytes.size());
+    if (!opened.ok()) return opened.status().message();
+    adopt(std::move(opened).value());
+    return "";
   }
 
   // A whole file in memory, or its first bytes (pw::openBundleFile): {offset, length} of
@@ -315,24 +304,22 @@ class BundleDecoderHandle {
   // The base mesh as Draco decoded it: float32 x, y, z per vertex (input 0), 3 indices
   // per face (input 1).
   std::string setBaseMesh() {
-    return guarded([&]() -> std::string {
-      if (!decoder_) return "no bundle is open";
-      const std::vector<float> p = inputAs<float>(0);
-      const std::vector<uint32_t> f = inputAs<uint32_t>(1);
-      if (p.size() % 3 != 0 || f.size() % 3 != 0)
-        return "base mesh: array lengths " + std::to_string(p.size()) + " and " + std::to_string(f.size()) +
-               " are not multiples of 3";
-      pw::TriMesh base;
-      base.positions.resize(p.size() / 3);
-      for (size_t v = 0; v < base.positions.size(); ++v)  // float to double, as native decoding does
-        base.positions[v] = pw::Vec3(p[3 * v], p[3 * v + 1], p[3 * v + 2]);
-      base.triangles.resize(f.size() / 3);
-      for (size_t t = 0; t < base.triangles.size(); ++t) base.triangles[t] = {f[3 * t], f[3 * t + 1], f[3 * t + 2]};
-      const pw::Status status = decoder_->setBaseMesh(base);
-      if (!status.ok()) return status.message();
-      clearGeometry();
-      return "";
-    });
+    if (!decoder_) return "no bundle is open";
+    const std::vector<float> p = inputAs<float>(0);
+    const std::vector<uint32_t> f = inputAs<uint32_t>(1);
+    if (p.size() % 3 != 0 || f.size() % 3 != 0)
+      return "base mesh: array lengths " + std::to_string(p.size()) + " and " + std::to_string(f.size()) +
+             " are not multiples of 3";
+    pw::TriMesh base;
+    base.positions.resize(p.size() / 3);
+    for (size_t v = 0; v < base.positions.size(); ++v)  // float to double, as native decoding does
+      base.positions[v] = pw::Vec3(p[3 * v], p[3 * v + 1], p[3 * v + 2]);
+    base.triangles.resize(f.size() / 3);
+    for (size_t t = 0; t < base.triangles.size(); ++t) base.triangles[t] = {f[3 * t], f[3 * t + 1], f[3 * t + 2]};
+    const pw::Status status = decoder_->setBaseMesh(base);
+    if (!status.ok()) return status.message();
+    clearGeometry();
+    return "";
   }
 
   bool hasBase() const { return decoder_ && decoder_->hasBase(); }
@@ -345,20 +332,16 @@ class BundleDecoderHandle {
   }
 
   std::string feedStream(uint32_t stream) {
-    return guarded([&]() -> std::string {
-      if (!decoder_) return "no bundle is open";
-      return decoder_->feedStream(stream, input[0].data(), input[0].size()).message();
-    });
+    if (!decoder_) return "no bundle is open";
+    return decoder_->feedStream(stream, input[0].data(), input[0].size()).message();
   }
 
   std::string finishStream(uint32_t stream) {
-    return guarded(
-        [&]() -> std::string { return decoder_ ? decoder_->finishStream(stream).message() : "no bundle is open"; });
+    return decoder_ ? decoder_->finishStream(stream).message() : "no bundle is open";
   }
 
   std::string dropStream(uint32_t stream) {
-    return guarded(
-        [&]() -> std::string { return decoder_ ? decoder_->dropStream(stream).message() : "no bundle is open"; });
+    return decoder_ ? decoder_->dropStream(stream).message() : "no bundle is open";
   }
 
   double streamBytesReceived(uint32_t stream) const { return decoder_ ? double(decoder_->bytesReceived(stream)) : 0; }
@@ -367,28 +350,26 @@ class BundleDecoderHandle {
   // Synthesises the surface with a depth per patch (Int32Array in input 0; -1 or missing:
   // the finest), stitched where neighbours differ, and fills the output arrays.
   std::string decodePatches(int depth) {
-    return guarded([&]() -> std::string {
-      if (!hasBase()) return "no base mesh yet";
-      pw::MeshRequest request;
-      request.patchDepth = inputAs<int>(0);
-      request.depth = depth;
-      clearGeometry();
-      auto decoded = decoder_->mesh(request);
-      if (!decoded.ok()) return decoded.status().message();
-      mesh_ = std::move(decoded->mesh);
-      depth_ = -1;
-      pw::floatPositions(mesh_.positions, &positions_);
-      pw::areaWeightedNormals(mesh_.positions, mesh_.triangles, &normals_);
-      patchIds_.assign(mesh_.positions.size(), 0);
-      std::vector<uint8_t> seen(mesh_.positions.size(), 0);
-      for (size_t f = 0; f < mesh_.triangles.size(); ++f)
-        for (const uint32_t v : mesh_.triangles[f])
-          if (!seen[v]) {
-            seen[v] = 1;
-            patchIds_[v] = uint16_t(decoded->facePatch[f]);
-          }
-      return "";
-    });
+    if (!hasBase()) return "no base mesh yet";
+    pw::MeshRequest request;
+    request.patchDepth = inputAs<int>(0);
+    request.depth = depth;
+    clearGeometry();
+    auto decoded = decoder_->mesh(request);
+    if (!decoded.ok()) return decoded.status().message();
+    mesh_ = std::move(decoded->mesh);
+    depth_ = -1;
+    pw::floatPositions(mesh_.positions, &positions_);
+    pw::areaWeightedNormals(mesh_.positions, mesh_.triangles, &normals_);
+    patchIds_.assign(mesh_.positions.size(), 0);
+    std::vector<uint8_t> seen(mesh_.positions.size(), 0);
+    for (size_t f = 0; f < mesh_.triangles.size(); ++f)
+      for (const uint32_t v : mesh_.triangles[f])
+        if (!seen[v]) {
+          seen[v] = 1;
+          patchIds_[v] = uint16_t(decoded->facePatch[f]);
+        }
+    return "";
   }
 
   // Per patch, the depth its decoded details reach: 1 + the deepest level with a nonzero
@@ -443,22 +424,20 @@ class BundleDecoderHandle {
 
   // Synthesises the surface at `depth` (-1: the finest) and fills the output arrays.
   std::string decode(int depth) {
-    return guarded([&]() -> std::string {
-      if (!hasBase()) return "no base mesh yet";
-      const int levels = decoder_->hierarchy().levels();
-      if (depth < -1 || depth > levels)
-        return "depth " + std::to_string(depth) + " out of range (0.." + std::to_string(levels) + ", or -1)";
-      if (depth < 0) depth = levels;
-      clearGeometry();
-      auto decoded = decoder_->mesh(depth);
-      if (!decoded.ok()) return decoded.status().message();
-      mesh_ = std::move(decoded).value();
-      depth_ = depth;
-      pw::floatPositions(mesh_.positions, &positions_);
-      pw::areaWeightedNormals(mesh_.positions, mesh_.triangles, &normals_);
-      pw::vertexPatchIds(mesh_.triangles, depth, baseFacePatch_, uint32_t(mesh_.positions.size()), &patchIds_);
-      return "";
-    });
+    if (!hasBase()) return "no base mesh yet";
+    const int levels = decoder_->hierarchy().levels();
+    if (depth < -1 || depth > levels)
+      return "depth " + std::to_string(depth) + " out of range (0.." + std::to_string(levels) + ", or -1)";
+    if (depth < 0) depth = levels;
+    clearGeometry();
+    auto decoded = decoder_->mesh(depth);
+    if (!decoded.ok()) return decoded.status().message();
+    mesh_ = std::move(decoded).value();
+    depth_ = depth;
+    pw::floatPositions(mesh_.positions, &positions_);
+    pw::areaWeightedNormals(mesh_.positions, mesh_.triangles, &normals_);
+    pw::vertexPatchIds(mesh_.triangles, depth, baseFacePatch_, uint32_t(mesh_.positions.size()), &patchIds_);
+    return "";
   }
 
   int depth() const { return depth_; }
@@ -502,21 +481,7 @@ class BundleDecoderHandle {
 class HierarchyHandle {
  public:
   // Faces: uint32 indices, 3 a face, in input 0.
-  HierarchyHandle(uint32_t baseVertexCount, int levels) {
-    error_ = guarded([&]() -> std::string {
-      const std::vector<uint32_t> flat = inputAs<uint32_t>(0);
-      if (flat.size() % 3 != 0)
-        return "face index array length " + std::to_string(flat.size()) + " is not a multiple of 3";
-      if (levels >= 0 && levels <= pw::kMaxLevels && (uint64_t(flat.size() / 3) << (2 * levels)) > kMaxFinestFaces)
-        return pw::tooManyDecodedFaces(uint64_t(flat.size() / 3) << (2 * levels), levels);
-      std::vector<pw::Triangle> triangles(flat.size() / 3);
-      for (size_t i = 0; i < triangles.size(); ++i) triangles[i] = {flat[3 * i], flat[3 * i + 1], flat[3 * i + 2]};
-      auto built = pw::Hierarchy::build(baseVertexCount, triangles, levels);
-      if (!built.ok()) return built.status().message();
-      hierarchy_ = std::move(built).value();
-      return "";
-    });
-  }
+  HierarchyHandle(uint32_t baseVertexCount, int levels) { error_ = build(baseVertexCount, levels); }
 
   const std::string& error() const { return error_; }
   int levels() const { return hierarchy_.levels(); }
@@ -543,6 +508,20 @@ class HierarchyHandle {
   }
 
  private:
+  std::string build(uint32_t baseVertexCount, int levels) {
+    const std::vector<uint32_t> flat = inputAs<uint32_t>(0);
+    if (flat.size() % 3 != 0)
+      return "face index array length " + std::to_string(flat.size()) + " is not a multiple of 3";
+    if (levels >= 0 && levels <= pw::kMaxLevels && (uint64_t(flat.size() / 3) << (2 * levels)) > kMaxFinestFaces)
+      return pw::tooManyDecodedFaces(uint64_t(flat.size() / 3) << (2 * levels), levels);
+    std::vector<pw::Triangle> triangles(flat.size() / 3);
+    for (size_t i = 0; i < triangles.size(); ++i) triangles[i] = {flat[3 * i], flat[3 * i + 1], flat[3 * i + 2]};
+    auto built = pw::Hierarchy::build(baseVertexCount, triangles, levels);
+    if (!built.ok()) return built.status().message();
+    hierarchy_ = std::move(built).value();
+    return "";
+  }
+
   bool valid(int j) const { return error_.empty() && j >= 0 && j <= hierarchy_.levels(); }
 
   pw::Hierarchy hierarchy_ = {};
@@ -555,15 +534,10 @@ using Bundle = BundleDecoderHandle;
 
 #define PW_EXPORT extern "C" EMSCRIPTEN_KEEPALIVE
 
-// `size` bytes of input buffer `slot` (0 or 1) for JavaScript to fill, or null when
-// memory runs out.
+// `size` bytes of input buffer `slot` (0 or 1) for JavaScript to fill.
 PW_EXPORT uint8_t* pw_input(int slot, uint32_t size) {
-  try {
-    input[slot].resize(size);
-    return input[slot].data();
-  } catch (const std::bad_alloc&) {
-    return nullptr;
-  }
+  input[slot].resize(size);
+  return input[slot].data();
 }
 
 // {size} or {error}: how many bytes header and index take, from the first bytes (input 0).
@@ -628,7 +602,7 @@ PW_EXPORT const uint8_t* pw_fetch_grants(uint32_t streams, double budget, int al
 // Bytes the allocator hands out now (tests check that dispose() returns them).
 PW_EXPORT double pw_heap_in_use() { return double(mallinfo().uordblks); }
 
-PW_EXPORT Bundle* pw_bundle_new() { return new (std::nothrow) Bundle(); }
+PW_EXPORT Bundle* pw_bundle_new() { return new Bundle(); }
 PW_EXPORT void pw_bundle_delete(Bundle* b) { delete b; }
 PW_EXPORT const uint8_t* pw_bundle_open(Bundle* b) { return message(b->open()); }
 PW_EXPORT const uint8_t* pw_bundle_open_file(Bundle* b) {
@@ -676,10 +650,9 @@ PW_EXPORT const uint8_t* pw_bundle_surface(Bundle* b) {
   return answer([&](Values& out) { return b->surface(out), std::string(); });
 }
 
-// A hierarchy over faces in input 0 (null when memory runs out; its error() says why
-// it failed otherwise).
+// A hierarchy over faces in input 0 (its error() says why it failed).
 PW_EXPORT HierarchyHandle* pw_hierarchy_new(uint32_t baseVertexCount, int levels) {
-  HierarchyHandle* h = new (std::nothrow) HierarchyHandle(baseVertexCount, levels);
+  HierarchyHandle* h = new HierarchyHandle(baseVertexCount, levels);
   releaseInput();
   return h;
 }

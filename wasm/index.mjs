@@ -112,58 +112,69 @@ function readValue(module, at) {
 function nativeModule(module) {
   const put = (slot, array) => {
     const bytes = new Uint8Array(array.buffer, array.byteOffset, array.byteLength);
-    const pointer = module._pw_input(slot, bytes.length);
-    if (!pointer && bytes.length) fail('out of memory');
-    module.HEAPU8.set(bytes, pointer);
+    module.HEAPU8.set(bytes, module._pw_input(slot, bytes.length));
   };
   const answer = (pointer) => readValue(module, pointer);
-  const made = (pointer) => pointer || fail('out of memory');
-  class BundleDecoder {
-    #p = made(module._pw_bundle_new());
-    #call(name, ...args) { return answer(module[`_pw_bundle_${name}`](this.#p, ...args)); }
-    #count(name, ...args) { return module[`_pw_bundle_${name}`](this.#p, ...args); }
-    delete() { module._pw_bundle_delete(this.#p); }
-    open(bytes) { put(0, bytes); return this.#call('open'); }
-    openFile(bytes) { put(0, bytes); return this.#call('open_file'); }
-    feedFile() { return this.#call('feed_file'); }
-    index() { return this.#call('index'); }
-    baseRange() { return this.#call('base_range'); }
-    checkBaseChunk(bytes) { put(0, bytes); return this.#call('check_base_chunk'); }
-    checkExactChunk(bytes) { put(0, bytes); return this.#call('check_exact_chunk'); }
-    setBaseMesh(positions, faces) { put(0, positions); put(1, faces); return this.#call('set_base_mesh'); }
-    hasBase() { return !!this.#count('has_base'); }
-    streamsOfPatch(patch) { return this.#call('streams_of_patch', patch); }
-    feedStream(s, bytes) { put(0, bytes); return this.#call('feed_stream', s); }
-    finishStream(s) { return this.#call('finish_stream', s); }
-    dropStream(s) { return this.#call('drop_stream', s); }
-    streamBytesReceived(s) { return this.#count('stream_bytes_received', s); }
-    streamFinished(s) { return !!this.#count('stream_finished', s); }
-    decode(depth) { return this.#call('decode', depth); }
-    decodePatches(depths, depth) { put(0, depths); return this.#call('decode_patches', depth); }
-    patchDetailDepths() { return this.#call('patch_detail_depths'); }
-    vertexParents() { return this.#call('vertex_parents'); }
-    depth() { return this.#count('depth'); }
-    vertexCount(level) { return this.#count('vertex_count', level); }
-    faceCount(level) { return this.#count('face_count', level); }
-    meshVertexCount() { return this.#count('mesh_vertex_count'); }
-    meshFaceCount() { return this.#count('mesh_face_count'); }
-    surface() { return this.#call('surface'); }
-  }
-  class Hierarchy {
+  // A call into a handle. A failed allocation leaves the call by a JavaScript error
+  // (bindings.cpp): the handle's state is unknown then, so it is given up, unfreed.
+  const handleCalls = (prefix) => class {
     #p;
+    constructor(pointer) { this.#p = pointer; }
+    native(name, ...args) {
+      if (!this.#p) fail('out of memory');
+      try {
+        return module[`_pw_${prefix}_${name}`](this.#p, ...args);
+      } catch (error) {
+        this.#p = 0;
+        throw error;
+      }
+    }
+    call(name, ...args) { return answer(this.native(name, ...args)); }
+    delete() {
+      if (this.#p) module[`_pw_${prefix}_delete`](this.#p);
+      this.#p = 0;
+    }
+  };
+  class BundleDecoder extends handleCalls('bundle') {
+    constructor() { super(module._pw_bundle_new()); }
+    open(bytes) { put(0, bytes); return this.call('open'); }
+    openFile(bytes) { put(0, bytes); return this.call('open_file'); }
+    feedFile() { return this.call('feed_file'); }
+    index() { return this.call('index'); }
+    baseRange() { return this.call('base_range'); }
+    checkBaseChunk(bytes) { put(0, bytes); return this.call('check_base_chunk'); }
+    checkExactChunk(bytes) { put(0, bytes); return this.call('check_exact_chunk'); }
+    setBaseMesh(positions, faces) { put(0, positions); put(1, faces); return this.call('set_base_mesh'); }
+    hasBase() { return !!this.native('has_base'); }
+    streamsOfPatch(patch) { return this.call('streams_of_patch', patch); }
+    feedStream(s, bytes) { put(0, bytes); return this.call('feed_stream', s); }
+    finishStream(s) { return this.call('finish_stream', s); }
+    dropStream(s) { return this.call('drop_stream', s); }
+    streamBytesReceived(s) { return this.native('stream_bytes_received', s); }
+    streamFinished(s) { return !!this.native('stream_finished', s); }
+    decode(depth) { return this.call('decode', depth); }
+    decodePatches(depths, depth) { put(0, depths); return this.call('decode_patches', depth); }
+    patchDetailDepths() { return this.call('patch_detail_depths'); }
+    vertexParents() { return this.call('vertex_parents'); }
+    depth() { return this.native('depth'); }
+    vertexCount(level) { return this.native('vertex_count', level); }
+    faceCount(level) { return this.native('face_count', level); }
+    meshVertexCount() { return this.native('mesh_vertex_count'); }
+    meshFaceCount() { return this.native('mesh_face_count'); }
+    surface() { return this.call('surface'); }
+  }
+  class Hierarchy extends handleCalls('hierarchy') {
     constructor(baseVertexCount, faces, levels) {
       put(0, faces);
-      this.#p = made(module._pw_hierarchy_new(baseVertexCount, levels));
+      super(module._pw_hierarchy_new(baseVertexCount, levels));
     }
-    #call(name, ...args) { return module[`_pw_hierarchy_${name}`](this.#p, ...args); }
-    delete() { this.#call('delete'); }
-    error() { return answer(this.#call('error')); }
-    levels() { return this.#call('levels'); }
-    vertexCount(level) { return this.#call('vertex_count', level); }
-    faceCount(level) { return this.#call('face_count', level); }
-    edgeCount(level) { return this.#call('edge_count', level); }
-    faces(level) { return answer(this.#call('faces', level)); }
-    edges(level) { return answer(this.#call('edges', level)); }
+    error() { return this.call('error'); }
+    levels() { return this.native('levels'); }
+    vertexCount(level) { return this.native('vertex_count', level); }
+    faceCount(level) { return this.native('face_count', level); }
+    edgeCount(level) { return this.native('edge_count', level); }
+    faces(level) { return this.call('faces', level); }
+    edges(level) { return this.call('edges', level); }
   }
   const withBytes = (name) => (bytes) => { put(0, bytes); return module[name](); };
   return {
