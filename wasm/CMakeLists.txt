@@ -24,4 +24,6 @@ target_compile_options(patchwave_wasm PRIVATE ${PATCHWAVE_WASM_EH} ${PATCHWAVE_W
 target_link_options(patchwave_wasm PRIVATE
   ${PATCHWAVE_WASM_EH} -O3 -sMALLOC=emmalloc
   -sMODULARIZE=1 -sEXPORT_ES6=1 -sEXPORT_NAME=createPatchwaveModule
-  -sENVIRONMENT=web,worker -sALLOW_MEMORY_GROWTH=1 -sFILESYSTEM=0)
+  -sENVIRONMENT=web,worker -sALLOW_MEMORY_GROWTH=1 -sFILESYSTEM=0
+  # index.mjs passes only the .wasm bytes: the glue reads no other Module option.
+  "-sINCOMING_MODULE_JS_API=['wasmBinary']")

@@ -1,7 +1,7 @@
 // Results of the module's exports as tagged bytes that index.mjs reads back into plain
 // JavaScript values (readValue): plain C exports and one small reader instead of embind,
-// which cost the module a third of its download. The names of the fields are written
-// here, so JavaScript knows nothing of the records' layout.
+// whose glue and invokers were an eighth of the module's download. The names of the
+// fields are written by bindings.cpp, so JavaScript knows nothing of the records' layout.
 //
 //   null false true | number: f64 | string: u32 length, UTF-8 | array: items, end |
 //   object: (string key, value)..., end | view: kind, u32 pointer, u32 count (a typed
