@@ -118,10 +118,33 @@ class RangeDecoder {
   // come) and answers whether the next decision, coded with `model` (null: a bypass bit),
   // comes out the same whatever those bytes are. A prefix of a stream so decodes about
   // as far as its bytes determine, a few decisions past what ready() allows.
-  bool readyFor(const BitModel* model);
-  // Both only after ready() or readyFor() (with the same model) returned true.
-  int decode(BitModel& model);
-  int decodeBypass();
+  bool readyFor(const BitModel* model) { return ready() || readyWithPlaceholders(model); }
+  // Both only after ready() or readyFor() (with the same model) returned true. Inline:
+  // they run once a decision, in the zerotree walk's inner loop.
+  // Mirrors RangeEncoder::encode: same bound, same model update. ready() has already
+  // shifted in the bytes this decision needs, so nothing here can run out of input.
+  int decode(BitModel& model) {
+    const uint32_t bound = (range_ >> BitModel::kBits) * model.probabilityOfZero();
+    int bit;
+    if (code_ < bound) {
+      range_ = bound;
+      bit = 0;
+    } else {
+      code_ -= bound;
+      range_ -= bound;
+      bit = 1;
+    }
+    model.update(bit);
+    return bit;
+  }
+  int decodeBypass() {
+    range_ >>= 1;
+    if (code_ >= range_) {
+      code_ -= range_;
+      return 1;
+    }
+    return 0;
+  }
 
   // A valid stream always keeps code < range; garbage soon breaks it.
   bool corrupt() const { return code_ >= range_; }
@@ -132,6 +155,9 @@ class RangeDecoder {
   static constexpr uint32_t kTop = 1u << 24;
 
   static constexpr int kMaxPlaceholders = 3;
+
+  // readyFor() once ready() said a byte is missing (before finish()).
+  bool readyWithPlaceholders(const BitModel* model);
 
   // Replaces placeholder bytes (the lowest `placeholders_` bytes of code_, shifted in as
   // zeros: every later step only shifted and subtracted, so adding a byte's value at its

@@ -2,25 +2,7 @@
 
 namespace patchwave {
 
-// Mirrors RangeEncoder::encode: same bound, same model update. ready() has already
-// shifted in the bytes this decision needs, so nothing here can run out of input.
-int RangeDecoder::decode(BitModel& model) {
-  const uint32_t bound = (range_ >> BitModel::kBits) * model.probabilityOfZero();
-  int bit;
-  if (code_ < bound) {
-    range_ = bound;
-    bit = 0;
-  } else {
-    code_ -= bound;
-    range_ -= bound;
-    bit = 1;
-  }
-  model.update(bit);
-  return bit;
-}
-
-bool RangeDecoder::readyFor(const BitModel* model) {
-  if (ready()) return true;  // always after finish(): missing bytes are zeros then
+bool RangeDecoder::readyWithPlaceholders(const BitModel* model) {
   // Out of bytes: zeros stand in for the missing ones.
   while (initLeft_ > 0 || range_ < kTop) {
     if (placeholders_ == kMaxPlaceholders) return false;
@@ -39,15 +21,6 @@ bool RangeDecoder::readyFor(const BitModel* model) {
   const uint64_t high = low + ((uint64_t(1) << (8 * placeholders_)) - 1);
   const uint64_t bound = model ? uint64_t(range_ >> BitModel::kBits) * model->probabilityOfZero() : range_ >> 1;
   return high < range_ && (low < bound) == (high < bound);
-}
-
-int RangeDecoder::decodeBypass() {
-  range_ >>= 1;
-  if (code_ >= range_) {
-    code_ -= range_;
-    return 1;
-  }
-  return 0;
 }
 
 }  // namespace patchwave

@@ -66,10 +66,14 @@ Vec3 predictFromStencil(const Hierarchy& h, int level, const OddStencil& s, cons
       used = StencilRule::kFourPoint;
     }
   } else {
+    // Only base vertices can be extraordinary: an odd vertex of any level has valence 6
+    // inside the surface and lies on its boundary otherwise, so its ring (and the mask
+    // over it) cannot change the rule. The rings of base vertices only are walked.
+    const uint32_t baseVertices = h.vertexCount(0);
     bool boundaryA = false, boundaryB = false;
     const uint32_t *ringA = nullptr, *ringB = nullptr;
-    const size_t ka = ringOf(h, level, s.a, scratch, 0, &boundaryA, &ringA);
-    const size_t kb = ringOf(h, level, s.b, scratch, 1, &boundaryB, &ringB);
+    const size_t ka = s.a < baseVertices ? ringOf(h, level, s.a, scratch, 0, &boundaryA, &ringA) : 0;
+    const size_t kb = s.b < baseVertices ? ringOf(h, level, s.b, scratch, 1, &boundaryB, &ringB) : 0;
     boundaryA |= s.creaseA;  // a crease parts the ring in two sides
     boundaryB |= s.creaseB;
     if (mask) {
