@@ -27,6 +27,7 @@
 #include <vector>
 
 #include "coding/range_coder.h"
+#include "core/default_init.h"
 #include "hierarchy/hierarchy.h"
 #include "patchwave/mesh.h"
 #include "patchwave/status.h"
@@ -192,13 +193,13 @@ struct Cursor {
 struct ComponentState {
   int topPlane = -1;  // nmax: most significant plane (-1: all zero)
   // Lists with their capacity allocated once (bounded by the tree size); *Size in use.
-  std::vector<uint32_t> lip, lis, lsp;  // lis entries: k | kTypeB for type B sets
+  UninitializedVector<uint32_t> lip, lis, lsp;  // lis entries: k | kTypeB for type B sets
   uint32_t lipSize = 0, lisSize = 0, lspSize = 0;
   uint32_t refineEnd = 0;  // LSP entries found in earlier planes (refined in this one)
   // Per coefficient: signed magnitude bits known so far (0: not significant) and the
   // plane of the lowest known bit, i.e. |q| lies in [|mag|, |mag| + 2^plane).
-  std::vector<int32_t> mag;
-  std::vector<int8_t> plane;
+  UninitializedVector<int32_t> mag;  // both zeroed by startStream
+  UninitializedVector<int8_t> plane;
 };
 
 struct State {

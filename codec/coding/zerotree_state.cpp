@@ -29,11 +29,13 @@ Status initState(std::shared_ptr<const CoefficientTree> tree, State* s) {
   for (ComponentState& cs : s->component) {
     // Each coefficient enters the LIP and the LSP at most once and each set the LIS at
     // most once as type A and once as type B: these capacities hold whatever the bits.
-    cs.lip.assign(nodes, 0);
-    cs.lsp.assign(nodes, 0);
-    cs.lis.assign(size_t(setsA) + setsB, 0);
-    cs.mag.assign(nodes, 0);
-    cs.plane.assign(nodes, 0);
+    // Left uninitialised: the walk writes list entries before it reads them, and
+    // startStream zeroes the reconstruction.
+    cs.lip.resize(nodes);
+    cs.lsp.resize(nodes);
+    cs.lis.resize(size_t(setsA) + setsB);
+    cs.mag.resize(nodes);
+    cs.plane.resize(nodes);
   }
   return Status::Ok();
 }
@@ -156,10 +158,15 @@ StatusOr<CoefficientTree> buildCoefficientTree(const Hierarchy& h, const std::ve
 void ZerotreeView::scatter(const QuantizerParams& params, std::vector<Vec3>* details) const {
   const CoefficientTree& t = *s_->tree;
   if (details->size() < t.coefficientCount) details->resize(t.coefficientCount, Vec3::Zero());
+  // dequantize() scales by 2^(level - shift) with ldexp, a library call; multiplying by
+  // that power of two is the same correctly rounded product (one rounding either way).
+  std::array<std::array<double, kMaxLevels + 1>, 3> scale{};
+  for (int c = 0; c < 3; ++c)
+    for (int j = 0; j <= kMaxLevels; ++j) scale[c][j] = std::ldexp(1.0, j - (c == 0 ? params.normalShift : 0));
   for (uint32_t i = 0; i < t.size(); ++i) {
     Vec3& out = (*details)[t.coefficient[i]];
-    for (int c = 0; c < 3; ++c)
-      out[c] = nodeSignificant(c, i) ? dequantize(nodeValue(c, i), c, t.level[i], params) : 0.0;
+    const int j = t.level[i];
+    for (int c = 0; c < 3; ++c) out[c] = nodeSignificant(c, i) ? (nodeValue(c, i) * params.step) * scale[c][j] : 0.0;
   }
 }
 

@@ -178,7 +178,13 @@ Status BundleDecoder::finishStream(uint32_t stream) {
 
 std::vector<Vec3> BundleDecoder::details() const {
   if (!decoded_) return {};
-  std::vector<Vec3> all(coefficientCount(decoded_->hierarchy), Vec3::Zero());
+  // Every coefficient belongs to one stream's tree, and scatter() writes each of its
+  // tree's: zeros are needed only when some stream has no decoder yet (Vec3() is
+  // uninitialised).
+  bool allStreams = true;
+  for (const Decoded::Stream& stream : decoded_->streams) allStreams &= stream.decoder != nullptr;
+  std::vector<Vec3> all(coefficientCount(decoded_->hierarchy));
+  if (!allStreams) std::fill(all.begin(), all.end(), Vec3::Zero());
   for (uint32_t i = 0; i < decoded_->streams.size(); ++i) {
     const Decoded::Stream& stream = decoded_->streams[i];
     if (!stream.decoder) continue;

@@ -115,18 +115,20 @@ void Hierarchy::refine(Level& coarse, Level* fine) {
   const uint32_t coarseEdges = uint32_t(coarse.edges.size());
   const uint32_t n = coarse.vertexCount;
   fine->vertexCount = n + coarseEdges;
-  fine->faces.resize(size_t(coarseFaces) * 4);
-  fine->faceEdges.resize(size_t(coarseFaces) * 4);
-
+  // Appended in order rather than resized: no zero-filling pass over the finest level.
+  fine->faces.clear();
+  fine->faces.reserve(size_t(coarseFaces) * 4);
   for (uint32_t f = 0; f < coarseFaces; ++f) {
     const Triangle& t = coarse.faces[f];
     const auto& fe = coarse.faceEdges[f];
     const uint32_t m0 = n + fe[0], m1 = n + fe[1], m2 = n + fe[2];
-    fine->faces[4 * f + 0] = {t[0], m0, m2};
-    fine->faces[4 * f + 1] = {m0, t[1], m1};
-    fine->faces[4 * f + 2] = {m2, m1, t[2]};
-    fine->faces[4 * f + 3] = {m0, m1, m2};
+    fine->faces.push_back({t[0], m0, m2});
+    fine->faces.push_back({m0, t[1], m1});
+    fine->faces.push_back({m2, m1, t[2]});
+    fine->faces.push_back({m0, m1, m2});
   }
+  fine->faceEdges.clear();
+  fine->faceEdges.reserve(size_t(coarseFaces) * 4);
 
   // A fine edge is either half s of coarse edge E (key 2E+s, s = 0 at E's vertex[0]) or
   // the interior edge of coarse face f parallel to its local edge k (key 3f+k). Scanning
@@ -156,6 +158,7 @@ void Hierarchy::refine(Level& coarse, Level* fine) {
     for (uint32_t c = 0; c < 4; ++c) {
       const uint32_t g = 4 * f + c;
       const Triangle& ft = fine->faces[g];
+      fine->faceEdges.emplace_back();  // g, filled below
       for (uint32_t l = 0; l < 3; ++l) {
         uint32_t& id = *slot[c][l];
         if (id == kNone) {

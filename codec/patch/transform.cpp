@@ -1,6 +1,7 @@
 // Analysis and synthesis with patch-local stencils (rules in patches.h). One loop serves
 // both directions, so encoder and decoder predict every vertex identically.
 #include <algorithm>
+#include <cmath>
 
 #include "patch/patches.h"
 #include "wavelet/wavelet_internal.h"
@@ -37,8 +38,32 @@ Vec3 predictAlongSeam(const SeamSegment& g, const Vec3* p) {
   return 0.5 * (x0 + x1);
 }
 
+// The local frame of an odd vertex, computed when asked for: synthesis needs none where
+// the detail is zero.
+class LazyFrame {
+ public:
+  LazyFrame(const OddStencil& stencil, const Vec3* positions) : s_(stencil), p_(positions) {}
+  Frame operator()() const { return frameFromStencil(s_, p_); }
+
+  // predicted + fromFrame(frame, 0) is `predicted` itself, bit for bit, when every
+  // component of `predicted` is finite and nonzero (adding +0 or -0 changes neither) and
+  // the frame is finite, so that each product with 0 is +0 or -0. frameFromStencil's
+  // normal is always a unit vector (or +z), and its tangent is finite when the edge b - a
+  // is finite and below 1e150 in each component.
+  bool zeroDetailKeeps(const Vec3& predicted) const {
+    const Vec3 edge = p_[s_.b] - p_[s_.a];
+    for (int c = 0; c < 3; ++c)
+      if (!(std::abs(edge[c]) < 1e150) || predicted[c] == 0 || !std::isfinite(predicted[c])) return false;
+    return true;
+  }
+
+ private:
+  const OddStencil& s_;
+  const Vec3* p_;
+};
+
 // Prediction and frame of the odd vertex of every edge of a level; `visit(e, k,
-// predicted, frame)` does the rest (analysis or synthesis).
+// predicted, frame)` does the rest (analysis or synthesis), `frame` a LazyFrame.
 //
 // With several patches, `reference` is the base subdivided by the global Butterfly with no
 // details (every decoder has the base, so every decoder has it); forEachOdd extends it one
@@ -61,7 +86,7 @@ void forEachOdd(const Hierarchy& h, const PatchLayout& layout, int j, const Vec3
     const uint32_t owner = layout.owner(k);
     OddStencil s = h.stencil(j, e);
     if (single) {
-      visit(e, k, predictFromStencil(h, j, s, p, filterOf(filters, 0), scratch, nullptr), frameFromStencil(s, p));
+      visit(e, k, predictFromStencil(h, j, s, p, filterOf(filters, 0), scratch, nullptr), LazyFrame(s, p));
       continue;
     }
     const bool seam = layout.isSeamStream(owner);
@@ -76,14 +101,14 @@ void forEachOdd(const Hierarchy& h, const PatchLayout& layout, int j, const Vec3
     // Level 0 needs base vertices only, which every decoder has: the global stencil. The
     // reference's base is the decoded base, so `own` is that prediction already.
     if (j == 0) {
-      visit(e, k, own, frameFromStencil(s, p));
+      visit(e, k, own, LazyFrame(s, p));
       continue;
     }
     if (seam) {
       while (next < segments.size() && segments[next].edge < e) ++next;
       const SeamSegment& g = segments[next];
       const Vec3 predicted = predictAlongSeam(g, p) + (global - predictAlongSeam(g, reference));
-      visit(e, k, predicted, frameFromStencil(s, reference));
+      visit(e, k, predicted, LazyFrame(s, reference));
       continue;
     }
     MaskContext context{&layout, owner};
@@ -103,7 +128,7 @@ void forEachOdd(const Hierarchy& h, const PatchLayout& layout, int j, const Vec3
     const Vec3 correction = !masked && localRule == ownRule
                                 ? Vec3::Zero()
                                 : Vec3(own - predictFromStencil(h, j, s, reference, filter, scratch, nullptr, &mask));
-    visit(e, k, local + correction, frameFromStencil(s, p));
+    visit(e, k, local + correction, LazyFrame(s, p));
   }
 }
 
@@ -111,7 +136,7 @@ void forEachOdd(const Hierarchy& h, const PatchLayout& layout, int j, const Vec3
 std::vector<Vec3> referenceStart(const Hierarchy& h, const PatchLayout& layout, const std::vector<Vec3>& positions,
                                  int depth) {
   if (layout.patchCount() == 1) return {};
-  std::vector<Vec3> reference(h.vertexCount(depth), Vec3::Zero());
+  std::vector<Vec3> reference(h.vertexCount(depth));  // Vec3() is uninitialised; forEachOdd fills it
   std::copy(positions.begin(), positions.begin() + h.vertexCount(0), reference.begin());
   return reference;
 }
@@ -128,8 +153,8 @@ std::vector<Vec3> analyzePatches(const Hierarchy& h, const PatchLayout& layout, 
   std::vector<Vec3> reference = referenceStart(h, layout, positions, L);
   for (int j = 0; j < L; ++j)
     forEachOdd(h, layout, j, p, reference.data(), filters, scratch,
-               [&](uint32_t e, uint32_t k, const Vec3& predicted, const Frame& f) {
-                 details[k] = toFrame(f, p[h.oddVertex(j, e)] - predicted);
+               [&](uint32_t e, uint32_t k, const Vec3& predicted, const LazyFrame& frame) {
+                 details[k] = toFrame(frame(), p[h.oddVertex(j, e)] - predicted);
                });
   return details;
 }
@@ -139,16 +164,24 @@ std::vector<Vec3> synthesizePatches(const Hierarchy& h, const PatchLayout& layou
                                     const std::vector<WaveletFilter>& filters, int depth) {
   const int L = h.levels();
   if (depth < 0 || depth > L) depth = L;
-  std::vector<Vec3> positions(h.vertexCount(depth), Vec3::Zero());
-  std::copy(basePositions.begin(), basePositions.begin() + std::min<size_t>(basePositions.size(), h.vertexCount(0)),
-            positions.begin());
+  // Vec3() is uninitialised: the base is copied (zeros where it is short) and every odd
+  // vertex up to `depth` is written once, so no pass zero-fills the surface first.
+  std::vector<Vec3> positions(h.vertexCount(depth));
+  const size_t given = std::min<size_t>(basePositions.size(), h.vertexCount(0));
+  std::copy(basePositions.begin(), basePositions.begin() + given, positions.begin());
+  std::fill(positions.begin() + given, positions.begin() + h.vertexCount(0), Vec3::Zero());
   PredictionScratch scratch;
   Vec3* p = positions.data();
   std::vector<Vec3> reference = referenceStart(h, layout, positions, depth);
   for (int j = 0; j < depth; ++j)
     forEachOdd(h, layout, j, p, reference.data(), filters, scratch,
-               [&](uint32_t e, uint32_t k, const Vec3& predicted, const Frame& f) {
-                 p[h.oddVertex(j, e)] = k < details.size() ? Vec3(predicted + fromFrame(f, details[k])) : predicted;
+               [&](uint32_t e, uint32_t k, const Vec3& predicted, const LazyFrame& frame) {
+                 Vec3& out = p[h.oddVertex(j, e)];
+                 const bool zero = k >= details.size() || (details[k].x() == 0 && details[k].y() == 0 && details[k].z() == 0);
+                 if (zero && (k >= details.size() || frame.zeroDetailKeeps(predicted)))
+                   out = predicted;
+                 else
+                   out = predicted + fromFrame(frame(), details[k]);
                });
   return positions;
 }

@@ -1,14 +1,20 @@
-// Decode benchmark: WebAssembly (Node) against native, in the same run, and module size.
-// Not a test file (node --test skips it): run it by hand after `bash .ci/build`.
+// Decode benchmark: WebAssembly (Node) against native and against Draco's WebAssembly
+// decoder, in the same run, and module size. Not a test file (node --test skips it): run
+// it by hand after `bash .ci/build` (and `draco_encoder`, apt package draco, for Draco).
 //
-//   node tests/node/bench_decode.mjs [--repeat N] [--rounds N] [MESH.ply ...]
+//   node tests/node/bench_decode.mjs [--repeat N] [--rounds N] [MESH ...]
 //
-// Default meshes: bunny_sgim_sr7 from ../shared/data (and a remeshed horse once the
-// native tool has a `remesh` command). Each is encoded whole by the native tool, then
-// decoded fully (header, index, Draco base, stream, synthesis of the finest level, the
-// renderer's arrays) alternately by build/tests/decode/bench_decode and by the module,
-// `rounds` times `repeat` decodes each. Targets: WebAssembly / native at most 1.5, the
-// module under 150 KB gzip.
+// Default meshes from ../shared/data: bunny_sgim_sr7 (semi-regular already) and horse
+// (remeshed by `patchwave encode`). Each is encoded whole by the native tool with the
+// defaults, then decoded fully (header, index, Draco base, streams, synthesis of the
+// finest level, the renderer's arrays, positions, normals and indices copied out) in
+// rounds that alternate build/tests/decode/bench_decode (native, in-process), the module
+// and, when draco_encoder is there, draco3d on the original mesh encoded by Draco
+// (`draco_encoder -qp 14 -cl 7`; decoded as three.js's DRACOLoader does: positions and
+// indices copied out of Draco's heap). `rounds` times `repeat` decodes each; medians.
+// Speed is in triangles a second of each decoder's own output. Targets: WebAssembly at
+// least draco3d's triangles a second, native at least twice that; WebAssembly / native
+// at most 1.5 ms for ms; the module under 150 KB gzip.
 import { execFileSync } from 'node:child_process';
 import { existsSync, readFileSync } from 'node:fs';
 import { join } from 'node:path';
@@ -26,15 +32,16 @@ const option = (name, fallback) => {
   return Number(value);
 };
 const repeat = option('--repeat', 10);
-const rounds = option('--rounds', 3);
+const rounds = option('--rounds', 5);
 const benchTool = process.env.PATCHWAVE_BENCH_DECODE ?? join(root, 'build/tests/decode/bench_decode');
 const shared = join(root, '../shared/data');
 
 console.log(`# reproduce: node tests/node/bench_decode.mjs --repeat ${repeat} --rounds ${rounds}${args.length ? ' ' + args.join(' ') : ''}`);
-console.log('#   (after bash .ci/build; native: build/bin/patchwave, build/tests/decode/bench_decode)');
+console.log('#   (after bash .ci/build; native: build/bin/patchwave, build/tests/decode/bench_decode; Draco: draco_encoder)');
 
 const median = (v) => [...v].sort((a, b) => a - b)[Math.floor(v.length / 2)];
 const kb = (n) => `${(n / 1024).toFixed(1)} KB`;
+const mtri = (faces, ms) => (faces / ms / 1000).toFixed(2);
 const dir = tempDir('patchwave-bench-');
 
 // Module size: what a page downloads for the decoder.
@@ -49,44 +56,88 @@ function sizes(files) {
 }
 const module = sizes([join(root, 'wasm/dist/patchwave.wasm'), join(root, 'wasm/dist/patchwave.mjs'), join(root, 'wasm/index.mjs')]);
 const dracoDir = join(root, 'node_modules/draco3d');
-const draco = sizes([join(dracoDir, 'draco_decoder.wasm'), join(dracoDir, 'draco_decoder_nodejs.js')]);
+const dracoSize = sizes([join(dracoDir, 'draco_decoder.wasm'), join(dracoDir, 'draco_decoder_nodejs.js')]);
 console.log(`module (patchwave.wasm + patchwave.mjs + index.mjs): ${kb(module.raw)} raw, ${kb(module.gzip)} gzip ` +
             `(target < 150 KB gzip: ${module.gzip < 150 * 1024 ? 'met' : 'NOT met'})`);
-console.log(`draco3d decoder (draco_decoder.wasm + glue), loaded beside it: ${kb(draco.raw)} raw, ${kb(draco.gzip)} gzip; ` +
-            `both: ${kb(module.raw + draco.raw)} raw, ${kb(module.gzip + draco.gzip)} gzip`);
+console.log(`draco3d decoder (draco_decoder.wasm + glue), loaded beside it: ${kb(dracoSize.raw)} raw, ${kb(dracoSize.gzip)} gzip; ` +
+            `both: ${kb(module.raw + dracoSize.raw)} raw, ${kb(module.gzip + dracoSize.gzip)} gzip`);
 
-const meshes = args.length ? args : [join(shared, 'bunny_sgim_sr7.ply')].filter(existsSync);
-if (!args.length && existsSync(join(shared, 'horse.ply'))) {
-  const help = execFileSync(nativeTool(), ['--help'], { encoding: 'utf8' });
-  if (/\bremesh\b/.test(help)) {
-    const out = join(dir, 'horse_sr.ply');
-    try {
-      execFileSync(nativeTool(), ['remesh', join(shared, 'horse.ply'), '-o', out], { stdio: 'ignore' });
-      meshes.push(out);
-    } catch (error) {
-      console.log(`horse: remesh failed (${error.message.split('\n')[0]}); skipped`);
-    }
-  } else {
-    console.log('horse: the native tool has no remesh command yet; skipped');
-  }
-}
+const meshes = args.length ? args : ['bunny_sgim_sr7.ply', 'horse.ply'].map((f) => join(shared, f)).filter(existsSync);
 if (!meshes.length) {
-  console.log(`no meshes: ${shared} is missing; pass MESH.ply arguments`);
+  console.log(`no meshes: ${shared} is missing; pass MESH arguments`);
   process.exit(0);
 }
 if (!existsSync(benchTool)) {
   console.error(`native benchmark not built: ${benchTool} (bash .ci/build native)`);
   process.exit(1);
 }
+const haveDraco = (() => {
+  try {
+    execFileSync('draco_encoder', ['--help'], { stdio: 'ignore' });
+    return true;
+  } catch (error) {
+    return error.status !== undefined && error.code !== 'ENOENT';
+  }
+})();
+if (!haveDraco) console.log('draco_encoder not found (apt package draco): no draco3d comparison');
+
+// One full decode by draco3d, as three.js's DRACOLoader does it: the mesh, then its
+// indices and positions copied out of Draco's heap.
+function dracoDecode(draco, bytes) {
+  const decoder = new draco.Decoder();
+  const mesh = new draco.Mesh();
+  try {
+    const status = decoder.DecodeArrayToMesh(bytes, bytes.byteLength, mesh);
+    if (!status.ok() || mesh.ptr === 0) throw new Error(`Draco: ${status.error_msg()}`);
+    const faces = mesh.num_faces();
+    const indexBytes = faces * 3 * 4;
+    let ptr = draco._malloc(indexBytes);
+    decoder.GetTrianglesUInt32Array(mesh, indexBytes, ptr);
+    const index = new Uint32Array(draco.HEAPF32.buffer, ptr, faces * 3).slice();
+    draco._free(ptr);
+    const attribute = decoder.GetAttribute(mesh, decoder.GetAttributeId(mesh, draco.POSITION));
+    const values = mesh.num_points() * attribute.num_components();
+    ptr = draco._malloc(values * 4);
+    decoder.GetAttributeDataArrayForAllPoints(mesh, attribute, draco.DT_FLOAT32, values * 4, ptr);
+    const position = new Float32Array(draco.HEAPF32.buffer, ptr, values).slice();
+    draco._free(ptr);
+    return { faces, index, position };
+  } finally {
+    draco.destroy(mesh);
+    draco.destroy(decoder);
+  }
+}
+
+// One full decode by the module: decodeBundle, geometry(), and the arrays a renderer
+// keeps copied out of module memory.
+async function patchwaveDecode(pw, file) {
+  const t0 = performance.now();
+  const bundle = await pw.decodeBundle(file);
+  const t1 = performance.now();
+  const g = bundle.geometry();
+  const kept = [g.positions.slice(), g.normals.slice(), g.indices.slice()];
+  const t2 = performance.now();
+  bundle.dispose();
+  return { setup: t1 - t0, geometry: t2 - t1, total: t2 - t0, faces: kept[2].length / 3 };
+}
 
 const pw = await loadPatchwave();
-await pw.draco();
+const draco = await pw.draco();
 let allMet = true;
-for (const mesh of meshes) {
+
+// Encodes `mesh` with the native tool (and Draco), checks the module against the native
+// decoder bit for bit, then runs the alternating rounds and prints the figures.
+async function benchmark(mesh) {
   const name = mesh.split('/').pop().replace(/\.[^.]+$/, '');
   const bundlePath = join(dir, `${name}.pwb`);
   execFileSync(nativeTool(), ['encode', mesh, '-o', bundlePath], { stdio: 'ignore' });
   const file = new Uint8Array(readFileSync(bundlePath));
+  let drc = null;
+  if (haveDraco && !name.includes('_sr')) {
+    const drcPath = join(dir, `${name}.drc`);
+    execFileSync('draco_encoder', ['-i', mesh, '-o', drcPath, '-qp', '14', '-cl', '7'], { stdio: 'ignore' });
+    drc = new Uint8Array(readFileSync(drcPath));
+  }
 
   // Same surface as the native decoder, bit for bit.
   const nativeObj = join(dir, `${name}.obj`);
@@ -98,37 +149,52 @@ for (const mesh of meshes) {
   check.dispose();
 
   const wasm = { total: [], setup: [], geometry: [] };
-  const native = { total: [], decode: [], geometry: [] };
-  for (let i = 0; i < 3; i++) (await pw.decodeBundle(file)).dispose();  // JIT tiers up
+  const native = { total: [], decode: [], geometry: [], phases: [] };
+  const dracoMs = [];
+  let faces = 0, dracoFaces = 0;
+  for (let i = 0; i < 3; i++) {  // JIT tiers up
+    await patchwaveDecode(pw, file);
+    if (drc) dracoDecode(draco, drc);
+  }
   for (let r = 0; r < rounds; r++) {
-    const line = execFileSync(benchTool, [bundlePath, '--repeat', String(repeat)], { encoding: 'utf8' });
-    const n = JSON.parse(line);
+    const n = JSON.parse(execFileSync(benchTool, [bundlePath, '--repeat', String(repeat)], { encoding: 'utf8' }));
     native.total.push(n.total_ms);
     native.decode.push(n.decode_ms);
     native.geometry.push(n.geometry_ms);
+    native.phases.push(n.phases_ms);
     for (let k = 0; k < repeat; k++) {
+      const w = await patchwaveDecode(pw, file);
+      for (const key of Object.keys(wasm)) wasm[key].push(w[key]);
+      faces = w.faces;
+    }
+    for (let k = 0; drc && k < repeat; k++) {
       const t0 = performance.now();
-      const bundle = await pw.decodeBundle(file);
-      const t1 = performance.now();
-      bundle.geometry();
-      const t2 = performance.now();
-      bundle.dispose();
-      wasm.setup.push(t1 - t0);
-      wasm.geometry.push(t2 - t1);
-      wasm.total.push(t2 - t0);
+      dracoFaces = dracoDecode(draco, drc).faces;
+      dracoMs.push(performance.now() - t0);
     }
   }
-  const index = pw.openBundle(file).index;
-  const vertices = expected.length / 3;
   const ratio = median(wasm.total) / median(native.total);
-  allMet &&= ratio <= 1.5 && identical;
-  console.log(`\n${name}: ${vertices} vertices, ${index.baseFaces << (2 * index.levels)} faces, ` +
-              `${index.levels} levels, bundle ${file.length} bytes; positions bit-identical to native: ${identical ? 'yes' : 'NO'}`);
-  console.log(`  native        ${median(native.total).toFixed(2)} ms a decode (median of ${rounds} runs x ${repeat}; ` +
-              `decode + synthesis ${median(native.decode).toFixed(2)}, arrays ${median(native.geometry).toFixed(2)})`);
-  console.log(`  WebAssembly   ${median(wasm.total).toFixed(2)} ms a decode (median of ${wasm.total.length}; ` +
-              `open + base + stream ${median(wasm.setup).toFixed(2)}, synthesis + arrays ${median(wasm.geometry).toFixed(2)}; ` +
-              `best ${Math.min(...wasm.total).toFixed(2)})`);
+  const phases = Object.keys(native.phases[0]).map((p) => `${p} ${median(native.phases.map((x) => x[p])).toFixed(2)}`);
+  console.log(`\n${name}: ${expected.length / 3} vertices, ${faces} faces, bundle ${file.length} bytes; ` +
+              `positions bit-identical to native: ${identical ? 'yes' : 'NO'}`);
+  console.log(`  native        ${median(native.total).toFixed(2)} ms a decode, ${mtri(faces, median(native.total))} Mtri/s ` +
+              `(median of ${rounds} runs x ${repeat}; decode + synthesis ${median(native.decode).toFixed(2)}, ` +
+              `arrays ${median(native.geometry).toFixed(2)}; by phase, ms: ${phases.join(', ')})`);
+  console.log(`  WebAssembly   ${median(wasm.total).toFixed(2)} ms a decode, ${mtri(faces, median(wasm.total))} Mtri/s ` +
+              `(median of ${wasm.total.length}; open + base + streams ${median(wasm.setup).toFixed(2)}, ` +
+              `synthesis + arrays + copies ${median(wasm.geometry).toFixed(2)}; best ${Math.min(...wasm.total).toFixed(2)})`);
   console.log(`  WebAssembly / native = ${ratio.toFixed(2)} (target <= 1.5: ${ratio <= 1.5 ? 'met' : 'NOT met'})`);
+  allMet &&= identical && ratio <= 1.5;
+  if (!drc) return;
+  const dracoRate = dracoFaces / median(dracoMs), wasmRate = faces / median(wasm.total);
+  const nativeRate = faces / median(native.total);
+  console.log(`  draco3d       ${median(dracoMs).toFixed(2)} ms a decode of the original (${dracoFaces} faces, ` +
+              `${drc.length} bytes at qp 14), ${mtri(dracoFaces, median(dracoMs))} Mtri/s (median of ${dracoMs.length})`);
+  console.log(`  triangles a second: WebAssembly / draco3d = ${(wasmRate / dracoRate).toFixed(2)} (target >= 1: ` +
+              `${wasmRate >= dracoRate ? 'met' : 'NOT met'}), native / draco3d = ${(nativeRate / dracoRate).toFixed(2)} ` +
+              `(target >= 2: ${nativeRate >= 2 * dracoRate ? 'met' : 'NOT met'})`);
+  allMet &&= wasmRate >= dracoRate && nativeRate >= 2 * dracoRate;
 }
+
+for (const mesh of meshes) await benchmark(mesh);
 process.exitCode = allMet ? 0 : 1;
