@@ -35,7 +35,10 @@ struct BitModel {
 
   uint32_t probabilityOfZero() const { return p; }
   void update(int bit) {
-    const int shift = seen < 1 ? 1 : seen < 3 ? 2 : seen < 7 ? 3 : seen < kWarm ? 4 : kShift;
+    // The shift for `seen` bits so far: 1, 2, 2, 3 x 4, 4 x 8, then kShift (a table
+    // rather than a chain of compares: this runs once a decision).
+    static constexpr uint8_t kShiftAfter[kWarm + 1] = {1, 2, 2, 3, 3, 3, 3, 4, 4, 4, 4, 4, 4, 4, 4, kShift};
+    const int shift = kShiftAfter[seen < kWarm ? seen : kWarm];
     if (seen < kWarm) ++seen;
     if (bit)
       p -= p >> shift;

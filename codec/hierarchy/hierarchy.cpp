@@ -115,17 +115,25 @@ void Hierarchy::refine(Level& coarse, Level* fine) {
   const uint32_t coarseEdges = uint32_t(coarse.edges.size());
   const uint32_t n = coarse.vertexCount;
   fine->vertexCount = n + coarseEdges;
-  // Appended in order rather than resized: no zero-filling pass over the finest level.
+  // Appended in order rather than resized (no zero-filling pass over the finest level),
+  // and written in place: a temporary assembled by 32-bit stores and copied by wider
+  // loads stalls on store forwarding.
   fine->faces.clear();
   fine->faces.reserve(size_t(coarseFaces) * 4);
+  auto appendFace = [&](uint32_t x, uint32_t y, uint32_t z) {
+    Triangle& out = fine->faces.emplace_back();
+    out[0] = x;
+    out[1] = y;
+    out[2] = z;
+  };
   for (uint32_t f = 0; f < coarseFaces; ++f) {
     const Triangle& t = coarse.faces[f];
     const auto& fe = coarse.faceEdges[f];
     const uint32_t m0 = n + fe[0], m1 = n + fe[1], m2 = n + fe[2];
-    fine->faces.push_back({t[0], m0, m2});
-    fine->faces.push_back({m0, t[1], m1});
-    fine->faces.push_back({m2, m1, t[2]});
-    fine->faces.push_back({m0, m1, m2});
+    appendFace(t[0], m0, m2);
+    appendFace(m0, t[1], m1);
+    appendFace(m2, m1, t[2]);
+    appendFace(m0, m1, m2);
   }
   fine->faceEdges.clear();
   fine->faceEdges.reserve(size_t(coarseFaces) * 4);
@@ -163,7 +171,11 @@ void Hierarchy::refine(Level& coarse, Level* fine) {
         uint32_t& id = *slot[c][l];
         if (id == kNone) {
           id = uint32_t(fine->edges.size());
-          fine->edges.push_back({{ft[l], ft[next3(l)]}, {g, kNone}});
+          Edge& edge = fine->edges.emplace_back();  // in place, as the faces above
+          edge.vertex[0] = ft[l];
+          edge.vertex[1] = ft[next3(l)];
+          edge.face[0] = g;
+          edge.face[1] = kNone;
           fine->parentEdge.push_back(parent[c][l]);
         } else {
           fine->edges[id].face[1] = g;
