@@ -198,7 +198,7 @@ struct ComponentState {
   uint32_t refineEnd = 0;  // LSP entries found in earlier planes (refined in this one)
   // Per coefficient: signed magnitude bits known so far (0: not significant) and the
   // plane of the lowest known bit, i.e. |q| lies in [|mag|, |mag| + 2^plane).
-  UninitializedVector<int32_t> mag;  // both zeroed by startStream
+  UninitializedVector<int32_t> mag;  // both zeroed by initState
   UninitializedVector<int8_t> plane;
 };
 

@@ -29,13 +29,14 @@ Status initState(std::shared_ptr<const CoefficientTree> tree, State* s) {
   for (ComponentState& cs : s->component) {
     // Each coefficient enters the LIP and the LSP at most once and each set the LIS at
     // most once as type A and once as type B: these capacities hold whatever the bits.
-    // Left uninitialised: the walk writes list entries before it reads them, and
-    // startStream zeroes the reconstruction.
+    // The lists are left uninitialised (the walk writes an entry before it reads it);
+    // the reconstruction is zeroed here, once: a view before the header has arrived
+    // (or after a bad one) reads zeros.
     cs.lip.resize(nodes);
     cs.lsp.resize(nodes);
     cs.lis.resize(size_t(setsA) + setsB);
-    cs.mag.resize(nodes);
-    cs.plane.resize(nodes);
+    cs.mag.assign(nodes, 0);
+    cs.plane.assign(nodes, 0);
   }
   return Status::Ok();
 }
@@ -57,8 +58,6 @@ void startStream(State* s, const std::array<int, 3>& planes, PassOrder order, Co
     cs.topPlane = planes[c] - 1;
     top = std::max(top, cs.topPlane);
     cs.lipSize = cs.lisSize = cs.lspSize = cs.refineEnd = 0;
-    std::fill(cs.mag.begin(), cs.mag.end(), 0);
-    std::fill(cs.plane.begin(), cs.plane.end(), 0);
     for (uint32_t r = 0; r < s->tree->rootCount; ++r) {
       cs.lip[cs.lipSize++] = r;
       if (levelOf(*s, r) + 1 < s->levels) cs.lis[cs.lisSize++] = r;

@@ -177,11 +177,13 @@ std::vector<Vec3> synthesizePatches(const Hierarchy& h, const PatchLayout& layou
     forEachOdd(h, layout, j, p, reference.data(), filters, scratch,
                [&](uint32_t e, uint32_t k, const Vec3& predicted, const LazyFrame& frame) {
                  Vec3& out = p[h.oddVertex(j, e)];
-                 const bool zero = k >= details.size() || (details[k].x() == 0 && details[k].y() == 0 && details[k].z() == 0);
-                 if (zero && (k >= details.size() || frame.zeroDetailKeeps(predicted)))
+                 if (k >= details.size()) {
                    out = predicted;
-                 else
-                   out = predicted + fromFrame(frame(), details[k]);
+                   return;
+                 }
+                 const Vec3& d = details[k];
+                 const bool zero = d.x() == 0 && d.y() == 0 && d.z() == 0;
+                 out = zero && frame.zeroDetailKeeps(predicted) ? predicted : Vec3(predicted + fromFrame(frame(), d));
                });
   return positions;
 }

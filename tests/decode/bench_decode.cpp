@@ -21,8 +21,8 @@
 #include <string>
 #include <vector>
 
-#include "geometry.h"
 #include "coding/draco_base.h"
+#include "geometry.h"
 #include "patchwave/decode.h"
 #include "patchwave/encode.h"
 #include "patchwave/io.h"
