@@ -101,6 +101,12 @@ class RangeDecoder {
   // Makes the next decision decodable: shifts in the bytes it needs. False when a byte
   // has not arrived (state stays consistent; call again after setInput).
   bool ready() {
+    // Most decisions need no byte: tested inline, the refill is out of line.
+    if (placeholders_ == 0 && initLeft_ == 0 && range_ >= kTop) return true;
+    return refill();
+  }
+  // ready() when a byte may be needed.
+  bool refill() {
     if (!fillPlaceholders()) return false;
     while (initLeft_ > 0) {
       int b;

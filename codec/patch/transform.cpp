@@ -81,6 +81,7 @@ void forEachOdd(const Hierarchy& h, const PatchLayout& layout, int j, const Vec3
   const bool single = layout.patchCount() == 1;
   const uint32_t oddBase = h.vertexCount(j);
   size_t next = 0;
+  scratch.cacheBaseRings(h, j);
   for (uint32_t e = 0; e < h.edgeCount(j); ++e) {
     const uint32_t k = offset + e;
     const uint32_t owner = layout.owner(k);

@@ -7,20 +7,6 @@ namespace patchwave {
 namespace wavelet_detail {
 namespace {
 
-// One-ring of v into scratch buffer `which`; returns the valence.
-size_t ringOf(const Hierarchy& h, int level, uint32_t v, PredictionScratch& scratch, int which, bool* boundary,
-              const uint32_t** ring) {
-  constexpr size_t kTypical = 32;
-  uint32_t* out = scratch.ring(which, kTypical);
-  size_t n = h.oneRing(level, v, out, kTypical, boundary);
-  if (n > kTypical) {
-    out = scratch.ring(which, n);
-    n = h.oneRing(level, v, out, n, boundary);
-  }
-  *ring = out;
-  return n;
-}
-
 bool isExtraordinary(size_t valence, bool boundary) { return !boundary && valence >= 3 && valence != 6; }
 
 // 3/4 v + sum_j s_j e_j with the ring rotated to start at the other endpoint `w`.
@@ -68,12 +54,13 @@ Vec3 predictFromStencil(const Hierarchy& h, int level, const OddStencil& s, cons
   } else {
     // Only base vertices can be extraordinary: an odd vertex of any level has valence 6
     // inside the surface and lies on its boundary otherwise, so its ring (and the mask
-    // over it) cannot change the rule. The rings of base vertices only are walked.
+    // over it) cannot change the rule. The rings of base vertices only are walked, once a level
+    // (PredictionScratch::baseRing).
     const uint32_t baseVertices = h.vertexCount(0);
     bool boundaryA = false, boundaryB = false;
     const uint32_t *ringA = nullptr, *ringB = nullptr;
-    const size_t ka = s.a < baseVertices ? ringOf(h, level, s.a, scratch, 0, &boundaryA, &ringA) : 0;
-    const size_t kb = s.b < baseVertices ? ringOf(h, level, s.b, scratch, 1, &boundaryB, &ringB) : 0;
+    const size_t ka = s.a < baseVertices ? scratch.baseRing(h, level, s.a, 0, &ringA, &boundaryA) : 0;
+    const size_t kb = s.b < baseVertices ? scratch.baseRing(h, level, s.b, 1, &ringB, &boundaryB) : 0;
     boundaryA |= s.creaseA;  // a crease parts the ring in two sides
     boundaryB |= s.creaseB;
     if (mask) {

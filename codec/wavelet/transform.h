@@ -62,11 +62,26 @@ class PredictionScratch {
   uint32_t* ring(int which, size_t n);
   // Modified-Butterfly weights s_0 .. s_{k-1} for valence k >= 3, computed once.
   const double* butterflyWeights(size_t valence);
+  // Caches the rings of base vertices at one level of one hierarchy (every edge at a base
+  // vertex asks for its ring), until the next call; for loops that predict a whole level.
+  void cacheBaseRings(const Hierarchy& hierarchy, int level);
+  // The one-ring of base vertex v (v < vertexCount(0)) at a level: from the cache when it
+  // holds that level (walked once there), else walked into ring(which). Returns the
+  // valence; *out stays valid until the next cacheBaseRings or use of ring(which).
+  size_t baseRing(const Hierarchy& hierarchy, int level, uint32_t v, int which, const uint32_t** out, bool* boundary);
 
  private:
   std::vector<uint32_t> ring_[2];
   std::vector<double> weights_;  // valence k at offset k (k - 1) / 2
   std::vector<uint8_t> haveWeights_;
+  // The cache: the level (of which hierarchy) it holds, per base vertex the start
+  // of its ring in rings_ (kNone: not walked yet), its valence and boundary flag.
+  const Hierarchy* ringHierarchy_ = nullptr;
+  int ringLevel_ = -1;
+  std::vector<uint32_t> ringStart_, ringValence_;
+  std::vector<uint8_t> ringBoundary_;
+  std::vector<uint32_t> rings_;  // capacity for every base ring: pointers into it stay valid
+  size_t walkRing(const Hierarchy& hierarchy, int level, uint32_t v, int which, const uint32_t** out, bool* boundary);
 };
 
 // cos(2 pi numerator / denominator), denominator in 1 .. 2^40, from +, -, *, / only, so
