@@ -15,7 +15,7 @@
 // Speed is in triangles a second of each decoder's own output. Targets: WebAssembly at
 // least draco3d's triangles a second, native at least twice that; WebAssembly / native
 // at most 1.5 ms for ms; the module under 150 KB gzip.
-import { execFileSync } from 'node:child_process';
+import { execFileSync, spawn } from 'node:child_process';
 import { existsSync, readFileSync } from 'node:fs';
 import { join } from 'node:path';
 import { fileURLToPath } from 'node:url';
@@ -121,28 +121,54 @@ async function patchwaveDecode(pw, file) {
   return { setup: t1 - t0, geometry: t2 - t1, total: t2 - t0, faces: kept[2].length / 3 };
 }
 
-const pw = await loadPatchwave();
-const draco = await pw.draco();
-let allMet = true;
+// The native rounds run in bench_decode processes started by a small shell started
+// first: a process that forks keeps write-protected (and split huge) pages afterwards,
+// which slowed this process's WebAssembly decodes by up to 2x once its memory had grown.
+const runner = spawn('sh', ['-c', 'while read -r bundle n; do "$0" "$bundle" --repeat "$n" || echo "{}"; done', benchTool],
+                     { stdio: ['pipe', 'pipe', 'inherit'] });
+runner.stdout.setEncoding('utf8');
+let runnerOutput = '';
+let runnerWaiting = null;
+runner.stdout.on('data', (text) => {
+  runnerOutput += text;
+  const end = runnerOutput.indexOf('\n');
+  if (end < 0 || !runnerWaiting) return;
+  const line = runnerOutput.slice(0, end);
+  runnerOutput = runnerOutput.slice(end + 1);
+  const resolve = runnerWaiting;
+  runnerWaiting = null;
+  resolve(JSON.parse(line));
+});
+const nativeRound = (bundlePath) => new Promise((resolve) => {
+  runnerWaiting = resolve;
+  runner.stdin.write(`${bundlePath} ${repeat}\n`);
+});
 
-// Encodes `mesh` with the native tool (and Draco), checks the module against the native
-// decoder bit for bit, then runs the alternating rounds and prints the figures.
-async function benchmark(mesh) {
+// Encodes `mesh` with the native tool (and Draco) and decodes it natively, before the
+// module is loaded (see the runner).
+function prepare(mesh) {
   const name = mesh.split('/').pop().replace(/\.[^.]+$/, '');
   const bundlePath = join(dir, `${name}.pwb`);
   execFileSync(nativeTool(), ['encode', mesh, '-o', bundlePath], { stdio: 'ignore' });
-  const file = new Uint8Array(readFileSync(bundlePath));
   let drc = null;
   if (haveDraco && !name.includes('_sr')) {
     const drcPath = join(dir, `${name}.drc`);
     execFileSync('draco_encoder', ['-i', mesh, '-o', drcPath, '-qp', '14', '-cl', '7'], { stdio: 'ignore' });
     drc = new Uint8Array(readFileSync(drcPath));
   }
-
-  // Same surface as the native decoder, bit for bit.
   const nativeObj = join(dir, `${name}.obj`);
   execFileSync(nativeTool(), ['decode', bundlePath, '-o', nativeObj], { stdio: 'ignore' });
-  const expected = readObj(nativeObj).positions;
+  return { name, bundlePath, file: new Uint8Array(readFileSync(bundlePath)), drc, expected: readObj(nativeObj).positions };
+}
+const prepared = meshes.map(prepare);
+
+const pw = await loadPatchwave();
+const draco = await pw.draco();
+let allMet = true;
+
+// Checks the module against the native decoder bit for bit, then runs the alternating
+// rounds and prints the figures.
+async function benchmark({ name, bundlePath, file, drc, expected }) {
   const check = await pw.decodeBundle(file);
   const got = check.geometry().positions64;
   const identical = got.length === expected.length && got.every((x, i) => x === expected[i]);
@@ -157,7 +183,7 @@ async function benchmark(mesh) {
     if (drc) dracoDecode(draco, drc);
   }
   for (let r = 0; r < rounds; r++) {
-    const n = JSON.parse(execFileSync(benchTool, [bundlePath, '--repeat', String(repeat)], { encoding: 'utf8' }));
+    const n = await nativeRound(bundlePath);
     native.total.push(n.total_ms);
     native.decode.push(n.decode_ms);
     native.geometry.push(n.geometry_ms);
@@ -196,5 +222,6 @@ async function benchmark(mesh) {
   allMet &&= wasmRate >= dracoRate && nativeRate >= 2 * dracoRate;
 }
 
-for (const mesh of meshes) await benchmark(mesh);
+for (const mesh of prepared) await benchmark(mesh);
+runner.stdin.end();
 process.exitCode = allMet ? 0 : 1;
