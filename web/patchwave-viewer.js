@@ -479,7 +479,7 @@ export class PatchwaveViewerElement extends HTMLElement {
     this.hud.textContent =
       `bytes      ${kb(s.bytesLoaded)} / ${kb(s.fileSize)} KiB\n` +
       `bits/vert  ${s.bitsPerVertex.toFixed(2)}\n` +
-      `triangles  ${s.faces.toLocaleString('en')}  (depth ${Math.max(0, s.depth)}/${s.levels})\n` +
+      `triangles  ${grouped(s.faces)}  (depth ${Math.max(0, s.depth)}/${s.levels})\n` +
       `surface    ${surface}\n` +
       `decode     ${s.decodeMs.toFixed(1)} ms (total ${s.decodeMsTotal.toFixed(0)} ms)\n` +
       `fps        ${fps.toFixed(0)}${fps ? '' : ' (idle)'}\n` +
@@ -487,6 +487,12 @@ export class PatchwaveViewerElement extends HTMLElement {
       `roi        ${roi}`;
     this.bar.style.width = `${s.fileSize ? Math.min(100, (100 * s.bytesLoaded) / s.fileSize) : 0}%`;
   }
+}
+
+// 242,176: thousands grouped by hand, since the first toLocaleString of a page loads the
+// locale data (55 ms in the horse's first frame, measured).
+function grouped(n) {
+  return String(n).replace(/\B(?=(\d{3})+(?!\d))/g, ',');
 }
 
 function isSoftwareGL() {
