@@ -260,8 +260,11 @@ export class PatchwaveViewerElement extends HTMLElement {
     });
     this.model = model;
     for (const type of ['change', 'geometry', 'progress', 'streamerror']) model.addEventListener(type, () => this.invalidate());
-    // Compile the shader while the first bytes load, not at the first frame that draws it.
-    this.renderer.compileAsync?.(model, this.camera, this.scene).catch(() => {});
+    // Compile the shader while the first bytes load, not at the first frame that draws it,
+    // in a task of its own (three.js builds the programs at once: 40 ms with a software GL).
+    setTimeout(() => {
+      if (this.model === model) this.renderer?.compileAsync?.(model, this.camera, this.scene).catch(() => {});
+    });
     model.setPatchColors(this.toggles.colors.checked);
     model.material.wireframe = this.toggles.wireframe.checked;
     model.addEventListener('bounds', ({ box }) => {

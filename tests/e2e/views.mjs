@@ -108,22 +108,33 @@ export async function modelFigures(page) {
 // RunTask of the renderer's main thread between the model's start and its first idle
 // (performance marks 'patchwave:start' and 'patchwave:idle'), its wall time and its CPU
 // time (the CPU time does not count the time the thread waited for a core: on a busy
-// machine the wall time of any task grows). {longestMs, longestCpuMs, tasks}.
+// machine the wall time of any task grows). Also the longest CPU time of a callback into
+// the viewer's own files (worker messages, fetches, observers, the morph's frames; the
+// render loop's frame, which holds three.js's draw, is timed in the page instead).
+// {longestMs, longestCpuMs, tasks, ownCpuMs, ownCall}.
+// The viewer's own scripts, as the site serves them: every script but three.js and Draco.
+const ownScript = (url) => /\.m?js$/.test(url) && !/three|draco|node_modules/.test(url);
 export async function tracedTasks(browser, page, run) {
   await browser.startTracing(page, { categories: ['devtools.timeline', 'blink.user_timing', 'toplevel'] });
   await run();
   const events = JSON.parse((await browser.stopTracing()).toString()).traceEvents;
   const main = events.find((e) => e.name === 'thread_name' && e.args?.name === 'CrRendererMain' &&
     events.some((m) => m.pid === e.pid && m.name === 'patchwave:start'));
-  if (!main) return { longestMs: 0, longestCpuMs: 0, tasks: 0 };
+  if (!main) return { longestMs: 0, longestCpuMs: 0, tasks: 0, ownCpuMs: 0, ownCall: '' };
   const at = (name) => events.find((e) => e.pid === main.pid && e.name === name)?.ts;
   const start = at('patchwave:start'), end = at('patchwave:idle') ?? Infinity;
   const tasks = events.filter((e) => e.pid === main.pid && e.tid === main.tid && (e.name === 'RunTask' || e.name === 'ThreadControllerImpl::RunTask') && e.ph === 'X' &&
     e.ts + e.dur >= start && e.ts <= end);
+  const own = events.filter((e) => e.pid === main.pid && e.tid === main.tid && e.name === 'FunctionCall' && e.ph === 'X' &&
+    ownScript(e.args?.data?.url ?? '') && e.ts + e.dur >= start && e.ts <= end)
+    .sort((a, b) => (b.tdur ?? b.dur) - (a.tdur ?? a.dur));
+  const top = own[0]?.args.data;
   return {
     longestMs: Math.max(0, ...tasks.map((e) => e.dur / 1000)),
     longestCpuMs: Math.max(0, ...tasks.map((e) => (e.tdur ?? e.dur) / 1000)),
     tasks: tasks.length,
+    ownCpuMs: own.length ? (own[0].tdur ?? own[0].dur) / 1000 : 0,
+    ownCall: top ? `${top.functionName || '(anonymous)'} ${top.url.split('/').pop()}:${top.lineNumber}` : '',
   };
 }
 

@@ -39,7 +39,8 @@ try {
       `${(100 * difference.share).toFixed(2)} % of ${difference.model} pixels differ; first render after ${f.firstRenderBytes} B ` +
       `(${kb(f.firstRenderBytes)} KiB), ${f.firstFaces} triangles; ${f.faces} at idle, ${full.figures.faces} at full detail; ` +
       `longest handler ${f.longestHandlerMs.toFixed(1)} ms (${handlers(f.handlers)}); longest task while streaming ` +
-      `${idle.tasks.longestMs.toFixed(1)} ms, ${idle.tasks.longestCpuMs.toFixed(1)} ms of CPU (of ${idle.tasks.tasks} tasks)`);
+      `${idle.tasks.longestMs.toFixed(1)} ms, ${idle.tasks.longestCpuMs.toFixed(1)} ms of CPU (of ${idle.tasks.tasks} tasks); ` +
+      `longest own callback ${idle.tasks.ownCpuMs.toFixed(1)} ms of CPU (${idle.tasks.ownCall})`);
     for (const p of pages) await p.close();
   }
 } finally {
