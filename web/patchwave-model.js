@@ -414,7 +414,8 @@ export class PatchwaveModel extends Mesh {
     g.boundingBox = old.boundingBox;
     g.boundingSphere = old.boundingSphere;
     this.geometry = g;
-    old.dispose();
+    // The old buffers go in a task of their own: deleting them waits on the GL.
+    setTimeout(() => old.dispose());
     this.capacity = { ...c };
   }
 
