@@ -42,7 +42,11 @@ async function serve(options) {
 const bundleRequests = (log, name) => log.filter((l) => l.url.startsWith(`/models/${name}`));
 
 test('renders the sample, refines as chunks arrive, over 206 range responses', async () => {
-  const { url, log } = await serve({ delayMs: 20 });
+  // 60 ms a response: the sample's 16 KB come in about 15 requests, and at 20 ms they all
+  // arrived within the first surface's morph, so no surface between the base and the
+  // finest showed (2 runs in 4).
+  const delayMs = 60;
+  const { url, log } = await serve({ delayMs });
   const page = await newPage(browser);
   await page.goto(`${url}?threshold=0&src=models/sample.pwb`);
   await waitFor(page, () => document.querySelector('patchwave-viewer')?.model?.stats.fullDetailMs > 0);
@@ -85,7 +89,7 @@ test('renders the sample, refines as chunks arrive, over 206 range responses', a
     `(${during.length} tasks over 50 ms while streaming; ${info.patches.length} patches, ${(info.seams ?? []).length} seams, ` +
     `${s.culled.length} streams culled (${culledBytes} bytes not fetched); the viewer's own longest handler ` +
     `${s.longestScriptMs.toFixed(1)} ms, longest render call ${s.longestRenderMs.toFixed(1)} ms: the rest is Chromium ` +
-    `waiting for its software GL at frame commits); server delay 20 ms a bundle response`);
+    `waiting for its software GL at frame commits); server delay ${delayMs} ms a bundle response`);
   // The first render needs the header, index and base only: what the first request (the
   // index guess) or one more of at least minRequest bytes brings.
   const base = info.chunks.find((c) => c.kind === 'base');
