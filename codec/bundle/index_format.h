@@ -9,6 +9,7 @@
 #include <utility>
 
 #include "coding/range_coder.h"
+#include "core/constants.h"
 #include "patchwave/bundle.h"
 #include "patchwave/status.h"
 
@@ -27,7 +28,6 @@ inline constexpr uint8_t kUnclassified = 3;
 // Box codes: 1/255 of the mesh box per axis; cone half-angle codes: pi/255.
 inline constexpr int kBoxSteps = 255;
 inline constexpr int kAngleSteps = 255;
-inline constexpr double kPi = 3.14159265358979323846;
 
 // Error codes: 0 is 0, code c >= 1 is (32 + m) 2^(e - 69) with e = (c - 1) >> 5 and
 // m = (c - 1) & 31: a float of 6 significant bits from 2^-64 up to about 2^64.

@@ -5,6 +5,7 @@
 #include <limits>
 
 #include "core/byte_io.h"
+#include "core/constants.h"
 #include "core/crc32.h"
 #include "encode/stages.h"
 #include "wavelet/transform.h"
@@ -53,7 +54,7 @@ void describeFaces(const std::vector<Vec3>& p, const std::vector<Triangle>& face
     for (int a = 0; a < 3; ++a) r->coneAxis[a] = float(axis[a]);
     // 2e-4 rad wider than the normals need: more than the index's rounding slack.
     const double angle = std::acos(std::clamp(c, -1.0, 1.0)) + 2e-4;
-    r->coneCos = angle >= M_PI ? -1.0f : float(std::max(-1.0, std::cos(angle) - 1e-7));
+    r->coneCos = angle >= kPi ? -1.0f : float(std::max(-1.0, std::cos(angle) - 1e-7));
   }
 }
 

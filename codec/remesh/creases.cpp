@@ -7,6 +7,7 @@
 #include <cmath>
 #include <unordered_map>
 
+#include "core/constants.h"
 #include "core/disjoint_sets.h"
 #include "core/edge_key.h"
 #include "remesh/remesh_internal.h"
@@ -14,8 +15,6 @@
 namespace patchwave::remeshing {
 
 namespace {
-
-constexpr double kPi = 3.14159265358979323846;
 
 // A chain turning by more than this at a vertex has a corner there.
 constexpr double kCornerTurnDegrees = 120.0;

@@ -6,11 +6,11 @@
 #include <cmath>
 #include <unordered_map>
 
+#include "core/constants.h"
+
 namespace patchwave::remeshing {
 
 namespace {
-
-constexpr double kPi = 3.14159265358979323846;
 
 double angleAt(const Vec3& centre, const Vec3& a, const Vec3& b) {
   const Vec3 u = a - centre, w = b - centre;

@@ -24,6 +24,7 @@
 #include <optional>
 #include <unordered_map>
 
+#include "core/constants.h"
 #include "core/edge_key.h"
 #include "hierarchy/hierarchy.h"
 #include "metric/bvh.h"
@@ -166,7 +167,7 @@ double smallestAngle(const Vec3& a, const Vec3& b, const Vec3& c) {
     const Vec3 u = corner[(k + 1) % 3] - corner[k], w = corner[(k + 2) % 3] - corner[k];
     const double nu = u.norm(), nw = w.norm();
     if (!(nu > 0 && nw > 0)) return 0;
-    best = std::min(best, std::acos(std::clamp(u.dot(w) / (nu * nw), -1.0, 1.0)) * (180.0 / 3.14159265358979323846));
+    best = std::min(best, std::acos(std::clamp(u.dot(w) / (nu * nw), -1.0, 1.0)) * (180.0 / kPi));
   }
   return best;
 }
