@@ -24,9 +24,6 @@ constexpr double kTargetMarginDb = 1;
 // The least base bits: below them Draco's base costs no less (README of encode.h).
 constexpr int kLeastBaseBits = 12;
 
-double rmsOfPsnr(double diagonal, double psnr) { return diagonal * std::pow(10.0, -psnr / 20); }
-double psnrOfRms(double diagonal, double rms) { return 20 * std::log10(diagonal / rms); }
-
 // "2^-17.3"
 std::string powerOfTwo(double x) {
   char s[32];
@@ -41,25 +38,24 @@ std::string decibels(double db) {
 }
 
 // The quantisation error aimed at (world units) and why.
-std::pair<double, std::string> targetRms(const SemiRegularMesh& sr, const EncodeOptions& o, const EncodeSource& source,
-                                         double diagonal) {
+// `floatRms`: the input's float32 rounding error (floatRoundingRms).
+std::pair<double, std::string> targetRms(const EncodeOptions& o, const EncodeSource& source, double diagonal,
+                                         double floatRms) {
   const bool remeshed = source.hasRemesh && source.remeshRms > 0;
   double total = 0;
   std::string why;
   if (o.fullPsnr > 0) {
-    total = rmsOfPsnr(diagonal, o.fullPsnr);
+    total = rmsOf(diagonal, o.fullPsnr);
     why = "the full stream at " + decibels(o.fullPsnr) + " (--full-psnr)";
   } else if (remeshed) {
     const double q = kRemeshShare * source.remeshRms;
-    return {q, "the full stream within 0.5 dB of the remesh's " + decibels(psnrOfRms(diagonal, source.remeshRms))};
+    return {q, "the full stream within 0.5 dB of the remesh's " + decibels(psnrOf(diagonal, source.remeshRms))};
   } else {
-    const TriMesh* reference = source.reference;
-    const double q = floatRoundingRms(reference ? reference->positions : sr.positions);
-    total = q > 0 ? q : rmsOfPsnr(diagonal, 150);
-    why = "the input's float32 precision (" + decibels(psnrOfRms(diagonal, total)) + ")";
+    total = floatRms > 0 ? floatRms : rmsOf(diagonal, 150);
+    why = "the input's float32 precision (" + decibels(psnrOf(diagonal, total)) + ")";
   }
-  if (o.targetPsnr > 0 && psnrOfRms(diagonal, total) < o.targetPsnr + kTargetMarginDb) {
-    total = rmsOfPsnr(diagonal, o.targetPsnr + kTargetMarginDb);
+  if (o.targetPsnr > 0 && psnrOf(diagonal, total) < o.targetPsnr + kTargetMarginDb) {
+    total = rmsOf(diagonal, o.targetPsnr + kTargetMarginDb);
     why = "the PSNR target " + decibels(o.targetPsnr) + " and " + decibels(kTargetMarginDb) + " more";
   }
   if (!remeshed) return {total, why};
@@ -68,7 +64,7 @@ std::pair<double, std::string> targetRms(const SemiRegularMesh& sr, const Encode
   const double least = kRemeshShare * source.remeshRms;
   const double room = total * total - source.remeshRms * source.remeshRms;
   if (room > least * least) return {std::sqrt(room), why};
-  return {least, why + ", out of the remesh's reach (" + decibels(psnrOfRms(diagonal, source.remeshRms)) +
+  return {least, why + ", out of the remesh's reach (" + decibels(psnrOf(diagonal, source.remeshRms)) +
                      "): as close as it goes"};
 }
 
@@ -95,11 +91,11 @@ Precision choosePrecision(const SemiRegularMesh& sr, const EncodeOptions& o, con
     return p;
   }
   const double diagonal = source.reference ? boundingBox(source.reference->positions).diagonal() : srDiagonal;
-  auto [q, why] = targetRms(sr, o, source, diagonal);
+  const double floatRms = floatRoundingRms(source.reference ? source.reference->positions : sr.positions);
+  auto [q, why] = targetRms(o, source, diagonal, floatRms);
   // Nothing finer than the input's own float32 precision: a remesh that matches the input
   // (a box) would otherwise ask for steps and base bits far below it.
-  const double floor = floatRoundingRms(source.reference ? source.reference->positions : sr.positions);
-  if (q < floor) q = floor, why += ", held at the input's float32 precision";
+  if (q < floatRms) q = floatRms, why += ", held at the input's float32 precision";
   p.targetRms = q;
   // The full stream's error is the finest level's normal quantisation: uniform over its
   // step, 2^(levels-1) times the level-0 tangent step, 2^normalShift finer.

@@ -17,10 +17,6 @@ namespace {
 // Measured decodings of a PSNR target after the first, at most.
 constexpr int kMaxAttempts = 8;
 
-double psnrOf(double diagonal, double rms) {
-  return rms > 0 ? 20.0 * std::log10(diagonal / rms) : std::numeric_limits<double>::infinity();
-}
-
 // The coded mesh, the reference when the caller gives none.
 TriMesh codedMesh(const CodedBase& base) {
   return TriMesh{base.positions, base.hierarchy.faces(base.hierarchy.levels())};

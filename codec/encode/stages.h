@@ -12,7 +12,9 @@
 #pragma once
 
 #include <array>
+#include <cmath>
 #include <cstdint>
+#include <limits>
 #include <memory>
 #include <string>
 #include <vector>
@@ -25,6 +27,12 @@
 #include "patchwave/encode.h"
 
 namespace patchwave::encode {
+
+// PSNR of an RMS error against a diagonal (+inf for no error), and back.
+inline double psnrOf(double diagonal, double rms) {
+  return rms > 0 ? 20.0 * std::log10(diagonal / rms) : std::numeric_limits<double>::infinity();
+}
+inline double rmsOf(double diagonal, double psnr) { return diagonal * std::pow(10.0, -psnr / 20); }
 
 // ---- 1. Precision (precision.cpp) ------------------------------------------------------
 

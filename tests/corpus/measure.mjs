@@ -160,7 +160,8 @@ async function prefixCurve(ctx, original, pwb, name, bundle, full) {
 }
 
 // Draco at qp 6..16 (-cl 7) on the original, each decoded and measured against it.
-async function dracoCurve(ctx, original, name) {
+// ctx: { bin, work, draco: { encoder, decoder }, metricArgs }.
+export async function dracoCurve(ctx, original, name) {
   let input = original;
   if (!dracoFormats.includes(extname(original).toLowerCase())) {
     input = join(ctx.work, `${name}.input.ply`);

@@ -3,15 +3,16 @@
 // bunny_sgim_sr7): the bundle's bytes, remesh and full-stream PSNR against the original,
 // the bits per original vertex (whole bundle prefix, `decode --bytes`) at which 60, 70, 90
 // and 100 dB are first reached (bisection to 1 %), and Draco's bytes for the same PSNR
-// (`draco_encoder -cl 7` over qp 6..20, interpolated in log bytes between the two qps
-// around it). Not a test: run by hand after `bash .ci/build native`.
+// (the wild-corpus benchmark's Draco curve, `draco_encoder -cl 7` over qp 6..16, and its
+// reading of bytes at a PSNR). Not a test: run by hand after `bash .ci/build native`.
 //   node tests/encode/bench_rates.mjs [--bin PATH] [MESH.ply ...]
 import { mkdtempSync, rmSync, statSync } from 'node:fs';
 import { tmpdir } from 'node:os';
 import { basename, join } from 'node:path';
 import { fileURLToPath } from 'node:url';
 import { parseArgs } from 'node:util';
-import { exec, which } from '../corpus/measure.mjs';
+import { bytesAt } from '../corpus/analyse.mjs';
+import { dracoCurve, exec, which } from '../corpus/measure.mjs';
 
 const root = fileURLToPath(new URL('../../', import.meta.url));
 const { values, positionals } = parseArgs({
@@ -22,7 +23,6 @@ const bin = values.bin;
 const shared = join(root, '../shared/data');
 const meshes = positionals.length ? positionals : ['horse', 'bunny', 'venus', 'bunny_sgim_sr7'].map((n) => join(shared, `${n}.ply`));
 const targets = [60, 70, 90, 100];
-const dracoQps = Array.from({ length: 15 }, (_, i) => 6 + i);
 const dir = mkdtempSync(join(tmpdir(), 'patchwave-rates-'));
 process.on('exit', () => rmSync(dir, { recursive: true, force: true }));
 
@@ -52,29 +52,14 @@ async function bytesFor(original, pwb, size, full, target) {
   return hi;
 }
 
-async function dracoCurve(original) {
-  const curve = [];
-  for (const qp of dracoQps) {
-    const drc = join(dir, 'mesh.drc'), out = join(dir, 'draco.ply');
-    await run('draco_encoder', ['-i', original, '-o', drc, '-qp', String(qp), '-cl', '7']);
-    await run('draco_decoder', ['-i', drc, '-o', out]);
-    curve.push({ qp, bytes: statSync(drc).size, psnr: await psnrOf(original, out) });
-  }
-  return curve;
-}
-// Draco's bytes at `target` dB, between the qps around it (null: outside the curve).
+// Draco's bytes at `target` dB on its curve (null: not reached at qp 16).
 function dracoBytes(curve, target) {
-  for (let i = 1; i < curve.length; i++) {
-    const a = curve[i - 1], b = curve[i];
-    if (a.psnr <= target && target <= b.psnr) {
-      const t = b.psnr > a.psnr ? (target - a.psnr) / (b.psnr - a.psnr) : 0;
-      return Math.exp(Math.log(a.bytes) + t * (Math.log(b.bytes) - Math.log(a.bytes)));
-    }
-  }
-  return curve[0].psnr >= target ? curve[0].bytes : null;
+  const at = bytesAt(curve.rows.filter((r) => r.bytes), target);
+  return at && at.kind !== 'not reached' ? at.bytes : null;
 }
 
-if (!which('draco_encoder')) throw new Error('draco_encoder not found (apt package draco)');
+const draco = { encoder: which('draco_encoder'), decoder: which('draco_decoder') };
+if (!draco.encoder || !draco.decoder) throw new Error('draco_encoder not found (apt package draco)');
 console.log(`# reproduce: node tests/encode/bench_rates.mjs${positionals.length ? ' ' + positionals.join(' ') : ''}`);
 console.log('| mesh | vertices | bundle B | remesh dB | full dB | dB: bpv (Patchwave / Draco bytes) |');
 console.log('|---|---:|---:|---:|---:|---|');
@@ -87,13 +72,13 @@ for (const original of meshes) {
   await run(bin, ['decode', pwb, '-o', whole, '--progressive']);
   const full = await psnrOf(original, whole);
   const size = statSync(pwb).size;
-  const curve = await dracoCurve(original);
+  const curve = await dracoCurve({ bin, work: dir, draco, metricArgs: [] }, original, name);
   const cells = [];
   for (const target of targets) {
     const bytes = await bytesFor(original, pwb, size, full, target);
-    const draco = dracoBytes(curve, target);
-    const ratio = bytes !== null && draco ? ` = ${(bytes / draco).toFixed(2)} x` : '';
-    cells.push(`${target}: ${bytes === null ? '-' : (8 * bytes / vertices).toFixed(2)} (${bytes ?? '-'} / ${draco ? Math.round(draco) : '-'}${ratio})`);
+    const dracoAt = dracoBytes(curve, target);
+    const ratio = bytes !== null && dracoAt ? ` = ${(bytes / dracoAt).toFixed(2)} x` : '';
+    cells.push(`${target}: ${bytes === null ? '-' : (8 * bytes / vertices).toFixed(2)} (${bytes ?? '-'} / ${dracoAt ? Math.round(dracoAt) : '-'}${ratio})`);
   }
   console.log(`| ${name} | ${vertices} | ${size} | ${Number.isNaN(remesh) ? '-' : remesh.toFixed(2)} | ${full.toFixed(2)} | ${cells.join('; ')} |`);
 }
