@@ -226,6 +226,10 @@ StatusOr<std::vector<uint8_t>> encodeDracoMesh(const TriMesh& input, const BaseM
     for (int k = 0; k < 3; ++k) face[k] = draco::PointIndex(t[k]);
     mesh.AddFace(face);
   }
+  if (options.deduplicate) {
+    if (!mesh.DeduplicateAttributeValues()) return InvalidArgument(what + ": Draco could not merge equal positions");
+    mesh.DeduplicatePointIds();
+  }
   draco::Encoder encoder;
   encoder.SetAttributeQuantization(draco::GeometryAttribute::POSITION, options.positionBits);
   encoder.SetSpeedOptions(options.speed, options.speed);

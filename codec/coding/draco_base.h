@@ -19,6 +19,10 @@ struct BaseMeshOptions {
   int positionBits = 16;    // Draco position quantisation, over the mesh's largest extent
   int speed = 0;            // Draco encoding/decoding speed, 0 = smallest
   bool sequential = false;  // Draco's sequential connectivity instead of Edgebreaker
+  // Merge vertices of equal positions first, as Draco's own tools do on reading a file
+  // (the exact tail: it codes the input's surface, not its vertex list). The base keeps
+  // its vertices one for one (the hierarchy numbers them).
+  bool deduplicate = false;
 };
 
 // A mesh's Draco bitstream (positions only). `what` names it in messages.

@@ -47,23 +47,26 @@ StatusOr<encode::ExactMesh> exactMeshOf(const SemiRegularMesh& sr, const EncodeO
 }
 
 // The tail's second automatic reason, once the streams are coded: a remesh that meets its
-// target may still take more bytes, streams whole and base together, than Draco of the
-// input alone (at its higher fidelity): small models and CAD parts do. A Draco encode at
-// the tail's precision decides (milliseconds); only then is the tail measured.
-Status tailWhenSmaller(const EncodeOptions& o, const EncodeSource& source, uint64_t streamsAndBase,
+// target may still take more bytes, header, index, base and streams whole, than an
+// exact-only bundle of the input (at its higher fidelity): small models and CAD parts
+// do, where a patch's index entry weighs next to its stream. A Draco encode at the tail's
+// precision decides (milliseconds); only then is the tail measured.
+Status tailWhenSmaller(const EncodeOptions& o, const EncodeSource& source, uint64_t wholeBytes,
                        encode::ExactDecision* decision, std::optional<encode::ExactMesh>* exact) {
   if (*exact || o.exact != ExactTail::kAuto || !source.hasRemesh || !source.reference) return Status::Ok();
   if (o.targetBytes > 0 || o.targetBpv > 0 || o.targetPsnr > 0) return Status::Ok();
   auto draco = encode::encodeExactDraco(*source.reference, o.exactBits);
   if (!draco.ok()) return draco.status();
-  const uint64_t dracoBytes = draco->size();
-  if (dracoBytes >= streamsAndBase) return Status::Ok();
+  // An exact-only bundle: the Draco bytes, the header and the index of one empty patch.
+  constexpr uint64_t kExactOnlyIndex = 130;
+  const uint64_t exactOnlyBytes = kBundleHeaderSize + kExactOnlyIndex + draco->size();
+  if (exactOnlyBytes >= wholeBytes) return Status::Ok();
   auto coded = encode::measureExactMesh(*source.reference, std::move(draco).value(), o.exactBits, o.threads);
   if (!coded.ok()) return coded.status();
   *exact = std::move(coded).value();
   decision->tail = true;
-  decision->why += ", but Draco of the input takes " + encode::groupedBytes(dracoBytes) + ", fewer than the " +
-                   encode::groupedBytes(streamsAndBase) + " of the base and the streams whole";
+  decision->why += ", but Draco of the input takes " + encode::groupedBytes((*exact)->draco.size()) +
+                   ", fewer than the " + encode::groupedBytes(wholeBytes) + " of the bundle with the streams whole";
   return Status::Ok();
 }
 
@@ -114,12 +117,18 @@ StatusOr<std::vector<uint8_t>> encodeBundle(const SemiRegularMesh& sr, const Enc
   rep.seams = coding->layout->seamCount();
   rep.normalShare = detailStatistics(base->hierarchy, coding->details).overall.normalShare();
   rep.fullStreamBytes = coding->fullBytes();
-  PW_RETURN_IF_ERROR(tailWhenSmaller(o, source, rep.fullStreamBytes + base->draco.size(), &decision, &exact));
 
   progress.start(Stage::kCalibration);
   encode::RateModel model(*base, *coding);
   PW_RETURN_IF_ERROR(model.calibrate(o.threads, progress.fractions()));
   progress.start(Stage::kRateControl);
+  if (!exact) {
+    encode::BundleDraft plain(sr, o, source, *base, *partition, *coding);
+    std::vector<uint64_t> whole(coding->streams.size());
+    for (size_t s = 0; s < whole.size(); ++s) whole[s] = coding->streams[s].stream.bytes.size();
+    const uint64_t wholeBytes = plain.fixedBytes(whole, rep.fullStreamBytes, model) + rep.fullStreamBytes;
+    PW_RETURN_IF_ERROR(tailWhenSmaller(o, source, wholeBytes, &decision, &exact));
+  }
   const ExactRecord record =
       exact ? ExactRecord{ExactKind::kTail, uint8_t(exact->bits), uint32_t(exact->decoded.positions.size()),
                           uint32_t(exact->decoded.triangles.size()), float(exact->rms)}

@@ -46,9 +46,17 @@ ExactDecision decideExactTail(const EncodeOptions& o, const EncodeSource& source
 }
 
 StatusOr<std::vector<uint8_t>> encodeExactDraco(const TriMesh& input, int bits) {
-  // Edgebreaker at speed 0 is Draco's smallest at every quantisation measured
-  // (bench_exact_tail); decoding it costs about twice speed 5's, a few ms a 10k faces.
-  return encodeDracoMesh(input, {bits, 0, false}, "exact mesh");
+  // Edgebreaker at speed 0 (valence coding) or at speed 3 (Draco's `-cl 7`, the default
+  // of its tools), whichever is smaller: speed 0 wins on larger and CAD meshes, speed 3
+  // on small smooth ones, by up to 6 % either way (bench_exact_tail; the corpus's
+  // helmet, larger_sphere and pinion). Decoding either costs a few ms a 10k faces.
+  std::vector<uint8_t> best;
+  for (const int speed : {0, 3}) {
+    auto bytes = encodeDracoMesh(input, {bits, speed, false, true}, "exact mesh");
+    if (!bytes.ok()) return bytes.status();
+    if (best.empty() || bytes->size() < best.size()) best = std::move(bytes).value();
+  }
+  return best;
 }
 
 StatusOr<ExactMesh> measureExactMesh(const TriMesh& input, std::vector<uint8_t> draco, int bits, unsigned threads) {

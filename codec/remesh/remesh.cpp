@@ -120,9 +120,11 @@ StatusOr<SemiRegularMesh> remeshOnce(const TriMesh& input, const TriMesh& mesh, 
   rep->baseVertices = base.inputVertex.size();
   rep->baseFaces = base.faces.size();
   rep->baseCreaseEdges = base.creases.size();
-  // The decimator may stop above its target (topology, fold-overs): keep the cap.
+  // The decimator may stop above its target (topology, fold-overs, a noisy input's
+  // creases): keep the caps, fewer levels over the larger base.
   if (options.maxVertices > 0)
     while (levels > 1 && srVertices(base.faces.size(), levels) > double(options.maxVertices)) --levels;
+  while (levels > 1 && (base.faces.size() << (2 * levels)) > options.maxFaces) --levels;
   rep->levels = levels;
   progress->start(Stage::kLevels);
   auto t0 = std::chrono::steady_clock::now();

@@ -16,6 +16,8 @@ constexpr int kUnfoldRounds = 8;
 // Facing tests a level's unfolding may make, per face of the level, beyond finding the
 // suspects (the horse's levels take 1 to 2).
 constexpr size_t kUnfoldTestsPerFace = 8;
+// The same for unfoldCorners, beyond the scan for flipped faces.
+constexpr size_t kCornerTestsPerFace = 8;
 
 // A one-ring's centroid, the unit normal the ring faces (zero if it faces no way) and its
 // reach (the farthest ring vertex from the centroid): where and how far to pierce.
@@ -349,6 +351,7 @@ struct CornerUnfolding : Unfolding {
       if (n < best && smallest >= floor) {
         best = n;
         bestChoice = choice;
+        if (best == 0) break;  // no later combination can do better
       }
     }
     return bestChoice;
@@ -397,7 +400,14 @@ void unfoldCorners(const InputSurface& input, const Hierarchy& h, uint32_t first
                    std::vector<Vec3>* positions, std::vector<Vec3>* surfaceNormal,
                    const std::function<void(uint32_t)>& moved) {
   CornerUnfolding face(input, h, firstMovable, loopOf, positions, surfaceNormal);
+  // Each flipped face tries every combination of its corners' places (about a thousand,
+  // each tested on the faces around): a noisy input's many flips are stopped at a budget
+  // linear in the faces, as unfoldLevel's (the horse, bunny and venus take 1.2 to 3
+  // tests a face, the scan included; a 0.05 % noisy million-face sphere sat here for
+  // minutes).
+  const size_t budget = (1 + kCornerTestsPerFace) * size_t(h.faceCount(h.levels()));
   for (const Triangle& t : h.faces(h.levels())) {
+    if (face.queries >= budget) break;
     if (!face.flipped(t[0], t[1], t[2])) continue;
     face.gather(t);
     if (face.corners.size() < 2) continue;

@@ -52,7 +52,7 @@ void benchMesh(const std::string& path, const TriMesh& mesh, const std::vector<i
     double psnr = 0;
     for (const bool sequential : {false, true})
       for (int speed = 0; speed <= 10; ++speed) {
-        const BaseMeshOptions options{b, speed, sequential};
+        const BaseMeshOptions options{b, speed, sequential, true};
         StatusOr<std::vector<uint8_t>> bytes = std::vector<uint8_t>{};
         const double encodeMs = bestMilliseconds([&] { bytes = encodeDracoMesh(mesh, options, "mesh"); });
         if (!bytes.ok()) {

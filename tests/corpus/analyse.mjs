@@ -5,7 +5,9 @@
 //   'exact'        interpolated between two measured points;
 //   'first'        the cheapest point already reaches it (ours: the base, fewer bytes do not
 //                  decode; Draco: "below qp 6", at most that many bytes);
-//   'not reached'  the best point stays below (Draco: "above qp 16", more bytes than qp 16's);
+//   'not reached'  the best point stays below (Draco: "above qp 16", more bytes than qp 16's,
+//                  or above the last qp measured past it: measure.mjs goes on to qp 30
+//                  where the full stream passes qp 16);
 // and `at` the point the bound comes from. A ratio is { value, bound } with bound '=', '<='
 // or '>=' (the true ratio is at most / at least value), or null when ours is not reached.
 // PSNRs of 200 dB and more are exact decodes up to rounding (plane.off and cube-meshed.off
@@ -42,7 +44,7 @@ export function ratioOf(ours, draco) {
   if (!ours || ours.kind === 'not reached' || !draco) return null;
   const value = ours.bytes / draco.bytes;
   if (draco.kind === 'first') return { value, bound: '>=' };        // Draco needs at most qp 6's bytes
-  if (draco.kind === 'not reached') return { value, bound: '<=' };  // Draco needs more than qp 16's
+  if (draco.kind === 'not reached') return { value, bound: '<=' };  // Draco needs more than its last qp's
   return { value, bound: '=' };
 }
 
@@ -71,7 +73,7 @@ export function analyseMesh(r) {
   a.isMesh = Boolean(r.input.faces);
   a.refused = !r.encode.ok;
   a.reason = r.encode.ok ? null : r.encode.reason;
-  const dracoPoints = (r.draco?.rows ?? []).filter((p) => p.bytes !== undefined);
+  const dracoPoints = [...(r.draco?.rows ?? []), ...(r.dracoHigh?.rows ?? [])].filter((p) => p.bytes !== undefined);
   a.draco = {};
   for (const L of levels) a.draco[L] = dracoPoints.length ? bytesAt(dracoPoints, L) : null;
   if (!r.encode.ok || !r.full || r.full.error || !r.points) {

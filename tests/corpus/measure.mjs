@@ -1,7 +1,7 @@
 // One mesh of the wild corpus through the patchwave tool and Draco's: its description
 // (`info --json`), the encode with the defaults, the bundle's index, the whole stream and
 // decodes of prefixes (`decode --bytes N`) measured against the original (`metric`), and
-// Draco's curve at qp 6..16. Each step's result is kept in OUT/cache/MESH.json under a key
+// Draco's curve at qp 6..16 (and on to qp 30 where the full stream passes qp 16). Each step's result is kept in OUT/cache/MESH.json under a key
 // (the tool's mtime and the mesh, or the Draco tools and the mesh), so --reuse redoes only
 // what changed.
 import { execFile } from 'node:child_process';
@@ -9,7 +9,12 @@ import { createHash } from 'node:crypto';
 import { existsSync, readFileSync, renameSync, statSync, unlinkSync, writeFileSync } from 'node:fs';
 import { basename, delimiter, extname, join } from 'node:path';
 
+import { exactPsnr } from './analyse.mjs';
+
 export const dracoQps = [6, 7, 8, 9, 10, 11, 12, 13, 14, 15, 16];
+// Past qp 16, only for a bundle whose full stream goes beyond Draco's qp 16 (semi-regular
+// inputs at their float precision): qp 17.. until Draco reaches that PSNR, at most 30.
+export const dracoHighQps = [17, 18, 19, 20, 21, 22, 23, 24, 25, 26, 27, 28, 29, 30];
 // Chunk kinds this benchmark knows; others are listed in the report (their bytes count as
 // any other: a prefix is measured by what it decodes to).
 export const knownChunkKinds = ['base', 'patch', 'seam'];
@@ -159,16 +164,17 @@ async function prefixCurve(ctx, original, pwb, name, bundle, full) {
   return points;
 }
 
-// Draco at qp 6..16 (-cl 7) on the original, each decoded and measured against it.
-// ctx: { bin, work, draco: { encoder, decoder }, metricArgs }.
-export async function dracoCurve(ctx, original, name) {
+// Draco at `qps` (-cl 7; default 6..16) on the original, each decoded and measured
+// against it, until a PSNR of `until`. ctx: { bin, work, draco: { encoder, decoder }, metricArgs }.
+export async function dracoCurve(ctx, original, name, qps = dracoQps, until = Infinity) {
   let input = original;
   if (!dracoFormats.includes(extname(original).toLowerCase())) {
     input = join(ctx.work, `${name}.input.ply`);
     await checked(ctx.bin, ['convert', original, '-o', input]);
   }
   const rows = [];
-  for (const qp of dracoQps) {
+  for (const qp of qps) {
+    if (rows.some((row) => row.psnr >= until)) break;
     const drc = join(ctx.work, `${name}.q${qp}.drc`), back = join(ctx.work, `${name}.q${qp}.ply`);
     const enc = await exec(ctx.draco.encoder, ['-i', input, '-o', drc, '-cl', '7', '-qp', String(qp)]);
     const dec = enc.code === 0 ? await exec(ctx.draco.decoder, ['-i', drc, '-o', back]) : enc;
@@ -204,6 +210,14 @@ export async function measureMesh(ctx, mesh) {
       r.bundle = await cache.step('bundle', bundleKey, () => bundleInfo(ctx, pwb));
       r.full = await cache.step('full', bundleKey, () => decodePoint(ctx, mesh, pwb, join(ctx.work, `${name}.whole.ply`), []));
       r.points = await cache.step('points', `${bundleKey}|${ctx.points}`, () => prefixCurve(ctx, mesh, pwb, name, r.bundle, r.full));
+      // Draco further up, where the full stream passes qp 16 short of an exact decode.
+      const top = Math.max(...(r.draco?.rows ?? []).map((row) => row.psnr ?? -Infinity));
+      const want = r.full?.psnr;
+      if (typeof want === 'number' && want > top && want < exactPsnr) {
+        const until = Math.ceil(want);
+        r.dracoHigh = await cache.step('dracoHigh', `${dracoKey}|${dracoHighQps.join(',')}|until ${until}`,
+          () => dracoCurve(ctx, mesh, name, dracoHighQps, until));
+      }
     }
   } catch (e) {
     r.error = e.message;  // a step that should not fail (a metric, an index): in the report's notes

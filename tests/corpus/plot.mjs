@@ -63,6 +63,6 @@ export function ratioSvg(rows, title) {
     s += `${marker(x, 42, se, '=')}<text x="${x + 9}" y="46" fill="${se.color}">${se.label}</text>`;
   });
   s += `\n${marker(L + 10, 62, series[0], '>=')}${marker(L + 24, 62, series[0], '<=')}`;
-  s += `<text x="${L + 33}" y="66" fill="#555">a bound: the ratio is at least / at most this (Draco's curve, qp 6..16, does not reach that PSNR)</text>\n`;
+  s += `<text x="${L + 33}" y="66" fill="#555">a bound: the ratio is at least / at most this (Draco's curve, qp 6..16 and on to 30 at most, does not reach that PSNR)</text>\n`;
   return `${s}</svg>\n`;
 }

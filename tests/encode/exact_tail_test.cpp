@@ -15,6 +15,7 @@
 #include <draco/core/encoder_buffer.h>
 #include <draco/mesh/mesh.h>
 
+#include "coding/draco_base.h"
 #include "core/crc32.h"
 #include "encode_test_util.h"
 #include "patchwave/decode.h"
@@ -49,8 +50,13 @@ EncodeSource remeshedSource(const TriMesh& input, double psnr) {
   return source;
 }
 
-// libdraco's own round trip of `mesh` at `bits` (Edgebreaker, speed 0, positions only).
-TriMesh dracoRoundTrip(const TriMesh& mesh, int bits) {
+// libdraco's own round trip of `mesh` at `bits` (Edgebreaker at `speed`, positions only,
+// equal positions merged first as Draco's tools do on reading a file), and its bytes.
+struct DracoRoundTrip {
+  TriMesh mesh;
+  size_t bytes = 0;
+};
+DracoRoundTrip dracoRoundTrip(const TriMesh& mesh, int bits, int speed) {
   draco::Mesh d;
   d.set_num_points(uint32_t(mesh.positions.size()));
   draco::GeometryAttribute attribute;
@@ -62,9 +68,11 @@ TriMesh dracoRoundTrip(const TriMesh& mesh, int bits) {
   }
   for (const Triangle& t : mesh.triangles)
     d.AddFace({draco::PointIndex(t[0]), draco::PointIndex(t[1]), draco::PointIndex(t[2])});
+  REQUIRE(d.DeduplicateAttributeValues());
+  d.DeduplicatePointIds();
   draco::Encoder encoder;
   encoder.SetAttributeQuantization(draco::GeometryAttribute::POSITION, bits);
-  encoder.SetSpeedOptions(0, 0);
+  encoder.SetSpeedOptions(speed, speed);
   encoder.SetEncodingMethod(draco::MESH_EDGEBREAKER_ENCODING);
   draco::EncoderBuffer buffer;
   REQUIRE(encoder.EncodeMeshToBuffer(d, &buffer).ok());
@@ -82,7 +90,13 @@ TriMesh dracoRoundTrip(const TriMesh& mesh, int bits) {
   }
   for (draco::FaceIndex f(0); f < out.num_faces(); ++f)
     m.triangles.push_back({out.face(f)[0].value(), out.face(f)[1].value(), out.face(f)[2].value()});
-  return m;
+  return {m, buffer.size()};
+}
+
+// What the encoder keeps: the smaller of speeds 0 and 3 (speed 0 on a tie).
+DracoRoundTrip smallerRoundTrip(const TriMesh& mesh, int bits) {
+  DracoRoundTrip slow = dracoRoundTrip(mesh, bits, 0), fast = dracoRoundTrip(mesh, bits, 3);
+  return fast.bytes < slow.bytes ? fast : slow;
 }
 
 // Positions as a sorted set, and faces as sorted triples of positions (each rotated to
@@ -135,7 +149,10 @@ TEST_CASE("the exact tail decodes as libdraco's own encode and decode of the inp
     REQUIRE(mesh.ok());
     CHECK(decodeReport.exact);
     CHECK(decodeReport.bytesUsed == file->size());
-    const TriMesh draco = dracoRoundTrip(input, bits);
+    const DracoRoundTrip slow = dracoRoundTrip(input, bits, 0), fast = dracoRoundTrip(input, bits, 3);
+    CHECK(report.exactBytes == std::min(slow.bytes, fast.bytes));
+    const TriMesh& draco = slow.mesh;
+    CHECK(positionSet(fast.mesh) == positionSet(draco));
     CHECK(mesh->positions.size() == input.positions.size());
     CHECK(index.exact.vertices == draco.positions.size());
     CHECK(index.exact.faces == draco.triangles.size());
@@ -244,7 +261,7 @@ TEST_CASE("a small mesh is exact-only: its base is the exact mesh, with 0 levels
   auto mesh = decodeBundleFile(*file, UINT64_MAX, -1, &decodeReport);
   REQUIRE(mesh.ok());
   CHECK(decodeReport.exact);
-  const TriMesh draco = dracoRoundTrip(input, 14);
+  const TriMesh draco = smallerRoundTrip(input, 14).mesh;
   CHECK(mesh->positions == draco.positions);
   CHECK(mesh->triangles == draco.triangles);
   auto opened = openBundleFile(file->data(), file->size());
@@ -274,7 +291,34 @@ TEST_CASE("encodeExactBundle takes what the remesher cannot: a non-manifold vert
   CHECK(decodeReport.exact);
   CHECK(mesh->positions.size() == 8);
   CHECK(mesh->triangles.size() == 8);
-  CHECK(faceSet(*mesh) == faceSet(dracoRoundTrip(bow, 14)));
+  CHECK(faceSet(*mesh) == faceSet(smallerRoundTrip(bow, 14).mesh));
+}
+
+TEST_CASE("the exact mesh codes a triangle soup's surface: copies of a position are one vertex", "[exact][codec]") {
+  // Every face with vertices of its own, as STL files and exporters that split normals
+  // give them: the tail merges the copies, as Draco's tools do on reading such a file.
+  const TriMesh shared = roughInput(3);
+  TriMesh soup;
+  for (const Triangle& t : shared.triangles) {
+    const uint32_t first = uint32_t(soup.positions.size());
+    for (int k = 0; k < 3; ++k) soup.positions.push_back(shared.positions[t[k]]);
+    soup.triangles.push_back({first, first + 1, first + 2});
+  }
+  EncodeReport soupReport, sharedReport;
+  auto soupFile = encodeExactBundle(soup, {}, {}, "soup", &soupReport);
+  auto sharedFile = encodeExactBundle(shared, {}, {}, "shared", &sharedReport);
+  REQUIRE(soupFile.ok());
+  REQUIRE(sharedFile.ok());
+  const BundleIndex index = indexOf(*soupFile);
+  CHECK(index.exact.vertices == shared.positions.size());
+  CHECK(index.exact.faces == shared.triangles.size());
+  CHECK(soupReport.exactBytes == sharedReport.exactBytes);
+  auto unmerged = encodeDracoMesh(soup, {14, 0, false, false}, "soup");
+  REQUIRE(unmerged.ok());
+  CHECK(soupReport.exactBytes * 2 < unmerged->size());
+  auto mesh = decodeBundleFile(*soupFile, UINT64_MAX, -1);
+  REQUIRE(mesh.ok());
+  CHECK(faceSet(*mesh) == faceSet(smallerRoundTrip(shared, 14).mesh));
 }
 
 TEST_CASE("decoders take the tail once it is whole, and the streams' surface before", "[exact][codec]") {

@@ -261,7 +261,7 @@ test('encode: the exact tail when the remesh misses its target, when asked, and 
     // they take fewer, and there is no tail.)
     const met = run('encode', input, '-o', join(dir, 'met.pwb'), '--levels', '2', '--remesh-psnr', '60', '--step', String(2 ** -16));
     assert.equal(met.status, 0, met.stderr);
-    assert.match(met.stdout, /exact only: .*: the remesh reaches \d+\.\d dB, the target is 60\.0 dB, but Draco of the input takes [\d,]+ bytes, fewer than the [\d,]+ bytes of the base and the streams whole/);
+    assert.match(met.stdout, /exact only: .*: the remesh reaches \d+\.\d dB, the target is 60\.0 dB, but Draco of the input takes [\d,]+ bytes, fewer than the [\d,]+ bytes of the bundle with the streams whole/);
     const fitted = run('encode', input, '-o', join(dir, 'fitted.pwb'), '--levels', '2', '--remesh-psnr', '60');
     assert.equal(fitted.status, 0, fitted.stderr);
     assert.match(fitted.stdout, /precision: step 2\^-\d+\.\d of the diagonal, base 12 bits: the full stream within 0\.5 dB of the remesh's \d+\.\d dB/);
