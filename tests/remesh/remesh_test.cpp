@@ -106,6 +106,18 @@ TEST_CASE("remesh: sizing from levels, base faces and a vertex cap") {
   auto sr = remesh(sphere, capped);
   REQUIRE(sr.ok());
   CHECK(sr->positions.size() <= 3000);
+  // So is the face cap, with fewer levels, over a base the decimator leaves larger than
+  // planned (here: asked for more levels than the cap holds).
+  RemeshOptions deep;
+  deep.levels = 4;
+  deep.baseFaces = 200;
+  deep.maxFaces = 200 * 64 * 2;
+  RemeshReport report;
+  sr = remesh(sphere, deep, &report);
+  REQUIRE(sr.ok());
+  CHECK(report.levels == 3);
+  CHECK(sr->levels == 3);
+  CHECK(sr->positions.size() * 2 <= deep.maxFaces + 4);
 }
 
 TEST_CASE("remesh: bad input is repaired or refused, never a crash") {
