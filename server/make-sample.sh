@@ -14,5 +14,7 @@ node "$here/sample.mjs" "$tmp/bunny.obj" >/dev/null
 # Without the exact tail: the remesh of this small bunny reaches 75 dB, below the 80 dB
 # target, and on its own the encoder would make the bundle exact-only (Draco alone is
 # smaller than the streams there), which is not what the sample shows.
-"$bin" encode "$tmp/bunny.obj" -o "$out" --base-faces 200 --levels 4 --no-exact >/dev/null
+# Patches of 8 base faces at least: the sample shows view-dependent streaming, which a
+# mesh this small does not get by default (encode keeps 16,384 finest faces a patch).
+"$bin" encode "$tmp/bunny.obj" -o "$out" --base-faces 200 --levels 4 --no-exact --min-patch-faces 8 >/dev/null
 echo "$out: $(stat -c %s "$out") bytes"

@@ -42,6 +42,12 @@ StatusOr<PatchPartition> givenPartition(const SemiRegularMesh& sr, const CodedBa
 
 }  // namespace
 
+uint32_t minPatchBaseFaces(const Hierarchy& h) {
+  const uint64_t fineFacesPerBaseFace = uint64_t(1) << (2 * h.levels());
+  const uint64_t floor = (kMinPatchFineFaces + fineFacesPerBaseFace - 1) / fineFacesPerBaseFace;
+  return uint32_t(std::max<uint64_t>({2, h.faceCount(0) / 64, floor}));
+}
+
 StatusOr<PatchPartition> choosePartition(const SemiRegularMesh& sr, const CodedBase& base, const EncodeOptions& o) {
   if (o.partition) return givenPartition(sr, base, *o.partition);
   const Hierarchy& h = base.hierarchy;
@@ -49,6 +55,7 @@ StatusOr<PatchPartition> choosePartition(const SemiRegularMesh& sr, const CodedB
   SegmentOptions so;
   so.rule = o.segmentation == Segmentation::kRule1 ? AggregationRule::kFirstLevel : AggregationRule::kCoarsest;
   so.sizes = o.patchSizes;
+  if (so.sizes.minFaces < 0) so.sizes.minFaces = int(minPatchBaseFaces(h));
   auto segmented = segmentSurface(h, base.positions, o.filter, so);
   if (!segmented.ok()) return segmented.status();
   return PatchPartition{segmented->patchOfBaseFace, segmented->clusterOfPatch};

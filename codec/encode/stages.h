@@ -108,6 +108,15 @@ struct PatchPartition {
   std::vector<uint8_t> clusterOfPatch;    // 255: unclassified
   uint32_t patchCount() const { return uint32_t(clusterOfPatch.size()); }
 };
+// The encoder's automatic least patch size, in base faces: the segmentation's (base faces
+// / 64, at least 2), and at least kMinPatchFineFaces faces at the finest level. Each patch
+// costs its index entry, its seams and its stream's own start (60-90 bytes a patch with
+// its seams): a small mesh split as finely as a large one paid that at every rate (the
+// horse's 10 patches took 864 of the 3,172 bytes of its 60 dB prefix; the wild corpus's
+// cylinder_locally_refined, 8k vertices in 11 patches, 775 bytes of index for a bundle
+// 9 % above Draco's). Large meshes keep patches for view-dependent streams.
+inline constexpr uint64_t kMinPatchFineFaces = 16384;
+uint32_t minPatchBaseFaces(const Hierarchy& hierarchy);
 StatusOr<PatchPartition> choosePartition(const SemiRegularMesh& mesh, const CodedBase& base,
                                          const EncodeOptions& options);
 

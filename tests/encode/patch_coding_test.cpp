@@ -8,6 +8,7 @@
 #include <map>
 #include <string>
 
+#include "encode/stages.h"
 #include "encode_test_util.h"
 #include "hierarchy/hierarchy.h"
 #include "patchwave/decode.h"
@@ -331,6 +332,7 @@ TEST_CASE("the adaptive chain merges neighbours that chose the same filter and k
   const SemiRegularMesh bumpy = detected(bumpySphere(3));
   EncodeOptions rule1;
   rule1.segmentation = Segmentation::kRule1;
+  rule1.patchSizes.minFaces = 2;  // the segmentation's patches (automatic: one, so small)
   rule1.adaptive = true;
   auto merged = encodeBundle(bumpy, rule1, {}, &adaptive);
   REQUIRE(merged.ok());
@@ -417,4 +419,35 @@ TEST_CASE("the adaptive chain keeps one patch, of the cheaper filter, when that 
     REQUIRE(mesh.ok());
     CHECK(openEdges(mesh->triangles) == 0);
   }
+}
+
+TEST_CASE("the encoder's automatic patches keep 16,384 faces of the finest level each", "[bundle][patch]") {
+  // The least size in base faces: the segmentation's base faces / 64 (at least 2), and
+  // the finest level's floor.
+  const TriMesh ico = test::bumpySphere(0), fine = test::bumpySphere(2);
+  auto h = Hierarchy::build(uint32_t(ico.positions.size()), ico.triangles, 3);
+  REQUIRE(h.ok());
+  CHECK(encode::minPatchBaseFaces(*h) == 256);  // 16384 / 4^3
+  h = Hierarchy::build(uint32_t(ico.positions.size()), ico.triangles, 7);
+  REQUIRE(h.ok());
+  CHECK(encode::minPatchBaseFaces(*h) == 2);  // 16384 / 4^7 = 1
+  h = Hierarchy::build(uint32_t(fine.positions.size()), fine.triangles, 5);
+  REQUIRE(h.ok());
+  CHECK(encode::minPatchBaseFaces(*h) == 16);  // 320 / 64 = 5 < 16384 / 4^5
+
+  // A small mesh codes as one patch by default: its stream and index are those of a
+  // bundle whose patches were merged by hand, and smaller than the segmentation's.
+  const SemiRegularMesh bumpy = detected(test::bumpySphere(4));
+  EncodeOptions automatic;
+  automatic.segmentation = Segmentation::kRule1;
+  EncodeReport one, split;
+  auto small = encodeBundle(bumpy, automatic, {}, &one);
+  REQUIRE(small.ok());
+  CHECK(one.patches == 1);
+  EncodeOptions segmented = automatic;
+  segmented.patchSizes.minFaces = 2;
+  auto large = encodeBundle(bumpy, segmented, {}, &split);
+  REQUIRE(large.ok());
+  REQUIRE(split.patches > 1);
+  CHECK(small->size() < large->size());
 }

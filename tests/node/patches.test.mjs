@@ -64,7 +64,7 @@ function openEdges(indices) {
 before(async () => {
   const mesh = makeSemiRegular(dir, 'sphere', { shape: 'sphere', levels: 4 });
   path = join(dir, 'sphere.pwb');
-  runTool('encode', mesh, '-o', path, '--segment', 'rule1');
+  runTool('encode', mesh, '-o', path, '--segment', 'rule1', '--min-patch-faces', '2');  // several patches, small as it is
   file = new Uint8Array(readFileSync(path));
   pw = await loadPatchwave();
 });

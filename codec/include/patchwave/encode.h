@@ -41,7 +41,8 @@ struct EncodeOptions {
   Segmentation segmentation = Segmentation::kOnePatch;
   // Patch per base face of the input (sr.baseFaces order), instead of segmenting.
   const std::vector<uint32_t>* partition = nullptr;
-  // Segmentation: the patch sizes kept (segment.h).
+  // Segmentation: the patch sizes kept (segment.h); an automatic minFaces (-1) keeps at
+  // least 16,384 faces of the finest level a patch, too (encode/stages.h).
   PatchSizes patchSizes;
   // Per patch, the filter (Butterfly or linear) whose stream is smaller at the same step;
   // then neighbours that chose the same filter merge (a border between them costs index
