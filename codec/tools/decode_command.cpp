@@ -4,6 +4,7 @@
 #include <cstdint>
 #include <cstdio>
 #include <memory>
+#include <optional>
 #include <string>
 #include <vector>
 
@@ -26,6 +27,18 @@ struct DecodeCommand {
 
 bool isDigits(const std::string& s) { return !s.empty() && s.find_first_not_of("0123456789") == std::string::npos; }
 
+// A decimal number of at most `limit`, or nothing (not digits, or past the limit).
+std::optional<uint64_t> decimal(const std::string& s, uint64_t limit) {
+  if (!isDigits(s)) return std::nullopt;
+  uint64_t v = 0;
+  for (const char c : s) {
+    const uint64_t digit = uint64_t(c - '0');
+    if (v > (limit - digit) / 10) return std::nullopt;
+    v = v * 10 + digit;
+  }
+  return v;
+}
+
 // --roi P[,P...]: the patch numbers.
 std::vector<uint32_t> roiPatches(const std::string& roi) {
   std::vector<uint32_t> patches;
@@ -33,8 +46,9 @@ std::vector<uint32_t> roiPatches(const std::string& roi) {
   while (at < roi.size()) {
     const size_t comma = roi.find(',', at);
     const std::string item = roi.substr(at, comma == std::string::npos ? std::string::npos : comma - at);
-    if (!isDigits(item)) throw Failure{"--roi: '" + item + "' is not a patch number"};
-    patches.push_back(uint32_t(std::stoul(item)));
+    const std::optional<uint64_t> patch = decimal(item, UINT32_MAX);
+    if (!patch) throw Failure{"--roi: '" + item + "' is not a patch number"};
+    patches.push_back(uint32_t(*patch));
     if (comma == std::string::npos) break;
     at = comma + 1;
   }
@@ -52,9 +66,9 @@ SelectiveDecode selectiveRequest(const DecodeCommand& c) {
     r.others = OthersMode::kBase;
   } else if (c.others == "subdiv") {
     r.others = OthersMode::kSubdivision;
-  } else if (isDigits(c.others)) {
+  } else if (const std::optional<uint64_t> bytes = decimal(c.others, UINT64_MAX)) {
     r.others = OthersMode::kBytes;
-    r.othersBytes = std::stoull(c.others);
+    r.othersBytes = *bytes;
   } else {
     throw Failure{"--others: '" + c.others + "' is not base, subdiv or a byte count"};
   }
@@ -62,15 +76,17 @@ SelectiveDecode selectiveRequest(const DecodeCommand& c) {
 }
 
 void runDecode(const DecodeCommand& c) {
+  const bool whole = c.prefixBytes || (c.roi.empty() && !c.bytes);
+  const SelectiveDecode request = whole ? SelectiveDecode{} : selectiveRequest(c);  // options first
   const std::vector<uint8_t> file = orFail(readFile(c.input));
   DecodeReport report;
   TriMesh m;
-  if (c.prefixBytes || (c.roi.empty() && !c.bytes)) {
+  if (whole) {
     m = orFail(decodeBundleFile(file, c.prefixBytes ? c.prefixBytes : UINT64_MAX, c.depth, &report,
                                 c.progressive ? ExactUse::kNever : ExactUse::kWhenWhole),
                c.input);
   } else {
-    m = orFail(decodeBundleSelective(file, selectiveRequest(c), &report), c.input).mesh;
+    m = orFail(decodeBundleSelective(file, request, &report), c.input).mesh;
   }
   for (const std::string& note : report.notes)
     std::fprintf(stderr, "patchwave: warning: %s: %s\n", c.input.c_str(), note.c_str());

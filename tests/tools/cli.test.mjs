@@ -60,6 +60,15 @@ test('errors are one line, name the file, and exit non-zero', () => {
   const noArgs = run('metric', 'a.ply');
   assert.notEqual(noArgs.status, 0);
   assert.ok(oneLine(noArgs.stderr), noArgs.stderr);
+
+  // Numbers past their type's range are refused like any other bad value (they threw).
+  for (const [flag, value, what] of [['--roi', '99999999999999999999', /--roi: '9+' is not a patch number/],
+    ['--others', '99999999999999999999', /--others: '9+' is not base, subdiv or a byte count/]]) {
+    const huge = run('decode', 'any.pwb', '-o', 'out.ply', ...(flag === '--others' ? ['--roi', '0'] : []), flag, value);
+    assert.equal(huge.status, 1, huge.stderr);
+    assert.ok(oneLine(huge.stderr), huge.stderr);
+    assert.match(huge.stderr, what);
+  }
 });
 
 test('info, subdivide and metric on a generated octahedron', () => {
