@@ -164,10 +164,19 @@ class Decimator {
       }
       base.faces.push_back(t);
     }
+    // A crease span whose base edge lies on the base's boundary (a chain between two
+    // boundary vertices, the boundary edge between them its only base edge left) stays a
+    // boundary curve: the codec predicts boundaries by the curve rule already, and refuses
+    // creases there (lion.off, b9_mesh.off, elephant-with-holes.off failed so).
+    std::unordered_map<uint64_t, int> uses;
+    for (const Triangle& t : base.faces)
+      for (int k = 0; k < 3; ++k) ++uses[edgeKey(t[k], t[(k + 1) % 3])];
     for (const auto& [key, span] : creaseEdges_) {
       CreaseSpan s = span;
       s.a = index[s.a];
       s.b = index[s.b];
+      const auto it = uses.find(edgeKey(s.a, s.b));
+      if (it != uses.end() && it->second == 1) continue;
       base.creases.push_back(s);
     }
     // In a fixed order: the map's is not.

@@ -1,6 +1,7 @@
 #include <catch2/catch.hpp>
 
 #include <cmath>
+#include <map>
 #include <filesystem>
 #include <string>
 #include <utility>
@@ -244,4 +245,44 @@ TEST_CASE("remesh: progress names each stage in order, from 0 to 1, fractions ri
   CHECK(stages == std::vector<Stage>{Stage::kClean, Stage::kBaseMesh, Stage::kLevels, Stage::kMeasure});
   CHECK(calls.size() > 2 * stages.size());  // the long loops report between
   CHECK(std::string(stageName(Stage::kBaseMesh)) == "base mesh");
+}
+
+TEST_CASE("remesh: a crease chain between two boundary vertices, whose side folds away, stays a boundary") {
+  // A disk whose cap beyond a chord is folded up by 90 degrees: the chord is a crease
+  // chain from boundary to boundary, and the thin cap collapses in a coarse base, leaving
+  // the chord's base edge on the base's boundary. The codec refuses creases there (the
+  // remesh failed: "creases: base edge 9 is a boundary edge"); it stays a boundary curve.
+  for (const double fold : {0.9, 0.95}) {
+    TriMesh cap;
+    std::vector<double> ys;
+    for (int j = 0; j <= 30; ++j) ys.push_back(-0.99 + 1.98 * j / 30);
+    ys.push_back(fold);
+    std::sort(ys.begin(), ys.end());
+    std::vector<std::vector<uint32_t>> rows;
+    for (const double y : ys) {
+      const double w = std::sqrt(std::max(1 - y * y, 1e-6));
+      rows.emplace_back();
+      for (int i = 0; i <= 20; ++i) {
+        const double x = -w + 2 * w * i / 20;
+        rows.back().push_back(uint32_t(cap.positions.size()));
+        cap.positions.push_back(y > fold ? Vec3(x, fold, y - fold) : Vec3(x, y, 0));
+      }
+    }
+    for (size_t j = 0; j + 1 < rows.size(); ++j)
+      for (size_t i = 0; i < 20; ++i) {
+        cap.triangles.push_back({rows[j][i], rows[j][i + 1], rows[j + 1][i + 1]});
+        cap.triangles.push_back({rows[j][i], rows[j + 1][i + 1], rows[j + 1][i]});
+      }
+    RemeshOptions o;
+    o.levels = 2;
+    o.baseFaces = 6;
+    RemeshReport report;
+    auto sr = remesh(cap, o, &report);
+    REQUIRE(sr.ok());
+    CHECK(report.creaseChains == 1);
+    std::map<std::pair<uint32_t, uint32_t>, int> uses;
+    for (const Triangle& t : sr->baseFaces)
+      for (int k = 0; k < 3; ++k) ++uses[std::minmax(t[k], t[(k + 1) % 3])];
+    for (const auto& e : sr->creaseEdges) CHECK(uses[std::minmax(e[0], e[1])] == 2);
+  }
 }
