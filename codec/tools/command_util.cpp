@@ -15,9 +15,10 @@ void addMaxLevelsOption(CLI::App* command, int* maxLevels) {
 
 void addPatchSizeOptions(CLI::App* command, PatchSizes* sizes) {
   command
-      ->add_option("--min-patch-faces", sizes->minFaces,
-                   "Merge patches of fewer base faces into a neighbour (-1: base faces / 64, and for encode at least 16384 "
-                   "finest faces a patch; 0: none)")
+      ->add_option(
+          "--min-patch-faces", sizes->minFaces,
+          "Merge patches of fewer base faces into a neighbour (-1: base faces / 64, and for encode at least 16384 "
+          "finest faces a patch; 0: none)")
       ->check(CLI::Range(-1, 1 << 30));
   command
       ->add_option("--max-patch-faces", sizes->maxFaces,

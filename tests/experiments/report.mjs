@@ -476,8 +476,9 @@ if (fig10) {
   md += `Head region = the bbox of the original's vertices in that slab, widened by 0.5% of the diagonal: \`--region ${fig10.region}\`. `;
   md += `ROI patches: those whose bbox (bundle index) meets the region, or whose bbox centre lies in it. ${roiArgs.length ? `The ROI bundles (\`horse_rule1_roi.pwb\`, \`horse_rule2_roi.pwb\`) are the rules' bundles encoded again with \`${roiArgs.join(' ')}\` (\`encode SR -o X.pwb --segment RULE ${roiArgs.join(' ')}\`): large patches cut into compact pieces, so that the head's patches hold little else; their Fig. 7 cost is not in the table above (more streams, a larger index). ` : ''}Local error: \`patchwave metric SR Y.ply --region ...\` (samples of either surface inside the box, both directions) against the coded semi-regular mesh SR (coding error, as in the paper, whose input is semi-regular); against the original the remeshing error (its Hausdorff is in the Meshes table) is a floor that every decoding reaches near its base rate. `;
   md += `Target: the head Hausdorff of the global synthesis at 1, 2 and 4 b/v. Bytes by bisection (the least N found with head Hausdorff <= target), each decode spending N bytes in all (header, index, base, streams). Target of the issue: >= 60% fewer bytes with ROI.\n\n`;
-  const savings = [];
+  const best = [];  // per head target: its best ROI saving (the issue asks 60 % at each)
   for (const t of fig10.targets) {
+    const savings = [];
     md += `### Same head error as global at ${t.bpv} b/v (${t.targetBytes} bytes): head Hausdorff ${t.target.toExponential(3)}\n\n`;
     md += `| decoding | command | ROI patches | bytes | head Hausdorff | head RMS | saving vs global | head Hausdorff vs original |\n|---|---|---|---:|---:|---:|---:|---:|\n`;
     const g = t.rows[0];
@@ -488,8 +489,10 @@ if (fig10) {
       md += `| ${r.label} | \`${r.cmd}\` | ${r.patches ? `${r.patches.length} of ${r.patchCount}: ${r.patches.join(',')}` : '—'} | ${p.bytes}${r.reached ? '' : ' (all)'} | ${p.hausdorff.toExponential(3)} | ${p.rms.toExponential(3)} | ${r === g ? '—' : saving} | ${r.original ? r.original.hausdorff.toExponential(3) : '—'} |\n`;
     }
     md += '\n';
+    best.push({ bpv: t.bpv, saving: savings.length ? Math.max(...savings) : null });
   }
-  md += `**Target** (>= 60% fewer bytes): ${savings.length && Math.max(...savings) >= 60 ? 'met' : 'NOT MET'} (best saving ${savings.length ? f(Math.max(...savings), 1) + '%' : 'none'}).\n\n`;
+  const met = best.length && best.every((b) => b.saving !== null && b.saving >= 60);
+  md += `**Target** (>= 60% fewer bytes at every head target): ${met ? 'met' : 'NOT MET'} (best saving ${best.map((b) => `${b.bpv} b/v ${b.saving === null ? 'none' : f(b.saving, 1) + '%'}`).join(', ')}).\n\n`;
 }
 md += `Run time: ${((Date.now() - started) / 1000).toFixed(0)} s (jobs ${jobs}).\n`;
 writeFileSync(join(out, 'report.md'), md);

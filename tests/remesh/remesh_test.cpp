@@ -1,8 +1,8 @@
 #include <catch2/catch.hpp>
 
 #include <cmath>
-#include <map>
 #include <filesystem>
+#include <map>
 #include <string>
 #include <utility>
 #include <vector>
