@@ -24,6 +24,7 @@ import {
 } from 'three';
 import { OrbitControls } from 'three/addons/controls/OrbitControls.js';
 import { PatchwaveLoader, DEFAULT_SETTINGS } from './patchwave-loader.js';
+import { choiceOf } from './settings.js';
 import {
   boundingSphere, defaultOrbit, framingDistance, orbitLimits, orbitOffset, parseFov, parseOrbit, parseTarget, radiusLimits,
   radiusOf, upFrame,
@@ -36,6 +37,28 @@ const LOADER_ATTRIBUTES = {
 // Attributes of one model: their default when the attribute is gone.
 const MODEL_ATTRIBUTES = { 'pixel-threshold': 'pixelThreshold', 'max-depth': 'maxDepth', exact: 'exact' };
 const CAMERA_ATTRIBUTES = ['camera-orbit', 'camera-target', 'field-of-view', 'min-camera-orbit', 'max-camera-orbit'];
+// Setting `name` as attribute `attribute` holds it (null: absent), or its default, with a
+// console warning, when the attribute holds a value the setting does not take: a typo in
+// a page leaves the viewer working (it threw, from the attribute callback or on opening).
+function attributeSetting(attribute, name, value) {
+  const fallback = DEFAULT_SETTINGS[name];
+  if (value === null) return fallback;
+  let valid;
+  if (typeof fallback === 'number') {
+    valid = value.trim() !== '' && !Number.isNaN(Number(value));
+  } else {
+    try {
+      choiceOf(name, value);
+      valid = true;
+    } catch {
+      valid = false;
+    }
+  }
+  if (valid) return value;
+  console.warn(`patchwave-viewer: ${attribute}="${value}" is not a value it takes; using ${fallback}`);
+  return fallback;
+}
+
 // "Near the viewport": this far outside it, the element starts loading.
 const LAZY_MARGIN = '200px';
 // Keyboard steps: an orbit step, a zoom factor.
@@ -141,7 +164,7 @@ export class PatchwaveViewerElement extends HTMLElement {
     else if (name === 'auto-rotate' || name === 'rotation-per-second' || name === 'camera-controls') this.updateControls();
     else if (CAMERA_ATTRIBUTES.includes(name) && value !== old) this.frameModel();
     else if (name === 'exact' && this.model && value !== old) {
-      this.model.setExact(value ?? DEFAULT_SETTINGS.exact);
+      this.model.setExact(attributeSetting('exact', 'exact', value));
       this.syncExactToggle();
     }
   }
@@ -297,10 +320,10 @@ export class PatchwaveViewerElement extends HTMLElement {
     if (decoder) this.loader.setDecoderPath(new URL(decoder, document.baseURI).href);
     const changes = {};
     for (const [attribute, name] of Object.entries(LOADER_ATTRIBUTES)) {
-      if (this.hasAttribute(attribute)) changes[name] = this.getAttribute(attribute);
+      if (this.hasAttribute(attribute)) changes[name] = attributeSetting(attribute, name, this.getAttribute(attribute));
     }
     for (const [attribute, name] of Object.entries(MODEL_ATTRIBUTES)) {
-      changes[name] = this.hasAttribute(attribute) ? this.getAttribute(attribute) : DEFAULT_SETTINGS[name];
+      changes[name] = attributeSetting(attribute, name, this.getAttribute(attribute));
     }
     this.loader.setSettings(changes);
   }

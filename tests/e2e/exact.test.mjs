@@ -250,3 +250,20 @@ test('without Range, a response that ends after the last surface still ends in c
     await page.close();
   }
 });
+
+test('an exact attribute the viewer does not take falls back to auto, with a warning, and the model still renders', async () => {
+  const s = await startServer({ models: dir });
+  servers.push(s);
+  const page = await newPage(browser);
+  const warnings = [];
+  page.on('console', (m) => { if (m.type() === 'warning') warnings.push(m.text()); });
+  await page.goto(`${s.url}?exact=sometimes&src=models/tail.pwb`);
+  await waitFor(page, () => document.querySelector('patchwave-viewer')?.model?.stats?.fullDetailMs > 0);
+  assert.equal(await page.evaluate(() => document.querySelector('patchwave-viewer').model.exactMode), 'auto');
+  // Changed on a live model, the same.
+  await page.evaluate(() => document.querySelector('patchwave-viewer').setAttribute('exact', 'often'));
+  assert.equal(await page.evaluate(() => document.querySelector('patchwave-viewer').model.exactMode), 'auto');
+  assert.equal(warnings.filter((w) => /exact="(sometimes|often)" is not a value it takes; using auto/.test(w)).length, 2, warnings.join('; '));
+  assert.deepEqual(page.problems, []);
+  await page.close();
+});
