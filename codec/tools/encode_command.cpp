@@ -33,15 +33,36 @@ Segmentation segmentationOf(const std::string& name) {
   return name == "none" ? Segmentation::kOnePatch : name == "rule2" ? Segmentation::kRule2 : Segmentation::kRule1;
 }
 
-// The input's semi-regular structure, or its remesh when it has none (or is unclean).
-// Describes the input in `source` either way.
+// Subdivision connectivity of at most this many levels over a base more than
+// kIncidentalBaseShare times the remesher's own base for the input is incidental (a mesh
+// refined once or twice, not a wavelet pyramid): coded as it is, its large base goes
+// first whole and its streams run to float precision. The wild corpus's
+// refined_elephant.off (2 levels over 5,558 faces; the remesher picks 868) took 237 KB
+// so, 70 KB remeshed, and its 70 dB prefix went from 0.85 to about a sixth of Draco's.
+constexpr int kIncidentalLevels = 2;
+constexpr size_t kIncidentalBaseShare = 4;
+
+bool incidentalStructure(const SemiRegularMesh& sr, const TriMesh& mesh, const RemeshOptions& options) {
+  if (sr.levels > kIncidentalLevels) return false;
+  const RemeshSize planned = chooseRemeshSize(mesh.positions.size(), mesh.triangles.size(), options);
+  return sr.baseFaces.size() > kIncidentalBaseShare * planned.baseFaces;
+}
+
+// The input's semi-regular structure, or its remesh when it has none (or is unclean, or
+// incidental). Describes the input in `source` either way.
 StatusOr<SemiRegularMesh> semiRegularInput(const EncodeCommand& c, const TriMesh& mesh, const ProgressSink& progress,
                                            EncodeSource* source) {
   auto sr = detectSubdivision(mesh, c.maxLevels);
   source->inputVertices = uint32_t(mesh.positions.size());
   source->inputFaces = uint32_t(mesh.triangles.size());
   source->reference = &mesh;
-  if (sr.ok() && sr->levels > 0) return sr;
+  if (sr.ok() && sr->levels > 0) {
+    if (!incidentalStructure(*sr, mesh, c.remesh)) return sr;
+    std::printf(
+        "%s: subdivision connectivity of %d level%s over a %zu-face base, more than %zu times the remesher's: "
+        "taken as irregular\n",
+        c.input.c_str(), sr->levels, sr->levels == 1 ? "" : "s", sr->baseFaces.size(), kIncidentalBaseShare);
+  }
   RemeshOptions remesh = c.remesh;
   if (c.app->count("--levels")) remesh.levels = c.maxLevels;  // then --levels sizes the remesh
   remesh.progress = progress;

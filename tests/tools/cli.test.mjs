@@ -191,6 +191,15 @@ test('remesh and encode take an irregular mesh (npm bunny); non-manifold input i
     assert.ok(b.remesh.rms > 0);
     assert.ok(Math.abs(b.bits_per_input_vertex - 8 * b.file_size / bunny.positions.length) < 1e-9);
 
+    // Subdivided once, the bunny has subdivision connectivity over its own 3,674 faces:
+    // incidental structure (a base many times the remesher's), remeshed like the bunny.
+    const once = join(dir, 'bunny1.ply');
+    assert.equal(run('subdivide', input, '--levels', '1', '-o', once).status, 0);
+    const refined = run('encode', once, '-o', join(dir, 'bunny1.pwb'));
+    assert.equal(refined.status, 0, refined.stderr);
+    assert.match(refined.stdout, /subdivision connectivity of 1 level over a 3674-face base, more than 4 times the remesher's: taken as irregular/);
+    assert.match(refined.stdout, /remeshed first/);
+
     // Three faces on one edge: cut into manifold sheets, and said so. Nothing but the
     // report goes out when stderr is not a terminal (no progress bar).
     const fin = join(dir, 'fin.obj');
