@@ -24,7 +24,7 @@ import {
 } from 'three';
 import { OrbitControls } from 'three/addons/controls/OrbitControls.js';
 import { PatchwaveLoader, DEFAULT_SETTINGS } from './patchwave-loader.js';
-import { choiceOf } from './settings.js';
+import { takesValue } from './settings.js';
 import {
   boundingSphere, defaultOrbit, framingDistance, orbitLimits, orbitOffset, parseFov, parseOrbit, parseTarget, radiusLimits,
   radiusOf, upFrame,
@@ -42,19 +42,7 @@ const CAMERA_ATTRIBUTES = ['camera-orbit', 'camera-target', 'field-of-view', 'mi
 // a page leaves the viewer working (it threw, from the attribute callback or on opening).
 function attributeSetting(attribute, name, value) {
   const fallback = DEFAULT_SETTINGS[name];
-  if (value === null) return fallback;
-  let valid;
-  if (typeof fallback === 'number') {
-    valid = value.trim() !== '' && !Number.isNaN(Number(value));
-  } else {
-    try {
-      choiceOf(name, value);
-      valid = true;
-    } catch {
-      valid = false;
-    }
-  }
-  if (valid) return value;
+  if (value === null || takesValue(name, value)) return value ?? fallback;
   console.warn(`patchwave-viewer: ${attribute}="${value}" is not a value it takes; using ${fallback}`);
   return fallback;
 }

@@ -31,3 +31,5 @@ export const DEFAULT_SETTINGS: Readonly<Settings>;
 export function withSettings(settings: Settings, changes: Partial<Omit<Settings, 'exact'>> & { exact?: ExactMode | boolean }): Settings;
 /** `value` as one of the words of setting `name` (true and false: 'always' and 'never'); throws otherwise. */
 export function choiceOf(name: 'exact', value: unknown): ExactMode;
+/** Whether `value` (an attribute's text) is one that setting `name` takes: one of its words, or a number. */
+export function takesValue(name: string, value: unknown): boolean;

@@ -53,6 +53,13 @@ export function withSettings(settings, changes) {
   return out;
 }
 
+// Whether `value` (an attribute's text) is one that setting `name` takes: one of its
+// words, or a number.
+export function takesValue(name, value) {
+  if (name in CHOICES) return CHOICES[name].includes(String(value));
+  return String(value).trim() !== '' && !Number.isNaN(Number(value));
+}
+
 // `value` as one of the words of setting `name` (true and false: 'always' and 'never').
 export function choiceOf(name, value) {
   const word = value === true ? 'always' : value === false ? 'never' : String(value);

@@ -122,27 +122,30 @@ StatusOr<std::vector<uint8_t>> encodeBundle(const SemiRegularMesh& sr, const Enc
   encode::RateModel model(*base, *coding);
   PW_RETURN_IF_ERROR(model.calibrate(o.threads, progress.fractions()));
   progress.start(Stage::kRateControl);
+  // Without a tail yet, the draft without one sizes the whole bundle for the tail's second
+  // reason, and is the bundle's draft unless that reason adds the tail.
+  std::optional<encode::BundleDraft> draft;
   if (!exact) {
-    encode::BundleDraft plain(sr, o, source, *base, *partition, *coding);
+    draft.emplace(sr, o, source, *base, *partition, *coding);
     std::vector<uint64_t> whole(coding->streams.size());
     for (size_t s = 0; s < whole.size(); ++s) whole[s] = coding->streams[s].stream.bytes.size();
-    const uint64_t wholeBytes = plain.fixedBytes(whole, rep.fullStreamBytes, model) + rep.fullStreamBytes;
+    const uint64_t wholeBytes = draft->fixedBytes(whole, rep.fullStreamBytes, model) + rep.fullStreamBytes;
     PW_RETURN_IF_ERROR(tailWhenSmaller(o, source, wholeBytes, &decision, &exact));
   }
-  const ExactRecord record =
-      exact ? ExactRecord{ExactKind::kTail, uint8_t(exact->bits), uint32_t(exact->decoded.positions.size()),
-                          uint32_t(exact->decoded.triangles.size()), float(exact->rms)}
-            : ExactRecord{};
-  encode::BundleDraft draft(sr, o, source, *base, *partition, *coding, record, exact ? &exact->draco : nullptr);
+  if (exact) {
+    const ExactRecord record{ExactKind::kTail, uint8_t(exact->bits), uint32_t(exact->decoded.positions.size()),
+                             uint32_t(exact->decoded.triangles.size()), float(exact->rms)};
+    draft.emplace(sr, o, source, *base, *partition, *coding, record, &exact->draco);
+  }
   if (exact && !userTarget) {
     // The header, index and base with no stream bytes: the least a preview costs.
-    const uint64_t prefixBytes = draft.fixedBytes(std::vector<uint64_t>(coding->streams.size(), 0), 0, model);
+    const uint64_t prefixBytes = draft->fixedBytes(std::vector<uint64_t>(coding->streams.size(), 0), 0, model);
     if (prefixExceedsShare(o, exact->draco.size(), prefixBytes))
       return encode::exactOnlyBundle(*exact, o, source,
                                      decision.why + ", and the " + encode::prefixTooLarge(prefixBytes, false, o), &rep);
   }
-  auto rate = encode::controlRate(o, source, *base, *coding, model, exact ? exact->draco.size() : 0, &draft, &rep.notes,
-                                  progress.fractions());
+  auto rate = encode::controlRate(o, source, *base, *coding, model, exact ? exact->draco.size() : 0, &*draft,
+                                  &rep.notes, progress.fractions());
   if (!rate.ok()) return rate.status();
   rep.measuredPsnr = rate->measuredPsnr;
   rep.estimatedPsnr = rate->estimatedPsnr;
@@ -154,7 +157,7 @@ StatusOr<std::vector<uint8_t>> encodeBundle(const SemiRegularMesh& sr, const Enc
     rep.exact = "exact tail: none: " + decision.why;
   }
   progress.start(Stage::kAssembly);
-  auto bundle = draft.assemble(*rate, model, &rep);
+  auto bundle = draft->assemble(*rate, model, &rep);
   if (bundle.ok()) progress.finish();
   return bundle;
 }

@@ -12,12 +12,6 @@
 namespace patchwave::encode {
 namespace {
 
-std::string decibels(double db) {
-  char text[32];
-  std::snprintf(text, sizeof text, "%.1f dB", db);
-  return text;
-}
-
 std::string percent(double share) {
   char text[32];
   std::snprintf(text, sizeof text, "%g%%", 100.0 * share);
@@ -25,6 +19,12 @@ std::string percent(double share) {
 }
 
 }  // namespace
+
+std::string decibels(double db) {
+  char text[32];
+  std::snprintf(text, sizeof text, "%.1f dB", db);
+  return text;
+}
 
 std::string groupedBytes(uint64_t bytes) {
   std::string digits = std::to_string(bytes), out;

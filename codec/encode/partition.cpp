@@ -45,7 +45,7 @@ StatusOr<PatchPartition> givenPartition(const SemiRegularMesh& sr, const CodedBa
 uint32_t minPatchBaseFaces(const Hierarchy& h) {
   const uint64_t fineFacesPerBaseFace = uint64_t(1) << (2 * h.levels());
   const uint64_t floor = (kMinPatchFineFaces + fineFacesPerBaseFace - 1) / fineFacesPerBaseFace;
-  return uint32_t(std::max<uint64_t>({2, h.faceCount(0) / 64, floor}));
+  return uint32_t(std::max<uint64_t>(automaticMinPatchFaces(h.faceCount(0)), floor));
 }
 
 StatusOr<PatchPartition> choosePartition(const SemiRegularMesh& sr, const CodedBase& base, const EncodeOptions& o) {

@@ -31,12 +31,6 @@ std::string powerOfTwo(double x) {
   return s;
 }
 
-std::string decibels(double db) {
-  char s[32];
-  std::snprintf(s, sizeof s, "%.1f dB", db);
-  return s;
-}
-
 // The quantisation error aimed at (world units) and why.
 // `floatRms`: the input's float32 rounding error (floatRoundingRms).
 std::pair<double, std::string> targetRms(const EncodeOptions& o, const EncodeSource& source, double diagonal,

@@ -94,8 +94,9 @@ std::string exactSentence(const ExactMesh& exact, bool only, const std::string& 
 // Why a bundle is exact-only: what would come before the tail (`least`: at least that) is
 // too large.
 std::string prefixTooLarge(uint64_t prefixBytes, bool least, const EncodeOptions& options);
-// "41,230 bytes".
+// "41,230 bytes"; "84.7 dB": the report's sentences (exact tail, precision).
 std::string groupedBytes(uint64_t bytes);
+std::string decibels(double db);
 // The bundle whose base is `exact`'s mesh (0 levels, one empty stream).
 StatusOr<std::vector<uint8_t>> exactOnlyBundle(const ExactMesh& exact, const EncodeOptions& options,
                                                const EncodeSource& source, const std::string& why,

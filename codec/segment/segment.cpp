@@ -90,7 +90,7 @@ StatusOr<Partition> segment(const Hierarchy& h, const std::vector<Vec3>& details
   for (int j = s; j > 0; --j) p.faceCluster[j - 1] = projectToCoarser(p.faceCluster[j]);
   p.patchOfBaseFace = connectedPatches(h, 0, p.faceCluster[0], &p.clusterOfPatch);
   const uint32_t minFaces =
-      options.sizes.minFaces >= 0 ? uint32_t(options.sizes.minFaces) : std::max<uint32_t>(2, h.faceCount(0) / 64);
+      options.sizes.minFaces >= 0 ? uint32_t(options.sizes.minFaces) : automaticMinPatchFaces(h.faceCount(0));
   const size_t merged = minFaces > 1 ? mergeSmallPatches(h, minFaces, &p.patchOfBaseFace, &p.clusterOfPatch) : 0;
   const uint32_t maxFaces =
       options.sizes.maxFaces >= 0 ? uint32_t(options.sizes.maxFaces) : std::max<uint32_t>(16, h.faceCount(0) / 8);

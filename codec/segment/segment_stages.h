@@ -2,6 +2,8 @@
 // implicit hierarchy, for the encoder, tests and tools.
 #pragma once
 
+#include <algorithm>
+
 #include <array>
 #include <cstddef>
 #include <cstdint>
@@ -96,6 +98,9 @@ std::vector<uint8_t> projectToCoarser(const std::vector<uint8_t>& fineFaceCluste
 // fills `clusterOfPatch`.
 std::vector<uint32_t> connectedPatches(const Hierarchy& hierarchy, int level, const std::vector<uint8_t>& faceCluster,
                                        std::vector<uint8_t>* clusterOfPatch);
+
+// PatchSizes::minFaces = -1: a 64th of the base faces, at least 2.
+inline uint32_t automaticMinPatchFaces(uint32_t baseFaces) { return std::max<uint32_t>(2, baseFaces / 64); }
 
 // Merges, smallest first (ties: lowest id), every patch of fewer than minFaces base faces
 // into the neighbour it shares the most base edges with (ties: the larger, then the
