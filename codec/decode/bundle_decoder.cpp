@@ -83,7 +83,7 @@ Status BundleDecoder::setBaseMesh(const TriMesh& base) {
     return FormatError("base mesh has " + std::to_string(base.positions.size()) + " vertices and " +
                        std::to_string(base.triangles.size()) + " faces, the index says " +
                        std::to_string(index_.baseVertices) + " and " + std::to_string(index_.baseFaces));
-  auto built = Hierarchy::build(index_.baseVertices, base.triangles, index_.levels);
+  auto built = Hierarchy::build(index_.baseVertices, base.triangles, index_.levels, FinestLevel::kFacesOnly);
   if (!built.ok()) return FormatError("base mesh: " + built.status().message());
   if (!index_.creaseEdges.empty()) {
     std::vector<uint8_t> crease(built->edgeCount(0), 0);

@@ -110,11 +110,10 @@ Status Hierarchy::buildBase(uint32_t vertexCount, const std::vector<Triangle>& f
   return Status::Ok();
 }
 
-void Hierarchy::refine(Level& coarse, Level* fine) {
+void Hierarchy::refineFaces(const Level& coarse, Level* fine) {
   const uint32_t coarseFaces = uint32_t(coarse.faces.size());
-  const uint32_t coarseEdges = uint32_t(coarse.edges.size());
   const uint32_t n = coarse.vertexCount;
-  fine->vertexCount = n + coarseEdges;
+  fine->vertexCount = n + uint32_t(coarse.edges.size());
   // Appended in order rather than resized (no zero-filling pass over the finest level),
   // and written in place: a temporary assembled by 32-bit stores and copied by wider
   // loads stalls on store forwarding.
@@ -135,6 +134,13 @@ void Hierarchy::refine(Level& coarse, Level* fine) {
     appendFace(m2, m1, t[2]);
     appendFace(m0, m1, m2);
   }
+}
+
+void Hierarchy::refine(Level& coarse, Level* fine) {
+  const uint32_t coarseFaces = uint32_t(coarse.faces.size());
+  const uint32_t coarseEdges = uint32_t(coarse.edges.size());
+  const uint32_t n = coarse.vertexCount;
+  refineFaces(coarse, fine);
   fine->faceEdges.clear();
   fine->faceEdges.reserve(size_t(coarseFaces) * 4);
 
@@ -216,7 +222,8 @@ void Hierarchy::refine(Level& coarse, Level* fine) {
   }
 }
 
-StatusOr<Hierarchy> Hierarchy::build(uint32_t baseVertexCount, const std::vector<Triangle>& baseFaces, int levels) {
+StatusOr<Hierarchy> Hierarchy::build(uint32_t baseVertexCount, const std::vector<Triangle>& baseFaces, int levels,
+                                     FinestLevel finest) {
   if (levels < 0 || levels > kMaxLevels)
     return InvalidArgument("level count must be in 0.." + std::to_string(kMaxLevels));
   // Every count must fit in 32 bits at the finest level.
@@ -226,7 +233,12 @@ StatusOr<Hierarchy> Hierarchy::build(uint32_t baseVertexCount, const std::vector
   Hierarchy h;
   h.levels_.resize(levels + 1);
   PW_RETURN_IF_ERROR(buildBase(baseVertexCount, baseFaces, &h.levels_[0]));
-  for (int j = 0; j < levels; ++j) refine(h.levels_[j], &h.levels_[j + 1]);
+  for (int j = 0; j < levels; ++j) {
+    if (j + 1 == levels && finest == FinestLevel::kFacesOnly)
+      refineFaces(h.levels_[j], &h.levels_[j + 1]);
+    else
+      refine(h.levels_[j], &h.levels_[j + 1]);
+  }
   return h;
 }
 
@@ -259,6 +271,7 @@ Status Hierarchy::markCreases(const std::vector<uint8_t>& baseEdge) {
   for (uint8_t& f : base.crease) f = f != 0;
   for (size_t j = 0; j < levels_.size(); ++j) {
     Level& L = levels_[j];
+    if (j > 0 && levels_[j - 1].childEdges.empty()) break;  // a faces-only level
     if (j > 0) {  // both halves of a crease edge (its first two children) are creases
       const Level& coarse = levels_[j - 1];
       L.crease.assign(L.edges.size(), 0);
@@ -385,6 +398,7 @@ OddStencil Hierarchy::stencil(int level, uint32_t e) const {
 }
 
 int Hierarchy::edgeChildren(int level, uint32_t e, uint32_t out[4]) const {
+  if (levels_[level].childEdges.empty()) return 0;  // above a faces-only level
   const auto& c = levels_[level].childEdges[e];
   int n = 0;
   for (uint32_t x : c)

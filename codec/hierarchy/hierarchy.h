@@ -54,11 +54,19 @@ struct OddStencil {
   bool creaseA = false, creaseB = false;
 };
 
+// What the finest level of a hierarchy holds. A decoder synthesises no level beyond the
+// finest and codes no detail on its edges, so it needs that level's faces only: its edges
+// are two thirds of the build's time and memory (horse: 3.8 -> 1.2 ms). A faces-only
+// level has no edges (edgeCount 0), rings or creases: only vertexCount, faceCount and
+// faces may be asked of it, and edgeChildren of the level above it gives no children.
+enum class FinestLevel : uint8_t { kComplete, kFacesOnly };
+
 class Hierarchy {
  public:
   // Builds every level's connectivity from the base. Fails with a message naming the
   // first offending face, edge or vertex if the base is not a valid manifold.
-  static StatusOr<Hierarchy> build(uint32_t baseVertexCount, const std::vector<Triangle>& baseFaces, int levels);
+  static StatusOr<Hierarchy> build(uint32_t baseVertexCount, const std::vector<Triangle>& baseFaces, int levels,
+                                   FinestLevel finest = FinestLevel::kComplete);
 
   int levels() const { return int(levels_.size()) - 1; }
   uint32_t vertexCount(int level) const { return levels_[level].vertexCount; }
@@ -129,6 +137,7 @@ class Hierarchy {
 
   static Status buildBase(uint32_t vertexCount, const std::vector<Triangle>& faces, Level* out);
   static void refine(Level& coarse, Level* fine);  // also fills coarse.childEdges
+  static void refineFaces(const Level& coarse, Level* fine);
   uint32_t boundaryPredecessor(int level, uint32_t v) const;
   // The chain neighbour of crease vertex v other than w (kNone at a corner).
   uint32_t creaseOther(int level, uint32_t v, uint32_t w) const;

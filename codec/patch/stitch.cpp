@@ -10,8 +10,8 @@ namespace {
 // Vertices strictly inside edge e of level j, from `from` to `to`, down to level `target`.
 void innerPoints(const Hierarchy& h, int j, uint32_t e, uint32_t from, int target, std::vector<uint32_t>* out) {
   if (j >= target) return;
-  uint32_t child[4];
-  h.edgeChildren(j, e, child);
+  uint32_t child[4] = {kNone, kNone, kNone, kNone};
+  if (j + 1 < target) h.edgeChildren(j, e, child);  // none above a faces-only level
   const bool forward = h.edge(j, e).vertex[0] == from;
   const uint32_t m = h.oddVertex(j, e);
   innerPoints(h, j + 1, forward ? child[0] : child[1], from, target, out);
@@ -46,9 +46,11 @@ std::vector<Triangle> patchFaces(const Hierarchy& h, const PatchLayout& layout, 
   // Depth of each seam's vertices: the finer side's.
   std::vector<int> seamDepth(layout.seamCount());
   std::vector<uint32_t> seamOfBaseEdge(h.edgeCount(0), kNone);
+  int deepestSeam = 0;
   for (uint32_t s = 0; s < layout.seamCount(); ++s) {
     const SeamInfo& info = layout.seam(s);
     seamDepth[s] = std::max(depth[info.patch[0]], depth[info.patch[1]]);
+    deepestSeam = std::max(deepestSeam, seamDepth[s]);
     for (const uint32_t e : info.baseEdges) seamOfBaseEdge[e] = s;
   }
   std::vector<Triangle> out;
@@ -58,6 +60,13 @@ std::vector<Triangle> patchFaces(const Hierarchy& h, const PatchLayout& layout, 
     const uint32_t p = facePatchOf[f0];
     const int d = depth[p];
     const uint32_t first = f0 << (2 * d), count = 1u << (2 * d);
+    if (d >= deepestSeam) {
+      // No seam is finer than this patch: its faces as they are (no edges asked, so the
+      // finest level may hold faces only).
+      out.insert(out.end(), h.faces(d).begin() + first, h.faces(d).begin() + first + count);
+      if (facePatch) facePatch->insert(facePatch->end(), count, p);
+      continue;
+    }
     for (uint32_t f = first; f < first + count; ++f) {
       const Triangle& t = h.faces(d)[f];
       polygon.clear();

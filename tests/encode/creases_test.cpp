@@ -66,9 +66,17 @@ AngleRange creaseAngles(const std::vector<uint8_t>& file, int depth, size_t size
   REQUIRE(feedBundleFile(&decoder, file.data(), size).ok());
   auto mesh = decoder.mesh(depth);
   REQUIRE(mesh.ok());
-  const Hierarchy& h = decoder.hierarchy();
+  // The decoder's finest level holds faces only: the crease edges of every level come
+  // from a complete hierarchy of the same base and creases.
+  auto built = Hierarchy::build(uint32_t(base->positions.size()), base->triangles, decoder.hierarchy().levels());
+  REQUIRE(built.ok());
+  Hierarchy& h = *built;
+  std::vector<uint8_t> crease(h.edgeCount(0), 0);
+  for (const uint32_t e : decoder.index().creaseEdges) crease[e] = 1;
+  REQUIRE(h.markCreases(crease).ok());
   REQUIRE(h.hasCreases());
   REQUIRE(mesh->triangles == h.faces(depth));
+  REQUIRE(decoder.hierarchy().faces(depth) == h.faces(depth));
   AngleRange range;
   for (uint32_t e = 0; e < h.edgeCount(depth); ++e) {
     if (!h.isCrease(depth, e)) continue;

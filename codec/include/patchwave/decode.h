@@ -78,7 +78,7 @@ class BundleDecoder {
   Status setBaseMesh(const TriMesh& base);
   bool hasBase() const;
   // Internal structures (codec/hierarchy/hierarchy.h, codec/patch/patches.h), once the
-  // base is set.
+  // base is set. The hierarchy's finest level holds its faces only (FinestLevel).
   const Hierarchy& hierarchy() const;
   const PatchLayout& layout() const;
 
