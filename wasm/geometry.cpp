@@ -1,5 +1,7 @@
 #include "geometry.h"
 
+#include <cmath>
+
 namespace patchwave {
 
 void floatPositions(const std::vector<Vec3>& positions, std::vector<float>* out) {
@@ -14,14 +16,26 @@ void floatPositions(const std::vector<Vec3>& positions, std::vector<float>* out)
 
 void areaWeightedNormals(const std::vector<Vec3>& positions, const std::vector<Triangle>& faces,
                          std::vector<float>* out) {
-  const std::vector<Vec3> normals = vertexNormals(positions, faces);
+  // vertexNormals' sums, normalised by one division a vertex rather than three (a
+  // renderer's normals are floats: the last bits of a double do not reach them).
+  std::vector<Vec3> sum(positions.size(), Vec3::Zero());
+  for (const Triangle& t : faces) {
+    const Vec3& a = positions[t[0]];
+    const Vec3 n = (positions[t[1]] - a).cross(positions[t[2]] - a);
+    for (const uint32_t v : t) sum[v] += n;
+  }
   out->resize(positions.size() * 3);
   float* p = out->data();
-  for (const Vec3& n : normals) {
-    const bool none = n.x() == 0 && n.y() == 0 && n.z() == 0;  // a renderer needs some unit vector
-    *p++ = none ? 0.f : float(n.x());
-    *p++ = none ? 0.f : float(n.y());
-    *p++ = none ? 1.f : float(n.z());
+  for (const Vec3& n : sum) {
+    const double length = std::sqrt(n.squaredNorm());
+    if (!(length > 0)) {  // a renderer needs some unit vector
+      *p++ = 0.f, *p++ = 0.f, *p++ = 1.f;
+      continue;
+    }
+    const double inverse = 1.0 / length;
+    *p++ = float(n.x() * inverse);
+    *p++ = float(n.y() * inverse);
+    *p++ = float(n.z() * inverse);
   }
 }
 

@@ -231,7 +231,9 @@ class ZerotreeView {
     const auto& c = s_->component[component];
     const int32_t m = c.mag[i];
     if (m == 0) return 0.0;
-    const double half = std::ldexp(1.0, c.plane[i] - 1);
+    // 2^(plane - 1), plane 0 .. 29, exactly (ldexp is a library call, once a coefficient).
+    const int plane = c.plane[i];
+    const double half = plane == 0 ? 0.5 : double(uint32_t(1) << (plane - 1));
     return m > 0 ? double(m) + half : double(m) - half;
   }
   // The same by global coefficient index: only for trees built with the global map (the

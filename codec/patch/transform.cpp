@@ -9,7 +9,6 @@
 namespace patchwave {
 namespace {
 
-using wavelet_detail::frameFromStencil;
 using wavelet_detail::predictFromStencil;
 using wavelet_detail::VertexMask;
 
@@ -39,11 +38,12 @@ Vec3 predictAlongSeam(const SeamSegment& g, const Vec3* p) {
 }
 
 // The local frame of an odd vertex, computed when asked for: synthesis needs none where
-// the detail is zero.
+// the detail is zero, and computes the others after the level's predictions (a loop of
+// frames alone overlaps their chains of square roots and divisions).
 class LazyFrame {
  public:
-  LazyFrame(const OddStencil& stencil, const Vec3* positions) : s_(stencil), p_(positions) {}
-  Frame operator()() const { return frameFromStencil(s_, p_); }
+  LazyFrame(const OddStencil& s, const Vec3* positions) : a_(s.a), b_(s.b), c_(s.c), d_(s.d), p_(positions) {}
+  Frame operator()() const { return wavelet_detail::frameFromCorners(a_, b_, c_, d_, p_); }
 
   // predicted + fromFrame(frame, 0) is `predicted` itself, bit for bit, when every
   // component of `predicted` is finite and nonzero (adding +0 or -0 changes neither) and
@@ -51,16 +51,89 @@ class LazyFrame {
   // normal is always a unit vector (or +z), and its tangent is finite when the edge b - a
   // is finite and below 1e150 in each component.
   bool zeroDetailKeeps(const Vec3& predicted) const {
-    const Vec3 edge = p_[s_.b] - p_[s_.a];
+    const Vec3 edge = p_[b_] - p_[a_];
     for (int c = 0; c < 3; ++c)
       if (!(std::abs(edge[c]) < 1e150) || predicted[c] == 0 || !std::isfinite(predicted[c])) return false;
     return true;
   }
 
  private:
-  const OddStencil& s_;
+  uint32_t a_, b_, c_, d_;
   const Vec3* p_;
 };
+
+// Where the patch rules cannot change a prediction, and where the reference is read.
+//
+// A base face is settled when every base face that shares a vertex with it lies in its
+// patch. An edge of level j >= 1 whose faces lie in settled base faces has every stencil
+// vertex in faces that touch its own (wings, boundary and crease neighbours, the rings of
+// base endpoints), so in that patch or on its seams: all available, no rule changed, no
+// correction, and its prediction is the patch's own rule on the decoded positions.
+//
+// The reference is read by the other edges (seams, corrections, frames) and by the
+// reference's own predictions of what those read. `needed` marks the odd vertices (by
+// coefficient) whose reference position some later step reads: from the finest level
+// down, each edge that reads the reference, or whose reference is needed, marks its
+// stencil's vertices (the rings of base endpoints and the seam chain's neighbours too).
+// Level 0 reads base vertices only, which the reference always has. The rest of the
+// reference is never computed (most of it: horse, 4 patches, 86 % of the vertices).
+struct ReferenceBand {
+  std::vector<uint8_t> settledFace;  // per base face
+  std::vector<uint8_t> needed;       // per coefficient (empty: one patch, no reference)
+
+  bool settled(const Hierarchy& h, int j, uint32_t e) const {
+    const Edge& edge = h.edge(j, e);
+    return settledFace[Hierarchy::baseAncestor(j, edge.face[0])] &&
+           (edge.face[1] == kNone || settledFace[Hierarchy::baseAncestor(j, edge.face[1])]);
+  }
+};
+
+ReferenceBand referenceBand(const Hierarchy& h, const PatchLayout& layout, int depth) {
+  ReferenceBand band;
+  if (layout.patchCount() == 1 || depth <= 1) return band;
+  const std::vector<uint32_t>& patchOf = layout.patchOfBaseFace();
+  const std::vector<Triangle>& baseFaces = h.faces(0);
+  // Per base vertex the patch of its faces, kNone when they are in several.
+  std::vector<uint32_t> vertexPatch(h.vertexCount(0), kNone - 1);
+  for (uint32_t f = 0; f < baseFaces.size(); ++f)
+    for (const uint32_t v : baseFaces[f]) {
+      uint32_t& p = vertexPatch[v];
+      p = p == kNone - 1 || p == patchOf[f] ? patchOf[f] : kNone;
+    }
+  band.settledFace.resize(baseFaces.size());
+  for (uint32_t f = 0; f < baseFaces.size(); ++f) {
+    bool settled = true;
+    for (const uint32_t v : baseFaces[f]) settled &= vertexPatch[v] == patchOf[f];
+    band.settledFace[f] = settled;
+  }
+  const uint32_t base = h.vertexCount(0);
+  band.needed.assign(detailOffset(h, depth), 0);
+  auto mark = [&](uint32_t v) {
+    if (v != kNone && v >= base) band.needed[v - base] = 1;
+  };
+  std::vector<uint32_t> ring;
+  for (int j = depth - 1; j >= 1; --j) {
+    const uint32_t offset = uint32_t(detailOffset(h, j));
+    for (const SeamSegment& g : layout.seamSegments(j)) {
+      mark(g.o0);
+      mark(g.o1);
+    }
+    for (uint32_t e = 0; e < h.edgeCount(j); ++e) {
+      if (band.settled(h, j, e) && !band.needed[offset + e]) continue;
+      const OddStencil s = h.stencil(j, e);
+      for (const uint32_t v : {s.a, s.b, s.c, s.d, s.before, s.after}) mark(v);
+      for (const uint32_t v : s.wing) mark(v);
+      for (const uint32_t end : {s.a, s.b}) {
+        if (end >= base) continue;
+        ring.resize(std::max<size_t>(ring.size(), 16));
+        size_t n = h.oneRing(j, end, ring.data(), ring.size());
+        if (n > ring.size()) ring.resize(n), n = h.oneRing(j, end, ring.data(), ring.size());
+        for (size_t i = 0; i < n; ++i) mark(ring[i]);
+      }
+    }
+  }
+  return band;
+}
 
 // Prediction and frame of the odd vertex of every edge of a level; `visit(e, k,
 // predicted, frame)` does the rest (analysis or synthesis), `frame` a LazyFrame.
@@ -75,7 +148,8 @@ class LazyFrame {
 // (the sideways pull of a one-sided stencil). Seam frames come from the reference too.
 template <class Visit>
 void forEachOdd(const Hierarchy& h, const PatchLayout& layout, int j, const Vec3* p, Vec3* reference,
-                const std::vector<WaveletFilter>& filters, PredictionScratch& scratch, Visit&& visit) {
+                const ReferenceBand& band, const std::vector<WaveletFilter>& filters, PredictionScratch& scratch,
+                Visit&& visit) {
   const uint32_t offset = uint32_t(detailOffset(h, j));
   const std::vector<SeamSegment>& segments = layout.seamSegments(j);
   const bool single = layout.patchCount() == 1;
@@ -92,6 +166,10 @@ void forEachOdd(const Hierarchy& h, const PatchLayout& layout, int j, const Vec3
     }
     const bool seam = layout.isSeamStream(owner);
     const WaveletFilter filter = seam ? WaveletFilter::kButterfly : filterOf(filters, owner);
+    if (j > 0 && !band.needed[k] && band.settled(h, j, e)) {
+      visit(e, k, predictFromStencil(h, j, s, p, filter, scratch, nullptr), LazyFrame(s, p));
+      continue;
+    }
     StencilRule globalRule, ownRule;
     const Vec3 global = predictFromStencil(h, j, s, reference, WaveletFilter::kButterfly, scratch, &globalRule);
     ownRule = globalRule;
@@ -152,8 +230,9 @@ std::vector<Vec3> analyzePatches(const Hierarchy& h, const PatchLayout& layout, 
   PredictionScratch scratch;
   const Vec3* p = positions.data();
   std::vector<Vec3> reference = referenceStart(h, layout, positions, L);
+  const ReferenceBand band = referenceBand(h, layout, L);
   for (int j = 0; j < L; ++j)
-    forEachOdd(h, layout, j, p, reference.data(), filters, scratch,
+    forEachOdd(h, layout, j, p, reference.data(), band, filters, scratch,
                [&](uint32_t e, uint32_t k, const Vec3& predicted, const LazyFrame& frame) {
                  details[k] = toFrame(frame(), p[h.oddVertex(j, e)] - predicted);
                });
@@ -174,18 +253,28 @@ std::vector<Vec3> synthesizePatches(const Hierarchy& h, const PatchLayout& layou
   PredictionScratch scratch;
   Vec3* p = positions.data();
   std::vector<Vec3> reference = referenceStart(h, layout, positions, depth);
-  for (int j = 0; j < depth; ++j)
-    forEachOdd(h, layout, j, p, reference.data(), filters, scratch,
+  const ReferenceBand band = referenceBand(h, layout, depth);
+  // A level's predictions read its coarser positions only, as do its frames: every odd
+  // vertex takes its prediction first, then those with a detail add it in a second loop.
+  struct Pending {
+    LazyFrame frame;
+    uint32_t vertex, k;
+  };
+  std::vector<Pending> pending;
+  for (int j = 0; j < depth; ++j) {
+    pending.clear();
+    pending.reserve(h.edgeCount(j));
+    forEachOdd(h, layout, j, p, reference.data(), band, filters, scratch,
                [&](uint32_t e, uint32_t k, const Vec3& predicted, const LazyFrame& frame) {
-                 Vec3& out = p[h.oddVertex(j, e)];
-                 if (k >= details.size()) {
-                   out = predicted;
-                   return;
-                 }
+                 const uint32_t v = h.oddVertex(j, e);
+                 p[v] = predicted;
+                 if (k >= details.size()) return;
                  const Vec3& d = details[k];
                  const bool zero = d.x() == 0 && d.y() == 0 && d.z() == 0;
-                 out = zero && frame.zeroDetailKeeps(predicted) ? predicted : Vec3(predicted + fromFrame(frame(), d));
+                 if (!zero || !frame.zeroDetailKeeps(predicted)) pending.push_back({frame, v, k});
                });
+    for (const Pending& x : pending) p[x.vertex] = p[x.vertex] + fromFrame(x.frame(), details[x.k]);
+  }
   return positions;
 }
 

@@ -19,23 +19,25 @@ bool unitNormal(const Vec3& x, const Vec3& y, const Vec3& z, Vec3* out) {
   const Vec3 n = cross3(y - x, z - x);
   const double n2 = squaredNorm3(n);
   if (!(n2 > kTinyCrossSquared) || !std::isfinite(n2)) return false;
-  *out = n / std::sqrt(n2);
+  *out = n * (1.0 / std::sqrt(n2));  // one division, not three: frames were a sixth of decoding
   return true;
 }
 
 }  // namespace
 
-Frame frameFromStencil(const OddStencil& s, const Vec3* p) {
-  const Vec3& a = p[s.a];
-  const Vec3& b = p[s.b];
+Frame frameFromStencil(const OddStencil& s, const Vec3* p) { return frameFromCorners(s.a, s.b, s.c, s.d, p); }
+
+Frame frameFromCorners(uint32_t va, uint32_t vb, uint32_t vc, uint32_t vd, const Vec3* p) {
+  const Vec3& a = p[va];
+  const Vec3& b = p[vb];
   Vec3 n0, n1;
-  const bool have0 = unitNormal(a, b, p[s.c], &n0);                  // face (a, b, c)
-  const bool have1 = s.d != kNone && unitNormal(b, a, p[s.d], &n1);  // face (b, a, d)
+  const bool have0 = unitNormal(a, b, p[vc], &n0);                 // face (a, b, c)
+  const bool have1 = vd != kNone && unitNormal(b, a, p[vd], &n1);  // face (b, a, d)
   Vec3 normal = Vec3::UnitZ();
   if (have0 && have1) {
     const Vec3 sum = n0 + n1;
     const double s2 = squaredNorm3(sum);
-    normal = s2 > kTinyNormalSquared ? Vec3(sum / std::sqrt(s2)) : n0;  // folded flat: face[0]
+    normal = s2 > kTinyNormalSquared ? Vec3(sum * (1.0 / std::sqrt(s2))) : n0;  // folded flat: face[0]
   } else if (have0) {
     normal = n0;
   } else if (have1) {
@@ -57,7 +59,7 @@ Frame frameFromNormal(const Vec3& normal, const Vec3& a, const Vec3& b) {
     tangent = axis - dot3(normal, axis) * normal;
     t2 = squaredNorm3(tangent);
   }
-  tangent /= std::sqrt(t2);
+  tangent *= 1.0 / std::sqrt(t2);
   return {normal, tangent, cross3(normal, tangent)};
 }
 

@@ -28,6 +28,8 @@ Vec3 predictFromStencil(const Hierarchy& hierarchy, int level, const OddStencil&
                         WaveletFilter filter, PredictionScratch& scratch, StencilRule* rule,
                         const VertexMask* mask = nullptr);
 Frame frameFromStencil(const OddStencil& stencil, const Vec3* positions);
+// The same from the stencil's edge (a, b) and opposite corners c, d (kNone on a boundary).
+Frame frameFromCorners(uint32_t a, uint32_t b, uint32_t c, uint32_t d, const Vec3* positions);
 // The frame of a given unit normal with the tangent along b - a (frameFromStencil's rules).
 Frame frameFromNormal(const Vec3& normal, const Vec3& a, const Vec3& b);
 
