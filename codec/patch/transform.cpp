@@ -2,6 +2,7 @@
 // both directions, so encoder and decoder predict every vertex identically.
 #include <algorithm>
 #include <cmath>
+#include <limits>
 
 #include "patch/patches.h"
 #include "wavelet/wavelet_internal.h"
@@ -211,11 +212,14 @@ void forEachOdd(const Hierarchy& h, const PatchLayout& layout, int j, const Vec3
   }
 }
 
-// The reference surface's storage, its base vertices filled (none with one patch).
+// The reference surface's storage, its base vertices filled (none with one patch). The
+// rest starts as NaN: forEachOdd computes only the band (ReferenceBand), and a read
+// outside it would carry NaN into the surface, which every round trip test would see,
+// rather than whatever the memory held.
 std::vector<Vec3> referenceStart(const Hierarchy& h, const PatchLayout& layout, const std::vector<Vec3>& positions,
                                  int depth) {
   if (layout.patchCount() == 1) return {};
-  std::vector<Vec3> reference(h.vertexCount(depth));  // Vec3() is uninitialised; forEachOdd fills it
+  std::vector<Vec3> reference(h.vertexCount(depth), Vec3::Constant(std::numeric_limits<double>::quiet_NaN()));
   std::copy(positions.begin(), positions.begin() + h.vertexCount(0), reference.begin());
   return reference;
 }
