@@ -51,6 +51,31 @@ TEST_CASE("level counts follow V+E, 4^j F, and keep topology", "[hierarchy]") {
   }
 }
 
+TEST_CASE("a faces-only finest level has the complete one's faces and counts, and no edges", "[hierarchy]") {
+  for (const TriMesh& base : {test::icosahedron(), test::cylinder(7, 2), test::grid(3)}) {
+    const Hierarchy complete = buildOf(base, 3);
+    auto built = Hierarchy::build(uint32_t(base.positions.size()), base.triangles, 3, FinestLevel::kFacesOnly);
+    REQUIRE(built.ok());
+    const Hierarchy& h = *built;
+    REQUIRE(h.levels() == 3);
+    for (int j = 0; j <= 3; ++j) {
+      CHECK(h.vertexCount(j) == complete.vertexCount(j));
+      CHECK(h.faces(j) == complete.faces(j));
+      if (j < 3) CHECK(h.edgeCount(j) == complete.edgeCount(j));
+    }
+    CHECK(h.edgeCount(3) == 0);
+    // The level above it has edges and stencils, but no children.
+    uint32_t child[4];
+    CHECK(h.edgeChildren(2, 0, child) == 0);
+    CHECK(complete.edgeChildren(2, 0, child) >= 3);
+    for (uint32_t e = 0; e < h.edgeCount(2); ++e) {
+      const OddStencil a = h.stencil(2, e), b = complete.stencil(2, e);
+      CHECK((a.a == b.a && a.b == b.b && a.c == b.c && a.d == b.d && a.wing == b.wing));
+    }
+    CHECK(h.memoryBytes() < complete.memoryBytes());
+  }
+}
+
 TEST_CASE("children 4f+k, odd vertices, base ancestors", "[hierarchy]") {
   const TriMesh base = test::icosahedron();
   const Hierarchy h = buildOf(base, 3);
