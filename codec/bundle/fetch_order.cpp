@@ -30,7 +30,7 @@ uint64_t fixedBundleBytes(const BundleIndex& index) {
   return base.offset + base.length;
 }
 
-constexpr int kSubsteps = 8;  // FORMAT.md: the derived fetch order
+constexpr int kSubsteps = 8;  // FORMAT.md: the derived fetch order (the powers below take 8)
 
 std::vector<FetchStep> fetchOrderOf(const std::vector<std::vector<std::pair<double, double>>>& points) {
   struct Segment {
@@ -72,10 +72,17 @@ std::vector<FetchStep> fetchOrderOf(const std::vector<std::vector<std::pair<doub
       const auto& a = coarse[i - 1];
       const auto& b = coarse[i];
       const double span = b.first - a.first;
+      const bool geometric = a.second > 0 && b.second > 0;
+      // (e1 / e0)^(k / 8) from square roots and at most two products: IEEE rounds sqrt
+      // exactly, so every platform gets the same bits (pow's do not have to agree, and
+      // its tables were 5 KB of the WebAssembly module's download).
+      const double r = b.second / a.second, r2 = std::sqrt(r), r4 = std::sqrt(r2), r8 = std::sqrt(r4);
       for (int k = 1; k < kSubsteps && span >= 2.0 * kSubsteps; ++k) {
         const double t = double(k) / kSubsteps;
-        const double error = a.second > 0 && b.second > 0 ? a.second * std::pow(b.second / a.second, t)
-                                                          : a.second + (b.second - a.second) * t;
+        double power = k & 1 ? r8 : 1;
+        if (k & 2) power = k & 1 ? power * r4 : r4;
+        if (k & 4) power = k & 3 ? power * r2 : r2;
+        const double error = geometric ? a.second * power : a.second + (b.second - a.second) * t;
         fine.push_back({std::floor(a.first + span * t), error});
       }
       fine.push_back(b);
