@@ -1,7 +1,7 @@
 // Copies the viewer into one folder for any static host (the layout server/viewer.mjs
 // serves from the repository's folders):
 //   node server/build-site.mjs OUT [BUNDLE.pwb ...]
-// OUT/index.html and web/'s scripts; OUT/wasm/ (index.mjs, dist/);
+// OUT/index.html and web/'s scripts; OUT/wasm/dist/ (the module: index.mjs, patchwave.wasm);
 // OUT/three/ (three.module.js, OrbitControls, Draco's decoder); OUT/models/ (the bundles).
 import { cpSync, existsSync, mkdirSync, readdirSync } from 'node:fs';
 import { basename, dirname, join } from 'node:path';
@@ -25,8 +25,7 @@ const copy = (from, to) => {
 };
 // The page and every script beside it (the viewer, the loader and its pieces, the worker).
 for (const f of readdirSync(join(repo, 'web')).filter((f) => f === 'index.html' || f.endsWith('.js'))) copy(`web/${f}`, f);
-copy('wasm/index.mjs', 'wasm/index.mjs');
-copy('wasm/dist/patchwave.mjs', 'wasm/dist/patchwave.mjs');
+copy('wasm/dist/index.mjs', 'wasm/dist/index.mjs');
 copy('wasm/dist/patchwave.wasm', 'wasm/dist/patchwave.wasm');
 copy('node_modules/three/build/three.module.js', 'three/build/three.module.js');
 copy('node_modules/three/build/three.core.js', 'three/build/three.core.js');

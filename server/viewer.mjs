@@ -1,7 +1,7 @@
 // Serves the browser viewer from the repository's folders, laid out as a static host
 // would hold a deployed copy (see web/README.md):
 //   /            web/            the page, loader, worker, custom element
-//   /wasm/       wasm/           index.mjs and dist/ (the decoder module)
+//   /wasm/       wasm/           dist/ (the decoder module: index.mjs, patchwave.wasm)
 //   /three/      node_modules/three
 //   /models/     --models DIR    the bundles (default build/sample)
 //   node server/viewer.mjs [--models DIR] [--port N] [--host 127.0.0.1] [--no-range]
@@ -32,6 +32,7 @@ export function viewerMounts(models) {
 export function checkViewerFiles() {
   const need = [
     ['wasm/dist/patchwave.wasm', 'bash .ci/build wasm'],
+    ['wasm/dist/index.mjs', 'bash .ci/build wasm'],
     ['node_modules/three/build/three.module.js', 'npm ci'],
   ];
   return need.filter(([f]) => !fs.existsSync(path.join(repo, f))).map(([f, fix]) => `${f} is missing (run ${fix})`);

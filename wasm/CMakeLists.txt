@@ -27,3 +27,13 @@ target_link_options(patchwave_wasm PRIVATE
   -sENVIRONMENT=web,worker -sALLOW_MEMORY_GROWTH=1 -sFILESYSTEM=0
   # index.mjs passes only the .wasm bytes: the glue reads no other Module option.
   "-sINCOMING_MODULE_JS_API=['wasmBinary']")
+# dist/index.mjs, what pages load: index.mjs and the glue as one minified module
+# (build-dist.mjs, esbuild from npm ci); index.mjs stays the readable source.
+find_program(PATCHWAVE_NODE node REQUIRED)
+add_custom_command(
+  OUTPUT ${CMAKE_CURRENT_SOURCE_DIR}/dist/index.mjs
+  COMMAND ${PATCHWAVE_NODE} ${CMAKE_CURRENT_SOURCE_DIR}/build-dist.mjs
+  DEPENDS patchwave_wasm ${CMAKE_CURRENT_SOURCE_DIR}/index.mjs ${CMAKE_CURRENT_SOURCE_DIR}/build-dist.mjs
+  COMMENT "Bundling and minifying wasm/dist/index.mjs"
+  VERBATIM)
+add_custom_target(patchwave_wasm_dist ALL DEPENDS ${CMAKE_CURRENT_SOURCE_DIR}/dist/index.mjs)

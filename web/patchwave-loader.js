@@ -2,7 +2,7 @@
 // itself as bytes arrive. Decoding runs in Web Workers with the WebAssembly module.
 //
 //   const loader = new PatchwaveLoader()
-//     .setWasmPath('/wasm/')                                   // index.mjs + dist/
+//     .setWasmPath('/wasm/')                                   // dist/index.mjs + dist/patchwave.wasm
 //     .setDecoderPath('/three/examples/jsm/libs/draco/')        // Draco's decoder (base mesh)
 //     .setWorkerLimit(2)
 //     .setSettings({ pixelThreshold: 1 });                     // settings.js: every tunable

@@ -39,7 +39,7 @@ async function init({ wasmPath, dracoPath }) {
   const draco = loadDraco(dracoPath);
   const patchwave = (async () => {
     const [module, wasmBinary] = await Promise.all([
-      import(new URL('index.mjs', wasmPath).href),
+      import(new URL('dist/index.mjs', wasmPath).href),  // the minified copy of index.mjs
       fetchBytes(new URL('dist/patchwave.wasm', wasmPath).href),
     ]);
     self.api = module;

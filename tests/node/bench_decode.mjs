@@ -14,7 +14,7 @@
 // indices copied out of Draco's heap). `rounds` times `repeat` decodes each; medians.
 // Speed is in triangles a second of each decoder's own output. Targets: WebAssembly at
 // least draco3d's triangles a second, native at least twice that; WebAssembly / native
-// at most 1.5 ms for ms; the module under 150 KB gzip.
+// at most 1.5 ms for ms; the module at most 60 KB gzip.
 import { execFileSync, spawn } from 'node:child_process';
 import { existsSync, readFileSync } from 'node:fs';
 import { join } from 'node:path';
@@ -54,11 +54,15 @@ function sizes(files) {
   }
   return { raw, gzip };
 }
-const module = sizes([join(root, 'wasm/dist/patchwave.wasm'), join(root, 'wasm/dist/patchwave.mjs'), join(root, 'wasm/index.mjs')]);
+// Pages load dist/index.mjs (index.mjs and the glue, minified: wasm/build-dist.mjs).
+const wasmFile = join(root, 'wasm/dist/patchwave.wasm');
+const module = sizes([wasmFile, join(root, 'wasm/dist/index.mjs')]);
+const parts = [wasmFile, join(root, 'wasm/dist/patchwave.mjs'), join(root, 'wasm/index.mjs')].map((f) => sizes([f]));
 const dracoDir = join(root, 'node_modules/draco3d');
 const dracoSize = sizes([join(dracoDir, 'draco_decoder.wasm'), join(dracoDir, 'draco_decoder_nodejs.js')]);
-console.log(`module (patchwave.wasm + patchwave.mjs + index.mjs): ${kb(module.raw)} raw, ${kb(module.gzip)} gzip ` +
-            `(target < 150 KB gzip: ${module.gzip < 150 * 1024 ? 'met' : 'NOT met'})`);
+console.log(`module (patchwave.wasm + dist/index.mjs): ${kb(module.raw)} raw, ${kb(module.gzip)} gzip ` +
+            `(target <= 60 KB gzip: ${module.gzip <= 60 * 1024 ? 'met' : 'NOT met'}; wasm ${kb(parts[0].gzip)}, ` +
+            `unminified glue ${kb(parts[1].gzip)} and index.mjs ${kb(parts[2].gzip)} gzip)`);
 console.log(`draco3d decoder (draco_decoder.wasm + glue), loaded beside it: ${kb(dracoSize.raw)} raw, ${kb(dracoSize.gzip)} gzip; ` +
             `both: ${kb(module.raw + dracoSize.raw)} raw, ${kb(module.gzip + dracoSize.gzip)} gzip`);
 
