@@ -10,7 +10,10 @@ set_target_properties(patchwave_wasm PROPERTIES
 # failed allocation leaves by a JavaScript error from the new handler (bindings.cpp), so
 # C++ exceptions are off (they took a third of the code).
 set(PATCHWAVE_WASM_EH -fno-exceptions)
-target_compile_options(patchwave_core PRIVATE ${PATCHWAVE_WASM_EH})
+# Link-time optimisation: the linker optimises the decoder as one program (inlining across
+# sources, dropping what no export reaches); each function keeps its source's -O3 or -Oz.
+set(PATCHWAVE_WASM_LTO -flto)
+target_compile_options(patchwave_core PRIVATE ${PATCHWAVE_WASM_EH} ${PATCHWAVE_WASM_LTO})
 # Code that runs once a bundle (reading the index, the bindings) is compiled for size;
 # the decoding loops keep -O3 (at -Os Eigen is not inlined and decoding is 15x slower).
 set(PATCHWAVE_WASM_SIZE_SOURCES bundle/index_reader.cpp bundle/index_codes.cpp bundle/fetch_order.cpp
@@ -20,9 +23,9 @@ list(TRANSFORM PATCHWAVE_WASM_SIZE_SOURCES PREPEND ${PROJECT_SOURCE_DIR}/codec/)
 set_source_files_properties(${PATCHWAVE_WASM_SIZE_SOURCES} TARGET_DIRECTORY patchwave_core
                             PROPERTIES COMPILE_OPTIONS ${PATCHWAVE_WASM_SIZE_OPT})
 set_source_files_properties(bindings.cpp PROPERTIES COMPILE_OPTIONS ${PATCHWAVE_WASM_SIZE_OPT})
-target_compile_options(patchwave_wasm PRIVATE ${PATCHWAVE_WASM_EH} ${PATCHWAVE_WARNINGS})
+target_compile_options(patchwave_wasm PRIVATE ${PATCHWAVE_WASM_EH} ${PATCHWAVE_WASM_LTO} ${PATCHWAVE_WARNINGS})
 target_link_options(patchwave_wasm PRIVATE
-  ${PATCHWAVE_WASM_EH} -O3 -sMALLOC=emmalloc
+  ${PATCHWAVE_WASM_EH} ${PATCHWAVE_WASM_LTO} -O3 -sMALLOC=emmalloc
   -sMODULARIZE=1 -sEXPORT_ES6=1 -sEXPORT_NAME=createPatchwaveModule
   -sENVIRONMENT=web,worker -sALLOW_MEMORY_GROWTH=1 -sFILESYSTEM=0
   # index.mjs passes only the .wasm bytes: the glue reads no other Module option.
