@@ -30,6 +30,30 @@ uint64_t fixedBundleBytes(const BundleIndex& index) {
   return base.offset + base.length;
 }
 
+namespace {
+
+// The order of n items that std::stable_sort with `less` gives, by a bottom-up merge sort
+// of their numbers: one small function where std::stable_sort's instantiation took 4 KB
+// of WebAssembly.
+template <class Less>
+std::vector<uint32_t> stableOrder(size_t n, const Less& less) {
+  std::vector<uint32_t> order(n), merged(n);
+  for (uint32_t i = 0; i < n; ++i) order[i] = i;
+  for (size_t width = 1; width < n; width *= 2) {
+    for (size_t lo = 0; lo < n; lo += 2 * width) {
+      const size_t mid = std::min(lo + width, n), hi = std::min(lo + 2 * width, n);
+      size_t a = lo, b = mid, k = lo;
+      while (a < mid && b < hi) merged[k++] = less(order[b], order[a]) ? order[b++] : order[a++];
+      while (a < mid) merged[k++] = order[a++];
+      while (b < hi) merged[k++] = order[b++];
+    }
+    order.swap(merged);
+  }
+  return order;
+}
+
+}  // namespace
+
 constexpr int kSubsteps = 8;  // FORMAT.md: the derived fetch order (the powers below take 8)
 
 std::vector<FetchStep> fetchOrderOf(const std::vector<std::vector<std::pair<double, double>>>& points) {
@@ -92,10 +116,10 @@ std::vector<FetchStep> fetchOrderOf(const std::vector<std::vector<std::pair<doub
       segments.push_back(
           {s, uint32_t(hull[i].first), (hull[i].second - hull[i - 1].second) / (hull[i].first - hull[i - 1].first)});
   }
-  std::stable_sort(segments.begin(), segments.end(),
-                   [](const Segment& a, const Segment& b) { return a.slope < b.slope; });
   std::vector<FetchStep> out;
-  for (const Segment& g : segments) {
+  for (const uint32_t i :
+       stableOrder(segments.size(), [&](uint32_t a, uint32_t b) { return segments[a].slope < segments[b].slope; })) {
+    const Segment& g = segments[i];
     if (!out.empty() && out.back().stream == g.stream)
       out.back().bytes = std::max(out.back().bytes, g.bytes);
     else
