@@ -3,7 +3,6 @@
 // Everything follows from the base connectivity and the partition, so encoder and
 // decoder build the same layout.
 #include <algorithm>
-#include <map>
 #include <string>
 
 #include "patch/patches.h"
@@ -19,26 +18,35 @@ struct Chain {
 };
 
 // Chains of one seam at level 0: paths through vertices where exactly two of its edges
-// meet, then the loops that are left.
+// meet, then the loops that are left. Vertices are taken in increasing order, each one's
+// edges in the order of `edges` (sorted vectors rather than maps: less code).
 std::vector<Chain> baseChains(const Hierarchy& h, const std::vector<uint32_t>& edges) {
-  std::map<uint32_t, std::vector<uint32_t>> incident;
+  std::vector<uint32_t> vertices;
   for (const uint32_t e : edges)
-    for (const uint32_t v : h.edge(0, e).vertex) incident[v].push_back(e);
-  std::map<uint32_t, bool> used;
+    for (const uint32_t v : h.edge(0, e).vertex) vertices.push_back(v);
+  std::sort(vertices.begin(), vertices.end());
+  vertices.erase(std::unique(vertices.begin(), vertices.end()), vertices.end());
+  auto slot = [&](uint32_t v) {
+    return size_t(std::lower_bound(vertices.begin(), vertices.end(), v) - vertices.begin());
+  };
+  std::vector<std::vector<uint32_t>> incident(vertices.size());
+  for (const uint32_t e : edges)
+    for (const uint32_t v : h.edge(0, e).vertex) incident[slot(v)].push_back(e);
+  std::vector<uint8_t> used(h.edgeCount(0), 0);
   std::vector<Chain> chains;
   auto walk = [&](uint32_t start, uint32_t firstEdge) {
     Chain c;
     c.point.push_back(start);
     uint32_t v = start, e = firstEdge;
     for (;;) {
-      used[e] = true;
+      used[e] = 1;
       const Edge& ed = h.edge(0, e);
       const uint32_t w = ed.vertex[0] == v ? ed.vertex[1] : ed.vertex[0];
       c.edge.push_back(e);
       c.baseEdge.push_back(e);
       c.point.push_back(w);
       v = w;
-      const auto& around = incident[v];
+      const std::vector<uint32_t>& around = incident[slot(v)];
       if (around.size() != 2 || v == start) break;
       const uint32_t next = around[0] == e ? around[1] : around[0];
       if (used[next]) break;
@@ -47,10 +55,10 @@ std::vector<Chain> baseChains(const Hierarchy& h, const std::vector<uint32_t>& e
     c.closed = c.point.back() == c.point.front();
     chains.push_back(std::move(c));
   };
-  for (const auto& [v, around] : incident)
-    if (around.size() != 2)
-      for (const uint32_t e : around)
-        if (!used[e]) walk(v, e);
+  for (size_t i = 0; i < vertices.size(); ++i)
+    if (incident[i].size() != 2)
+      for (const uint32_t e : incident[i])
+        if (!used[e]) walk(vertices[i], e);
   for (const uint32_t e : edges)
     if (!used[e]) walk(h.edge(0, e).vertex[0], e);
   return chains;
@@ -76,6 +84,18 @@ Chain refineChain(const Hierarchy& h, int level, const Chain& c) {
   return f;
 }
 
+// Sorts segments by edge. A seam edge lies in one segment, so each goes where its edge's
+// number sorts (the numbers sorted alone: std::sort of segments took 7 KB of WebAssembly).
+void sortByEdge(std::vector<SeamSegment>* segments) {
+  std::vector<uint32_t> edges(segments->size());
+  for (size_t i = 0; i < edges.size(); ++i) edges[i] = (*segments)[i].edge;
+  std::sort(edges.begin(), edges.end());
+  std::vector<SeamSegment> sorted(edges.size());
+  for (const SeamSegment& g : *segments)
+    sorted[size_t(std::lower_bound(edges.begin(), edges.end(), g.edge) - edges.begin())] = g;
+  segments->swap(sorted);
+}
+
 }  // namespace
 
 StatusOr<PatchLayout> PatchLayout::build(const Hierarchy& h, const std::vector<uint32_t>& patchOfBaseFace,
@@ -96,8 +116,7 @@ StatusOr<PatchLayout> PatchLayout::build(const Hierarchy& h, const std::vector<u
   out.seamsOfPatch_.resize(patchCount);
   out.segments_.resize(size_t(std::max(L, 0)));
 
-  // Seams, numbered by the first base edge met.
-  std::map<std::pair<uint32_t, uint32_t>, uint32_t> seamOf;
+  // Seams, numbered by the first base edge met (so each patch's list is increasing).
   std::vector<uint32_t> baseOwner(h.edgeCount(0));
   for (uint32_t e = 0; e < h.edgeCount(0); ++e) {
     const Edge& ed = h.edge(0, e);
@@ -107,20 +126,24 @@ StatusOr<PatchLayout> PatchLayout::build(const Hierarchy& h, const std::vector<u
       baseOwner[e] = p0;
       continue;
     }
-    const auto key = std::make_pair(std::min(p0, p1), std::max(p0, p1));
-    auto it = seamOf.find(key);
-    if (it == seamOf.end()) {
-      it = seamOf.emplace(key, uint32_t(out.seams_.size())).first;
+    const std::array<uint32_t, 2> pair{std::min(p0, p1), std::max(p0, p1)};
+    uint32_t seam = kNone;
+    for (const uint32_t s : out.seamsOfPatch_[pair[0]])
+      if (out.seams_[s].patch == pair) {
+        seam = s;
+        break;
+      }
+    if (seam == kNone) {
+      seam = uint32_t(out.seams_.size());
       SeamInfo s;
-      s.patch = {key.first, key.second};
+      s.patch = pair;
       out.seams_.push_back(s);
-      out.seamsOfPatch_[key.first].push_back(it->second);
-      out.seamsOfPatch_[key.second].push_back(it->second);
+      out.seamsOfPatch_[pair[0]].push_back(seam);
+      out.seamsOfPatch_[pair[1]].push_back(seam);
     }
-    out.seams_[it->second].baseEdges.push_back(e);
-    baseOwner[e] = patchCount + it->second;
+    out.seams_[seam].baseEdges.push_back(e);
+    baseOwner[e] = patchCount + seam;
   }
-  for (auto& list : out.seamsOfPatch_) std::sort(list.begin(), list.end());
 
   // Owners, level by level: a border edge inherits its parent's seam.
   if (L > 0) {
@@ -171,8 +194,7 @@ StatusOr<PatchLayout> PatchLayout::build(const Hierarchy& h, const std::vector<u
         for (Chain& c : chains) c = refineChain(h, j, c);
     }
   }
-  for (auto& level : out.segments_)
-    std::sort(level.begin(), level.end(), [](const SeamSegment& a, const SeamSegment& b) { return a.edge < b.edge; });
+  for (auto& level : out.segments_) sortByEdge(&level);
 
   // Roots: coefficients whose parent belongs to another stream (or that have none).
   out.roots_.resize(out.streamCount());
