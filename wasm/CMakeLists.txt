@@ -16,7 +16,7 @@ set(PATCHWAVE_WASM_LTO -flto)
 target_compile_options(patchwave_core PRIVATE ${PATCHWAVE_WASM_EH} ${PATCHWAVE_WASM_LTO})
 # Code that runs once a bundle (reading the index, the bindings) is compiled for size;
 # the decoding loops keep -O3 (at -Os Eigen is not inlined and decoding is 15x slower).
-set(PATCHWAVE_WASM_SIZE_SOURCES bundle/index_reader.cpp bundle/index_codes.cpp bundle/fetch_order.cpp
+set(PATCHWAVE_WASM_SIZE_SOURCES core/message.cpp bundle/index_reader.cpp bundle/index_codes.cpp bundle/fetch_order.cpp
     decode/bundle_decoder.cpp decode/file_decoder.cpp CACHE STRING "codec/ sources compiled with -Oz")
 set(PATCHWAVE_WASM_SIZE_OPT -Oz CACHE STRING "optimisation of the size sources")
 list(TRANSFORM PATCHWAVE_WASM_SIZE_SOURCES PREPEND ${PROJECT_SOURCE_DIR}/codec/)

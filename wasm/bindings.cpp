@@ -16,6 +16,7 @@
 #include <vector>
 
 #include "core/crc32.h"
+#include "core/message.h"
 #include "geometry.h"
 #include "hierarchy/hierarchy.h"
 #include "patch/patches.h"
@@ -282,7 +283,7 @@ class BundleDecoderHandle {
     const std::vector<uint8_t>& bytes = input[0];
     const pw::ChunkRecord& chunk = decoder_->index().chunks[0];
     if (bytes.size() != chunk.length)
-      return "base chunk: " + std::to_string(bytes.size()) + " bytes, the index says " + std::to_string(chunk.length);
+      return pw::str("base chunk: ", bytes.size(), " bytes, the index says ", chunk.length);
     if (pw::crc32(bytes.data(), bytes.size()) != chunk.crc32) return "base chunk: CRC mismatch";
     auto draco = pw::baseChunkDraco(bytes.data(), bytes.size());
     if (!draco.ok()) return draco.status().message();
@@ -308,8 +309,7 @@ class BundleDecoderHandle {
     const std::vector<float> p = inputAs<float>(0);
     const std::vector<uint32_t> f = inputAs<uint32_t>(1);
     if (p.size() % 3 != 0 || f.size() % 3 != 0)
-      return "base mesh: array lengths " + std::to_string(p.size()) + " and " + std::to_string(f.size()) +
-             " are not multiples of 3";
+      return pw::str("base mesh: array lengths ", p.size(), " and ", f.size(), " are not multiples of 3");
     pw::TriMesh base;
     base.positions.resize(p.size() / 3);
     for (size_t v = 0; v < base.positions.size(); ++v)  // float to double, as native decoding does
@@ -426,8 +426,7 @@ class BundleDecoderHandle {
   std::string decode(int depth) {
     if (!hasBase()) return "no base mesh yet";
     const int levels = decoder_->hierarchy().levels();
-    if (depth < -1 || depth > levels)
-      return "depth " + std::to_string(depth) + " out of range (0.." + std::to_string(levels) + ", or -1)";
+    if (depth < -1 || depth > levels) return pw::str("depth ", depth, " out of range (0..", levels, ", or -1)");
     if (depth < 0) depth = levels;
     clearGeometry();
     auto decoded = decoder_->mesh(depth);
@@ -510,8 +509,7 @@ class HierarchyHandle {
  private:
   std::string build(uint32_t baseVertexCount, int levels) {
     const std::vector<uint32_t> flat = inputAs<uint32_t>(0);
-    if (flat.size() % 3 != 0)
-      return "face index array length " + std::to_string(flat.size()) + " is not a multiple of 3";
+    if (flat.size() % 3 != 0) return pw::str("face index array length ", flat.size(), " is not a multiple of 3");
     if (levels >= 0 && levels <= pw::kMaxLevels && (uint64_t(flat.size() / 3) << (2 * levels)) > kMaxFinestFaces)
       return pw::tooManyDecodedFaces(uint64_t(flat.size() / 3) << (2 * levels), levels);
     std::vector<pw::Triangle> triangles(flat.size() / 3);

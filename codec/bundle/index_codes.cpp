@@ -10,12 +10,18 @@
 #include "coding/range_coder.h"
 #include "core/byte_io.h"
 #include "core/crc32.h"
+#include "core/message.h"
 
 namespace patchwave {
+
+std::string BundleIndex::streamName(uint32_t s) const {
+  return s < patches.size() ? str("patch ", s) : str("seam ", s - patches.size());
+}
+
 namespace index_format {
 
 Status indexError(size_t at, const std::string& what) {
-  return FormatError("bundle index: byte " + std::to_string(kBundleHeaderSize + at) + ": " + what);
+  return FormatError(str("bundle index: byte ", kBundleHeaderSize + at, ": ", what));
 }
 
 // Bits of a patch id: ceil(log2(patchCount)), 0 when there is one patch.

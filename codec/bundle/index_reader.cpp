@@ -11,6 +11,7 @@
 #include "coding/range_coder.h"
 #include "core/byte_io.h"
 #include "core/crc32.h"
+#include "core/message.h"
 
 namespace patchwave {
 namespace {
@@ -32,7 +33,7 @@ Status getVarint(ByteReader& r, uint64_t max, const std::string& what, uint64_t*
       break;
     }
   }
-  if (value > max) return indexError(at, what + " " + std::to_string(value) + " above " + std::to_string(max));
+  if (value > max) return indexError(at, str(what, " ", value, " above ", max));
   *out = value;
   return Status::Ok();
 }
@@ -59,7 +60,7 @@ Status getStream(ByteReader& r, BundleIndex* index, uint32_t s, double step, uin
   chunk.crc32 = r.get<uint32_t>();
   if (r.failed()) return indexError(at, "truncated " + what + " record");
   const bool seam = s >= index->patches.size();
-  if ((flags & kUnionBoxAndCone) && !seam) return indexError(at, what + ": unknown flags " + std::to_string(flags));
+  if ((flags & kUnionBoxAndCone) && !seam) return indexError(at, str(what, ": unknown flags ", flags));
   if ((flags & kClusterMask) == 2) return indexError(at, what + ": cluster code 2");
   p.chunk = 1 + s;
   p.cluster = (flags & kClusterMask) == kUnclassified ? 255 : flags & kClusterMask;
@@ -81,7 +82,7 @@ Status getStream(ByteReader& r, BundleIndex* index, uint32_t s, double step, uin
   if (flags & kOwnNormalShift) {
     p.normalShift = r.get<uint8_t>();
     if (!r.failed() && p.normalShift > kMaxNormalShift)
-      return indexError(r.offset() - 1, what + ": normal shift " + std::to_string(p.normalShift));
+      return indexError(r.offset() - 1, str(what, ": normal shift ", p.normalShift));
   }
   const size_t boxAt = r.offset();
   if (flags & kUnionBoxAndCone) {
@@ -93,9 +94,7 @@ Status getStream(ByteReader& r, BundleIndex* index, uint32_t s, double step, uin
     const uint8_t* cone = r.take(3);
     if (r.failed()) return indexError(at, "truncated " + what + " record");
     for (int a = 0; a < 3; ++a) {
-      if (box[a] > box[3 + a])
-        return indexError(boxAt + a,
-                          what + ": box codes " + std::to_string(box[a]) + " > " + std::to_string(box[3 + a]));
+      if (box[a] > box[3 + a]) return indexError(boxAt + a, str(what, ": box codes ", box[a], " > ", box[3 + a]));
       p.boxMin[a] = boxLow(index->boxMin[a], index->boxMax[a], box[a]);
       p.boxMax[a] = boxHigh(index->boxMin[a], index->boxMax[a], box[3 + a]);
     }
@@ -112,7 +111,7 @@ Status getStream(ByteReader& r, BundleIndex* index, uint32_t s, double step, uin
     PW_RETURN_IF_ERROR(getVarint(r, UINT32_MAX, what + " truncation points", &points));
     // Each point but the last costs at least one byte (its increment) besides the count.
     if (points == 0 || points - 1 > r.remaining())
-      return indexError(r.offset() - 1, what + ": " + std::to_string(points) + " truncation points");
+      return indexError(r.offset() - 1, str(what, ": ", points, " truncation points"));
     p.truncation.assign(size_t(points), {});
     uint64_t bytes = 0;
     for (size_t i = 0; i + 1 < points; ++i) {
@@ -121,8 +120,8 @@ Status getStream(ByteReader& r, BundleIndex* index, uint32_t s, double step, uin
       PW_RETURN_IF_ERROR(getVarint(r, uint64_t(kMaxIndexSize) << 8, what + " truncation point bytes", &increment));
       // Strictly increasing, and before the last point (the stream's length).
       if ((i > 0 && increment == 0) || increment >= length - bytes)
-        return indexError(pointAt, what + ": truncation point at " + std::to_string(bytes + increment) +
-                                       " bytes is out of order or past its stream of " + std::to_string(length));
+        return indexError(pointAt, str(what, ": truncation point at ", bytes + increment,
+                                       " bytes is out of order or past its stream of ", length));
       bytes += increment;
       p.truncation[i].bytes = uint32_t(bytes);
     }
@@ -138,8 +137,7 @@ Status getStreamFields(ByteReader& r, BundleIndex* index) {
   PW_RETURN_IF_ERROR(getVarint(r, UINT32_MAX, "stream fields length", &size));
   const size_t at = r.offset();
   if (size > r.remaining())
-    return indexError(at, "stream fields of " + std::to_string(size) + " bytes, " + std::to_string(r.remaining()) +
-                              " left in the index");
+    return indexError(at, str("stream fields of ", size, " bytes, ", r.remaining(), " left in the index"));
   RangeDecoder rd;
   rd.setInput(r.take(size_t(size)), size_t(size));
   rd.finish();  // past its bytes it reads zeros
@@ -160,15 +158,14 @@ Status getStreamFields(ByteReader& r, BundleIndex* index) {
       uint32_t change = 0;
       if (!getExpGolomb(rd, m.planes[c], &change)) return bad("corrupt code");
       const int64_t planes = int64_t(header[1 + c]) + unzigzag(change);
-      if (planes < 0 || planes > 255) return bad("bit-planes " + std::to_string(planes) + " outside 0..255");
+      if (planes < 0 || planes > 255) return bad(str("bit-planes ", planes, " outside 0..255"));
       header[1 + c] = uint8_t(planes);
     }
     p.streamHeader = header;
     uint32_t change = 0;
     if (!getExpGolomb(rd, m.first[seam], &change)) return bad("corrupt code");
     const int64_t code0 = first[seam] + unzigzag(change);
-    if (code0 < 0 || code0 > int64_t(kMaxRmsCode))
-      return bad("error code " + std::to_string(code0) + " outside 0.." + std::to_string(kMaxRmsCode));
+    if (code0 < 0 || code0 > int64_t(kMaxRmsCode)) return bad(str("error code ", code0, " outside 0..", kMaxRmsCode));
     first[seam] = code0;
     uint32_t code = uint32_t(code0);
     p.truncation[0].rmsError = rmsOfCode(code);
@@ -176,8 +173,7 @@ Status getStreamFields(ByteReader& r, BundleIndex* index) {
     for (size_t i = 1; i < p.truncation.size(); ++i) {
       uint32_t drop = 0;
       if (!getExpGolomb(rd, m.drop[seam], &drop)) return bad("corrupt code");
-      if (drop > code)
-        return bad("error decrement " + std::to_string(drop) + " above the code " + std::to_string(code));
+      if (drop > code) return bad(str("error decrement ", drop, " above the code ", code));
       code -= drop;
       p.truncation[i].rmsError = rmsOfCode(code);
       codes.push_back(code);
@@ -187,8 +183,7 @@ Status getStreamFields(ByteReader& r, BundleIndex* index) {
       if (!getExpGolomb(rd, i == 0 ? m.boundFirst : m.boundStep, &stepChange)) return bad("corrupt code");
       const int64_t steps = (i == 0 ? boundFirst : bound) + unzigzag(stepChange);
       if (steps < 0 || uint64_t(codes[i]) + uint64_t(steps) * kBoundStep > kMaxRmsCode)
-        return bad("bound of " + std::to_string(steps) + " steps above code " + std::to_string(codes[i]) + " past " +
-                   std::to_string(kMaxRmsCode));
+        return bad(str("bound of ", steps, " steps above code ", codes[i], " past ", kMaxRmsCode));
       // Each point's bound is rounded up on its own code's grid: one a little above the
       // point's before is no tighter than that one, which holds from it on.
       p.truncation[i].maxError = boundOfSteps(codes[i], uint32_t(steps));
@@ -227,17 +222,15 @@ Status getMeshDescription(ByteReader& r, BundleIndex* index, MeshDescription* d)
   for (double& x : index->boxMax) x = r.get<double>();
   index->remeshRms = r.get<double>();
   index->remeshHausdorff = r.get<double>();
-  if (index->levels > kMaxLevels)
-    return indexError(24, std::to_string(index->levels) + " levels (at most " + std::to_string(kMaxLevels) + ")");
-  if (d->normalShift > kMaxNormalShift) return indexError(25, "normal shift " + std::to_string(d->normalShift));
-  if (exact > uint8_t(ExactKind::kBase)) return indexError(26, "unknown exact mesh kind " + std::to_string(exact));
+  if (index->levels > kMaxLevels) return indexError(24, str(index->levels, " levels (at most ", kMaxLevels, ")"));
+  if (d->normalShift > kMaxNormalShift) return indexError(25, str("normal shift ", d->normalShift));
+  if (exact > uint8_t(ExactKind::kBase)) return indexError(26, str("unknown exact mesh kind ", exact));
   index->exact.kind = ExactKind(exact);
   if (reserved != 0) return indexError(27, "reserved byte is not 0");
   if (!(d->step > 0) || !std::isfinite(d->step)) return indexError(28, "quantisation step is not positive");
   if (index->baseFaces == 0 || index->baseVertices < 3) return indexError(8, "empty base mesh");
   if (index->baseFaces > kMaxBaseFaces)
-    return indexError(12,
-                      std::to_string(index->baseFaces) + " base faces (at most " + std::to_string(kMaxBaseFaces) + ")");
+    return indexError(12, str(index->baseFaces, " base faces (at most ", kMaxBaseFaces, ")"));
   for (int a = 0; a < 3; ++a)
     if (!std::isfinite(index->boxMin[a]) || !std::isfinite(index->boxMax[a]) ||
         !(index->boxMin[a] <= index->boxMax[a]) || !std::isfinite(index->boxMax[a] - index->boxMin[a]))
@@ -255,13 +248,13 @@ Status getExactRecord(ByteReader& r, BundleIndex* index, uint64_t* chunkEnd) {
   x.rms = r.get<float>();
   if (r.failed()) return indexError(at, "truncated exact mesh record");
   if (x.positionBits < kMinExactBits || x.positionBits > kMaxExactBits)
-    return indexError(at, "exact mesh of " + std::to_string(x.positionBits) + "-bit positions");
+    return indexError(at, str("exact mesh of ", x.positionBits, "-bit positions"));
   if (!(x.rms >= 0) || !std::isfinite(x.rms)) return indexError(at + 1, "exact mesh error is not a distance");
   if (x.kind == ExactKind::kBase) {
     // The base is the exact mesh: nothing refines it.
     if (index->levels != 0 || index->patches.size() != 1 || index->chunks[1].length != 0)
-      return indexError(at, "an exact base with " + std::to_string(index->levels) + " levels, " +
-                                std::to_string(index->patches.size()) + " patches and stream bytes");
+      return indexError(at, str("an exact base with ", index->levels, " levels, ", index->patches.size(),
+                                " patches and stream bytes"));
     x.vertices = index->baseVertices;
     x.faces = index->baseFaces;
     return Status::Ok();
@@ -290,7 +283,7 @@ Status getPartition(ByteReader& r, uint32_t P, int bits, BundleIndex* index) {
   uint64_t size = 0;
   PW_RETURN_IF_ERROR(getVarint(r, r.remaining() - (P + S) * kMinStreamRecordSize, "partition length", &size));
   const size_t idsAt = r.offset();
-  if (size > r.remaining()) return indexError(idsAt, "partition of " + std::to_string(size) + " bytes past the index");
+  if (size > r.remaining()) return indexError(idsAt, str("partition of ", size, " bytes past the index"));
   RangeDecoder rd;
   rd.setInput(r.take(size_t(size)), size_t(size));
   rd.finish();  // past its bytes it reads zeros: ids out of range, or a corrupt code
@@ -305,18 +298,15 @@ Status getPartition(ByteReader& r, uint32_t P, int bits, BundleIndex* index) {
   auto idError = [&](const std::string& what) { return indexError(idsAt, "partition: " + what); };
   uint32_t current = get(), before = UINT32_MAX;
   int changed = 0;
-  if (current >= P) return idError("base face 0 names patch " + std::to_string(current) + " of " + std::to_string(P));
+  if (current >= P) return idError(str("base face 0 names patch ", current, " of ", P));
   index->patchOfBaseFace[0] = current;
   for (size_t f = 1; f < index->patchOfBaseFace.size(); ++f) {
     changed = bitOf(m.change[changed]);
     if (changed) {
       const bool back = before != UINT32_MAX && bitOf(m.back);
       const uint32_t p = back ? before : get();
-      if (p >= P)
-        return idError("base face " + std::to_string(f) + " names patch " + std::to_string(p) + " of " +
-                       std::to_string(P));
-      if (p == current)
-        return idError("base face " + std::to_string(f) + ": a patch change to the same patch " + std::to_string(p));
+      if (p >= P) return idError(str("base face ", f, " names patch ", p, " of ", P));
+      if (p == current) return idError(str("base face ", f, ": a patch change to the same patch ", p));
       before = current;
       current = p;
     }
@@ -326,8 +316,7 @@ Status getPartition(ByteReader& r, uint32_t P, int bits, BundleIndex* index) {
     seam.patches[0] = get();
     seam.patches[1] = get();
     if (seam.patches[0] >= seam.patches[1] || seam.patches[1] >= P)
-      return idError("seam joins patches " + std::to_string(seam.patches[0]) + " and " +
-                     std::to_string(seam.patches[1]) + " of " + std::to_string(P));
+      return idError(str("seam joins patches ", seam.patches[0], " and ", seam.patches[1], " of ", P));
   }
   if (rd.corrupt()) return idError("corrupt range code");
   return Status::Ok();
@@ -343,13 +332,11 @@ Status getCountsAndPartition(ByteReader& r, uint32_t baseLength, BundleIndex* in
   // records, and the base faces against the base chunk (Draco spends more than a bit on
   // 64 faces; a coded partition may spend less).
   if ((P + S) * kMinStreamRecordSize > r.remaining())
-    return indexError(r.offset(),
-                      std::to_string(P) + " patches and " + std::to_string(S) + " seams do not fit in the index");
+    return indexError(r.offset(), str(P, " patches and ", S, " seams do not fit in the index"));
   if (index->baseFaces > 64 * uint64_t(baseLength) + 64)
-    return indexError(12, std::to_string(index->baseFaces) + " base faces in a base chunk of " +
-                              std::to_string(baseLength) + " bytes");
+    return indexError(12, str(index->baseFaces, " base faces in a base chunk of ", baseLength, " bytes"));
   const int bits = patchIdBits(uint32_t(P));
-  if (P == 1 && S > 0) return indexError(r.offset() - 1, "one patch with " + std::to_string(S) + " seams");
+  if (P == 1 && S > 0) return indexError(r.offset() - 1, str("one patch with ", S, " seams"));
   index->patchOfBaseFace.assign(index->baseFaces, 0);
   index->patches.resize(size_t(P));
   index->seams.resize(size_t(S));
@@ -368,8 +355,7 @@ Status getCreases(ByteReader& r, BundleIndex* index) {
     uint64_t step = 0;
     PW_RETURN_IF_ERROR(getVarint(r, maxEdges, "crease edge", &step));
     if (next + step >= maxEdges)
-      return indexError(r.offset(), "crease edge " + std::to_string(next + step) + " of a base with at most " +
-                                        std::to_string(maxEdges) + " edges");
+      return indexError(r.offset(), str("crease edge ", next + step, " of a base with at most ", maxEdges, " edges"));
     e = uint32_t(next + step);
     next = e + 1;
   }
@@ -386,7 +372,7 @@ Status getFetchOrder(ByteReader& r, BundleIndex* index, bool* derive) {
     uint64_t stream = 0, bytes = 0;
     PW_RETURN_IF_ERROR(getVarint(r, index->streamCount() - 1, "fetch step stream", &stream));
     const uint64_t length = index->chunks[1 + stream].length;
-    PW_RETURN_IF_ERROR(getVarint(r, length, "fetch step bytes of stream " + std::to_string(stream), &bytes));
+    PW_RETURN_IF_ERROR(getVarint(r, length, str("fetch step bytes of stream ", stream), &bytes));
     f = {uint32_t(stream), uint32_t(bytes)};
   }
   return Status::Ok();
@@ -413,8 +399,7 @@ Status getExtensions(ByteReader& r, BundleIndex* index) {
     uint64_t length = 0;
     PW_RETURN_IF_ERROR(getVarint(r, UINT32_MAX, "extension section length", &length));
     if (length > r.remaining())
-      return indexError(at, "extension section of " + std::to_string(length) + " bytes, " +
-                                std::to_string(r.remaining()) + " left in the index");
+      return indexError(at, str("extension section of ", length, " bytes, ", r.remaining(), " left in the index"));
     if (tag == kRemeshSectionTag && length >= kRemeshSectionSize) {
       // Longer sections are a later minor version's: read what this one knows.
       getRemeshRecord(r, &index->remesh);
@@ -432,8 +417,7 @@ Status getExtensions(ByteReader& r, BundleIndex* index) {
 }  // namespace
 
 StatusOr<size_t> bundleHeaderAndIndexSize(const uint8_t* data, size_t size) {
-  if (size < kBundleHeaderSize)
-    return FormatError("bundle header: " + std::to_string(size) + " bytes, needs " + std::to_string(kBundleHeaderSize));
+  if (size < kBundleHeaderSize) return FormatError(str("bundle header: ", size, " bytes, needs ", kBundleHeaderSize));
   if (!std::equal(kBundleMagic, kBundleMagic + 4, data)) return FormatError("not a Patchwave bundle (bad magic)");
   ByteReader r(data, kBundleHeaderSize);
   r.skip(4);
@@ -446,10 +430,9 @@ StatusOr<size_t> bundleHeaderAndIndexSize(const uint8_t* data, size_t size) {
   const uint32_t headerCrc = r.get<uint32_t>();
   if (crc32(data, kBundleHeaderSize - 4) != headerCrc) return FormatError("bundle header: CRC mismatch");
   if (major != kBundleVersionMajor)
-    return Unsupported("bundle version " + std::to_string(major) + ".x: this decoder reads version " +
-                       std::to_string(kBundleVersionMajor) + " only" +
-                       (major < kBundleVersionMajor ? " (re-encode the mesh with this Patchwave)" : ""));
-  if (indexSize > kMaxIndexSize) return FormatError("bundle header: index of " + std::to_string(indexSize) + " bytes");
+    return Unsupported(str("bundle version ", major, ".x: this decoder reads version ", kBundleVersionMajor, " only",
+                           (major < kBundleVersionMajor ? " (re-encode the mesh with this Patchwave)" : "")));
+  if (indexSize > kMaxIndexSize) return FormatError(str("bundle header: index of ", indexSize, " bytes"));
   return kBundleHeaderSize + size_t(indexSize);
 }
 
@@ -483,9 +466,7 @@ StatusOr<BundlePrefix> readBundlePrefix(const uint8_t* data, size_t size) {
 StatusOr<BundleIndex> readBundleIndex(const uint8_t* data, size_t size) {
   auto total = bundleHeaderAndIndexSize(data, size);
   if (!total.ok()) return total.status();
-  if (size < *total)
-    return FormatError("bundle index: " + std::to_string(size) + " bytes given, header and index need " +
-                       std::to_string(*total));
+  if (size < *total) return FormatError(str("bundle index: ", size, " bytes given, header and index need ", *total));
   BundleIndex index;
   {
     ByteReader h(data, kBundleHeaderSize);
@@ -505,8 +486,7 @@ StatusOr<BundleIndex> readBundleIndex(const uint8_t* data, size_t size) {
   // Chunks follow the index back to back: base, patch streams, seam streams.
   uint64_t chunkEnd = *total;
   if (chunkEnd > index.fileSize || mesh.baseLength > index.fileSize - chunkEnd)
-    return indexError(16, "base chunk of " + std::to_string(mesh.baseLength) + " bytes past the file of " +
-                              std::to_string(index.fileSize) + " bytes");
+    return indexError(16, str("base chunk of ", mesh.baseLength, " bytes past the file of ", index.fileSize, " bytes"));
   index.chunks.push_back({ChunkKind::kBase, mesh.baseCrc, chunkEnd, mesh.baseLength});
   chunkEnd += mesh.baseLength;
 
@@ -518,13 +498,11 @@ StatusOr<BundleIndex> readBundleIndex(const uint8_t* data, size_t size) {
   PW_RETURN_IF_ERROR(getStreamFields(r, &index));
   PW_RETURN_IF_ERROR(getExactRecord(r, &index, &chunkEnd));
   if (chunkEnd != index.fileSize)
-    return indexError(r.offset(), "the chunks end at byte " + std::to_string(chunkEnd) + ", the file at " +
-                                      std::to_string(index.fileSize));
+    return indexError(r.offset(), str("the chunks end at byte ", chunkEnd, ", the file at ", index.fileSize));
   bool derive = false;
   PW_RETURN_IF_ERROR(getFetchOrder(r, &index, &derive));
   PW_RETURN_IF_ERROR(getExtensions(r, &index));
-  if (r.remaining() != 0)
-    return indexError(r.offset(), std::to_string(r.remaining()) + " bytes after the last section");
+  if (r.remaining() != 0) return indexError(r.offset(), str(r.remaining(), " bytes after the last section"));
   if (derive) index.fetchOrder = derivedFetchOrder(index);
   return index;
 }

@@ -4,6 +4,7 @@
 #include "coding/coding.h"
 #include "core/byte_io.h"
 #include "core/crc32.h"
+#include "core/message.h"
 #include "hierarchy/hierarchy.h"
 #include "patch/patches.h"
 #include "patchwave/decode.h"
@@ -44,28 +45,24 @@ StatusOr<BytesView> baseChunkDraco(const uint8_t* chunk, size_t size) {
   const uint8_t encoding = r.get<uint8_t>();
   r.skip(kBaseChunkHeaderSize - 5);  // reserved
   const uint32_t length = r.get<uint32_t>();
-  if (r.failed()) return FormatError("base chunk: " + std::to_string(size) + " bytes, too short for its header");
-  if (encoding != kBaseEncodingDraco) return Unsupported("base chunk: unknown encoding " + std::to_string(encoding));
+  if (r.failed()) return FormatError(str("base chunk: ", size, " bytes, too short for its header"));
+  if (encoding != kBaseEncodingDraco) return Unsupported(str("base chunk: unknown encoding ", encoding));
   const uint8_t* draco = r.take(length);
   if (!draco)
-    return FormatError("base chunk: Draco length " + std::to_string(length) + " exceeds the " +
-                       std::to_string(r.remaining()) + " bytes left");
+    return FormatError(str("base chunk: Draco length ", length, " exceeds the ", r.remaining(), " bytes left"));
   return BytesView{draco, length};
 }
 
 StatusOr<BytesView> exactTailDraco(const BundleIndex& index, const uint8_t* chunk, size_t size) {
   const ChunkRecord* tail = index.exactTail();
   if (!tail) return InvalidArgument("the bundle has no exact tail");
-  if (size != tail->length)
-    return FormatError("exact tail: " + std::to_string(size) + " bytes, the index says " +
-                       std::to_string(tail->length));
+  if (size != tail->length) return FormatError(str("exact tail: ", size, " bytes, the index says ", tail->length));
   if (crc32(chunk, size) != tail->crc32) return FormatError("exact tail: CRC mismatch");
   return BytesView{chunk, size};
 }
 
 std::string tooManyDecodedFaces(uint64_t faces, int level) {
-  return std::to_string(faces) + " faces at level " + std::to_string(level) + ", more than this decoder holds (" +
-         std::to_string(kMaxDecodedFaces) + ")";
+  return str(faces, " faces at level ", level, ", more than this decoder holds (", kMaxDecodedFaces, ")");
 }
 
 StatusOr<BundleDecoder> BundleDecoder::open(const uint8_t* data, size_t size) {
@@ -80,17 +77,15 @@ StatusOr<BundleDecoder> BundleDecoder::open(const uint8_t* data, size_t size) {
 
 Status BundleDecoder::setBaseMesh(const TriMesh& base) {
   if (base.positions.size() != index_.baseVertices || base.triangles.size() != index_.baseFaces)
-    return FormatError("base mesh has " + std::to_string(base.positions.size()) + " vertices and " +
-                       std::to_string(base.triangles.size()) + " faces, the index says " +
-                       std::to_string(index_.baseVertices) + " and " + std::to_string(index_.baseFaces));
+    return FormatError(str("base mesh has ", base.positions.size(), " vertices and ", base.triangles.size(),
+                           " faces, the index says ", index_.baseVertices, " and ", index_.baseFaces));
   auto built = Hierarchy::build(index_.baseVertices, base.triangles, index_.levels);
   if (!built.ok()) return FormatError("base mesh: " + built.status().message());
   if (!index_.creaseEdges.empty()) {
     std::vector<uint8_t> crease(built->edgeCount(0), 0);
     for (const uint32_t e : index_.creaseEdges) {
       if (e >= crease.size())
-        return FormatError("bundle index: crease edge " + std::to_string(e) + " of a base of " +
-                           std::to_string(crease.size()) + " edges");
+        return FormatError(str("bundle index: crease edge ", e, " of a base of ", crease.size(), " edges"));
       crease[e] = 1;
     }
     const Status marked = built->markCreases(crease);
@@ -100,14 +95,12 @@ Status BundleDecoder::setBaseMesh(const TriMesh& base) {
   if (!layout.ok()) return FormatError("bundle index: " + layout.status().message());
   // The seams follow from the partition; the index must list the same ones.
   if (layout->seamCount() != index_.seams.size())
-    return FormatError("bundle index: " + std::to_string(index_.seams.size()) + " seams, the partition makes " +
-                       std::to_string(layout->seamCount()));
+    return FormatError(str("bundle index: ", index_.seams.size(), " seams, the partition makes ", layout->seamCount()));
   for (uint32_t s = 0; s < layout->seamCount(); ++s)
     if (layout->seam(s).patch != index_.seams[s].patches)
-      return FormatError("bundle index: seam " + std::to_string(s) + " joins patches " +
-                         std::to_string(index_.seams[s].patches[0]) + " and " +
-                         std::to_string(index_.seams[s].patches[1]) + ", the partition says " +
-                         std::to_string(layout->seam(s).patch[0]) + " and " + std::to_string(layout->seam(s).patch[1]));
+      return FormatError(str("bundle index: seam ", s, " joins patches ", index_.seams[s].patches[0], " and ",
+                             index_.seams[s].patches[1], ", the partition says ", layout->seam(s).patch[0], " and ",
+                             layout->seam(s).patch[1]));
   decoded_.reset(new Decoded{base.positions, std::move(built).value(), std::move(layout).value(), {}});
   decoded_->streams.resize(index_.streamCount());
   return Status::Ok();
@@ -115,9 +108,8 @@ Status BundleDecoder::setBaseMesh(const TriMesh& base) {
 
 Status BundleDecoder::checkStream(uint32_t stream) const {
   if (stream >= index_.streamCount())
-    return InvalidArgument("no stream " + std::to_string(stream) + " (the bundle has " +
-                           std::to_string(index_.patches.size()) + " patches and " +
-                           std::to_string(index_.seams.size()) + " seams)");
+    return InvalidArgument(str("no stream ", stream, " (the bundle has ", index_.patches.size(), " patches and ",
+                               index_.seams.size(), " seams)"));
   if (!decoded_) return InvalidArgument("the base mesh must come before patch and seam streams");
   return Status::Ok();
 }
@@ -142,7 +134,7 @@ Status BundleDecoder::feedStream(uint32_t stream, const uint8_t* data, size_t si
   Decoded::Stream& s = decoded_->streams[stream];
   const uint64_t length = index_.chunks[index_.stream(stream).chunk].length;
   if (s.finished || size > length - s.received)
-    return FormatError(index_.streamName(stream) + ": more bytes than its stream's " + std::to_string(length));
+    return FormatError(str(index_.streamName(stream), ": more bytes than its stream's ", length));
   if (size == 0) return s.decoder ? s.decoder->status() : Status::Ok();
   if (!s.decoder) {
     // State for this stream's coefficients only, made when its first byte arrives.
@@ -167,8 +159,7 @@ Status BundleDecoder::finishStream(uint32_t stream) {
   const StreamRecord& record = index_.stream(stream);
   const ChunkRecord& chunk = index_.chunks[record.chunk];
   if (s.received != chunk.length)
-    return FormatError(index_.streamName(stream) + ": " + std::to_string(s.received) + " of " +
-                       std::to_string(chunk.length) + " bytes received");
+    return FormatError(str(index_.streamName(stream), ": ", s.received, " of ", chunk.length, " bytes received"));
   if (s.crc != chunk.crc32) return FormatError(index_.streamName(stream) + ": CRC mismatch");
   s.finished = true;
   // A stream cut by rate control ends mid-code: its last bytes are all there is.

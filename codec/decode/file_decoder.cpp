@@ -5,6 +5,7 @@
 #include <string>
 
 #include "core/crc32.h"
+#include "core/message.h"
 #include "patchwave/decode.h"
 
 namespace patchwave {
@@ -22,8 +23,8 @@ Status feedOrDrop(BundleDecoder* decoder, uint32_t s, const uint8_t* data, uint6
   PW_RETURN_IF_ERROR(decoder->dropStream(s));
   if (report) {
     report->damagedStreams.push_back(s);
-    report->notes.push_back(index.streamName(s) + " (chunk " + std::to_string(index.stream(s).chunk) +
-                            ") dropped: " + status.message());
+    report->notes.push_back(
+        str(index.streamName(s), " (chunk ", index.stream(s).chunk, ") dropped: ", status.message()));
   }
   return Status::Ok();
 }
@@ -33,15 +34,12 @@ Status feedOrDrop(BundleDecoder* decoder, uint32_t s, const uint8_t* data, uint6
 StatusOr<OpenedFile> openBundleFile(const uint8_t* data, size_t size) {
   auto needed = bundleHeaderAndIndexSize(data, size);
   if (!needed.ok()) return needed.status();
-  if (*needed > size)
-    return FormatError(std::to_string(size) + " bytes do not hold the header and index (" + std::to_string(*needed) +
-                       " bytes)");
+  if (*needed > size) return FormatError(str(size, " bytes do not hold the header and index (", *needed, " bytes)"));
   auto decoder = BundleDecoder::open(data, size);
   if (!decoder.ok()) return decoder.status();
   const ChunkRecord& base = decoder->index().chunks[0];
   if (base.offset + base.length > size)
-    return FormatError(std::to_string(size) + " bytes do not hold the base mesh (it ends at byte " +
-                       std::to_string(base.offset + base.length) + ")");
+    return FormatError(str(size, " bytes do not hold the base mesh (it ends at byte ", base.offset + base.length, ")"));
   const uint8_t* baseBytes = data + base.offset;
   if (crc32(baseBytes, size_t(base.length)) != base.crc32) return FormatError("base chunk: CRC mismatch");
   auto draco = baseChunkDraco(baseBytes, size_t(base.length));
@@ -69,8 +67,7 @@ StatusOr<MeshRequest> feedSelective(BundleDecoder* decoder, const uint8_t* data,
   const uint32_t P = uint32_t(index.patches.size());
   const uint64_t fixed = fixedBundleBytes(index);
   if (request.bytes < fixed)
-    return InvalidArgument(std::to_string(request.bytes) + " bytes do not hold the " + std::to_string(fixed) +
-                           "-byte header, index and base mesh");
+    return InvalidArgument(str(request.bytes, " bytes do not hold the ", fixed, "-byte header, index and base mesh"));
   const uint64_t budget = request.bytes == UINT64_MAX ? UINT64_MAX : request.bytes - fixed;
 
   std::vector<uint64_t> grant;
@@ -81,8 +78,7 @@ StatusOr<MeshRequest> feedSelective(BundleDecoder* decoder, const uint8_t* data,
   } else {
     std::vector<uint8_t> inRoi(P, 0), roiStream(index.streamCount(), 0), otherStream(index.streamCount(), 0);
     for (const uint32_t p : request.roi) {
-      if (p >= P)
-        return InvalidArgument("no patch " + std::to_string(p) + " (the bundle has " + std::to_string(P) + ")");
+      if (p >= P) return InvalidArgument(str("no patch ", p, " (the bundle has ", P, ")"));
       inRoi[p] = 1;
     }
     for (uint32_t p = 0; p < P; ++p)

@@ -5,6 +5,7 @@
 #include <algorithm>
 #include <string>
 
+#include "core/message.h"
 #include "patch/patches.h"
 
 namespace patchwave {
@@ -102,12 +103,12 @@ StatusOr<PatchLayout> PatchLayout::build(const Hierarchy& h, const std::vector<u
                                          uint32_t patchCount) {
   if (patchCount == 0) return InvalidArgument("patch layout: no patches");
   if (patchOfBaseFace.size() != h.faceCount(0))
-    return InvalidArgument("patch layout: " + std::to_string(patchOfBaseFace.size()) + " patch ids for " +
-                           std::to_string(h.faceCount(0)) + " base faces");
+    return InvalidArgument(
+        str("patch layout: ", patchOfBaseFace.size(), " patch ids for ", h.faceCount(0), " base faces"));
   for (uint32_t f = 0; f < patchOfBaseFace.size(); ++f)
     if (patchOfBaseFace[f] >= patchCount)
-      return InvalidArgument("patch layout: base face " + std::to_string(f) + " names patch " +
-                             std::to_string(patchOfBaseFace[f]) + " of " + std::to_string(patchCount));
+      return InvalidArgument(
+          str("patch layout: base face ", f, " names patch ", patchOfBaseFace[f], " of ", patchCount));
   const int L = h.levels();
   PatchLayout out;
   out.patchCount_ = patchCount;
@@ -220,7 +221,7 @@ std::vector<uint32_t> PatchLayout::streamsOfPatch(uint32_t p) const {
 }
 
 StatusOr<CoefficientTree> PatchLayout::tree(const Hierarchy& h, uint32_t stream) const {
-  if (stream >= streamCount()) return InvalidArgument("patch layout: no stream " + std::to_string(stream));
+  if (stream >= streamCount()) return InvalidArgument(str("patch layout: no stream ", stream));
   return buildCoefficientTree(h, roots_[stream], [this, stream](uint32_t k) { return owner_[k] == stream; });
 }
 

@@ -156,9 +156,7 @@ struct BundleIndex {
   const StreamRecord& stream(uint32_t s) const { return s < patches.size() ? patches[s] : seams[s - patches.size()]; }
   StreamRecord& stream(uint32_t s) { return s < patches.size() ? patches[s] : seams[s - patches.size()]; }
   // "patch 3" or "seam 0", for messages.
-  std::string streamName(uint32_t s) const {
-    return s < patches.size() ? "patch " + std::to_string(s) : "seam " + std::to_string(s - patches.size());
-  }
+  std::string streamName(uint32_t s) const;
 };
 
 // Bytes of each stream (streamCount() entries) that a client spending `budget` stream
