@@ -14,10 +14,11 @@ set(PATCHWAVE_WASM_EH -fno-exceptions)
 # sources, dropping what no export reaches); each function keeps its source's -O3 or -Oz.
 set(PATCHWAVE_WASM_LTO -flto)
 target_compile_options(patchwave_core PRIVATE ${PATCHWAVE_WASM_EH} ${PATCHWAVE_WASM_LTO})
-# Code that runs once a bundle (reading the index, the bindings) is compiled for size;
-# the decoding loops keep -O3 (at -Os Eigen is not inlined and decoding is 15x slower).
-set(PATCHWAVE_WASM_SIZE_SOURCES core/message.cpp bundle/index_reader.cpp bundle/index_codes.cpp bundle/fetch_order.cpp
-    decode/bundle_decoder.cpp decode/file_decoder.cpp CACHE STRING "codec/ sources compiled with -Oz")
+# Code that runs once a bundle (reading the index, the patch layout, the bindings) is
+# compiled for size; the decoding loops keep -O3 (at -Os Eigen is not inlined and decoding
+# is 15x slower). Not a cache variable, so that a change here reaches existing builds.
+set(PATCHWAVE_WASM_SIZE_SOURCES core/message.cpp bundle/index_reader.cpp bundle/index_codes.cpp
+    bundle/fetch_order.cpp decode/bundle_decoder.cpp decode/file_decoder.cpp patch/layout.cpp)
 set(PATCHWAVE_WASM_SIZE_OPT -Oz CACHE STRING "optimisation of the size sources")
 list(TRANSFORM PATCHWAVE_WASM_SIZE_SOURCES PREPEND ${PROJECT_SOURCE_DIR}/codec/)
 set_source_files_properties(${PATCHWAVE_WASM_SIZE_SOURCES} TARGET_DIRECTORY patchwave_core
