@@ -5,7 +5,7 @@ import { join, dirname } from 'node:path';
 import { fileURLToPath } from 'node:url';
 
 const repo = join(dirname(fileURLToPath(import.meta.url)), '..');
-const missing = ['wasm/dist/patchwave.mjs', 'wasm/dist/patchwave.wasm', 'wasm/dist/index.mjs'].filter((f) => !existsSync(join(repo, f)));
+const missing = ['wasm/dist/patchwave.wasm', 'wasm/dist/index.mjs'].filter((f) => !existsSync(join(repo, f)));
 if (missing.length) {
   console.error(`npm pack: ${missing.join(', ')} missing: run bash .ci/build wasm first`);
   process.exit(1);

@@ -1,10 +1,11 @@
-# The decoder side of codec/ as an ES module for browsers, Web Workers and Node.
-# Output: wasm/dist/patchwave.mjs + patchwave.wasm (ignored by git), loaded by wasm/index.mjs.
+# The decoder side of codec/ as a standalone WebAssembly module for browsers, Web Workers
+# and Node: wasm/dist/patchwave.wasm (ignored by git), which wasm/index.mjs instantiates
+# itself (no Emscripten glue), and dist/index.mjs, the minified copy of index.mjs.
 add_executable(patchwave_wasm bindings.cpp geometry.cpp values.h)
 target_link_libraries(patchwave_wasm PRIVATE patchwave_internal patchwave_core)
 set_target_properties(patchwave_wasm PROPERTIES
   OUTPUT_NAME patchwave
-  SUFFIX .mjs
+  SUFFIX .wasm
   RUNTIME_OUTPUT_DIRECTORY ${CMAKE_CURRENT_SOURCE_DIR}/dist)
 # Status carries every failure to JavaScript, where index.mjs turns it into an Error; a
 # failed allocation leaves by a JavaScript error from the new handler (bindings.cpp), so
@@ -26,18 +27,18 @@ set_source_files_properties(${PATCHWAVE_WASM_SIZE_SOURCES} TARGET_DIRECTORY patc
 set_source_files_properties(bindings.cpp PROPERTIES COMPILE_OPTIONS ${PATCHWAVE_WASM_SIZE_OPT})
 target_compile_options(patchwave_wasm PRIVATE ${PATCHWAVE_WASM_EH} ${PATCHWAVE_WASM_LTO} ${PATCHWAVE_WARNINGS})
 target_link_options(patchwave_wasm PRIVATE
-  ${PATCHWAVE_WASM_EH} ${PATCHWAVE_WASM_LTO} -O3 -sMALLOC=emmalloc
-  -sMODULARIZE=1 -sEXPORT_ES6=1 -sEXPORT_NAME=createPatchwaveModule
-  -sENVIRONMENT=web,worker -sALLOW_MEMORY_GROWTH=1 -sFILESYSTEM=0
-  # index.mjs passes only the .wasm bytes: the glue reads no other Module option.
-  "-sINCOMING_MODULE_JS_API=['wasmBinary']")
-# dist/index.mjs, what pages load: index.mjs and the glue as one minified module
-# (build-dist.mjs, esbuild from npm ci); index.mjs stays the readable source.
+  ${PATCHWAVE_WASM_EH} ${PATCHWAVE_WASM_LTO} -O3 -sMALLOC=emmalloc -sALLOW_MEMORY_GROWTH=1
+  # No main, no JavaScript runtime: the exports (pw_*, EMSCRIPTEN_KEEPALIVE) and three
+  # imports that index.mjs gives (bindings.cpp's out-of-memory exit, the note that memory
+  # grew, exit). Emscripten's glue was 16 KB that the exports did not need.
+  --no-entry -sSTANDALONE_WASM)
+# dist/index.mjs, what pages load: index.mjs minified (build-dist.mjs, esbuild from
+# npm ci); index.mjs stays the readable source.
 find_program(PATCHWAVE_NODE node REQUIRED)
 add_custom_command(
   OUTPUT ${CMAKE_CURRENT_SOURCE_DIR}/dist/index.mjs
   COMMAND ${PATCHWAVE_NODE} ${CMAKE_CURRENT_SOURCE_DIR}/build-dist.mjs
   DEPENDS patchwave_wasm ${CMAKE_CURRENT_SOURCE_DIR}/index.mjs ${CMAKE_CURRENT_SOURCE_DIR}/build-dist.mjs
-  COMMENT "Bundling and minifying wasm/dist/index.mjs"
+  COMMENT "Minifying wasm/index.mjs into wasm/dist/index.mjs"
   VERBATIM)
 add_custom_target(patchwave_wasm_dist ALL DEPENDS ${CMAKE_CURRENT_SOURCE_DIR}/dist/index.mjs)

@@ -49,9 +49,11 @@ std::vector<T> inputAs(int slot) {
 }
 
 // The module is built without C++ exceptions (a third less code). A failed allocation
-// cannot unwind C++ frames then: the new handler throws a JavaScript error instead, which
-// leaves the exported call at once, and index.mjs gives up the bundle or hierarchy it was
-// working on (its state is unknown) and reports `patchwave: out of memory`.
+// cannot unwind C++ frames then: the new handler calls out to JavaScript, which throws an
+// error that leaves the exported call at once, and index.mjs gives up the bundle or
+// hierarchy it was working on (its state is unknown) and reports `patchwave: out of
+// memory`. In the standalone module EM_JS makes an import, env.pw_out_of_memory, that
+// index.mjs gives (with this body; Emscripten drops the one here).
 EM_JS(void, pw_out_of_memory, (), { throw new Error('patchwave: out of memory'); });
 const bool kNewHandler = (std::set_new_handler(pw_out_of_memory), true);
 

@@ -23,8 +23,6 @@
 // Views are invalidated (length 0) by the next call that may grow module memory: every
 // method of a Bundle but `index`, `levels` and the counters. Copy (`.slice()`) what must
 // outlive that.
-import createPatchwaveModule from './dist/patchwave.mjs';
-
 const wasmUrl = new URL('./dist/patchwave.wasm', import.meta.url);
 const isNode = typeof process !== 'undefined' && !!process.versions?.node;
 
@@ -36,6 +34,31 @@ async function wasmBytes() {
   const response = await fetch(wasmUrl);
   if (!response.ok) throw new Error(`patchwave: cannot fetch ${wasmUrl}: HTTP ${response.status}`);
   return new Uint8Array(await response.arrayBuffer());
+}
+
+// Instantiates the module (a standalone .wasm: no Emscripten glue) and runs its static
+// constructors. Its imports: the new handler's way out (bindings.cpp), the note that memory
+// grew (heap views are remade when they see it), and exit, which only abort() calls.
+async function instantiate(bytes) {
+  const imports = {
+    env: {
+      pw_out_of_memory() { throw new Error('patchwave: out of memory'); },
+      emscripten_notify_memory_growth() {},
+    },
+    wasi_snapshot_preview1: { proc_exit(code) { throw new Error(`patchwave: the module aborted (exit ${code})`); } },
+  };
+  const { instance } = await WebAssembly.instantiate(bytes, imports);
+  const exports = instance.exports;
+  exports._initialize();
+  let heap = new Uint8Array(exports.memory.buffer);
+  return {
+    exports,
+    // Module memory as bytes, made again once memory has grown (the old view is detached).
+    get HEAPU8() {
+      if (heap.buffer !== exports.memory.buffer) heap = new Uint8Array(exports.memory.buffer);
+      return heap;
+    },
+  };
 }
 
 function fail(message) {
@@ -112,7 +135,7 @@ function readValue(module, at) {
 function nativeModule(module) {
   const put = (slot, array) => {
     const bytes = new Uint8Array(array.buffer, array.byteOffset, array.byteLength);
-    module.HEAPU8.set(bytes, module._pw_input(slot, bytes.length));
+    module.HEAPU8.set(bytes, module.exports.pw_input(slot, bytes.length));
   };
   const answer = (pointer) => readValue(module, pointer);
   // A call into a handle. A failed allocation leaves the call by a JavaScript error
@@ -123,7 +146,7 @@ function nativeModule(module) {
     native(name, ...args) {
       if (!this.#p) fail('out of memory');
       try {
-        return module[`_pw_${prefix}_${name}`](this.#p, ...args);
+        return module.exports[`pw_${prefix}_${name}`](this.#p, ...args);
       } catch (error) {
         this.#p = 0;
         throw error;
@@ -131,12 +154,12 @@ function nativeModule(module) {
     }
     call(name, ...args) { return answer(this.native(name, ...args)); }
     delete() {
-      if (this.#p) module[`_pw_${prefix}_delete`](this.#p);
+      if (this.#p) module.exports[`pw_${prefix}_delete`](this.#p);
       this.#p = 0;
     }
   };
   class BundleDecoder extends handleCalls('bundle') {
-    constructor() { super(module._pw_bundle_new()); }
+    constructor() { super(module.exports.pw_bundle_new()); }
     open(bytes) { put(0, bytes); return this.call('open'); }
     openFile(bytes) { put(0, bytes); return this.call('open_file'); }
     feedFile() { return this.call('feed_file'); }
@@ -166,7 +189,7 @@ function nativeModule(module) {
   class Hierarchy extends handleCalls('hierarchy') {
     constructor(baseVertexCount, faces, levels) {
       put(0, faces);
-      super(module._pw_hierarchy_new(baseVertexCount, levels));
+      super(module.exports.pw_hierarchy_new(baseVertexCount, levels));
     }
     error() { return this.call('error'); }
     levels() { return this.native('levels'); }
@@ -176,19 +199,19 @@ function nativeModule(module) {
     faces(level) { return this.call('faces', level); }
     edges(level) { return this.call('edges', level); }
   }
-  const withBytes = (name) => (bytes) => { put(0, bytes); return module[name](); };
+  const withBytes = (name) => (bytes) => { put(0, bytes); return module.exports[name](); };
   return {
     BundleDecoder, Hierarchy,
-    headerAndIndexSize: (bytes) => answer(withBytes('_pw_header_and_index_size')(bytes)),
-    bundlePrefix: (bytes) => answer(withBytes('_pw_bundle_prefix')(bytes)),
-    baseChunkDraco: (bytes) => answer(withBytes('_pw_base_chunk_draco')(bytes)),
-    crc32: withBytes('_pw_crc32'),
+    headerAndIndexSize: (bytes) => answer(withBytes('pw_header_and_index_size')(bytes)),
+    bundlePrefix: (bytes) => answer(withBytes('pw_bundle_prefix')(bytes)),
+    baseChunkDraco: (bytes) => answer(withBytes('pw_base_chunk_draco')(bytes)),
+    crc32: withBytes('pw_crc32'),
     fetchGrants(order, streams, budget, flags) {
       put(0, order);
       if (flags) put(1, flags);
-      return result(answer(module._pw_fetch_grants(streams, budget, flags ? 1 : 0)));
+      return result(answer(module.exports.pw_fetch_grants(streams, budget, flags ? 1 : 0)));
     },
-    heapInUse: () => module._pw_heap_in_use(),
+    heapInUse: () => module.exports.pw_heap_in_use(),
     get memoryBytes() { return module.HEAPU8.length; },
   };
 }
@@ -487,7 +510,7 @@ export class Hierarchy {
 // beside this file), draco (a Draco decoder module, or a promise of one, e.g. from
 // draco3d.createDecoderModule(); default: npm's draco3d, loaded when first needed).
 export async function loadPatchwave({ wasmBinary, draco } = {}) {
-  const module = nativeModule(await createPatchwaveModule({ wasmBinary: wasmBinary ?? (await wasmBytes()) }));
+  const module = nativeModule(await instantiate(wasmBinary ?? (await wasmBytes())));
   lastModule = module;
   let dracoPromise = null;
   // The exact tail of a file decoded whole, when its bytes are all there: the surface, or

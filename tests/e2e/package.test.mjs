@@ -63,8 +63,7 @@ async function rendered(page, url) {
 test('npm pack makes the patchwave package: loader, element, worker, scheduler, the module and types', () => {
   const files = JSON.parse(npm(['pack', '--dry-run', '--json'], repo))[0].files.map((f) => f.path);
   for (const f of ['web/patchwave-loader.js', 'web/patchwave-viewer.js', 'web/patchwave-worker.js', 'web/scheduler.js',
-    'web/index.d.ts', 'web/patchwave-viewer.d.ts', 'wasm/index.mjs', 'wasm/dist/patchwave.mjs', 'wasm/dist/patchwave.wasm',
-    'wasm/dist/index.mjs']) {
+    'web/index.d.ts', 'web/patchwave-viewer.d.ts', 'wasm/index.mjs', 'wasm/dist/patchwave.wasm', 'wasm/dist/index.mjs']) {
     assert.ok(files.includes(f), `${f} in the package`);
   }
   assert.ok(!files.some((f) => f.startsWith('tests/') || f.startsWith('codec/')), 'no sources or tests');

@@ -54,15 +54,15 @@ function sizes(files) {
   }
   return { raw, gzip };
 }
-// Pages load dist/index.mjs (index.mjs and the glue, minified: wasm/build-dist.mjs).
-const wasmFile = join(root, 'wasm/dist/patchwave.wasm');
-const module = sizes([wasmFile, join(root, 'wasm/dist/index.mjs')]);
-const parts = [wasmFile, join(root, 'wasm/dist/patchwave.mjs'), join(root, 'wasm/index.mjs')].map((f) => sizes([f]));
+// Pages load dist/patchwave.wasm and dist/index.mjs (index.mjs minified: wasm/build-dist.mjs).
+const files = ['wasm/dist/patchwave.wasm', 'wasm/dist/index.mjs', 'wasm/index.mjs'].map((f) => join(root, f));
+const module = sizes(files.slice(0, 2));
+const parts = files.map((f) => sizes([f]));
 const dracoDir = join(root, 'node_modules/draco3d');
 const dracoSize = sizes([join(dracoDir, 'draco_decoder.wasm'), join(dracoDir, 'draco_decoder_nodejs.js')]);
 console.log(`module (patchwave.wasm + dist/index.mjs): ${kb(module.raw)} raw, ${kb(module.gzip)} gzip ` +
             `(target <= 60 KB gzip: ${module.gzip <= 60 * 1024 ? 'met' : 'NOT met'}; wasm ${kb(parts[0].gzip)}, ` +
-            `unminified glue ${kb(parts[1].gzip)} and index.mjs ${kb(parts[2].gzip)} gzip)`);
+            `dist/index.mjs ${kb(parts[1].gzip)}, index.mjs unminified ${kb(parts[2].gzip)} gzip)`);
 console.log(`draco3d decoder (draco_decoder.wasm + glue), loaded beside it: ${kb(dracoSize.raw)} raw, ${kb(dracoSize.gzip)} gzip; ` +
             `both: ${kb(module.raw + dracoSize.raw)} raw, ${kb(module.gzip + dracoSize.gzip)} gzip`);
 

@@ -1,6 +1,6 @@
-// The copy of the module pages load (wasm/dist/index.mjs: index.mjs and the glue, bundled
-// and minified by wasm/build-dist.mjs) exports what index.mjs exports, decodes the same
-// surface and reports the same errors. The other tests use index.mjs itself.
+// The copy of the module pages load (wasm/dist/index.mjs: index.mjs minified by
+// wasm/build-dist.mjs) exports what index.mjs exports, decodes the same surface and
+// reports the same errors. The other tests use index.mjs itself.
 import { test, before } from 'node:test';
 import assert from 'node:assert/strict';
 import { readFileSync } from 'node:fs';
