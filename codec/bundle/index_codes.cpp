@@ -20,8 +20,8 @@ std::string BundleIndex::streamName(uint32_t s) const {
 
 namespace index_format {
 
-Status indexError(size_t at, const std::string& what) {
-  return FormatError(str("bundle index: byte ", kBundleHeaderSize + at, ": ", what));
+Status indexError(size_t at, std::initializer_list<MessagePiece> what) {
+  return FormatError(str("bundle index: byte ", kBundleHeaderSize + at, ": ", joinMessage(what)));
 }
 
 // Bits of a patch id: ceil(log2(patchCount)), 0 when there is one patch.

@@ -10,6 +10,7 @@
 
 #include "coding/range_coder.h"
 #include "core/constants.h"
+#include "core/message.h"
 #include "patchwave/bundle.h"
 #include "patchwave/status.h"
 
@@ -35,7 +36,8 @@ inline constexpr uint32_t kRmsMantissa = 32;
 inline constexpr uint32_t kMaxRmsCode = 128 * kRmsMantissa;
 inline constexpr int kMaxExpGolombBits = 16;  // codes are at most 4096, changes 2 x 4096
 
-Status indexError(size_t at, const std::string& what);
+// "bundle index: byte N: " and the pieces of `what` (core/message.h).
+Status indexError(size_t at, std::initializer_list<MessagePiece> what);
 // Bits of a patch id: ceil(log2(patchCount)), 0 when there is one patch.
 uint8_t patchIdBits(uint32_t patchCount);
 
