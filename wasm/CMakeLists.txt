@@ -9,8 +9,8 @@ set_target_properties(patchwave_wasm PROPERTIES
   RUNTIME_OUTPUT_DIRECTORY ${CMAKE_CURRENT_SOURCE_DIR}/dist)
 # Status carries every failure to JavaScript, where index.mjs turns it into an Error; a
 # failed allocation leaves by a JavaScript error from the new handler (bindings.cpp), so
-# C++ exceptions are off (they took a third of the code).
-set(PATCHWAVE_WASM_EH -fno-exceptions)
+# C++ exceptions are off (they took a third of the code). Nothing asks a type at run time.
+set(PATCHWAVE_WASM_EH -fno-exceptions -fno-rtti)
 # Link-time optimisation: the linker optimises the decoder as one program (inlining across
 # sources, dropping what no export reaches); each function keeps its source's -O3 or -Oz.
 set(PATCHWAVE_WASM_LTO -flto)
