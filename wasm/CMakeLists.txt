@@ -31,7 +31,9 @@ target_link_options(patchwave_wasm PRIVATE
   # No main, no JavaScript runtime: the exports (pw_*, EMSCRIPTEN_KEEPALIVE) and three
   # imports that index.mjs gives (bindings.cpp's out-of-memory exit, the note that memory
   # grew, exit). Emscripten's glue was 16 KB that the exports did not need.
-  --no-entry -sSTANDALONE_WASM)
+  --no-entry -sSTANDALONE_WASM
+  # Binaryen's -O3 run again until the module stops shrinking.
+  -sBINARYEN_EXTRA_PASSES=--converge)
 # dist/index.mjs, what pages load: index.mjs minified (build-dist.mjs, esbuild from
 # npm ci); index.mjs stays the readable source.
 find_program(PATCHWAVE_NODE node REQUIRED)
