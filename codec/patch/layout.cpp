@@ -6,6 +6,7 @@
 #include <string>
 
 #include "core/message.h"
+#include "core/sort.h"
 #include "patch/patches.h"
 
 namespace patchwave {
@@ -25,7 +26,7 @@ std::vector<Chain> baseChains(const Hierarchy& h, const std::vector<uint32_t>& e
   std::vector<uint32_t> vertices;
   for (const uint32_t e : edges)
     for (const uint32_t v : h.edge(0, e).vertex) vertices.push_back(v);
-  std::sort(vertices.begin(), vertices.end());
+  sortNumbers(&vertices);
   vertices.erase(std::unique(vertices.begin(), vertices.end()), vertices.end());
   auto slot = [&](uint32_t v) {
     return size_t(std::lower_bound(vertices.begin(), vertices.end(), v) - vertices.begin());
@@ -90,7 +91,7 @@ Chain refineChain(const Hierarchy& h, int level, const Chain& c) {
 void sortByEdge(std::vector<SeamSegment>* segments) {
   std::vector<uint32_t> edges(segments->size());
   for (size_t i = 0; i < edges.size(); ++i) edges[i] = (*segments)[i].edge;
-  std::sort(edges.begin(), edges.end());
+  sortNumbers(&edges);
   std::vector<SeamSegment> sorted(edges.size());
   for (const SeamSegment& g : *segments)
     sorted[size_t(std::lower_bound(edges.begin(), edges.end(), g.edge) - edges.begin())] = g;
