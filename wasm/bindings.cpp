@@ -313,10 +313,10 @@ class BundleDecoderHandle {
     if (p.size() % 3 != 0 || f.size() % 3 != 0)
       return pw::str("base mesh: array lengths ", p.size(), " and ", f.size(), " are not multiples of 3");
     pw::TriMesh base;
-    base.positions.resize(p.size() / 3);
+    base.positions = std::vector<pw::Vec3>(p.size() / 3);
     for (size_t v = 0; v < base.positions.size(); ++v)  // float to double, as native decoding does
       base.positions[v] = pw::Vec3(p[3 * v], p[3 * v + 1], p[3 * v + 2]);
-    base.triangles.resize(f.size() / 3);
+    base.triangles = std::vector<pw::Triangle>(f.size() / 3);
     for (size_t t = 0; t < base.triangles.size(); ++t) base.triangles[t] = {f[3 * t], f[3 * t + 1], f[3 * t + 2]};
     const pw::Status status = decoder_->setBaseMesh(base);
     if (!status.ok()) return status.message();
@@ -363,7 +363,7 @@ class BundleDecoderHandle {
     depth_ = -1;
     pw::floatPositions(mesh_.positions, &positions_);
     pw::areaWeightedNormals(mesh_.positions, mesh_.triangles, &normals_);
-    patchIds_.assign(mesh_.positions.size(), 0);
+    patchIds_ = std::vector<uint16_t>(mesh_.positions.size());
     std::vector<uint8_t> seen(mesh_.positions.size(), 0);
     for (size_t f = 0; f < mesh_.triangles.size(); ++f)
       for (const uint32_t v : mesh_.triangles[f])

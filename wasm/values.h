@@ -94,8 +94,10 @@ class Values {
     bytes(s, n);
   }
   void bytes(const void* p, size_t n) {
-    const uint8_t* b = static_cast<const uint8_t*>(p);
-    out_->insert(out_->end(), b, b + n);
+    // resize and copy (not a range insert: that template alone was 700 bytes of the module)
+    const size_t at = out_->size();
+    out_->resize(at + n);
+    if (n) std::memcpy(out_->data() + at, p, n);
   }
 
   std::vector<uint8_t>* out_;

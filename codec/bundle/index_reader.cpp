@@ -105,14 +105,14 @@ Status getStream(ByteReader& r, BundleIndex* index, uint32_t s, double step, uin
   if (flags & kDoublingTable) {
     const std::vector<uint32_t> doubling = doublingTruncationBytes(length);
     points = doubling.size();
-    p.truncation.assign(size_t(points), {});
+    p.truncation = std::vector<TruncationRecord>(size_t(points));
     for (size_t i = 0; i < doubling.size(); ++i) p.truncation[i].bytes = doubling[i];
   } else {
     PW_RETURN_IF_ERROR(getVarint(r, UINT32_MAX, {what, " truncation points"}, &points));
     // Each point but the last costs at least one byte (its increment) besides the count.
     if (points == 0 || points - 1 > r.remaining())
       return indexError(r.offset() - 1, {what, ": ", points, " truncation points"});
-    p.truncation.assign(size_t(points), {});
+    p.truncation = std::vector<TruncationRecord>(size_t(points));
     uint64_t bytes = 0;
     for (size_t i = 0; i + 1 < points; ++i) {
       const size_t pointAt = r.offset();
@@ -341,9 +341,9 @@ Status getCountsAndPartition(ByteReader& r, uint32_t baseLength, BundleIndex* in
     return indexError(12, {index->baseFaces, " base faces in a base chunk of ", baseLength, " bytes"});
   const int bits = patchIdBits(uint32_t(P));
   if (P == 1 && S > 0) return indexError(r.offset() - 1, {"one patch with ", S, " seams"});
-  index->patchOfBaseFace.assign(index->baseFaces, 0);
-  index->patches.resize(size_t(P));
-  index->seams.resize(size_t(S));
+  index->patchOfBaseFace = std::vector<uint32_t>(index->baseFaces);
+  index->patches = std::vector<StreamRecord>(size_t(P));
+  index->seams = std::vector<StreamRecord>(size_t(S));
   return bits > 0 ? getPartition(r, uint32_t(P), bits, index) : Status::Ok();
 }
 
@@ -353,7 +353,7 @@ Status getCreases(ByteReader& r, BundleIndex* index) {
   uint64_t count = 0;
   const uint64_t maxEdges = 3 * uint64_t(index->baseFaces);
   PW_RETURN_IF_ERROR(getVarint(r, std::min<uint64_t>(maxEdges, r.remaining()), {"crease count"}, &count));
-  index->creaseEdges.resize(size_t(count));
+  index->creaseEdges = std::vector<uint32_t>(size_t(count));
   uint64_t next = 0;
   for (uint32_t& e : index->creaseEdges) {
     uint64_t step = 0;
@@ -371,7 +371,7 @@ Status getFetchOrder(ByteReader& r, BundleIndex* index, bool* derive) {
   uint64_t steps = 0;
   PW_RETURN_IF_ERROR(getVarint(r, r.remaining() / 2, {"fetch step count"}, &steps));
   *derive = steps == 0;
-  index->fetchOrder.resize(size_t(steps));
+  index->fetchOrder = std::vector<FetchStep>(size_t(steps));
   for (FetchStep& f : index->fetchOrder) {
     uint64_t stream = 0, bytes = 0;
     PW_RETURN_IF_ERROR(getVarint(r, index->streamCount() - 1, {"fetch step stream"}, &stream));

@@ -102,7 +102,7 @@ Status BundleDecoder::setBaseMesh(const TriMesh& base) {
                              index_.seams[s].patches[1], ", the partition says ", layout->seam(s).patch[0], " and ",
                              layout->seam(s).patch[1]));
   decoded_.reset(new Decoded{base.positions, std::move(built).value(), std::move(layout).value(), {}});
-  decoded_->streams.resize(index_.streamCount());
+  decoded_->streams = std::vector<Decoded::Stream>(index_.streamCount());
   return Status::Ok();
 }
 

@@ -86,7 +86,7 @@ StatusOr<MeshRequest> feedSelective(BundleDecoder* decoder, const uint8_t* data,
         for (const uint32_t s : decoder->streamsOfPatch(p)) roiStream[s] = 1;
     for (uint32_t s = 0; s < index.streamCount(); ++s) otherStream[s] = !roiStream[s];
     grant = fetchGrants(index, budget, &roiStream);
-    mesh.patchDepth.assign(P, request.depth);
+    mesh.patchDepth = std::vector<int>(P, request.depth);
     for (uint32_t p = 0; p < P; ++p)
       if (!inRoi[p]) mesh.patchDepth[p] = request.others == OthersMode::kBase ? 0 : -1;
     if (request.others == OthersMode::kBytes) {

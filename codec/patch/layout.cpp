@@ -115,8 +115,8 @@ StatusOr<PatchLayout> PatchLayout::build(const Hierarchy& h, const std::vector<u
   out.patchCount_ = patchCount;
   out.baseVertexCount_ = h.vertexCount(0);
   out.patchOfBaseFace_ = patchOfBaseFace;
-  out.seamsOfPatch_.resize(patchCount);
-  out.segments_.resize(size_t(std::max(L, 0)));
+  out.seamsOfPatch_ = std::vector<std::vector<uint32_t>>(patchCount);
+  out.segments_ = std::vector<std::vector<SeamSegment>>(size_t(std::max(L, 0)));
 
   // Seams, numbered by the first base edge met (so each patch's list is increasing).
   std::vector<uint32_t> baseOwner(h.edgeCount(0));
@@ -149,7 +149,7 @@ StatusOr<PatchLayout> PatchLayout::build(const Hierarchy& h, const std::vector<u
 
   // Owners, level by level: a border edge inherits its parent's seam.
   if (L > 0) {
-    out.owner_.resize(size_t(h.vertexCount(L)) - h.vertexCount(0));
+    out.owner_ = std::vector<uint32_t>(size_t(h.vertexCount(L)) - h.vertexCount(0));
     uint32_t offset = 0, previous = 0;
     for (int j = 0; j < L; ++j) {
       for (uint32_t e = 0; e < h.edgeCount(j); ++e) {
@@ -199,7 +199,7 @@ StatusOr<PatchLayout> PatchLayout::build(const Hierarchy& h, const std::vector<u
   for (auto& level : out.segments_) sortByEdge(&level);
 
   // Roots: coefficients whose parent belongs to another stream (or that have none).
-  out.roots_.resize(out.streamCount());
+  out.roots_ = std::vector<std::vector<uint32_t>>(out.streamCount());
   if (L > 0) {
     uint32_t offset = 0, previous = 0;
     for (int j = 0; j < L; ++j) {
