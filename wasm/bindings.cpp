@@ -591,9 +591,8 @@ PW_EXPORT const uint8_t* pw_base_chunk_draco() {
 // pairs) over `streams` streams; `allowed`: input 1 holds one flag a stream.
 PW_EXPORT const uint8_t* pw_fetch_grants(uint32_t streams, double budget, int allowed) {
   return answer([&](Values& out) -> std::string {
-    const std::vector<uint32_t> flat = inputAs<uint32_t>(0);
-    std::vector<pw::FetchStep> steps(flat.size() / 2);
-    for (size_t k = 0; k < steps.size(); ++k) steps[k] = {flat[2 * k], flat[2 * k + 1]};
+    static_assert(sizeof(pw::FetchStep) == 8, "a step is its stream and bytes, as JavaScript lays them out");
+    const std::vector<pw::FetchStep> steps = inputAs<pw::FetchStep>(0);
     out.numbers(pw::fetchGrants(steps, streams, byteCount(budget), allowed ? &input[1] : nullptr));
     return "";
   });
