@@ -282,7 +282,7 @@ export interface BundlePrefix {
 }
 
 export interface LoadOptions {
-  /** The .wasm bytes (default: read or fetched from dist/ beside index.mjs). */
+  /** The .wasm bytes (default: dist/patchwave.wasm, read or fetched; beside dist/index.mjs). */
   wasmBinary?: Uint8Array | ArrayBuffer;
   /** A Draco decoder module or a promise of one (default: npm's draco3d, when first needed). */
   draco?: DracoDecoderModule | Promise<DracoDecoderModule>;

@@ -2,7 +2,7 @@
 // that failures surface as Error objects with the decoder's message.
 //
 //   import { loadPatchwave } from 'patchwave-wasm';
-//   const pw = await loadPatchwave();                  // Node: reads the .wasm beside this file
+//   const pw = await loadPatchwave();                  // Node: reads dist/patchwave.wasm
 //   const { needed } = pw.bundlePrefix(firstBytes);    // what more the first bytes need
 //   const need = pw.headerAndIndexSize(firstBytes);    // bytes of header + index
 //   const bundle = pw.openBundle(headerAndIndexBytes);
@@ -506,8 +506,8 @@ export class Hierarchy {
   }
 }
 
-// Loads the module. Options: wasmBinary (the .wasm bytes; default: read or fetched from
-// beside this file), draco (a Draco decoder module, or a promise of one, e.g. from
+// Loads the module. Options: wasmBinary (the .wasm bytes; default: dist/patchwave.wasm,
+// read or fetched), draco (a Draco decoder module, or a promise of one, e.g. from
 // draco3d.createDecoderModule(); default: npm's draco3d, loaded when first needed).
 export async function loadPatchwave({ wasmBinary, draco } = {}) {
   const module = nativeModule(await instantiate(wasmBinary ?? (await wasmBytes())));
