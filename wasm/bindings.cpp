@@ -16,6 +16,7 @@
 #include <vector>
 
 #include "core/crc32.h"
+#include "core/message.h"
 #include "geometry.h"
 #include "hierarchy/hierarchy.h"
 #include "patch/patches.h"
@@ -48,9 +49,11 @@ std::vector<T> inputAs(int slot) {
 }
 
 // The module is built without C++ exceptions (a third less code). A failed allocation
-// cannot unwind C++ frames then: the new handler throws a JavaScript error instead, which
-// leaves the exported call at once, and index.mjs gives up the bundle or hierarchy it was
-// working on (its state is unknown) and reports `patchwave: out of memory`.
+// cannot unwind C++ frames then: the new handler calls out to JavaScript, which throws an
+// error that leaves the exported call at once, and index.mjs gives up the bundle or
+// hierarchy it was working on (its state is unknown) and reports `patchwave: out of
+// memory`. In the standalone module EM_JS makes an import, env.pw_out_of_memory, that
+// index.mjs gives (with this body; Emscripten drops the one here).
 EM_JS(void, pw_out_of_memory, (), { throw new Error('patchwave: out of memory'); });
 const bool kNewHandler = (std::set_new_handler(pw_out_of_memory), true);
 
@@ -282,7 +285,7 @@ class BundleDecoderHandle {
     const std::vector<uint8_t>& bytes = input[0];
     const pw::ChunkRecord& chunk = decoder_->index().chunks[0];
     if (bytes.size() != chunk.length)
-      return "base chunk: " + std::to_string(bytes.size()) + " bytes, the index says " + std::to_string(chunk.length);
+      return pw::str("base chunk: ", bytes.size(), " bytes, the index says ", chunk.length);
     if (pw::crc32(bytes.data(), bytes.size()) != chunk.crc32) return "base chunk: CRC mismatch";
     auto draco = pw::baseChunkDraco(bytes.data(), bytes.size());
     if (!draco.ok()) return draco.status().message();
@@ -308,13 +311,12 @@ class BundleDecoderHandle {
     const std::vector<float> p = inputAs<float>(0);
     const std::vector<uint32_t> f = inputAs<uint32_t>(1);
     if (p.size() % 3 != 0 || f.size() % 3 != 0)
-      return "base mesh: array lengths " + std::to_string(p.size()) + " and " + std::to_string(f.size()) +
-             " are not multiples of 3";
+      return pw::str("base mesh: array lengths ", p.size(), " and ", f.size(), " are not multiples of 3");
     pw::TriMesh base;
-    base.positions.resize(p.size() / 3);
+    base.positions = std::vector<pw::Vec3>(p.size() / 3);
     for (size_t v = 0; v < base.positions.size(); ++v)  // float to double, as native decoding does
       base.positions[v] = pw::Vec3(p[3 * v], p[3 * v + 1], p[3 * v + 2]);
-    base.triangles.resize(f.size() / 3);
+    base.triangles = std::vector<pw::Triangle>(f.size() / 3);
     for (size_t t = 0; t < base.triangles.size(); ++t) base.triangles[t] = {f[3 * t], f[3 * t + 1], f[3 * t + 2]};
     const pw::Status status = decoder_->setBaseMesh(base);
     if (!status.ok()) return status.message();
@@ -361,7 +363,7 @@ class BundleDecoderHandle {
     depth_ = -1;
     pw::floatPositions(mesh_.positions, &positions_);
     pw::areaWeightedNormals(mesh_.positions, mesh_.triangles, &normals_);
-    patchIds_.assign(mesh_.positions.size(), 0);
+    patchIds_ = std::vector<uint16_t>(mesh_.positions.size());
     std::vector<uint8_t> seen(mesh_.positions.size(), 0);
     for (size_t f = 0; f < mesh_.triangles.size(); ++f)
       for (const uint32_t v : mesh_.triangles[f])
@@ -426,8 +428,7 @@ class BundleDecoderHandle {
   std::string decode(int depth) {
     if (!hasBase()) return "no base mesh yet";
     const int levels = decoder_->hierarchy().levels();
-    if (depth < -1 || depth > levels)
-      return "depth " + std::to_string(depth) + " out of range (0.." + std::to_string(levels) + ", or -1)";
+    if (depth < -1 || depth > levels) return pw::str("depth ", depth, " out of range (0..", levels, ", or -1)");
     if (depth < 0) depth = levels;
     clearGeometry();
     auto decoded = decoder_->mesh(depth);
@@ -510,8 +511,7 @@ class HierarchyHandle {
  private:
   std::string build(uint32_t baseVertexCount, int levels) {
     const std::vector<uint32_t> flat = inputAs<uint32_t>(0);
-    if (flat.size() % 3 != 0)
-      return "face index array length " + std::to_string(flat.size()) + " is not a multiple of 3";
+    if (flat.size() % 3 != 0) return pw::str("face index array length ", flat.size(), " is not a multiple of 3");
     if (levels >= 0 && levels <= pw::kMaxLevels && (uint64_t(flat.size() / 3) << (2 * levels)) > kMaxFinestFaces)
       return pw::tooManyDecodedFaces(uint64_t(flat.size() / 3) << (2 * levels), levels);
     std::vector<pw::Triangle> triangles(flat.size() / 3);
@@ -591,9 +591,8 @@ PW_EXPORT const uint8_t* pw_base_chunk_draco() {
 // pairs) over `streams` streams; `allowed`: input 1 holds one flag a stream.
 PW_EXPORT const uint8_t* pw_fetch_grants(uint32_t streams, double budget, int allowed) {
   return answer([&](Values& out) -> std::string {
-    const std::vector<uint32_t> flat = inputAs<uint32_t>(0);
-    std::vector<pw::FetchStep> steps(flat.size() / 2);
-    for (size_t k = 0; k < steps.size(); ++k) steps[k] = {flat[2 * k], flat[2 * k + 1]};
+    static_assert(sizeof(pw::FetchStep) == 8, "a step is its stream and bytes, as JavaScript lays them out");
+    const std::vector<pw::FetchStep> steps = inputAs<pw::FetchStep>(0);
     out.numbers(pw::fetchGrants(steps, streams, byteCount(budget), allowed ? &input[1] : nullptr));
     return "";
   });

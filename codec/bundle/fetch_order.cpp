@@ -30,7 +30,31 @@ uint64_t fixedBundleBytes(const BundleIndex& index) {
   return base.offset + base.length;
 }
 
-constexpr int kSubsteps = 8;  // FORMAT.md: the derived fetch order
+namespace {
+
+// The order of n items that std::stable_sort with `less` gives, by a bottom-up merge sort
+// of their numbers: one small function where std::stable_sort's instantiation took 4 KB
+// of WebAssembly.
+template <class Less>
+std::vector<uint32_t> stableOrder(size_t n, const Less& less) {
+  std::vector<uint32_t> order(n), merged(n);
+  for (uint32_t i = 0; i < n; ++i) order[i] = i;
+  for (size_t width = 1; width < n; width *= 2) {
+    for (size_t lo = 0; lo < n; lo += 2 * width) {
+      const size_t mid = std::min(lo + width, n), hi = std::min(lo + 2 * width, n);
+      size_t a = lo, b = mid, k = lo;
+      while (a < mid && b < hi) merged[k++] = less(order[b], order[a]) ? order[b++] : order[a++];
+      while (a < mid) merged[k++] = order[a++];
+      while (b < hi) merged[k++] = order[b++];
+    }
+    order.swap(merged);
+  }
+  return order;
+}
+
+}  // namespace
+
+constexpr int kSubsteps = 8;  // FORMAT.md: the derived fetch order (the powers below take 8)
 
 std::vector<FetchStep> fetchOrderOf(const std::vector<std::vector<std::pair<double, double>>>& points) {
   struct Segment {
@@ -72,10 +96,17 @@ std::vector<FetchStep> fetchOrderOf(const std::vector<std::vector<std::pair<doub
       const auto& a = coarse[i - 1];
       const auto& b = coarse[i];
       const double span = b.first - a.first;
+      const bool geometric = a.second > 0 && b.second > 0;
+      // (e1 / e0)^(k / 8) from square roots and at most two products: IEEE rounds sqrt
+      // exactly, so every platform gets the same bits (pow's do not have to agree, and
+      // its tables were 5 KB of the WebAssembly module's download).
+      const double r = b.second / a.second, r2 = std::sqrt(r), r4 = std::sqrt(r2), r8 = std::sqrt(r4);
       for (int k = 1; k < kSubsteps && span >= 2.0 * kSubsteps; ++k) {
         const double t = double(k) / kSubsteps;
-        const double error = a.second > 0 && b.second > 0 ? a.second * std::pow(b.second / a.second, t)
-                                                          : a.second + (b.second - a.second) * t;
+        double power = k & 1 ? r8 : 1;
+        if (k & 2) power = k & 1 ? power * r4 : r4;
+        if (k & 4) power = k & 3 ? power * r2 : r2;
+        const double error = geometric ? a.second * power : a.second + (b.second - a.second) * t;
         fine.push_back({std::floor(a.first + span * t), error});
       }
       fine.push_back(b);
@@ -85,10 +116,10 @@ std::vector<FetchStep> fetchOrderOf(const std::vector<std::vector<std::pair<doub
       segments.push_back(
           {s, uint32_t(hull[i].first), (hull[i].second - hull[i - 1].second) / (hull[i].first - hull[i - 1].first)});
   }
-  std::stable_sort(segments.begin(), segments.end(),
-                   [](const Segment& a, const Segment& b) { return a.slope < b.slope; });
   std::vector<FetchStep> out;
-  for (const Segment& g : segments) {
+  for (const uint32_t i :
+       stableOrder(segments.size(), [&](uint32_t a, uint32_t b) { return segments[a].slope < segments[b].slope; })) {
+    const Segment& g = segments[i];
     if (!out.empty() && out.back().stream == g.stream)
       out.back().bytes = std::max(out.back().bytes, g.bytes);
     else
