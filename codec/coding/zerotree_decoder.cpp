@@ -3,6 +3,7 @@
 // there.
 #include <string>
 
+#include "core/message.h"
 #include "zerotree_walker.h"
 
 namespace patchwave {
@@ -63,15 +64,15 @@ StatusOr<ZerotreeDecoder> ZerotreeDecoder::create(std::shared_ptr<const Coeffici
 
 Status ZerotreeDecoder::parseHeader() {
   const uint8_t format = header_[0];
-  if ((format & 0x0f) != 1) return FormatError("zerotree stream: unknown version " + std::to_string(format & 0x0f));
+  if ((format & 0x0f) != 1) return FormatError(str("zerotree stream: unknown version ", format & 0x0f));
   if (format & 0x80) return FormatError("zerotree stream: reserved header bit set");
   const int contexts = (format >> 5) & 3;  // every value is a mode
   std::array<int, 3> planes{};
   for (int c = 0; c < 3; ++c) {
     planes[c] = header_[1 + c];
     if (planes[c] > kMaxPlanes)
-      return FormatError("zerotree stream: component " + std::to_string(c) + " claims " + std::to_string(planes[c]) +
-                         " bit-planes (at most " + std::to_string(kMaxPlanes) + ")");
+      return FormatError(
+          str("zerotree stream: component ", c, " claims ", planes[c], " bit-planes (at most ", kMaxPlanes, ")"));
   }
   zerotree_detail::startStream(&state_, planes, PassOrder((format >> 4) & 1), ContextMode(contexts));
   return Status::Ok();
@@ -130,7 +131,7 @@ Status ZerotreeDecoder::feed(const uint8_t* data, size_t size) {
 Status ZerotreeDecoder::finish() {
   if (!status_.ok()) return status_;
   if (!headerRead()) {
-    status_ = FormatError("zerotree stream: " + std::to_string(headerSize_) + " bytes, shorter than its header");
+    status_ = FormatError(str("zerotree stream: ", headerSize_, " bytes, shorter than its header"));
     return status_;
   }
   range_.finish();

@@ -5,6 +5,7 @@
 #include <string>
 
 #include "context_priors.h"
+#include "core/message.h"
 #include "zerotree_walker.h"
 
 namespace patchwave {
@@ -13,7 +14,7 @@ namespace zerotree_detail {
 Status initState(std::shared_ptr<const CoefficientTree> tree, State* s) {
   if (!tree) return InvalidArgument("zerotree: no tree");
   const int L = tree->levels;
-  if (L > kMaxLevels) return InvalidArgument("zerotree: more than " + std::to_string(kMaxLevels) + " levels");
+  if (L > kMaxLevels) return InvalidArgument(str("zerotree: more than ", kMaxLevels, " levels"));
   const uint32_t nodes = tree->size();
   if (tree->level.size() != nodes || tree->parent.size() != nodes || tree->childStart.size() != size_t(nodes) + 1 ||
       tree->rootCount > nodes)
@@ -92,7 +93,7 @@ std::vector<uint32_t> baseRoots(const Hierarchy& h) {
 StatusOr<CoefficientTree> buildCoefficientTree(const Hierarchy& h, const std::vector<uint32_t>& roots,
                                                const std::function<bool(uint32_t)>& keep, bool withGlobalMap) {
   const int L = h.levels();
-  if (L > kMaxLevels) return InvalidArgument("zerotree: more than " + std::to_string(kMaxLevels) + " levels");
+  if (L > kMaxLevels) return InvalidArgument(str("zerotree: more than ", kMaxLevels, " levels"));
   CoefficientTree t;
   t.levels = L;
   t.coefficientCount = coefficientCount(h);
@@ -119,9 +120,8 @@ StatusOr<CoefficientTree> buildCoefficientTree(const Hierarchy& h, const std::ve
   };
   for (const uint32_t r : roots) {
     if (r >= t.coefficientCount)
-      return InvalidArgument("zerotree: root " + std::to_string(r) + " is not a coefficient (" +
-                             std::to_string(t.coefficientCount) + ")");
-    if (!mark(r)) return InvalidArgument("zerotree: root " + std::to_string(r) + " repeats");
+      return InvalidArgument(str("zerotree: root ", r, " is not a coefficient (", t.coefficientCount, ")"));
+    if (!mark(r)) return InvalidArgument(str("zerotree: root ", r, " repeats"));
     t.coefficient.push_back(r);
     t.level.push_back(uint8_t(levelOfK(r)));
     t.parent.push_back(kNone);
@@ -138,16 +138,14 @@ StatusOr<CoefficientTree> buildCoefficientTree(const Hierarchy& h, const std::ve
       for (int c = 0; c < n; ++c) {
         const uint32_t x = child[c] + offset[j + 1];
         if (keep && !keep(x)) continue;
-        if (!mark(x)) return InvalidArgument("zerotree: coefficient " + std::to_string(x) + " lies below two roots");
+        if (!mark(x)) return InvalidArgument(str("zerotree: coefficient ", x, " lies below two roots"));
         t.coefficient.push_back(x);
         t.level.push_back(uint8_t(j + 1));
         t.parent.push_back(i);
         t.child.push_back(uint32_t(t.coefficient.size() - 1));
         ++kept;
       }
-      if (kept == 0)
-        return InvalidArgument("zerotree: coefficient " + std::to_string(k) + " of level " + std::to_string(j) +
-                               " keeps no children");
+      if (kept == 0) return InvalidArgument(str("zerotree: coefficient ", k, " of level ", j, " keeps no children"));
     }
     t.childStart.push_back(uint32_t(t.child.size()));
   }

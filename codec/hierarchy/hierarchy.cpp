@@ -1,5 +1,5 @@
 #include "hierarchy/hierarchy.h"
-#include "core/edge_key.h"
+#include "core/message.h"
 
 #include <algorithm>
 #include <string>
@@ -24,42 +24,42 @@ Status Hierarchy::buildBase(uint32_t vertexCount, const std::vector<Triangle>& f
   for (size_t f = 0; f < faceCount; ++f) {
     const Triangle& t = faces[f];
     for (uint32_t v : t)
-      if (v >= vertexCount)
-        return TopologyError("face " + std::to_string(f) + " names vertex " + std::to_string(v) + " of " +
-                             std::to_string(vertexCount));
+      if (v >= vertexCount) return TopologyError(str("face ", f, " names vertex ", v, " of ", vertexCount));
     if (t[0] == t[1] || t[1] == t[2] || t[2] == t[0])
-      return TopologyError("face " + std::to_string(f) + " is degenerate (repeated vertex)");
+      return TopologyError(str("face ", f, " is degenerate (repeated vertex)"));
   }
 
-  // Sort half-edges by their undirected key, then number edges in face-scan order.
-  struct HalfEdge {
-    uint64_t key;
-    uint32_t corner;
-  };
-  std::vector<HalfEdge> half(faceCount * 3);
-  for (uint32_t f = 0; f < faceCount; ++f)
-    for (uint32_t k = 0; k < 3; ++k) {
-      const uint32_t a = faces[f][k], b = faces[f][next3(k)];
-      half[f * 3 + k] = {edgeKey(a, b), f * 3 + k};
+  // Half-edges (corners: corner 3f + k leaves faces[f][k]) in the order of their
+  // undirected key (low endpoint, then high) and, for equal keys, of their corner: two
+  // stable counting sorts, by the high endpoint and then by the low one. Linear, and one
+  // small loop where a comparison sort's instantiation is kilobytes of WebAssembly.
+  const uint32_t corners = uint32_t(faceCount * 3);
+  auto low = [&](uint32_t c) { return std::min(faces[c / 3][c % 3], faces[c / 3][next3(c % 3)]); };
+  auto high = [&](uint32_t c) { return std::max(faces[c / 3][c % 3], faces[c / 3][next3(c % 3)]); };
+  std::vector<uint32_t> byHigh(corners), sorted(corners), start(size_t(vertexCount) + 1);
+  auto countingSort = [&](const auto& endpoint, const uint32_t* from, uint32_t* to) {
+    std::fill(start.begin(), start.end(), 0);
+    for (uint32_t i = 0; i < corners; ++i) ++start[endpoint(from ? from[i] : i) + 1];
+    for (uint32_t v = 0; v < vertexCount; ++v) start[v + 1] += start[v];
+    for (uint32_t i = 0; i < corners; ++i) {
+      const uint32_t c = from ? from[i] : i;
+      to[start[endpoint(c)]++] = c;
     }
-  std::vector<HalfEdge> sorted = half;
-  std::sort(sorted.begin(), sorted.end(),
-            [](const HalfEdge& x, const HalfEdge& y) { return x.key != y.key ? x.key < y.key : x.corner < y.corner; });
+  };
+  countingSort(high, nullptr, byHigh.data());
+  countingSort(low, byHigh.data(), sorted.data());
   // mate[corner] = the other half-edge of the same edge (kNone on a boundary).
-  std::vector<uint32_t> mate(faceCount * 3, kNone);
+  std::vector<uint32_t> mate(corners, kNone);
   for (size_t i = 0; i < sorted.size();) {
+    const uint32_t a = low(sorted[i]), b = high(sorted[i]);
     size_t j = i + 1;
-    while (j < sorted.size() && sorted[j].key == sorted[i].key) ++j;
-    const uint32_t a = uint32_t(sorted[i].key >> 32), b = uint32_t(sorted[i].key);
-    if (j - i > 2)
-      return TopologyError("edge (" + std::to_string(a) + ", " + std::to_string(b) + ") has " + std::to_string(j - i) +
-                           " faces (non-manifold)");
+    while (j < sorted.size() && low(sorted[j]) == a && high(sorted[j]) == b) ++j;
+    if (j - i > 2) return TopologyError(str("edge (", a, ", ", b, ") has ", j - i, " faces (non-manifold)"));
     if (j - i == 2) {
-      const uint32_t c0 = sorted[i].corner, c1 = sorted[i + 1].corner;
+      const uint32_t c0 = sorted[i], c1 = sorted[i + 1];
       if (faces[c0 / 3][c0 % 3] == faces[c1 / 3][c1 % 3])
-        return TopologyError("faces " + std::to_string(c0 / 3) + " and " + std::to_string(c1 / 3) +
-                             " disagree in orientation across edge (" + std::to_string(a) + ", " + std::to_string(b) +
-                             ")");
+        return TopologyError(
+            str("faces ", c0 / 3, " and ", c1 / 3, " disagree in orientation across edge (", a, ", ", b, ")"));
       mate[c0] = c1;
       mate[c1] = c0;
     }
@@ -89,7 +89,7 @@ Status Hierarchy::buildBase(uint32_t vertexCount, const std::vector<Triangle>& f
     ++incident[v];
     if (out->startCorner[v] == kNone || mate[c] == kNone) {
       if (out->startCorner[v] != kNone && mate[out->startCorner[v]] == kNone)
-        return TopologyError("vertex " + std::to_string(v) + " has two boundary fans (non-manifold vertex)");
+        return TopologyError(str("vertex ", v, " has two boundary fans (non-manifold vertex)"));
       out->startCorner[v] = c;
     }
   }
@@ -104,8 +104,8 @@ Status Hierarchy::buildBase(uint32_t vertexCount, const std::vector<Triangle>& f
       c = m;  // the mate (v, prev) starts at v: it is v's corner in the face beyond
     } while (c != out->startCorner[v] && count <= incident[v]);
     if (count != incident[v])
-      return TopologyError("vertex " + std::to_string(v) + " joins " + std::to_string(incident[v]) +
-                           " faces in more than one fan (non-manifold vertex)");
+      return TopologyError(
+          str("vertex ", v, " joins ", incident[v], " faces in more than one fan (non-manifold vertex)"));
   }
   return Status::Ok();
 }
@@ -224,12 +224,10 @@ void Hierarchy::refine(Level& coarse, Level* fine) {
 
 StatusOr<Hierarchy> Hierarchy::build(uint32_t baseVertexCount, const std::vector<Triangle>& baseFaces, int levels,
                                      FinestLevel finest) {
-  if (levels < 0 || levels > kMaxLevels)
-    return InvalidArgument("level count must be in 0.." + std::to_string(kMaxLevels));
+  if (levels < 0 || levels > kMaxLevels) return InvalidArgument(str("level count must be in 0..", kMaxLevels));
   // Every count must fit in 32 bits at the finest level.
   if ((uint64_t(baseFaces.size()) << (2 * levels)) >= 0xffffffffull / 3)
-    return InvalidArgument(std::to_string(levels) + " levels of " + std::to_string(baseFaces.size()) +
-                           " base faces exceed 2^32 elements");
+    return InvalidArgument(str(levels, " levels of ", baseFaces.size(), " base faces exceed 2^32 elements"));
   Hierarchy h;
   h.levels_.resize(levels + 1);
   PW_RETURN_IF_ERROR(buildBase(baseVertexCount, baseFaces, &h.levels_[0]));
@@ -258,11 +256,10 @@ void Hierarchy::linkCreases(Level* L) {
 Status Hierarchy::markCreases(const std::vector<uint8_t>& baseEdge) {
   Level& base = levels_[0];
   if (baseEdge.size() != base.edges.size())
-    return InvalidArgument("creases: " + std::to_string(baseEdge.size()) + " flags for " +
-                           std::to_string(base.edges.size()) + " base edges");
+    return InvalidArgument(str("creases: ", baseEdge.size(), " flags for ", base.edges.size(), " base edges"));
   for (uint32_t e = 0; e < baseEdge.size(); ++e)
     if (baseEdge[e] && base.edges[e].isBoundary())
-      return InvalidArgument("creases: base edge " + std::to_string(e) + " is a boundary edge");
+      return InvalidArgument(str("creases: base edge ", e, " is a boundary edge"));
   bool any = false;
   for (const uint8_t f : baseEdge) any |= f != 0;
   for (Level& l : levels_) l.crease.clear();
