@@ -19,7 +19,7 @@ target_compile_options(patchwave_core PRIVATE ${PATCHWAVE_WASM_EH} ${PATCHWAVE_W
 # compiled for size; the decoding loops keep -O3 (at -Os Eigen is not inlined and decoding
 # is 15x slower). Not a cache variable, so that a change here reaches existing builds.
 set(PATCHWAVE_WASM_SIZE_SOURCES core/message.cpp core/sort.cpp bundle/index_reader.cpp bundle/index_codes.cpp
-    bundle/fetch_order.cpp decode/bundle_decoder.cpp decode/file_decoder.cpp patch/layout.cpp)
+    bundle/fetch_order.cpp decode/bundle_decoder.cpp decode/file_decoder.cpp hierarchy/base_level.cpp patch/layout.cpp)
 set(PATCHWAVE_WASM_SIZE_OPT -Oz CACHE STRING "optimisation of the size sources")
 list(TRANSFORM PATCHWAVE_WASM_SIZE_SOURCES PREPEND ${PROJECT_SOURCE_DIR}/codec/)
 set_source_files_properties(${PATCHWAVE_WASM_SIZE_SOURCES} TARGET_DIRECTORY patchwave_core

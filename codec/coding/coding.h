@@ -146,13 +146,19 @@ struct CoefficientTree {
   uint32_t size() const { return uint32_t(coefficient.size()); }
 };
 
-// The trees below `roots` (global coefficient indices; none below another), keeping a
-// child only where keep(child's coefficient) says so (every child when keep is empty).
-// Fails on roots out of range, repeated or nested, and on a node of level < L-1 left
-// without children.
+// Which children a tree keeps: those whose coefficient k has owner[k] == stream (a
+// patch layout's streams), or every child when owner is null.
+struct TreeFilter {
+  const uint32_t* owner = nullptr;
+  uint32_t stream = 0;
+  bool keeps(uint32_t k) const { return !owner || owner[k] == stream; }
+};
+
+// The trees below `roots` (global coefficient indices; none below another), keeping the
+// children `filter` keeps. Fails on roots out of range, repeated or nested, and on a node
+// of level < L-1 left without children.
 StatusOr<CoefficientTree> buildCoefficientTree(const Hierarchy& hierarchy, const std::vector<uint32_t>& roots,
-                                               const std::function<bool(uint32_t)>& keep = {},
-                                               bool withGlobalMap = false);
+                                               const TreeFilter& filter = {}, bool withGlobalMap = false);
 
 // Quantises the tree's coefficients of `details` (global, coefficientCount entries) into
 // local arrays (node order). Fails as quantize() does.

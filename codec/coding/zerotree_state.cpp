@@ -91,7 +91,7 @@ std::vector<uint32_t> baseRoots(const Hierarchy& h) {
 }
 
 StatusOr<CoefficientTree> buildCoefficientTree(const Hierarchy& h, const std::vector<uint32_t>& roots,
-                                               const std::function<bool(uint32_t)>& keep, bool withGlobalMap) {
+                                               const TreeFilter& filter, bool withGlobalMap) {
   const int L = h.levels();
   if (L > kMaxLevels) return InvalidArgument(str("zerotree: more than ", kMaxLevels, " levels"));
   CoefficientTree t;
@@ -137,7 +137,7 @@ StatusOr<CoefficientTree> buildCoefficientTree(const Hierarchy& h, const std::ve
       int kept = 0;
       for (int c = 0; c < n; ++c) {
         const uint32_t x = child[c] + offset[j + 1];
-        if (keep && !keep(x)) continue;
+        if (!filter.keeps(x)) continue;
         if (!mark(x)) return InvalidArgument(str("zerotree: coefficient ", x, " lies below two roots"));
         t.coefficient.push_back(x);
         t.level.push_back(uint8_t(j + 1));

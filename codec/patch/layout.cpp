@@ -223,7 +223,7 @@ std::vector<uint32_t> PatchLayout::streamsOfPatch(uint32_t p) const {
 
 StatusOr<CoefficientTree> PatchLayout::tree(const Hierarchy& h, uint32_t stream) const {
   if (stream >= streamCount()) return InvalidArgument(str("patch layout: no stream ", stream));
-  return buildCoefficientTree(h, roots_[stream], [this, stream](uint32_t k) { return owner_[k] == stream; });
+  return buildCoefficientTree(h, roots_[stream], TreeFilter{owner_.data(), stream});
 }
 
 }  // namespace patchwave
