@@ -435,32 +435,43 @@ md += `**Targets.** rule1 within 1 dB of global: ${check('rule1', (g) => g >= -1
 // The paper states its loss as an average ("3 or 4 dB in average ... for a bitrate greater
 // than 0.5 b/v"): the gap averaged over log rate (trapezoids between the rates above 0.5
 // b/v, as a Bjontegaard delta averages PSNR), with and without the index's extra bytes.
-const meanGap = (points) => {
-  const ps = points.filter((x) => Number.isFinite(x.gap)).sort((a, b) => a.bpv - b.bpv);
+// The issue's own measure takes 0.5 to 4 b/v (ISSUE_RANGE); a rate there where the rule
+// decodes nothing while global does (its header, index and base exceed the rate) cannot
+// be averaged away: that mesh fails, and the report names the rate.
+const ISSUE_RANGE = [0.5, 4];
+const meanGap = (points, range = null) => {
+  const inRange = range ? points.filter((x) => x.bpv >= range[0] && x.bpv <= range[1]) : points;
+  const missing = inRange.filter((x) => x.gap === -Infinity);
+  if (range && missing.length) return { gap: -Infinity, missing: missing.map((x) => x.bpv) };
+  const ps = inRange.filter((x) => Number.isFinite(x.gap)).sort((a, b) => a.bpv - b.bpv);
   if (ps.length < 2) return null;
   let area = 0;
   for (let i = 1; i < ps.length; ++i) area += ((ps[i].gap + ps[i - 1].gap) / 2) * Math.log(ps[i].bpv / ps[i - 1].bpv);
   return { gap: area / Math.log(ps[ps.length - 1].bpv / ps[0].bpv), from: ps[0].bpv, to: ps[ps.length - 1].bpv };
 };
 md += `Averaged over log rate (the paper's measure of its 3-4 dB: the gap integrated over log b/v between the rates above 0.5 b/v, divided by the log range), in dB:\n\n`;
-md += `| mesh | rates | rule1 − global | rule2 − global | rule1, equal stream bytes | rule2, equal stream bytes |\n|---|---|---:|---:|---:|---:|\n`;
-const averaged = { rule1: [], rule2: [] };
+md += `| mesh | rates | rule1 − global | rule2 − global | rule1, equal stream bytes | rule2, equal stream bytes | rule1, ${ISSUE_RANGE[0]}–${ISSUE_RANGE[1]} b/v | rule2, ${ISSUE_RANGE[0]}–${ISSUE_RANGE[1]} b/v |\n|---|---|---:|---:|---:|---:|---:|---:|\n`;
+const averaged = { rule1: [], rule2: [] }, issueAveraged = { rule1: [], rule2: [] };
+const cell = (a) => (!a ? '—' : a.missing ? `no decode at ${a.missing.join(', ')} b/v` : f(a.gap));
 for (const m of models) {
-  const whole = {}, coding = {};
+  const whole = {}, coding = {}, issue = {};
   for (const key of ['rule1', 'rule2']) {
-    whole[key] = meanGap(verdicts.filter((x) => x.m === m.name && x.key === key));
+    const points = verdicts.filter((x) => x.m === m.name && x.key === key);
+    whole[key] = meanGap(points);
     coding[key] = meanGap(equalGaps(m, key));
-    if (whole[key]) averaged[key].push({ m: m.name, gap: whole[key].gap });
+    issue[key] = meanGap(points, ISSUE_RANGE);
+    if (whole[key]) averaged[key].push({ m: m.name, gap: whole[key].gap, text: cell(whole[key]) });
+    if (issue[key]) issueAveraged[key].push({ m: m.name, gap: issue[key].gap, text: cell(issue[key]) });
   }
-  const cell = (a) => (a ? f(a.gap) : '—');
   const range = whole.rule1 ?? whole.rule2;
-  md += `| ${m.name} | ${range ? `${range.from}–${range.to} b/v` : '—'} | ${cell(whole.rule1)} | ${cell(whole.rule2)} | ${cell(coding.rule1)} | ${cell(coding.rule2)} |\n`;
+  md += `| ${m.name} | ${range ? `${range.from}–${range.to} b/v` : '—'} | ${cell(whole.rule1)} | ${cell(whole.rule2)} | ${cell(coding.rule1)} | ${cell(coding.rule2)} | ${cell(issue.rule1)} | ${cell(issue.rule2)} |\n`;
 }
-const averageVerdict = (key) => {
-  const bad = averaged[key].filter((x) => x.gap < -1);
-  return `${averaged[key].length - bad.length} of ${averaged[key].length} meshes${bad.length ? ` (not ${bad.map((x) => `${x.m} ${f(x.gap)} dB`).join(', ')})` : ''}`;
+const averageVerdict = (list) => {
+  const bad = list.filter((x) => x.gap < -1);
+  return `${list.length - bad.length} of ${list.length} meshes${bad.length ? ` (not ${bad.map((x) => `${x.m} ${x.text}`).join(', ')})` : ''}`;
 };
-md += `\nAveraged, local is within 1 dB of global: rule1 on ${averageVerdict('rule1')}, rule2 on ${averageVerdict('rule2')}.\n\n`;
+md += `\nAveraged over every rate above 0.5 b/v, local is within 1 dB of global: rule1 on ${averageVerdict(averaged.rule1)}, rule2 on ${averageVerdict(averaged.rule2)}. `;
+md += `Over ${ISSUE_RANGE[0]}–${ISSUE_RANGE[1]} b/v, the range issue 20's target names: rule1 on ${averageVerdict(issueAveraged.rule1)}, rule2 on ${averageVerdict(issueAveraged.rule2)}.\n\n`;
 md += `The adaptive chain merges neighbours that chose the same filter: its bundles hold ${models.map((m) => `${m.name} ${m.bundles.adaptive.info.patches.length}`).join(', ')} patch(es), filters ${models.map((m) => `${m.name} ${[...new Set(m.bundles.adaptive.info.patches.map((p) => p.filter))].join('+')}`).join(', ')}. One patch is the global chain with that filter: adaptive >= global then says that no patch coded in fewer bytes with the other filter, not that patches beat global.\n\n`;
 
 if (fig8) {
