@@ -18,12 +18,7 @@ void areaWeightedNormals(const std::vector<Vec3>& positions, const std::vector<T
                          std::vector<float>* out) {
   // vertexNormals' sums, normalised by one division a vertex rather than three (a
   // renderer's normals are floats: the last bits of a double do not reach them).
-  std::vector<Vec3> sum(positions.size(), Vec3::Zero());
-  for (const Triangle& t : faces) {
-    const Vec3& a = positions[t[0]];
-    const Vec3 n = (positions[t[1]] - a).cross(positions[t[2]] - a);
-    for (const uint32_t v : t) sum[v] += n;
-  }
+  const std::vector<Vec3> sum = faceNormalSums(positions, faces);
   out->resize(positions.size() * 3);
   float* p = out->data();
   for (const Vec3& n : sum) {

@@ -11,13 +11,18 @@ Box3 boundingBox(const std::vector<Vec3>& positions) {
   return box;
 }
 
-std::vector<Vec3> vertexNormals(const std::vector<Vec3>& positions, const std::vector<Triangle>& faces) {
+std::vector<Vec3> faceNormalSums(const std::vector<Vec3>& positions, const std::vector<Triangle>& faces) {
   std::vector<Vec3> sum(positions.size(), Vec3::Zero());
   for (const Triangle& t : faces) {
     const Vec3& a = positions[t[0]];
     const Vec3 n = (positions[t[1]] - a).cross(positions[t[2]] - a);
     for (uint32_t v : t) sum[v] += n;
   }
+  return sum;
+}
+
+std::vector<Vec3> vertexNormals(const std::vector<Vec3>& positions, const std::vector<Triangle>& faces) {
+  std::vector<Vec3> sum = faceNormalSums(positions, faces);
   for (Vec3& n : sum) {
     // Explicit sqrt and division: the same operations natively and in WebAssembly.
     const double length = std::sqrt(n.squaredNorm());

@@ -77,7 +77,8 @@ class LazyFrame {
 // down, each edge that reads the reference, or whose reference is needed, marks its
 // stencil's vertices (the rings of base endpoints and the seam chain's neighbours too).
 // Level 0 reads base vertices only, which the reference always has. The rest of the
-// reference is never computed (most of it: horse, 4 patches, 86 % of the vertices).
+// reference is never computed: the odd vertices of settled faces outside the band (horse,
+// 4 patches: 587 of 946 base faces settled, 14,094 of 120,615 odd vertices needed).
 struct ReferenceBand {
   std::vector<uint8_t> settledFace;  // per base face
   std::vector<uint8_t> needed;       // per coefficient (empty: one patch, no reference)
@@ -89,7 +90,7 @@ struct ReferenceBand {
   }
 };
 
-ReferenceBand referenceBand(const Hierarchy& h, const PatchLayout& layout, int depth) {
+ReferenceBand referenceBand(const Hierarchy& h, const PatchLayout& layout, int depth, PredictionScratch& scratch) {
   ReferenceBand band;
   if (layout.patchCount() == 1 || depth <= 1) return band;
   const std::vector<uint32_t>& patchOf = layout.patchOfBaseFace();
@@ -112,9 +113,9 @@ ReferenceBand referenceBand(const Hierarchy& h, const PatchLayout& layout, int d
   auto mark = [&](uint32_t v) {
     if (v != kNone && v >= base) band.needed[v - base] = 1;
   };
-  std::vector<uint32_t> ring;
   for (int j = depth - 1; j >= 1; --j) {
     const uint32_t offset = uint32_t(detailOffset(h, j));
+    scratch.cacheBaseRings(h, j);
     for (const SeamSegment& g : layout.seamSegments(j)) {
       mark(g.o0);
       mark(g.o1);
@@ -126,9 +127,9 @@ ReferenceBand referenceBand(const Hierarchy& h, const PatchLayout& layout, int d
       for (const uint32_t v : s.wing) mark(v);
       for (const uint32_t end : {s.a, s.b}) {
         if (end >= base) continue;
-        ring.resize(std::max<size_t>(ring.size(), 16));
-        size_t n = h.oneRing(j, end, ring.data(), ring.size());
-        if (n > ring.size()) ring.resize(n), n = h.oneRing(j, end, ring.data(), ring.size());
+        const uint32_t* ring = nullptr;
+        bool boundary = false;
+        const size_t n = scratch.baseRing(h, j, end, 0, &ring, &boundary);
         for (size_t i = 0; i < n; ++i) mark(ring[i]);
       }
     }
@@ -234,7 +235,7 @@ std::vector<Vec3> analyzePatches(const Hierarchy& h, const PatchLayout& layout, 
   PredictionScratch scratch;
   const Vec3* p = positions.data();
   std::vector<Vec3> reference = referenceStart(h, layout, positions, L);
-  const ReferenceBand band = referenceBand(h, layout, L);
+  const ReferenceBand band = referenceBand(h, layout, L, scratch);
   for (int j = 0; j < L; ++j)
     forEachOdd(h, layout, j, p, reference.data(), band, filters, scratch,
                [&](uint32_t e, uint32_t k, const Vec3& predicted, const LazyFrame& frame) {
@@ -257,7 +258,7 @@ std::vector<Vec3> synthesizePatches(const Hierarchy& h, const PatchLayout& layou
   PredictionScratch scratch;
   Vec3* p = positions.data();
   std::vector<Vec3> reference = referenceStart(h, layout, positions, depth);
-  const ReferenceBand band = referenceBand(h, layout, depth);
+  const ReferenceBand band = referenceBand(h, layout, depth, scratch);
   // A level's predictions read its coarser positions only, as do its frames: every odd
   // vertex takes its prediction first, then those with a detail add it in a second loop.
   struct Pending {

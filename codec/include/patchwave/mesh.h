@@ -44,6 +44,9 @@ Box3 boundingBox(const std::vector<Vec3>& positions);
 // Unit vertex normals: the normalised sum of the cross products of each vertex's faces
 // (so weighted by face area), summed in double; zero where that sum vanishes.
 std::vector<Vec3> vertexNormals(const std::vector<Vec3>& positions, const std::vector<Triangle>& faces);
+// Per vertex the sum of its faces' cross products (twice their area times their unit
+// normal): vertexNormals before normalising.
+std::vector<Vec3> faceNormalSums(const std::vector<Vec3>& positions, const std::vector<Triangle>& faces);
 
 // True when `a`, with its vertex indices mapped through `map` (empty: identity), holds
 // the same oriented faces as `b`, in any order and any rotation within a face.
