@@ -135,7 +135,9 @@ function readValue(module, at) {
 function nativeModule(module) {
   const put = (slot, array) => {
     const bytes = new Uint8Array(array.buffer, array.byteOffset, array.byteLength);
-    module.HEAPU8.set(bytes, module.exports.pw_input(slot, bytes.length));
+    // The slot first: making it may grow memory, which detaches a view taken before.
+    const pointer = module.exports.pw_input(slot, bytes.length);
+    module.HEAPU8.set(bytes, pointer);
   };
   const answer = (pointer) => readValue(module, pointer);
   // A call into a handle. A failed allocation leaves the call by a JavaScript error
