@@ -209,7 +209,10 @@ struct ComponentState {
 };
 
 struct State {
-  std::shared_ptr<const CoefficientTree> tree;
+  // Not owned: the encoder's tree lives through its call, a decoder's as long as it
+  // (ZerotreeDecoder::create). A plain pointer: a shared one pulled the C++ runtime's
+  // type information into the WebAssembly module (2.9 KB of code for no use).
+  const CoefficientTree* tree = nullptr;
   int levels = 0;
   uint32_t treeSize = 0;  // nodes of the tree
   PassOrder order = PassOrder::kPassMajor;
@@ -270,12 +273,11 @@ class ZerotreeDecoder {
   // Keeps a pointer to `hierarchy`, which must outlive the decoder. Fails on roots out of
   // range, repeated, or below one another.
   static StatusOr<ZerotreeDecoder> create(const Hierarchy& hierarchy, const std::vector<uint32_t>& roots);
-  // A decoder of the stream of `tree` (shared, not copied).
-  static StatusOr<ZerotreeDecoder> create(std::shared_ptr<const CoefficientTree> tree);
+  // A decoder of the stream of `tree` (not copied: it must outlive the decoder).
+  static StatusOr<ZerotreeDecoder> create(const CoefficientTree& tree);
   // The same, given the stream's header apart (a bundle keeps it in its index): feed()
   // then takes the bytes after it. Fails on a bad header.
-  static StatusOr<ZerotreeDecoder> create(std::shared_ptr<const CoefficientTree> tree,
-                                          const std::array<uint8_t, 4>& header);
+  static StatusOr<ZerotreeDecoder> create(const CoefficientTree& tree, const std::array<uint8_t, 4>& header);
 
   // Appends bytes and decodes. An error (bad header, corrupt stream) is final: every later
   // call returns it again.
@@ -306,6 +308,8 @@ class ZerotreeDecoder {
   Status decode();
   void keepUnread();
 
+  // The tree create(hierarchy, roots) built, shared by copies (a copy previews more bytes).
+  std::shared_ptr<const CoefficientTree> ownTree_;
   zerotree_detail::State state_;
   RangeDecoder range_;
   std::array<uint8_t, kHeaderSize> header_{};

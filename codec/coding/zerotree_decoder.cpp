@@ -45,19 +45,21 @@ class DecoderIO {
 StatusOr<ZerotreeDecoder> ZerotreeDecoder::create(const Hierarchy& hierarchy, const std::vector<uint32_t>& roots) {
   auto tree = buildCoefficientTree(hierarchy, roots, {}, true);
   if (!tree.ok()) return tree.status();
-  return create(std::make_shared<const CoefficientTree>(std::move(tree).value()));
-}
-
-StatusOr<ZerotreeDecoder> ZerotreeDecoder::create(std::shared_ptr<const CoefficientTree> tree) {
-  ZerotreeDecoder d;
-  PW_RETURN_IF_ERROR(zerotree_detail::initState(std::move(tree), &d.state_));
+  auto own = std::make_shared<const CoefficientTree>(std::move(tree).value());
+  auto d = create(*own);
+  if (d.ok()) d->ownTree_ = std::move(own);  // the state's pointer stays valid: the tree does not move
   return d;
 }
 
-StatusOr<ZerotreeDecoder> ZerotreeDecoder::create(std::shared_ptr<const CoefficientTree> tree,
-                                                  const std::array<uint8_t, 4>& header) {
+StatusOr<ZerotreeDecoder> ZerotreeDecoder::create(const CoefficientTree& tree) {
+  ZerotreeDecoder d;
+  PW_RETURN_IF_ERROR(zerotree_detail::initState(&tree, &d.state_));
+  return d;
+}
+
+StatusOr<ZerotreeDecoder> ZerotreeDecoder::create(const CoefficientTree& tree, const std::array<uint8_t, 4>& header) {
   static_assert(sizeof(header) == kHeaderSize, "a stream header is kHeaderSize bytes");
-  auto d = create(std::move(tree));
+  auto d = create(tree);
   if (d.ok()) PW_RETURN_IF_ERROR(d->feed(header.data(), header.size()));
   return d;
 }

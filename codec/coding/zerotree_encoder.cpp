@@ -153,8 +153,7 @@ StatusOr<ZerotreeStream> encodeZerotree(
     const std::function<void(const TruncationPoint&, const ZerotreeView&)>& observer) {
   using namespace zerotree_detail;
   State s;
-  // The state shares the tree without owning it: it lives only during this call.
-  PW_RETURN_IF_ERROR(initState(std::shared_ptr<const CoefficientTree>(&treeIn, [](const CoefficientTree*) {}), &s));
+  PW_RETURN_IF_ERROR(initState(&treeIn, &s));  // the tree outlives this call
   const uint32_t count = treeIn.size();
   for (int c = 0; c < 3; ++c) {
     if (details.q[c].size() != count)

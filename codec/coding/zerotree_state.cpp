@@ -11,7 +11,7 @@
 namespace patchwave {
 namespace zerotree_detail {
 
-Status initState(std::shared_ptr<const CoefficientTree> tree, State* s) {
+Status initState(const CoefficientTree* tree, State* s) {
   if (!tree) return InvalidArgument("zerotree: no tree");
   const int L = tree->levels;
   if (L > kMaxLevels) return InvalidArgument(str("zerotree: more than ", kMaxLevels, " levels"));
@@ -24,7 +24,7 @@ Status initState(std::shared_ptr<const CoefficientTree> tree, State* s) {
     setsA += tree->level[i] + 1 < L;
     setsB += tree->level[i] + 2 < L;
   }
-  s->tree = std::move(tree);
+  s->tree = tree;
   s->levels = L;
   s->treeSize = nodes;
   for (ComponentState& cs : s->component) {

@@ -41,7 +41,7 @@ inline uint32_t parentOf(const State& s, uint32_t k, int /*j*/) { return s.tree-
 
 // Builds the lists and cursor for the trees of `tree`; `planes` per component from the
 // stream header. Allocates everything the walk will ever need.
-Status initState(std::shared_ptr<const CoefficientTree> tree, State* s);
+Status initState(const CoefficientTree* tree, State* s);
 // Once per state, after initState (which zeroed the reconstruction).
 void startStream(State* s, const std::array<int, 3>& planes, PassOrder order, ContextMode contexts);
 

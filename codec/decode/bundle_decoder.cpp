@@ -13,8 +13,8 @@ namespace patchwave {
 
 struct BundleDecoder::Decoded {
   struct Stream {
-    std::shared_ptr<const CoefficientTree> tree;
-    std::unique_ptr<ZerotreeDecoder> decoder;  // made at the first byte
+    std::unique_ptr<const CoefficientTree> tree;  // kept when the stream is dropped
+    std::unique_ptr<ZerotreeDecoder> decoder;     // made at the first byte; reads `tree`
     uint64_t received = 0;
     uint32_t crc = 0;
     bool finished = false;
@@ -141,10 +141,10 @@ Status BundleDecoder::feedStream(uint32_t stream, const uint8_t* data, size_t si
     if (!s.tree) {
       auto tree = decoded_->layout.tree(decoded_->hierarchy, stream);
       if (!tree.ok()) return tree.status();
-      s.tree = std::make_shared<const CoefficientTree>(std::move(tree).value());
+      s.tree = std::make_unique<const CoefficientTree>(std::move(tree).value());
     }
     // The stream's header is in its index record; the chunk continues it.
-    auto decoder = ZerotreeDecoder::create(s.tree, index_.stream(stream).streamHeader);
+    auto decoder = ZerotreeDecoder::create(*s.tree, index_.stream(stream).streamHeader);
     if (!decoder.ok()) return decoder.status();
     s.decoder = std::make_unique<ZerotreeDecoder>(std::move(decoder).value());
   }

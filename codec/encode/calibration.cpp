@@ -69,7 +69,7 @@ StatusOr<TriMesh> decodeGrants(const CodedBase& base, const StreamCoding& coding
   for (size_t s = 0; s < coding.streams.size(); ++s) {
     if (grant[s] == 0) continue;
     const CodedStream& stream = coding.streams[s];
-    auto decoder = ZerotreeDecoder::create(stream.tree, stream.header);
+    auto decoder = ZerotreeDecoder::create(*stream.tree, stream.header);
     if (!decoder.ok()) return decoder.status();
     PW_RETURN_IF_ERROR(decoder->feed(stream.stream.bytes.data(), size_t(grant[s])));
     if (grant[s] == stream.stream.bytes.size()) PW_RETURN_IF_ERROR(decoder->finish());

@@ -23,16 +23,15 @@ const patchwave::Hierarchy& hierarchy() {
 
 // The trees of one stream of a two-patch layout: 0 the first patch's, 1 their seam's
 // (a binary tree), or the whole hierarchy's.
-std::shared_ptr<const patchwave::CoefficientTree> treeOf(int which) {
-  static const std::array<std::shared_ptr<const patchwave::CoefficientTree>, 3> trees = [] {
+const patchwave::CoefficientTree& treeOf(int which) {
+  static const std::array<patchwave::CoefficientTree, 3> trees = [] {
     std::vector<uint32_t> partition(20, 0);
     for (uint32_t f = 0; f < 7; ++f) partition[f] = 1;
     const auto layout = std::move(patchwave::PatchLayout::build(hierarchy(), partition, 2)).value();
-    std::array<std::shared_ptr<const patchwave::CoefficientTree>, 3> out;
-    out[0] = std::make_shared<const patchwave::CoefficientTree>(std::move(layout.tree(hierarchy(), 0)).value());
-    out[1] = std::make_shared<const patchwave::CoefficientTree>(std::move(layout.tree(hierarchy(), 2)).value());
-    out[2] = std::make_shared<const patchwave::CoefficientTree>(
-        std::move(patchwave::buildCoefficientTree(hierarchy(), patchwave::baseRoots(hierarchy()))).value());
+    std::array<patchwave::CoefficientTree, 3> out;
+    out[0] = std::move(layout.tree(hierarchy(), 0)).value();
+    out[1] = std::move(layout.tree(hierarchy(), 2)).value();
+    out[2] = std::move(patchwave::buildCoefficientTree(hierarchy(), patchwave::baseRoots(hierarchy()))).value();
     return out;
   }();
   return trees[which];
