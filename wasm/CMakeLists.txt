@@ -1,7 +1,7 @@
 # The decoder side of codec/ as a standalone WebAssembly module for browsers, Web Workers
 # and Node: wasm/dist/patchwave.wasm (ignored by git), which wasm/index.mjs instantiates
 # itself (no Emscripten glue), and dist/index.mjs, the minified copy of index.mjs.
-add_executable(patchwave_wasm bindings.cpp geometry.cpp libm.cpp values.h)
+add_executable(patchwave_wasm bindings.cpp geometry.cpp values.h)
 target_link_libraries(patchwave_wasm PRIVATE patchwave_internal patchwave_core)
 set_target_properties(patchwave_wasm PROPERTIES
   OUTPUT_NAME patchwave

@@ -11,6 +11,7 @@
 #include "core/byte_io.h"
 #include "core/crc32.h"
 #include "core/message.h"
+#include "core/trig.h"
 
 namespace patchwave {
 
@@ -59,7 +60,7 @@ std::array<double, 3> octahedralAxis(uint8_t u, uint8_t v) {
 
 float coneCosOf(uint8_t angle) {
   if (angle >= kAngleSteps) return -1;
-  return floatDown(std::cos(double(angle) * kPi / kAngleSteps));
+  return floatDown(cosTwoPiFraction(angle, 2 * kAngleSteps));  // cos(angle pi / steps)
 }
 
 float rmsOfCode(uint32_t c) {
@@ -136,7 +137,7 @@ void setUnionCone(const StreamRecord& a, const StreamRecord& b, StreamRecord* se
     }
     nv = std::sqrt(nv);
     const double t = angle - ta;
-    for (int k = 0; k < 3; ++k) axis[k] = nv > 0 ? u[k] * std::cos(t) + v[k] / nv * std::sin(t) : u[k];
+    for (int k = 0; k < 3; ++k) axis[k] = nv > 0 ? u[k] * cosine(t) + v[k] / nv * sine(t) : u[k];
   }
   angle += 2e-5;
   if (angle >= kPi) {
@@ -145,7 +146,7 @@ void setUnionCone(const StreamRecord& a, const StreamRecord& b, StreamRecord* se
     return;
   }
   for (int k = 0; k < 3; ++k) seam->coneAxis[k] = float(axis[k]);
-  seam->coneCos = floatDown(std::cos(angle));
+  seam->coneCos = floatDown(cosine(angle));
 }
 
 std::vector<uint32_t> doublingTruncationBytes(uint64_t length) {

@@ -84,11 +84,6 @@ class PredictionScratch {
   size_t walkRing(const Hierarchy& hierarchy, int level, uint32_t v, int which, const uint32_t** out, bool* boundary);
 };
 
-// cos(2 pi numerator / denominator), denominator in 1 .. 2^40, from +, -, *, / only, so
-// every platform gets the same bits (within 1e-15 of the exact value). Exact at
-// multiples of a quarter turn.
-double cosTwoPiFraction(int64_t numerator, int64_t denominator);
-
 // Weight of the extraordinary vertex itself in its modified-Butterfly stencil.
 inline constexpr double kButterflyCenterWeight = 0.75;
 // Modified Butterfly (Zorin, Schroeder, Sweldens 1996) ring weights for an interior vertex

@@ -1,77 +1,12 @@
 // Modified-Butterfly weights, computed identically on every platform: libm's cos may
 // differ in the last bit between glibc and the WebAssembly libc, which would make the
-// decoder's positions drift apart. So the angle is reduced exactly, in integers, to
-// [0, pi/4], where a Taylor polynomial in Horner form (+ and * only) is accurate to an ulp.
+// decoder's positions drift apart, so the cosines are core/trig.h's.
 #include <cassert>
 
+#include "core/trig.h"
 #include "wavelet/transform.h"
 
 namespace patchwave {
-namespace {
-
-constexpr double kQuarterPi = 0x1.921fb54442d18p-1;  // pi / 4, correctly rounded
-constexpr int kTerms = 11;                           // x^20/20! < 1e-21 on [0, pi/4]
-
-// Taylor coefficients 1/(2i)! (cosine) and 1/(2i+1)! (sine) with alternating signs, by
-// division, so that no decimal literal has to be trusted.
-struct Taylor {
-  double cosine[kTerms], sine[kTerms];
-  Taylor() {
-    double c = 1.0, s = 1.0;
-    for (int i = 0; i < kTerms; ++i) {
-      cosine[i] = c;
-      sine[i] = s;
-      c = -c / double((2 * i + 1) * (2 * i + 2));
-      s = -s / double((2 * i + 2) * (2 * i + 3));
-    }
-  }
-};
-
-const Taylor& taylor() {
-  static const Taylor t;
-  return t;
-}
-
-// cos x and sin x for x in [0, pi/4].
-double cosSmall(double x) {
-  const double x2 = x * x;
-  const Taylor& t = taylor();
-  double r = t.cosine[kTerms - 1];
-  for (int i = kTerms - 2; i >= 0; --i) r = t.cosine[i] + x2 * r;
-  return r;
-}
-
-double sinSmall(double x) {
-  const double x2 = x * x;
-  const Taylor& t = taylor();
-  double r = t.sine[kTerms - 1];
-  for (int i = kTerms - 2; i >= 0; --i) r = t.sine[i] + x2 * r;
-  return x * r;
-}
-
-}  // namespace
-
-double cosTwoPiFraction(int64_t numerator, int64_t denominator) {
-  assert(denominator > 0 && denominator <= (int64_t(1) << 40));
-  int64_t n = numerator % denominator;
-  if (n < 0) n += denominator;
-  // The angle is (pi/4) * q / d with q = 8n in [0, 8d): fold it by the symmetries of cos
-  // into [0, d] while keeping q an exact integer.
-  const int64_t d = denominator;
-  int64_t q = 8 * n;
-  if (q > 4 * d) q = 8 * d - q;  // cos(2 pi - x) = cos x
-  double sign = 1.0;
-  if (q > 2 * d) {  // cos(pi - x) = -cos x
-    q = 4 * d - q;
-    sign = -1.0;
-  }
-  if (q > d) {  // cos(pi/2 - x) = sin x
-    const double x = kQuarterPi * (double(2 * d - q) / double(d));
-    return sign * sinSmall(x);
-  }
-  const double x = kQuarterPi * (double(q) / double(d));
-  return sign * cosSmall(x);
-}
 
 void modifiedButterflyWeights(size_t valence, double* out) {
   assert(valence >= 3);

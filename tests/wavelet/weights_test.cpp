@@ -7,38 +7,6 @@
 
 using namespace patchwave;
 
-TEST_CASE("deterministic cos agrees with std::cos", "[wavelet][weights]") {
-  double worst = 0, worstLong = 0;
-  for (int64_t d = 1; d <= 97; ++d)
-    for (int64_t n = 0; n < d; ++n) {
-      const double mine = cosTwoPiFraction(n, d);
-      // std::cos gets the angle folded into [0, pi]: a rounded argument near 2 pi would
-      // cost it an ulp of 2 pi, more than the tolerance.
-      const int64_t folded = 2 * n > d ? d - n : n;
-      worst = std::max(worst, std::abs(mine - std::cos(2 * M_PI * double(folded) / double(d))));
-      const long double exact = std::cos(2.0L * 3.141592653589793238462643383279503L * n / d);
-      worstLong = std::max(worstLong, double(std::abs((long double)mine - exact)));
-    }
-  CHECK(worst <= 1e-15);
-  CHECK(worstLong <= 1e-15);
-  CHECK(worstLong <= 3e-16);  // about an ulp of 1
-
-  // Quarter turns are exact; the reduction is exact, so equal angles give equal bits.
-  CHECK(cosTwoPiFraction(0, 7) == 1.0);
-  CHECK(cosTwoPiFraction(1, 4) == 0.0);
-  CHECK(cosTwoPiFraction(2, 4) == -1.0);
-  CHECK(cosTwoPiFraction(3, 4) == 0.0);
-  CHECK(std::abs(cosTwoPiFraction(1, 6) - 0.5) <= 1e-16);
-  CHECK(std::abs(cosTwoPiFraction(1, 8) - std::sqrt(0.5)) <= 2e-16);
-  for (int64_t d = 1; d <= 40; ++d)
-    for (int64_t n = 0; n < d; ++n) {
-      CHECK(cosTwoPiFraction(-n, d) == cosTwoPiFraction(n, d));
-      CHECK(cosTwoPiFraction(n + 3 * d, d) == cosTwoPiFraction(n, d));
-      CHECK(cosTwoPiFraction(d - n, d) == cosTwoPiFraction(n, d));
-      CHECK(cosTwoPiFraction(2 * n, 2 * d) == cosTwoPiFraction(n, d));
-    }
-}
-
 TEST_CASE("modified Butterfly weights", "[wavelet][weights]") {
   std::vector<double> s(32);
   modifiedButterflyWeights(3, s.data());
