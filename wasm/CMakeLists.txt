@@ -14,7 +14,10 @@ set(PATCHWAVE_WASM_EH -fno-exceptions -fno-rtti)
 # Link-time optimisation: the linker optimises the decoder as one program (inlining across
 # sources, dropping what no export reaches); each function keeps its source's -O3 or -Oz.
 set(PATCHWAVE_WASM_LTO -flto)
-target_compile_options(patchwave_core PRIVATE ${PATCHWAVE_WASM_EH} ${PATCHWAVE_WASM_LTO})
+# Bulk memory (memory.copy, memory.fill; every browser since 2021, Node 12.5+): copies and
+# fills become instructions instead of libc's memcpy, memmove and memset (479 B gzip).
+set(PATCHWAVE_WASM_FEATURES -mbulk-memory)
+target_compile_options(patchwave_core PRIVATE ${PATCHWAVE_WASM_EH} ${PATCHWAVE_WASM_LTO} ${PATCHWAVE_WASM_FEATURES})
 # Code that runs once a bundle (reading the index, the patch layout, the bindings) is
 # compiled for size; the decoding loops keep -O3 (at -Os Eigen is not inlined and decoding
 # is 15x slower). Not a cache variable, so that a change here reaches existing builds.
@@ -25,9 +28,9 @@ list(TRANSFORM PATCHWAVE_WASM_SIZE_SOURCES PREPEND ${PROJECT_SOURCE_DIR}/codec/)
 set_source_files_properties(${PATCHWAVE_WASM_SIZE_SOURCES} TARGET_DIRECTORY patchwave_core
                             PROPERTIES COMPILE_OPTIONS ${PATCHWAVE_WASM_SIZE_OPT})
 set_source_files_properties(bindings.cpp PROPERTIES COMPILE_OPTIONS ${PATCHWAVE_WASM_SIZE_OPT})
-target_compile_options(patchwave_wasm PRIVATE ${PATCHWAVE_WASM_EH} ${PATCHWAVE_WASM_LTO} ${PATCHWAVE_WARNINGS})
+target_compile_options(patchwave_wasm PRIVATE ${PATCHWAVE_WASM_EH} ${PATCHWAVE_WASM_LTO} ${PATCHWAVE_WASM_FEATURES} ${PATCHWAVE_WARNINGS})
 target_link_options(patchwave_wasm PRIVATE
-  ${PATCHWAVE_WASM_EH} ${PATCHWAVE_WASM_LTO} -O3 -sMALLOC=emmalloc -sALLOW_MEMORY_GROWTH=1
+  ${PATCHWAVE_WASM_EH} ${PATCHWAVE_WASM_LTO} ${PATCHWAVE_WASM_FEATURES} -O3 -sMALLOC=emmalloc -sALLOW_MEMORY_GROWTH=1
   # No main, no JavaScript runtime: the exports (pw_*, EMSCRIPTEN_KEEPALIVE) and three
   # imports that index.mjs gives (bindings.cpp's out-of-memory exit, the note that memory
   # grew, exit). Emscripten's glue was 16 KB that the exports did not need.
