@@ -46,6 +46,22 @@ test('a bundle\'s first bytes: what they need, then the sizes, then the base, as
   assert.throws(() => pw.bundlePrefix(new TextEncoder().encode('<!doctype html><html lang="en"><head>')), /not a Patchwave bundle/);
 });
 
+test('bytes larger than the module\'s memory go in: the memory grows before they are copied', async () => {
+  // A fresh module, so that its memory is the initial one; the input's slot is made first
+  // (making it grows memory, which detaches any view of the memory taken before).
+  const fresh = await loadPatchwave();
+  const before = fresh.memoryBytes;
+  const rng = random(9);
+  const big = new Uint8Array(before * 2 + 12345);
+  for (let i = 0; i < big.length; i += 4096) big[i] = Math.floor(rng() * 256);
+  assert.equal(fresh.crc32(big), crc32(big));
+  assert.ok(fresh.memoryBytes > before, `memory grew from ${before} bytes`);
+  // The grown module still reads and decodes a bundle as another one does.
+  const mine = await fresh.decodeBundle(file), theirs = await pw.decodeBundle(file);
+  assert.deepEqual(mine.geometry.positions, theirs.geometry.positions);
+  assert.deepEqual(mine.geometry.indices, theirs.geometry.indices);
+});
+
 test('crc32 is the bundle\'s checksum; the base chunk\'s Draco bytes are where the module says', () => {
   const rng = random(4);
   const bytes = Uint8Array.from({ length: 1000 }, () => Math.floor(rng() * 256));
