@@ -58,13 +58,16 @@ inline std::vector<Vec3> bumpyPositions(const Hierarchy& h, const TriMesh& base)
 }
 
 // The bumpy icosahedron of `levels` levels: base, hierarchy, finest and base positions.
+// `baseSplits` quadrisects the base first (on the sphere): 80 faces for 1, where a patch
+// of half the faces has faces whose every vertex lies in it alone (settled faces).
 struct Bumpy {
   TriMesh base;
   Hierarchy h;
   std::vector<Vec3> p, basePositions;
 };
-inline Bumpy bumpy(int levels) {
-  Bumpy b{icosahedron(), {}, {}, {}};
+inline Bumpy bumpy(int levels, int baseSplits = 0) {
+  Bumpy b{midpointSubdivide(icosahedron(), baseSplits), {}, {}, {}};
+  for (Vec3& x : b.base.positions) x.normalize();
   b.h = buildOf(b.base, levels);
   b.p = bumpyPositions(b.h, b.base);
   b.basePositions.assign(b.p.begin(), b.p.begin() + b.h.vertexCount(0));

@@ -19,6 +19,38 @@ TEST_CASE("patch analysis and synthesis invert each other", "[patch]") {
   }
 }
 
+TEST_CASE("patches with settled faces: the reference where seams and corrections read it", "[patch]") {
+  // Synthesis computes the reference surface only in a band around the patch borders;
+  // a read outside it would be NaN. On 80 base faces in two halves, faces near the poles
+  // are settled (every face at their vertices in their patch), unlike on the icosahedron.
+  const test::Bumpy b = test::bumpy(4, 1);
+  const auto& [base, h, p, basePositions] = b;
+  const test::NamedPartition part = test::partitionsOf(base)[0];
+  REQUIRE(part.name == "halves");
+  std::vector<uint32_t> patchesAt(base.positions.size(), 0);  // bit per patch
+  for (uint32_t f = 0; f < base.triangles.size(); ++f)
+    for (const uint32_t v : base.triangles[f]) patchesAt[v] |= 1u << part.patchOfBaseFace[f];
+  size_t settled = 0;
+  for (const Triangle& t : base.triangles)
+    settled += patchesAt[t[0]] != 3 && patchesAt[t[1]] != 3 && patchesAt[t[2]] != 3;
+  REQUIRE(settled > 0);
+  REQUIRE(settled < base.triangles.size());
+  const PatchLayout layout = test::layoutOf(h, part);
+  for (const WaveletFilter f : {WaveletFilter::kButterfly, WaveletFilter::kLinear}) {
+    const std::vector<Vec3> d = analyzePatches(h, layout, p, {f});
+    const std::vector<Vec3> back = synthesizePatches(h, layout, basePositions, d, {f});
+    REQUIRE(back.size() == p.size());
+    double worst = 0;
+    for (size_t v = 0; v < p.size(); ++v) worst = std::max(worst, (back[v] - p[v]).norm());
+    CHECK(worst < 1e-12);  // also false for NaN
+    // Details alone, as a decoder gets them: every vertex finite.
+    const std::vector<Vec3> random = synthesizePatches(h, layout, basePositions, test::randomDetails(d.size(), 3), {f});
+    size_t finite = 0;
+    for (const Vec3& x : random) finite += x.allFinite();
+    CHECK(finite == random.size());
+  }
+}
+
 TEST_CASE("one patch is the global transform, bit for bit", "[patch]") {
   const test::Bumpy b = test::bumpy(3);
   const auto& [base, h, p, basePositions] = b;
@@ -30,29 +62,32 @@ TEST_CASE("one patch is the global transform, bit for bit", "[patch]") {
 }
 
 TEST_CASE("a patch's vertices depend only on the base, its stream and its seams", "[patch]") {
-  const test::Bumpy b = test::bumpy(3);
-  const auto& [base, h, p, basePositions] = b;
-  for (const auto& part : test::partitionsOf(base)) {
-    INFO(part.name);
-    const PatchLayout layout = test::layoutOf(h, part);
-    // Mixed filters: patch p uses Butterfly when p is even.
-    std::vector<WaveletFilter> filters(layout.patchCount());
-    for (uint32_t q = 0; q < filters.size(); ++q)
-      filters[q] = q % 2 ? WaveletFilter::kLinear : WaveletFilter::kButterfly;
-    const std::vector<Vec3> all = test::randomDetails(coefficientCount(h), 5);
-    const std::vector<Vec3> full = synthesizePatches(h, layout, basePositions, all, filters);
-    for (uint32_t a = 0; a < layout.patchCount(); ++a) {
-      // Everything A does not need replaced by other values.
-      const std::vector<uint32_t> needed = layout.streamsOfPatch(a);
-      std::vector<Vec3> mine = test::randomDetails(all.size(), 100 + a);
-      for (uint32_t k = 0; k < all.size(); ++k)
-        if (std::find(needed.begin(), needed.end(), layout.owner(k)) != needed.end()) mine[k] = all[k];
-      const std::vector<Vec3> alone = synthesizePatches(h, layout, basePositions, mine, filters);
-      size_t differ = 0;
-      for (const uint32_t v : test::patchVertices(h, layout, a)) differ += !(alone[v] == full[v]);
-      CHECK(differ == 0);
+  // Also over 80 base faces, where patches have settled faces (predicted by their own
+  // rule at once, with no reference) beside those near their borders.
+  for (const int baseSplits : {0, 1})
+    for (const auto& part : test::partitionsOf(test::bumpy(3, baseSplits).base)) {
+      const test::Bumpy b = test::bumpy(3, baseSplits);
+      const auto& [base, h, p, basePositions] = b;
+      INFO(part.name << ", base faces " << base.triangles.size());
+      const PatchLayout layout = test::layoutOf(h, part);
+      // Mixed filters: patch p uses Butterfly when p is even.
+      std::vector<WaveletFilter> filters(layout.patchCount());
+      for (uint32_t q = 0; q < filters.size(); ++q)
+        filters[q] = q % 2 ? WaveletFilter::kLinear : WaveletFilter::kButterfly;
+      const std::vector<Vec3> all = test::randomDetails(coefficientCount(h), 5);
+      const std::vector<Vec3> full = synthesizePatches(h, layout, basePositions, all, filters);
+      for (uint32_t a = 0; a < layout.patchCount(); ++a) {
+        // Everything A does not need replaced by other values.
+        const std::vector<uint32_t> needed = layout.streamsOfPatch(a);
+        std::vector<Vec3> mine = test::randomDetails(all.size(), 100 + a);
+        for (uint32_t k = 0; k < all.size(); ++k)
+          if (std::find(needed.begin(), needed.end(), layout.owner(k)) != needed.end()) mine[k] = all[k];
+        const std::vector<Vec3> alone = synthesizePatches(h, layout, basePositions, mine, filters);
+        size_t differ = 0;
+        for (const uint32_t v : test::patchVertices(h, layout, a)) differ += !(alone[v] == full[v]);
+        CHECK(differ == 0);
+      }
     }
-  }
 }
 
 TEST_CASE("a seam decodes identically from either side", "[patch]") {
