@@ -33,22 +33,16 @@ const Taylor& taylor() {
   return t;
 }
 
-// cos x and sin x for |x| <= pi/4 (even and odd polynomials).
-double cosSmall(double x) {
-  const double x2 = x * x;
-  const Taylor& t = taylor();
-  double r = t.cosine[kTerms - 1];
-  for (int i = kTerms - 2; i >= 0; --i) r = t.cosine[i] + x2 * r;
+// c[0] + c[1] x2 + ... + c[kTerms - 1] x2^(kTerms - 1), in Horner form.
+double horner(const double (&c)[kTerms], double x2) {
+  double r = c[kTerms - 1];
+  for (int i = kTerms - 2; i >= 0; --i) r = c[i] + x2 * r;
   return r;
 }
 
-double sinSmall(double x) {
-  const double x2 = x * x;
-  const Taylor& t = taylor();
-  double r = t.sine[kTerms - 1];
-  for (int i = kTerms - 2; i >= 0; --i) r = t.sine[i] + x2 * r;
-  return x * r;
-}
+// cos x and sin x for |x| <= pi/4 (even and odd polynomials).
+double cosSmall(double x) { return horner(taylor().cosine, x * x); }
+double sinSmall(double x) { return x * horner(taylor().sine, x * x); }
 
 // pi/2 in three parts (fdlibm's): the first two have 33 significant bits, so k times
 // either is exact for |k| < 2^20, and x - k pi/2 loses nothing to cancellation.

@@ -2,52 +2,46 @@
 
 using namespace patchwave;
 
-TEST_CASE("patch analysis and synthesis invert each other", "[patch]") {
-  const test::Bumpy b = test::bumpy(3);
-  const auto& [base, h, p, basePositions] = b;
-  for (const auto& part : test::partitionsOf(base)) {
-    INFO(part.name);
-    const PatchLayout layout = test::layoutOf(h, part);
-    for (const WaveletFilter f : {WaveletFilter::kButterfly, WaveletFilter::kLinear}) {
-      const std::vector<Vec3> d = analyzePatches(h, layout, p, {f});
-      const std::vector<Vec3> back = synthesizePatches(h, layout, basePositions, d, {f});
-      REQUIRE(back.size() == p.size());
-      double worst = 0;
-      for (size_t v = 0; v < p.size(); ++v) worst = std::max(worst, (back[v] - p[v]).norm());
-      CHECK(worst < 1e-12);
-    }
+// The base faces of which every face at their vertices lies in their patch.
+size_t settledFaces(const TriMesh& base, const std::vector<uint32_t>& patchOfBaseFace) {
+  std::vector<std::vector<uint32_t>> patchesAt(base.positions.size());
+  for (uint32_t f = 0; f < base.triangles.size(); ++f)
+    for (const uint32_t v : base.triangles[f]) patchesAt[v].push_back(patchOfBaseFace[f]);
+  size_t settled = 0;
+  for (uint32_t f = 0; f < base.triangles.size(); ++f) {
+    bool alone = true;
+    for (const uint32_t v : base.triangles[f])
+      for (const uint32_t q : patchesAt[v]) alone &= q == patchOfBaseFace[f];
+    settled += alone;
   }
+  return settled;
 }
 
-TEST_CASE("patches with settled faces: the reference where seams and corrections read it", "[patch]") {
-  // Synthesis computes the reference surface only in a band around the patch borders;
-  // a read outside it would be NaN. On 80 base faces in two halves, faces near the poles
-  // are settled (every face at their vertices in their patch), unlike on the icosahedron.
-  const test::Bumpy b = test::bumpy(4, 1);
-  const auto& [base, h, p, basePositions] = b;
-  const test::NamedPartition part = test::partitionsOf(base)[0];
-  REQUIRE(part.name == "halves");
-  std::vector<uint32_t> patchesAt(base.positions.size(), 0);  // bit per patch
-  for (uint32_t f = 0; f < base.triangles.size(); ++f)
-    for (const uint32_t v : base.triangles[f]) patchesAt[v] |= 1u << part.patchOfBaseFace[f];
-  size_t settled = 0;
-  for (const Triangle& t : base.triangles)
-    settled += patchesAt[t[0]] != 3 && patchesAt[t[1]] != 3 && patchesAt[t[2]] != 3;
-  REQUIRE(settled > 0);
-  REQUIRE(settled < base.triangles.size());
-  const PatchLayout layout = test::layoutOf(h, part);
-  for (const WaveletFilter f : {WaveletFilter::kButterfly, WaveletFilter::kLinear}) {
-    const std::vector<Vec3> d = analyzePatches(h, layout, p, {f});
-    const std::vector<Vec3> back = synthesizePatches(h, layout, basePositions, d, {f});
-    REQUIRE(back.size() == p.size());
-    double worst = 0;
-    for (size_t v = 0; v < p.size(); ++v) worst = std::max(worst, (back[v] - p[v]).norm());
-    CHECK(worst < 1e-12);  // also false for NaN
-    // Details alone, as a decoder gets them: every vertex finite.
-    const std::vector<Vec3> random = synthesizePatches(h, layout, basePositions, test::randomDetails(d.size(), 3), {f});
-    size_t finite = 0;
-    for (const Vec3& x : random) finite += x.allFinite();
-    CHECK(finite == random.size());
+TEST_CASE("patch analysis and synthesis invert each other", "[patch]") {
+  // Also over 80 base faces (the icosahedron quadrisected once): there 36 of the 80 faces of the
+  // half-sphere patches are settled, predicted at once by their patch's rule, beside the
+  // faces near the borders, where synthesis computes the reference only in a band (NaN
+  // elsewhere); on the icosahedron's halves 2 of 20 are.
+  const TriMesh fine = test::bumpy(1, 1).base;
+  CHECK(settledFaces(fine, test::partitionsOf(fine)[0].patchOfBaseFace) > 20);
+  for (const int baseSplits : {0, 1}) {
+    const test::Bumpy b = test::bumpy(3, baseSplits);
+    const auto& [base, h, p, basePositions] = b;
+    for (const auto& part : test::partitionsOf(base)) {
+      INFO(part.name << ", base faces " << base.triangles.size());
+      const PatchLayout layout = test::layoutOf(h, part);
+      for (const WaveletFilter f : {WaveletFilter::kButterfly, WaveletFilter::kLinear}) {
+        const std::vector<Vec3> d = analyzePatches(h, layout, p, {f});
+        const std::vector<Vec3> back = synthesizePatches(h, layout, basePositions, d, {f});
+        REQUIRE(back.size() == p.size());
+        double worst = 0;
+        for (size_t v = 0; v < p.size(); ++v) worst = std::max(worst, (back[v] - p[v]).norm());
+        CHECK(worst < 1e-12);  // also false for NaN
+        // Other details, as a decoder may get them: every vertex finite.
+        const auto other = synthesizePatches(h, layout, basePositions, test::randomDetails(d.size(), 3), {f});
+        CHECK(std::all_of(other.begin(), other.end(), [](const Vec3& x) { return x.allFinite(); }));
+      }
+    }
   }
 }
 
