@@ -25,6 +25,9 @@ namespace {
 
 using Quadric = Eigen::Matrix4d;
 
+// The bounded decimation's bound grows by this factor whenever no collapse is left within it.
+constexpr double kBoundGrowth = 1.5;
+
 // 4 sqrt(3) area / sum of squared edge lengths: 1 for equilateral, 0 for degenerate.
 double shapeQuality(const Vec3& a, const Vec3& b, const Vec3& c) {
   const double l = (b - a).squaredNorm() + (c - b).squaredNorm() + (a - c).squaredNorm();
@@ -44,8 +47,12 @@ double evaluate(const Quadric& q, const Vec3& p) {
 
 class Decimator {
  public:
-  Decimator(const TriMesh& mesh, const CreaseChains& creases, bool parametrize)
-      : faces_(mesh.triangles), param_(mesh.positions.size()), parametrize_(parametrize) {
+  Decimator(const TriMesh& mesh, const CreaseChains& creases, bool parametrize, double errorBound)
+      : faces_(mesh.triangles),
+        param_(mesh.positions.size()),
+        parametrize_(parametrize),
+        bounded_(parametrize && errorBound > 0),
+        bound2_(errorBound * errorBound) {
     const Box3 box = boundingBox(mesh.positions);
     const double scale = box.diagonal() > 0 ? 1.0 / box.diagonal() : 1.0;
     const Vec3 centre = 0.5 * (box.min + box.max);
@@ -113,39 +120,61 @@ class Decimator {
       while (next < targets.size() && aliveFaces_ <= targets[next]) atTarget(next++);
       return next == targets.size();
     };
-    using Entry = std::pair<double, std::pair<uint32_t, uint32_t>>;  // cost, (vertex, stamp)
-    std::priority_queue<Entry, std::vector<Entry>, std::greater<Entry>> heap;
-    for (uint32_t u = 0; u < pos_.size(); ++u) {
-      const Candidate c = best(u);
-      if (c.target != kNone) heap.push({c.cost, {u, stamp_[u]}});
-    }
+    Heap heap;
+    pushAll(&heap);
     const size_t startFaces = aliveFaces_, last = targets.empty() ? aliveFaces_ : targets.back();
     const double collapses = double(startFaces > last ? startFaces - last : 1);
-    while (!reached() && !heap.empty()) {
-      if (progress) progress(double(startFaces - aliveFaces_) / collapses);
-      const Entry top = heap.top();
-      heap.pop();
-      const uint32_t u = top.second.first;
-      if (vf_[u].empty() || top.second.second != stamp_[u]) continue;
-      // Neighbours of the target may have changed without u's stamp: re-check.
-      const Candidate c = best(u);
-      if (c.target == kNone) continue;
-      if (c.cost > top.first * (1 + 1e-9) + 1e-300) {
-        heap.push({c.cost, {u, ++stamp_[u]}});
-        continue;
+    for (;;) {
+      while (!reached() && !heap.empty()) {
+        if (progress) progress(double(startFaces - aliveFaces_) / collapses);
+        collapseTop(&heap);
       }
-      collapse(u, c.target);
-      // Everything whose ring changed: the target and its neighbours.
-      ring(c.target, &scratch_);
-      std::vector<uint32_t> touched = scratch_;
-      touched.push_back(c.target);
-      for (uint32_t w : touched) {
-        ++stamp_[w];
-        const Candidate cw = best(w);
-        if (cw.target != kNone) heap.push({cw.cost, {w, stamp_[w]}});
-      }
+      // Bounded error: collapses that would move an input point farther than the bound
+      // from the base were refused; with none left, the bound grows and the rest are
+      // judged again, so the base misses no part of the input by much more than it must.
+      if (reached() || !bounded_) break;
+      bound2_ *= kBoundGrowth * kBoundGrowth;
+      if (bound2_ > 1) bounded_ = false;  // beyond the diagonal: every collapse may go
+      pushAll(&heap);
     }
     while (next < targets.size()) atTarget(next++);  // as far as collapses went
+  }
+
+  using Entry = std::pair<double, std::pair<uint32_t, uint32_t>>;  // cost, (vertex, stamp)
+  using Heap = std::priority_queue<Entry, std::vector<Entry>, std::greater<Entry>>;
+
+  // Every vertex's best collapse, judged anew (stamped: entries made before are stale).
+  void pushAll(Heap* heap) {
+    for (uint32_t u = 0; u < pos_.size(); ++u) {
+      if (vf_[u].empty()) continue;
+      const Candidate c = best(u);
+      if (c.target != kNone) heap->push({c.cost, {u, ++stamp_[u]}});
+    }
+  }
+
+  // The cheapest collapse, if it still holds; then its neighbours' are judged again.
+  void collapseTop(Heap* heap) {
+    const Entry top = heap->top();
+    heap->pop();
+    const uint32_t u = top.second.first;
+    if (vf_[u].empty() || top.second.second != stamp_[u]) return;
+    // Neighbours of the target may have changed without u's stamp: re-check.
+    const Candidate c = best(u);
+    if (c.target == kNone) return;
+    if (c.cost > top.first * (1 + 1e-9) + 1e-300) {
+      heap->push({c.cost, {u, ++stamp_[u]}});
+      return;
+    }
+    collapse(u, c.target);
+    // Everything whose ring changed: the target and its neighbours.
+    ring(c.target, &scratch_);
+    std::vector<uint32_t> touched = scratch_;
+    touched.push_back(c.target);
+    for (uint32_t w : touched) {
+      ++stamp_[w];
+      const Candidate cw = best(w);
+      if (cw.target != kNone) heap->push({cw.cost, {w, stamp_[w]}});
+    }
   }
 
   BaseMesh result() const {
@@ -382,6 +411,8 @@ class Decimator {
       oldWorst = std::min(oldWorst, shapeQuality(p[0], p[1], p[2]));
     }
     if (worstQuality < kMinQuality && worstQuality < oldWorst) return -1;
+    // The fold repairs above go whatever they move.
+    if (bounded_ && !repairs && param_.collapseError(u, v, flat, faces_, pos_) > bound2_) return -1;
     const double error = evaluate(quadric_[u] + quadric_[v], pos_[v]);
     const double length2 = (pos_[u] - pos_[v]).squaredNorm();
     const double cost = (error + 1e-2 * length2) / std::max(worstQuality, 0.05);
@@ -475,24 +506,26 @@ class Decimator {
   std::vector<uint8_t> chainClosed_;
   Parametrization param_;
   bool parametrize_ = true;
+  bool bounded_ = false;  // collapses bounded by bound2_ (errorBound > 0, with the parametrization)
+  double bound2_ = 0;     // squared, in units of the diagonal (pos_)
 };
 
 }  // namespace
 
 BaseMesh decimate(const TriMesh& mesh, size_t targetFaces, const CreaseChains& creases, bool parametrize,
-                  const FractionSink& progress) {
-  return decimate(mesh, std::vector<size_t>{targetFaces}, creases, parametrize, progress)[0];
+                  const FractionSink& progress, double errorBound) {
+  return decimate(mesh, std::vector<size_t>{targetFaces}, creases, parametrize, progress, errorBound)[0];
 }
 
 std::vector<BaseMesh> decimate(const TriMesh& mesh, const std::vector<size_t>& targetFaces, const CreaseChains& creases,
-                               bool parametrize, const FractionSink& progress) {
+                               bool parametrize, const FractionSink& progress, double errorBound) {
   std::vector<size_t> order(targetFaces.size());
   for (size_t i = 0; i < order.size(); ++i) order[i] = i;
   std::stable_sort(order.begin(), order.end(), [&](size_t a, size_t b) { return targetFaces[a] > targetFaces[b]; });
   std::vector<size_t> decreasing;
   for (const size_t i : order) decreasing.push_back(targetFaces[i]);
   std::vector<BaseMesh> bases(targetFaces.size());
-  Decimator d(mesh, creases, parametrize);
+  Decimator d(mesh, creases, parametrize, errorBound);
   d.run(
       decreasing, [&](size_t i) { bases[order[i]] = d.result(); }, progress);
   return bases;

@@ -95,14 +95,37 @@ bool flatFanValid(const FlatRing& r, uint32_t v) {
   return true;
 }
 
-void Parametrization::collapse(uint32_t u, uint32_t v, const FlatRing& r, const std::vector<Triangle>& faces) {
-  if (pointsIn_.size() < faces.size()) pointsIn_.resize(faces.size());
+// The points of u's faces (and u) at their flattened places, each located in the new fan
+// around v.
+template <class Visit>
+void Parametrization::mapCollapse(uint32_t u, uint32_t v, const FlatRing& r, const std::vector<Triangle>& faces,
+                                  Visit&& visit) const {
   std::unordered_map<uint32_t, std::array<double, 2>> flatOf{{u, {0.0, 0.0}}};
   for (size_t i = 0; i < r.ring.size(); ++i) flatOf[r.ring[i]] = r.flat[i];
-  // The points to move, at their flattened places.
-  std::vector<uint32_t> moving{u};
-  std::vector<std::array<double, 2>> at{{0.0, 0.0}};
+  // The faces that stay, as they will be (u replaced by v).
+  std::vector<uint32_t> kept;
+  for (const uint32_t f : r.faces)
+    if (std::find(faces[f].begin(), faces[f].end(), v) == faces[f].end()) kept.push_back(f);
+  if (kept.empty()) return;
+  auto place = [&](uint32_t point, const std::array<double, 2>& at) {
+    uint32_t bestFace = kept[0];
+    std::array<double, 3> best{};
+    double bestScore = -1e300;
+    for (const uint32_t f : kept) {
+      const Triangle& t = faces[f];
+      const auto corner = [&](int c) { return flatOf[t[c] == u ? v : t[c]]; };
+      const std::array<double, 3> w = barycentric2(at, corner(0), corner(1), corner(2));
+      const double score = std::min({w[0], w[1], w[2]});
+      if (score > bestScore) bestScore = score, best = w, bestFace = f;
+    }
+    // Outside every face (a ring the fan does not quite cover): the nearest, clamped.
+    for (double& w : best) w = std::max(0.0, w);
+    const double sum = best[0] + best[1] + best[2];
+    visit(point, bestFace, std::array<double, 3>{best[0] / sum, best[1] / sum, best[2] / sum});
+  };
+  place(u, {0.0, 0.0});
   for (const uint32_t f : r.faces) {
+    if (f >= pointsIn_.size()) continue;
     const Triangle& t = faces[f];
     for (const uint32_t p : pointsIn_[f]) {
       const SurfacePoint& s = point_[p];
@@ -113,33 +136,35 @@ void Parametrization::collapse(uint32_t u, uint32_t v, const FlatRing& r, const 
         x[0] += w[c] * q[0];
         x[1] += w[c] * q[1];
       }
-      moving.push_back(p);
-      at.push_back(x);
+      place(p, x);
     }
-    pointsIn_[f].clear();
   }
-  // The faces that stay, as they will be (u replaced by v).
-  std::vector<uint32_t> kept;
-  for (const uint32_t f : r.faces)
-    if (std::find(faces[f].begin(), faces[f].end(), v) == faces[f].end()) kept.push_back(f);
-  if (kept.empty()) return;
-  for (size_t i = 0; i < moving.size(); ++i) {
-    uint32_t bestFace = kept[0];
-    std::array<double, 3> best{};
-    double bestScore = -1e300;
-    for (const uint32_t f : kept) {
-      const Triangle& t = faces[f];
-      const auto corner = [&](int c) { return flatOf[t[c] == u ? v : t[c]]; };
-      const std::array<double, 3> w = barycentric2(at[i], corner(0), corner(1), corner(2));
-      const double score = std::min({w[0], w[1], w[2]});
-      if (score > bestScore) bestScore = score, best = w, bestFace = f;
-    }
-    // Outside every face (a ring the fan does not quite cover): the nearest, clamped.
-    for (double& w : best) w = std::max(0.0, w);
-    const double sum = best[0] + best[1] + best[2];
-    point_[moving[i]] = {bestFace, {best[0] / sum, best[1] / sum}};
-    pointsIn_[bestFace].push_back(moving[i]);
+}
+
+void Parametrization::collapse(uint32_t u, uint32_t v, const FlatRing& r, const std::vector<Triangle>& faces) {
+  if (pointsIn_.size() < faces.size()) pointsIn_.resize(faces.size());
+  std::vector<std::pair<uint32_t, SurfacePoint>> placed;
+  mapCollapse(u, v, r, faces, [&](uint32_t p, uint32_t f, const std::array<double, 3>& w) {
+    placed.push_back({p, SurfacePoint{f, {w[0], w[1]}}});
+  });
+  if (placed.empty()) return;  // no face kept: the points stay where they were
+  for (const uint32_t f : r.faces) pointsIn_[f].clear();
+  for (const auto& [p, s] : placed) {
+    point_[p] = s;
+    pointsIn_[s.face].push_back(p);
   }
+}
+
+double Parametrization::collapseError(uint32_t u, uint32_t v, const FlatRing& r, const std::vector<Triangle>& faces,
+                                      const std::vector<Vec3>& positions) const {
+  double worst = 0;
+  mapCollapse(u, v, r, faces, [&](uint32_t p, uint32_t f, const std::array<double, 3>& w) {
+    const Triangle& t = faces[f];
+    Vec3 x = Vec3::Zero();
+    for (int c = 0; c < 3; ++c) x += w[c] * positions[t[c] == u ? v : t[c]];
+    worst = std::max(worst, (x - positions[p]).squaredNorm());
+  });
+  return worst;
 }
 
 namespace {

@@ -53,10 +53,21 @@ class Parametrization {
   // and u's own, into the faces around v that the collapse keeps.
   void collapse(uint32_t u, uint32_t v, const FlatRing& ring, const std::vector<Triangle>& faces);
 
+  // The largest squared distance, after that collapse, between a point that moves (u's
+  // own and those in u's faces) and its place on the new fan: what the base would miss of
+  // the input there (`positions`: every input vertex, the decimated mesh's among them).
+  double collapseError(uint32_t u, uint32_t v, const FlatRing& ring, const std::vector<Triangle>& faces,
+                       const std::vector<Vec3>& positions) const;
+
   // Input vertex i's place: a face of the decimated mesh (kNone while i is a vertex of it).
   const SurfacePoint& point(uint32_t i) const { return point_[i]; }
 
  private:
+  // Where collapsing u onto v puts each moving point: visit(point, kept face, barycentric).
+  template <class Visit>
+  void mapCollapse(uint32_t u, uint32_t v, const FlatRing& ring, const std::vector<Triangle>& faces,
+                   Visit&& visit) const;
+
   std::vector<SurfacePoint> point_;
   std::vector<std::vector<uint32_t>> pointsIn_;  // per face, the points placed in it
 };

@@ -201,7 +201,7 @@ StatusOr<SemiRegularMesh> remesh(const TriMesh& input, const RemeshOptions& opti
   rep.creaseChains = creases.chains.size();
   rep.creaseVertices = creases.creaseVertices;
   const std::vector<remeshing::BaseMesh> bases =
-      remeshing::decimate(mesh, targets, creases, options.parametrize, progress.fractions());
+      remeshing::decimate(mesh, targets, creases, options.parametrize, progress.fractions(), options.baseErrorBound);
   const double decimateSeconds = secondsSince(t0);
 
   std::optional<SemiRegularMesh> best;

@@ -79,14 +79,17 @@ struct BaseMesh {
 // a crease vertex only moves along its chain, so every chain stays a path of base edges.
 // With `parametrize`, collapses keep the parametrization unfolded and the base records
 // every input vertex's place (BaseMesh::param). `progress`: the share of the collapses
-// down to the (smallest) target made.
+// down to the (smallest) target made. `errorBound` > 0 (with `parametrize`): a collapse
+// may move no input point farther than the bound (a share of the bounding box diagonal)
+// from its place on the base, the bound growing by kBoundGrowth while nothing collapses
+// (RemeshOptions::baseErrorBound).
 BaseMesh decimate(const TriMesh& mesh, size_t targetFaces, const CreaseChains& creases = {}, bool parametrize = true,
-                  const FractionSink& progress = {});
+                  const FractionSink& progress = {}, double errorBound = 0);
 // One decimation passing several targets (any order): the base at each, as decimate()
 // to that target alone gives it, in the order of `targetFaces`.
 std::vector<BaseMesh> decimate(const TriMesh& mesh, const std::vector<size_t>& targetFaces,
                                const CreaseChains& creases = {}, bool parametrize = true,
-                               const FractionSink& progress = {});
+                               const FractionSink& progress = {}, double errorBound = 0);
 
 // Vertex normals (vertexNormals()) averaged `iterations` times over each vertex's faces:
 // the orientation the remesher keeps. A few folded triangles of a scan then no longer

@@ -162,6 +162,10 @@ void addRemeshSizeOptions(CLI::App* app, RemeshOptions* o, const std::string& le
       ->check(CLI::Range(0.0, 180.0));
   app->add_flag("!--no-parametrization", o->parametrize,
                 "Pierce without the parametrization built while decimating (for comparisons)");
+  app->add_option("--base-error-bound", o->baseErrorBound,
+                  "Experimental, for coarse bases: decimate by bounded error from this share of the diagonal "
+                  "(e.g. 5e-4; 0: quadric order, the default)")
+      ->check(CLI::Range(0.0, 1.0));
   app->add_option("--max-vertex-ratio", o->maxVertexRatio,
                   "At most this many remesh vertices per input vertex when sizing by PSNR (default 8)")
       ->check(CLI::Range(0.1, 64.0));

@@ -99,3 +99,46 @@ TEST_CASE("parametrization: a flattened one-ring turns once, and a fold is refus
   for (uint32_t v = 1; v <= 6; ++v) someFold |= !remeshing::flatFanValid(bent, v);
   CHECK(someFold);
 }
+
+namespace {
+
+// The farthest input vertex from its place on the base (what the base misses of it).
+double worstMiss(const TriMesh& input, const BaseMesh& base) {
+  std::vector<Vec3> basePositions;
+  for (const uint32_t v : base.inputVertex) basePositions.push_back(input.positions[v]);
+  double worst = 0;
+  for (uint32_t i = 0; i < input.positions.size(); ++i) {
+    const remeshing::SurfacePoint& s = base.param[i];
+    worst = std::max(worst, (s.on(basePositions, base.faces[s.face]) - input.positions[i]).norm());
+  }
+  return worst;
+}
+
+// A sphere with thin spikes, the extremities a coarse base must not lose.
+TriMesh spikySphere() {
+  TriMesh m = test::uvSphere(24, 48);
+  for (uint32_t i = 37; i < m.positions.size(); i += 97) m.positions[i] *= 1.5;
+  return test::shuffled(m, 5);
+}
+
+}  // namespace
+
+TEST_CASE("bounded decimation: no input point farther from the base than quadric order leaves it",
+          "[remesh][parametrization]") {
+  const TriMesh input = spikySphere();
+  const double diagonal = boundingBox(input.positions).diagonal();
+  // 12 spikes: bases of 120 and 240 faces have room for their tips (at 40 neither order
+  // keeps them all, and both miss about 15 % of the diagonal).
+  for (const size_t target : {size_t(120), size_t(240)}) {
+    const BaseMesh quadric = remeshing::decimate(input, target);
+    const BaseMesh bounded = remeshing::decimate(input, target, {}, true, {}, 1e-3);
+    CAPTURE(target, quadric.faces.size(), bounded.faces.size(), worstMiss(input, quadric) / diagonal,
+            worstMiss(input, bounded) / diagonal);
+    CHECK(bounded.faces.size() <= target + 2);
+    CHECK(worstMiss(input, bounded) < 0.8 * worstMiss(input, quadric));
+    CHECK(worstRoundTrip(input, bounded) <= 1e-6 * diagonal);  // still a parametrization
+  }
+  // Without the parametrization there is nothing to bound by: quadric order.
+  const BaseMesh plain = remeshing::decimate(input, 40, {}, false, {}, 1e-3);
+  CHECK(plain.faces == remeshing::decimate(input, 40, {}, false).faces);
+}

@@ -286,3 +286,21 @@ TEST_CASE("remesh: a crease chain between two boundary vertices, whose side fold
     for (const auto& e : sr->creaseEdges) CHECK(uses[std::minmax(e[0], e[1])] == 2);
   }
 }
+
+TEST_CASE("remesh: a coarse base by bounded error keeps thin extremities") {
+  // A sphere with 12 spikes on 120 base faces: quadric order loses spikes from the base
+  // and piercing cannot grow them back; the bounded base keeps their tips.
+  TriMesh spiky = test::uvSphere(24, 48);
+  for (uint32_t i = 37; i < spiky.positions.size(); i += 97) spiky.positions[i] *= 1.5;
+  RemeshOptions o;
+  o.levels = 3;
+  o.baseFaces = 120;
+  o.creaseAngleDegrees = 0;
+  RemeshReport quadric, bounded;
+  REQUIRE(remesh(spiky, o, &quadric).ok());
+  o.baseErrorBound = 1e-3;
+  REQUIRE(remesh(spiky, o, &bounded).ok());
+  CAPTURE(quadric.distance.psnr, bounded.distance.psnr, quadric.distance.hausdorff, bounded.distance.hausdorff);
+  CHECK(bounded.distance.hausdorff < 0.5 * quadric.distance.hausdorff);
+  CHECK(bounded.distance.psnr > quadric.distance.psnr + 3);
+}

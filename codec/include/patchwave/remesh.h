@@ -86,6 +86,14 @@ struct RemeshOptions {
   // normal crossing is taken only on the sheet its parameter says, and where none is,
   // the input point with the odd vertex's parameter.
   bool parametrize = true;
+  // > 0: the base is decimated by bounded error instead of quadric order alone: no
+  // collapse moves an input point (through the parametrization) farther than this share
+  // of the diagonal from the base, the bound growing by half whenever nothing is left
+  // within it. An experiment for coarse bases, off by default. On 240 base faces, 5
+  // levels, creases off, 5e-4: the horse 60.2 -> 82.8 dB (its hooves kept), venus 84.8
+  // -> 84.6, the bunny 83.2 -> 66.4 (an ear lost; 79.9 at 1e-3). The base takes about
+  // twice as long.
+  double baseErrorBound = 0;
   size_t maxFaces = size_t(1) << 22;  // ~2M vertices: the remesher's memory and time bound
   unsigned threads = 0;               // for measuring (surface metric)
   bool measure = true;                // fill RemeshReport's error, share, flips
