@@ -61,6 +61,21 @@ bool reduce(double x, int64_t* k, double* r) {
   return true;
 }
 
+// cos(k pi/2 + r) for |r| <= pi/4, k taken mod 4 (two's complement: k & 3 is that for
+// negative k too).
+double cosOfQuadrant(int64_t k, double r) {
+  switch (k & 3) {
+    case 0:
+      return cosSmall(r);
+    case 1:
+      return -sinSmall(r);
+    case 2:
+      return -cosSmall(r);
+    default:
+      return sinSmall(r);
+  }
+}
+
 }  // namespace
 
 double cosTwoPiFraction(int64_t numerator, int64_t denominator) {
@@ -89,32 +104,14 @@ double cosine(double x) {
   int64_t k = 0;
   double r = 0;
   if (!reduce(x, &k, &r)) return std::numeric_limits<double>::quiet_NaN();
-  switch (k & 3) {  // two's complement: k & 3 is k mod 4 for negative k too
-    case 0:
-      return cosSmall(r);
-    case 1:
-      return -sinSmall(r);
-    case 2:
-      return -cosSmall(r);
-    default:
-      return sinSmall(r);
-  }
+  return cosOfQuadrant(k, r);
 }
 
 double sine(double x) {
   int64_t k = 0;
   double r = 0;
   if (!reduce(x, &k, &r)) return std::numeric_limits<double>::quiet_NaN();
-  switch (k & 3) {
-    case 0:
-      return sinSmall(r);
-    case 1:
-      return cosSmall(r);
-    case 2:
-      return -sinSmall(r);
-    default:
-      return -cosSmall(r);
-  }
+  return cosOfQuadrant(k + 3, r);  // sin x = cos(x - pi/2)
 }
 
 }  // namespace patchwave

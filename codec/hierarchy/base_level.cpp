@@ -80,7 +80,7 @@ Status Hierarchy::buildBase(uint32_t vertexCount, const std::vector<Triangle>& f
   // Start corners; a boundary vertex starts where its outgoing boundary half-edge is.
   out->startCorner.assign(vertexCount, kNone);
   std::vector<uint32_t> incident(vertexCount, 0);
-  for (uint32_t c = 0; c < faceCount * 3; ++c) {
+  for (uint32_t c = 0; c < corners; ++c) {
     const uint32_t v = faces[c / 3][c % 3];
     ++incident[v];
     if (out->startCorner[v] == kNone || mate[c] == kNone) {

@@ -11,7 +11,7 @@ namespace {
 void innerPoints(const Hierarchy& h, int j, uint32_t e, uint32_t from, int target, std::vector<uint32_t>* out) {
   if (j >= target) return;
   uint32_t child[4] = {kNone, kNone, kNone, kNone};
-  if (j + 1 < target) h.edgeChildren(j, e, child);  // none above a faces-only level
+  if (j + 1 < target) h.edgeChildren(j, e, child);  // at the last level only the odd vertex is asked
   const bool forward = h.edge(j, e).vertex[0] == from;
   const uint32_t m = h.oddVertex(j, e);
   innerPoints(h, j + 1, forward ? child[0] : child[1], from, target, out);

@@ -96,27 +96,39 @@ bool flatFanValid(const FlatRing& r, uint32_t v) {
 }
 
 // The points of u's faces (and u) at their flattened places, each located in the new fan
-// around v.
+// around v. Each face's flattened corners are looked up once, not once a point.
 template <class Visit>
 void Parametrization::mapCollapse(uint32_t u, uint32_t v, const FlatRing& r, const std::vector<Triangle>& faces,
                                   Visit&& visit) const {
-  std::unordered_map<uint32_t, std::array<double, 2>> flatOf{{u, {0.0, 0.0}}};
-  for (size_t i = 0; i < r.ring.size(); ++i) flatOf[r.ring[i]] = r.flat[i];
+  using Flat = std::array<double, 2>;
+  auto flatOf = [&](uint32_t x) {
+    if (x == u) return Flat{0.0, 0.0};
+    const size_t i = size_t(std::find(r.ring.begin(), r.ring.end(), x) - r.ring.begin());
+    return i < r.flat.size() ? r.flat[i] : Flat{0.0, 0.0};
+  };
+  auto cornersOf = [&](const Triangle& t, bool moved) {
+    std::array<Flat, 3> c;
+    for (int k = 0; k < 3; ++k) c[k] = flatOf(moved && t[k] == u ? v : t[k]);
+    return c;
+  };
   // The faces that stay, as they will be (u replaced by v).
   std::vector<uint32_t> kept;
+  std::vector<std::array<Flat, 3>> keptCorners;
   for (const uint32_t f : r.faces)
-    if (std::find(faces[f].begin(), faces[f].end(), v) == faces[f].end()) kept.push_back(f);
+    if (std::find(faces[f].begin(), faces[f].end(), v) == faces[f].end()) {
+      kept.push_back(f);
+      keptCorners.push_back(cornersOf(faces[f], true));
+    }
   if (kept.empty()) return;
-  auto place = [&](uint32_t point, const std::array<double, 2>& at) {
+  auto place = [&](uint32_t point, const Flat& at) {
     uint32_t bestFace = kept[0];
     std::array<double, 3> best{};
     double bestScore = -1e300;
-    for (const uint32_t f : kept) {
-      const Triangle& t = faces[f];
-      const auto corner = [&](int c) { return flatOf[t[c] == u ? v : t[c]]; };
-      const std::array<double, 3> w = barycentric2(at, corner(0), corner(1), corner(2));
+    for (size_t i = 0; i < kept.size(); ++i) {
+      const std::array<Flat, 3>& c = keptCorners[i];
+      const std::array<double, 3> w = barycentric2(at, c[0], c[1], c[2]);
       const double score = std::min({w[0], w[1], w[2]});
-      if (score > bestScore) bestScore = score, best = w, bestFace = f;
+      if (score > bestScore) bestScore = score, best = w, bestFace = kept[i];
     }
     // Outside every face (a ring the fan does not quite cover): the nearest, clamped.
     for (double& w : best) w = std::max(0.0, w);
@@ -125,16 +137,15 @@ void Parametrization::mapCollapse(uint32_t u, uint32_t v, const FlatRing& r, con
   };
   place(u, {0.0, 0.0});
   for (const uint32_t f : r.faces) {
-    if (f >= pointsIn_.size()) continue;
-    const Triangle& t = faces[f];
+    if (f >= pointsIn_.size() || pointsIn_[f].empty()) continue;
+    const std::array<Flat, 3> c = cornersOf(faces[f], false);
     for (const uint32_t p : pointsIn_[f]) {
       const SurfacePoint& s = point_[p];
       const double w[3] = {s.b[0], s.b[1], 1 - s.b[0] - s.b[1]};
-      std::array<double, 2> x{0, 0};
-      for (int c = 0; c < 3; ++c) {
-        const std::array<double, 2>& q = flatOf[t[c]];
-        x[0] += w[c] * q[0];
-        x[1] += w[c] * q[1];
+      Flat x{0, 0};
+      for (int k = 0; k < 3; ++k) {
+        x[0] += w[k] * c[k][0];
+        x[1] += w[k] * c[k][1];
       }
       place(p, x);
     }
