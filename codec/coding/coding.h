@@ -128,18 +128,19 @@ class ZerotreeView;
 
 // The trees one stream codes, numbered locally (node 0 .. size()-1), so that a stream's
 // coder holds state for its own coefficients only. Node i is coefficient coefficient[i]
-// (of level level[i]); its children are child[childStart[i] .. childStart[i+1]), in the
-// edge tree's order restricted to the stream. A node of level j < L-1 always has
-// children (every stream's trees reach the finest details). Roots come first.
+// (of level level[i]); its children are nodes firstChild[i] .. firstChild[i+1]-1, in the
+// edge tree's order restricted to the stream: numbered breadth-first, the roots first,
+// so siblings are neighbours in every per-node array (the walk reads their significance
+// for its contexts). A node of level j < L-1 always has children (every stream's trees
+// reach the finest details).
 struct CoefficientTree {
   int levels = 0;                     // L of the hierarchy
   uint32_t coefficientCount = 0;      // V_L - V_0 of the hierarchy
   std::vector<uint32_t> coefficient;  // local -> global coefficient index
   std::vector<uint8_t> level;
   std::vector<uint32_t> parent;      // local; kNone for a root
-  std::vector<uint32_t> childStart;  // size() + 1 entries
-  std::vector<uint32_t> child;
-  uint32_t rootCount = 0;  // nodes 0 .. rootCount-1 are the roots
+  std::vector<uint32_t> firstChild;  // size() + 1 entries, non-decreasing
+  uint32_t rootCount = 0;            // nodes 0 .. rootCount-1 are the roots
   // Global -> local (kNone outside), kept only when asked for (whole-hierarchy trees).
   std::vector<uint32_t> localOf;
 

@@ -16,7 +16,7 @@ Status initState(const CoefficientTree* tree, State* s) {
   const int L = tree->levels;
   if (L > kMaxLevels) return InvalidArgument(str("zerotree: more than ", kMaxLevels, " levels"));
   const uint32_t nodes = tree->size();
-  if (tree->level.size() != nodes || tree->parent.size() != nodes || tree->childStart.size() != size_t(nodes) + 1 ||
+  if (tree->level.size() != nodes || tree->parent.size() != nodes || tree->firstChild.size() != size_t(nodes) + 1 ||
       tree->rootCount > nodes)
     return InvalidArgument("zerotree: inconsistent tree");
   uint32_t setsA = 0, setsB = 0;
@@ -127,7 +127,7 @@ StatusOr<CoefficientTree> buildCoefficientTree(const Hierarchy& h, const std::ve
     t.parent.push_back(kNone);
   }
   t.rootCount = uint32_t(roots.size());
-  t.childStart.push_back(0);
+  t.firstChild.push_back(t.rootCount);
   for (uint32_t i = 0; i < t.coefficient.size(); ++i) {
     const uint32_t k = t.coefficient[i];
     const int j = t.level[i];
@@ -142,12 +142,11 @@ StatusOr<CoefficientTree> buildCoefficientTree(const Hierarchy& h, const std::ve
         t.coefficient.push_back(x);
         t.level.push_back(uint8_t(j + 1));
         t.parent.push_back(i);
-        t.child.push_back(uint32_t(t.coefficient.size() - 1));
         ++kept;
       }
       if (kept == 0) return InvalidArgument(str("zerotree: coefficient ", k, " of level ", j, " keeps no children"));
     }
-    t.childStart.push_back(uint32_t(t.child.size()));
+    t.firstChild.push_back(uint32_t(t.coefficient.size()));
   }
   return t;
 }

@@ -32,8 +32,8 @@ inline int levelOf(const State& s, uint32_t k) { return s.tree->level[k]; }
 // Children of node k (of level j) as node indices; 0 on level L-1.
 inline int childrenOf(const State& s, uint32_t k, int /*j*/, uint32_t out[4]) {
   const CoefficientTree& t = *s.tree;
-  const uint32_t begin = t.childStart[k], end = t.childStart[k + 1];
-  for (uint32_t i = begin; i < end; ++i) out[i - begin] = t.child[i];
+  const uint32_t begin = t.firstChild[k], end = t.firstChild[k + 1];
+  for (uint32_t i = begin; i < end; ++i) out[i - begin] = i;
   return int(end - begin);
 }
 

@@ -264,15 +264,6 @@ OddStencil Hierarchy::stencil(int level, uint32_t e) const {
     const uint32_t g = otherFace(level, x, face);
     return g == kNone || (creases && L.crease[x]) ? kNone : oppositeVertex(level, x, g);
   };
-  if (creases) {
-    s.creaseA = L.creaseDegree[s.a] > 0;
-    s.creaseB = L.creaseDegree[s.b] > 0;
-    if (L.crease[e]) {
-      s.crease = true;
-      s.before = creaseOther(level, s.a, s.b);
-      s.after = creaseOther(level, s.b, s.a);
-    }
-  }
   // face[0] lists the edge as (a, b): its local edge k is (a,b), k+1 is (b,c), k+2 is (c,a).
   const uint32_t f0 = edge.face[0];
   const uint32_t k0 = localEdge(L.faceEdges[f0], e);
@@ -280,19 +271,84 @@ OddStencil Hierarchy::stencil(int level, uint32_t e) const {
   s.wing[0] = wingAcross(f0, prev3(k0));
   s.wing[1] = wingAcross(f0, next3(k0));
   const uint32_t f1 = edge.face[1];
-  if (f1 == kNone) {
-    s.boundary = true;
-    s.d = kNone;
-    s.before = boundaryPredecessor(level, s.a);
-    s.after = boundarySuccessor(level, s.b);
-    return s;
+  s.d = kNone;
+  if (f1 != kNone) {
+    // face[1] lists it as (b, a): local k is (b,a), k+1 is (a,d), k+2 is (d,b).
+    const uint32_t k1 = localEdge(L.faceEdges[f1], e);
+    s.d = L.faces[f1][prev3(k1)];
+    s.wing[2] = wingAcross(f1, next3(k1));
+    s.wing[3] = wingAcross(f1, prev3(k1));
   }
-  // face[1] lists it as (b, a): local k is (b,a), k+1 is (a,d), k+2 is (d,b).
-  const uint32_t k1 = localEdge(L.faceEdges[f1], e);
-  s.d = L.faces[f1][prev3(k1)];
-  s.wing[2] = wingAcross(f1, next3(k1));
-  s.wing[3] = wingAcross(f1, prev3(k1));
+  finishStencil(level, e, &s);
   return s;
+}
+
+void Hierarchy::levelStencils(int level, std::vector<OddStencil>* out) const {
+  const Level& L = levels_[level];
+  const uint32_t edgeCount = uint32_t(L.edges.size());
+  const uint32_t faceCount = uint32_t(L.faces.size());
+  // Per edge its local index in face[0] and face[1] (2 bits each), and per face corner
+  // the vertex across that corner's local edge (kNone on a boundary): wing across local
+  // edge l of face f is across[3f + l], and c, d are across the edge from the other side.
+  std::vector<uint8_t> local(edgeCount, 0);
+  std::vector<uint32_t> across(size_t(faceCount) * 3, kNone);
+  for (uint32_t f = 0; f < faceCount; ++f)
+    for (uint32_t l = 0; l < 3; ++l) {
+      const uint32_t x = L.faceEdges[f][l];
+      local[x] |= uint8_t(l << (L.edges[x].face[0] == f ? 0 : 2));
+    }
+  for (uint32_t x = 0; x < edgeCount; ++x) {
+    const Edge& edge = L.edges[x];
+    if (edge.face[1] == kNone) continue;
+    const uint32_t l0 = local[x] & 3, l1 = local[x] >> 2;
+    across[size_t(edge.face[0]) * 3 + l0] = L.faces[edge.face[1]][prev3(l1)];
+    across[size_t(edge.face[1]) * 3 + l1] = L.faces[edge.face[0]][prev3(l0)];
+  }
+  const bool creases = !L.crease.empty();
+  auto wing = [&](uint32_t f, uint32_t l) {
+    return creases && L.crease[L.faceEdges[f][l]] ? kNone : across[size_t(f) * 3 + l];
+  };
+  out->resize(edgeCount);
+  for (uint32_t e = 0; e < edgeCount; ++e) {
+    const Edge& edge = L.edges[e];
+    OddStencil& s = (*out)[e];
+    s = OddStencil{};
+    s.a = edge.vertex[0];
+    s.b = edge.vertex[1];
+    const uint32_t f0 = edge.face[0], k0 = local[e] & 3;
+    s.c = L.faces[f0][prev3(k0)];
+    s.wing[0] = wing(f0, prev3(k0));
+    s.wing[1] = wing(f0, next3(k0));
+    const uint32_t f1 = edge.face[1];
+    if (f1 != kNone) {
+      const uint32_t k1 = local[e] >> 2;
+      s.d = across[size_t(f0) * 3 + k0];
+      s.wing[2] = wing(f1, next3(k1));
+      s.wing[3] = wing(f1, prev3(k1));
+    } else {
+      s.d = kNone;
+      s.wing[2] = s.wing[3] = kNone;
+    }
+    if (creases || f1 == kNone) finishStencil(level, e, &s);
+  }
+}
+
+void Hierarchy::finishStencil(int level, uint32_t e, OddStencil* s) const {
+  const Level& L = levels_[level];
+  if (!L.crease.empty()) {
+    s->creaseA = L.creaseDegree[s->a] > 0;
+    s->creaseB = L.creaseDegree[s->b] > 0;
+    if (L.crease[e]) {
+      s->crease = true;
+      s->before = creaseOther(level, s->a, s->b);
+      s->after = creaseOther(level, s->b, s->a);
+    }
+  }
+  if (L.edges[e].face[1] == kNone) {
+    s->boundary = true;
+    s->before = boundaryPredecessor(level, s->a);
+    s->after = boundarySuccessor(level, s->b);
+  }
 }
 
 int Hierarchy::edgeChildren(int level, uint32_t e, uint32_t out[4]) const {

@@ -88,6 +88,11 @@ class Hierarchy {
 
   // Predictor neighbourhood of the odd vertex of edge e of level j.
   OddStencil stencil(int level, uint32_t e) const;
+  // stencil(level, e) of every edge of a level, in edge order (out resized to
+  // edgeCount(level)). It finds each face's neighbours once for all its edges, where
+  // stencil() walks to them from every edge: synthesis needs every stencil of a level,
+  // and that walk was a tenth of a full decode.
+  void levelStencils(int level, std::vector<OddStencil>* out) const;
 
   // Sharp creases: `baseEdge` holds a flag per base edge (edgeCount(0) entries). Both
   // halves of a crease edge are crease edges of the next level, so creases follow their
@@ -139,6 +144,8 @@ class Hierarchy {
   static void refine(Level& coarse, Level* fine);  // also fills coarse.childEdges
   static void refineFaces(const Level& coarse, Level* fine);
   uint32_t boundaryPredecessor(int level, uint32_t v) const;
+  // The crease and boundary parts of stencil s of edge e (a, b, d and the wings set).
+  void finishStencil(int level, uint32_t e, OddStencil* s) const;
   // The chain neighbour of crease vertex v other than w (kNone at a corner).
   uint32_t creaseOther(int level, uint32_t v, uint32_t w) const;
   static void linkCreases(Level* level);

@@ -148,20 +148,22 @@ ReferenceBand referenceBand(const Hierarchy& h, const PatchLayout& layout, int d
 // sum is exactly the global prediction, so only the rules' difference applied to the
 // details' displacement is left to code, not the rules' difference applied to the shape
 // (the sideways pull of a one-sided stencil). Seam frames come from the reference too.
+// `stencils` is a buffer the level's stencils go into (levelStencils).
 template <class Visit>
 void forEachOdd(const Hierarchy& h, const PatchLayout& layout, int j, const Vec3* p, Vec3* reference,
                 const ReferenceBand& band, const std::vector<WaveletFilter>& filters, PredictionScratch& scratch,
-                Visit&& visit) {
+                std::vector<OddStencil>& stencils, Visit&& visit) {
   const uint32_t offset = uint32_t(detailOffset(h, j));
   const std::vector<SeamSegment>& segments = layout.seamSegments(j);
   const bool single = layout.patchCount() == 1;
   const uint32_t oddBase = h.vertexCount(j);
   size_t next = 0;
   scratch.cacheBaseRings(h, j);
+  h.levelStencils(j, &stencils);
   for (uint32_t e = 0; e < h.edgeCount(j); ++e) {
     const uint32_t k = offset + e;
     const uint32_t owner = layout.owner(k);
-    OddStencil s = h.stencil(j, e);
+    OddStencil s = stencils[e];
     if (single) {
       visit(e, k, predictFromStencil(h, j, s, p, filterOf(filters, 0), scratch, nullptr), LazyFrame(s, p));
       continue;
@@ -236,8 +238,9 @@ std::vector<Vec3> analyzePatches(const Hierarchy& h, const PatchLayout& layout, 
   const Vec3* p = positions.data();
   std::vector<Vec3> reference = referenceStart(h, layout, positions, L);
   const ReferenceBand band = referenceBand(h, layout, L, scratch);
+  std::vector<OddStencil> stencils;
   for (int j = 0; j < L; ++j)
-    forEachOdd(h, layout, j, p, reference.data(), band, filters, scratch,
+    forEachOdd(h, layout, j, p, reference.data(), band, filters, scratch, stencils,
                [&](uint32_t e, uint32_t k, const Vec3& predicted, const LazyFrame& frame) {
                  details[k] = toFrame(frame(), p[h.oddVertex(j, e)] - predicted);
                });
@@ -266,10 +269,11 @@ std::vector<Vec3> synthesizePatches(const Hierarchy& h, const PatchLayout& layou
     uint32_t vertex, k;
   };
   std::vector<Pending> pending;
+  std::vector<OddStencil> stencils;
   for (int j = 0; j < depth; ++j) {
     pending.clear();
     pending.reserve(h.edgeCount(j));
-    forEachOdd(h, layout, j, p, reference.data(), band, filters, scratch,
+    forEachOdd(h, layout, j, p, reference.data(), band, filters, scratch, stencils,
                [&](uint32_t e, uint32_t k, const Vec3& predicted, const LazyFrame& frame) {
                  const uint32_t v = h.oddVertex(j, e);
                  p[v] = predicted;

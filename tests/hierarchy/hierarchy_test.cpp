@@ -197,6 +197,41 @@ TEST_CASE("Butterfly stencil reproduces a plane exactly", "[hierarchy]") {
   CHECK(boundary > 20);
 }
 
+TEST_CASE("levelStencils gives every edge's stencil, with boundaries and creases", "[hierarchy]") {
+  auto same = [](const OddStencil& x, const OddStencil& y) {
+    return x.a == y.a && x.b == y.b && x.c == y.c && x.d == y.d && x.wing == y.wing && x.before == y.before &&
+           x.after == y.after && x.boundary == y.boundary && x.crease == y.crease && x.creaseA == y.creaseA &&
+           x.creaseB == y.creaseB;
+  };
+  // A cylinder has two boundary loops; the cube's edges are creases (every wing across
+  // one is kNone, every endpoint on one flagged).
+  Hierarchy open = buildOf(test::shuffled(test::cylinder(7, 4), 5), 3);
+  const TriMesh cube = test::shuffled(test::cube(), 2);
+  Hierarchy creased = buildOf(cube, 3);
+  std::vector<uint8_t> crease(creased.edgeCount(0), 0);
+  for (uint32_t e = 0; e < creased.edgeCount(0); ++e) {
+    const Edge& edge = creased.edge(0, e);
+    const Vec3 d = cube.positions[edge.vertex[1]] - cube.positions[edge.vertex[0]];
+    crease[e] = (d.array().abs() > 0).count() == 1;
+  }
+  REQUIRE(creased.markCreases(crease).ok());
+  for (const Hierarchy* h : {&open, &creased}) {
+    size_t boundary = 0, creaseEdges = 0;
+    std::vector<OddStencil> all;
+    for (int j = 0; j < h->levels(); ++j) {
+      h->levelStencils(j, &all);
+      REQUIRE(all.size() == h->edgeCount(j));
+      for (uint32_t e = 0; e < h->edgeCount(j); ++e) {
+        INFO("level " << j << " edge " << e);
+        CHECK(same(all[e], h->stencil(j, e)));
+        boundary += all[e].boundary;
+        creaseEdges += all[e].crease;
+      }
+    }
+    CHECK(boundary + creaseEdges > 50);
+  }
+}
+
 TEST_CASE("PGC edge tree: 4 children inside, 3 on a boundary, one parent each", "[hierarchy]") {
   for (const TriMesh& base : {test::icosahedron(), test::grid(3)}) {
     const Hierarchy h = buildOf(base, 3);
