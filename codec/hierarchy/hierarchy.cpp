@@ -283,7 +283,7 @@ OddStencil Hierarchy::stencil(int level, uint32_t e) const {
   return s;
 }
 
-void Hierarchy::levelStencils(int level, std::vector<OddStencil>* out) const {
+void Hierarchy::levelStencils(int level, UninitializedVector<OddStencil>* out) const {
   const Level& L = levels_[level];
   const uint32_t edgeCount = uint32_t(L.edges.size());
   const uint32_t faceCount = uint32_t(L.faces.size());
@@ -308,13 +308,14 @@ void Hierarchy::levelStencils(int level, std::vector<OddStencil>* out) const {
   auto wing = [&](uint32_t f, uint32_t l) {
     return creases && L.crease[L.faceEdges[f][l]] ? kNone : across[size_t(f) * 3 + l];
   };
-  out->resize(edgeCount);
+  out->resize(edgeCount);  // every field written below
   for (uint32_t e = 0; e < edgeCount; ++e) {
     const Edge& edge = L.edges[e];
     OddStencil& s = (*out)[e];
-    s = OddStencil{};
     s.a = edge.vertex[0];
     s.b = edge.vertex[1];
+    s.before = s.after = kNone;
+    s.boundary = s.crease = s.creaseA = s.creaseB = false;
     const uint32_t f0 = edge.face[0], k0 = local[e] & 3;
     s.c = L.faces[f0][prev3(k0)];
     s.wing[0] = wing(f0, prev3(k0));

@@ -21,6 +21,7 @@
 #include <cstdint>
 #include <vector>
 
+#include "core/default_init.h"
 #include "patchwave/mesh.h"
 #include "patchwave/status.h"
 
@@ -92,7 +93,7 @@ class Hierarchy {
   // edgeCount(level)). It finds each face's neighbours once for all its edges, where
   // stencil() walks to them from every edge: synthesis needs every stencil of a level,
   // and that walk was a tenth of a full decode.
-  void levelStencils(int level, std::vector<OddStencil>* out) const;
+  void levelStencils(int level, UninitializedVector<OddStencil>* out) const;
 
   // Sharp creases: `baseEdge` holds a flag per base edge (edgeCount(0) entries). Both
   // halves of a crease edge are crease edges of the next level, so creases follow their

@@ -152,7 +152,7 @@ ReferenceBand referenceBand(const Hierarchy& h, const PatchLayout& layout, int d
 template <class Visit>
 void forEachOdd(const Hierarchy& h, const PatchLayout& layout, int j, const Vec3* p, Vec3* reference,
                 const ReferenceBand& band, const std::vector<WaveletFilter>& filters, PredictionScratch& scratch,
-                std::vector<OddStencil>& stencils, Visit&& visit) {
+                UninitializedVector<OddStencil>& stencils, Visit&& visit) {
   const uint32_t offset = uint32_t(detailOffset(h, j));
   const std::vector<SeamSegment>& segments = layout.seamSegments(j);
   const bool single = layout.patchCount() == 1;
@@ -165,13 +165,13 @@ void forEachOdd(const Hierarchy& h, const PatchLayout& layout, int j, const Vec3
     const uint32_t owner = layout.owner(k);
     OddStencil s = stencils[e];
     if (single) {
-      visit(e, k, predictFromStencil(h, j, s, p, filterOf(filters, 0), scratch, nullptr), LazyFrame(s, p));
+      visit(e, k, wavelet_detail::predictUnmasked(h, j, s, p, filterOf(filters, 0), scratch), LazyFrame(s, p));
       continue;
     }
     const bool seam = layout.isSeamStream(owner);
     const WaveletFilter filter = seam ? WaveletFilter::kButterfly : filterOf(filters, owner);
     if (j > 0 && !band.needed[k] && band.settled(h, j, e)) {
-      visit(e, k, predictFromStencil(h, j, s, p, filter, scratch, nullptr), LazyFrame(s, p));
+      visit(e, k, wavelet_detail::predictUnmasked(h, j, s, p, filter, scratch), LazyFrame(s, p));
       continue;
     }
     StencilRule globalRule, ownRule;
@@ -238,7 +238,7 @@ std::vector<Vec3> analyzePatches(const Hierarchy& h, const PatchLayout& layout, 
   const Vec3* p = positions.data();
   std::vector<Vec3> reference = referenceStart(h, layout, positions, L);
   const ReferenceBand band = referenceBand(h, layout, L, scratch);
-  std::vector<OddStencil> stencils;
+  UninitializedVector<OddStencil> stencils;
   for (int j = 0; j < L; ++j)
     forEachOdd(h, layout, j, p, reference.data(), band, filters, scratch, stencils,
                [&](uint32_t e, uint32_t k, const Vec3& predicted, const LazyFrame& frame) {
@@ -269,7 +269,7 @@ std::vector<Vec3> synthesizePatches(const Hierarchy& h, const PatchLayout& layou
     uint32_t vertex, k;
   };
   std::vector<Pending> pending;
-  std::vector<OddStencil> stencils;
+  UninitializedVector<OddStencil> stencils;
   for (int j = 0; j < depth; ++j) {
     pending.clear();
     pending.reserve(h.edgeCount(j));

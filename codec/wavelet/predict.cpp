@@ -79,14 +79,7 @@ Vec3 predictFromStencil(const Hierarchy& h, int level, const OddStencil& s, cons
       result = okA ? fromA : fromB;
       used = StencilRule::kExtraordinary;
     } else {
-      const Vec3& c = p[s.c];
-      const Vec3& d = p[s.d];
-      // A missing wing across (x, y) of triangle (x, y, z) is reflected: x + y - z.
-      const Vec3 w0 = s.wing[0] != kNone ? p[s.wing[0]] : Vec3(a + c - b);
-      const Vec3 w1 = s.wing[1] != kNone ? p[s.wing[1]] : Vec3(b + c - a);
-      const Vec3 w2 = s.wing[2] != kNone ? p[s.wing[2]] : Vec3(a + d - b);
-      const Vec3 w3 = s.wing[3] != kNone ? p[s.wing[3]] : Vec3(b + d - a);
-      result = 0.5 * (a + b) + 0.125 * (c + d) - 0.0625 * ((w0 + w1) + (w2 + w3));
+      result = eightPointRule(s, p);
       const bool complete = s.wing[0] != kNone && s.wing[1] != kNone && s.wing[2] != kNone && s.wing[3] != kNone;
       used = complete ? StencilRule::kRegular : StencilRule::kReflectedWings;
     }

@@ -110,9 +110,18 @@ struct Frame {
 };
 Frame localFrame(const Hierarchy& hierarchy, int level, uint32_t edge, const Vec3* positions);
 
-// (normal . v, tangent . v, bitangent . v), and back.
-Vec3 toFrame(const Frame& frame, const Vec3& v);
-Vec3 fromFrame(const Frame& frame, const Vec3& components);
+// (normal . v, tangent . v, bitangent . v), and back (in a fixed order: normal part, then
+// tangent, then bitangent). Inline: synthesis applies one a vertex.
+inline Vec3 toFrame(const Frame& f, const Vec3& v) {
+  return Vec3(f.normal.x() * v.x() + f.normal.y() * v.y() + f.normal.z() * v.z(),
+              f.tangent.x() * v.x() + f.tangent.y() * v.y() + f.tangent.z() * v.z(),
+              f.bitangent.x() * v.x() + f.bitangent.y() * v.y() + f.bitangent.z() * v.z());
+}
+inline Vec3 fromFrame(const Frame& f, const Vec3& c) {
+  return Vec3(f.normal.x() * c.x() + f.tangent.x() * c.y() + f.bitangent.x() * c.z(),
+              f.normal.y() * c.x() + f.tangent.y() * c.y() + f.bitangent.y() * c.z(),
+              f.normal.z() * c.x() + f.tangent.z() * c.y() + f.bitangent.z() * c.z());
+}
 
 // Coefficient index of the first detail of a level: vertexCount(level) - vertexCount(0).
 inline size_t detailOffset(const Hierarchy& h, int level) { return size_t(h.vertexCount(level)) - h.vertexCount(0); }

@@ -217,7 +217,7 @@ TEST_CASE("levelStencils gives every edge's stencil, with boundaries and creases
   REQUIRE(creased.markCreases(crease).ok());
   for (const Hierarchy* h : {&open, &creased}) {
     size_t boundary = 0, creaseEdges = 0;
-    std::vector<OddStencil> all;
+    UninitializedVector<OddStencil> all;
     for (int j = 0; j < h->levels(); ++j) {
       h->levelStencils(j, &all);
       REQUIRE(all.size() == h->edgeCount(j));
