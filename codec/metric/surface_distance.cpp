@@ -5,17 +5,16 @@
 // hint included), and the chunk sums are added in chunk order. Any thread count thus
 // performs the very same floating-point operations.
 #include <algorithm>
-#include <atomic>
 #include <chrono>
 #include <cmath>
 #include <functional>
 #include <optional>
 #include <string>
-#include <system_error>
 #include <thread>
 
 #include <Eigen/Geometry>
 
+#include "core/parallel.h"
 #include "metric/bvh.h"
 #include "patchwave/metric.h"
 
@@ -31,37 +30,6 @@ constexpr double kMaxSamples = 4e9;
 
 double secondsSince(std::chrono::steady_clock::time_point start) {
   return std::chrono::duration<double>(std::chrono::steady_clock::now() - start).count();
-}
-
-unsigned resolveThreads(unsigned requested) {
-  if (requested > 0) return requested;
-  return std::max(1u, std::thread::hardware_concurrency());
-}
-
-// Runs fn(chunk) for chunk in [0, chunkCount) on up to `threads` threads, the caller's
-// included. Threads the system refuses to start are simply not used. `done` (may be
-// empty) hears on the caller's thread how many chunks are done after each it ran.
-template <class Fn>
-void forEachChunk(size_t chunkCount, unsigned threads, const Fn& fn, const std::function<void(size_t)>& done = {}) {
-  std::atomic<size_t> next{0}, finished{0};
-  auto work = [&](bool caller) {
-    for (size_t chunk; (chunk = next.fetch_add(1, std::memory_order_relaxed)) < chunkCount;) {
-      fn(chunk);
-      const size_t count = finished.fetch_add(1, std::memory_order_relaxed) + 1;
-      if (caller && done) done(count);
-    }
-  };
-  std::vector<std::thread> helpers;
-  const size_t helperCount = std::min<size_t>(threads, chunkCount) - (chunkCount > 0 ? 1 : 0);
-  for (size_t i = 0; i < helperCount; ++i) {
-    try {
-      helpers.emplace_back(work, false);
-    } catch (const std::system_error&) {
-      break;
-    }
-  }
-  work(true);
-  for (std::thread& t : helpers) t.join();
 }
 
 // Checks what every query relies on: faces, indices in range, finite positions.

@@ -131,6 +131,12 @@ StatusOr<SemiRegularMesh> remeshOnce(const TriMesh& input, const TriMesh& mesh, 
   auto sr = remeshing::resample(mesh, base, levels, creases, rep, progress->fractions());
   if (!sr.ok()) return sr.status();
   for (const remeshing::CreaseSpan& c : base.creases) sr->creaseEdges.push_back({c.a, c.b});
+  if (options.fit) {
+    auto fit = remeshing::fitRemesh(mesh, options.threads, &*sr);
+    if (!fit.ok()) return fit.status();
+    rep->fitMoved = fit->moved;
+    rep->fitReverted = fit->reverted;
+  }
   rep->resampleSeconds = secondsSince(t0);
   if (options.maxVertices > 0 && sr->positions.size() > options.maxVertices)
     return InvalidArgument("--max-vertices " + std::to_string(options.maxVertices) +

@@ -169,4 +169,17 @@ std::vector<uint8_t> baseCreaseFlags(const Hierarchy& h, const BaseMesh& base);
 StatusOr<SemiRegularMesh> resample(const TriMesh& mesh, const BaseMesh& base, int levels, const CreaseChains& creases,
                                    RemeshReport* report, const FractionSink& progress = {});
 
+// Least-squares fit of a remesh's vertices to the input, each along its vertex normal
+// (fit.cpp says why and how); vertices flagged in `fixed` stay. The result does not
+// depend on `threads` (0: every core).
+struct FitReport {
+  size_t samples = 0;   // input samples matched to the remesh
+  size_t moved = 0;     // vertices moved
+  size_t reverted = 0;  // moves taken back where a face would turn too far
+  double meanMove = 0;  // mean |offset| of the moved ones, world units
+};
+FitReport fitToInput(const TriMesh& input, const std::vector<uint8_t>& fixed, unsigned threads, TriMesh* remesh);
+// The same for the finest level of a remesh: its boundary and crease vertices stay.
+StatusOr<FitReport> fitRemesh(const TriMesh& input, unsigned threads, SemiRegularMesh* sr);
+
 }  // namespace patchwave::remeshing

@@ -46,6 +46,10 @@ void printReport(const std::string& path, const RemeshReport& r, size_t srVertic
       "%zu smoothed, %zu midpoint, %zu on boundary curves, %zu on creases, %zu parametric\n",
       r.pierced, placed ? 100.0 * double(r.pierced) / double(placed) : 0.0, r.closestPoint, r.relaxed, r.smoothed,
       r.midpoint, r.boundaryCurve, r.creaseCurve, r.parametric);
+  if (r.fitMoved + r.fitReverted > 0)
+    std::printf(
+        "  least-squares fit: %zu vertices moved along their normals, %zu moves taken back (a face would turn)\n",
+        r.fitMoved, r.fitReverted);
   if (r.creaseChains > 0)
     std::printf("  creases: %zu chains over %zu input vertices, %zu base edges\n", r.creaseChains, r.creaseVertices,
                 r.baseCreaseEdges);
@@ -93,6 +97,8 @@ nlohmann::json reportJson(const RemeshReport& r, size_t srVertices, size_t srFac
           {"boundary_curve", r.boundaryCurve},
           {"crease_curve", r.creaseCurve},
           {"parametric", r.parametric},
+          {"fit_moved", r.fitMoved},
+          {"fit_reverted", r.fitReverted},
           {"crease_chains", r.creaseChains},
           {"base_crease_edges", r.baseCreaseEdges},
           {"rms", r.distance.rms},
@@ -162,6 +168,9 @@ void addRemeshSizeOptions(CLI::App* app, RemeshOptions* o, const std::string& le
       ->check(CLI::Range(0.0, 180.0));
   app->add_flag("!--no-parametrization", o->parametrize,
                 "Pierce without the parametrization built while decimating (for comparisons)");
+  app->add_flag("!--no-fit", o->fit,
+                "Keep every vertex on the input, without the last least-squares fit along the normals (for "
+                "comparisons)");
   app->add_option("--base-error-bound", o->baseErrorBound,
                   "Experimental, for coarse bases: decimate by bounded error from this share of the diagonal "
                   "(e.g. 5e-4; 0: quadric order, the default)")

@@ -1,6 +1,6 @@
 patchwave_test(test_remesh
   SOURCES clean_test.cpp decimate_test.cpp parametrization_test.cpp resample_test.cpp unfold_test.cpp remesh_test.cpp
-          repair_test.cpp
+          repair_test.cpp fit_test.cpp
   LIBS patchwave_remesh patchwave_io)
 
 # The benchmark: a plain program over ../shared/data, not run in CI.

@@ -86,6 +86,11 @@ struct RemeshOptions {
   // normal crossing is taken only on the sheet its parameter says, and where none is,
   // the input point with the odd vertex's parameter.
   bool parametrize = true;
+  // Last, every vertex off boundaries and creases moves along its normal so that the
+  // finest faces pass through the input in the least-squares sense, rather than cutting
+  // chords under it from vertices on it (remesh/fit.cpp): bunny 82.83 -> 84.99 dB,
+  // horse 88.20 -> 90.02, venus 85.23 -> 88.02 at the default sizes.
+  bool fit = true;
   // > 0: the base is decimated by bounded error instead of quadric order alone: no
   // collapse moves an input point (through the parametrization) farther than this share
   // of the diagonal from the base, the bound growing by half whenever nothing is left
@@ -125,6 +130,9 @@ struct RemeshReport {
   // Placement of odd vertices, over all levels.
   size_t pierced = 0, closestPoint = 0, relaxed = 0, smoothed = 0, midpoint = 0, boundaryCurve = 0, creaseCurve = 0;
   size_t parametric = 0;  // at their parametric point: no normal crossing on their sheet
+  // The least-squares fit (RemeshOptions::fit): vertices moved along their normals, and
+  // moves taken back where a face would have turned.
+  size_t fitMoved = 0, fitReverted = 0;
   // Sharp creases of the input (RemeshOptions::creaseAngleDegrees): chains, the vertices
   // on them, and the base edges that follow them.
   size_t creaseChains = 0, creaseVertices = 0, baseCreaseEdges = 0;

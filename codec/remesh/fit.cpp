@@ -1,0 +1,217 @@
+// Least-squares fit of the finest level to the input (remesh_internal.h, fitToInput).
+//
+// Why: resampling puts every vertex on the input, so between vertices the flat faces
+// cut chords under every curved or rough stretch and the remesh's error is one-sided.
+// Moving the vertices a little along their normals, so that the faces pass through the
+// input in the mean, halves such an error where it is curvature and averages out scan
+// noise the vertices would otherwise sample. Measured at the default sizes: bunny 82.83
+// -> 84.99 dB, horse 88.20 -> 90.02, venus 85.23 -> 88.02.
+//
+// How: three samples a face of the input, at barycentric (2/3, 1/6, 1/6) and its
+// rotations, each weighing a third of the face's area. Each is matched to its nearest
+// point on the remesh, kept only on a face facing its way (within 60 degrees) and
+// within half the local shortest edge: a thin part's other side is no match. A match at
+// barycentric b on a remesh face of unit normal n, at signed distance r along n, asks
+// for offsets t_k along the corners' vertex normals N_k with sum_k a_k t_k = r, a_k =
+// b_k (N_k . n). The offsets minimise sum_s w_s (sum_k a_sk t_k - r_s)^2 + lambda sum_k
+// d_k t_k^2 (d_k = sum_s w_s a_sk^2, so the ridge is scale-free) by damped Jacobi
+// sweeps, each move capped at a share of the vertex's shortest edge. A face the moves
+// would turn by more than kMaxTurn gets its corners back (so fits never fold). Boundary
+// and crease vertices stay: they lie on curves of the input, which a normal move would
+// leave.
+#include <algorithm>
+#include <cmath>
+#include <limits>
+
+#include "core/edge_key.h"
+#include "core/parallel.h"
+#include "hierarchy/hierarchy.h"
+#include "metric/bvh.h"
+#include "remesh/remesh_internal.h"
+
+namespace patchwave::remeshing {
+
+namespace {
+
+// Measured on bunny, horse and venus (remesh PSNR): ridge 0.05 / 0.2 / 0.5 / 1 gave
+// 84.74 / 84.88 / 84.87 / 84.68 dB on the bunny (the others alike); a cap of 0.2 / 0.1 /
+// 0.07 / 0.05 of the shortest edge 84.88 / 84.97 / 84.99 / 84.97 (larger moves are
+// mostly mismatches); a second fit after re-matching lost 0.4-1.2 dB.
+constexpr double kRidge = 0.2;
+constexpr double kDamping = 0.6;  // Jacobi step: sweeps converge without oscillating
+constexpr int kSweeps = 12;
+constexpr double kMaxMove = 0.08;     // of the vertex's shortest edge
+constexpr double kMinFacing = 0.5;    // cosine between a sample's face and its match's
+constexpr double kMaxTurn = 0.9;      // cosine: a face turned more gets its corners back
+constexpr size_t kChunkFaces = 4096;  // input faces a chunk (fixed: results do not depend on threads)
+
+struct Sample {
+  uint32_t face;
+  double weight, residual;
+  std::array<double, 3> a;  // b_k (N_k . n) of the face's corners, 0 for fixed ones
+};
+
+struct Shape {
+  std::vector<Vec3> faceNormal, vertexNormal;  // unit (0 where degenerate)
+  std::vector<double> shortest;                // shortest edge at each vertex
+};
+
+Shape shapeOf(const TriMesh& m) {
+  Shape s;
+  s.vertexNormal.assign(m.positions.size(), Vec3::Zero());
+  s.shortest.assign(m.positions.size(), std::numeric_limits<double>::infinity());
+  s.faceNormal.resize(m.triangles.size());
+  for (size_t f = 0; f < m.triangles.size(); ++f) {
+    const Triangle& t = m.triangles[f];
+    const Vec3 cross = (m.positions[t[1]] - m.positions[t[0]]).cross(m.positions[t[2]] - m.positions[t[0]]);
+    for (const uint32_t v : t) s.vertexNormal[v] += cross;
+    s.faceNormal[f] = cross.normalized();
+    for (int k = 0; k < 3; ++k) {
+      const uint32_t v = t[k], w = t[(k + 1) % 3];
+      const double e = (m.positions[w] - m.positions[v]).norm();
+      s.shortest[v] = std::min(s.shortest[v], e);
+      s.shortest[w] = std::min(s.shortest[w], e);
+    }
+  }
+  for (Vec3& n : s.vertexNormal) n = n.normalized();
+  return s;
+}
+
+// The samples of input faces [begin, end) that match the remesh.
+void matchSamples(const TriMesh& input, const TriMesh& remesh, const Shape& shape, const std::vector<uint8_t>& fixed,
+                  const metric::TriangleBvh& bvh, size_t begin, size_t end, std::vector<Sample>* out) {
+  uint32_t hint = kNone;
+  for (size_t f = begin; f < end; ++f) {
+    const Triangle& t = input.triangles[f];
+    const Vec3& a = input.positions[t[0]];
+    const Vec3& b = input.positions[t[1]];
+    const Vec3& c = input.positions[t[2]];
+    const Vec3 cross = (b - a).cross(c - a);
+    const double area = 0.5 * cross.norm();
+    if (!(area > 0)) continue;
+    const Vec3 inputNormal = cross / (2 * area);
+    for (int k = 0; k < 3; ++k) {
+      const Vec3 x = k == 0   ? Vec3((4 * a + b + c) / 6)
+                     : k == 1 ? Vec3((a + 4 * b + c) / 6)
+                              : Vec3((a + b + 4 * c) / 6);
+      const metric::NearestHit hit = bvh.nearest(x, hint);
+      if (hit.face == ~0u) continue;
+      hint = hit.face;
+      const Vec3& n = shape.faceNormal[hit.face];
+      if (n.dot(inputNormal) < kMinFacing) continue;
+      const Triangle& r = remesh.triangles[hit.face];
+      const double local = std::min({shape.shortest[r[0]], shape.shortest[r[1]], shape.shortest[r[2]]});
+      if (!(hit.squaredDistance < 0.25 * local * local)) continue;
+      const Vec3& p0 = remesh.positions[r[0]];
+      const Vec3 e0 = remesh.positions[r[1]] - p0, e1 = remesh.positions[r[2]] - p0, q = hit.point - p0;
+      const double d00 = e0.dot(e0), d01 = e0.dot(e1), d11 = e1.dot(e1), d20 = q.dot(e0), d21 = q.dot(e1);
+      const double det = d00 * d11 - d01 * d01;
+      if (!(det > 0)) continue;
+      const double b1 = (d11 * d20 - d01 * d21) / det, b2 = (d00 * d21 - d01 * d20) / det;
+      const std::array<double, 3> bary{1 - b1 - b2, b1, b2};
+      Sample s{hit.face, area / 3, (x - hit.point).dot(n), {}};
+      for (int m = 0; m < 3; ++m) s.a[m] = fixed[r[m]] ? 0.0 : bary[m] * shape.vertexNormal[r[m]].dot(n);
+      out->push_back(s);
+    }
+  }
+}
+
+// Damped Jacobi sweeps for the offsets along the vertex normals.
+std::vector<double> solveOffsets(const TriMesh& remesh, const Shape& shape, const std::vector<uint8_t>& fixed,
+                                 const std::vector<Sample>& samples) {
+  const size_t n = remesh.positions.size();
+  std::vector<double> diagonal(n, 0.0), offset(n, 0.0), gradient(n);
+  for (const Sample& s : samples)
+    for (int m = 0; m < 3; ++m) diagonal[remesh.triangles[s.face][m]] += s.weight * s.a[m] * s.a[m];
+  for (int sweep = 0; sweep < kSweeps; ++sweep) {
+    std::fill(gradient.begin(), gradient.end(), 0.0);
+    for (const Sample& s : samples) {
+      const Triangle& r = remesh.triangles[s.face];
+      const double left = s.residual - (s.a[0] * offset[r[0]] + s.a[1] * offset[r[1]] + s.a[2] * offset[r[2]]);
+      for (int m = 0; m < 3; ++m) gradient[r[m]] += s.weight * s.a[m] * left;
+    }
+    for (size_t v = 0; v < n; ++v) {
+      if (fixed[v] || !(diagonal[v] > 0)) continue;
+      const double g = gradient[v] - kRidge * diagonal[v] * offset[v];
+      const double cap = kMaxMove * shape.shortest[v];
+      offset[v] = std::clamp(offset[v] + kDamping * g / ((1 + kRidge) * diagonal[v]), -cap, cap);
+    }
+  }
+  return offset;
+}
+
+}  // namespace
+
+FitReport fitToInput(const TriMesh& input, const std::vector<uint8_t>& fixed, unsigned threads, TriMesh* remesh) {
+  FitReport report;
+  const Shape shape = shapeOf(*remesh);
+  const metric::TriangleBvh bvh(*remesh);
+  const size_t chunks = (input.triangles.size() + kChunkFaces - 1) / kChunkFaces;
+  std::vector<std::vector<Sample>> matched(chunks);
+  forEachChunk(chunks, resolveThreads(threads), [&](size_t c) {
+    matchSamples(input, *remesh, shape, fixed, bvh, c * kChunkFaces,
+                 std::min(input.triangles.size(), (c + 1) * kChunkFaces), &matched[c]);
+  });
+  std::vector<Sample> samples;
+  for (const auto& m : matched) samples.insert(samples.end(), m.begin(), m.end());
+  report.samples = samples.size();
+  std::vector<double> offset = solveOffsets(*remesh, shape, fixed, samples);
+
+  // Faces the moves would turn too far get their corners back, until none does.
+  std::vector<Vec3>& p = remesh->positions;
+  auto moved = [&](uint32_t v) { return Vec3(p[v] + offset[v] * shape.vertexNormal[v]); };
+  for (bool again = true; again;) {
+    again = false;
+    for (size_t f = 0; f < remesh->triangles.size(); ++f) {
+      const Triangle& t = remesh->triangles[f];
+      if ((offset[t[0]] == 0 && offset[t[1]] == 0 && offset[t[2]] == 0) || shape.faceNormal[f].squaredNorm() == 0)
+        continue;
+      const Vec3 a = moved(t[0]);
+      const Vec3 n = (moved(t[1]) - a).cross(moved(t[2]) - a).normalized();
+      if (n.dot(shape.faceNormal[f]) >= kMaxTurn) continue;
+      for (const uint32_t v : t) {
+        if (offset[v] != 0) ++report.reverted;
+        offset[v] = 0;
+      }
+      again = true;
+    }
+  }
+  for (size_t v = 0; v < p.size(); ++v) {
+    if (offset[v] == 0) continue;
+    p[v] += offset[v] * shape.vertexNormal[v];
+    ++report.moved;
+    report.meanMove += std::abs(offset[v]);
+  }
+  if (report.moved) report.meanMove /= double(report.moved);
+  return report;
+}
+
+StatusOr<FitReport> fitRemesh(const TriMesh& input, unsigned threads, SemiRegularMesh* sr) {
+  auto h = Hierarchy::build(sr->baseVertexCount, sr->baseFaces, sr->levels);
+  if (!h.ok()) return h.status();
+  if (!sr->creaseEdges.empty()) {
+    std::vector<uint64_t> keys;
+    for (const auto& c : sr->creaseEdges) keys.push_back(edgeKey(c[0], c[1]));
+    std::sort(keys.begin(), keys.end());
+    std::vector<uint8_t> flags(h->edgeCount(0), 0);
+    for (uint32_t e = 0; e < h->edgeCount(0); ++e) {
+      const Edge& edge = h->edge(0, e);
+      flags[e] = std::binary_search(keys.begin(), keys.end(), edgeKey(edge.vertex[0], edge.vertex[1]));
+    }
+    PW_RETURN_IF_ERROR(h->markCreases(flags));
+  }
+  const int L = h->levels();
+  std::vector<uint8_t> fixed(h->vertexCount(L), 0);
+  for (uint32_t e = 0; e < h->edgeCount(L); ++e) {
+    const Edge& edge = h->edge(L, e);
+    if (edge.isBoundary() || h->isCrease(L, e)) fixed[edge.vertex[0]] = fixed[edge.vertex[1]] = 1;
+  }
+  TriMesh fine;
+  fine.positions = std::move(sr->positions);
+  fine.triangles = h->faces(L);
+  const FitReport report = fitToInput(input, fixed, threads, &fine);
+  sr->positions = std::move(fine.positions);
+  return report;
+}
+
+}  // namespace patchwave::remeshing
