@@ -5,7 +5,7 @@
 // Moving the vertices a little along their normals, so that the faces pass through the
 // input in the mean, halves such an error where it is curvature and averages out scan
 // noise the vertices would otherwise sample. Measured at the default sizes: bunny 82.83
-// -> 84.99 dB, horse 88.20 -> 90.02, venus 85.23 -> 88.02.
+// -> 84.98 dB, horse 88.20 -> 90.02, venus 85.23 -> 88.01.
 //
 // How: three samples a face of the input, at barycentric (2/3, 1/6, 1/6) and its
 // rotations, each weighing a third of the face's area. Each is matched to its nearest
@@ -18,7 +18,12 @@
 // sweeps, each move capped at a share of the vertex's shortest edge. A face the moves
 // would turn by more than kMaxTurn gets its corners back (so fits never fold). Boundary
 // and crease vertices stay: they lie on curves of the input, which a normal move would
-// leave.
+// leave. So do the corners of remesh faces that face against the input close by (folds,
+// thin parts), and (fitRemesh) the corners of edges whose two faces turn by more than
+// 120 degrees: an odd vertex's frame follows those faces' normals, unstably there, and
+// a small move could turn its detail from the normal, coded first, to the tangents,
+// coded last (venus: one such vertex kept the viewer fetching 74 % of the bundle at
+// its default view instead of 31 %).
 #include <algorithm>
 #include <cmath>
 #include <limits>
@@ -44,6 +49,9 @@ constexpr double kMaxMove = 0.08;     // of the vertex's shortest edge
 constexpr double kMinFacing = 0.5;    // cosine between a sample's face and its match's
 constexpr double kMaxTurn = 0.9;      // cosine: a face turned more gets its corners back
 constexpr size_t kChunkFaces = 4096;  // input faces a chunk (fixed: results do not depend on threads)
+// |n0 + n1|^2 of an edge's two unit face normals below which its odd vertex's frame is
+// unstable (1: the faces meet at more than 120 degrees of turn).
+constexpr double kUnstableFrame = 1.0;
 
 struct Sample {
   uint32_t face;
@@ -79,7 +87,8 @@ Shape shapeOf(const TriMesh& m) {
 
 // The samples of input faces [begin, end) that match the remesh.
 void matchSamples(const TriMesh& input, const TriMesh& remesh, const Shape& shape, const std::vector<uint8_t>& fixed,
-                  const metric::TriangleBvh& bvh, size_t begin, size_t end, std::vector<Sample>* out) {
+                  const metric::TriangleBvh& bvh, size_t begin, size_t end, std::vector<Sample>* out,
+                  std::vector<uint32_t>* against) {
   uint32_t hint = kNone;
   for (size_t f = begin; f < end; ++f) {
     const Triangle& t = input.triangles[f];
@@ -98,8 +107,13 @@ void matchSamples(const TriMesh& input, const TriMesh& remesh, const Shape& shap
       if (hit.face == ~0u) continue;
       hint = hit.face;
       const Vec3& n = shape.faceNormal[hit.face];
-      if (n.dot(inputNormal) < kMinFacing) continue;
       const Triangle& r = remesh.triangles[hit.face];
+      if (n.dot(inputNormal) < kMinFacing) {
+        // Against the input nearby: a fold, or a thin part's other side, where moves
+        // along the normals make things worse.
+        if (hit.squaredDistance < 0.25 * shape.shortest[r[0]] * shape.shortest[r[0]]) against->push_back(hit.face);
+        continue;
+      }
       const double local = std::min({shape.shortest[r[0]], shape.shortest[r[1]], shape.shortest[r[2]]});
       if (!(hit.squaredDistance < 0.25 * local * local)) continue;
       const Vec3& p0 = remesh.positions[r[0]];
@@ -148,14 +162,26 @@ FitReport fitToInput(const TriMesh& input, const std::vector<uint8_t>& fixed, un
   const metric::TriangleBvh bvh(*remesh);
   const size_t chunks = (input.triangles.size() + kChunkFaces - 1) / kChunkFaces;
   std::vector<std::vector<Sample>> matched(chunks);
+  std::vector<std::vector<uint32_t>> against(chunks);
   forEachChunk(chunks, resolveThreads(threads), [&](size_t c) {
     matchSamples(input, *remesh, shape, fixed, bvh, c * kChunkFaces,
-                 std::min(input.triangles.size(), (c + 1) * kChunkFaces), &matched[c]);
+                 std::min(input.triangles.size(), (c + 1) * kChunkFaces), &matched[c], &against[c]);
   });
+  // The corners of faces that face against input close to them stay, and so do their
+  // neighbours' (whose frames they make).
+  std::vector<uint8_t> hold = fixed;
+  for (const auto& faces : against)
+    for (const uint32_t f : faces)
+      for (const uint32_t v : remesh->triangles[f]) hold[v] = 1;
   std::vector<Sample> samples;
-  for (const auto& m : matched) samples.insert(samples.end(), m.begin(), m.end());
+  for (const auto& m : matched)
+    for (Sample s : m) {
+      for (int k = 0; k < 3; ++k)
+        if (hold[remesh->triangles[s.face][k]]) s.a[k] = 0;
+      samples.push_back(s);
+    }
   report.samples = samples.size();
-  std::vector<double> offset = solveOffsets(*remesh, shape, fixed, samples);
+  std::vector<double> offset = solveOffsets(*remesh, shape, hold, samples);
 
   // Faces the moves would turn too far get their corners back, until none does.
   std::vector<Vec3>& p = remesh->positions;
@@ -206,10 +232,28 @@ StatusOr<FitReport> fitRemesh(const TriMesh& input, unsigned threads, SemiRegula
     const Edge& edge = h->edge(L, e);
     if (edge.isBoundary() || h->isCrease(L, e)) fixed[edge.vertex[0]] = fixed[edge.vertex[1]] = 1;
   }
+  // Corners of edges whose frames are unstable stay (flagged 2; see the top).
+  const std::vector<Vec3>& p = sr->positions;
+  UninitializedVector<OddStencil> stencils;
+  size_t unstable = 0;
+  for (int j = 0; j < L; ++j) {
+    h->levelStencils(j, &stencils);
+    for (const OddStencil& s : stencils) {
+      if (s.d == kNone) continue;
+      const Vec3 n0 = (p[s.b] - p[s.a]).cross(p[s.c] - p[s.a]).normalized();
+      const Vec3 n1 = (p[s.a] - p[s.b]).cross(p[s.d] - p[s.b]).normalized();
+      if (!((n0 + n1).squaredNorm() < kUnstableFrame)) continue;
+      for (const uint32_t v : {s.a, s.b, s.c, s.d}) {
+        unstable += fixed[v] != 2;
+        fixed[v] = 2;
+      }
+    }
+  }
   TriMesh fine;
   fine.positions = std::move(sr->positions);
   fine.triangles = h->faces(L);
-  const FitReport report = fitToInput(input, fixed, threads, &fine);
+  FitReport report = fitToInput(input, fixed, threads, &fine);
+  report.unstable = unstable;
   sr->positions = std::move(fine.positions);
   return report;
 }

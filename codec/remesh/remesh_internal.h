@@ -176,6 +176,7 @@ struct FitReport {
   size_t samples = 0;   // input samples matched to the remesh
   size_t moved = 0;     // vertices moved
   size_t reverted = 0;  // moves taken back where a face would turn too far
+  size_t unstable = 0;  // vertices kept at corners of edges whose frames are unstable (fitRemesh)
   double meanMove = 0;  // mean |offset| of the moved ones, world units
 };
 FitReport fitToInput(const TriMesh& input, const std::vector<uint8_t>& fixed, unsigned threads, TriMesh* remesh);

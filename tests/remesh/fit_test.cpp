@@ -3,6 +3,7 @@
 #include <cmath>
 #include <random>
 
+#include "hierarchy/hierarchy.h"
 #include "patchwave/metric.h"
 #include "patchwave/remesh.h"
 #include "remesh/remesh_internal.h"
@@ -112,4 +113,51 @@ TEST_CASE("remeshing fits by default and reports it; --no-fit keeps vertices on 
   INFO("PSNR " << plain.distance.psnr << " -> " << fitted.distance.psnr);
   CHECK(fitted.distance.psnr > plain.distance.psnr + 0.5);
   CHECK(fitted.flippedVsInput <= plain.flippedVsInput + 2);
+}
+
+TEST_CASE("fitRemesh keeps the corners of sharp folds, where frames are unstable", "[remesh][fit]") {
+  // A grid folded along x = 0.5 into a narrow V (the halves 20 degrees apart, so the
+  // fold's faces turn by 160 degrees), quadrisected once; the input is the same V pushed
+  // out along z, so every free vertex has somewhere to go.
+  const int n = 8;
+  const TriMesh grid = test::grid(n);
+  SemiRegularMesh sr;
+  sr.baseVertexCount = uint32_t(grid.positions.size());
+  sr.baseFaces = grid.triangles;
+  sr.levels = 1;
+  auto h = Hierarchy::build(sr.baseVertexCount, sr.baseFaces, 1);
+  REQUIRE(h.ok());
+  const double opening = 20.0 * 3.14159265358979 / 180;
+  auto fold = [&](Vec3 p) {
+    if (p.x() <= 0.5) return p;
+    const double s = p.x() - 0.5;
+    return Vec3(0.5 - s * std::cos(opening), p.y(), s * std::sin(opening));
+  };
+  sr.positions = midpointPositions(*h, grid.positions);
+  for (Vec3& p : sr.positions) p = fold(p);
+  TriMesh input = test::midpointSubdivide(grid, 3);
+  for (Vec3& p : input.positions) p = fold(p) + Vec3(0, 0, 0.004 * std::sin(9 * p.y()));
+  const std::vector<Vec3> before = sr.positions;
+  auto report = remeshing::fitRemesh(input, 1, &sr);
+  REQUIRE(report.ok());
+  size_t onFold = 0, movedOff = 0;
+  for (uint32_t v = 0; v < before.size(); ++v) {
+    // The fold line's vertices are the ends of its edges, whose faces turn by 160 degrees.
+    const bool foldLine = std::abs(before[v].x() - 0.5) < 1e-12 && before[v].z() == 0;
+    if (foldLine) {
+      ++onFold;
+      CHECK(sr.positions[v] == before[v]);
+    }
+    movedOff += sr.positions[v] != before[v];
+  }
+  CHECK(onFold > 10);
+  CHECK(movedOff > 20);
+  // Every fold-line vertex, and the corners beside it, are held for their frames; a flat
+  // grid holds none.
+  CHECK(report->unstable >= onFold);
+  SemiRegularMesh flat = sr;
+  flat.positions = midpointPositions(*h, grid.positions);
+  auto none = remeshing::fitRemesh(test::midpointSubdivide(grid, 3), 1, &flat);
+  REQUIRE(none.ok());
+  CHECK(none->unstable == 0);
 }
