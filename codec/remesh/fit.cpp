@@ -19,7 +19,7 @@
 // would turn by more than kMaxTurn gets its corners back (so fits never fold). Boundary
 // and crease vertices stay: they lie on curves of the input, which a normal move would
 // leave. So do the corners of remesh faces that face against the input close by (folds,
-// thin parts), and (fitRemesh) the corners of edges whose two faces turn by more than
+// thin parts), and (fitLevels) the corners of edges whose two faces turn by more than
 // 120 degrees: an odd vertex's frame follows those faces' normals, unstably there, and
 // a small move could turn its detail from the normal, coded first, to the tangents,
 // coded last (venus: one such vertex kept the viewer fetching 74 % of the bundle at
@@ -27,8 +27,10 @@
 #include <algorithm>
 #include <cmath>
 #include <limits>
+#include <optional>
+#include <system_error>
+#include <thread>
 
-#include "core/edge_key.h"
 #include "core/parallel.h"
 #include "hierarchy/hierarchy.h"
 #include "metric/bvh.h"
@@ -156,10 +158,13 @@ std::vector<double> solveOffsets(const TriMesh& remesh, const Shape& shape, cons
 
 }  // namespace
 
-FitReport fitToInput(const TriMesh& input, const std::vector<uint8_t>& fixed, unsigned threads, TriMesh* remesh) {
+FitReport fitToInput(const TriMesh& input, const std::vector<uint8_t>& fixed, unsigned threads, TriMesh* remesh,
+                     const metric::TriangleBvh* remeshBvh) {
   FitReport report;
   const Shape shape = shapeOf(*remesh);
-  const metric::TriangleBvh bvh(*remesh);
+  std::optional<metric::TriangleBvh> own;
+  if (!remeshBvh) own.emplace(*remesh);
+  const metric::TriangleBvh& bvh = remeshBvh ? *remeshBvh : *own;
   const size_t chunks = (input.triangles.size() + kChunkFaces - 1) / kChunkFaces;
   std::vector<std::vector<Sample>> matched(chunks);
   std::vector<std::vector<uint32_t>> against(chunks);
@@ -212,49 +217,58 @@ FitReport fitToInput(const TriMesh& input, const std::vector<uint8_t>& fixed, un
   return report;
 }
 
-StatusOr<FitReport> fitRemesh(const TriMesh& input, unsigned threads, SemiRegularMesh* sr) {
-  auto h = Hierarchy::build(sr->baseVertexCount, sr->baseFaces, sr->levels);
-  if (!h.ok()) return h.status();
-  if (!sr->creaseEdges.empty()) {
-    std::vector<uint64_t> keys;
-    for (const auto& c : sr->creaseEdges) keys.push_back(edgeKey(c[0], c[1]));
-    std::sort(keys.begin(), keys.end());
-    std::vector<uint8_t> flags(h->edgeCount(0), 0);
-    for (uint32_t e = 0; e < h->edgeCount(0); ++e) {
-      const Edge& edge = h->edge(0, e);
-      flags[e] = std::binary_search(keys.begin(), keys.end(), edgeKey(edge.vertex[0], edge.vertex[1]));
-    }
-    PW_RETURN_IF_ERROR(h->markCreases(flags));
+namespace {
+
+// The vertices that stay: 1 on boundaries and creases, 2 at the corners of edges whose
+// frames are unstable (see the top); returns how many are 2.
+size_t fixedVertices(const Hierarchy& h, const std::vector<Vec3>& p, std::vector<uint8_t>* fixed) {
+  const int L = h.levels();
+  fixed->assign(h.vertexCount(L), 0);
+  for (uint32_t e = 0; e < h.edgeCount(L); ++e) {
+    const Edge& edge = h.edge(L, e);
+    if (edge.isBoundary() || h.isCrease(L, e)) (*fixed)[edge.vertex[0]] = (*fixed)[edge.vertex[1]] = 1;
   }
-  const int L = h->levels();
-  std::vector<uint8_t> fixed(h->vertexCount(L), 0);
-  for (uint32_t e = 0; e < h->edgeCount(L); ++e) {
-    const Edge& edge = h->edge(L, e);
-    if (edge.isBoundary() || h->isCrease(L, e)) fixed[edge.vertex[0]] = fixed[edge.vertex[1]] = 1;
-  }
-  // Corners of edges whose frames are unstable stay (flagged 2; see the top).
-  const std::vector<Vec3>& p = sr->positions;
   UninitializedVector<OddStencil> stencils;
   size_t unstable = 0;
   for (int j = 0; j < L; ++j) {
-    h->levelStencils(j, &stencils);
+    h.levelStencils(j, &stencils);
     for (const OddStencil& s : stencils) {
       if (s.d == kNone) continue;
       const Vec3 n0 = (p[s.b] - p[s.a]).cross(p[s.c] - p[s.a]).normalized();
       const Vec3 n1 = (p[s.a] - p[s.b]).cross(p[s.d] - p[s.b]).normalized();
       if (!((n0 + n1).squaredNorm() < kUnstableFrame)) continue;
       for (const uint32_t v : {s.a, s.b, s.c, s.d}) {
-        unstable += fixed[v] != 2;
-        fixed[v] = 2;
+        unstable += (*fixed)[v] != 2;
+        (*fixed)[v] = 2;
       }
     }
   }
+  return unstable;
+}
+
+}  // namespace
+
+FitReport fitLevels(const TriMesh& input, const Hierarchy& h, unsigned threads, std::vector<Vec3>* positions) {
+  const int L = h.levels();
   TriMesh fine;
-  fine.positions = std::move(sr->positions);
-  fine.triangles = h->faces(L);
-  FitReport report = fitToInput(input, fixed, threads, &fine);
+  fine.positions = std::move(*positions);
+  fine.triangles = h.faces(L);
+  // The remesh's BVH builds on a helper while the vertices that stay are found (the
+  // fit's longest serial step: 1.8 s of a million-face sphere's 4.7).
+  std::optional<metric::TriangleBvh> bvh;
+  std::thread helper;
+  if (resolveThreads(threads) > 1) {
+    try {
+      helper = std::thread([&] { bvh.emplace(fine); });
+    } catch (const std::system_error&) {}
+  }
+  std::vector<uint8_t> fixed;
+  const size_t unstable = fixedVertices(h, fine.positions, &fixed);
+  if (helper.joinable()) helper.join();
+  if (!bvh) bvh.emplace(fine);
+  FitReport report = fitToInput(input, fixed, threads, &fine, &*bvh);
   report.unstable = unstable;
-  sr->positions = std::move(fine.positions);
+  *positions = std::move(fine.positions);
   return report;
 }
 

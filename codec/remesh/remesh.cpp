@@ -128,15 +128,10 @@ StatusOr<SemiRegularMesh> remeshOnce(const TriMesh& input, const TriMesh& mesh, 
   rep->levels = levels;
   progress->start(Stage::kLevels);
   auto t0 = std::chrono::steady_clock::now();
-  auto sr = remeshing::resample(mesh, base, levels, creases, rep, progress->fractions());
+  auto sr =
+      remeshing::resample(mesh, base, levels, creases, rep, progress->fractions(), {options.fit, options.threads});
   if (!sr.ok()) return sr.status();
   for (const remeshing::CreaseSpan& c : base.creases) sr->creaseEdges.push_back({c.a, c.b});
-  if (options.fit) {
-    auto fit = remeshing::fitRemesh(mesh, options.threads, &*sr);
-    if (!fit.ok()) return fit.status();
-    rep->fitMoved = fit->moved;
-    rep->fitReverted = fit->reverted;
-  }
   rep->resampleSeconds = secondsSince(t0);
   if (options.maxVertices > 0 && sr->positions.size() > options.maxVertices)
     return InvalidArgument("--max-vertices " + std::to_string(options.maxVertices) +

@@ -162,13 +162,6 @@ void unfoldCorners(const InputSurface& input, const Hierarchy& h, uint32_t first
 // The crease flag of every base edge of `h` (the hierarchy of `base`).
 std::vector<uint8_t> baseCreaseFlags(const Hierarchy& h, const BaseMesh& base);
 
-// Odd vertices of crease edges go to the arc-length midpoint of their chain; the others
-// are pierced from their prediction (along the creases) and, with the base's
-// parametrization, kept on the right sheet by it or put at their parametric point.
-// `progress`: the share of the work done, each level weighed by its edges.
-StatusOr<SemiRegularMesh> resample(const TriMesh& mesh, const BaseMesh& base, int levels, const CreaseChains& creases,
-                                   RemeshReport* report, const FractionSink& progress = {});
-
 // Least-squares fit of a remesh's vertices to the input, each along its vertex normal
 // (fit.cpp says why and how); vertices flagged in `fixed` stay. The result does not
 // depend on `threads` (0: every core).
@@ -176,11 +169,27 @@ struct FitReport {
   size_t samples = 0;   // input samples matched to the remesh
   size_t moved = 0;     // vertices moved
   size_t reverted = 0;  // moves taken back where a face would turn too far
-  size_t unstable = 0;  // vertices kept at corners of edges whose frames are unstable (fitRemesh)
+  size_t unstable = 0;  // vertices kept at corners of edges whose frames are unstable (fitLevels)
   double meanMove = 0;  // mean |offset| of the moved ones, world units
 };
-FitReport fitToInput(const TriMesh& input, const std::vector<uint8_t>& fixed, unsigned threads, TriMesh* remesh);
-// The same for the finest level of a remesh: its boundary and crease vertices stay.
-StatusOr<FitReport> fitRemesh(const TriMesh& input, unsigned threads, SemiRegularMesh* sr);
+// `remeshBvh`: the remesh's, when the caller has it (else built here).
+FitReport fitToInput(const TriMesh& input, const std::vector<uint8_t>& fixed, unsigned threads, TriMesh* remesh,
+                     const metric::TriangleBvh* remeshBvh = nullptr);
+// The same for the finest level of hierarchy `h` (creases marked) at `positions`: its
+// boundary and crease vertices stay, and the corners of edges with unstable frames.
+FitReport fitLevels(const TriMesh& input, const Hierarchy& h, unsigned threads, std::vector<Vec3>* positions);
+// Whether resample() ends with the fit, on how many threads (0: every core).
+struct FitRequest {
+  bool enabled = false;
+  unsigned threads = 0;
+};
+
+// Odd vertices of crease edges go to the arc-length midpoint of their chain; the others
+// are pierced from their prediction (along the creases) and, with the base's
+// parametrization, kept on the right sheet by it or put at their parametric point.
+// `progress`: the share of the work done, each level weighed by its edges.
+// With `fit` enabled, the finest level is then fitted to `mesh` (fitLevels).
+StatusOr<SemiRegularMesh> resample(const TriMesh& mesh, const BaseMesh& base, int levels, const CreaseChains& creases,
+                                   RemeshReport* report, const FractionSink& progress = {}, FitRequest fit = {});
 
 }  // namespace patchwave::remeshing

@@ -669,7 +669,7 @@ std::vector<uint8_t> baseCreaseFlags(const Hierarchy& h, const BaseMesh& base) {
 }
 
 StatusOr<SemiRegularMesh> resample(const TriMesh& mesh, const BaseMesh& base, int levels, const CreaseChains& creases,
-                                   RemeshReport* report, const FractionSink& progress) {
+                                   RemeshReport* report, const FractionSink& progress, FitRequest fit) {
   auto built = Hierarchy::build(uint32_t(base.inputVertex.size()), base.faces, levels);
   if (!built.ok()) return Status(built.status().code(), "base mesh: " + built.status().message());
   // Predicted as the decoder will: along the creases the bundle tags.
@@ -699,6 +699,13 @@ StatusOr<SemiRegularMesh> resample(const TriMesh& mesh, const BaseMesh& base, in
   }
   if (!finestClean) r.unfoldFinest();
   if (report) r.countPlacements(report);
+  if (fit.enabled) {
+    const FitReport f = fitLevels(mesh, *built, fit.threads, &r.positions);
+    if (report) {
+      report->fitMoved = f.moved;
+      report->fitReverted = f.reverted;
+    }
+  }
   SemiRegularMesh sr;
   sr.baseVertexCount = r.baseVertices;
   sr.baseFaces = base.faces;

@@ -115,7 +115,7 @@ TEST_CASE("remeshing fits by default and reports it; --no-fit keeps vertices on 
   CHECK(fitted.flippedVsInput <= plain.flippedVsInput + 2);
 }
 
-TEST_CASE("fitRemesh keeps the corners of sharp folds, where frames are unstable", "[remesh][fit]") {
+TEST_CASE("fitLevels keeps the corners of sharp folds, where frames are unstable", "[remesh][fit]") {
   // A grid folded along x = 0.5 into a narrow V (the halves 20 degrees apart, so the
   // fold's faces turn by 160 degrees), quadrisected once; the input is the same V pushed
   // out along z, so every free vertex has somewhere to go.
@@ -138,8 +138,7 @@ TEST_CASE("fitRemesh keeps the corners of sharp folds, where frames are unstable
   TriMesh input = test::midpointSubdivide(grid, 3);
   for (Vec3& p : input.positions) p = fold(p) + Vec3(0, 0, 0.004 * std::sin(9 * p.y()));
   const std::vector<Vec3> before = sr.positions;
-  auto report = remeshing::fitRemesh(input, 1, &sr);
-  REQUIRE(report.ok());
+  const remeshing::FitReport report = remeshing::fitLevels(input, *h, 1, &sr.positions);
   size_t onFold = 0, movedOff = 0;
   for (uint32_t v = 0; v < before.size(); ++v) {
     // The fold line's vertices are the ends of its edges, whose faces turn by 160 degrees.
@@ -154,10 +153,7 @@ TEST_CASE("fitRemesh keeps the corners of sharp folds, where frames are unstable
   CHECK(movedOff > 20);
   // Every fold-line vertex, and the corners beside it, are held for their frames; a flat
   // grid holds none.
-  CHECK(report->unstable >= onFold);
-  SemiRegularMesh flat = sr;
-  flat.positions = midpointPositions(*h, grid.positions);
-  auto none = remeshing::fitRemesh(test::midpointSubdivide(grid, 3), 1, &flat);
-  REQUIRE(none.ok());
-  CHECK(none->unstable == 0);
+  CHECK(report.unstable >= onFold);
+  std::vector<Vec3> flat = midpointPositions(*h, grid.positions);
+  CHECK(remeshing::fitLevels(test::midpointSubdivide(grid, 3), *h, 1, &flat).unstable == 0);
 }
