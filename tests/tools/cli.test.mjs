@@ -285,8 +285,10 @@ test('encode: the exact tail when the remesh misses its target, when asked, and 
     assert.match(fitted.stdout, /precision: step 2\^-\d+\.\d of the diagonal, base 12 bits: the full stream within 0\.5 dB of the remesh's \d+\.\d dB/);
     assert.match(fitted.stdout, /exact tail: none: the remesh reaches \d+\.\d dB, the target is 60\.0 dB$/m);
     // A smooth ball's remesh meets the target and its streams are the smaller: no tail.
+    // (Fitted to the input, this ball's remesh reaches 92.7 dB, and streams down to that
+    // take a little more than Draco's 103 dB: the full stream stops at 88 dB here.)
     const ball = writeBall(dir);
-    const none = run('encode', ball, '-o', join(dir, 'ball.pwb'));
+    const none = run('encode', ball, '-o', join(dir, 'ball.pwb'), '--full-psnr', '88');
     assert.equal(none.status, 0, none.stderr);
     assert.match(none.stdout, /exact tail: none: the remesh reaches \d+\.\d dB, the target is 80\.0 dB$/m);
     assert.equal(JSON.parse(run('info', '--json', join(dir, 'ball.pwb')).stdout).exact, undefined);
