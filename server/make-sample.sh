@@ -16,5 +16,8 @@ node "$here/sample.mjs" "$tmp/bunny.obj" >/dev/null
 # smaller than the streams there), which is not what the sample shows.
 # Patches of 8 base faces at least: the sample shows view-dependent streaming, which a
 # mesh this small does not get by default (encode keeps 16,384 finest faces a patch).
-"$bin" encode "$tmp/bunny.obj" -o "$out" --base-faces 200 --levels 4 --no-exact --min-patch-faces 8 >/dev/null
+# Without the remesh's least-squares fit: it gains this bunny only 0.6 dB (75.7 against
+# 75.1) but changes its segmentation to one patch under most of the default view, which
+# that view then fetches whole (99 % of the bundle), so zooming in has nothing to show.
+"$bin" encode "$tmp/bunny.obj" -o "$out" --base-faces 200 --levels 4 --no-exact --min-patch-faces 8 --no-fit >/dev/null
 echo "$out: $(stat -c %s "$out") bytes"
