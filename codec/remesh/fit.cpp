@@ -67,30 +67,23 @@ struct Shape {
 };
 
 Shape shapeOf(const TriMesh& m) {
-  Shape s;
-  s.vertexNormal.assign(m.positions.size(), Vec3::Zero());
+  Shape s{unitFaceNormals(m), vertexNormals(m.positions, m.triangles), {}};
   s.shortest.assign(m.positions.size(), std::numeric_limits<double>::infinity());
-  s.faceNormal.resize(m.triangles.size());
-  for (size_t f = 0; f < m.triangles.size(); ++f) {
-    const Triangle& t = m.triangles[f];
-    const Vec3 cross = (m.positions[t[1]] - m.positions[t[0]]).cross(m.positions[t[2]] - m.positions[t[0]]);
-    for (const uint32_t v : t) s.vertexNormal[v] += cross;
-    s.faceNormal[f] = cross.normalized();
+  for (const Triangle& t : m.triangles)
     for (int k = 0; k < 3; ++k) {
       const uint32_t v = t[k], w = t[(k + 1) % 3];
       const double e = (m.positions[w] - m.positions[v]).norm();
       s.shortest[v] = std::min(s.shortest[v], e);
       s.shortest[w] = std::min(s.shortest[w], e);
     }
-  }
-  for (Vec3& n : s.vertexNormal) n = n.normalized();
   return s;
 }
 
-// The samples of input faces [begin, end) that match the remesh.
-void matchSamples(const TriMesh& input, const TriMesh& remesh, const Shape& shape, const std::vector<uint8_t>& fixed,
-                  const metric::TriangleBvh& bvh, size_t begin, size_t end, std::vector<Sample>* out,
-                  std::vector<uint32_t>* against) {
+// The samples of input faces [begin, end) that match the remesh (Sample::a over every
+// corner; the caller zeroes those of vertices that stay), and in `against` the remesh
+// faces that samples near them face against.
+void matchSamples(const TriMesh& input, const TriMesh& remesh, const Shape& shape, const metric::TriangleBvh& bvh,
+                  size_t begin, size_t end, std::vector<Sample>* out, std::vector<uint32_t>* against) {
   uint32_t hint = kNone;
   for (size_t f = begin; f < end; ++f) {
     const Triangle& t = input.triangles[f];
@@ -108,25 +101,20 @@ void matchSamples(const TriMesh& input, const TriMesh& remesh, const Shape& shap
       const metric::NearestHit hit = bvh.nearest(x, hint);
       if (hit.face == ~0u) continue;
       hint = hit.face;
-      const Vec3& n = shape.faceNormal[hit.face];
       const Triangle& r = remesh.triangles[hit.face];
+      const double local = std::min({shape.shortest[r[0]], shape.shortest[r[1]], shape.shortest[r[2]]});
+      if (!(hit.squaredDistance < 0.25 * local * local)) continue;
+      const Vec3& n = shape.faceNormal[hit.face];
       if (n.dot(inputNormal) < kMinFacing) {
         // Against the input nearby: a fold, or a thin part's other side, where moves
         // along the normals make things worse.
-        if (hit.squaredDistance < 0.25 * shape.shortest[r[0]] * shape.shortest[r[0]]) against->push_back(hit.face);
+        against->push_back(hit.face);
         continue;
       }
-      const double local = std::min({shape.shortest[r[0]], shape.shortest[r[1]], shape.shortest[r[2]]});
-      if (!(hit.squaredDistance < 0.25 * local * local)) continue;
-      const Vec3& p0 = remesh.positions[r[0]];
-      const Vec3 e0 = remesh.positions[r[1]] - p0, e1 = remesh.positions[r[2]] - p0, q = hit.point - p0;
-      const double d00 = e0.dot(e0), d01 = e0.dot(e1), d11 = e1.dot(e1), d20 = q.dot(e0), d21 = q.dot(e1);
-      const double det = d00 * d11 - d01 * d01;
-      if (!(det > 0)) continue;
-      const double b1 = (d11 * d20 - d01 * d21) / det, b2 = (d00 * d21 - d01 * d20) / det;
-      const std::array<double, 3> bary{1 - b1 - b2, b1, b2};
+      const std::array<double, 3> bary =
+          barycentric3(hit.point, remesh.positions[r[0]], remesh.positions[r[1]], remesh.positions[r[2]]);
       Sample s{hit.face, area / 3, (x - hit.point).dot(n), {}};
-      for (int m = 0; m < 3; ++m) s.a[m] = fixed[r[m]] ? 0.0 : bary[m] * shape.vertexNormal[r[m]].dot(n);
+      for (int m = 0; m < 3; ++m) s.a[m] = bary[m] * shape.vertexNormal[r[m]].dot(n);
       out->push_back(s);
     }
   }
@@ -169,22 +157,19 @@ FitReport fitToInput(const TriMesh& input, const std::vector<uint8_t>& fixed, un
   std::vector<std::vector<Sample>> matched(chunks);
   std::vector<std::vector<uint32_t>> against(chunks);
   forEachChunk(chunks, resolveThreads(threads), [&](size_t c) {
-    matchSamples(input, *remesh, shape, fixed, bvh, c * kChunkFaces,
-                 std::min(input.triangles.size(), (c + 1) * kChunkFaces), &matched[c], &against[c]);
+    matchSamples(input, *remesh, shape, bvh, c * kChunkFaces, std::min(input.triangles.size(), (c + 1) * kChunkFaces),
+                 &matched[c], &against[c]);
   });
-  // The corners of faces that face against input close to them stay, and so do their
-  // neighbours' (whose frames they make).
+  // The corners of faces that face against input close to them stay too.
   std::vector<uint8_t> hold = fixed;
   for (const auto& faces : against)
     for (const uint32_t f : faces)
       for (const uint32_t v : remesh->triangles[f]) hold[v] = 1;
   std::vector<Sample> samples;
-  for (const auto& m : matched)
-    for (Sample s : m) {
-      for (int k = 0; k < 3; ++k)
-        if (hold[remesh->triangles[s.face][k]]) s.a[k] = 0;
-      samples.push_back(s);
-    }
+  for (const auto& m : matched) samples.insert(samples.end(), m.begin(), m.end());
+  for (Sample& s : samples)
+    for (int k = 0; k < 3; ++k)
+      if (hold[remesh->triangles[s.face][k]]) s.a[k] = 0;
   report.samples = samples.size();
   std::vector<double> offset = solveOffsets(*remesh, shape, hold, samples);
 
@@ -211,9 +196,7 @@ FitReport fitToInput(const TriMesh& input, const std::vector<uint8_t>& fixed, un
     if (offset[v] == 0) continue;
     p[v] += offset[v] * shape.vertexNormal[v];
     ++report.moved;
-    report.meanMove += std::abs(offset[v]);
   }
-  if (report.moved) report.meanMove /= double(report.moved);
   return report;
 }
 

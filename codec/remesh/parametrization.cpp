@@ -196,9 +196,6 @@ InputByParameter::InputByParameter(const TriMesh& input, const std::vector<Surfa
                                    const std::vector<Vec3>& basePositions, const std::vector<Triangle>& baseFaces)
     : input_(input), mapped_(mappedMesh(input, place, basePositions, baseFaces)), bvh_(mapped_) {}
 
-namespace {
-
-// Barycentric coordinates of p (in the plane of triangle abc) in abc.
 std::array<double, 3> barycentric3(const Vec3& p, const Vec3& a, const Vec3& b, const Vec3& c) {
   const Vec3 n = (b - a).cross(c - a);
   const double n2 = n.squaredNorm();
@@ -206,8 +203,6 @@ std::array<double, 3> barycentric3(const Vec3& p, const Vec3& a, const Vec3& b, 
   const double wa = (c - b).cross(p - b).dot(n) / n2, wb = (a - c).cross(p - c).dot(n) / n2;
   return {wa, wb, 1 - wa - wb};
 }
-
-}  // namespace
 
 Vec3 InputByParameter::parameterOf(uint32_t f, const Vec3& x) const {
   const Triangle& t = input_.triangles[f];

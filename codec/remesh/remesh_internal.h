@@ -107,6 +107,12 @@ Vec3 smoothNormalAt(const TriMesh& mesh, const std::vector<Vec3>& cornerNormal, 
 // The smallest angle of triangle abc, in degrees (0 if degenerate).
 double smallestAngle(const Vec3& a, const Vec3& b, const Vec3& c);
 
+// Unit normal of every face (zero where degenerate).
+std::vector<Vec3> unitFaceNormals(const TriMesh& mesh);
+// Barycentric coordinates of p (in the plane of triangle abc) in abc; (1, 0, 0) when the
+// triangle is degenerate.
+std::array<double, 3> barycentric3(const Vec3& p, const Vec3& a, const Vec3& b, const Vec3& c);
+
 // How triangle abc faces the input, by the test RemeshReport::flippedVsInput counts: its
 // (unnormalised) normal dotted with smoothNormalAt() at the input point nearest its
 // centroid; below zero it is flipped. `hint` (may be null) seeds and receives the BVH face.
@@ -170,7 +176,6 @@ struct FitReport {
   size_t moved = 0;     // vertices moved
   size_t reverted = 0;  // moves taken back where a face would turn too far
   size_t unstable = 0;  // vertices kept at corners of edges whose frames are unstable (fitLevels)
-  double meanMove = 0;  // mean |offset| of the moved ones, world units
 };
 // `remeshBvh`: the remesh's, when the caller has it (else built here).
 FitReport fitToInput(const TriMesh& input, const std::vector<uint8_t>& fixed, unsigned threads, TriMesh* remesh,

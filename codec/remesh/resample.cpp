@@ -180,8 +180,6 @@ double facingInput(const metric::TriangleBvh& bvh, const TriMesh& mesh, const st
   return (b - a).cross(c - a).dot(smoothNormalAt(mesh, cornerNormal, hit.face, hit.point));
 }
 
-namespace {
-
 std::vector<Vec3> unitFaceNormals(const TriMesh& mesh) {
   std::vector<Vec3> faceNormal(mesh.triangles.size());
   for (size_t f = 0; f < mesh.triangles.size(); ++f) {
@@ -192,6 +190,8 @@ std::vector<Vec3> unitFaceNormals(const TriMesh& mesh) {
   }
   return faceNormal;
 }
+
+namespace {
 
 // The quadrisection's state: per vertex of the finest level where it is, the input's
 // normal there, the boundary curve it lies on and how it was placed; per edge of the

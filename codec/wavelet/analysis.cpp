@@ -15,10 +15,12 @@ std::vector<Vec3> analyze(const Hierarchy& h, const std::vector<Vec3>& positions
   std::vector<Vec3> details(detailOffset(h, levels));
   PredictionScratch scratch;
   const Vec3* p = positions.data();
+  UninitializedVector<OddStencil> stencils;
   for (int j = 0; j < levels; ++j) {
     Vec3* out = details.data() + detailOffset(h, j);
+    h.levelStencils(j, &stencils);
     for (uint32_t e = 0; e < h.edgeCount(j); ++e) {
-      const OddStencil s = h.stencil(j, e);
+      const OddStencil& s = stencils[e];
       const Vec3 d = p[h.oddVertex(j, e)] - predictFromStencil(h, j, s, p, options.filter, scratch, nullptr);
       out[e] = options.localFrame ? toFrame(frameFromStencil(s, p), d) : d;
     }

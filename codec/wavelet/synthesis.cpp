@@ -17,8 +17,10 @@ void synthesizeLevel(const Hierarchy& h, int level, const Vec3* details, const W
   PredictionScratch local;
   PredictionScratch& work = scratch ? *scratch : local;
   Vec3* p = positions->data();
+  UninitializedVector<OddStencil> stencils;
+  h.levelStencils(level, &stencils);
   for (uint32_t e = 0; e < h.edgeCount(level); ++e) {
-    const OddStencil s = h.stencil(level, e);
+    const OddStencil& s = stencils[e];
     const Vec3 predicted = predictFromStencil(h, level, s, p, options.filter, work, nullptr);
     if (!details) {
       p[h.oddVertex(level, e)] = predicted;

@@ -88,8 +88,8 @@ struct RemeshOptions {
   bool parametrize = true;
   // Last, every vertex off boundaries and creases moves along its normal so that the
   // finest faces pass through the input in the least-squares sense, rather than cutting
-  // chords under it from vertices on it (remesh/fit.cpp): bunny 82.83 -> 84.99 dB,
-  // horse 88.20 -> 90.02, venus 85.23 -> 88.02 at the default sizes.
+  // chords under it from vertices on it (remesh/fit.cpp): bunny 82.83 -> 84.98 dB,
+  // horse 88.20 -> 90.02, venus 85.23 -> 88.01 at the default sizes.
   bool fit = true;
   // > 0: the base is decimated by bounded error instead of quadric order alone: no
   // collapse moves an input point (through the parametrization) farther than this share
